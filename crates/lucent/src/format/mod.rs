@@ -1,0 +1,91 @@
+//! Scene file readers. [`load`] picks the reader from the file name (`.nff`, `.nff.gz`).
+
+pub mod nff;
+
+use crate::scene::Scene;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A problem in a scene file: where it is, what was expected, and the offending line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Location {
+    pub path: PathBuf,
+    pub line: usize,
+    pub column: usize,
+    pub text: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("{path}: {message}")]
+    File { path: PathBuf, message: String },
+    #[error("{}", format_at(.location, .message))]
+    At { location: Location, message: String },
+}
+
+fn format_at(location: &Location, message: &str) -> String {
+    let mut s = format!("{}:{}:{}: {}", location.path.display(), location.line, location.column, message);
+    if !location.text.is_empty() {
+        let gutter = location.line.to_string();
+        s.push_str(&format!("\n {gutter} | {}\n {} | {}^", location.text, " ".repeat(gutter.len()), " ".repeat(location.column.saturating_sub(1))));
+    }
+    s
+}
+
+/// A warning about input that was read but not used as written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning {
+    pub path: PathBuf,
+    pub line: usize,
+    pub message: String,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}: warning: {}", self.path.display(), self.line, self.message)
+    }
+}
+
+pub struct Loaded {
+    pub scene: Scene,
+    pub warnings: Vec<Warning>,
+}
+
+/// Reads a whole file, decompressing gzip transparently.
+pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
+    let raw = std::fs::read(path).map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
+    if raw.starts_with(&[0x1f, 0x8b]) {
+        use std::io::Read;
+        let mut out = Vec::with_capacity(raw.len() * 4);
+        flate2::read::MultiGzDecoder::new(&raw[..])
+            .read_to_end(&mut out)
+            .map_err(|e| LoadError::File { path: path.to_path_buf(), message: format!("corrupt gzip data: {e}") })?;
+        return Ok(out);
+    }
+    Ok(raw)
+}
+
+fn io_message(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".into(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".into(),
+        _ => e.to_string(),
+    }
+}
+
+/// Loads a scene file of any supported format.
+pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if name.ends_with(".nff") || name.ends_with(".nff.gz") {
+        let data = read_file(path)?;
+        return nff::parse(&data, path);
+    }
+    Err(LoadError::File { path: path.to_path_buf(), message: "unknown scene format: expected a .nff or .nff.gz file".into() })
+}
+
+/// The built-in demo scene, embedded in the binary so `lucent render` works with no file.
+pub const DEMO_NFF: &str = include_str!("../../../../scenes/demo.nff");
+
+pub fn demo() -> Result<Loaded, LoadError> {
+    nff::parse(DEMO_NFF.as_bytes(), Path::new("<demo>"))
+}

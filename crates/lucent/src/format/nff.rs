@@ -1,0 +1,554 @@
+//! NFF, Eric Haines' Neutral File Format (the SPD's format): line-oriented ASCII, one entity per
+//! keyword, `#` comments, LF or CRLF line ends.
+//!
+//! | entity | syntax |
+//! | --- | --- |
+//! | view | `v`, then `from x y z`, `at x y z`, `up x y z`, `angle deg`, `hither d`, `resolution w h` |
+//! | background | `b r g b` |
+//! | light | `l x y z [r g b]` |
+//! | fill (material) | `f r g b Kd Ks Shine T ior` |
+//! | cone / cylinder | `c bx by bz br ax ay az ar` (on one line or two) |
+//! | sphere | `s x y z r` |
+//! | polygon | `p n` then n vertices `x y z` |
+//! | polygonal patch | `pp n` then n vertices `x y z nx ny nz` |
+//!
+//! Numbers of an entity may continue over following lines; extra numbers left on an entity's last
+//! line are ignored with a warning. Uncoloured lights and the ambient term get the SPD protocol's
+//! intensity sqrt(n) / (2 n) for n lights. Degenerate polygons and cones are skipped with a warning.
+
+use super::{LoadError, Loaded, Location, Warning};
+use crate::camera::Camera;
+use crate::light::{spd_intensity, Light};
+use crate::material::Material;
+use crate::scene::Scene;
+use crate::shape::{Cone, Polygon, Shape, Sphere, Triangle};
+use glam::Vec3;
+use std::path::Path;
+
+/// Larger images than this many pixels on a side are refused as absurd.
+pub const MAX_RESOLUTION: u32 = 65_536;
+/// And more pixels than this in all (a 32k x 32k image is about 12 GiB of float RGB).
+pub const MAX_PIXELS: u64 = 1 << 30;
+const MAX_POLYGON_VERTICES: usize = 1 << 20;
+
+#[derive(Clone, Copy, Debug)]
+struct Token<'a> {
+    text: &'a str,
+    line: usize,
+    column: usize,
+}
+
+/// A streaming tokenizer: whitespace-separated words with their line and column, no allocation.
+struct Lexer<'a> {
+    text: &'a str,
+    position: usize,
+    line: usize,
+    line_start: usize,
+    peeked: Option<Option<Token<'a>>>,
+    /// The line of the last token consumed.
+    last_line: usize,
+}
+
+impl<'a> Lexer<'a> {
+    fn new(text: &'a str) -> Self {
+        Lexer { text, position: 0, line: 1, line_start: 0, peeked: None, last_line: 0 }
+    }
+
+    fn scan(&mut self) -> Option<Token<'a>> {
+        let bytes = self.text.as_bytes();
+        loop {
+            while self.position < bytes.len() {
+                match bytes[self.position] {
+                    b'\n' => {
+                        self.position += 1;
+                        self.line += 1;
+                        self.line_start = self.position;
+                    }
+                    b' ' | b'\t' | b'\r' | b'\x0c' | b'\x0b' => self.position += 1,
+                    _ => break,
+                }
+            }
+            if self.position >= bytes.len() {
+                return None;
+            }
+            if bytes[self.position] == b'#' {
+                while self.position < bytes.len() && bytes[self.position] != b'\n' {
+                    self.position += 1;
+                }
+                continue;
+            }
+            let start = self.position;
+            while self.position < bytes.len() && !matches!(bytes[self.position], b' ' | b'\t' | b'\r' | b'\n' | b'#' | b'\x0c' | b'\x0b') {
+                self.position += 1;
+            }
+            return Some(Token { text: &self.text[start..self.position], line: self.line, column: start - self.line_start + 1 });
+        }
+    }
+
+    fn peek(&mut self) -> Option<Token<'a>> {
+        if self.peeked.is_none() {
+            let t = self.scan();
+            self.peeked = Some(t);
+        }
+        self.peeked.unwrap()
+    }
+
+    fn next(&mut self) -> Option<Token<'a>> {
+        let t = match self.peeked.take() {
+            Some(t) => t,
+            None => self.scan(),
+        };
+        if let Some(t) = t {
+            self.last_line = t.line;
+        }
+        t
+    }
+
+    /// Is the next token on the line of the last one consumed?
+    fn more_on_line(&mut self) -> bool {
+        let line = self.last_line;
+        self.peek().is_some_and(|t| t.line == line)
+    }
+
+    fn line_text(&self, line: usize) -> &'a str {
+        self.text.lines().nth(line.saturating_sub(1)).unwrap_or("").trim_end_matches('\r')
+    }
+}
+
+struct Parser<'a> {
+    lexer: Lexer<'a>,
+    path: &'a Path,
+    warnings: Vec<Warning>,
+    /// Where the end of input is, for "expected X, found end of file".
+    end: (usize, usize),
+}
+
+impl<'a> Parser<'a> {
+    fn error_at(&self, line: usize, column: usize, message: String) -> LoadError {
+        LoadError::At {
+            location: Location { path: self.path.to_path_buf(), line, column, text: self.lexer.line_text(line).to_string() },
+            message,
+        }
+    }
+
+    fn error(&self, token: Option<Token>, message: String) -> LoadError {
+        match token {
+            Some(t) => self.error_at(t.line, t.column, message),
+            None => self.error_at(self.end.0, self.end.1, message),
+        }
+    }
+
+    fn warn(&mut self, line: usize, message: String) {
+        self.warnings.push(Warning { path: self.path.to_path_buf(), line, message });
+    }
+
+    fn found(token: Option<Token>) -> String {
+        match token {
+            Some(t) => format!("'{}'", t.text),
+            None => "the end of the file".into(),
+        }
+    }
+
+    fn number(&mut self, what: &str) -> Result<f32, LoadError> {
+        let token = self.lexer.next();
+        let Some(t) = token else {
+            return Err(self.error(None, format!("expected a number ({what}), found the end of the file")));
+        };
+        match t.text.parse::<f32>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            Ok(_) => Err(self.error(token, format!("expected a finite number ({what}), found '{}'", t.text))),
+            Err(_) => Err(self.error(token, format!("expected a number ({what}), found '{}'", t.text))),
+        }
+    }
+
+    fn vector(&mut self, what: &str) -> Result<Vec3, LoadError> {
+        Ok(Vec3::new(
+            self.number(&format!("{what} x"))?,
+            self.number(&format!("{what} y"))?,
+            self.number(&format!("{what} z"))?,
+        ))
+    }
+
+    fn integer(&mut self, what: &str, min: u64, max: u64) -> Result<u64, LoadError> {
+        let token = self.lexer.next();
+        let Some(t) = token else {
+            return Err(self.error(None, format!("expected a whole number ({what}), found the end of the file")));
+        };
+        let value = t.text.parse::<u64>().ok().or_else(|| {
+            // Accept "512.0" as 512 but not "512.5".
+            t.text.parse::<f64>().ok().filter(|v| v.fract() == 0.0 && *v >= 0.0 && *v < 1e18).map(|v| v as u64)
+        });
+        match value {
+            Some(v) if (min..=max).contains(&v) => Ok(v),
+            Some(v) => Err(self.error(token, format!("{what} must be between {min} and {max}, found {v}"))),
+            None => Err(self.error(token, format!("expected a whole number ({what}), found '{}'", t.text))),
+        }
+    }
+
+    /// Extra fields after an entity: ignored, with a warning.
+    fn finish_line(&mut self, entity: &str) {
+        if self.lexer.more_on_line() {
+            let line = self.lexer.last_line;
+            let mut extra = 0;
+            while self.lexer.more_on_line() {
+                self.lexer.next();
+                extra += 1;
+            }
+            self.warn(line, format!("{extra} extra field(s) after the {entity} ignored"));
+        }
+    }
+}
+
+struct View {
+    from: Vec3,
+    at: Vec3,
+    up: Vec3,
+    angle: f32,
+    width: u32,
+    height: u32,
+    line: usize,
+}
+
+/// Parses NFF text. `path` names the file in messages.
+pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
+    let file_error = |message: String| LoadError::File { path: path.to_path_buf(), message };
+    if let Some(position) = data.iter().take(1 << 16).position(|&b| b == 0) {
+        return Err(file_error(format!("not a text file (binary data at byte {position}): expected an NFF scene")));
+    }
+    let text = std::str::from_utf8(data).map_err(|e| {
+        file_error(format!("not a text file (invalid UTF-8 at byte {}): expected an NFF scene", e.valid_up_to()))
+    })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let last_line = text.split('\n').count();
+    let end_column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
+    let mut p = Parser { lexer: Lexer::new(text), path, warnings: Vec::new(), end: (last_line, end_column) };
+    if p.lexer.peek().is_none() {
+        return Err(file_error("empty file: expected an NFF scene (a 'v' view, lights and objects)".into()));
+    }
+
+    let mut view: Option<View> = None;
+    let mut background = Vec3::ZERO;
+    // Lights whose colour was not given get the protocol intensity once their number is known.
+    let mut lights: Vec<(Vec3, Option<Vec3>)> = Vec::new();
+    let mut materials = vec![Material::default()];
+    let mut current_material = 0u32;
+    let mut shapes: Vec<(Shape, u32, u32)> = Vec::new();
+    let mut primitive_number = 0u32;
+
+    while let Some(token) = p.lexer.next() {
+        match token.text {
+            "v" => {
+                if view.is_some() {
+                    p.warn(token.line, "a second view replaces the first".into());
+                }
+                view = Some(parse_view(&mut p, token)?);
+            }
+            "b" => {
+                background = Vec3::new(p.number("background red")?, p.number("background green")?, p.number("background blue")?);
+                p.finish_line("background");
+            }
+            "l" => {
+                let position = p.vector("light position")?;
+                let color = if p.lexer.more_on_line() {
+                    Some(Vec3::new(p.number("light red")?, p.number("light green")?, p.number("light blue")?))
+                } else {
+                    None
+                };
+                lights.push((position, color));
+                p.finish_line("light");
+            }
+            "f" => {
+                let color = Vec3::new(p.number("fill red")?, p.number("fill green")?, p.number("fill blue")?);
+                let kd = p.number("fill Kd, the diffuse weight")?;
+                let ks = p.number("fill Ks, the specular weight")?;
+                let shine = p.number("fill Shine, the Phong exponent")?;
+                let t = p.number("fill T, the transmittance")?;
+                let ior = p.number("fill index of refraction")?;
+                if t > 0.0 && ior <= 0.0 {
+                    p.warn(token.line, format!("index of refraction {ior} is not positive; using 1"));
+                }
+                materials.push(Material::from_nff(color, kd, ks, shine, t, ior));
+                current_material = (materials.len() - 1) as u32;
+                p.finish_line("fill");
+            }
+            "s" => {
+                let center = p.vector("sphere centre")?;
+                let radius = p.number("sphere radius")?;
+                if radius == 0.0 {
+                    p.warn(token.line, "sphere of radius 0 skipped".into());
+                } else {
+                    shapes.push((Shape::Sphere(Sphere::new(center, radius)), current_material, primitive_number));
+                }
+                primitive_number += 1;
+                p.finish_line("sphere");
+            }
+            "c" => {
+                let base = p.vector("cone base")?;
+                let base_radius = p.number("cone base radius")?;
+                let apex = p.vector("cone apex")?;
+                let apex_radius = p.number("cone apex radius")?;
+                if (base_radius < 0.0) != (apex_radius < 0.0) && base_radius != 0.0 && apex_radius != 0.0 {
+                    p.warn(token.line, "cone radii of mixed sign: both are used by magnitude, seen from outside".into());
+                }
+                match Cone::new(base, base_radius, apex, apex_radius) {
+                    Some(cone) => shapes.push((Shape::Cone(cone), current_material, primitive_number)),
+                    None => p.warn(token.line, "degenerate cone (zero length or both radii 0) skipped".into()),
+                }
+                primitive_number += 1;
+                p.finish_line("cone");
+            }
+            "p" | "pp" => {
+                let patch = token.text == "pp";
+                let count = p.integer("the vertex count", 0, MAX_POLYGON_VERTICES as u64)? as usize;
+                if count < 3 {
+                    return Err(p.error(Some(token), format!("a polygon needs at least 3 vertices, this one declares {count}")));
+                }
+                p.finish_line("vertex count");
+                let mut vertices = Vec::with_capacity(count);
+                let mut normals = Vec::with_capacity(if patch { count } else { 0 });
+                for i in 0..count {
+                    let what = format!("vertex {} of {count}", i + 1);
+                    vertices.push(p.vector(&what)?);
+                    if patch {
+                        normals.push(p.vector(&format!("normal of {what}"))?);
+                    }
+                    p.finish_line("vertex");
+                }
+                add_polygon(&mut p, &mut shapes, token.line, vertices, normals, current_material, primitive_number);
+                primitive_number += 1;
+            }
+            other => {
+                return Err(p.error(
+                    Some(token),
+                    format!("unknown entity '{other}': expected one of v, b, l, f, c, s, p, pp (or a number belonging to the entity before)"),
+                ));
+            }
+        }
+    }
+
+    let Some(view) = view else {
+        return Err(file_error("no view: an NFF scene needs a 'v' entity (from, at, up, angle, hither, resolution)".into()));
+    };
+    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle, view.width)
+        .map_err(|e| p.error_at(view.line, 1, format!("invalid view: {e}")))?;
+    let mut scene = Scene::new(camera, view.width, view.height);
+    scene.background = background;
+    let intensity = spd_intensity(lights.len());
+    scene.ambient = Vec3::splat(intensity);
+    scene.lights = lights
+        .into_iter()
+        .map(|(position, color)| Light::Point { position, color: color.unwrap_or(Vec3::splat(intensity)) })
+        .collect();
+    scene.materials = materials;
+    scene.shapes.reserve(shapes.len());
+    for (shape, material, id) in shapes {
+        scene.add_shape(shape, material, id);
+    }
+    Ok(Loaded { scene, warnings: p.warnings })
+}
+
+fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
+    let (mut from, mut at, mut up, mut angle, mut resolution) = (None, None, None, None, None);
+    while let Some(t) = p.lexer.peek() {
+        match t.text {
+            "from" => {
+                p.lexer.next();
+                from = Some(p.vector("eye position")?);
+            }
+            "at" => {
+                p.lexer.next();
+                at = Some(p.vector("look-at point")?);
+            }
+            "up" => {
+                p.lexer.next();
+                up = Some(p.vector("up vector")?);
+            }
+            "angle" => {
+                p.lexer.next();
+                let token = p.lexer.peek();
+                let a = p.number("field of view in degrees")?;
+                if !(a > 0.0 && a < 180.0) {
+                    return Err(p.error(token, format!("the view angle must be between 0 and 180 degrees, found {a}")));
+                }
+                angle = Some(a);
+            }
+            "hither" => {
+                p.lexer.next();
+                p.number("hither distance")?;
+            }
+            "yon" => {
+                p.lexer.next();
+                p.number("yon distance")?;
+            }
+            "resolution" => {
+                p.lexer.next();
+                let token = p.lexer.peek();
+                let w = p.integer("image width", 1, MAX_RESOLUTION as u64)? as u32;
+                let h = p.integer("image height", 1, MAX_RESOLUTION as u64)? as u32;
+                if w as u64 * h as u64 > MAX_PIXELS {
+                    return Err(p.error(token, format!("resolution {w} x {h} is too large (at most {MAX_PIXELS} pixels)")));
+                }
+                resolution = Some((w, h));
+            }
+            _ => break,
+        }
+        p.finish_line("view parameter");
+    }
+    let missing: Vec<&str> = [("from", from.is_some()), ("at", at.is_some()), ("up", up.is_some()), ("angle", angle.is_some()), ("resolution", resolution.is_some())]
+        .iter()
+        .filter(|(_, present)| !present)
+        .map(|(name, _)| *name)
+        .collect();
+    if !missing.is_empty() {
+        let next = p.lexer.peek();
+        return Err(p.error(next.or(Some(v)), format!("incomplete view: expected {} (found {})", missing.join(", "), Parser::found(next))));
+    }
+    let (from, at, up) = (from.unwrap_or_default(), at.unwrap_or_default(), up.unwrap_or_default());
+    let (width, height) = resolution.unwrap_or((1, 1));
+    Ok(View { from, at, up, angle: angle.unwrap_or(45.0), width, height, line: v.line })
+}
+
+fn add_polygon(
+    p: &mut Parser,
+    shapes: &mut Vec<(Shape, u32, u32)>,
+    line: usize,
+    vertices: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    material: u32,
+    id: u32,
+) {
+    if vertices.len() == 3 {
+        match Triangle::new(vertices[0], vertices[1], vertices[2]) {
+            Some(mut t) => {
+                if normals.len() == 3 {
+                    t = t.with_normals([normals[0], normals[1], normals[2]]);
+                }
+                shapes.push((Shape::Triangle(t), material, id));
+            }
+            None => p.warn(line, "degenerate triangle (no area) skipped".into()),
+        }
+        return;
+    }
+    if !normals.is_empty() {
+        // A patch with more than three vertices: a fan of smooth triangles (the SPD has none).
+        let before = shapes.len();
+        for i in 1..vertices.len() - 1 {
+            if let Some(t) = Triangle::new(vertices[0], vertices[i], vertices[i + 1]) {
+                shapes.push((Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]])), material, id));
+            }
+        }
+        if shapes.len() == before {
+            p.warn(line, "degenerate polygonal patch (no area) skipped".into());
+        }
+        return;
+    }
+    match Polygon::new(vertices) {
+        Some(polygon) => shapes.push((Shape::Polygon(Box::new(polygon)), material, id)),
+        None => p.warn(line, "degenerate polygon (no area) skipped".into()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const VIEW: &str = "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 64 48\n";
+
+    fn parse_str(s: &str) -> Result<Loaded, LoadError> {
+        parse(s.as_bytes(), Path::new("test.nff"))
+    }
+
+    fn error(s: &str) -> String {
+        match parse_str(s) {
+            Ok(_) => panic!("expected an error for {s:?}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn every_entity() {
+        let text = format!(
+            "# comment\r\nb 0.1 0.2 0.3\r\n{VIEW}l 1 2 3\nl 4 5 6 0.5 0.5 0.5\nf 1 0 0 0.8 0.2 10 0 1\n\n\
+             s 0 0 0 1\nc 0 0 0 1 0 1 0 0.5\nc 0 0 0 1\n  0 2 0 1\np 3\n0 0 0\n1 0 0\n0 1 0\np 4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n\
+             pp 3\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
+        );
+        let loaded = parse_str(&text).unwrap();
+        let s = &loaded.scene;
+        assert_eq!((s.width, s.height), (64, 48));
+        assert_eq!(s.background, Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(s.lights.len(), 2);
+        let i = 2f32.sqrt() / 4.0;
+        assert_eq!(s.lights[0], Light::Point { position: Vec3::new(1.0, 2.0, 3.0), color: Vec3::splat(i) });
+        assert_eq!(s.lights[1], Light::Point { position: Vec3::new(4.0, 5.0, 6.0), color: Vec3::splat(0.5) });
+        assert_eq!(s.ambient, Vec3::splat(i));
+        let kinds: Vec<_> = s.shapes.iter().map(|s| s.kind()).collect();
+        assert_eq!(kinds, ["sphere", "cone", "cone", "triangle", "polygon", "triangle"]);
+        assert_eq!(s.shape_id, [0, 1, 2, 3, 4, 5]);
+        assert!(s.shape_material.iter().all(|&m| m == 1));
+        assert_eq!(s.materials[1].color, Vec3::X);
+        assert!(matches!(&s.shapes[5], Shape::Triangle(t) if t.normals.is_some()));
+        assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    }
+
+    #[test]
+    fn extra_fields_warn_and_degenerates_are_skipped() {
+        let text = format!("{VIEW}l 1 2 3 1 1 1 9\nf 1 1 1 1 0 1 0 1 extra\ns 0 0 0 1\np 3\n0 0 0\n1 0 0\n2 0 0\ns 1 1 1 1\n");
+        let loaded = parse_str(&text).unwrap();
+        assert_eq!(loaded.warnings.len(), 3, "{:?}", loaded.warnings);
+        assert_eq!(loaded.warnings[0].line, 8);
+        assert!(loaded.warnings[2].message.contains("degenerate"));
+        // The skipped polygon keeps its number: the last sphere is primitive 2.
+        assert_eq!(loaded.scene.shape_id, [0, 2]);
+    }
+
+    #[test]
+    fn errors_name_line_column_and_expectation() {
+        let e = error(&format!("{VIEW}s 0 0 zero 1\n"));
+        assert!(e.starts_with("test.nff:8:7: expected a number (sphere centre z), found 'zero'"), "{e}");
+        assert!(e.contains("s 0 0 zero 1") && e.contains("^"), "{e}");
+        let e = error(&format!("{VIEW}x 1 2 3\n"));
+        assert!(e.contains("test.nff:8:1: unknown entity 'x'"), "{e}");
+        let e = error(&format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n"));
+        assert!(e.contains("test.nff:12:1: expected a number (vertex 4 of 4 x), found 's'"), "{e}");
+        let e = error(&format!("{VIEW}s 0 0 0\n"));
+        assert!(e.contains("expected a number (sphere radius), found the end of the file"), "{e}");
+        let e = error(&format!("{VIEW}s 0 0 nan 1\n"));
+        assert!(e.contains("expected a finite number"), "{e}");
+        let e = error(&format!("{VIEW}s 0 0 inf 1\n"));
+        assert!(e.contains("expected a finite number"), "{e}");
+        let e = error(&format!("{VIEW}p 2\n0 0 0\n1 0 0\n"));
+        assert!(e.contains("at least 3 vertices"), "{e}");
+    }
+
+    #[test]
+    fn bad_views() {
+        let e = error("s 0 0 0 1\n");
+        assert!(e.contains("no view"), "{e}");
+        let e = error("v\nfrom 1 1 1\nat 1 1 1\nup 0 0 1\nangle 45\nhither 1\nresolution 10 10\n");
+        assert!(e.contains("test.nff:1:1: invalid view: the eye position equals the look-at point"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 0 1\nangle 45\nhither 1\nresolution 10 10\n");
+        assert!(e.contains("parallel"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 0 10\n");
+        assert!(e.contains("test.nff:7:12: image width must be between 1 and 65536, found 0"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 100000 10\n");
+        assert!(e.contains("image width must be between"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution -5 10\n");
+        assert!(e.contains("expected a whole number (image width), found '-5'"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 60000 60000\n");
+        assert!(e.contains("too large"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nangle 45\nresolution 10 10\ns 0 0 0 1\n");
+        assert!(e.contains("incomplete view: expected up (found 's')"), "{e}");
+        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 200\nresolution 10 10\n");
+        assert!(e.contains("test.nff:5:7: the view angle must be between 0 and 180"), "{e}");
+    }
+
+    #[test]
+    fn empty_and_binary_files() {
+        assert!(error("").contains("empty file"));
+        assert!(error("# only a comment\n\n").contains("empty file"));
+        let e = parse(b"v\x00\x01\x02", Path::new("bin.nff")).err().unwrap().to_string();
+        assert!(e.contains("bin.nff: not a text file"), "{e}");
+        let e = parse(b"v \xff\xfe", Path::new("bin.nff")).err().unwrap().to_string();
+        assert!(e.contains("not a text file"), "{e}");
+    }
+}

@@ -1,0 +1,23 @@
+//! lucent: a fast, correct classic (Whitted) ray tracer.
+//!
+//! The renderer iterates over pixels: for each pixel it shoots a ray from the [`camera`] through the
+//! pixel, finds the closest hit among the scene's [`shape`]s through a bounding volume hierarchy
+//! ([`accel`]), and shades it ([`integrator`]). Scenes are read by the readers in [`format`] into the
+//! scene model ([`scene`]); [`render`] drives tiles over threads and [`image`] writes the result.
+
+pub mod accel;
+pub mod camera;
+pub mod film;
+pub mod format;
+pub mod geometry;
+pub mod image;
+pub mod integrator;
+pub mod light;
+pub mod material;
+pub mod render;
+pub mod rng;
+pub mod scene;
+pub mod shape;
+pub mod stats;
+
+pub use glam::Vec3;

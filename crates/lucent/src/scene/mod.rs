@@ -1,0 +1,57 @@
+//! The scene model: camera, image settings, lights, materials and primitives, independent of the
+//! file format they were read from.
+
+use crate::camera::Camera;
+use crate::light::Light;
+use crate::material::Material;
+use crate::shape::Shape;
+use glam::Vec3;
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+    pub background: Vec3,
+    /// Ambient light intensity, multiplied by each surface's colour and diffuse weight.
+    pub ambient: Vec3,
+    pub lights: Vec<Light>,
+    pub materials: Vec<Material>,
+    pub shapes: Vec<Shape>,
+    /// Material index of each shape.
+    pub shape_material: Vec<u32>,
+    /// The primitive number in the scene file (from 0) each shape came from; the id AOV shows it.
+    pub shape_id: Vec<u32>,
+    /// Maximum ray tree depth, the eye ray being depth 1.
+    pub max_depth: u32,
+}
+
+impl Scene {
+    pub fn new(camera: Camera, width: u32, height: u32) -> Scene {
+        Scene {
+            camera,
+            width,
+            height,
+            background: Vec3::ZERO,
+            ambient: Vec3::ZERO,
+            lights: Vec::new(),
+            materials: vec![Material::default()],
+            shapes: Vec::new(),
+            shape_material: Vec::new(),
+            shape_id: Vec::new(),
+            max_depth: 5,
+        }
+    }
+
+    /// Adds a material and returns its index.
+    pub fn add_material(&mut self, material: Material) -> u32 {
+        self.materials.push(material);
+        (self.materials.len() - 1) as u32
+    }
+
+    pub fn add_shape(&mut self, shape: Shape, material: u32, id: u32) {
+        self.shapes.push(shape);
+        self.shape_material.push(material);
+        self.shape_id.push(id);
+    }
+}

@@ -1,0 +1,176 @@
+//! Geometric primitives.
+//!
+//! Every primitive follows one recipe: put the ray q = p + v t into the shape's implicit equation
+//! F(q) = 0, solve for t and keep the smallest t inside the ray's range. [`Shape::intersect`] is the
+//! cheap part (t and local coordinates only); [`Shape::surface`] computes normals and uv for the one
+//! hit that is kept. Shapes form a closed enum dispatched with `match`, stored contiguously.
+
+mod cone;
+mod plane;
+mod polygon;
+mod sphere;
+mod triangle;
+
+pub use cone::Cone;
+pub use plane::Plane;
+pub use polygon::Polygon;
+pub use sphere::Sphere;
+pub use triangle::Triangle;
+
+use crate::geometry::{Aabb, Ray};
+use glam::{Vec2, Vec3};
+
+/// The cheap result of an intersection: distance and the shape's local coordinates (barycentrics
+/// for triangles), enough to compute the surface later.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalHit {
+    pub t: f32,
+    pub u: f32,
+    pub v: f32,
+}
+
+impl LocalHit {
+    #[inline(always)]
+    pub fn at(t: f32) -> Self {
+        LocalHit { t, u: 0.0, v: 0.0 }
+    }
+}
+
+/// Surface details at the kept hit.
+#[derive(Clone, Copy, Debug)]
+pub struct Surface {
+    pub point: Vec3,
+    /// Unit normal of the true surface, on the shape's front side (outward for solids).
+    pub geometric_normal: Vec3,
+    /// Unit normal used for shading (interpolated for smooth triangles), on the same side as
+    /// `geometric_normal`.
+    pub shading_normal: Vec3,
+    pub uv: Vec2,
+}
+
+#[derive(Clone, Debug)]
+pub enum Shape {
+    Sphere(Sphere),
+    Plane(Plane),
+    Triangle(Triangle),
+    Polygon(Box<Polygon>),
+    Cone(Cone),
+}
+
+impl Shape {
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+        match self {
+            Shape::Sphere(s) => s.intersect(ray),
+            Shape::Plane(s) => s.intersect(ray),
+            Shape::Triangle(s) => s.intersect(ray),
+            Shape::Polygon(s) => s.intersect(ray),
+            Shape::Cone(s) => s.intersect(ray),
+        }
+    }
+
+    /// Is there any hit inside the ray's range? (Shadow rays.)
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        match self {
+            Shape::Sphere(s) => s.occluded(ray),
+            _ => self.intersect(ray).is_some(),
+        }
+    }
+
+    pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
+        match self {
+            Shape::Sphere(s) => s.surface(ray, hit),
+            Shape::Plane(s) => s.surface(ray, hit),
+            Shape::Triangle(s) => s.surface(ray, hit),
+            Shape::Polygon(s) => s.surface(ray, hit),
+            Shape::Cone(s) => s.surface(ray, hit),
+        }
+    }
+
+    /// Bounds; not finite for unbounded shapes (kept out of the BVH).
+    pub fn bounds(&self) -> Aabb {
+        match self {
+            Shape::Sphere(s) => s.bounds(),
+            Shape::Plane(_) => Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY)),
+            Shape::Triangle(s) => s.bounds(),
+            Shape::Polygon(s) => s.bounds(),
+            Shape::Cone(s) => s.bounds(),
+        }
+    }
+
+    pub fn is_bounded(&self) -> bool {
+        !matches!(self, Shape::Plane(_))
+    }
+
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Shape::Sphere(_) => "sphere",
+            Shape::Plane(_) => "plane",
+            Shape::Triangle(_) => "triangle",
+            Shape::Polygon(_) => "polygon",
+            Shape::Cone(_) => "cone",
+        }
+    }
+}
+
+/// Both roots of a t^2 + b t + c = 0 in ascending order, computed without cancellation; None when
+/// there are no real roots. Falls back to the linear case when a vanishes.
+#[inline]
+pub(crate) fn solve_quadratic(a: f32, b: f32, c: f32) -> Option<(f32, f32)> {
+    if a.abs() < 1e-12 * (b.abs() + c.abs()).max(f32::MIN_POSITIVE) || a == 0.0 {
+        if b == 0.0 {
+            return None;
+        }
+        let t = -c / b;
+        return Some((t, t));
+    }
+    let discriminant = b * b - 4.0 * a * c;
+    if discriminant < 0.0 {
+        return None;
+    }
+    let root = discriminant.sqrt();
+    let q = -0.5 * (b + root.copysign(b));
+    let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
+    Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
+}
+
+#[cfg(test)]
+pub(crate) mod testing {
+    //! Helpers shared by the shape tests: seeded random rays aimed at a shape.
+    use crate::rng::Rng;
+    use glam::Vec3;
+
+    pub fn random_unit(rng: &mut Rng) -> Vec3 {
+        loop {
+            let v = Vec3::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0);
+            let l = v.length_squared();
+            if l > 1e-4 && l <= 1.0 {
+                return v / l.sqrt();
+            }
+        }
+    }
+
+    pub fn random_in_box(rng: &mut Rng, min: Vec3, max: Vec3) -> Vec3 {
+        min + (max - min) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadratic_roots_are_ordered_and_accurate() {
+        let (t0, t1) = solve_quadratic(1.0, -3.0, 2.0).unwrap();
+        assert_eq!((t0, t1), (1.0, 2.0));
+        // Catastrophic cancellation case for the textbook formula.
+        let (t0, t1) = solve_quadratic(1.0, -1e4, 1.0).unwrap();
+        assert!((t0 - 1e-4).abs() < 1e-9, "{t0}");
+        assert!((t1 - 1e4).abs() < 1e-1, "{t1}");
+        assert!(solve_quadratic(1.0, 0.0, 1.0).is_none());
+        // Linear fallback.
+        assert_eq!(solve_quadratic(0.0, 2.0, -4.0), Some((2.0, 2.0)));
+        assert!(solve_quadratic(0.0, 0.0, 1.0).is_none());
+    }
+}

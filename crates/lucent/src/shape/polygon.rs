@@ -1,0 +1,185 @@
+//! Planar polygon with any number of vertices, convex or not (the SPD gears have 144-vertex concave
+//! faces). The plane normal comes from all vertices by Newell's method; the inside test drops the
+//! normal's largest coordinate and counts edge crossings in 2-D, valid for any simple polygon.
+
+use super::{LocalHit, Surface};
+use crate::geometry::{Aabb, Ray};
+use glam::{Vec2, Vec3};
+
+#[derive(Clone, Debug)]
+pub struct Polygon {
+    pub normal: Vec3,
+    pub distance: f32,
+    /// The two coordinates kept for the 2-D inside test.
+    axes: (usize, usize),
+    points: Vec<Vec2>,
+    pub vertices: Vec<Vec3>,
+    bounds: Aabb,
+}
+
+/// Newell's method: the polygon's area-weighted normal from all its vertices (robust to repeated
+/// or collinear leading vertices). Its length is twice the area.
+pub fn newell_normal(vertices: &[Vec3]) -> Vec3 {
+    let mut n = Vec3::ZERO;
+    for (i, a) in vertices.iter().enumerate() {
+        let b = vertices[(i + 1) % vertices.len()];
+        n += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    n
+}
+
+impl Polygon {
+    /// None for fewer than 3 vertices or no area (the caller warns).
+    pub fn new(vertices: Vec<Vec3>) -> Option<Self> {
+        if vertices.len() < 3 {
+            return None;
+        }
+        let newell = newell_normal(&vertices);
+        let bounds = Aabb::from_points(vertices.iter().copied());
+        let scale = bounds.extent().max_element();
+        // Area relative to the polygon's size: no area means a line or a point.
+        if !(newell.length() > 1e-12 * scale * scale) || !newell.is_finite() {
+            return None;
+        }
+        let normal = newell.normalize();
+        let centroid = vertices.iter().copied().sum::<Vec3>() / vertices.len() as f32;
+        let a = normal.abs();
+        let axes = if a.x >= a.y && a.x >= a.z {
+            (1, 2)
+        } else if a.y >= a.z {
+            (2, 0)
+        } else {
+            (0, 1)
+        };
+        let points = vertices.iter().map(|v| Vec2::new(v[axes.0], v[axes.1])).collect();
+        Some(Polygon { normal, distance: normal.dot(centroid), axes, points, vertices, bounds })
+    }
+
+    /// Crossing-number test of the point (x, y) in the projected polygon.
+    #[inline]
+    fn contains(&self, x: f32, y: f32) -> bool {
+        let mut inside = false;
+        let mut previous = self.points[self.points.len() - 1];
+        for &current in &self.points {
+            if (current.y > y) != (previous.y > y) {
+                let crossing = current.x + (y - current.y) * (previous.x - current.x) / (previous.y - current.y);
+                if x < crossing {
+                    inside = !inside;
+                }
+            }
+            previous = current;
+        }
+        inside
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+        let denominator = self.normal.dot(ray.direction);
+        if denominator == 0.0 {
+            return None;
+        }
+        let t = (self.distance - self.normal.dot(ray.origin)) / denominator;
+        if !(t > ray.t_min && t < ray.t_max) {
+            return None;
+        }
+        let p = ray.at(t);
+        self.contains(p[self.axes.0], p[self.axes.1]).then_some(LocalHit::at(t))
+    }
+
+    pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
+        let point = ray.at(hit.t);
+        // Remove the error along the normal so the point lies on the plane.
+        let point = point - self.normal * (self.normal.dot(point) - self.distance);
+        let uv = Vec2::new(point[self.axes.0], point[self.axes.1]);
+        Surface { point, geometric_normal: self.normal, shading_normal: self.normal, uv }
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::shape::testing::random_in_box;
+
+    fn down(x: f32, y: f32) -> Ray {
+        Ray::new(Vec3::new(x, y, 1.0), -Vec3::Z)
+    }
+
+    #[test]
+    fn square_hit_miss_parallel_and_orientation() {
+        let p = Polygon::new(vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]).unwrap();
+        assert!((p.normal - Vec3::Z).length() < 1e-6, "counter-clockwise seen from +z faces +z");
+        let hit = p.intersect(&down(0.5, 0.5)).unwrap();
+        assert!((hit.t - 1.0).abs() < 1e-6);
+        assert!(p.intersect(&down(1.5, 0.5)).is_none());
+        assert!(p.intersect(&Ray::new(Vec3::new(0.5, 0.5, 1.0), Vec3::X)).is_none());
+        assert!(p.intersect(&Ray::new(Vec3::new(0.5, 0.5, 1.0), Vec3::Z)).is_none(), "behind");
+    }
+
+    #[test]
+    fn concave_polygon_notch_is_empty() {
+        // A "U": the notch between the arms must be a miss (fan triangulation gets this wrong).
+        let u = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(3.0, 0.0, 0.0),
+            Vec3::new(3.0, 3.0, 0.0),
+            Vec3::new(2.0, 3.0, 0.0),
+            Vec3::new(2.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(1.0, 3.0, 0.0),
+            Vec3::new(0.0, 3.0, 0.0),
+        ];
+        let p = Polygon::new(u).unwrap();
+        assert!(p.intersect(&down(1.5, 2.0)).is_none(), "notch");
+        assert!(p.intersect(&down(0.5, 2.0)).is_some(), "left arm");
+        assert!(p.intersect(&down(2.5, 2.0)).is_some(), "right arm");
+        assert!(p.intersect(&down(1.5, 0.5)).is_some(), "base");
+    }
+
+    #[test]
+    fn degenerate_polygons_are_rejected_and_repeated_vertices_tolerated() {
+        assert!(Polygon::new(vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0]).is_none(), "collinear");
+        assert!(Polygon::new(vec![Vec3::ZERO, Vec3::X]).is_none());
+        // Repeated leading vertex: the first three vertices alone would give no normal.
+        let p = Polygon::new(vec![Vec3::ZERO, Vec3::ZERO, Vec3::X, Vec3::Y]).unwrap();
+        assert!((p.normal - Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn random_star_polygon_against_triangle_fan_from_its_kernel() {
+        // A star-shaped polygon (concave) is the union of triangles from its centre: compare.
+        let mut rng = Rng::new(3, 0);
+        let n = 24;
+        let vertices: Vec<Vec3> = (0..n)
+            .map(|i| {
+                let a = i as f32 / n as f32 * std::f32::consts::TAU;
+                let r = if i % 2 == 0 { 2.0 } else { 0.7 };
+                Vec3::new(r * a.cos(), r * a.sin(), 0.5)
+            })
+            .collect();
+        let p = Polygon::new(vertices.clone()).unwrap();
+        let fan: Vec<_> = (0..n)
+            .map(|i| crate::shape::Triangle::new(Vec3::new(0.0, 0.0, 0.5), vertices[i], vertices[(i + 1) % n]).unwrap())
+            .collect();
+        for _ in 0..5000 {
+            let q = random_in_box(&mut rng, Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, 2.0, 0.0));
+            let ray = down(q.x, q.y);
+            let expected = fan.iter().any(|t| t.intersect(&ray).is_some());
+            // Skip points within rounding distance of an edge.
+            let on_edge = (0..n).any(|i| {
+                let a = vertices[i].truncate();
+                let b = vertices[(i + 1) % n].truncate();
+                let e = b - a;
+                let h = ((q.truncate() - a).dot(e) / e.length_squared()).clamp(0.0, 1.0);
+                (a + e * h - q.truncate()).length() < 1e-4
+            });
+            if !on_edge {
+                assert_eq!(p.intersect(&ray).is_some(), expected, "at {q}");
+            }
+        }
+    }
+}
