@@ -156,7 +156,7 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
         }
     };
     let (film, mut report) =
-        render::build_and_render(&scene, &settings, Some(&progress)).map_err(|e| Failure::Other(e.into()))?;
+        render::render_scene(scene, &settings, Some(&progress)).map_err(|e| Failure::Other(e.into()))?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }

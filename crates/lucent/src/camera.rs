@@ -12,8 +12,11 @@ pub struct Camera {
     pub forward: Vec3,
     pub right: Vec3,
     pub up: Vec3,
-    /// tan(fov / 2), fov measured between the left and right image edges.
+    /// tan(fov / 2).
     pub half_width: f32,
+    /// The fov is measured between the centres of the outermost pixel columns (NFF), not between
+    /// the image edges: at any resolution the edges then lie half a pixel further out.
+    pub between_pixel_centres: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -30,22 +33,21 @@ impl Camera {
     /// `fov_degrees` is the horizontal field of view between the image edges.
     pub fn look_at(position: Vec3, look_at: Vec3, up: Vec3, fov_degrees: f32) -> Result<Camera, CameraError> {
         let forward = (look_at - position).try_normalize().ok_or(CameraError::NoDirection)?;
-        Self::looking(position, forward, up, (fov_degrees.to_radians() * 0.5).tan(), fov_degrees)
+        Self::looking(position, forward, up, fov_degrees, false)
     }
 
-    /// NFF's `angle` is measured between the centres of the outermost pixel columns of an image
-    /// `width` pixels wide, so the image edges lie half a pixel further out on each side.
-    pub fn look_at_nff(position: Vec3, look_at: Vec3, up: Vec3, angle_degrees: f32, width: u32) -> Result<Camera, CameraError> {
+    /// NFF's `angle` is measured between the centres of the outermost pixel columns, at whatever
+    /// resolution the image is rendered.
+    pub fn look_at_nff(position: Vec3, look_at: Vec3, up: Vec3, angle_degrees: f32) -> Result<Camera, CameraError> {
         let forward = (look_at - position).try_normalize().ok_or(CameraError::NoDirection)?;
-        let centres = (angle_degrees.to_radians() * 0.5).tan();
-        let half_width = if width > 1 { centres * width as f32 / (width - 1) as f32 } else { centres };
-        Self::looking(position, forward, up, half_width, angle_degrees)
+        Self::looking(position, forward, up, angle_degrees, true)
     }
 
-    fn looking(position: Vec3, forward: Vec3, up: Vec3, half_width: f32, fov: f32) -> Result<Camera, CameraError> {
-        if !(fov > 0.0 && fov < 180.0) || !half_width.is_finite() {
+    fn looking(position: Vec3, forward: Vec3, up: Vec3, fov: f32, between_pixel_centres: bool) -> Result<Camera, CameraError> {
+        if !(fov > 0.0 && fov < 180.0) {
             return Err(CameraError::FieldOfView(fov));
         }
+        let half_width = (fov.to_radians() * 0.5).tan();
         let right = forward.cross(up);
         let up_length = up.length();
         // Parallel within rounding: the cross product is tiny relative to |up|.
@@ -54,15 +56,26 @@ impl Camera {
         }
         let right = right.normalize();
         let up = right.cross(forward).normalize();
-        Ok(Camera { position, forward, right, up, half_width })
+        Ok(Camera { position, forward, right, up, half_width, between_pixel_centres })
+    }
+
+    /// Half-width of the image plane between the image edges at this resolution.
+    #[inline]
+    pub fn edge_half_width(&self, width: u32) -> f32 {
+        if self.between_pixel_centres && width > 1 {
+            self.half_width * width as f32 / (width - 1) as f32
+        } else {
+            self.half_width
+        }
     }
 
     /// The ray through the continuous image position (x, y) in pixels, (0, 0) being the top-left
     /// corner of the image: pixel (i, j)'s centre is (i + 0.5, j + 0.5).
     #[inline]
     pub fn ray(&self, x: f32, y: f32, width: u32, height: u32) -> Ray {
-        let half_height = self.half_width * height as f32 / width as f32;
-        let sx = (2.0 * x / width as f32 - 1.0) * self.half_width;
+        let half_width = self.edge_half_width(width);
+        let half_height = half_width * height as f32 / width as f32;
+        let sx = (2.0 * x / width as f32 - 1.0) * half_width;
         let sy = (1.0 - 2.0 * y / height as f32) * half_height;
         let direction = (self.forward + self.right * sx + self.up * sy).normalize();
         Ray::new(self.position, direction)
@@ -101,12 +114,15 @@ mod tests {
 
     #[test]
     fn nff_angle_is_between_outer_pixel_centres() {
-        let c = Camera::look_at_nff(Vec3::ZERO, -Vec3::Z, Vec3::Y, 90.0, 11).unwrap();
+        let c = Camera::look_at_nff(Vec3::ZERO, -Vec3::Z, Vec3::Y, 90.0).unwrap();
         // Centre of column 0 is at x = 0.5.
         let d = c.ray(0.5, 5.5, 11, 11).direction;
         assert!((d.x / -d.z + 1.0).abs() < 1e-6, "{d}");
         let d = c.ray(10.5, 10.5, 11, 11).direction;
         assert!((d.x / -d.z - 1.0).abs() < 1e-6 && (d.y / -d.z + 1.0).abs() < 1e-6);
+        // At another resolution the angle still spans the outer pixel centres.
+        let d = c.ray(0.5, 0.5, 513, 513).direction;
+        assert!((d.x / -d.z + 1.0).abs() < 1e-6 && (d.y / -d.z - 1.0).abs() < 1e-6, "{d}");
     }
 
     #[test]

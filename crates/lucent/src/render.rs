@@ -109,7 +109,7 @@ pub fn render(scene: &Scene, accel: &Accel, settings: &Settings, progress: Optio
     }
     let report = RenderReport {
         rays,
-        primitives: scene.shapes.len() as u64,
+        primitives: accel.len() as u64,
         bvh_nodes: accel.bvh.nodes.len() as u64,
         threads: threads as u64,
         width,
@@ -164,12 +164,17 @@ fn render_tile(
     (pixels, first_hits, stats)
 }
 
-/// Reads, builds and renders in one call; fills in every timing.
+/// Builds the acceleration structure and renders; fills in the build and render timings.
 pub fn build_and_render(scene: &Scene, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
+    render_scene(scene.clone(), settings, progress)
+}
+
+/// As [`build_and_render`], moving the scene's geometry into the BVH instead of copying it.
+pub fn render_scene(mut scene: Scene, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
     let start = Instant::now();
-    let accel = Accel::build(&scene.shapes);
+    let accel = Accel::from_shapes(std::mem::take(&mut scene.shapes));
     let build_seconds = start.elapsed().as_secs_f64();
-    let (film, mut report) = render(scene, &accel, settings, progress)?;
+    let (film, mut report) = render(&scene, &accel, settings, progress)?;
     report.build_seconds = build_seconds;
     Ok((film, report))
 }

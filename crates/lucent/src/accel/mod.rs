@@ -34,8 +34,36 @@ pub struct Accel {
     bounded: usize,
 }
 
+/// Reorders `items` so that `items[k]` becomes the old `items[source[k]]`, following the
+/// permutation's cycles (no second copy of the items).
+fn permute_in_place<T>(items: &mut [T], source: &[u32]) {
+    let mut done = vec![false; items.len()];
+    for start in 0..items.len() {
+        if done[start] {
+            continue;
+        }
+        // Walk the cycle: position k receives the item from source[k].
+        let mut k = start;
+        loop {
+            done[k] = true;
+            let from = source[k] as usize;
+            if from == start {
+                break;
+            }
+            items.swap(k, from);
+            k = from;
+        }
+    }
+}
+
 impl Accel {
+    /// Builds over a copy of the scene's shapes.
     pub fn build(scene_shapes: &[Shape]) -> Accel {
+        Accel::from_shapes(scene_shapes.to_vec())
+    }
+
+    /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
+    pub fn from_shapes(scene_shapes: Vec<Shape>) -> Accel {
         let (bounded, unbounded): (Vec<u32>, Vec<u32>) =
             (0..scene_shapes.len() as u32).partition(|&i| {
                 let s = &scene_shapes[i as usize];
@@ -45,7 +73,8 @@ impl Accel {
         let bvh = Bvh::build(&bounds);
         let mut scene_index: Vec<u32> = bvh.order.iter().map(|&k| bounded[k as usize]).collect();
         scene_index.extend_from_slice(&unbounded);
-        let shapes = scene_index.iter().map(|&i| scene_shapes[i as usize].clone()).collect();
+        let mut shapes = scene_shapes;
+        permute_in_place(&mut shapes, &scene_index);
         Accel { shapes, scene_index, bvh, bounded: bounded.len() }
     }
 
@@ -102,5 +131,26 @@ impl Accel {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permutation_in_place_matches_gather() {
+        let mut rng = crate::rng::Rng::new(4, 0);
+        for n in [0usize, 1, 2, 7, 100] {
+            let mut source: Vec<u32> = (0..n as u32).collect();
+            for i in (1..n).rev() {
+                source.swap(i, rng.next_u32() as usize % (i + 1));
+            }
+            let original: Vec<u32> = (0..n as u32).map(|i| i * 10).collect();
+            let expected: Vec<u32> = source.iter().map(|&s| original[s as usize]).collect();
+            let mut items = original.clone();
+            permute_in_place(&mut items, &source);
+            assert_eq!(items, expected);
+        }
     }
 }

@@ -56,7 +56,9 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     let raw = std::fs::read(path).map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
     if raw.starts_with(&[0x1f, 0x8b]) {
         use std::io::Read;
-        let mut out = Vec::with_capacity(raw.len() * 4);
+        // The gzip trailer holds the uncompressed size (mod 2^32): allocate once.
+        let hint = raw.len().checked_sub(4).map_or(0, |i| u32::from_le_bytes([raw[i], raw[i + 1], raw[i + 2], raw[i + 3]]) as usize);
+        let mut out = Vec::with_capacity(hint.max(raw.len()).min(1 << 32) + 1);
         flate2::read::MultiGzDecoder::new(&raw[..])
             .read_to_end(&mut out)
             .map_err(|e| LoadError::File { path: path.to_path_buf(), message: format!("corrupt gzip data: {e}") })?;

@@ -150,7 +150,21 @@ impl<'a> Parser<'a> {
     }
 
     fn number(&mut self, what: &str) -> Result<f32, LoadError> {
+        self.number_with(|| what.to_string())
+    }
+
+    /// `what` describes the number for messages; it is only called on an error.
+    #[inline]
+    fn number_with(&mut self, what: impl Fn() -> String) -> Result<f32, LoadError> {
         let token = self.lexer.next();
+        if let Some(t) = token {
+            if let Ok(v) = t.text.parse::<f32>() {
+                if v.is_finite() {
+                    return Ok(v);
+                }
+            }
+        }
+        let what = what();
         let Some(t) = token else {
             return Err(self.error(None, format!("expected a number ({what}), found the end of the file")));
         };
@@ -162,10 +176,15 @@ impl<'a> Parser<'a> {
     }
 
     fn vector(&mut self, what: &str) -> Result<Vec3, LoadError> {
+        self.vector_with(|| what.to_string())
+    }
+
+    #[inline]
+    fn vector_with(&mut self, what: impl Fn() -> String) -> Result<Vec3, LoadError> {
         Ok(Vec3::new(
-            self.number(&format!("{what} x"))?,
-            self.number(&format!("{what} y"))?,
-            self.number(&format!("{what} z"))?,
+            self.number_with(|| format!("{} x", what()))?,
+            self.number_with(|| format!("{} y", what()))?,
+            self.number_with(|| format!("{} z", what()))?,
         ))
     }
 
@@ -196,6 +215,26 @@ impl<'a> Parser<'a> {
             }
             self.warn(line, format!("{extra} extra field(s) after the {entity} ignored"));
         }
+    }
+}
+
+/// The scene's primitive arrays, filled while parsing (moved into the scene, never copied).
+#[derive(Default)]
+struct Shapes {
+    shapes: Vec<Shape>,
+    materials: Vec<u32>,
+    ids: Vec<u32>,
+}
+
+impl Shapes {
+    fn push(&mut self, shape: Shape, material: u32, id: u32) {
+        self.shapes.push(shape);
+        self.materials.push(material);
+        self.ids.push(id);
+    }
+
+    fn len(&self) -> usize {
+        self.shapes.len()
     }
 }
 
@@ -232,7 +271,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
     let mut lights: Vec<(Vec3, Option<Vec3>)> = Vec::new();
     let mut materials = vec![Material::default()];
     let mut current_material = 0u32;
-    let mut shapes: Vec<(Shape, u32, u32)> = Vec::new();
+    let mut shapes = Shapes::default();
     let mut primitive_number = 0u32;
 
     while let Some(token) = p.lexer.next() {
@@ -277,7 +316,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                 if radius == 0.0 {
                     p.warn(token.line, "sphere of radius 0 skipped".into());
                 } else {
-                    shapes.push((Shape::Sphere(Sphere::new(center, radius)), current_material, primitive_number));
+                    shapes.push(Shape::Sphere(Sphere::new(center, radius)), current_material, primitive_number);
                 }
                 primitive_number += 1;
                 p.finish_line("sphere");
@@ -291,7 +330,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                     p.warn(token.line, "cone radii of mixed sign: both are used by magnitude, seen from outside".into());
                 }
                 match Cone::new(base, base_radius, apex, apex_radius) {
-                    Some(cone) => shapes.push((Shape::Cone(cone), current_material, primitive_number)),
+                    Some(cone) => shapes.push(Shape::Cone(cone), current_material, primitive_number),
                     None => p.warn(token.line, "degenerate cone (zero length or both radii 0) skipped".into()),
                 }
                 primitive_number += 1;
@@ -307,10 +346,9 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                 let mut vertices = Vec::with_capacity(count);
                 let mut normals = Vec::with_capacity(if patch { count } else { 0 });
                 for i in 0..count {
-                    let what = format!("vertex {} of {count}", i + 1);
-                    vertices.push(p.vector(&what)?);
+                    vertices.push(p.vector_with(|| format!("vertex {} of {count}", i + 1))?);
                     if patch {
-                        normals.push(p.vector(&format!("normal of {what}"))?);
+                        normals.push(p.vector_with(|| format!("normal of vertex {} of {count}", i + 1))?);
                     }
                     p.finish_line("vertex");
                 }
@@ -329,7 +367,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
     let Some(view) = view else {
         return Err(file_error("no view: an NFF scene needs a 'v' entity (from, at, up, angle, hither, resolution)".into()));
     };
-    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle, view.width)
+    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle)
         .map_err(|e| p.error_at(view.line, 1, format!("invalid view: {e}")))?;
     let mut scene = Scene::new(camera, view.width, view.height);
     scene.background = background;
@@ -340,10 +378,9 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
         .map(|(position, color)| Light::Point { position, color: color.unwrap_or(Vec3::splat(intensity)) })
         .collect();
     scene.materials = materials;
-    scene.shapes.reserve(shapes.len());
-    for (shape, material, id) in shapes {
-        scene.add_shape(shape, material, id);
-    }
+    scene.shapes = shapes.shapes;
+    scene.shape_material = shapes.materials;
+    scene.shape_id = shapes.ids;
     Ok(Loaded { scene, warnings: p.warnings })
 }
 
@@ -410,7 +447,7 @@ fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
 
 fn add_polygon(
     p: &mut Parser,
-    shapes: &mut Vec<(Shape, u32, u32)>,
+    shapes: &mut Shapes,
     line: usize,
     vertices: Vec<Vec3>,
     normals: Vec<Vec3>,
@@ -423,7 +460,7 @@ fn add_polygon(
                 if normals.len() == 3 {
                     t = t.with_normals([normals[0], normals[1], normals[2]]);
                 }
-                shapes.push((Shape::Triangle(t), material, id));
+                shapes.push(Shape::Triangle(t), material, id);
             }
             None => p.warn(line, "degenerate triangle (no area) skipped".into()),
         }
@@ -434,7 +471,7 @@ fn add_polygon(
         let before = shapes.len();
         for i in 1..vertices.len() - 1 {
             if let Some(t) = Triangle::new(vertices[0], vertices[i], vertices[i + 1]) {
-                shapes.push((Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]])), material, id));
+                shapes.push(Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]])), material, id);
             }
         }
         if shapes.len() == before {
@@ -443,7 +480,7 @@ fn add_polygon(
         return;
     }
     match Polygon::new(vertices) {
-        Some(polygon) => shapes.push((Shape::Polygon(Box::new(polygon)), material, id)),
+        Some(polygon) => shapes.push(Shape::Polygon(Box::new(polygon)), material, id),
         None => p.warn(line, "degenerate polygon (no area) skipped".into()),
     }
 }

@@ -174,3 +174,13 @@ mod tests {
         assert!(solve_quadratic(0.0, 0.0, 1.0).is_none());
     }
 }
+
+#[cfg(test)]
+mod size_tests {
+    #[test]
+    fn shape_stays_small() {
+        // Large variants are boxed so the enum stays compact in the contiguous array.
+        assert!(std::mem::size_of::<super::Shape>() <= 56, "{}", std::mem::size_of::<super::Shape>());
+        assert_eq!(std::mem::size_of::<crate::accel::Hit>(), 16);
+    }
+}
