@@ -2,8 +2,10 @@
 //! primitives (infinite planes) tested separately so they cannot ruin the hierarchy.
 
 pub mod bvh;
+pub mod bvh4;
 
 pub use bvh::Bvh;
+pub use bvh4::Bvh4;
 
 use crate::geometry::Ray;
 use crate::shape::{LocalHit, Shape};
@@ -30,7 +32,7 @@ pub struct Accel {
     pub shapes: Vec<Shape>,
     /// For each entry of `shapes`, its index in the scene (file order).
     pub scene_index: Vec<u32>,
-    pub bvh: Bvh,
+    pub bvh: Bvh4,
     bounded: usize,
 }
 
@@ -70,7 +72,10 @@ impl Accel {
                 s.is_bounded() && s.bounds().is_finite()
             });
         let bounds: Vec<_> = bounded.iter().map(|&i| scene_shapes[i as usize].bounds()).collect();
-        let bvh = Bvh::build(&bounds);
+        let binary = Bvh::build(&bounds);
+        drop(bounds);
+        let bvh = Bvh4::from_binary(&binary);
+        drop(binary);
         let mut scene_index: Vec<u32> = bvh.order.iter().map(|&k| bounded[k as usize]).collect();
         scene_index.extend_from_slice(&unbounded);
         let mut shapes = scene_shapes;

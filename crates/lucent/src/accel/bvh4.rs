@@ -1,0 +1,320 @@
+//! Four-wide BVH: the binary SAH tree collapsed so each node holds up to four children, whose
+//! boxes are tested against a ray at once with SSE (baseline on x86_64; a scalar path elsewhere).
+//! Nodes are flat, 128 bytes (two cache lines), boxes stored axis by axis.
+
+use super::bvh::Bvh;
+use crate::geometry::{Aabb, Ray};
+use crate::stats::RayStats;
+
+/// `count[i]` is 0 for an inner child (then `child[i]` is a node index), the number of items of a
+/// leaf child (then `child[i]` is its first item), and `child[i] == EMPTY` for an unused slot,
+/// whose box is NaN so that it is never hit.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct Node4 {
+    pub min: [[f32; 4]; 3],
+    pub max: [[f32; 4]; 3],
+    pub child: [u32; 4],
+    pub count: [u32; 4],
+}
+
+pub const EMPTY: u32 = u32::MAX;
+const STACK: usize = 96;
+
+impl Node4 {
+    const BLANK: Node4 = Node4 { min: [[f32::NAN; 4]; 3], max: [[f32::NAN; 4]; 3], child: [EMPTY; 4], count: [0; 4] };
+
+    fn set_box(&mut self, i: usize, b: Aabb) {
+        for axis in 0..3 {
+            self.min[axis][i] = b.min[axis];
+            self.max[axis][i] = b.max[axis];
+        }
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Bvh4 {
+    pub nodes: Vec<Node4>,
+    /// Item order, as in the binary tree it was collapsed from.
+    pub order: Vec<u32>,
+    /// A root that is itself one leaf (few items): (first, count).
+    root_leaf: Option<(u32, u32)>,
+}
+
+/// Per-ray constants of the slab test, broadcast for four boxes.
+struct RayBoxes {
+    origin: [f32; 3],
+    inverse: [f32; 3],
+}
+
+impl Bvh4 {
+    pub fn from_binary(binary: &Bvh) -> Bvh4 {
+        let mut out = Bvh4 { nodes: Vec::with_capacity(binary.nodes.len() / 2 + 1), order: binary.order.clone(), root_leaf: None };
+        if binary.nodes.is_empty() {
+            return out;
+        }
+        let root = &binary.nodes[0];
+        if root.count > 0 {
+            // Wrap a lone leaf in one node so traversal has a single shape.
+            let mut node = Node4::BLANK;
+            node.set_box(0, Aabb::new(root.min, root.max));
+            node.child[0] = root.first;
+            node.count[0] = root.count;
+            out.nodes.push(node);
+            out.root_leaf = Some((root.first, root.count));
+            return out;
+        }
+        out.nodes.push(Node4::BLANK);
+        collapse(binary, 0, 0, &mut out.nodes);
+        out
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Boxes of the four children hit within (t_min, t_max): a bit mask and the entry distances.
+    #[inline(always)]
+    fn hit4(node: &Node4, ray: &RayBoxes, t_min: f32, t_max: f32) -> (u32, [f32; 4]) {
+        #[cfg(target_arch = "x86_64")]
+        unsafe {
+            // SAFETY: SSE and SSE2 are part of the x86_64 baseline; loads are from aligned arrays.
+            use std::arch::x86_64::*;
+            let mut near = _mm_set1_ps(t_min);
+            let mut far = _mm_set1_ps(t_max);
+            for axis in 0..3 {
+                let o = _mm_set1_ps(ray.origin[axis]);
+                let inv = _mm_set1_ps(ray.inverse[axis]);
+                let t0 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(node.min[axis].as_ptr()), o), inv);
+                let t1 = _mm_mul_ps(_mm_sub_ps(_mm_loadu_ps(node.max[axis].as_ptr()), o), inv);
+                // The NaN of an empty slot is the second operand, so it propagates to the compare.
+                near = _mm_max_ps(near, _mm_min_ps(t0, t1));
+                far = _mm_min_ps(far, _mm_max_ps(t0, t1));
+            }
+            let mask = _mm_movemask_ps(_mm_cmple_ps(near, far)) as u32;
+            let mut distances = [0.0f32; 4];
+            _mm_storeu_ps(distances.as_mut_ptr(), near);
+            (mask, distances)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let mut mask = 0;
+            let mut distances = [0.0f32; 4];
+            for i in 0..4 {
+                let mut near = t_min;
+                let mut far = t_max;
+                for axis in 0..3 {
+                    let t0 = (node.min[axis][i] - ray.origin[axis]) * ray.inverse[axis];
+                    let t1 = (node.max[axis][i] - ray.origin[axis]) * ray.inverse[axis];
+                    near = near.max(t0.min(t1));
+                    far = far.min(t0.max(t1));
+                }
+                if near <= far && !node.min[0][i].is_nan() {
+                    mask |= 1 << i;
+                }
+                distances[i] = near;
+            }
+            (mask, distances)
+        }
+    }
+
+    /// Closest hit; see [`Bvh::closest`] for the contract of `test`.
+    #[inline]
+    pub fn closest<T, F>(&self, ray: &mut Ray, stats: &mut RayStats, mut test: F) -> Option<(u32, T)>
+    where
+        F: FnMut(u32, &Ray) -> Option<(f32, T)>,
+    {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
+        let mut best = None;
+        let mut stack = [(0u32, 0.0f32); STACK];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let (index, entry) = stack[top];
+            if entry > ray.t_max {
+                continue;
+            }
+            stats.bvh_nodes_visited += 1;
+            let node = &self.nodes[index as usize];
+            let (mut mask, distances) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
+            // Order the hit children near to far (at most four: insertion sort).
+            let mut order = [0usize; 4];
+            let mut n = 0;
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let mut k = n;
+                while k > 0 && distances[order[k - 1]] > distances[i] {
+                    order[k] = order[k - 1];
+                    k -= 1;
+                }
+                order[k] = i;
+                n += 1;
+            }
+            // Leaves now, near to far; inner children pushed far first so the nearest pops next.
+            for &i in &order[..n] {
+                let count = node.count[i];
+                if count > 0 && distances[i] <= ray.t_max {
+                    let first = node.child[i];
+                    for slot in first..first + count {
+                        stats.intersection_tests += 1;
+                        if let Some((t, payload)) = test(slot, ray) {
+                            stats.intersection_hits += 1;
+                            ray.t_max = t;
+                            best = Some((slot, payload));
+                        }
+                    }
+                }
+            }
+            for &i in order[..n].iter().rev() {
+                if node.count[i] == 0 && top < STACK {
+                    stack[top] = (node.child[i], distances[i]);
+                    top += 1;
+                }
+            }
+        }
+        best
+    }
+
+    /// Any hit (shadow rays): stops at the first item `test` accepts.
+    #[inline]
+    pub fn any<F>(&self, ray: &Ray, stats: &mut RayStats, mut test: F) -> bool
+    where
+        F: FnMut(u32, &Ray) -> bool,
+    {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
+        let mut stack = [0u32; STACK];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            stats.bvh_nodes_visited += 1;
+            let node = &self.nodes[stack[top] as usize];
+            let (mut mask, _) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let count = node.count[i];
+                if count > 0 {
+                    let first = node.child[i];
+                    for slot in first..first + count {
+                        stats.intersection_tests += 1;
+                        if test(slot, ray) {
+                            stats.intersection_hits += 1;
+                            return true;
+                        }
+                    }
+                } else if top < STACK {
+                    stack[top] = node.child[i];
+                    top += 1;
+                }
+            }
+        }
+        false
+    }
+}
+
+/// Fills `nodes[at]` from binary inner node `binary_index`, gathering up to four children by
+/// repeatedly opening the inner child of largest surface area.
+fn collapse(binary: &Bvh, binary_index: u32, at: usize, nodes: &mut Vec<Node4>) {
+    let b = &binary.nodes[binary_index as usize];
+    let mut children: Vec<u32> = vec![b.first, b.first + 1];
+    while children.len() < 4 {
+        let candidate = children
+            .iter()
+            .enumerate()
+            .filter(|(_, &c)| binary.nodes[c as usize].count == 0)
+            .max_by(|(_, &x), (_, &y)| {
+                let area = |c: u32| Aabb::new(binary.nodes[c as usize].min, binary.nodes[c as usize].max).half_area();
+                area(x).total_cmp(&area(y))
+            })
+            .map(|(k, _)| k);
+        let Some(k) = candidate else { break };
+        let c = children.swap_remove(k);
+        let n = &binary.nodes[c as usize];
+        children.push(n.first);
+        children.push(n.first + 1);
+    }
+    let mut node = Node4::BLANK;
+    let mut inner = Vec::new();
+    for (i, &c) in children.iter().enumerate() {
+        let n = &binary.nodes[c as usize];
+        node.set_box(i, Aabb::new(n.min, n.max));
+        if n.count > 0 {
+            node.child[i] = n.first;
+            node.count[i] = n.count;
+        } else {
+            let index = nodes.len();
+            nodes.push(Node4::BLANK);
+            node.child[i] = index as u32;
+            inner.push((c, index));
+        }
+    }
+    nodes[at] = node;
+    for (c, index) in inner {
+        collapse(binary, c, index, nodes);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::shape::testing::random_unit;
+    use crate::shape::{Shape, Sphere, Triangle};
+    use glam::Vec3;
+
+    fn shapes(n: usize, seed: u64) -> Vec<Shape> {
+        let mut rng = Rng::new(seed, 0);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0 - 10.0;
+        (0..n)
+            .filter_map(|i| {
+                let c = v();
+                if i % 2 == 0 {
+                    Some(Shape::Sphere(Sphere::new(c, 0.3)))
+                } else {
+                    // Flat, axis-aligned triangles: their boxes have zero thickness.
+                    let d = v() * 0.05;
+                    Triangle::new(c, c + Vec3::new(d.x, 0.0, 0.0), c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0)).map(Shape::Triangle)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn four_wide_matches_binary_and_brute_force() {
+        for n in [1usize, 3, 8, 9, 300, 3000] {
+            let shapes = shapes(n, n as u64);
+            let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
+            let binary = Bvh::build(&bounds);
+            let wide = Bvh4::from_binary(&binary);
+            let mut rng = Rng::new(99, n as u64);
+            let mut stats = RayStats::default();
+            for k in 0..2000 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
+                let mut d = random_unit(&mut rng);
+                if k % 7 == 0 {
+                    d = Vec3::new(d.x, d.y, 0.0).normalize(); // parallel to the flat boxes
+                }
+                let ray = Ray::new(o, d);
+                let brute = shapes
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, s)| s.intersect(&ray).map(|h| (i, h.t)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                let mut r = ray;
+                let got = wide
+                    .closest(&mut r, &mut stats, |slot, ray| shapes[wide.order[slot as usize] as usize].intersect(ray).map(|h| (h.t, ())))
+                    .map(|(slot, _)| (wide.order[slot as usize] as usize, r.t_max));
+                assert_eq!(got.map(|g| g.1), brute.map(|b| b.1), "n {n} ray {k}");
+                let any = wide.any(&ray, &mut stats, |slot, ray| shapes[wide.order[slot as usize] as usize].occluded(ray));
+                assert_eq!(any, brute.is_some());
+            }
+        }
+    }
+}

@@ -1,0 +1,60 @@
+//! Helpers shared by the integration tests (each test file includes this with `mod common;`).
+#![allow(dead_code)]
+
+use lucent::format::{self, Loaded};
+use lucent::Vec3;
+use std::path::{Path, PathBuf};
+
+/// `../shared/scenes/spd` beside the checkout, or None (with the skip message printed) when
+/// `../shared` is absent.
+pub fn spd_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/scenes/spd"));
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("skipping: ../shared not found (looked for {})", dir.display());
+        None
+    }
+}
+
+/// Loads `<spd>/<name>.nff`; panics with the loader's message on failure.
+pub fn load_spd(dir: &Path, name: &str) -> Loaded {
+    let path = dir.join(format!("{name}.nff"));
+    format::load(&path).unwrap_or_else(|e| panic!("loading {}: {e}", path.display()))
+}
+
+/// Parses NFF text given in the test.
+pub fn parse_nff(text: &str, name: &str) -> Loaded {
+    format::nff::parse(text.as_bytes(), Path::new(name)).unwrap_or_else(|e| panic!("parsing {name}: {e}"))
+}
+
+/// The 8-bit RGB bytes the PNG writer would store for these pixels.
+pub fn to_bytes(pixels: &[Vec3]) -> Vec<[u8; 3]> {
+    use lucent::image::to_byte;
+    pixels.iter().map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)]).collect()
+}
+
+/// Largest per-channel difference of two 8-bit pixels.
+pub fn channel_difference(a: [u8; 3], b: [u8; 3]) -> u8 {
+    (0..3).map(|i| a[i].abs_diff(b[i])).max().unwrap()
+}
+
+/// How many pixels differ by more than `tolerance` in some channel, and the largest difference.
+pub fn count_differing(a: &[[u8; 3]], b: &[[u8; 3]], tolerance: u8) -> (usize, u8) {
+    assert_eq!(a.len(), b.len(), "images of different sizes");
+    let mut count = 0;
+    let mut largest = 0;
+    for (&x, &y) in a.iter().zip(b) {
+        let d = channel_difference(x, y);
+        largest = largest.max(d);
+        if d > tolerance {
+            count += 1;
+        }
+    }
+    (count, largest)
+}
+
+/// Bit patterns of linear pixels, for exact comparisons (NaN-safe, -0 distinct from +0).
+pub fn pixel_bits(pixels: &[Vec3]) -> Vec<[u32; 3]> {
+    pixels.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).collect()
+}
