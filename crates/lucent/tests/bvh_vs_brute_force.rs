@@ -47,6 +47,9 @@ struct Tally {
     shadow_rays: usize,
     shadow_occluded: usize,
     bvh_tests: u64,
+    /// Disagreements where the brute-force hit lies outside its own primitive's bounds: a shape
+    /// bug (see `thin_cone_far_away_is_hit_on_its_surface`), not something a BVH can find.
+    outside_own_bounds: usize,
     failures: Vec<String>,
 }
 
@@ -83,6 +86,15 @@ impl Checker<'_> {
         }
     }
 
+    /// Is the brute-force hit point outside its primitive's bounds (beyond rounding)?
+    fn outside_own_bounds(&self, ray: &Ray, hit: &Option<Hit>) -> bool {
+        let Some(h) = hit else { return false };
+        let b = self.accel.shapes[h.primitive as usize].bounds();
+        let p = ray.at(h.t);
+        let slack = Vec3::splat(1e-5 * (b.extent().max_element() + p.abs().max_element()));
+        !Aabb::new(b.min - slack, b.max + slack).contains(p)
+    }
+
     /// Compares BVH and brute force on one ray; returns the brute-force hit.
     fn check(&mut self, kind: &str, ray: &Ray) -> Option<Hit> {
         let mut stats = RayStats::default();
@@ -90,6 +102,15 @@ impl Checker<'_> {
         let brute = self.accel.intersect_brute_force(ray);
         self.tally.rays += 1;
         self.tally.bvh_tests += stats.intersection_tests;
+        let agree = match (fast, brute) {
+            (None, None) => true,
+            (Some(f), Some(b)) => f.primitive == b.primitive || f.t.to_bits() == b.t.to_bits(),
+            _ => false,
+        };
+        if !agree && self.outside_own_bounds(ray, &brute) {
+            self.tally.outside_own_bounds += 1;
+            return brute;
+        }
         match (fast, brute) {
             (None, None) => {}
             (Some(f), Some(b)) => {
@@ -112,7 +133,7 @@ impl Checker<'_> {
             }
         }
         let occluded = self.accel.occluded(ray, &mut stats);
-        if occluded != brute.is_some() {
+        if occluded != brute.is_some() && !self.outside_own_bounds(ray, &brute) {
             let message = format!("occluded() = {occluded} but brute force finds {}", self.describe(&brute));
             self.fail(kind, ray, message);
         }

@@ -41,6 +41,32 @@ pub struct Bvh4 {
     root_leaf: Option<(u32, u32)>,
 }
 
+/// A traversal stack left uninitialised (zeroing it cost a memset per ray); only slots below
+/// `top`, always written before they are read, are accessed.
+struct Stack<T: Copy> {
+    slots: [std::mem::MaybeUninit<T>; STACK],
+}
+
+impl<T: Copy> Stack<T> {
+    #[inline(always)]
+    fn new(first: T) -> Self {
+        let mut s = Stack { slots: [std::mem::MaybeUninit::uninit(); STACK] };
+        s.slots[0] = std::mem::MaybeUninit::new(first);
+        s
+    }
+
+    #[inline(always)]
+    fn get(&self, i: usize) -> T {
+        // SAFETY: callers read only slots they wrote (i < top, every push writes its slot).
+        unsafe { self.slots[i].assume_init() }
+    }
+
+    #[inline(always)]
+    fn set(&mut self, i: usize, value: T) {
+        self.slots[i] = std::mem::MaybeUninit::new(value);
+    }
+}
+
 /// Per-ray constants of the slab test, broadcast for four boxes.
 struct RayBoxes {
     origin: [f32; 3],
@@ -129,11 +155,11 @@ impl Bvh4 {
         }
         let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
         let mut best = None;
-        let mut stack = [(0u32, 0.0f32); STACK];
+        let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
         let mut top = 1usize;
         while top > 0 {
             top -= 1;
-            let (index, entry) = stack[top];
+            let (index, entry) = stack.get(top);
             if entry > ray.t_max {
                 continue;
             }
@@ -171,7 +197,7 @@ impl Bvh4 {
             }
             for &i in order[..n].iter().rev() {
                 if node.count[i] == 0 && top < STACK {
-                    stack[top] = (node.child[i], distances[i]);
+                    stack.set(top, (node.child[i], distances[i]));
                     top += 1;
                 }
             }
@@ -189,12 +215,12 @@ impl Bvh4 {
             return false;
         }
         let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
-        let mut stack = [0u32; STACK];
+        let mut stack = Stack::<u32>::new(0);
         let mut top = 1usize;
         while top > 0 {
             top -= 1;
             stats.bvh_nodes_visited += 1;
-            let node = &self.nodes[stack[top] as usize];
+            let node = &self.nodes[stack.get(top) as usize];
             let (mut mask, _) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
             while mask != 0 {
                 let i = mask.trailing_zeros() as usize;
@@ -210,7 +236,7 @@ impl Bvh4 {
                         }
                     }
                 } else if top < STACK {
-                    stack[top] = node.child[i];
+                    stack.set(top, node.child[i]);
                     top += 1;
                 }
             }

@@ -57,11 +57,17 @@ impl Sphere {
         let mut normal = (ray.at(hit.t) - self.center).normalize_or(Vec3::Z);
         // Project onto the sphere: the error is then relative to the sphere, not to the ray origin.
         let point = self.center + normal * self.radius;
-        let uv = Vec2::new(0.5 + normal.y.atan2(normal.x) / (2.0 * PI), normal.z.clamp(-1.0, 1.0).acos() / PI);
+        let outward = normal;
         if self.inside_only {
             normal = -normal;
         }
-        Surface { point, geometric_normal: normal, shading_normal: normal, uv }
+        Surface { point, geometric_normal: normal, shading_normal: normal, uv: Self::uv(outward) }
+    }
+
+    /// Longitude and colatitude in [0, 1] of the outward unit normal.
+    #[inline]
+    fn uv(normal: Vec3) -> Vec2 {
+        Vec2::new(0.5 + normal.y.atan2(normal.x) / (2.0 * PI), normal.z.clamp(-1.0, 1.0).acos() / PI)
     }
 
     pub fn bounds(&self) -> Aabb {
