@@ -54,6 +54,12 @@ struct Tile {
 
 /// Renders `scene` with a prebuilt `accel`; fills in the ray statistics, sizes and render time.
 pub fn render(scene: &Scene, accel: &Accel, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
+    check(settings)?;
+    let pool = thread_pool(settings.threads)?;
+    render_in(&pool, scene, accel, settings, progress)
+}
+
+fn check(settings: &Settings) -> Result<(), RenderError> {
     let (width, height) = (settings.width, settings.height);
     if width == 0 || height == 0 || settings.spp == 0 || settings.max_depth == 0 {
         return Err(RenderError::Settings(format!(
@@ -61,10 +67,24 @@ pub fn render(scene: &Scene, accel: &Accel, settings: &Settings, progress: Optio
             settings.spp, settings.max_depth
         )));
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(settings.threads)
+    Ok(())
+}
+
+fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, RenderError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
         .build()
-        .map_err(|e| RenderError::Threads { threads: settings.threads, message: e.to_string() })?;
+        .map_err(|e| RenderError::Threads { threads, message: e.to_string() })
+}
+
+fn render_in(
+    pool: &rayon::ThreadPool,
+    scene: &Scene,
+    accel: &Accel,
+    settings: &Settings,
+    progress: Option<Progress>,
+) -> Result<(Film, RenderReport), RenderError> {
+    let (width, height) = (settings.width, settings.height);
     let threads = pool.current_num_threads();
     let integrator = Integrator::new(scene, accel, settings.max_depth);
     let tiles: Vec<Tile> = (0..height.div_ceil(TILE))
@@ -170,11 +190,14 @@ pub fn build_and_render(scene: &Scene, settings: &Settings, progress: Option<Pro
 }
 
 /// As [`build_and_render`], moving the scene's geometry into the BVH instead of copying it.
+/// The BVH is built on the render threads.
 pub fn render_scene(mut scene: Scene, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
+    check(settings)?;
+    let pool = thread_pool(settings.threads)?;
     let start = Instant::now();
-    let accel = Accel::from_shapes(std::mem::take(&mut scene.shapes));
+    let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
     let build_seconds = start.elapsed().as_secs_f64();
-    let (film, mut report) = render(&scene, &accel, settings, progress)?;
+    let (film, mut report) = render_in(&pool, &scene, &accel, settings, progress)?;
     report.build_seconds = build_seconds;
     Ok((film, report))
 }

@@ -4,7 +4,7 @@
 
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 /// A flat node: an inner node (count 0) has its two children at `first` and `first + 1`; a leaf
 /// holds `count` items starting at `first` in the item order.
@@ -37,29 +37,107 @@ const MAX_LEAF: usize = 8;
 const TRAVERSAL_COST: f32 = 1.0;
 const STACK: usize = 64;
 
-struct Builder<'a> {
-    bounds: &'a [Aabb],
-    centroids: Vec<Vec3>,
-    order: Vec<u32>,
-    nodes: Vec<Node>,
+/// Subtrees with more items than this are built in parallel (rayon::join).
+const PARALLEL_ITEMS: usize = 16 * 1024;
+
+/// An item during the build: its bounds and index, 32 bytes, partitioned in place so the binning
+/// passes read memory in order.
+#[derive(Clone, Copy)]
+#[repr(C)]
+struct Reference {
+    min: Vec3,
+    index: u32,
+    max: Vec3,
+    _pad: u32,
 }
+
+impl Reference {
+    #[inline(always)]
+    fn centroid(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    #[inline(always)]
+    fn simd(&self) -> (Vec3A, Vec3A) {
+        (Vec3A::from(self.min), Vec3A::from(self.max))
+    }
+}
+
+/// A box in SIMD registers, for the binning loops.
+#[derive(Clone, Copy)]
+struct BoxA {
+    min: Vec3A,
+    max: Vec3A,
+}
+
+impl BoxA {
+    const EMPTY: BoxA = BoxA { min: Vec3A::INFINITY, max: Vec3A::NEG_INFINITY };
+
+    #[inline(always)]
+    fn union(self, o: BoxA) -> BoxA {
+        BoxA { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+
+    #[inline(always)]
+    fn grow(self, p: Vec3A) -> BoxA {
+        BoxA { min: self.min.min(p), max: self.max.max(p) }
+    }
+
+    fn aabb(self) -> Aabb {
+        Aabb::new(self.min.into(), self.max.into())
+    }
+
+    #[inline(always)]
+    fn half_area(self) -> f32 {
+        let e = (self.max - self.min).max(Vec3A::ZERO);
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+}
+
+/// The bounds of a range of references and of their centroids.
+#[derive(Clone, Copy)]
+struct Extent {
+    bounds: BoxA,
+    centroids: BoxA,
+}
+
+impl Extent {
+    const EMPTY: Extent = Extent { bounds: BoxA::EMPTY, centroids: BoxA::EMPTY };
+
+    fn of(refs: &[Reference]) -> Extent {
+        let mut e = Extent::EMPTY;
+        for r in refs {
+            let (min, max) = r.simd();
+            e.bounds = e.bounds.union(BoxA { min, max });
+            e.centroids = e.centroids.grow((min + max) * 0.5);
+        }
+        e
+    }
+}
+
+const BLANK: Node = Node { min: Vec3::ZERO, first: 0, max: Vec3::ZERO, count: 0 };
 
 impl Bvh {
     /// Builds over items with the given (finite) bounds.
     pub fn build(bounds: &[Aabb]) -> Bvh {
-        if bounds.is_empty() {
+        Bvh::build_with(bounds.len(), |i| bounds[i])
+    }
+
+    /// Builds over `count` items whose bounds `bounds_of(i)` gives, without a bounds array.
+    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Bvh {
+        if count == 0 {
             return Bvh::default();
         }
-        let centroids = bounds.iter().map(|b| b.center()).collect();
-        let mut builder = Builder {
-            bounds,
-            centroids,
-            order: (0..bounds.len() as u32).collect(),
-            nodes: Vec::with_capacity(2 * bounds.len() / 2 + 1),
-        };
-        builder.nodes.push(Node { min: Vec3::ZERO, first: 0, max: Vec3::ZERO, count: 0 });
-        builder.build_node(0, 0, bounds.len(), 0);
-        Bvh { nodes: builder.nodes, order: builder.order }
+        let mut refs: Vec<Reference> = (0..count)
+            .map(|i| {
+                let b = bounds_of(i);
+                Reference { min: b.min, index: i as u32, max: b.max, _pad: 0 }
+            })
+            .collect();
+        let extent = Extent::of(&refs);
+        let nodes = build_parallel(&mut refs, extent, 0, 0);
+        let order = refs.iter().map(|r| r.index).collect();
+        Bvh { nodes, order }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -191,114 +269,138 @@ impl Bvh {
     }
 }
 
-impl Builder<'_> {
-    fn range_bounds(&self, start: usize, end: usize) -> (Aabb, Aabb) {
-        let mut bounds = Aabb::EMPTY;
-        let mut centroid_bounds = Aabb::EMPTY;
-        for &item in &self.order[start..end] {
-            bounds = bounds.union(self.bounds[item as usize]);
-            centroid_bounds = centroid_bounds.grow(self.centroids[item as usize]);
+/// Builds the subtree over `refs` (whose first item sits at `offset` in the final order); the
+/// returned nodes have the subtree's root at 0. Large halves are built in parallel and stitched.
+fn build_parallel(refs: &mut [Reference], extent: Extent, offset: usize, depth: usize) -> Vec<Node> {
+    if refs.len() < PARALLEL_ITEMS {
+        let mut nodes = Vec::with_capacity(refs.len() / 2 + 1);
+        nodes.push(BLANK);
+        build_into(refs, extent, offset, &mut nodes, 0, depth);
+        return nodes;
+    }
+    let bounds = extent.bounds.aabb();
+    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth) else {
+        return vec![Node { min: bounds.min, first: offset as u32, max: bounds.max, count: refs.len() as u32 }];
+    };
+    let (left, right) = refs.split_at_mut(mid);
+    let (a, b) = rayon::join(
+        || build_parallel(left, left_extent, offset, depth + 1),
+        || build_parallel(right, right_extent, offset + mid, depth + 1),
+    );
+    // Layout: root, a's root, b's root, then the rest of a, then the rest of b.
+    let shift = |node: Node, by: usize| if node.count == 0 { Node { first: node.first + by as u32, ..node } } else { node };
+    let shift_b = a.len() + 1;
+    let mut nodes = Vec::with_capacity(1 + a.len() + b.len());
+    nodes.push(Node { min: bounds.min, first: 1, max: bounds.max, count: 0 });
+    nodes.push(shift(a[0], 2));
+    nodes.push(shift(b[0], shift_b));
+    nodes.extend(a[1..].iter().map(|&n| shift(n, 2)));
+    nodes.extend(b[1..].iter().map(|&n| shift(n, shift_b)));
+    nodes
+}
+
+/// Sequential build of the subtree over `refs` into `nodes[index]` and new nodes after it.
+fn build_into(refs: &mut [Reference], extent: Extent, offset: usize, nodes: &mut Vec<Node>, index: usize, depth: usize) {
+    let bounds = extent.bounds.aabb();
+    nodes[index].min = bounds.min;
+    nodes[index].max = bounds.max;
+    match plan(refs, extent, depth) {
+        None => {
+            nodes[index].first = offset as u32;
+            nodes[index].count = refs.len() as u32;
         }
-        (bounds, centroid_bounds)
+        Some((mid, left_extent, right_extent)) => {
+            let first = nodes.len();
+            nodes.push(BLANK);
+            nodes.push(BLANK);
+            nodes[index].first = first as u32;
+            nodes[index].count = 0;
+            let (left, right) = refs.split_at_mut(mid);
+            build_into(left, left_extent, offset, nodes, first, depth + 1);
+            build_into(right, right_extent, offset + mid, nodes, first + 1, depth + 1);
+        }
+    }
+}
+
+/// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
+/// binned SAH over the widest centroid axis, a leaf where splitting does not pay and the items
+/// fit, a median split where they do not.
+fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, Extent, Extent)> {
+    let count = refs.len();
+    if count <= 1 || depth >= STACK - 4 {
+        return None;
+    }
+    let bounds = extent.bounds;
+    let size = Vec3::from((extent.centroids.max - extent.centroids.min).max(Vec3A::ZERO));
+    let axis = if size.x >= size.y && size.x >= size.z { 0 } else if size.y >= size.z { 1 } else { 2 };
+    let median = |refs: &mut [Reference]| {
+        refs.select_nth_unstable_by(count / 2, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
+        let (left, right) = refs.split_at(count / 2);
+        Some((count / 2, Extent::of(left), Extent::of(right)))
+    };
+    if !(size[axis] > 0.0) {
+        // All centroids coincide: split in the middle if the leaf would be too big.
+        return if count > MAX_LEAF { median(refs) } else { None };
     }
 
-    fn build_node(&mut self, index: usize, start: usize, end: usize, depth: usize) {
-        let (bounds, centroid_bounds) = self.range_bounds(start, end);
-        let count = end - start;
-        self.nodes[index].min = bounds.min;
-        self.nodes[index].max = bounds.max;
-        let make_leaf = |nodes: &mut Vec<Node>| {
-            nodes[index].first = start as u32;
-            nodes[index].count = count as u32;
-        };
-        if count <= 1 || depth >= STACK - 4 {
-            make_leaf(&mut self.nodes);
-            return;
-        }
-        let extent = centroid_bounds.extent();
-        let axis = if extent.x >= extent.y && extent.x >= extent.z { 0 } else if extent.y >= extent.z { 1 } else { 2 };
-        if !(extent[axis] > 0.0) {
-            // All centroids coincide: split in the middle if the leaf would be too big.
-            if count <= MAX_LEAF {
-                make_leaf(&mut self.nodes);
-                return;
-            }
-            let mid = start + count / 2;
-            self.split(index, start, mid, end, depth);
-            return;
-        }
-
-        // Binned SAH over the widest centroid axis.
-        let low = centroid_bounds.min[axis];
-        let scale = BINS as f32 / extent[axis];
-        let bin_of = |c: Vec3| (((c[axis] - low) * scale) as usize).min(BINS - 1);
-        let mut bin_bounds = [Aabb::EMPTY; BINS];
-        let mut bin_counts = [0usize; BINS];
-        for &item in &self.order[start..end] {
-            let b = bin_of(self.centroids[item as usize]);
-            bin_counts[b] += 1;
-            bin_bounds[b] = bin_bounds[b].union(self.bounds[item as usize]);
-        }
-        let mut right_area = [0.0f32; BINS];
-        let mut right_count = [0usize; BINS];
-        let (mut acc, mut n) = (Aabb::EMPTY, 0);
-        for b in (1..BINS).rev() {
-            acc = acc.union(bin_bounds[b]);
-            n += bin_counts[b];
-            right_area[b] = acc.half_area();
-            right_count[b] = n;
-        }
-        let (mut best_cost, mut best_split) = (f32::INFINITY, 0);
-        let (mut acc, mut n) = (Aabb::EMPTY, 0);
-        for b in 0..BINS - 1 {
-            acc = acc.union(bin_bounds[b]);
-            n += bin_counts[b];
-            if n == 0 || right_count[b + 1] == 0 {
-                continue;
-            }
-            let cost = acc.half_area() * n as f32 + right_area[b + 1] * right_count[b + 1] as f32;
-            if cost < best_cost {
-                best_cost = cost;
-                best_split = b + 1;
-            }
-        }
-        let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
-        let split_cost = TRAVERSAL_COST + best_cost / parent_area;
-        if best_cost.is_infinite() || (split_cost >= count as f32 && count <= MAX_LEAF) {
-            if count <= MAX_LEAF {
-                make_leaf(&mut self.nodes);
-                return;
-            }
-            let mid = start + count / 2;
-            self.order[start..end].select_nth_unstable_by(count / 2, |a, b| {
-                self.centroids[*a as usize][axis].total_cmp(&self.centroids[*b as usize][axis])
-            });
-            self.split(index, start, mid, end, depth);
-            return;
-        }
-        // Partition in place.
-        let (mut i, mut j) = (start, end);
-        while i < j {
-            if bin_of(self.centroids[self.order[i] as usize]) < best_split {
-                i += 1;
-            } else {
-                j -= 1;
-                self.order.swap(i, j);
-            }
-        }
-        self.split(index, start, i, end, depth);
+    let low = extent.centroids.min[axis];
+    let scale = BINS as f32 / size[axis];
+    let bin_of = |r: &Reference| (((r.centroid()[axis] - low) * scale) as usize).min(BINS - 1);
+    let mut bins = [Extent::EMPTY; BINS];
+    let mut bin_counts = [0usize; BINS];
+    for r in refs.iter() {
+        let (min, max) = r.simd();
+        let centroid = (min + max) * 0.5;
+        let b = (((centroid[axis] - low) * scale) as usize).min(BINS - 1);
+        bin_counts[b] += 1;
+        bins[b].bounds = bins[b].bounds.union(BoxA { min, max });
+        bins[b].centroids = bins[b].centroids.grow(centroid);
     }
-
-    fn split(&mut self, index: usize, start: usize, mid: usize, end: usize, depth: usize) {
-        let first = self.nodes.len();
-        let empty = Node { min: Vec3::ZERO, first: 0, max: Vec3::ZERO, count: 0 };
-        self.nodes.push(empty);
-        self.nodes.push(empty);
-        self.nodes[index].first = first as u32;
-        self.nodes[index].count = 0;
-        self.build_node(first, start, mid, depth + 1);
-        self.build_node(first + 1, mid, end, depth + 1);
+    let mut right_area = [0.0f32; BINS];
+    let mut right_count = [0usize; BINS];
+    let (mut acc, mut n) = (BoxA::EMPTY, 0);
+    for b in (1..BINS).rev() {
+        acc = acc.union(bins[b].bounds);
+        n += bin_counts[b];
+        right_area[b] = acc.half_area();
+        right_count[b] = n;
     }
+    let (mut best_cost, mut best_split) = (f32::INFINITY, 0);
+    let (mut acc, mut n) = (BoxA::EMPTY, 0);
+    for b in 0..BINS - 1 {
+        acc = acc.union(bins[b].bounds);
+        n += bin_counts[b];
+        if n == 0 || right_count[b + 1] == 0 {
+            continue;
+        }
+        let cost = acc.half_area() * n as f32 + right_area[b + 1] * right_count[b + 1] as f32;
+        if cost < best_cost {
+            best_cost = cost;
+            best_split = b + 1;
+        }
+    }
+    let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
+    let split_cost = TRAVERSAL_COST + best_cost / parent_area;
+    if best_cost.is_infinite() || (split_cost >= count as f32 && count <= MAX_LEAF) {
+        return if count <= MAX_LEAF { None } else { median(refs) };
+    }
+    // Partition in place; the halves' extents come from the bins.
+    let (mut i, mut j) = (0, count);
+    while i < j {
+        if bin_of(&refs[i]) < best_split {
+            i += 1;
+        } else {
+            j -= 1;
+            refs.swap(i, j);
+        }
+    }
+    let merge = |bins: &[Extent]| {
+        bins.iter().fold(Extent::EMPTY, |a, b| Extent {
+            bounds: a.bounds.union(b.bounds),
+            centroids: a.centroids.union(b.centroids),
+        })
+    };
+    Some((i, merge(&bins[..best_split]), merge(&bins[best_split..])))
 }
 
 #[cfg(test)]
@@ -321,8 +423,11 @@ mod tests {
     fn every_item_is_in_exactly_one_leaf_and_inside_its_bounds() {
         let spheres = random_spheres(1000, 1);
         let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
-        let bvh = Bvh::build(&bounds);
-        let mut seen = vec![0; spheres.len()];
+        check_tree(&Bvh::build(&bounds), &bounds);
+    }
+
+    fn check_tree(bvh: &Bvh, bounds: &[Aabb]) {
+        let mut seen = vec![0; bounds.len()];
         for node in &bvh.nodes {
             if node.count > 0 {
                 assert!(node.count as usize <= MAX_LEAF);
@@ -340,6 +445,17 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&n| n == 1));
+        // Every node is reachable from the root exactly once.
+        let mut reached = vec![0; bvh.nodes.len()];
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            reached[i] += 1;
+            if bvh.nodes[i].count == 0 {
+                stack.push(bvh.nodes[i].first as usize);
+                stack.push(bvh.nodes[i].first as usize + 1);
+            }
+        }
+        assert!(reached.iter().all(|&n| n == 1));
     }
 
     #[test]
@@ -378,6 +494,26 @@ mod tests {
         }
         assert!(hits > 100);
         assert!(stats.intersection_tests < 2000 * 2000 / 10, "the BVH culls");
+    }
+
+    #[test]
+    fn parallel_build_equals_sequential_build() {
+        let spheres = random_spheres(3 * PARALLEL_ITEMS, 4);
+        let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
+        let parallel = Bvh::build(&bounds);
+        let mut refs: Vec<Reference> = bounds
+            .iter()
+            .enumerate()
+            .map(|(i, b)| Reference { min: b.min, index: i as u32, max: b.max, _pad: 0 })
+            .collect();
+        let mut nodes = vec![BLANK];
+        let extent = Extent::of(&refs);
+        build_into(&mut refs, extent, 0, &mut nodes, 0, 0);
+        let order: Vec<u32> = refs.iter().map(|r| r.index).collect();
+        check_tree(&parallel, &bounds);
+        assert_eq!(parallel.order, order);
+        assert_eq!(parallel.nodes.len(), nodes.len());
+        assert!((parallel.sah_cost() - Bvh { nodes, order }.sah_cost()).abs() < 1e-3);
     }
 
     #[test]

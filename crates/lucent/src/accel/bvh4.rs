@@ -74,8 +74,10 @@ struct RayBoxes {
 }
 
 impl Bvh4 {
-    pub fn from_binary(binary: &Bvh) -> Bvh4 {
-        let mut out = Bvh4 { nodes: Vec::with_capacity(binary.nodes.len() / 2 + 1), order: binary.order.clone(), root_leaf: None };
+    pub fn from_binary(mut binary: Bvh) -> Bvh4 {
+        let order = std::mem::take(&mut binary.order);
+        let binary = &binary;
+        let mut out = Bvh4 { nodes: Vec::with_capacity(binary.nodes.len() / 2 + 1), order, root_leaf: None };
         if binary.nodes.is_empty() {
             return out;
         }
@@ -318,7 +320,7 @@ mod tests {
             let shapes = shapes(n, n as u64);
             let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
             let binary = Bvh::build(&bounds);
-            let wide = Bvh4::from_binary(&binary);
+            let wide = Bvh4::from_binary(binary);
             let mut rng = Rng::new(99, n as u64);
             let mut stats = RayStats::default();
             for k in 0..2000 {

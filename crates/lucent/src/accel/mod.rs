@@ -71,11 +71,8 @@ impl Accel {
                 let s = &scene_shapes[i as usize];
                 s.is_bounded() && s.bounds().is_finite()
             });
-        let bounds: Vec<_> = bounded.iter().map(|&i| scene_shapes[i as usize].bounds()).collect();
-        let binary = Bvh::build(&bounds);
-        drop(bounds);
-        let bvh = Bvh4::from_binary(&binary);
-        drop(binary);
+        let binary = Bvh::build_with(bounded.len(), |k| scene_shapes[bounded[k] as usize].bounds());
+        let bvh = Bvh4::from_binary(binary);
         let mut scene_index: Vec<u32> = bvh.order.iter().map(|&k| bounded[k as usize]).collect();
         scene_index.extend_from_slice(&unbounded);
         let mut shapes = scene_shapes;

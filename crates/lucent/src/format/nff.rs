@@ -119,8 +119,6 @@ struct Parser<'a> {
     lexer: Lexer<'a>,
     path: &'a Path,
     warnings: Vec<Warning>,
-    /// Where the end of input is, for "expected X, found end of file".
-    end: (usize, usize),
 }
 
 impl<'a> Parser<'a> {
@@ -134,7 +132,13 @@ impl<'a> Parser<'a> {
     fn error(&self, token: Option<Token>, message: String) -> LoadError {
         match token {
             Some(t) => self.error_at(t.line, t.column, message),
-            None => self.error_at(self.end.0, self.end.1, message),
+            None => {
+                // The end of the input, found only when reporting it.
+                let text = self.lexer.text;
+                let line = text.bytes().filter(|&b| b == b'\n').count() + 1;
+                let column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
+                self.error_at(line, column, message)
+            }
         }
     }
 
@@ -258,9 +262,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
         file_error(format!("not a text file (invalid UTF-8 at byte {}): expected an NFF scene", e.valid_up_to()))
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let last_line = text.split('\n').count();
-    let end_column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
-    let mut p = Parser { lexer: Lexer::new(text), path, warnings: Vec::new(), end: (last_line, end_column) };
+    let mut p = Parser { lexer: Lexer::new(text), path, warnings: Vec::new() };
     if p.lexer.peek().is_none() {
         return Err(file_error("empty file: expected an NFF scene (a 'v' view, lights and objects)".into()));
     }
