@@ -51,6 +51,21 @@ pub struct Loaded {
     pub warnings: Vec<Warning>,
 }
 
+/// Opens a file for reading, decompressing gzip (recognised by its magic bytes) on the fly.
+pub fn open(path: &Path) -> Result<Box<dyn std::io::Read + Send>, LoadError> {
+    use std::io::{BufRead, BufReader};
+    let file = std::fs::File::open(path).map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
+    if file.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(LoadError::File { path: path.to_path_buf(), message: "is a directory, expected a scene file".into() });
+    }
+    let mut reader = BufReader::with_capacity(1 << 20, file);
+    let magic = reader.fill_buf().map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
+    if magic.starts_with(&[0x1f, 0x8b]) {
+        return Ok(Box::new(flate2::bufread::MultiGzDecoder::new(reader)));
+    }
+    Ok(Box::new(reader))
+}
+
 /// Reads a whole file, decompressing gzip transparently.
 pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     let raw = std::fs::read(path).map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
@@ -79,8 +94,7 @@ fn io_message(e: &std::io::Error) -> String {
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if name.ends_with(".nff") || name.ends_with(".nff.gz") {
-        let data = read_file(path)?;
-        return nff::parse(&data, path);
+        return nff::parse_stream(open(path)?, path);
     }
     Err(LoadError::File { path: path.to_path_buf(), message: "unknown scene format: expected a .nff or .nff.gz file".into() })
 }

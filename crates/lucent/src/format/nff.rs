@@ -38,9 +38,22 @@ struct Token<'a> {
     column: usize,
 }
 
-/// A streaming tokenizer: whitespace-separated words with their line and column, no allocation.
+/// The first token of the chunk after this one (chunks end just before an entity line), so that
+/// an entity cut short by the chunk's end reports what really follows it.
+#[derive(Clone, Debug)]
+struct Tail {
+    token: String,
+    line: usize,
+    line_text: String,
+}
+
+/// A tokenizer over one chunk: whitespace-separated words with their line and column, no
+/// allocation.
 struct Lexer<'a> {
     text: &'a str,
+    /// The line number of the chunk's first line.
+    first_line: usize,
+    tail: Option<&'a Tail>,
     position: usize,
     line: usize,
     line_start: usize,
@@ -50,8 +63,8 @@ struct Lexer<'a> {
 }
 
 impl<'a> Lexer<'a> {
-    fn new(text: &'a str) -> Self {
-        Lexer { text, position: 0, line: 1, line_start: 0, peeked: None, last_line: 0 }
+    fn new(text: &'a str, first_line: usize, tail: Option<&'a Tail>) -> Self {
+        Lexer { text, first_line, tail, position: 0, line: first_line, line_start: 0, peeked: None, last_line: 0 }
     }
 
     fn scan(&mut self) -> Option<Token<'a>> {
@@ -111,7 +124,12 @@ impl<'a> Lexer<'a> {
     }
 
     fn line_text(&self, line: usize) -> &'a str {
-        self.text.lines().nth(line.saturating_sub(1)).unwrap_or("").trim_end_matches('\r')
+        if let Some(tail) = self.tail {
+            if line == tail.line {
+                return &tail.line_text;
+            }
+        }
+        self.text.lines().nth(line.saturating_sub(self.first_line)).unwrap_or("").trim_end_matches('\r')
     }
 }
 
@@ -132,13 +150,24 @@ impl<'a> Parser<'a> {
     fn error(&self, token: Option<Token>, message: String) -> LoadError {
         match token {
             Some(t) => self.error_at(t.line, t.column, message),
-            None => {
-                // The end of the input, found only when reporting it.
-                let text = self.lexer.text;
-                let line = text.bytes().filter(|&b| b == b'\n').count() + 1;
-                let column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
-                self.error_at(line, column, message)
-            }
+            None => match self.lexer.tail {
+                Some(tail) => self.error_at(tail.line, 1, message),
+                None => {
+                    // The end of the input, found only when reporting it.
+                    let text = self.lexer.text;
+                    let line = self.lexer.first_line + text.bytes().filter(|&b| b == b'\n').count();
+                    let column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
+                    self.error_at(line, column, message)
+                }
+            },
+        }
+    }
+
+    /// What was found where a token was expected and none was left in the chunk.
+    fn found_at_end(&self) -> String {
+        match self.lexer.tail {
+            Some(tail) => format!("'{}'", tail.token),
+            None => "the end of the file".into(),
         }
     }
 
@@ -146,10 +175,10 @@ impl<'a> Parser<'a> {
         self.warnings.push(Warning { path: self.path.to_path_buf(), line, message });
     }
 
-    fn found(token: Option<Token>) -> String {
+    fn found(&self, token: Option<Token>) -> String {
         match token {
             Some(t) => format!("'{}'", t.text),
-            None => "the end of the file".into(),
+            None => self.found_at_end(),
         }
     }
 
@@ -170,7 +199,7 @@ impl<'a> Parser<'a> {
         }
         let what = what();
         let Some(t) = token else {
-            return Err(self.error(None, format!("expected a number ({what}), found the end of the file")));
+            return Err(self.error(None, format!("expected a number ({what}), found {}", self.found_at_end())));
         };
         match t.text.parse::<f32>() {
             Ok(v) if v.is_finite() => Ok(v),
@@ -195,7 +224,7 @@ impl<'a> Parser<'a> {
     fn integer(&mut self, what: &str, min: u64, max: u64) -> Result<u64, LoadError> {
         let token = self.lexer.next();
         let Some(t) = token else {
-            return Err(self.error(None, format!("expected a whole number ({what}), found the end of the file")));
+            return Err(self.error(None, format!("expected a whole number ({what}), found {}", self.found_at_end())));
         };
         let value = t.text.parse::<u64>().ok().or_else(|| {
             // Accept "512.0" as 512 but not "512.5".
@@ -252,40 +281,185 @@ struct View {
     line: usize,
 }
 
-/// Parses NFF text. `path` names the file in messages.
+/// Everything read so far; chunks are parsed into it in file order.
+struct State {
+    view: Option<View>,
+    background: Vec3,
+    /// Lights whose colour was not given get the protocol intensity once their number is known.
+    lights: Vec<(Vec3, Option<Vec3>)>,
+    materials: Vec<Material>,
+    current_material: u32,
+    shapes: Shapes,
+    primitive_number: u32,
+    warnings: Vec<Warning>,
+    any_token: bool,
+}
+
+impl State {
+    fn new() -> State {
+        State {
+            view: None,
+            background: Vec3::ZERO,
+            lights: Vec::new(),
+            materials: vec![Material::default()],
+            current_material: 0,
+            shapes: Shapes::default(),
+            primitive_number: 0,
+            warnings: Vec::new(),
+            any_token: false,
+        }
+    }
+}
+
+fn file_error(path: &Path, message: String) -> LoadError {
+    LoadError::File { path: path.to_path_buf(), message }
+}
+
+/// Checks a chunk is text: no NUL bytes, valid UTF-8.
+fn text_of<'a>(data: &'a [u8], path: &Path, offset: usize) -> Result<&'a str, LoadError> {
+    if let Some(position) = data.iter().position(|&b| b == 0) {
+        return Err(file_error(path, format!("not a text file (binary data at byte {}): expected an NFF scene", offset + position)));
+    }
+    std::str::from_utf8(data).map_err(|e| {
+        file_error(path, format!("not a text file (invalid UTF-8 at byte {}): expected an NFF scene", offset + e.valid_up_to()))
+    })
+}
+
+const BYTE_ORDER_MARK: &[u8] = b"\xef\xbb\xbf";
+
+/// Parses NFF text held in memory. `path` names the file in messages.
 pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
-    let file_error = |message: String| LoadError::File { path: path.to_path_buf(), message };
-    if let Some(position) = data.iter().take(1 << 16).position(|&b| b == 0) {
-        return Err(file_error(format!("not a text file (binary data at byte {position}): expected an NFF scene")));
-    }
-    let text = std::str::from_utf8(data).map_err(|e| {
-        file_error(format!("not a text file (invalid UTF-8 at byte {}): expected an NFF scene", e.valid_up_to()))
-    })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut p = Parser { lexer: Lexer::new(text), path, warnings: Vec::new() };
-    if p.lexer.peek().is_none() {
-        return Err(file_error("empty file: expected an NFF scene (a 'v' view, lights and objects)".into()));
-    }
+    let data = data.strip_prefix(BYTE_ORDER_MARK).unwrap_or(data);
+    let text = text_of(data, path, 0)?;
+    let mut state = State::new();
+    parse_chunk(text, 1, None, path, &mut state)?;
+    finish(state, path)
+}
 
-    let mut view: Option<View> = None;
-    let mut background = Vec3::ZERO;
-    // Lights whose colour was not given get the protocol intensity once their number is known.
-    let mut lights: Vec<(Vec3, Option<Vec3>)> = Vec::new();
-    let mut materials = vec![Material::default()];
-    let mut current_material = 0u32;
-    let mut shapes = Shapes::default();
-    let mut primitive_number = 0u32;
+/// Bytes read from the input at a time; each chunk is cut before the last entity line in it.
+const CHUNK_BYTES: usize = 4 << 20;
 
+/// One piece of the input that ends just before an entity line (or at the end of the input).
+struct Chunk {
+    data: Vec<u8>,
+    offset: usize,
+    first_line: usize,
+    tail: Option<Tail>,
+}
+
+/// Parses NFF from a reader. A second thread reads (and decompresses) the input in chunks while
+/// this one parses them, so the whole text is never held in memory at once.
+pub fn parse_stream(reader: impl std::io::Read + Send, path: &Path) -> Result<Loaded, LoadError> {
+    parse_stream_in_chunks(reader, path, CHUNK_BYTES)
+}
+
+fn parse_stream_in_chunks(reader: impl std::io::Read + Send, path: &Path, chunk_bytes: usize) -> Result<Loaded, LoadError> {
+    let (sender, receiver) = std::sync::mpsc::sync_channel::<Result<Chunk, std::io::Error>>(2);
+    std::thread::scope(|scope| {
+        scope.spawn(move || read_chunks(reader, sender, chunk_bytes));
+        let mut state = State::new();
+        // Returning early drops the receiver, which stops the reader thread.
+        for chunk in receiver {
+            let chunk = chunk.map_err(|e| file_error(path, format!("read error: {e}")))?;
+            let data = if chunk.offset == 0 { chunk.data.strip_prefix(BYTE_ORDER_MARK).unwrap_or(&chunk.data) } else { &chunk.data };
+            let text = text_of(data, path, chunk.offset)?;
+            parse_chunk(text, chunk.first_line, chunk.tail.as_ref(), path, &mut state)?;
+        }
+        finish(state, path)
+    })
+}
+
+/// Is the line starting here an entity line that a chunk may begin with?
+fn starts_entity(line: &[u8]) -> bool {
+    let word_end = line.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(line.len());
+    word_end < line.len() && matches!(&line[..word_end], b"p" | b"pp" | b"s" | b"c" | b"f" | b"l" | b"b")
+}
+
+fn read_chunks(mut reader: impl std::io::Read, sender: std::sync::mpsc::SyncSender<Result<Chunk, std::io::Error>>, chunk_bytes: usize) {
+    let mut buffer: Vec<u8> = Vec::with_capacity(chunk_bytes * 2);
+    let (mut offset, mut first_line) = (0usize, 1usize);
+    let mut finished = false;
+    while !finished {
+        // Read one more chunk's worth.
+        let target = buffer.len() + chunk_bytes;
+        while buffer.len() < target {
+            let start = buffer.len();
+            buffer.resize(target, 0);
+            match reader.read(&mut buffer[start..]) {
+                Ok(0) => {
+                    buffer.truncate(start);
+                    finished = true;
+                    break;
+                }
+                Ok(n) => buffer.truncate(start + n),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => buffer.truncate(start),
+                Err(e) => {
+                    let _ = sender.send(Err(e));
+                    return;
+                }
+            }
+        }
+        // Cut before the last entity line, searching back from the end; keep the rest.
+        let cut = if finished {
+            Some(buffer.len())
+        } else {
+            // Only complete lines count: the line a chunk's tail starts must be whole.
+            let mut end = buffer.iter().rposition(|&b| b == b'\n').unwrap_or(0);
+            let mut cut = None;
+            while let Some(newline) = buffer[..end].iter().rposition(|&b| b == b'\n') {
+                if starts_entity(&buffer[newline + 1..]) {
+                    cut = Some(newline + 1);
+                    break;
+                }
+                end = newline;
+            }
+            cut
+        };
+        let Some(cut) = cut else {
+            continue; // no entity line yet: read more before cutting
+        };
+        let rest = buffer.split_off(cut);
+        let lines = buffer.iter().filter(|&&b| b == b'\n').count();
+        let tail = (!rest.is_empty()).then(|| {
+            let line_end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
+            let line_text = String::from_utf8_lossy(&rest[..line_end]).trim_end_matches('\r').to_string();
+            let token = line_text.split_ascii_whitespace().next().unwrap_or("").to_string();
+            Tail { token, line: first_line + lines, line_text }
+        });
+        let mut data = std::mem::replace(&mut buffer, rest);
+        buffer.reserve(chunk_bytes);
+        data.shrink_to_fit();
+        let size = data.len();
+        if data.is_empty() && finished && offset > 0 {
+            break;
+        }
+        if sender.send(Ok(Chunk { data, offset, first_line, tail })).is_err() {
+            return; // the parser stopped at an error
+        }
+        offset += size;
+        first_line += lines;
+    }
+}
+
+fn parse_chunk(text: &str, first_line: usize, tail: Option<&Tail>, path: &Path, state: &mut State) -> Result<(), LoadError> {
+    let mut p = Parser { lexer: Lexer::new(text, first_line, tail), path, warnings: Vec::new() };
+    let result = parse_entities(&mut p, state);
+    state.warnings.append(&mut p.warnings);
+    result
+}
+
+fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
     while let Some(token) = p.lexer.next() {
+        state.any_token = true;
         match token.text {
             "v" => {
-                if view.is_some() {
+                if state.view.is_some() {
                     p.warn(token.line, "a second view replaces the first".into());
                 }
-                view = Some(parse_view(&mut p, token)?);
+                state.view = Some(parse_view(p, token)?);
             }
             "b" => {
-                background = Vec3::new(p.number("background red")?, p.number("background green")?, p.number("background blue")?);
+                state.background = Vec3::new(p.number("background red")?, p.number("background green")?, p.number("background blue")?);
                 p.finish_line("background");
             }
             "l" => {
@@ -295,7 +469,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                 } else {
                     None
                 };
-                lights.push((position, color));
+                state.lights.push((position, color));
                 p.finish_line("light");
             }
             "f" => {
@@ -308,8 +482,8 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                 if t > 0.0 && ior <= 0.0 {
                     p.warn(token.line, format!("index of refraction {ior} is not positive; using 1"));
                 }
-                materials.push(Material::from_nff(color, kd, ks, shine, t, ior));
-                current_material = (materials.len() - 1) as u32;
+                state.materials.push(Material::from_nff(color, kd, ks, shine, t, ior));
+                state.current_material = (state.materials.len() - 1) as u32;
                 p.finish_line("fill");
             }
             "s" => {
@@ -318,9 +492,9 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                 if radius == 0.0 {
                     p.warn(token.line, "sphere of radius 0 skipped".into());
                 } else {
-                    shapes.push(Shape::Sphere(Sphere::new(center, radius)), current_material, primitive_number);
+                    state.shapes.push(Shape::Sphere(Sphere::new(center, radius)), state.current_material, state.primitive_number);
                 }
-                primitive_number += 1;
+                state.primitive_number += 1;
                 p.finish_line("sphere");
             }
             "c" => {
@@ -332,10 +506,10 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                     p.warn(token.line, "cone radii of mixed sign: both are used by magnitude, seen from outside".into());
                 }
                 match Cone::new(base, base_radius, apex, apex_radius) {
-                    Some(cone) => shapes.push(Shape::Cone(cone), current_material, primitive_number),
+                    Some(cone) => state.shapes.push(Shape::Cone(cone), state.current_material, state.primitive_number),
                     None => p.warn(token.line, "degenerate cone (zero length or both radii 0) skipped".into()),
                 }
-                primitive_number += 1;
+                state.primitive_number += 1;
                 p.finish_line("cone");
             }
             "p" | "pp" => {
@@ -354,8 +528,8 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
                     }
                     p.finish_line("vertex");
                 }
-                add_polygon(&mut p, &mut shapes, token.line, vertices, normals, current_material, primitive_number);
-                primitive_number += 1;
+                add_polygon(p, &mut state.shapes, token.line, vertices, normals, state.current_material, state.primitive_number);
+                state.primitive_number += 1;
             }
             other => {
                 return Err(p.error(
@@ -366,24 +540,35 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
         }
     }
 
-    let Some(view) = view else {
-        return Err(file_error("no view: an NFF scene needs a 'v' entity (from, at, up, angle, hither, resolution)".into()));
+    Ok(())
+}
+
+/// The scene from everything read.
+fn finish(state: State, path: &Path) -> Result<Loaded, LoadError> {
+    if !state.any_token {
+        return Err(file_error(path, "empty file: expected an NFF scene (a 'v' view, lights and objects)".into()));
+    }
+    let Some(view) = state.view else {
+        return Err(file_error(path, "no view: an NFF scene needs a 'v' entity (from, at, up, angle, hither, resolution)".into()));
     };
-    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle)
-        .map_err(|e| p.error_at(view.line, 1, format!("invalid view: {e}")))?;
+    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle).map_err(|e| LoadError::At {
+        location: Location { path: path.to_path_buf(), line: view.line, column: 1, text: "v".into() },
+        message: format!("invalid view: {e}"),
+    })?;
     let mut scene = Scene::new(camera, view.width, view.height);
-    scene.background = background;
-    let intensity = spd_intensity(lights.len());
+    scene.background = state.background;
+    let intensity = spd_intensity(state.lights.len());
     scene.ambient = Vec3::splat(intensity);
-    scene.lights = lights
+    scene.lights = state
+        .lights
         .into_iter()
         .map(|(position, color)| Light::Point { position, color: color.unwrap_or(Vec3::splat(intensity)) })
         .collect();
-    scene.materials = materials;
-    scene.shapes = shapes.shapes;
-    scene.shape_material = shapes.materials;
-    scene.shape_id = shapes.ids;
-    Ok(Loaded { scene, warnings: p.warnings })
+    scene.materials = state.materials;
+    scene.shapes = state.shapes.shapes;
+    scene.shape_material = state.shapes.materials;
+    scene.shape_id = state.shapes.ids;
+    Ok(Loaded { scene, warnings: state.warnings })
 }
 
 fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
@@ -440,7 +625,7 @@ fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
         .collect();
     if !missing.is_empty() {
         let next = p.lexer.peek();
-        return Err(p.error(next.or(Some(v)), format!("incomplete view: expected {} (found {})", missing.join(", "), Parser::found(next))));
+        return Err(p.error(next.or(Some(v)), format!("incomplete view: expected {} (found {})", missing.join(", "), p.found(next))));
     }
     let (from, at, up) = (from.unwrap_or_default(), at.unwrap_or_default(), up.unwrap_or_default());
     let (width, height) = resolution.unwrap_or((1, 1));
@@ -579,6 +764,36 @@ mod tests {
         assert!(e.contains("incomplete view: expected up (found 's')"), "{e}");
         let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 200\nresolution 10 10\n");
         assert!(e.contains("test.nff:5:7: the view angle must be between 0 and 180"), "{e}");
+    }
+
+    fn summary(l: &Loaded) -> (Vec<String>, Vec<u32>, Vec<u32>, usize, Vec<Warning>) {
+        let s = &l.scene;
+        (s.shapes.iter().map(|x| format!("{x:?}")).collect(), s.shape_material.clone(), s.shape_id.clone(), s.lights.len(), l.warnings.clone())
+    }
+
+    #[test]
+    fn chunked_stream_equals_whole_text_for_every_chunk_size() {
+        let text = format!(
+            "b 0 0 0\n{VIEW}l 1 2 3\nf 1 0 0 1 0 1 0 1\ns 0 0 0 1 extra\nc 0 0 0 1\n0 1 0 1\np 4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n\
+             f 0 1 0 1 0 1 0 1\npp 3\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\ns 5 5 5 1\n"
+        );
+        let whole = parse_str(&text).unwrap();
+        for chunk_bytes in [1usize, 2, 7, 16, 33, 100, 10_000] {
+            let streamed = parse_stream_in_chunks(text.as_bytes(), Path::new("test.nff"), chunk_bytes).unwrap();
+            assert_eq!(summary(&streamed), summary(&whole), "chunks of {chunk_bytes}");
+        }
+    }
+
+    #[test]
+    fn errors_across_a_chunk_boundary_name_what_follows() {
+        // The polygon lacks a vertex; the chunk ends before the sphere line.
+        let text = format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n");
+        let whole = match parse_str(&text) { Err(e) => e.to_string(), Ok(_) => panic!() };
+        for chunk_bytes in [1usize, 5, 64] {
+            let e = match parse_stream_in_chunks(text.as_bytes(), Path::new("test.nff"), chunk_bytes) { Err(e) => e.to_string(), Ok(_) => panic!() };
+            assert_eq!(e, whole, "chunks of {chunk_bytes}");
+        }
+        assert!(whole.contains("test.nff:12:1: expected a number (vertex 4 of 4 x), found 's'"), "{whole}");
     }
 
     #[test]
