@@ -15,6 +15,69 @@ pub struct Polygon {
     points: Vec<Vec2>,
     pub vertices: Vec<Vec3>,
     bounds: Aabb,
+    /// For polygons with many vertices, the edges grouped by horizontal band.
+    bands: Option<Bands>,
+}
+
+/// Polygons with more vertices than this get a band index for the inside test.
+const BANDED_VERTICES: usize = 12;
+
+/// The edges of a polygon grouped into horizontal bands of its 2-D projection: the crossing test
+/// for a point need only look at the edges whose y-range meets the point's band. (The test is
+/// the same; the index just skips edges that cannot cross the point's horizontal line.)
+#[derive(Clone, Debug)]
+struct Bands {
+    low: f32,
+    scale: f32,
+    count: usize,
+    /// Band k's edges are `edges[offsets[k]..offsets[k + 1]]`; edge i runs from point i - 1 to i.
+    offsets: Vec<u32>,
+    edges: Vec<u32>,
+}
+
+impl Bands {
+    fn new(points: &[Vec2]) -> Bands {
+        let count = points.len();
+        let (low, high) = points.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
+        let scale = if high > low { count as f32 / (high - low) } else { 0.0 };
+        let mut bands = Bands { low, scale, count, offsets: vec![0; count + 1], edges: Vec::new() };
+        let ranges: Vec<(usize, usize)> = (0..count)
+            .map(|i| {
+                let a = points[(i + count - 1) % count];
+                let b = points[i];
+                (bands.band(a.y.min(b.y)), bands.band(a.y.max(b.y)))
+            })
+            .collect();
+        // Count, then fill (a counting sort of edges into bands).
+        for &(first, last) in &ranges {
+            for k in first..=last {
+                bands.offsets[k + 1] += 1;
+            }
+        }
+        for k in 0..count {
+            bands.offsets[k + 1] += bands.offsets[k];
+        }
+        let mut fill = bands.offsets.clone();
+        bands.edges = vec![0; bands.offsets[count] as usize];
+        for (i, &(first, last)) in ranges.iter().enumerate() {
+            for k in first..=last {
+                bands.edges[fill[k] as usize] = i as u32;
+                fill[k] += 1;
+            }
+        }
+        bands
+    }
+
+    /// The band of height y, clamped; monotonic in y, so an edge's bands cover its y-range.
+    #[inline]
+    fn band(&self, y: f32) -> usize {
+        let k = (y - self.low) * self.scale;
+        if k > 0.0 {
+            (k as usize).min(self.count - 1)
+        } else {
+            0
+        }
+    }
 }
 
 /// Newell's method: the polygon's area-weighted normal from all its vertices (robust to repeated
@@ -51,13 +114,34 @@ impl Polygon {
         } else {
             (0, 1)
         };
-        let points = vertices.iter().map(|v| Vec2::new(v[axes.0], v[axes.1])).collect();
-        Some(Polygon { normal, distance: normal.dot(centroid), axes, points, vertices, bounds })
+        let points: Vec<Vec2> = vertices.iter().map(|v| Vec2::new(v[axes.0], v[axes.1])).collect();
+        let bands = (points.len() > BANDED_VERTICES).then(|| Bands::new(&points));
+        Some(Polygon { normal, distance: normal.dot(centroid), axes, points, vertices, bounds, bands })
     }
 
     /// Crossing-number test of the point (x, y) in the projected polygon.
     #[inline]
     fn contains(&self, x: f32, y: f32) -> bool {
+        let Some(bands) = &self.bands else { return self.contains_all_edges(x, y) };
+        let k = bands.band(y);
+        let n = self.points.len();
+        let mut inside = false;
+        for &edge in &bands.edges[bands.offsets[k] as usize..bands.offsets[k + 1] as usize] {
+            let current = self.points[edge as usize];
+            let previous = self.points[(edge as usize + n - 1) % n];
+            if (current.y > y) != (previous.y > y) {
+                let crossing = current.x + (y - current.y) * (previous.x - current.x) / (previous.y - current.y);
+                if x < crossing {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
+    /// The crossing test over every edge.
+    #[inline]
+    fn contains_all_edges(&self, x: f32, y: f32) -> bool {
         let mut inside = false;
         let mut previous = self.points[self.points.len() - 1];
         for &current in &self.points {
@@ -138,6 +222,34 @@ mod tests {
         assert!(p.intersect(&down(0.5, 2.0)).is_some(), "left arm");
         assert!(p.intersect(&down(2.5, 2.0)).is_some(), "right arm");
         assert!(p.intersect(&down(1.5, 0.5)).is_some(), "base");
+    }
+
+    #[test]
+    fn banded_test_agrees_with_the_full_edge_loop_on_a_gear() {
+        // A 144-vertex gear outline (concave), like the SPD gears' faces.
+        let mut rng = Rng::new(8, 0);
+        let n = 144;
+        let vertices: Vec<Vec3> = (0..n)
+            .map(|i| {
+                let a = i as f32 / n as f32 * std::f32::consts::TAU;
+                let r = if (i / 2) % 2 == 0 { 1.0 } else { 0.8 };
+                Vec3::new(r * a.cos(), 0.3, r * a.sin())
+            })
+            .collect();
+        let p = Polygon::new(vertices).unwrap();
+        assert!(p.bands.is_some());
+        let mut inside = 0;
+        for _ in 0..20000 {
+            let q = random_in_box(&mut rng, Vec3::splat(-1.1), Vec3::splat(1.1));
+            let (x, y) = (q[p.axes.0], q[p.axes.1]);
+            assert_eq!(p.contains(x, y), p.contains_all_edges(x, y), "at {x} {y}");
+            inside += p.contains(x, y) as usize;
+        }
+        assert!(inside > 5000, "{inside}");
+        // Points exactly on vertex heights, where band edges meet.
+        for v in &p.points {
+            assert_eq!(p.contains(v.x * 0.5, v.y), p.contains_all_edges(v.x * 0.5, v.y));
+        }
     }
 
     #[test]
