@@ -1,6 +1,7 @@
 //! Scene file readers. [`load`] picks the reader from the file name (`.nff`, `.nff.gz`).
 
 pub mod nff;
+pub mod number;
 
 use crate::scene::Scene;
 use std::fmt;

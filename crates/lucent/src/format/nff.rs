@@ -31,6 +31,24 @@ pub const MAX_RESOLUTION: u32 = 65_536;
 pub const MAX_PIXELS: u64 = 1 << 30;
 const MAX_POLYGON_VERTICES: usize = 1 << 20;
 
+const WORD: u8 = 0;
+const BLANK: u8 = 1;
+const NEWLINE: u8 = 2;
+const COMMENT: u8 = 3;
+
+/// Byte classes for the tokenizer.
+static CLASS: [u8; 256] = {
+    let mut class = [WORD; 256];
+    class[b' ' as usize] = BLANK;
+    class[b'\t' as usize] = BLANK;
+    class[b'\r' as usize] = BLANK;
+    class[0x0b] = BLANK;
+    class[0x0c] = BLANK;
+    class[b'\n' as usize] = NEWLINE;
+    class[b'#' as usize] = COMMENT;
+    class
+};
+
 #[derive(Clone, Copy, Debug)]
 struct Token<'a> {
     text: &'a str,
@@ -69,32 +87,40 @@ impl<'a> Lexer<'a> {
 
     fn scan(&mut self) -> Option<Token<'a>> {
         let bytes = self.text.as_bytes();
+        let mut i = self.position;
         loop {
-            while self.position < bytes.len() {
-                match bytes[self.position] {
-                    b'\n' => {
-                        self.position += 1;
+            // Skip blanks and line ends.
+            while let Some(&b) = bytes.get(i) {
+                match CLASS[b as usize] {
+                    BLANK => i += 1,
+                    NEWLINE => {
+                        i += 1;
                         self.line += 1;
-                        self.line_start = self.position;
+                        self.line_start = i;
                     }
-                    b' ' | b'\t' | b'\r' | b'\x0c' | b'\x0b' => self.position += 1,
                     _ => break,
                 }
             }
-            if self.position >= bytes.len() {
+            if i >= bytes.len() {
+                self.position = i;
                 return None;
             }
-            if bytes[self.position] == b'#' {
-                while self.position < bytes.len() && bytes[self.position] != b'\n' {
-                    self.position += 1;
+            if bytes[i] == b'#' {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
                 }
                 continue;
             }
-            let start = self.position;
-            while self.position < bytes.len() && !matches!(bytes[self.position], b' ' | b'\t' | b'\r' | b'\n' | b'#' | b'\x0c' | b'\x0b') {
-                self.position += 1;
+            let start = i;
+            while let Some(&b) = bytes.get(i) {
+                if CLASS[b as usize] != WORD {
+                    break;
+                }
+                i += 1;
             }
-            return Some(Token { text: &self.text[start..self.position], line: self.line, column: start - self.line_start + 1 });
+            self.position = i;
+            // Token boundaries are ASCII bytes, so the slice is valid UTF-8.
+            return Some(Token { text: &self.text[start..i], line: self.line, column: start - self.line_start + 1 });
         }
     }
 
@@ -191,7 +217,7 @@ impl<'a> Parser<'a> {
     fn number_with(&mut self, what: impl Fn() -> String) -> Result<f32, LoadError> {
         let token = self.lexer.next();
         if let Some(t) = token {
-            if let Ok(v) = t.text.parse::<f32>() {
+            if let Some(v) = super::number::parse_f32(t.text) {
                 if v.is_finite() {
                     return Ok(v);
                 }
