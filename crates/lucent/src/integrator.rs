@@ -30,6 +30,17 @@ impl FirstHit {
     pub const BACKGROUND: FirstHit = FirstHit { depth: f32::INFINITY, normal: Vec3::ZERO, albedo: Vec3::ZERO, id: -1.0 };
 }
 
+/// Per-tile tracing state: the statistics and the shadow cache. The cache holds, for each light
+/// and for eye-ray hits versus deeper hits, the primitive that last blocked a shadow ray; it is
+/// tested first, since neighbouring shadow rays are usually blocked by the same object. Starting
+/// empty in every tile keeps the counts independent of scheduling.
+pub struct Context {
+    pub stats: RayStats,
+    shadow_cache: Vec<u32>,
+}
+
+const NO_OCCLUDER: u32 = u32::MAX;
+
 pub struct Integrator<'a> {
     pub scene: &'a Scene,
     pub accel: &'a Accel,
@@ -71,10 +82,36 @@ impl<'a> Integrator<'a> {
         Integrator { scene, accel, material, max_depth }
     }
 
+    /// A fresh tracing context (one per tile).
+    pub fn context(&self) -> Context {
+        Context { stats: RayStats::default(), shadow_cache: vec![NO_OCCLUDER; 2 * self.scene.lights.len()] }
+    }
+
     /// Radiance along an eye ray.
-    pub fn eye(&self, ray: &Ray, stats: &mut RayStats) -> Vec3 {
-        stats.eye_rays += 1;
-        self.trace(ray, 1, RayKind::Eye, stats)
+    pub fn eye(&self, ray: &Ray, context: &mut Context) -> Vec3 {
+        context.stats.eye_rays += 1;
+        self.trace(ray, 1, RayKind::Eye, context)
+    }
+
+    /// Is the shadow ray toward light `light` blocked? Tries the cached occluder first.
+    #[inline]
+    fn shadowed(&self, shadow: &Ray, light: usize, depth: u32, context: &mut Context) -> bool {
+        let key = 2 * light + (depth > 1) as usize;
+        let cached = context.shadow_cache[key];
+        if cached != NO_OCCLUDER {
+            context.stats.intersection_tests += 1;
+            if self.accel.shapes[cached as usize].occluded(shadow) {
+                context.stats.intersection_hits += 1;
+                return true;
+            }
+        }
+        match self.accel.occluder(shadow, &mut context.stats) {
+            Some(slot) => {
+                context.shadow_cache[key] = slot;
+                true
+            }
+            None => false,
+        }
     }
 
     /// AOV values for the eye ray (not counted in the statistics).
@@ -97,18 +134,18 @@ impl<'a> Integrator<'a> {
         }
     }
 
-    fn trace(&self, ray: &Ray, depth: u32, kind: RayKind, stats: &mut RayStats) -> Vec3 {
-        let Some(hit) = self.accel.intersect(ray, stats) else {
+    fn trace(&self, ray: &Ray, depth: u32, kind: RayKind, context: &mut Context) -> Vec3 {
+        let Some(hit) = self.accel.intersect(ray, &mut context.stats) else {
             return self.scene.background;
         };
         if kind == RayKind::Eye {
-            stats.eye_hits += 1;
+            context.stats.eye_hits += 1;
         }
         let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
-        self.shade(ray, &hit, &surface, depth, stats)
+        self.shade(ray, &hit, &surface, depth, context)
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, surface: &Surface, depth: u32, stats: &mut RayStats) -> Vec3 {
+    fn shade(&self, ray: &Ray, hit: &Hit, surface: &Surface, depth: u32, context: &mut Context) -> Vec3 {
         let material = self.material[hit.primitive as usize];
         let d = ray.direction;
         let entering = surface.geometric_normal.dot(d) < 0.0;
@@ -122,16 +159,16 @@ impl<'a> Integrator<'a> {
         let diffuse = material.color * material.diffuse;
         let mut color = self.scene.ambient * diffuse;
 
-        for light in &self.scene.lights {
+        for (light_index, light) in self.scene.lights.iter().enumerate() {
             let Some((to_light, distance, intensity)) = light.illuminate(point) else { continue };
             let cosine = shading.dot(to_light);
             if cosine <= 0.0 {
                 continue; // the normal faces away: no shadow ray (protocol rule 10)
             }
-            stats.shadow_rays += 1;
+            context.stats.shadow_rays += 1;
             let origin = offset_origin(point, geometric, to_light, scale);
             let shadow = Ray::with_range(origin, to_light, 0.0, distance * (1.0 - 1e-5));
-            if self.accel.occluded(&shadow, stats) {
+            if self.shadowed(&shadow, light_index, depth, context) {
                 continue;
             }
             let mut contribution = diffuse * cosine;
@@ -152,15 +189,15 @@ impl<'a> Integrator<'a> {
             let eta = if entering { 1.0 / material.ior } else { material.ior };
             match refract(d, shading, eta) {
                 Some(direction) => {
-                    stats.refraction_rays += 1;
+                    context.stats.refraction_rays += 1;
                     let origin = offset_origin(point, geometric, direction, scale);
                     let refracted = Ray::new(origin, direction);
-                    color += material.transmission * self.trace(&refracted, depth + 1, RayKind::Refraction, stats);
+                    color += material.transmission * self.trace(&refracted, depth + 1, RayKind::Refraction, context);
                 }
                 None => reflection_weight += material.transmission,
             }
         }
-        stats.reflection_rays += 1;
+        context.stats.reflection_rays += 1;
         let mut direction = reflect(d, shading);
         if direction.dot(geometric) <= 0.0 {
             // An interpolated normal can send the mirror ray into the surface; use the true one.
@@ -168,7 +205,7 @@ impl<'a> Integrator<'a> {
         }
         let origin = offset_origin(point, geometric, direction, scale);
         let reflected = Ray::new(origin, direction);
-        let incoming = self.trace(&reflected, depth + 1, RayKind::Reflection, stats);
+        let incoming = self.trace(&reflected, depth + 1, RayKind::Reflection, context);
         color + reflection_weight * incoming
     }
 }

@@ -152,26 +152,26 @@ fn render_tile(
     let count = ((tile.x1 - tile.x0) * (tile.y1 - tile.y0)) as usize;
     let mut pixels = Vec::with_capacity(count);
     let mut first_hits = Vec::with_capacity(if settings.aovs.any() { count } else { 0 });
-    let mut stats = RayStats::default();
+    let mut context = integrator.context();
     let inverse_spp = 1.0 / settings.spp as f32;
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
             let mut sum = Vec3::ZERO;
             if settings.spp == 1 {
                 let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
-                sum = integrator.eye(&ray, &mut stats);
+                sum = integrator.eye(&ray, &mut context);
             } else {
                 let pixel = y as u64 * width as u64 + x as u64;
                 for sample in 0..settings.spp {
                     let mut rng = Rng::for_sample(pixel, sample, settings.seed);
                     let (jx, jy) = (rng.next_f32(), rng.next_f32());
                     let ray = scene.camera.ray(x as f32 + jx, y as f32 + jy, width, height);
-                    sum += integrator.eye(&ray, &mut stats);
+                    sum += integrator.eye(&ray, &mut context);
                 }
                 sum *= inverse_spp;
             }
             if !sum.is_finite() {
-                stats.nonfinite_pixels += 1;
+                context.stats.nonfinite_pixels += 1;
                 sum = Vec3::ZERO;
             }
             pixels.push(sum);
@@ -181,7 +181,7 @@ fn render_tile(
             }
         }
     }
-    (pixels, first_hits, stats)
+    (pixels, first_hits, context.stats)
 }
 
 /// Builds the acceleration structure and renders; fills in the build and render timings.

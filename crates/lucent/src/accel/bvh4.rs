@@ -209,12 +209,21 @@ impl Bvh4 {
 
     /// Any hit (shadow rays): stops at the first item `test` accepts.
     #[inline]
-    pub fn any<F>(&self, ray: &Ray, stats: &mut RayStats, mut test: F) -> bool
+    pub fn any<F>(&self, ray: &Ray, stats: &mut RayStats, test: F) -> bool
+    where
+        F: FnMut(u32, &Ray) -> bool,
+    {
+        self.first_accepted(ray, stats, test).is_some()
+    }
+
+    /// The first item (a position in `order`) that `test` accepts, in traversal order.
+    #[inline]
+    pub fn first_accepted<F>(&self, ray: &Ray, stats: &mut RayStats, mut test: F) -> Option<u32>
     where
         F: FnMut(u32, &Ray) -> bool,
     {
         if self.nodes.is_empty() {
-            return false;
+            return None;
         }
         let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
         let mut stack = Stack::<u32>::new(0);
@@ -234,7 +243,7 @@ impl Bvh4 {
                         stats.intersection_tests += 1;
                         if test(slot, ray) {
                             stats.intersection_hits += 1;
-                            return true;
+                            return Some(slot);
                         }
                     }
                 } else if top < STACK {
@@ -243,7 +252,7 @@ impl Bvh4 {
                 }
             }
         }
-        false
+        None
     }
 }
 

@@ -111,15 +111,21 @@ impl Accel {
     /// Is anything hit within the ray's range?
     #[inline]
     pub fn occluded(&self, ray: &Ray, stats: &mut RayStats) -> bool {
+        self.occluder(ray, stats).is_some()
+    }
+
+    /// Some primitive hit within the ray's range (not necessarily the closest).
+    #[inline]
+    pub fn occluder(&self, ray: &Ray, stats: &mut RayStats) -> Option<u32> {
         for slot in self.bounded..self.shapes.len() {
             stats.intersection_tests += 1;
             if self.shapes[slot].occluded(ray) {
                 stats.intersection_hits += 1;
-                return true;
+                return Some(slot as u32);
             }
         }
         let shapes = &self.shapes;
-        self.bvh.any(ray, stats, |slot, ray| shapes[slot as usize].occluded(ray))
+        self.bvh.first_accepted(ray, stats, |slot, ray| shapes[slot as usize].occluded(ray))
     }
 
     /// The reference: test every primitive and keep the nearest hit. Used by tests as the oracle.

@@ -23,6 +23,7 @@ use crate::material::Material;
 use crate::scene::Scene;
 use crate::shape::{Cone, Polygon, Shape, Sphere, Triangle};
 use glam::Vec3;
+use std::io::Read;
 use std::path::Path;
 
 /// Larger images than this many pixels on a side are refused as absurd.
@@ -406,23 +407,13 @@ fn read_chunks(mut reader: impl std::io::Read, sender: std::sync::mpsc::SyncSend
     let (mut offset, mut first_line) = (0usize, 1usize);
     let mut finished = false;
     while !finished {
-        // Read one more chunk's worth.
-        let target = buffer.len() + chunk_bytes;
-        while buffer.len() < target {
-            let start = buffer.len();
-            buffer.resize(target, 0);
-            match reader.read(&mut buffer[start..]) {
-                Ok(0) => {
-                    buffer.truncate(start);
-                    finished = true;
-                    break;
-                }
-                Ok(n) => buffer.truncate(start + n),
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => buffer.truncate(start),
-                Err(e) => {
-                    let _ = sender.send(Err(e));
-                    return;
-                }
+        // Read one more chunk's worth (read_to_end fills spare capacity without zeroing it).
+        match (&mut reader).take(chunk_bytes as u64).read_to_end(&mut buffer) {
+            Ok(0) => finished = true,
+            Ok(_) => {}
+            Err(e) => {
+                let _ = sender.send(Err(e));
+                return;
             }
         }
         // Cut before the last entity line, searching back from the end; keep the rest.
