@@ -102,6 +102,17 @@ impl Aabb {
     }
 }
 
+/// 1 / direction for slab tests, with zero components mapped to a huge finite value of the same
+/// sign instead of infinity, so that (bound - origin) * inverse is never 0 * inf = NaN. A ray lying
+/// exactly in the plane of a box's min face is then inside that slab; the BVH pads its boxes so
+/// that no ray lies exactly in a face plane that geometry touches.
+#[inline(always)]
+pub fn safe_inverse(direction: Vec3) -> Vec3 {
+    const HUGE: f32 = 1e32;
+    let pick = |d: f32| if d == 0.0 { HUGE.copysign(d) } else { 1.0 / d };
+    Vec3::new(pick(direction.x), pick(direction.y), pick(direction.z))
+}
+
 /// Largest absolute coordinate: the scale of floating-point error at a point.
 #[inline]
 pub fn max_abs(p: Vec3) -> f32 {
@@ -146,7 +157,7 @@ mod tests {
     fn box_hit_from_outside_and_inside() {
         let b = Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0));
         let d = Vec3::X;
-        let inv = d.recip();
+        let inv = safe_inverse(d);
         assert_eq!(b.hit(Vec3::new(-5.0, 0.0, 0.0), inv, 0.0, f32::INFINITY), Some(4.0));
         assert_eq!(b.hit(Vec3::ZERO, inv, 0.0, f32::INFINITY), Some(0.0));
         assert_eq!(b.hit(Vec3::new(-5.0, 2.0, 0.0), inv, 0.0, f32::INFINITY), None);
@@ -162,9 +173,11 @@ mod tests {
         // produce a spurious result for a ray outside the slab.
         let b = Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0));
         let d = Vec3::Y;
-        let inv = d.recip();
-        assert!(b.hit(Vec3::new(-2.0, -5.0, 0.0), inv, 0.0, f32::INFINITY).is_none());
+        let inv = safe_inverse(d);
+        assert!(b.hit(Vec3::new(-2.0, -5.0, 0.0), inv, 0.0, 1e6).is_none());
         assert!(b.hit(Vec3::new(0.5, -5.0, 0.0), inv, 0.0, f32::INFINITY).is_some());
+        // Exactly in the plane of a min face: inside, and no NaN.
+        assert!(b.hit(Vec3::new(-1.0, -5.0, 0.0), inv, 0.0, f32::INFINITY).is_some());
     }
 
     #[test]

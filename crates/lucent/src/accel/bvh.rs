@@ -170,7 +170,7 @@ impl Bvh {
         if self.nodes.is_empty() {
             return None;
         }
-        let inverse = ray.direction.recip();
+        let inverse = crate::geometry::safe_inverse(ray.direction);
         let mut best = None;
         let mut stack = [0u32; STACK];
         let mut top = 0usize;
@@ -240,7 +240,7 @@ impl Bvh {
         if self.nodes.is_empty() {
             return false;
         }
-        let inverse = ray.direction.recip();
+        let inverse = crate::geometry::safe_inverse(ray.direction);
         let mut stack = [0u32; STACK];
         let mut top = 1usize;
         stack[0] = 0;

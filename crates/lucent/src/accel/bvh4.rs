@@ -5,6 +5,7 @@
 use super::bvh::Bvh;
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
+use glam::Vec3;
 
 /// `count[i]` is 0 for an inner child (then `child[i]` is a node index), the number of items of a
 /// leaf child (then `child[i]` is its first item), and `child[i] == EMPTY` for an unused slot,
@@ -24,10 +25,14 @@ const STACK: usize = 96;
 impl Node4 {
     const BLANK: Node4 = Node4 { min: [[f32::NAN; 4]; 3], max: [[f32::NAN; 4]; 3], child: [EMPTY; 4], count: [0; 4] };
 
+    /// Stores a child's box, padded by a few ulps: rays lying exactly in the plane of a face that
+    /// geometry touches (an edge shared by two floor tiles, seen along the axis) are then strictly
+    /// inside the box instead of on its boundary, where the slab test is ambiguous.
     fn set_box(&mut self, i: usize, b: Aabb) {
+        let pad = (b.max - b.min).max(Vec3::ZERO) * 1e-6 + b.min.abs().max(b.max.abs()) * 4.0 * f32::EPSILON + Vec3::splat(f32::MIN_POSITIVE);
         for axis in 0..3 {
-            self.min[axis][i] = b.min[axis];
-            self.max[axis][i] = b.max[axis];
+            self.min[axis][i] = b.min[axis] - pad[axis];
+            self.max[axis][i] = b.max[axis] + pad[axis];
         }
     }
 }
@@ -155,7 +160,7 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return None;
         }
-        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
+        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: crate::geometry::safe_inverse(ray.direction).to_array() };
         let mut best = None;
         let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
         let mut top = 1usize;
@@ -225,7 +230,7 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return None;
         }
-        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: ray.direction.recip().to_array() };
+        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: crate::geometry::safe_inverse(ray.direction).to_array() };
         let mut stack = Stack::<u32>::new(0);
         let mut top = 1usize;
         while top > 0 {

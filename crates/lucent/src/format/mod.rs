@@ -62,9 +62,18 @@ pub fn open(path: &Path) -> Result<Box<dyn std::io::Read + Send>, LoadError> {
     let mut reader = BufReader::with_capacity(1 << 20, file);
     let magic = reader.fill_buf().map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
     if magic.starts_with(&[0x1f, 0x8b]) {
-        return Ok(Box::new(flate2::bufread::MultiGzDecoder::new(reader)));
+        return Ok(Box::new(Gzip(flate2::bufread::MultiGzDecoder::new(reader))));
     }
     Ok(Box::new(reader))
+}
+
+/// A gzip stream whose read errors say that the gzip data is bad.
+struct Gzip<R>(R);
+
+impl<R: std::io::Read> std::io::Read for Gzip<R> {
+    fn read(&mut self, buffer: &mut [u8]) -> std::io::Result<usize> {
+        self.0.read(buffer).map_err(|e| std::io::Error::new(e.kind(), format!("corrupt gzip data: {e}")))
+    }
 }
 
 /// Reads a whole file, decompressing gzip transparently.

@@ -181,7 +181,8 @@ impl<'a> Parser<'a> {
                 Some(tail) => self.error_at(tail.line, 1, message),
                 None => {
                     // The end of the input, found only when reporting it.
-                    let text = self.lexer.text;
+                    // The end of the last line (not the empty line after a final newline).
+                    let text = self.lexer.text.trim_end_matches(['\n', '\r']);
                     let line = self.lexer.first_line + text.bytes().filter(|&b| b == b'\n').count();
                     let column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
                     self.error_at(line, column, message)

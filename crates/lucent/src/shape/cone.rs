@@ -51,7 +51,11 @@ impl Cone {
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
         let w = self.axis;
-        let oc = ray.origin - self.base;
+        // Solve from the point of the ray nearest the cone's middle, not from the ray's origin:
+        // for a thin cone seen from afar the quadratic's terms would otherwise cancel in f32.
+        let middle = self.base + w * (0.5 * self.height);
+        let shift = (middle - ray.origin).dot(ray.direction);
+        let oc = ray.origin + ray.direction * shift - self.base;
         let oz = oc.dot(w);
         let dz = ray.direction.dot(w);
         let ox = oc - w * oz;
@@ -62,18 +66,19 @@ impl Cone {
         let b = 2.0 * (ox.dot(dx) - r0 * r1);
         let c = ox.dot(ox) - r0 * r0;
         let (t0, t1) = solve_quadratic(a, b, c)?;
-        for t in [t0, t1] {
+        for local in [t0, t1] {
+            let t = local + shift;
             if !(t > ray.t_min && t < ray.t_max) {
                 continue;
             }
-            let z = oz + t * dz;
-            let radius = r0 + r1 * t;
+            let z = oz + local * dz;
+            let radius = r0 + r1 * local;
             if !(0.0..=self.height).contains(&z) || radius < 0.0 {
                 continue;
             }
             if self.inside_only {
                 // Seen from inside when the direction leaves along the outward normal.
-                let radial = ox + dx * t;
+                let radial = ox + dx * local;
                 if ray.direction.dot(radial) - self.slope * dz * radius <= 0.0 {
                     continue;
                 }
@@ -161,6 +166,33 @@ mod tests {
         let hit = c.intersect(&ray).unwrap();
         assert!((hit.t - 6.0).abs() < 1e-5);
         assert!(c.surface(&ray, &hit).geometric_normal.dot(ray.direction) < 0.0);
+    }
+
+    #[test]
+    fn thin_cone_far_away_is_hit_on_its_surface() {
+        // A twig of radius 5e-3, seen from 5 units away: hits must lie on the surface.
+        let c = Cone::new(Vec3::new(0.0, 0.0, 1.0), 0.005, Vec3::new(0.0, 0.05, 1.05), 0.004).unwrap();
+        let eye = Vec3::new(4.5, 0.4, 2.0);
+        let mut rng = Rng::new(21, 0);
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let target = c.base + (c.apex() - c.base) * rng.next_f32() + Vec3::new(rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() - 0.5) * 0.008;
+            let ray = Ray::new(eye, (target - eye).normalize());
+            if let Some(hit) = c.intersect(&ray) {
+                hits += 1;
+                let p = ray.at(hit.t);
+                let z = (p - c.base).dot(c.axis);
+                let radial = (p - c.base - c.axis * z).length();
+                let expected = c.base_radius + (c.apex_radius - c.base_radius) * z / c.height;
+                assert!((radial - expected).abs() < 0.02 * c.base_radius, "{radial} vs {expected}");
+            }
+        }
+        assert!(hits > 500, "{hits}");
+        // Straight through the axis: always a hit.
+        for i in 0..100 {
+            let target = c.base + (c.apex() - c.base) * (0.05 + 0.9 * i as f32 / 100.0);
+            assert!(c.intersect(&Ray::new(eye, (target - eye).normalize())).is_some(), "{i}");
+        }
     }
 
     #[test]

@@ -1,0 +1,561 @@
+//! The `lucent` command line, run as a process: outputs, exit statuses, error messages, statistics,
+//! AOVs, gzip input, sizes, thread independence and tolerant parsing.
+
+use std::collections::BTreeMap;
+use std::ffi::OsStr;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const LUCENT: &str = env!("CARGO_BIN_EXE_lucent");
+
+/// A fresh directory under the system temporary directory, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let path = std::env::temp_dir().join(format!("lucent-cli-test-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap();
+        TempDir(path)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    /// A subdirectory, created.
+    fn sub(&self, name: &str) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::create_dir_all(&p).unwrap();
+        p
+    }
+
+    fn write(&self, name: &str, data: impl AsRef<[u8]>) -> PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, data).unwrap();
+        p
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn lucent<I, S>(cwd: &Path, args: I) -> Output
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    Command::new(LUCENT).args(args).current_dir(cwd).output().expect("running lucent")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_success(o: &Output, what: &str) {
+    assert!(o.status.success(), "{what}: lucent failed with {:?}\nstderr:\n{}", o.status, stderr(o));
+}
+
+/// Names of the entries of a directory, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    names
+}
+
+/// Width and height from a PNG's signature and IHDR chunk.
+fn png_size(path: &Path) -> (u32, u32) {
+    let data = std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    assert!(data.len() > 33, "{} is too short for a PNG", path.display());
+    assert_eq!(&data[..8], b"\x89PNG\r\n\x1a\n", "{} has no PNG signature", path.display());
+    assert_eq!(&data[12..16], b"IHDR", "{}: first chunk is not IHDR", path.display());
+    let be = |i: usize| u32::from_be_bytes(data[i..i + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+/// A valid view, 7 lines: objects start on line 8.
+const VIEW: &str = "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 32 24\n";
+
+/// One sphere of radius 1 at the origin, 5 in front of the camera; 33 x 33 so the centre pixel's
+/// ray is the viewing axis.
+const SPHERE: &str = "b 0.1 0.2 0.3\nv\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 30\nhither 1\nresolution 33 33\nl 4 4 10\nf 0.2 0.4 0.6 0.7 0 1 0 1\ns 0 0 0 1\n";
+
+// ---- (a) no scene: the demo ----
+
+#[test]
+fn render_without_a_scene_writes_the_demo_to_lucent_png() {
+    let dir = TempDir::new("demo");
+    let out = lucent(dir.path(), ["render"]);
+    assert_success(&out, "lucent render");
+    let png = dir.path().join("lucent.png");
+    assert_eq!(png_size(&png), (640, 480), "the demo's resolution");
+    assert_eq!(listing(dir.path()), ["lucent.png"], "nothing else, no temporary left behind");
+    assert!(!stderr(&out).contains("error"), "{}", stderr(&out));
+}
+
+// ---- (b) bad input: status 2, one error naming the file (and line), no output ----
+
+/// Runs `lucent render <scene> <extra args>` with every output pointed into an empty directory and
+/// checks the failure: status 2, exactly one error, naming `file` (and `file:line:` when `line` is
+/// given), no panic, nothing written.
+fn check_rejected(case: &str, dir: &TempDir, scene: &Path, extra: &[&str], file: &str, line: Option<usize>, message: &str) {
+    let out_dir = dir.sub(&format!("out-{case}"));
+    let image = out_dir.join("image.png");
+    let stats = out_dir.join("stats.json");
+    let mut args: Vec<&OsStr> = vec![OsStr::new("render"), scene.as_os_str()];
+    let has_output = extra.contains(&"-o");
+    if !has_output {
+        args.extend([OsStr::new("-o"), image.as_os_str()]);
+    }
+    args.extend([OsStr::new("--stats-json"), stats.as_os_str()]);
+    if !extra.contains(&"--aov") {
+        args.extend([OsStr::new("--aov"), OsStr::new("depth,id")]);
+    }
+    args.extend(extra.iter().map(OsStr::new));
+    let out = lucent(&out_dir, &args);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{case}: expected exit status 2, got {:?}\nstderr:\n{err}", out.status);
+    let errors = err.lines().filter(|l| l.starts_with("error")).count();
+    assert_eq!(errors, 1, "{case}: expected one error line\nstderr:\n{err}");
+    assert!(!err.contains("panicked"), "{case}: panic\n{err}");
+    assert!(err.contains(file), "{case}: the error does not name {file}\nstderr:\n{err}");
+    if let Some(line) = line {
+        assert!(err.contains(&format!("{file}:{line}:")), "{case}: the error does not give {file}:{line}:\nstderr:\n{err}");
+    }
+    assert!(err.to_lowercase().contains(&message.to_lowercase()), "{case}: expected '{message}' in the error\nstderr:\n{err}");
+    assert_eq!(listing(&out_dir), Vec::<String>::new(), "{case}: the failed run left files behind");
+}
+
+#[test]
+fn bad_scenes_exit_2_with_one_error_naming_file_and_line() {
+    let dir = TempDir::new("bad-scenes");
+    let light_and_sphere = "l 1 1 1\ns 0 0 0 1\n";
+    let view_with = |from: &str, up: &str, angle: &str, resolution: &str| {
+        format!("v\nfrom {from}\nat 0 0 0\nup {up}\nangle {angle}\nhither 1\nresolution {resolution}\n{light_and_sphere}")
+    };
+    // (case, text, line, part of the message)
+    let cases: Vec<(&str, Vec<u8>, Option<usize>, &str)> = vec![
+        ("unknown-entity", format!("{VIEW}x 1 2 3\n").into(), Some(8), "unknown entity"),
+        ("non-numeric", format!("{VIEW}s 0 0 zero 1\n").into(), Some(8), "expected a number"),
+        ("nan", format!("{VIEW}s 0 0 nan 1\n").into(), Some(8), "finite"),
+        ("nan-capitalised", format!("{VIEW}l NaN 1 1\ns 0 0 0 1\n").into(), Some(8), "finite"),
+        ("overflow", format!("{VIEW}s 0 0 0 1e39\n").into(), Some(8), "finite"),
+        ("infinite", format!("{VIEW}l 1 1 1\ns 0 0 0 inf\n").into(), Some(9), "finite"),
+        ("too-few-vertices-declared", format!("{VIEW}p 2\n0 0 0\n1 0 0\n").into(), Some(8), "at least 3 vertices"),
+        ("fewer-vertices-than-declared", format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n").into(), Some(12), "vertex 4 of 4"),
+        ("more-vertices-than-declared", format!("{VIEW}p 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n").into(), Some(12), "unknown entity"),
+        ("vertex-count-not-a-number", format!("{VIEW}p three\n").into(), Some(8), "whole number"),
+        // No final newline: the end of the file is on line 11, after "1 1".
+        ("truncated-vertex", format!("{VIEW}p 3\n0 0 0\n1 0 0\n1 1").into(), Some(11), "end of the file"),
+        ("up-parallel", view_with("0 0 5", "0 0 1", "45", "32 24").into(), Some(1), "parallel"),
+        ("eye-equals-at", view_with("0 0 0", "0 1 0", "45", "32 24").into(), Some(1), "equals the look-at point"),
+        ("zero-up", view_with("0 0 5", "0 0 0", "45", "32 24").into(), Some(1), "up vector"),
+        ("angle-out-of-range", view_with("0 0 5", "0 1 0", "200", "32 24").into(), Some(5), "angle"),
+        ("resolution-zero", view_with("0 0 5", "0 1 0", "45", "0 24").into(), Some(7), "width"),
+        ("resolution-absurd", view_with("0 0 5", "0 1 0", "45", "100000 24").into(), Some(7), "width"),
+        ("resolution-too-many-pixels", view_with("0 0 5", "0 1 0", "45", "60000 60000").into(), Some(7), "too large"),
+        ("resolution-negative", view_with("0 0 5", "0 1 0", "45", "-32 24").into(), Some(7), "whole number"),
+        ("incomplete-view", format!("v\nfrom 0 0 5\nat 0 0 0\nangle 45\nresolution 32 24\n{light_and_sphere}").into(), Some(6), "incomplete view"),
+        ("missing-view", light_and_sphere.into(), None, "no view"),
+        ("empty", Vec::new(), None, "empty"),
+        ("only-comments", b"# nothing here\n\n   # really\n".to_vec(), None, "empty"),
+        ("binary", b"v\x00\x01\x02\x03\xff\xfe binary".to_vec(), None, "not a text file"),
+        ("invalid-utf8", b"v\nfrom 0 0 5 \xff\xfe\n".to_vec(), None, "not a text file"),
+    ];
+    for (case, text, line, message) in cases {
+        let file = format!("{case}.nff");
+        let scene = dir.write(&file, &text);
+        check_rejected(case, &dir, &scene, &[], &file, line, message);
+    }
+}
+
+#[test]
+fn missing_files_bad_names_and_bad_options_exit_2() {
+    let dir = TempDir::new("bad-files");
+    let good = dir.write("good.nff", format!("{VIEW}l 1 1 1\ns 0 0 0 1\n"));
+    check_rejected("nonexistent", &dir, &dir.path().join("missing.nff"), &[], "missing.nff", None, "no such file");
+    let txt = dir.write("scene.txt", format!("{VIEW}l 1 1 1\ns 0 0 0 1\n"));
+    check_rejected("scene-extension", &dir, &txt, &[], "scene.txt", None, "unknown scene format");
+    let gz = dir.write("corrupt.nff.gz", b"\x1f\x8b\x08\x00garbage, not deflate data at all");
+    check_rejected("corrupt-gzip", &dir, &gz, &[], "corrupt.nff.gz", None, "corrupt");
+    let bad_out = dir.path().join("out-output-extension").join("image.jpg");
+    check_rejected("output-extension", &dir, &good, &["-o", bad_out.to_str().unwrap()], "image.jpg", None, "unsupported output format");
+    check_rejected("width-zero", &dir, &good, &["--width", "0"], "--width", None, "invalid value");
+    check_rejected("width-absurd", &dir, &good, &["--width", "100000"], "--width", None, "invalid value");
+    check_rejected("too-many-pixels", &dir, &good, &["--width", "65536", "--height", "65536"], "65536", None, "too many pixels");
+    check_rejected("bad-aov", &dir, &good, &["--aov", "depth,colour"], "colour", None, "unknown AOV");
+}
+
+#[test]
+fn a_failed_write_leaves_no_temporary_file() {
+    // The output name is taken by a directory: rendering succeeds, writing fails, and the
+    // temporary file the image went to first is removed.
+    let dir = TempDir::new("write-fails");
+    let out_dir = dir.sub("out");
+    std::fs::create_dir_all(out_dir.join("taken.png")).unwrap();
+    let out = lucent(&out_dir, ["render", "--width", "32", "-o", "taken.png"]);
+    let err = stderr(&out);
+    assert!(!out.status.success(), "writing over a directory succeeded
+{err}");
+    assert_eq!(err.lines().filter(|l| l.starts_with("error")).count(), 1, "{err}");
+    assert!(err.contains("taken.png"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(listing(&out_dir), ["taken.png"], "a temporary file was left behind");
+    assert_eq!(listing(&out_dir.join("taken.png")), Vec::<String>::new());
+}
+
+// ---- (c) statistics ----
+
+/// Parses a flat JSON object of numbers: `{ "key": number, ... }`.
+fn parse_flat_json(text: &str) -> BTreeMap<String, f64> {
+    let t = text.trim();
+    assert!(t.starts_with('{') && t.ends_with('}'), "not a JSON object: {text}");
+    let inner = &t[1..t.len() - 1];
+    assert!(!inner.contains(['{', '}', '[', ']']), "not flat: {text}");
+    let mut map = BTreeMap::new();
+    for entry in inner.split(',') {
+        let (key, value) = entry.split_once(':').unwrap_or_else(|| panic!("bad entry {entry:?} in {text}"));
+        let key = key.trim();
+        assert!(key.len() >= 2 && key.starts_with('"') && key.ends_with('"'), "unquoted key {key:?}");
+        let key = &key[1..key.len() - 1];
+        let value: f64 = value.trim().parse().unwrap_or_else(|_| panic!("{key}: {value:?} is not a number"));
+        assert!(map.insert(key.to_string(), value).is_none(), "duplicate key {key}");
+    }
+    map
+}
+
+#[test]
+fn stats_json_is_flat_with_exact_counts_for_known_geometry() {
+    let dir = TempDir::new("stats");
+    // A floor quad much larger than the view, straight below the camera, lit from above: every eye
+    // ray hits it, and every hit casts one shadow ray, which nothing blocks.
+    let scene = dir.write(
+        "floor.nff",
+        "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 64 64\nl 0 0 10\nf 1 1 1 1 0 1 0 1\np 4\n-10 -10 0\n10 -10 0\n10 10 0\n-10 10 0\n",
+    );
+    for (spp, threads) in [(1u64, 2u64), (3, 1)] {
+        let json_path = dir.path().join(format!("stats-{spp}.json"));
+        let out = lucent(
+            dir.path(),
+            [
+                "render".as_ref(),
+                scene.as_os_str(),
+                "-o".as_ref(),
+                dir.path().join(format!("floor-{spp}.png")).as_os_str(),
+                "--width".as_ref(),
+                "40".as_ref(),
+                "--height".as_ref(),
+                "30".as_ref(),
+                "--spp".as_ref(),
+                OsStr::new(&spp.to_string()),
+                "--threads".as_ref(),
+                OsStr::new(&threads.to_string()),
+                "--stats-json".as_ref(),
+                json_path.as_os_str(),
+            ],
+        );
+        assert_success(&out, "stats run");
+        let stats = parse_flat_json(&std::fs::read_to_string(&json_path).unwrap());
+        for key in [
+            "eye_rays",
+            "eye_hits",
+            "reflection_rays",
+            "refraction_rays",
+            "shadow_rays",
+            "intersection_tests",
+            "primitives",
+            "bvh_nodes",
+            "threads",
+            "width",
+            "height",
+            "parse_seconds",
+            "build_seconds",
+            "render_seconds",
+        ] {
+            assert!(stats.contains_key(key), "{key} missing from {stats:?}");
+        }
+        let get = |k: &str| stats[k];
+        let pixels = 40.0 * 30.0;
+        assert_eq!(get("width"), 40.0);
+        assert_eq!(get("height"), 30.0);
+        assert_eq!(get("eye_rays"), pixels * spp as f64, "one eye ray per sample");
+        assert_eq!(get("eye_hits"), get("eye_rays"), "the floor fills the view");
+        assert_eq!(get("shadow_rays"), get("eye_hits"), "one light, every hit faces it");
+        assert_eq!(get("reflection_rays"), 0.0);
+        assert_eq!(get("refraction_rays"), 0.0);
+        assert_eq!(get("primitives"), 1.0);
+        assert!(get("bvh_nodes") >= 1.0);
+        assert_eq!(get("threads"), threads as f64);
+        assert!(get("intersection_tests") >= get("eye_rays"), "every eye ray tests the floor");
+        for k in ["parse_seconds", "build_seconds", "render_seconds"] {
+            assert!(get(k) >= 0.0 && get(k) < 600.0, "{k} = {}", get(k));
+        }
+        for (k, v) in &stats {
+            if !k.ends_with("_seconds") {
+                assert!(*v >= 0.0 && v.fract() == 0.0, "{k} = {v} is not a count");
+            }
+        }
+    }
+    assert!(!listing(dir.path()).iter().any(|n| n.ends_with(".tmp") || n.starts_with('.')), "{:?}", listing(dir.path()));
+}
+
+#[test]
+fn stats_json_counts_secondary_rays_in_the_demo() {
+    let dir = TempDir::new("stats-demo");
+    let out = lucent(dir.path(), ["render", "--width", "64", "--stats-json", "s.json", "-o", "d.png"]);
+    assert_success(&out, "demo stats");
+    let stats = parse_flat_json(&std::fs::read_to_string(dir.path().join("s.json")).unwrap());
+    assert_eq!((stats["width"], stats["height"]), (64.0, 48.0));
+    assert_eq!(stats["eye_rays"], 64.0 * 48.0);
+    assert!(stats["eye_hits"] > 0.0 && stats["eye_hits"] < stats["eye_rays"], "the demo shows floor and sky");
+    assert!(stats["reflection_rays"] > 0.0 && stats["refraction_rays"] > 0.0 && stats["shadow_rays"] > 0.0, "{stats:?}");
+}
+
+/// Reads a binary PPM (P6, maxval 255): width, height and RGB bytes.
+fn read_ppm(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
+    let data = std::fs::read(path).unwrap();
+    let mut fields = Vec::new();
+    let mut i = 0;
+    while fields.len() < 4 {
+        while data[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        let start = i;
+        while !data[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        fields.push(String::from_utf8(data[start..i].to_vec()).unwrap());
+    }
+    assert_eq!((fields[0].as_str(), fields[3].as_str()), ("P6", "255"), "{}", path.display());
+    let (w, h): (u32, u32) = (fields[1].parse().unwrap(), fields[2].parse().unwrap());
+    let pixels: Vec<[u8; 3]> = data[i + 1..].chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    assert_eq!(pixels.len(), (w * h) as usize, "{}", path.display());
+    (w, h, pixels)
+}
+
+#[test]
+fn a_scene_with_only_a_view_renders_the_background() {
+    let dir = TempDir::new("empty-scene");
+    let scene = dir.write("view.nff", "b 0.5 0.25 1\nv\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 8 6\n");
+    let out = lucent(dir.path(), ["render".as_ref(), scene.as_os_str(), "-o".as_ref(), "bg.ppm".as_ref(), "--stats-json".as_ref(), "s.json".as_ref()]);
+    assert_success(&out, "view only");
+    let (w, h, pixels) = read_ppm(&dir.path().join("bg.ppm"));
+    assert_eq!((w, h), (8, 6));
+    assert!(pixels.iter().all(|&p| p == [128, 64, 255]), "{pixels:?}");
+    let stats = parse_flat_json(&std::fs::read_to_string(dir.path().join("s.json")).unwrap());
+    assert_eq!((stats["eye_rays"], stats["eye_hits"], stats["primitives"]), (48.0, 0.0, 0.0));
+}
+
+// ---- (d) AOVs ----
+
+/// Reads an EXR's first layer: size and channels by name.
+fn read_exr(path: &Path) -> (usize, usize, BTreeMap<String, Vec<f32>>) {
+    let image = exr::prelude::read_first_flat_layer_from_file(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let layer = image.layer_data;
+    let channels = layer
+        .channel_data
+        .list
+        .iter()
+        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect::<Vec<f32>>()))
+        .collect();
+    (layer.size.width(), layer.size.height(), channels)
+}
+
+fn single_channel(path: &Path) -> Vec<f32> {
+    let (w, h, channels) = read_exr(path);
+    assert_eq!((w, h), (33, 33), "{}", path.display());
+    assert_eq!(channels.len(), 1, "{}: one channel expected, found {:?}", path.display(), channels.keys().collect::<Vec<_>>());
+    channels.into_values().next().unwrap()
+}
+
+fn rgb_channels(path: &Path) -> Vec<[f32; 3]> {
+    let (w, h, channels) = read_exr(path);
+    assert_eq!((w, h), (33, 33), "{}", path.display());
+    let get = |n: &str| channels.get(n).unwrap_or_else(|| panic!("{}: no {n} channel in {:?}", path.display(), channels.keys().collect::<Vec<_>>()));
+    let (r, g, b) = (get("R"), get("G"), get("B"));
+    (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
+}
+
+#[test]
+fn aovs_are_written_next_to_the_output_and_hold_the_first_hit() {
+    let dir = TempDir::new("aov");
+    let scene = dir.write("sphere.nff", SPHERE);
+    let out_dir = dir.sub("out");
+    let out = lucent(dir.path(), ["render".as_ref(), scene.as_os_str(), "-o".as_ref(), out_dir.join("img.png").as_os_str(), "--aov".as_ref(), "depth,normal,albedo,id".as_ref()]);
+    assert_success(&out, "aov run");
+    assert_eq!(listing(&out_dir), ["img.albedo.exr", "img.depth.exr", "img.id.exr", "img.normal.exr", "img.png"]);
+    assert_eq!(png_size(&out_dir.join("img.png")), (33, 33));
+
+    let depth = single_channel(&out_dir.join("img.depth.exr"));
+    let id = single_channel(&out_dir.join("img.id.exr"));
+    let normal = rgb_channels(&out_dir.join("img.normal.exr"));
+    let albedo = rgb_channels(&out_dir.join("img.albedo.exr"));
+    let centre = 16 * 33 + 16;
+    let corner = 0;
+
+    assert!((depth[centre] - 4.0).abs() < 1e-4, "centre depth {} (distance along the unit ray to the sphere)", depth[centre]);
+    assert!(depth[corner].is_infinite() && depth[corner] > 0.0, "background depth {}", depth[corner]);
+    assert_eq!(id[centre], 0.0, "the sphere is primitive 0");
+    assert_eq!(id[corner], -1.0, "background id");
+    let n = normal[centre];
+    let length = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    assert!((length - 1.0).abs() < 1e-4, "normal length {length}");
+    assert!(n[0].abs() < 1e-3 && n[1].abs() < 1e-3 && (n[2] - 1.0).abs() < 1e-3, "centre normal {n:?}, expected (0, 0, 1) toward the camera");
+    let a = albedo[centre];
+    assert!((a[0] - 0.2).abs() < 1e-6 && (a[1] - 0.4).abs() < 1e-6 && (a[2] - 0.6).abs() < 1e-6, "albedo {a:?}, expected the fill colour");
+
+    // Every pixel against the analytic sphere: the camera's pixel-centre ray (NFF angle 30 between
+    // the outer pixel centres of 33), hit at t = b - sqrt(b^2 - c).
+    let half_width = (15f64).to_radians().tan() * 33.0 / 32.0;
+    let (mut hits, mut silhouette_mismatch) = (0, 0);
+    for y in 0..33 {
+        for x in 0..33 {
+            let i = y * 33 + x;
+            let sx = (2.0 * (x as f64 + 0.5) / 33.0 - 1.0) * half_width;
+            let sy = (1.0 - 2.0 * (y as f64 + 0.5) / 33.0) * half_width;
+            let l = (sx * sx + sy * sy + 1.0).sqrt();
+            let d = [sx / l, sy / l, -1.0 / l];
+            let b = -5.0 * d[2]; // -(origin . d) with origin (0, 0, 5)
+            let disc = b * b - 24.0; // c = |origin|^2 - 1 = 24
+            let analytic_hit = disc > 0.0;
+            let rendered_hit = id[i] == 0.0;
+            assert!(id[i] == 0.0 || id[i] == -1.0, "pixel {x},{y}: id {}", id[i]);
+            assert_eq!(depth[i].is_finite(), rendered_hit, "pixel {x},{y}: depth {} with id {}", depth[i], id[i]);
+            if analytic_hit != rendered_hit {
+                assert!(disc.abs() < 0.05, "pixel {x},{y}: hit {rendered_hit}, analytic {analytic_hit} (b^2 - c = {disc})");
+                silhouette_mismatch += 1;
+                continue;
+            }
+            if !rendered_hit {
+                continue;
+            }
+            hits += 1;
+            let t = b - disc.sqrt();
+            assert!((depth[i] as f64 - t).abs() < 1e-4, "pixel {x},{y}: depth {} vs {t}", depth[i]);
+            let p = [d[0] * t, d[1] * t, 5.0 + d[2] * t];
+            let nn = normal[i];
+            for c in 0..3 {
+                assert!((nn[c] as f64 - p[c]).abs() < 1e-3, "pixel {x},{y}: normal {nn:?} vs {p:?}");
+            }
+            assert_eq!(albedo[i], a, "pixel {x},{y}: albedo");
+        }
+    }
+    assert!(hits > 300, "{hits} sphere pixels");
+    assert!(silhouette_mismatch <= 4, "{silhouette_mismatch} silhouette pixels disagree");
+}
+
+// ---- (e) gzip ----
+
+#[test]
+fn gzipped_scenes_render_like_plain_ones() {
+    use std::io::Write;
+    let dir = TempDir::new("gzip");
+    let text = format!("{VIEW}b 0.2 0.3 0.4\nl 2 3 8\nf 0.9 0.5 0.2 0.8 0.2 20 0 1\ns 0 0 0 1\np 3\n-2 -2 -1\n2 -2 -1\n0 2 -1\n");
+    let plain = dir.write("scene.nff", &text);
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    encoder.write_all(text.as_bytes()).unwrap();
+    let gz = dir.write("scene.nff.gz", encoder.finish().unwrap());
+    let upper = dir.write("SCENE.NFF.GZ", std::fs::read(&gz).unwrap());
+    let a = lucent(dir.path(), ["render".as_ref(), plain.as_os_str(), "-o".as_ref(), "plain.png".as_ref()]);
+    assert_success(&a, "plain");
+    let b = lucent(dir.path(), ["render".as_ref(), gz.as_os_str(), "-o".as_ref(), "gz.png".as_ref()]);
+    assert_success(&b, ".nff.gz");
+    let c = lucent(dir.path(), ["render".as_ref(), upper.as_os_str(), "-o".as_ref(), "upper.png".as_ref()]);
+    assert_success(&c, ".NFF.GZ");
+    let plain_png = std::fs::read(dir.path().join("plain.png")).unwrap();
+    assert_eq!(png_size(&dir.path().join("plain.png")), (32, 24));
+    assert!(plain_png == std::fs::read(dir.path().join("gz.png")).unwrap(), "gzip input renders differently");
+    assert!(plain_png == std::fs::read(dir.path().join("upper.png")).unwrap(), "upper-case name renders differently");
+}
+
+// ---- (f) one side given keeps the aspect ratio ----
+
+#[test]
+fn one_dimension_keeps_the_aspect_ratio() {
+    let dir = TempDir::new("aspect");
+    let square = dir.write("square.nff", SPHERE);
+    let cases: [(&[&str], (u32, u32)); 5] = [
+        (&["--width", "100"], (100, 75)),
+        (&["--height", "60"], (80, 60)),
+        (&["--width", "101"], (101, 76)),
+        (&["--width", "100", "--height", "50"], (100, 50)),
+        (&["--width", "1"], (1, 1)),
+    ];
+    for (i, (args, size)) in cases.iter().enumerate() {
+        let name = format!("demo-{i}.png");
+        let mut all = vec!["render", "-o", &name];
+        all.extend_from_slice(args);
+        let out = lucent(dir.path(), &all);
+        assert_success(&out, &format!("{args:?}"));
+        assert_eq!(png_size(&dir.path().join(&name)), *size, "demo (640 x 480) with {args:?}");
+    }
+    let out = lucent(dir.path(), ["render".as_ref(), square.as_os_str(), "--width".as_ref(), "100".as_ref(), "-o".as_ref(), "sq.png".as_ref()]);
+    assert_success(&out, "square --width 100");
+    assert_eq!(png_size(&dir.path().join("sq.png")), (100, 100), "a square scene stays square");
+}
+
+// ---- (g) thread count does not change the image ----
+
+#[test]
+fn one_and_two_threads_give_byte_identical_pngs() {
+    let dir = TempDir::new("threads");
+    for spp in ["1", "3"] {
+        let mut images = Vec::new();
+        for threads in ["1", "2"] {
+            let name = format!("t{threads}-s{spp}.png");
+            let out = lucent(dir.path(), ["render", "--width", "160", "--spp", spp, "--threads", threads, "-o", &name]);
+            assert_success(&out, &name);
+            images.push(std::fs::read(dir.path().join(&name)).unwrap());
+        }
+        assert!(images[0] == images[1], "spp {spp}: --threads 1 and --threads 2 differ");
+        assert_eq!(png_size(&dir.path().join(format!("t1-s{spp}.png"))), (160, 120));
+    }
+}
+
+// ---- (h) tolerant parsing ----
+
+#[test]
+fn crlf_comments_and_blank_lines_parse_like_plain_text() {
+    let dir = TempDir::new("crlf");
+    let clean = format!("{VIEW}b 0.2 0.3 0.4\nl 2 3 8\nf 0.9 0.5 0.2 0.8 0.2 20 0 1\ns 0 0 0 1\np 3\n-2 -2 -1\n2 -2 -1\n0 2 -1\n");
+    let commented = format!(
+        "# a scene with comments\n\n{}\nb 0.2 0.3 0.4   # background\n\t\nl 2 3 8#light\n# the material\nf 0.9 0.5 0.2 0.8 0.2 20 0 1\ns 0 0 0 1 # the sphere\np 3 # a triangle\n-2 -2 -1\n  2 -2 -1   \n0 2 -1\n# end\n",
+        VIEW.trim_end()
+    );
+    let crlf = commented.replace('\n', "\r\n");
+    let mut images = Vec::new();
+    for (name, text) in [("clean", &clean), ("commented", &commented), ("crlf", &crlf)] {
+        let scene = dir.write(&format!("{name}.nff"), text);
+        let png = format!("{name}.png");
+        let out = lucent(dir.path(), ["render".as_ref(), scene.as_os_str(), "-o".as_ref(), png.as_ref()]);
+        assert_success(&out, name);
+        assert!(!stderr(&out).contains("warning"), "{name}: unexpected warning\n{}", stderr(&out));
+        images.push(std::fs::read(dir.path().join(&png)).unwrap());
+    }
+    assert!(images[0] == images[1], "comments change the image");
+    assert!(images[0] == images[2], "CRLF line ends change the image");
+}
+
+#[test]
+fn extra_trailing_fields_warn_but_render() {
+    let dir = TempDir::new("extra");
+    let clean = format!("{VIEW}l 2 3 8 1 1 1\nf 0.9 0.5 0.2 0.8 0.2 20 0 1\ns 0 0 0 1\n");
+    let extra = format!("{VIEW}l 2 3 8 1 1 1 0.5\nf 0.9 0.5 0.2 0.8 0.2 20 0 1 1.5 extra\ns 0 0 0 1 7\n");
+    let a = dir.write("clean.nff", &clean);
+    let b = dir.write("extra.nff", &extra);
+    let out_a = lucent(dir.path(), ["render".as_ref(), a.as_os_str(), "-o".as_ref(), "clean.png".as_ref()]);
+    assert_success(&out_a, "clean");
+    let out_b = lucent(dir.path(), ["render".as_ref(), b.as_os_str(), "-o".as_ref(), "extra.png".as_ref()]);
+    assert_success(&out_b, "extra fields");
+    let err = stderr(&out_b);
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
+    assert_eq!(warnings.len(), 3, "one warning per line with extra fields\n{err}");
+    for line in [8, 9, 10] {
+        assert!(err.contains(&format!("extra.nff:{line}: warning")), "no warning for line {line}\n{err}");
+    }
+    assert!(!err.lines().any(|l| l.starts_with("error")), "{err}");
+    assert!(std::fs::read(dir.path().join("clean.png")).unwrap() == std::fs::read(dir.path().join("extra.png")).unwrap(), "ignored fields change the image");
+}
