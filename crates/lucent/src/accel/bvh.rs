@@ -32,7 +32,7 @@ pub struct Bvh {
 }
 
 const BINS: usize = 16;
-const MAX_LEAF: usize = 8;
+const MAX_LEAF: usize = 16;
 /// Cost of one node visit relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
 const STACK: usize = 64;

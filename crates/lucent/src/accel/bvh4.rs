@@ -9,21 +9,35 @@ use glam::Vec3;
 
 /// `count[i]` is 0 for an inner child (then `child[i]` is a node index), the number of items of a
 /// leaf child (then `child[i]` is its first item), and `child[i] == EMPTY` for an unused slot,
-/// whose box is NaN so that it is never hit.
+/// whose box is NaN so that it is never hit. `inner` and `leaves` are the same as bit masks.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub struct Node4 {
     pub min: [[f32; 4]; 3],
     pub max: [[f32; 4]; 3],
     pub child: [u32; 4],
-    pub count: [u32; 4],
+    pub count: [u16; 4],
+    pub inner: u32,
+    pub leaves: u32,
 }
 
 pub const EMPTY: u32 = u32::MAX;
 const STACK: usize = 96;
 
 impl Node4 {
-    const BLANK: Node4 = Node4 { min: [[f32::NAN; 4]; 3], max: [[f32::NAN; 4]; 3], child: [EMPTY; 4], count: [0; 4] };
+    const BLANK: Node4 = Node4 { min: [[f32::NAN; 4]; 3], max: [[f32::NAN; 4]; 3], child: [EMPTY; 4], count: [0; 4], inner: 0, leaves: 0 };
+
+    fn set_leaf(&mut self, i: usize, first: u32, count: u32) {
+        self.child[i] = first;
+        // Leaves hold at most MAX_LEAF items (a lone root leaf too).
+        self.count[i] = count as u16;
+        self.leaves |= 1 << i;
+    }
+
+    fn set_inner(&mut self, i: usize, node: u32) {
+        self.child[i] = node;
+        self.inner |= 1 << i;
+    }
 
     /// Stores a child's box, padded by a few ulps: rays lying exactly in the plane of a face that
     /// geometry touches (an edge shared by two floor tiles, seen along the axis) are then strictly
@@ -91,8 +105,7 @@ impl Bvh4 {
             // Wrap a lone leaf in one node so traversal has a single shape.
             let mut node = Node4::BLANK;
             node.set_box(0, Aabb::new(root.min, root.max));
-            node.child[0] = root.first;
-            node.count[0] = root.count;
+            node.set_leaf(0, root.first, root.count);
             out.nodes.push(node);
             out.root_leaf = Some((root.first, root.count));
             return out;
@@ -163,53 +176,82 @@ impl Bvh4 {
         let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: crate::geometry::safe_inverse(ray.direction).to_array() };
         let mut best = None;
         let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
-        let mut top = 1usize;
-        while top > 0 {
-            top -= 1;
-            let (index, entry) = stack.get(top);
-            if entry > ray.t_max {
-                continue;
-            }
+        let mut top = 0usize;
+        let mut index = 0u32;
+        loop {
             stats.bvh_nodes_visited += 1;
             let node = &self.nodes[index as usize];
-            let (mut mask, distances) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
-            // Order the hit children near to far (at most four: insertion sort).
-            let mut order = [0usize; 4];
-            let mut n = 0;
-            while mask != 0 {
-                let i = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let mut k = n;
-                while k > 0 && distances[order[k - 1]] > distances[i] {
-                    order[k] = order[k - 1];
-                    k -= 1;
-                }
-                order[k] = i;
-                n += 1;
-            }
-            // Leaves now, near to far; inner children pushed far first so the nearest pops next.
-            for &i in &order[..n] {
-                let count = node.count[i];
-                if count > 0 && distances[i] <= ray.t_max {
-                    let first = node.child[i];
-                    for slot in first..first + count {
-                        stats.intersection_tests += 1;
-                        if let Some((t, payload)) = test(slot, ray) {
-                            stats.intersection_hits += 1;
-                            ray.t_max = t;
-                            best = Some((slot, payload));
-                        }
+            let (mask, distances) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
+            // Leaf children first, so the closest hit so far can cull the inner ones.
+            let mut leaves = mask & node.leaves;
+            while leaves != 0 {
+                let i = leaves.trailing_zeros() as usize;
+                leaves &= leaves - 1;
+                let first = node.child[i];
+                for slot in first..first + node.count[i] as u32 {
+                    stats.intersection_tests += 1;
+                    if let Some((t, payload)) = test(slot, ray) {
+                        stats.intersection_hits += 1;
+                        ray.t_max = t;
+                        best = Some((slot, payload));
                     }
                 }
             }
-            for &i in order[..n].iter().rev() {
-                if node.count[i] == 0 && top < STACK {
-                    stack.set(top, (node.child[i], distances[i]));
-                    top += 1;
+            let mut inner = mask & node.inner;
+            if best.is_some() {
+                // Drop inner children that now start beyond the closest hit.
+                let mut keep = 0;
+                let mut m = inner;
+                while m != 0 {
+                    let i = m.trailing_zeros();
+                    m &= m - 1;
+                    if distances[i as usize] <= ray.t_max {
+                        keep |= 1 << i;
+                    }
+                }
+                inner = keep;
+            }
+            match inner.count_ones() {
+                0 => {
+                    // Pop, skipping nodes the shrunken range no longer reaches.
+                    loop {
+                        if top == 0 {
+                            return best;
+                        }
+                        top -= 1;
+                        let (candidate, entry) = stack.get(top);
+                        if entry <= ray.t_max {
+                            index = candidate;
+                            break;
+                        }
+                    }
+                }
+                1 => index = node.child[inner.trailing_zeros() as usize],
+                _ => {
+                    // Visit the nearest now; push the others far to near so the nearer pop first.
+                    let mut order = [0usize; 4];
+                    let mut n = 0;
+                    while inner != 0 {
+                        let i = inner.trailing_zeros() as usize;
+                        inner &= inner - 1;
+                        let mut k = n;
+                        while k > 0 && distances[order[k - 1]] < distances[i] {
+                            order[k] = order[k - 1];
+                            k -= 1;
+                        }
+                        order[k] = i;
+                        n += 1;
+                    }
+                    for &i in &order[..n - 1] {
+                        if top < STACK {
+                            stack.set(top, (node.child[i], distances[i]));
+                            top += 1;
+                        }
+                    }
+                    index = node.child[order[n - 1]];
                 }
             }
         }
-        best
     }
 
     /// Any hit (shadow rays): stops at the first item `test` accepts.
@@ -241,7 +283,7 @@ impl Bvh4 {
             while mask != 0 {
                 let i = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                let count = node.count[i];
+                let count = node.count[i] as u32;
                 if count > 0 {
                     let first = node.child[i];
                     for slot in first..first + count {
@@ -288,12 +330,11 @@ fn collapse(binary: &Bvh, binary_index: u32, at: usize, nodes: &mut Vec<Node4>) 
         let n = &binary.nodes[c as usize];
         node.set_box(i, Aabb::new(n.min, n.max));
         if n.count > 0 {
-            node.child[i] = n.first;
-            node.count[i] = n.count;
+            node.set_leaf(i, n.first, n.count);
         } else {
             let index = nodes.len();
             nodes.push(Node4::BLANK);
-            node.child[i] = index as u32;
+            node.set_inner(i, index as u32);
             inner.push((c, index));
         }
     }
