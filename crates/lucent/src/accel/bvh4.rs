@@ -274,32 +274,52 @@ impl Bvh4 {
         }
         let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: crate::geometry::safe_inverse(ray.direction).to_array() };
         let mut stack = Stack::<u32>::new(0);
-        let mut top = 1usize;
-        while top > 0 {
-            top -= 1;
+        let mut top = 0usize;
+        let mut index = 0u32;
+        loop {
             stats.bvh_nodes_visited += 1;
-            let node = &self.nodes[stack.get(top) as usize];
-            let (mut mask, _) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
-            while mask != 0 {
-                let i = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                let count = node.count[i] as u32;
-                if count > 0 {
-                    let first = node.child[i];
-                    for slot in first..first + count {
-                        stats.intersection_tests += 1;
-                        if test(slot, ray) {
-                            stats.intersection_hits += 1;
-                            return Some(slot);
+            let node = &self.nodes[index as usize];
+            let (mask, _) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
+            let mut leaves = mask & node.leaves;
+            while leaves != 0 {
+                let i = leaves.trailing_zeros() as usize;
+                leaves &= leaves - 1;
+                let first = node.child[i];
+                for slot in first..first + node.count[i] as u32 {
+                    stats.intersection_tests += 1;
+                    if test(slot, ray) {
+                        stats.intersection_hits += 1;
+                        return Some(slot);
+                    }
+                }
+            }
+            let mut inner = mask & node.inner;
+            match inner.count_ones() {
+                0 => {
+                    if top == 0 {
+                        return None;
+                    }
+                    top -= 1;
+                    index = stack.get(top);
+                }
+                1 => index = node.child[inner.trailing_zeros() as usize],
+                _ => {
+                    // Descend into the first; push the others (order does not matter much for
+                    // any-hit, and sorting costs more than it saves here).
+                    let first = inner.trailing_zeros() as usize;
+                    inner &= inner - 1;
+                    while inner != 0 {
+                        let i = inner.trailing_zeros() as usize;
+                        inner &= inner - 1;
+                        if top < STACK {
+                            stack.set(top, node.child[i]);
+                            top += 1;
                         }
                     }
-                } else if top < STACK {
-                    stack.set(top, node.child[i]);
-                    top += 1;
+                    index = node.child[first];
                 }
             }
         }
-        None
     }
 }
 
