@@ -58,7 +58,7 @@ pub enum Shape {
 }
 
 impl Shape {
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
         match self {
             Shape::Sphere(s) => s.intersect(ray),
@@ -70,7 +70,7 @@ impl Shape {
     }
 
     /// Is there any hit inside the ray's range? (Shadow rays.)
-    #[inline]
+    #[inline(always)]
     pub fn occluded(&self, ray: &Ray) -> bool {
         match self {
             Shape::Sphere(s) => s.occluded(ray),

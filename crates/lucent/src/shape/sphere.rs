@@ -48,7 +48,7 @@ impl Sphere {
         None
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn occluded(&self, ray: &Ray) -> bool {
         self.intersect(ray).is_some()
     }
@@ -65,7 +65,7 @@ impl Sphere {
     }
 
     /// Longitude and colatitude in [0, 1] of the outward unit normal.
-    #[inline]
+    #[inline(always)]
     fn uv(normal: Vec3) -> Vec2 {
         Vec2::new(0.5 + normal.y.atan2(normal.x) / (2.0 * PI), normal.z.clamp(-1.0, 1.0).acos() / PI)
     }

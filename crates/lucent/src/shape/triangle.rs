@@ -38,7 +38,7 @@ impl Triangle {
     }
 
     /// Möller-Trumbore; u, v are the barycentric weights of vertices 1 and 2.
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
         let p = ray.direction.cross(self.edge2);
         let determinant = self.edge1.dot(p);
