@@ -9,7 +9,11 @@ temporary directory); it can also be run on its own:
 
 Each run is one whole process (parse, build, render, write the image). Wall
 time is taken around spawn..reap with time.perf_counter(); peak memory is the
-child's own ru_maxrss from os.wait4(), so every run is measured on its own.
+program's own peak RSS as GNU time (/usr/bin/time -f %M) reports it. (A
+child's ru_maxrss straight from os.wait4() is useless here: Linux keeps the
+high-water mark across exec, so every small program would report the size of
+this Python process.) Without /usr/bin/time, ru_maxrss is used and the table
+says so.
 Python standard library only (3.11).
 """
 
@@ -119,9 +123,11 @@ def write_png(path: Path, w: int, h: int, rgb: bytes) -> None:
 
 def measure(cmd: list[str], cwd: Path, log: Path, timeout: float) -> tuple[int, float, int, bool]:
     """Run cmd once; return (exit code, wall seconds, peak RSS KiB, timed out)."""
+    rss_file = log.with_suffix(".rss")
+    timed_cmd = ["/usr/bin/time", "-f", "%M", "-o", str(rss_file)] + cmd if GNU_TIME else cmd
     with open(log, "wb") as out:
         t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, cwd=cwd, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT)
+        p = subprocess.Popen(timed_cmd, cwd=cwd, stdin=subprocess.DEVNULL, stdout=out, stderr=subprocess.STDOUT)
         timed_out = threading.Event()
 
         def kill() -> None:
@@ -136,7 +142,17 @@ def measure(cmd: list[str], cwd: Path, log: Path, timeout: float) -> tuple[int, 
         if timer:
             timer.cancel()
         p.returncode = os.waitstatus_to_exitcode(status)  # tell Popen it is reaped
-    return p.returncode, wall, ru.ru_maxrss, timed_out.is_set()
+    rss = ru.ru_maxrss
+    if GNU_TIME:
+        try:
+            # The last line (earlier ones may say "Command exited with non-zero status").
+            rss = int(rss_file.read_text().split()[-1])
+        except (OSError, ValueError, IndexError):
+            pass
+    return p.returncode, wall, rss, timed_out.is_set()
+
+
+GNU_TIME = os.access("/usr/bin/time", os.X_OK)
 
 
 def tail(path: Path, lines: int = 15, chars: int = 2000) -> str:

@@ -73,6 +73,7 @@ if [[ $INSTALL -eq 1 ]]; then
     command -v tachyon   >/dev/null || missing+=(tachyon)
     command -v povray    >/dev/null || missing+=(povray)
     command -v hyperfine >/dev/null || missing+=(hyperfine)
+    [ -x /usr/bin/time ] || missing+=(time)
     if [[ ${#missing[@]} -gt 0 ]]; then
         SUDO=()
         [[ $(id -u) -eq 0 ]] || SUDO=(sudo -n)
