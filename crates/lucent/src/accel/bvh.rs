@@ -33,6 +33,8 @@ pub struct Bvh {
 
 const BINS: usize = 16;
 const MAX_LEAF: usize = 16;
+/// Ranges this small always become leaves.
+const MIN_LEAF: usize = 1;
 /// Cost of one node visit relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
 const STACK: usize = 64;
@@ -135,7 +137,7 @@ impl Bvh {
             })
             .collect();
         let extent = Extent::of(&refs);
-        let nodes = build_parallel(&mut refs, extent, 0, 0);
+        let nodes = build_tree(&mut refs, extent, true);
         let order = refs.iter().map(|r| r.index).collect();
         Bvh { nodes, order }
     }
@@ -269,57 +271,73 @@ impl Bvh {
     }
 }
 
-/// Builds the subtree over `refs` (whose first item sits at `offset` in the final order); the
-/// returned nodes have the subtree's root at 0. Large halves are built in parallel and stitched.
-fn build_parallel(refs: &mut [Reference], extent: Extent, offset: usize, depth: usize) -> Vec<Node> {
-    if refs.len() < PARALLEL_ITEMS {
-        let mut nodes = Vec::with_capacity(refs.len() / 2 + 1);
-        nodes.push(BLANK);
-        build_into(refs, extent, offset, &mut nodes, 0, depth);
-        return nodes;
-    }
+/// Builds the subtree over `refs` (whose first item sits at `offset` in the final order) with its
+/// root in `slot`. Its descendants go to `region`, which starts at node index `start` and has room
+/// for the most a subtree of n items can need below its root, 2n - 2 nodes: the two children of
+/// the root first, then the left child's descendants (2 n_left - 2), then the right child's. The
+/// two halves' regions are disjoint, so large halves are built in parallel into the one final
+/// array, with no copying (slots a subtree does not need stay unused).
+fn fill(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, region: &mut [Node], start: usize, depth: usize) {
     let bounds = extent.bounds.aabb();
+    slot.min = bounds.min;
+    slot.max = bounds.max;
     let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth) else {
-        return vec![Node { min: bounds.min, first: offset as u32, max: bounds.max, count: refs.len() as u32 }];
+        slot.first = offset as u32;
+        slot.count = refs.len() as u32;
+        return;
     };
+    slot.first = start as u32;
+    slot.count = 0;
+    let (pair, rest) = region.split_at_mut(2);
+    let (left_slot, right_slot) = pair.split_at_mut(1);
+    let left_room = 2 * mid - 2;
+    let (left_region, right_region) = rest.split_at_mut(left_room);
+    let parallel = refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
     let (left, right) = refs.split_at_mut(mid);
-    let (a, b) = rayon::join(
-        || build_parallel(left, left_extent, offset, depth + 1),
-        || build_parallel(right, right_extent, offset + mid, depth + 1),
-    );
-    // Layout: root, a's root, b's root, then the rest of a, then the rest of b.
-    let shift = |node: Node, by: usize| if node.count == 0 { Node { first: node.first + by as u32, ..node } } else { node };
-    let shift_b = a.len() + 1;
-    let mut nodes = Vec::with_capacity(1 + a.len() + b.len());
-    nodes.push(Node { min: bounds.min, first: 1, max: bounds.max, count: 0 });
-    nodes.push(shift(a[0], 2));
-    nodes.push(shift(b[0], shift_b));
-    nodes.extend(a[1..].iter().map(|&n| shift(n, 2)));
-    nodes.extend(b[1..].iter().map(|&n| shift(n, shift_b)));
+    let (left_start, right_start) = (start + 2, start + 2 + left_room);
+    if parallel {
+        rayon::join(
+            || fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1),
+            || fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1),
+        );
+    } else {
+        fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1);
+        fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1);
+    }
+}
+
+/// Builds the whole tree into one array of 2n - 1 nodes, root at 0.
+fn build_tree(refs: &mut [Reference], extent: Extent, parallel: bool) -> Vec<Node> {
+    let mut nodes = vec![BLANK; 2 * refs.len() - 1];
+    let (root, region) = nodes.split_at_mut(1);
+    if parallel {
+        fill(refs, extent, 0, &mut root[0], region, 1, 0);
+    } else {
+        // Below the parallel threshold everywhere: one thread.
+        fill_sequential(refs, extent, 0, &mut root[0], region, 1, 0);
+    }
     nodes
 }
 
-/// Sequential build of the subtree over `refs` into `nodes[index]` and new nodes after it.
-fn build_into(refs: &mut [Reference], extent: Extent, offset: usize, nodes: &mut Vec<Node>, index: usize, depth: usize) {
+/// As [`fill`], on the calling thread only.
+fn fill_sequential(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, region: &mut [Node], start: usize, depth: usize) {
     let bounds = extent.bounds.aabb();
-    nodes[index].min = bounds.min;
-    nodes[index].max = bounds.max;
-    match plan(refs, extent, depth) {
-        None => {
-            nodes[index].first = offset as u32;
-            nodes[index].count = refs.len() as u32;
-        }
-        Some((mid, left_extent, right_extent)) => {
-            let first = nodes.len();
-            nodes.push(BLANK);
-            nodes.push(BLANK);
-            nodes[index].first = first as u32;
-            nodes[index].count = 0;
-            let (left, right) = refs.split_at_mut(mid);
-            build_into(left, left_extent, offset, nodes, first, depth + 1);
-            build_into(right, right_extent, offset + mid, nodes, first + 1, depth + 1);
-        }
-    }
+    slot.min = bounds.min;
+    slot.max = bounds.max;
+    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth) else {
+        slot.first = offset as u32;
+        slot.count = refs.len() as u32;
+        return;
+    };
+    slot.first = start as u32;
+    slot.count = 0;
+    let (pair, rest) = region.split_at_mut(2);
+    let (left_slot, right_slot) = pair.split_at_mut(1);
+    let left_room = 2 * mid - 2;
+    let (left_region, right_region) = rest.split_at_mut(left_room);
+    let (left, right) = refs.split_at_mut(mid);
+    fill_sequential(left, left_extent, offset, &mut left_slot[0], left_region, start + 2, depth + 1);
+    fill_sequential(right, right_extent, offset + mid, &mut right_slot[0], right_region, start + 2 + left_room, depth + 1);
 }
 
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
@@ -327,7 +345,7 @@ fn build_into(refs: &mut [Reference], extent: Extent, offset: usize, nodes: &mut
 /// fit, a median split where they do not.
 fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, Extent, Extent)> {
     let count = refs.len();
-    if count <= 1 || depth >= STACK - 4 {
+    if count <= MIN_LEAF || depth >= STACK - 4 {
         return None;
     }
     let bounds = extent.bounds;
@@ -427,35 +445,33 @@ mod tests {
     }
 
     fn check_tree(bvh: &Bvh, bounds: &[Aabb]) {
+        // Walk from the root: every node is reached at most once, every item is in exactly one
+        // leaf, and every box contains what is below it. (Slots no subtree needed stay blank.)
         let mut seen = vec![0; bounds.len()];
-        for node in &bvh.nodes {
+        let mut reached = vec![0; bvh.nodes.len()];
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            reached[i] += 1;
+            let node = &bvh.nodes[i];
             if node.count > 0 {
                 assert!(node.count as usize <= MAX_LEAF);
                 for slot in node.first..node.first + node.count {
                     let item = bvh.order[slot as usize] as usize;
                     seen[item] += 1;
-                    let b = bounds[item];
-                    assert!(node.bounds().union(b) == node.bounds());
+                    assert!(node.bounds().union(bounds[item]) == node.bounds());
                 }
             } else {
-                for child in [node.first, node.first + 1] {
-                    let c = bvh.nodes[child as usize].bounds();
+                for child in [node.first as usize, node.first as usize + 1] {
+                    assert!(child > i, "children come after their parent");
+                    let c = bvh.nodes[child].bounds();
                     assert!(node.bounds().union(c) == node.bounds());
+                    stack.push(child);
                 }
             }
         }
         assert!(seen.iter().all(|&n| n == 1));
-        // Every node is reachable from the root exactly once.
-        let mut reached = vec![0; bvh.nodes.len()];
-        let mut stack = vec![0usize];
-        while let Some(i) = stack.pop() {
-            reached[i] += 1;
-            if bvh.nodes[i].count == 0 {
-                stack.push(bvh.nodes[i].first as usize);
-                stack.push(bvh.nodes[i].first as usize + 1);
-            }
-        }
-        assert!(reached.iter().all(|&n| n == 1));
+        assert!(reached.iter().all(|&n| n <= 1));
+        assert!(bvh.nodes.len() < 2 * bounds.len());
     }
 
     #[test]
@@ -506,9 +522,8 @@ mod tests {
             .enumerate()
             .map(|(i, b)| Reference { min: b.min, index: i as u32, max: b.max, _pad: 0 })
             .collect();
-        let mut nodes = vec![BLANK];
         let extent = Extent::of(&refs);
-        build_into(&mut refs, extent, 0, &mut nodes, 0, 0);
+        let nodes = build_tree(&mut refs, extent, false);
         let order: Vec<u32> = refs.iter().map(|r| r.index).collect();
         check_tree(&parallel, &bounds);
         assert_eq!(parallel.order, order);
