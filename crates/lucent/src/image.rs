@@ -45,7 +45,8 @@ fn temporary_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-/// Writes with `write` to a temporary file, then renames it to `path`.
+/// Writes with `write` to a temporary file, then renames it to `path` (atomic: a reader or a
+/// crash never sees a partial file; no fsync, since durability across power loss is not the goal).
 fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageError> {
     let temporary = temporary_path(path);
     let result = write(&temporary).and_then(|()| std::fs::rename(&temporary, path).map_err(|e| e.to_string()));
@@ -60,17 +61,29 @@ fn bytes(pixels: &[Vec3]) -> Vec<u8> {
     pixels.iter().flat_map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)]).collect()
 }
 
+/// 8-bit RGB PNG with fast compression: for renders, writing time matters more than a few
+/// percent of file size.
+fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), String> {
+    use ::image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use ::image::ImageEncoder;
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut writer = std::io::BufWriter::new(file);
+    PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Adaptive)
+        .write_image(rgb, width, height, ::image::ExtendedColorType::Rgb8)
+        .map_err(|e| e.to_string())?;
+    writer.into_inner().map(drop).map_err(|e| e.to_string())
+}
+
 /// Writes RGB pixels in the format the extension names.
 pub fn write_rgb(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<(), ImageError> {
     let format = Format::from_path(path)?;
     atomically(path, |temporary| match format {
-        Format::Png => ::image::save_buffer_with_format(temporary, &bytes(pixels), width, height, ::image::ExtendedColorType::Rgb8, ::image::ImageFormat::Png)
-            .map_err(|e| e.to_string()),
+        Format::Png => write_png(temporary, width, height, &bytes(pixels)),
         Format::Ppm => {
             let mut file = std::io::BufWriter::new(std::fs::File::create(temporary).map_err(|e| e.to_string())?);
             write!(file, "P6\n{width} {height}\n255\n").map_err(|e| e.to_string())?;
             file.write_all(&bytes(pixels)).map_err(|e| e.to_string())?;
-            file.into_inner().map_err(|e| e.to_string())?.sync_all().map_err(|e| e.to_string())
+            file.into_inner().map(drop).map_err(|e| e.to_string())
         }
         Format::Exr => {
             let (w, h) = (width as usize, height as usize);

@@ -277,7 +277,8 @@ impl Bvh {
 /// the root first, then the left child's descendants (2 n_left - 2), then the right child's. The
 /// two halves' regions are disjoint, so large halves are built in parallel into the one final
 /// array, with no copying (slots a subtree does not need stay unused).
-fn fill(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, region: &mut [Node], start: usize, depth: usize) {
+#[allow(clippy::too_many_arguments)]
+fn fill(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, region: &mut [Node], start: usize, depth: usize, may_fork: bool) {
     let bounds = extent.bounds.aabb();
     slot.min = bounds.min;
     slot.max = bounds.max;
@@ -292,52 +293,26 @@ fn fill(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, 
     let (left_slot, right_slot) = pair.split_at_mut(1);
     let left_room = 2 * mid - 2;
     let (left_region, right_region) = rest.split_at_mut(left_room);
-    let parallel = refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
+    let parallel = may_fork && refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
     let (left, right) = refs.split_at_mut(mid);
     let (left_start, right_start) = (start + 2, start + 2 + left_room);
     if parallel {
         rayon::join(
-            || fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1),
-            || fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1),
+            || fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1, true),
+            || fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1, true),
         );
     } else {
-        fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1);
-        fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1);
+        fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1, may_fork);
+        fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1, may_fork);
     }
 }
 
-/// Builds the whole tree into one array of 2n - 1 nodes, root at 0.
+/// Builds the whole tree into one array of 2n - 1 nodes, root at 0; `parallel` allows forking.
 fn build_tree(refs: &mut [Reference], extent: Extent, parallel: bool) -> Vec<Node> {
     let mut nodes = vec![BLANK; 2 * refs.len() - 1];
     let (root, region) = nodes.split_at_mut(1);
-    if parallel {
-        fill(refs, extent, 0, &mut root[0], region, 1, 0);
-    } else {
-        // Below the parallel threshold everywhere: one thread.
-        fill_sequential(refs, extent, 0, &mut root[0], region, 1, 0);
-    }
+    fill(refs, extent, 0, &mut root[0], region, 1, 0, parallel);
     nodes
-}
-
-/// As [`fill`], on the calling thread only.
-fn fill_sequential(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, region: &mut [Node], start: usize, depth: usize) {
-    let bounds = extent.bounds.aabb();
-    slot.min = bounds.min;
-    slot.max = bounds.max;
-    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth) else {
-        slot.first = offset as u32;
-        slot.count = refs.len() as u32;
-        return;
-    };
-    slot.first = start as u32;
-    slot.count = 0;
-    let (pair, rest) = region.split_at_mut(2);
-    let (left_slot, right_slot) = pair.split_at_mut(1);
-    let left_room = 2 * mid - 2;
-    let (left_region, right_region) = rest.split_at_mut(left_room);
-    let (left, right) = refs.split_at_mut(mid);
-    fill_sequential(left, left_extent, offset, &mut left_slot[0], left_region, start + 2, depth + 1);
-    fill_sequential(right, right_extent, offset + mid, &mut right_slot[0], right_region, start + 2 + left_room, depth + 1);
 }
 
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
