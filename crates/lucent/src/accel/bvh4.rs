@@ -211,7 +211,8 @@ impl Bvh4 {
                 }
                 inner = keep;
             }
-            match inner.count_ones() {
+            // Zero, one or several children (count_ones is a library call without POPCNT).
+            match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
                 0 => {
                     // Pop, skipping nodes the shrunken range no longer reaches.
                     loop {
@@ -294,7 +295,8 @@ impl Bvh4 {
                 }
             }
             let mut inner = mask & node.inner;
-            match inner.count_ones() {
+            // Zero, one or several children (count_ones is a library call without POPCNT).
+            match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
                 0 => {
                     if top == 0 {
                         return None;
