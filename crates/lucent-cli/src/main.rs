@@ -12,7 +12,11 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "lucent", version, about = "lucent: a fast, correct classic ray tracer")]
+#[command(
+    name = "lucent",
+    version,
+    about = "lucent: a fast, correct classic ray tracer"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -116,7 +120,10 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
         eprintln!("{warning}");
     }
     if loaded.warnings.len() > MAX_WARNINGS_SHOWN {
-        eprintln!("... and {} more warnings", loaded.warnings.len() - MAX_WARNINGS_SHOWN);
+        eprintln!(
+            "... and {} more warnings",
+            loaded.warnings.len() - MAX_WARNINGS_SHOWN
+        );
     }
     let scene = loaded.scene;
 
@@ -124,12 +131,28 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     match (args.width, args.height) {
         (Some(w), Some(h)) => (settings.width, settings.height) = (w, h),
         // One side given: the other follows the scene's aspect ratio.
-        (Some(w), None) => (settings.width, settings.height) = (w, ((w as u64 * scene.height as u64 + scene.width as u64 / 2) / scene.width as u64).max(1) as u32),
-        (None, Some(h)) => (settings.width, settings.height) = (((h as u64 * scene.width as u64 + scene.height as u64 / 2) / scene.height as u64).max(1) as u32, h),
+        (Some(w), None) => {
+            (settings.width, settings.height) = (
+                w,
+                ((w as u64 * scene.height as u64 + scene.width as u64 / 2) / scene.width as u64)
+                    .max(1) as u32,
+            )
+        }
+        (None, Some(h)) => {
+            (settings.width, settings.height) = (
+                ((h as u64 * scene.width as u64 + scene.height as u64 / 2) / scene.height as u64)
+                    .max(1) as u32,
+                h,
+            )
+        }
         (None, None) => {}
     }
     if settings.width as u64 * settings.height as u64 > lucent::format::nff::MAX_PIXELS {
-        return Err(input(anyhow::anyhow!("{} x {} is too many pixels", settings.width, settings.height)));
+        return Err(input(anyhow::anyhow!(
+            "{} x {} is too many pixels",
+            settings.width,
+            settings.height
+        )));
     }
     settings.spp = args.spp;
     settings.max_depth = args.max_depth;
@@ -141,9 +164,11 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     let bar = if show_progress {
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent:>3}%  {elapsed} elapsed, ETA {eta}")
-                .map_err(|e| anyhow::anyhow!("{e}"))?
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{spinner} rendering [{bar:40}] {percent:>3}%  {elapsed} elapsed, ETA {eta}",
+            )
+            .map_err(|e| anyhow::anyhow!("{e}"))?
+            .progress_chars("=> "),
         );
         Some(bar)
     } else {
@@ -155,8 +180,8 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
             bar.set_position(done as u64);
         }
     };
-    let (film, mut report) =
-        render::render_scene(scene, &settings, Some(&progress)).map_err(|e| Failure::Other(e.into()))?;
+    let (film, mut report) = render::render_scene(scene, &settings, Some(&progress))
+        .map_err(|e| Failure::Other(e.into()))?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
@@ -166,7 +191,8 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     let written = lucent::image::write_film(&args.output, &film).context("writing the image")?;
     report.write_seconds = write_start.elapsed().as_secs_f64();
     if let Some(path) = &args.stats_json {
-        write_atomically(path, report.to_json().as_bytes()).with_context(|| format!("writing statistics to {}", path.display()))?;
+        write_atomically(path, report.to_json().as_bytes())
+            .with_context(|| format!("writing statistics to {}", path.display()))?;
     }
     if !args.quiet {
         eprint!("{}", report.to_text());
@@ -175,13 +201,19 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
         }
     }
     if report.rays.nonfinite_pixels > 0 {
-        eprintln!("warning: {} pixels were not finite and were written black", report.rays.nonfinite_pixels);
+        eprintln!(
+            "warning: {} pixels were not finite and were written black",
+            report.rays.nonfinite_pixels
+        );
     }
     Ok(())
 }
 
 fn write_atomically(path: &std::path::Path, data: &[u8]) -> std::io::Result<()> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let temporary = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
     std::fs::write(&temporary, data)?;
     std::fs::rename(&temporary, path).inspect_err(|_| {

@@ -13,7 +13,8 @@ struct TempDir(PathBuf);
 
 impl TempDir {
     fn new(name: &str) -> TempDir {
-        let path = std::env::temp_dir().join(format!("lucent-cli-test-{}-{name}", std::process::id()));
+        let path =
+            std::env::temp_dir().join(format!("lucent-cli-test-{}-{name}", std::process::id()));
         let _ = std::fs::remove_dir_all(&path);
         std::fs::create_dir_all(&path).unwrap();
         TempDir(path)
@@ -48,7 +49,11 @@ where
     I: IntoIterator<Item = S>,
     S: AsRef<OsStr>,
 {
-    Command::new(LUCENT).args(args).current_dir(cwd).output().expect("running lucent")
+    Command::new(LUCENT)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("running lucent")
 }
 
 fn stderr(o: &Output) -> String {
@@ -56,12 +61,20 @@ fn stderr(o: &Output) -> String {
 }
 
 fn assert_success(o: &Output, what: &str) {
-    assert!(o.status.success(), "{what}: lucent failed with {:?}\nstderr:\n{}", o.status, stderr(o));
+    assert!(
+        o.status.success(),
+        "{what}: lucent failed with {:?}\nstderr:\n{}",
+        o.status,
+        stderr(o)
+    );
 }
 
 /// Names of the entries of a directory, sorted.
 fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     names
 }
@@ -70,8 +83,18 @@ fn listing(dir: &Path) -> Vec<String> {
 fn png_size(path: &Path) -> (u32, u32) {
     let data = std::fs::read(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     assert!(data.len() > 33, "{} is too short for a PNG", path.display());
-    assert_eq!(&data[..8], b"\x89PNG\r\n\x1a\n", "{} has no PNG signature", path.display());
-    assert_eq!(&data[12..16], b"IHDR", "{}: first chunk is not IHDR", path.display());
+    assert_eq!(
+        &data[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} has no PNG signature",
+        path.display()
+    );
+    assert_eq!(
+        &data[12..16],
+        b"IHDR",
+        "{}: first chunk is not IHDR",
+        path.display()
+    );
     let be = |i: usize| u32::from_be_bytes(data[i..i + 4].try_into().unwrap());
     (be(16), be(20))
 }
@@ -92,7 +115,11 @@ fn render_without_a_scene_writes_the_demo_to_lucent_png() {
     assert_success(&out, "lucent render");
     let png = dir.path().join("lucent.png");
     assert_eq!(png_size(&png), (640, 480), "the demo's resolution");
-    assert_eq!(listing(dir.path()), ["lucent.png"], "nothing else, no temporary left behind");
+    assert_eq!(
+        listing(dir.path()),
+        ["lucent.png"],
+        "nothing else, no temporary left behind"
+    );
     assert!(!stderr(&out).contains("error"), "{}", stderr(&out));
 }
 
@@ -101,7 +128,15 @@ fn render_without_a_scene_writes_the_demo_to_lucent_png() {
 /// Runs `lucent render <scene> <extra args>` with every output pointed into an empty directory and
 /// checks the failure: status 2, exactly one error, naming `file` (and `file:line:` when `line` is
 /// given), no panic, nothing written.
-fn check_rejected(case: &str, dir: &TempDir, scene: &Path, extra: &[&str], file: &str, line: Option<usize>, message: &str) {
+fn check_rejected(
+    case: &str,
+    dir: &TempDir,
+    scene: &Path,
+    extra: &[&str],
+    file: &str,
+    line: Option<usize>,
+    message: &str,
+) {
     let out_dir = dir.sub(&format!("out-{case}"));
     let image = out_dir.join("image.png");
     let stats = out_dir.join("stats.json");
@@ -117,16 +152,34 @@ fn check_rejected(case: &str, dir: &TempDir, scene: &Path, extra: &[&str], file:
     args.extend(extra.iter().map(OsStr::new));
     let out = lucent(&out_dir, &args);
     let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "{case}: expected exit status 2, got {:?}\nstderr:\n{err}", out.status);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{case}: expected exit status 2, got {:?}\nstderr:\n{err}",
+        out.status
+    );
     let errors = err.lines().filter(|l| l.starts_with("error")).count();
     assert_eq!(errors, 1, "{case}: expected one error line\nstderr:\n{err}");
     assert!(!err.contains("panicked"), "{case}: panic\n{err}");
-    assert!(err.contains(file), "{case}: the error does not name {file}\nstderr:\n{err}");
+    assert!(
+        err.contains(file),
+        "{case}: the error does not name {file}\nstderr:\n{err}"
+    );
     if let Some(line) = line {
-        assert!(err.contains(&format!("{file}:{line}:")), "{case}: the error does not give {file}:{line}:\nstderr:\n{err}");
+        assert!(
+            err.contains(&format!("{file}:{line}:")),
+            "{case}: the error does not give {file}:{line}:\nstderr:\n{err}"
+        );
     }
-    assert!(err.to_lowercase().contains(&message.to_lowercase()), "{case}: expected '{message}' in the error\nstderr:\n{err}");
-    assert_eq!(listing(&out_dir), Vec::<String>::new(), "{case}: the failed run left files behind");
+    assert!(
+        err.to_lowercase().contains(&message.to_lowercase()),
+        "{case}: expected '{message}' in the error\nstderr:\n{err}"
+    );
+    assert_eq!(
+        listing(&out_dir),
+        Vec::<String>::new(),
+        "{case}: the failed run left files behind"
+    );
 }
 
 #[test]
@@ -138,32 +191,148 @@ fn bad_scenes_exit_2_with_one_error_naming_file_and_line() {
     };
     // (case, text, line, part of the message)
     let cases: Vec<(&str, Vec<u8>, Option<usize>, &str)> = vec![
-        ("unknown-entity", format!("{VIEW}x 1 2 3\n").into(), Some(8), "unknown entity"),
-        ("non-numeric", format!("{VIEW}s 0 0 zero 1\n").into(), Some(8), "expected a number"),
-        ("nan", format!("{VIEW}s 0 0 nan 1\n").into(), Some(8), "finite"),
-        ("nan-capitalised", format!("{VIEW}l NaN 1 1\ns 0 0 0 1\n").into(), Some(8), "finite"),
-        ("overflow", format!("{VIEW}s 0 0 0 1e39\n").into(), Some(8), "finite"),
-        ("infinite", format!("{VIEW}l 1 1 1\ns 0 0 0 inf\n").into(), Some(9), "finite"),
-        ("too-few-vertices-declared", format!("{VIEW}p 2\n0 0 0\n1 0 0\n").into(), Some(8), "at least 3 vertices"),
-        ("fewer-vertices-than-declared", format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n").into(), Some(12), "vertex 4 of 4"),
-        ("more-vertices-than-declared", format!("{VIEW}p 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n").into(), Some(12), "unknown entity"),
-        ("vertex-count-not-a-number", format!("{VIEW}p three\n").into(), Some(8), "whole number"),
+        (
+            "unknown-entity",
+            format!("{VIEW}x 1 2 3\n").into(),
+            Some(8),
+            "unknown entity",
+        ),
+        (
+            "non-numeric",
+            format!("{VIEW}s 0 0 zero 1\n").into(),
+            Some(8),
+            "expected a number",
+        ),
+        (
+            "nan",
+            format!("{VIEW}s 0 0 nan 1\n").into(),
+            Some(8),
+            "finite",
+        ),
+        (
+            "nan-capitalised",
+            format!("{VIEW}l NaN 1 1\ns 0 0 0 1\n").into(),
+            Some(8),
+            "finite",
+        ),
+        (
+            "overflow",
+            format!("{VIEW}s 0 0 0 1e39\n").into(),
+            Some(8),
+            "finite",
+        ),
+        (
+            "infinite",
+            format!("{VIEW}l 1 1 1\ns 0 0 0 inf\n").into(),
+            Some(9),
+            "finite",
+        ),
+        (
+            "too-few-vertices-declared",
+            format!("{VIEW}p 2\n0 0 0\n1 0 0\n").into(),
+            Some(8),
+            "at least 3 vertices",
+        ),
+        (
+            "fewer-vertices-than-declared",
+            format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n").into(),
+            Some(12),
+            "vertex 4 of 4",
+        ),
+        (
+            "more-vertices-than-declared",
+            format!("{VIEW}p 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n").into(),
+            Some(12),
+            "unknown entity",
+        ),
+        (
+            "vertex-count-not-a-number",
+            format!("{VIEW}p three\n").into(),
+            Some(8),
+            "whole number",
+        ),
         // No final newline: the end of the file is on line 11, after "1 1".
-        ("truncated-vertex", format!("{VIEW}p 3\n0 0 0\n1 0 0\n1 1").into(), Some(11), "end of the file"),
-        ("up-parallel", view_with("0 0 5", "0 0 1", "45", "32 24").into(), Some(1), "parallel"),
-        ("eye-equals-at", view_with("0 0 0", "0 1 0", "45", "32 24").into(), Some(1), "equals the look-at point"),
-        ("zero-up", view_with("0 0 5", "0 0 0", "45", "32 24").into(), Some(1), "up vector"),
-        ("angle-out-of-range", view_with("0 0 5", "0 1 0", "200", "32 24").into(), Some(5), "angle"),
-        ("resolution-zero", view_with("0 0 5", "0 1 0", "45", "0 24").into(), Some(7), "width"),
-        ("resolution-absurd", view_with("0 0 5", "0 1 0", "45", "100000 24").into(), Some(7), "width"),
-        ("resolution-too-many-pixels", view_with("0 0 5", "0 1 0", "45", "60000 60000").into(), Some(7), "too large"),
-        ("resolution-negative", view_with("0 0 5", "0 1 0", "45", "-32 24").into(), Some(7), "whole number"),
-        ("incomplete-view", format!("v\nfrom 0 0 5\nat 0 0 0\nangle 45\nresolution 32 24\n{light_and_sphere}").into(), Some(6), "incomplete view"),
+        (
+            "truncated-vertex",
+            format!("{VIEW}p 3\n0 0 0\n1 0 0\n1 1").into(),
+            Some(11),
+            "end of the file",
+        ),
+        (
+            "up-parallel",
+            view_with("0 0 5", "0 0 1", "45", "32 24").into(),
+            Some(1),
+            "parallel",
+        ),
+        (
+            "eye-equals-at",
+            view_with("0 0 0", "0 1 0", "45", "32 24").into(),
+            Some(1),
+            "equals the look-at point",
+        ),
+        (
+            "zero-up",
+            view_with("0 0 5", "0 0 0", "45", "32 24").into(),
+            Some(1),
+            "up vector",
+        ),
+        (
+            "angle-out-of-range",
+            view_with("0 0 5", "0 1 0", "200", "32 24").into(),
+            Some(5),
+            "angle",
+        ),
+        (
+            "resolution-zero",
+            view_with("0 0 5", "0 1 0", "45", "0 24").into(),
+            Some(7),
+            "width",
+        ),
+        (
+            "resolution-absurd",
+            view_with("0 0 5", "0 1 0", "45", "100000 24").into(),
+            Some(7),
+            "width",
+        ),
+        (
+            "resolution-too-many-pixels",
+            view_with("0 0 5", "0 1 0", "45", "60000 60000").into(),
+            Some(7),
+            "too large",
+        ),
+        (
+            "resolution-negative",
+            view_with("0 0 5", "0 1 0", "45", "-32 24").into(),
+            Some(7),
+            "whole number",
+        ),
+        (
+            "incomplete-view",
+            format!("v\nfrom 0 0 5\nat 0 0 0\nangle 45\nresolution 32 24\n{light_and_sphere}")
+                .into(),
+            Some(6),
+            "incomplete view",
+        ),
         ("missing-view", light_and_sphere.into(), None, "no view"),
         ("empty", Vec::new(), None, "empty"),
-        ("only-comments", b"# nothing here\n\n   # really\n".to_vec(), None, "empty"),
-        ("binary", b"v\x00\x01\x02\x03\xff\xfe binary".to_vec(), None, "not a text file"),
-        ("invalid-utf8", b"v\nfrom 0 0 5 \xff\xfe\n".to_vec(), None, "not a text file"),
+        (
+            "only-comments",
+            b"# nothing here\n\n   # really\n".to_vec(),
+            None,
+            "empty",
+        ),
+        (
+            "binary",
+            b"v\x00\x01\x02\x03\xff\xfe binary".to_vec(),
+            None,
+            "not a text file",
+        ),
+        (
+            "invalid-utf8",
+            b"v\nfrom 0 0 5 \xff\xfe\n".to_vec(),
+            None,
+            "not a text file",
+        ),
     ];
     for (case, text, line, message) in cases {
         let file = format!("{case}.nff");
@@ -176,17 +345,84 @@ fn bad_scenes_exit_2_with_one_error_naming_file_and_line() {
 fn missing_files_bad_names_and_bad_options_exit_2() {
     let dir = TempDir::new("bad-files");
     let good = dir.write("good.nff", format!("{VIEW}l 1 1 1\ns 0 0 0 1\n"));
-    check_rejected("nonexistent", &dir, &dir.path().join("missing.nff"), &[], "missing.nff", None, "no such file");
+    check_rejected(
+        "nonexistent",
+        &dir,
+        &dir.path().join("missing.nff"),
+        &[],
+        "missing.nff",
+        None,
+        "no such file",
+    );
     let txt = dir.write("scene.txt", format!("{VIEW}l 1 1 1\ns 0 0 0 1\n"));
-    check_rejected("scene-extension", &dir, &txt, &[], "scene.txt", None, "unknown scene format");
-    let gz = dir.write("corrupt.nff.gz", b"\x1f\x8b\x08\x00garbage, not deflate data at all");
-    check_rejected("corrupt-gzip", &dir, &gz, &[], "corrupt.nff.gz", None, "corrupt");
+    check_rejected(
+        "scene-extension",
+        &dir,
+        &txt,
+        &[],
+        "scene.txt",
+        None,
+        "unknown scene format",
+    );
+    let gz = dir.write(
+        "corrupt.nff.gz",
+        b"\x1f\x8b\x08\x00garbage, not deflate data at all",
+    );
+    check_rejected(
+        "corrupt-gzip",
+        &dir,
+        &gz,
+        &[],
+        "corrupt.nff.gz",
+        None,
+        "corrupt",
+    );
     let bad_out = dir.path().join("out-output-extension").join("image.jpg");
-    check_rejected("output-extension", &dir, &good, &["-o", bad_out.to_str().unwrap()], "image.jpg", None, "unsupported output format");
-    check_rejected("width-zero", &dir, &good, &["--width", "0"], "--width", None, "invalid value");
-    check_rejected("width-absurd", &dir, &good, &["--width", "100000"], "--width", None, "invalid value");
-    check_rejected("too-many-pixels", &dir, &good, &["--width", "65536", "--height", "65536"], "65536", None, "too many pixels");
-    check_rejected("bad-aov", &dir, &good, &["--aov", "depth,colour"], "colour", None, "unknown AOV");
+    check_rejected(
+        "output-extension",
+        &dir,
+        &good,
+        &["-o", bad_out.to_str().unwrap()],
+        "image.jpg",
+        None,
+        "unsupported output format",
+    );
+    check_rejected(
+        "width-zero",
+        &dir,
+        &good,
+        &["--width", "0"],
+        "--width",
+        None,
+        "invalid value",
+    );
+    check_rejected(
+        "width-absurd",
+        &dir,
+        &good,
+        &["--width", "100000"],
+        "--width",
+        None,
+        "invalid value",
+    );
+    check_rejected(
+        "too-many-pixels",
+        &dir,
+        &good,
+        &["--width", "65536", "--height", "65536"],
+        "65536",
+        None,
+        "too many pixels",
+    );
+    check_rejected(
+        "bad-aov",
+        &dir,
+        &good,
+        &["--aov", "depth,colour"],
+        "colour",
+        None,
+        "unknown AOV",
+    );
 }
 
 #[test]
@@ -198,12 +434,23 @@ fn a_failed_write_leaves_no_temporary_file() {
     std::fs::create_dir_all(out_dir.join("taken.png")).unwrap();
     let out = lucent(&out_dir, ["render", "--width", "32", "-o", "taken.png"]);
     let err = stderr(&out);
-    assert!(!out.status.success(), "writing over a directory succeeded
-{err}");
-    assert_eq!(err.lines().filter(|l| l.starts_with("error")).count(), 1, "{err}");
+    assert!(
+        !out.status.success(),
+        "writing over a directory succeeded
+{err}"
+    );
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("error")).count(),
+        1,
+        "{err}"
+    );
     assert!(err.contains("taken.png"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(listing(&out_dir), ["taken.png"], "a temporary file was left behind");
+    assert_eq!(
+        listing(&out_dir),
+        ["taken.png"],
+        "a temporary file was left behind"
+    );
     assert_eq!(listing(&out_dir.join("taken.png")), Vec::<String>::new());
 }
 
@@ -212,17 +459,31 @@ fn a_failed_write_leaves_no_temporary_file() {
 /// Parses a flat JSON object of numbers: `{ "key": number, ... }`.
 fn parse_flat_json(text: &str) -> BTreeMap<String, f64> {
     let t = text.trim();
-    assert!(t.starts_with('{') && t.ends_with('}'), "not a JSON object: {text}");
+    assert!(
+        t.starts_with('{') && t.ends_with('}'),
+        "not a JSON object: {text}"
+    );
     let inner = &t[1..t.len() - 1];
     assert!(!inner.contains(['{', '}', '[', ']']), "not flat: {text}");
     let mut map = BTreeMap::new();
     for entry in inner.split(',') {
-        let (key, value) = entry.split_once(':').unwrap_or_else(|| panic!("bad entry {entry:?} in {text}"));
+        let (key, value) = entry
+            .split_once(':')
+            .unwrap_or_else(|| panic!("bad entry {entry:?} in {text}"));
         let key = key.trim();
-        assert!(key.len() >= 2 && key.starts_with('"') && key.ends_with('"'), "unquoted key {key:?}");
+        assert!(
+            key.len() >= 2 && key.starts_with('"') && key.ends_with('"'),
+            "unquoted key {key:?}"
+        );
         let key = &key[1..key.len() - 1];
-        let value: f64 = value.trim().parse().unwrap_or_else(|_| panic!("{key}: {value:?} is not a number"));
-        assert!(map.insert(key.to_string(), value).is_none(), "duplicate key {key}");
+        let value: f64 = value
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| panic!("{key}: {value:?} is not a number"));
+        assert!(
+            map.insert(key.to_string(), value).is_none(),
+            "duplicate key {key}"
+        );
     }
     map
 }
@@ -281,15 +542,26 @@ fn stats_json_is_flat_with_exact_counts_for_known_geometry() {
         let pixels = 40.0 * 30.0;
         assert_eq!(get("width"), 40.0);
         assert_eq!(get("height"), 30.0);
-        assert_eq!(get("eye_rays"), pixels * spp as f64, "one eye ray per sample");
+        assert_eq!(
+            get("eye_rays"),
+            pixels * spp as f64,
+            "one eye ray per sample"
+        );
         assert_eq!(get("eye_hits"), get("eye_rays"), "the floor fills the view");
-        assert_eq!(get("shadow_rays"), get("eye_hits"), "one light, every hit faces it");
+        assert_eq!(
+            get("shadow_rays"),
+            get("eye_hits"),
+            "one light, every hit faces it"
+        );
         assert_eq!(get("reflection_rays"), 0.0);
         assert_eq!(get("refraction_rays"), 0.0);
         assert_eq!(get("primitives"), 1.0);
         assert!(get("bvh_nodes") >= 1.0);
         assert_eq!(get("threads"), threads as f64);
-        assert!(get("intersection_tests") >= get("eye_rays"), "every eye ray tests the floor");
+        assert!(
+            get("intersection_tests") >= get("eye_rays"),
+            "every eye ray tests the floor"
+        );
         for k in ["parse_seconds", "build_seconds", "render_seconds"] {
             assert!(get(k) >= 0.0 && get(k) < 600.0, "{k} = {}", get(k));
         }
@@ -299,19 +571,44 @@ fn stats_json_is_flat_with_exact_counts_for_known_geometry() {
             }
         }
     }
-    assert!(!listing(dir.path()).iter().any(|n| n.ends_with(".tmp") || n.starts_with('.')), "{:?}", listing(dir.path()));
+    assert!(
+        !listing(dir.path())
+            .iter()
+            .any(|n| n.ends_with(".tmp") || n.starts_with('.')),
+        "{:?}",
+        listing(dir.path())
+    );
 }
 
 #[test]
 fn stats_json_counts_secondary_rays_in_the_demo() {
     let dir = TempDir::new("stats-demo");
-    let out = lucent(dir.path(), ["render", "--width", "64", "--stats-json", "s.json", "-o", "d.png"]);
+    let out = lucent(
+        dir.path(),
+        [
+            "render",
+            "--width",
+            "64",
+            "--stats-json",
+            "s.json",
+            "-o",
+            "d.png",
+        ],
+    );
     assert_success(&out, "demo stats");
     let stats = parse_flat_json(&std::fs::read_to_string(dir.path().join("s.json")).unwrap());
     assert_eq!((stats["width"], stats["height"]), (64.0, 48.0));
     assert_eq!(stats["eye_rays"], 64.0 * 48.0);
-    assert!(stats["eye_hits"] > 0.0 && stats["eye_hits"] < stats["eye_rays"], "the demo shows floor and sky");
-    assert!(stats["reflection_rays"] > 0.0 && stats["refraction_rays"] > 0.0 && stats["shadow_rays"] > 0.0, "{stats:?}");
+    assert!(
+        stats["eye_hits"] > 0.0 && stats["eye_hits"] < stats["eye_rays"],
+        "the demo shows floor and sky"
+    );
+    assert!(
+        stats["reflection_rays"] > 0.0
+            && stats["refraction_rays"] > 0.0
+            && stats["shadow_rays"] > 0.0,
+        "{stats:?}"
+    );
 }
 
 /// Reads a binary PPM (P6, maxval 255): width, height and RGB bytes.
@@ -329,9 +626,17 @@ fn read_ppm(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
         }
         fields.push(String::from_utf8(data[start..i].to_vec()).unwrap());
     }
-    assert_eq!((fields[0].as_str(), fields[3].as_str()), ("P6", "255"), "{}", path.display());
+    assert_eq!(
+        (fields[0].as_str(), fields[3].as_str()),
+        ("P6", "255"),
+        "{}",
+        path.display()
+    );
     let (w, h): (u32, u32) = (fields[1].parse().unwrap(), fields[2].parse().unwrap());
-    let pixels: Vec<[u8; 3]> = data[i + 1..].chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let pixels: Vec<[u8; 3]> = data[i + 1..]
+        .chunks(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
     assert_eq!(pixels.len(), (w * h) as usize, "{}", path.display());
     (w, h, pixels)
 }
@@ -339,27 +644,49 @@ fn read_ppm(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
 #[test]
 fn a_scene_with_only_a_view_renders_the_background() {
     let dir = TempDir::new("empty-scene");
-    let scene = dir.write("view.nff", "b 0.5 0.25 1\nv\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 8 6\n");
-    let out = lucent(dir.path(), ["render".as_ref(), scene.as_os_str(), "-o".as_ref(), "bg.ppm".as_ref(), "--stats-json".as_ref(), "s.json".as_ref()]);
+    let scene = dir.write(
+        "view.nff",
+        "b 0.5 0.25 1\nv\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 8 6\n",
+    );
+    let out = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            scene.as_os_str(),
+            "-o".as_ref(),
+            "bg.ppm".as_ref(),
+            "--stats-json".as_ref(),
+            "s.json".as_ref(),
+        ],
+    );
     assert_success(&out, "view only");
     let (w, h, pixels) = read_ppm(&dir.path().join("bg.ppm"));
     assert_eq!((w, h), (8, 6));
     assert!(pixels.iter().all(|&p| p == [128, 64, 255]), "{pixels:?}");
     let stats = parse_flat_json(&std::fs::read_to_string(dir.path().join("s.json")).unwrap());
-    assert_eq!((stats["eye_rays"], stats["eye_hits"], stats["primitives"]), (48.0, 0.0, 0.0));
+    assert_eq!(
+        (stats["eye_rays"], stats["eye_hits"], stats["primitives"]),
+        (48.0, 0.0, 0.0)
+    );
 }
 
 // ---- (d) AOVs ----
 
 /// Reads an EXR's first layer: size and channels by name.
 fn read_exr(path: &Path) -> (usize, usize, BTreeMap<String, Vec<f32>>) {
-    let image = exr::prelude::read_first_flat_layer_from_file(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
+    let image = exr::prelude::read_first_flat_layer_from_file(path)
+        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()));
     let layer = image.layer_data;
     let channels = layer
         .channel_data
         .list
         .iter()
-        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect::<Vec<f32>>()))
+        .map(|c| {
+            (
+                c.name.to_string(),
+                c.sample_data.values_as_f32().collect::<Vec<f32>>(),
+            )
+        })
         .collect();
     (layer.size.width(), layer.size.height(), channels)
 }
@@ -367,14 +694,28 @@ fn read_exr(path: &Path) -> (usize, usize, BTreeMap<String, Vec<f32>>) {
 fn single_channel(path: &Path) -> Vec<f32> {
     let (w, h, channels) = read_exr(path);
     assert_eq!((w, h), (33, 33), "{}", path.display());
-    assert_eq!(channels.len(), 1, "{}: one channel expected, found {:?}", path.display(), channels.keys().collect::<Vec<_>>());
+    assert_eq!(
+        channels.len(),
+        1,
+        "{}: one channel expected, found {:?}",
+        path.display(),
+        channels.keys().collect::<Vec<_>>()
+    );
     channels.into_values().next().unwrap()
 }
 
 fn rgb_channels(path: &Path) -> Vec<[f32; 3]> {
     let (w, h, channels) = read_exr(path);
     assert_eq!((w, h), (33, 33), "{}", path.display());
-    let get = |n: &str| channels.get(n).unwrap_or_else(|| panic!("{}: no {n} channel in {:?}", path.display(), channels.keys().collect::<Vec<_>>()));
+    let get = |n: &str| {
+        channels.get(n).unwrap_or_else(|| {
+            panic!(
+                "{}: no {n} channel in {:?}",
+                path.display(),
+                channels.keys().collect::<Vec<_>>()
+            )
+        })
+    };
     let (r, g, b) = (get("R"), get("G"), get("B"));
     (0..r.len()).map(|i| [r[i], g[i], b[i]]).collect()
 }
@@ -384,9 +725,28 @@ fn aovs_are_written_next_to_the_output_and_hold_the_first_hit() {
     let dir = TempDir::new("aov");
     let scene = dir.write("sphere.nff", SPHERE);
     let out_dir = dir.sub("out");
-    let out = lucent(dir.path(), ["render".as_ref(), scene.as_os_str(), "-o".as_ref(), out_dir.join("img.png").as_os_str(), "--aov".as_ref(), "depth,normal,albedo,id".as_ref()]);
+    let out = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            scene.as_os_str(),
+            "-o".as_ref(),
+            out_dir.join("img.png").as_os_str(),
+            "--aov".as_ref(),
+            "depth,normal,albedo,id".as_ref(),
+        ],
+    );
     assert_success(&out, "aov run");
-    assert_eq!(listing(&out_dir), ["img.albedo.exr", "img.depth.exr", "img.id.exr", "img.normal.exr", "img.png"]);
+    assert_eq!(
+        listing(&out_dir),
+        [
+            "img.albedo.exr",
+            "img.depth.exr",
+            "img.id.exr",
+            "img.normal.exr",
+            "img.png"
+        ]
+    );
     assert_eq!(png_size(&out_dir.join("img.png")), (33, 33));
 
     let depth = single_channel(&out_dir.join("img.depth.exr"));
@@ -396,16 +756,30 @@ fn aovs_are_written_next_to_the_output_and_hold_the_first_hit() {
     let centre = 16 * 33 + 16;
     let corner = 0;
 
-    assert!((depth[centre] - 4.0).abs() < 1e-4, "centre depth {} (distance along the unit ray to the sphere)", depth[centre]);
-    assert!(depth[corner].is_infinite() && depth[corner] > 0.0, "background depth {}", depth[corner]);
+    assert!(
+        (depth[centre] - 4.0).abs() < 1e-4,
+        "centre depth {} (distance along the unit ray to the sphere)",
+        depth[centre]
+    );
+    assert!(
+        depth[corner].is_infinite() && depth[corner] > 0.0,
+        "background depth {}",
+        depth[corner]
+    );
     assert_eq!(id[centre], 0.0, "the sphere is primitive 0");
     assert_eq!(id[corner], -1.0, "background id");
     let n = normal[centre];
     let length = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
     assert!((length - 1.0).abs() < 1e-4, "normal length {length}");
-    assert!(n[0].abs() < 1e-3 && n[1].abs() < 1e-3 && (n[2] - 1.0).abs() < 1e-3, "centre normal {n:?}, expected (0, 0, 1) toward the camera");
+    assert!(
+        n[0].abs() < 1e-3 && n[1].abs() < 1e-3 && (n[2] - 1.0).abs() < 1e-3,
+        "centre normal {n:?}, expected (0, 0, 1) toward the camera"
+    );
     let a = albedo[centre];
-    assert!((a[0] - 0.2).abs() < 1e-6 && (a[1] - 0.4).abs() < 1e-6 && (a[2] - 0.6).abs() < 1e-6, "albedo {a:?}, expected the fill colour");
+    assert!(
+        (a[0] - 0.2).abs() < 1e-6 && (a[1] - 0.4).abs() < 1e-6 && (a[2] - 0.6).abs() < 1e-6,
+        "albedo {a:?}, expected the fill colour"
+    );
 
     // Every pixel against the analytic sphere: the camera's pixel-centre ray (NFF angle 30 between
     // the outer pixel centres of 33), hit at t = b - sqrt(b^2 - c).
@@ -423,9 +797,18 @@ fn aovs_are_written_next_to_the_output_and_hold_the_first_hit() {
             let analytic_hit = disc > 0.0;
             let rendered_hit = id[i] == 0.0;
             assert!(id[i] == 0.0 || id[i] == -1.0, "pixel {x},{y}: id {}", id[i]);
-            assert_eq!(depth[i].is_finite(), rendered_hit, "pixel {x},{y}: depth {} with id {}", depth[i], id[i]);
+            assert_eq!(
+                depth[i].is_finite(),
+                rendered_hit,
+                "pixel {x},{y}: depth {} with id {}",
+                depth[i],
+                id[i]
+            );
             if analytic_hit != rendered_hit {
-                assert!(disc.abs() < 0.05, "pixel {x},{y}: hit {rendered_hit}, analytic {analytic_hit} (b^2 - c = {disc})");
+                assert!(
+                    disc.abs() < 0.05,
+                    "pixel {x},{y}: hit {rendered_hit}, analytic {analytic_hit} (b^2 - c = {disc})"
+                );
                 silhouette_mismatch += 1;
                 continue;
             }
@@ -434,17 +817,27 @@ fn aovs_are_written_next_to_the_output_and_hold_the_first_hit() {
             }
             hits += 1;
             let t = b - disc.sqrt();
-            assert!((depth[i] as f64 - t).abs() < 1e-4, "pixel {x},{y}: depth {} vs {t}", depth[i]);
+            assert!(
+                (depth[i] as f64 - t).abs() < 1e-4,
+                "pixel {x},{y}: depth {} vs {t}",
+                depth[i]
+            );
             let p = [d[0] * t, d[1] * t, 5.0 + d[2] * t];
             let nn = normal[i];
             for c in 0..3 {
-                assert!((nn[c] as f64 - p[c]).abs() < 1e-3, "pixel {x},{y}: normal {nn:?} vs {p:?}");
+                assert!(
+                    (nn[c] as f64 - p[c]).abs() < 1e-3,
+                    "pixel {x},{y}: normal {nn:?} vs {p:?}"
+                );
             }
             assert_eq!(albedo[i], a, "pixel {x},{y}: albedo");
         }
     }
     assert!(hits > 300, "{hits} sphere pixels");
-    assert!(silhouette_mismatch <= 4, "{silhouette_mismatch} silhouette pixels disagree");
+    assert!(
+        silhouette_mismatch <= 4,
+        "{silhouette_mismatch} silhouette pixels disagree"
+    );
 }
 
 // ---- (e) gzip ----
@@ -459,16 +852,46 @@ fn gzipped_scenes_render_like_plain_ones() {
     encoder.write_all(text.as_bytes()).unwrap();
     let gz = dir.write("scene.nff.gz", encoder.finish().unwrap());
     let upper = dir.write("SCENE.NFF.GZ", std::fs::read(&gz).unwrap());
-    let a = lucent(dir.path(), ["render".as_ref(), plain.as_os_str(), "-o".as_ref(), "plain.png".as_ref()]);
+    let a = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            plain.as_os_str(),
+            "-o".as_ref(),
+            "plain.png".as_ref(),
+        ],
+    );
     assert_success(&a, "plain");
-    let b = lucent(dir.path(), ["render".as_ref(), gz.as_os_str(), "-o".as_ref(), "gz.png".as_ref()]);
+    let b = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            gz.as_os_str(),
+            "-o".as_ref(),
+            "gz.png".as_ref(),
+        ],
+    );
     assert_success(&b, ".nff.gz");
-    let c = lucent(dir.path(), ["render".as_ref(), upper.as_os_str(), "-o".as_ref(), "upper.png".as_ref()]);
+    let c = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            upper.as_os_str(),
+            "-o".as_ref(),
+            "upper.png".as_ref(),
+        ],
+    );
     assert_success(&c, ".NFF.GZ");
     let plain_png = std::fs::read(dir.path().join("plain.png")).unwrap();
     assert_eq!(png_size(&dir.path().join("plain.png")), (32, 24));
-    assert!(plain_png == std::fs::read(dir.path().join("gz.png")).unwrap(), "gzip input renders differently");
-    assert!(plain_png == std::fs::read(dir.path().join("upper.png")).unwrap(), "upper-case name renders differently");
+    assert!(
+        plain_png == std::fs::read(dir.path().join("gz.png")).unwrap(),
+        "gzip input renders differently"
+    );
+    assert!(
+        plain_png == std::fs::read(dir.path().join("upper.png")).unwrap(),
+        "upper-case name renders differently"
+    );
 }
 
 // ---- (f) one side given keeps the aspect ratio ----
@@ -490,11 +913,29 @@ fn one_dimension_keeps_the_aspect_ratio() {
         all.extend_from_slice(args);
         let out = lucent(dir.path(), &all);
         assert_success(&out, &format!("{args:?}"));
-        assert_eq!(png_size(&dir.path().join(&name)), *size, "demo (640 x 480) with {args:?}");
+        assert_eq!(
+            png_size(&dir.path().join(&name)),
+            *size,
+            "demo (640 x 480) with {args:?}"
+        );
     }
-    let out = lucent(dir.path(), ["render".as_ref(), square.as_os_str(), "--width".as_ref(), "100".as_ref(), "-o".as_ref(), "sq.png".as_ref()]);
+    let out = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            square.as_os_str(),
+            "--width".as_ref(),
+            "100".as_ref(),
+            "-o".as_ref(),
+            "sq.png".as_ref(),
+        ],
+    );
     assert_success(&out, "square --width 100");
-    assert_eq!(png_size(&dir.path().join("sq.png")), (100, 100), "a square scene stays square");
+    assert_eq!(
+        png_size(&dir.path().join("sq.png")),
+        (100, 100),
+        "a square scene stays square"
+    );
 }
 
 // ---- (g) thread count does not change the image ----
@@ -506,12 +947,31 @@ fn one_and_two_threads_give_byte_identical_pngs() {
         let mut images = Vec::new();
         for threads in ["1", "2"] {
             let name = format!("t{threads}-s{spp}.png");
-            let out = lucent(dir.path(), ["render", "--width", "160", "--spp", spp, "--threads", threads, "-o", &name]);
+            let out = lucent(
+                dir.path(),
+                [
+                    "render",
+                    "--width",
+                    "160",
+                    "--spp",
+                    spp,
+                    "--threads",
+                    threads,
+                    "-o",
+                    &name,
+                ],
+            );
             assert_success(&out, &name);
             images.push(std::fs::read(dir.path().join(&name)).unwrap());
         }
-        assert!(images[0] == images[1], "spp {spp}: --threads 1 and --threads 2 differ");
-        assert_eq!(png_size(&dir.path().join(format!("t1-s{spp}.png"))), (160, 120));
+        assert!(
+            images[0] == images[1],
+            "spp {spp}: --threads 1 and --threads 2 differ"
+        );
+        assert_eq!(
+            png_size(&dir.path().join(format!("t1-s{spp}.png"))),
+            (160, 120)
+        );
     }
 }
 
@@ -527,12 +987,28 @@ fn crlf_comments_and_blank_lines_parse_like_plain_text() {
     );
     let crlf = commented.replace('\n', "\r\n");
     let mut images = Vec::new();
-    for (name, text) in [("clean", &clean), ("commented", &commented), ("crlf", &crlf)] {
+    for (name, text) in [
+        ("clean", &clean),
+        ("commented", &commented),
+        ("crlf", &crlf),
+    ] {
         let scene = dir.write(&format!("{name}.nff"), text);
         let png = format!("{name}.png");
-        let out = lucent(dir.path(), ["render".as_ref(), scene.as_os_str(), "-o".as_ref(), png.as_ref()]);
+        let out = lucent(
+            dir.path(),
+            [
+                "render".as_ref(),
+                scene.as_os_str(),
+                "-o".as_ref(),
+                png.as_ref(),
+            ],
+        );
         assert_success(&out, name);
-        assert!(!stderr(&out).contains("warning"), "{name}: unexpected warning\n{}", stderr(&out));
+        assert!(
+            !stderr(&out).contains("warning"),
+            "{name}: unexpected warning\n{}",
+            stderr(&out)
+        );
         images.push(std::fs::read(dir.path().join(&png)).unwrap());
     }
     assert!(images[0] == images[1], "comments change the image");
@@ -543,19 +1019,47 @@ fn crlf_comments_and_blank_lines_parse_like_plain_text() {
 fn extra_trailing_fields_warn_but_render() {
     let dir = TempDir::new("extra");
     let clean = format!("{VIEW}l 2 3 8 1 1 1\nf 0.9 0.5 0.2 0.8 0.2 20 0 1\ns 0 0 0 1\n");
-    let extra = format!("{VIEW}l 2 3 8 1 1 1 0.5\nf 0.9 0.5 0.2 0.8 0.2 20 0 1 1.5 extra\ns 0 0 0 1 7\n");
+    let extra =
+        format!("{VIEW}l 2 3 8 1 1 1 0.5\nf 0.9 0.5 0.2 0.8 0.2 20 0 1 1.5 extra\ns 0 0 0 1 7\n");
     let a = dir.write("clean.nff", &clean);
     let b = dir.write("extra.nff", &extra);
-    let out_a = lucent(dir.path(), ["render".as_ref(), a.as_os_str(), "-o".as_ref(), "clean.png".as_ref()]);
+    let out_a = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            a.as_os_str(),
+            "-o".as_ref(),
+            "clean.png".as_ref(),
+        ],
+    );
     assert_success(&out_a, "clean");
-    let out_b = lucent(dir.path(), ["render".as_ref(), b.as_os_str(), "-o".as_ref(), "extra.png".as_ref()]);
+    let out_b = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            b.as_os_str(),
+            "-o".as_ref(),
+            "extra.png".as_ref(),
+        ],
+    );
     assert_success(&out_b, "extra fields");
     let err = stderr(&out_b);
     let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning")).collect();
-    assert_eq!(warnings.len(), 3, "one warning per line with extra fields\n{err}");
+    assert_eq!(
+        warnings.len(),
+        3,
+        "one warning per line with extra fields\n{err}"
+    );
     for line in [8, 9, 10] {
-        assert!(err.contains(&format!("extra.nff:{line}: warning")), "no warning for line {line}\n{err}");
+        assert!(
+            err.contains(&format!("extra.nff:{line}: warning")),
+            "no warning for line {line}\n{err}"
+        );
     }
     assert!(!err.lines().any(|l| l.starts_with("error")), "{err}");
-    assert!(std::fs::read(dir.path().join("clean.png")).unwrap() == std::fs::read(dir.path().join("extra.png")).unwrap(), "ignored fields change the image");
+    assert!(
+        std::fs::read(dir.path().join("clean.png")).unwrap()
+            == std::fs::read(dir.path().join("extra.png")).unwrap(),
+        "ignored fields change the image"
+    );
 }

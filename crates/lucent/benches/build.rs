@@ -40,12 +40,18 @@ fn random_triangles(count: usize) -> Vec<Shape> {
 
 /// `measurement` is sized so that 10 builds fit (criterion runs at least `sample_size` iterations).
 fn bench_shapes(c: &mut Criterion, name: &str, shapes: &[Shape], measurement: Duration) {
-    let pools: Vec<(String, Option<rayon::ThreadPool>)> = std::iter::once((format!("current_pool_{}", rayon::current_num_threads()), None))
-        .chain([1, 2].into_iter().map(|n| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(n).build().expect("rayon pool");
-            (format!("threads_{n}"), Some(pool))
-        }))
-        .collect();
+    let pools: Vec<(String, Option<rayon::ThreadPool>)> = std::iter::once((
+        format!("current_pool_{}", rayon::current_num_threads()),
+        None,
+    ))
+    .chain([1, 2].into_iter().map(|n| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("rayon pool");
+        (format!("threads_{n}"), Some(pool))
+    }))
+    .collect();
 
     let mut group = c.benchmark_group(format!("build/{name}"));
     group
@@ -71,7 +77,12 @@ fn bench_shapes(c: &mut Criterion, name: &str, shapes: &[Shape], measurement: Du
 
 fn build(c: &mut Criterion) {
     let triangles = random_triangles(1_000_000);
-    bench_shapes(c, "random_triangles_1M", &triangles, Duration::from_secs(15));
+    bench_shapes(
+        c,
+        "random_triangles_1M",
+        &triangles,
+        Duration::from_secs(15),
+    );
     drop(triangles);
 
     if let Some(scene) = load_spd("scale/teapot40.nff") {

@@ -28,15 +28,25 @@ fn batch(seed: u64, bounds: Aabb, hits: impl Fn(&Ray) -> bool) -> Vec<Ray> {
     let mut rng = Rng::new(seed, 7);
     let size = bounds.extent().max_element().max(1e-3);
     let centre = bounds.center();
-    let (target_min, target_max) = (bounds.min - Vec3::splat(size), bounds.max + Vec3::splat(size));
+    let (target_min, target_max) = (
+        bounds.min - Vec3::splat(size),
+        bounds.max + Vec3::splat(size),
+    );
     let (mut hit, mut miss) = (Vec::with_capacity(BATCH / 2), Vec::with_capacity(BATCH / 2));
     let mut tries = 0usize;
     while hit.len() < BATCH / 2 || miss.len() < BATCH / 2 {
         tries += 1;
-        assert!(tries < 10_000 * BATCH, "could not make a half-hitting batch (hits {}, misses {})", hit.len(), miss.len());
+        assert!(
+            tries < 10_000 * BATCH,
+            "could not make a half-hitting batch (hits {}, misses {})",
+            hit.len(),
+            miss.len()
+        );
         let origin = centre + random_unit(&mut rng) * (4.0 * size);
         let target = random_in_box(&mut rng, target_min, target_max);
-        let Some(direction) = (target - origin).try_normalize() else { continue };
+        let Some(direction) = (target - origin).try_normalize() else {
+            continue;
+        };
         let ray = Ray::new(origin, direction);
         let list = if hits(&ray) { &mut hit } else { &mut miss };
         if list.len() < BATCH / 2 {
@@ -87,18 +97,33 @@ fn intersect(c: &mut Criterion) {
     // Sphere.
     let sphere = Sphere::new(Vec3::new(0.5, -0.25, 1.0), 1.5);
     let rays = batch(1, sphere.bounds(), |r| sphere.intersect(r).is_some());
-    group.bench_function("sphere", |b| b.iter(|| count_hits(&rays, |r| sphere.intersect(r))));
+    group.bench_function("sphere", |b| {
+        b.iter(|| count_hits(&rays, |r| sphere.intersect(r)))
+    });
 
     // Triangle (Möller-Trumbore).
-    let triangle = Triangle::new(Vec3::new(-1.0, -0.5, 0.2), Vec3::new(1.2, -0.3, -0.4), Vec3::new(0.1, 1.1, 0.3)).unwrap();
+    let triangle = Triangle::new(
+        Vec3::new(-1.0, -0.5, 0.2),
+        Vec3::new(1.2, -0.3, -0.4),
+        Vec3::new(0.1, 1.1, 0.3),
+    )
+    .unwrap();
     let rays = batch(2, triangle.bounds(), |r| triangle.intersect(r).is_some());
-    group.bench_function("triangle", |b| b.iter(|| count_hits(&rays, |r| triangle.intersect(r))));
+    group.bench_function("triangle", |b| {
+        b.iter(|| count_hits(&rays, |r| triangle.intersect(r)))
+    });
 
     // Axis-aligned box (the BVH's slab test), with the inverse direction precomputed per ray as in
     // traversal.
     let aabb = Aabb::new(Vec3::new(-1.0, -0.5, -2.0), Vec3::new(1.5, 0.75, 0.5));
-    let rays = batch(3, aabb, |r| aabb.hit(r.origin, r.direction.recip(), r.t_min, r.t_max).is_some());
-    let box_rays: Vec<(Vec3, Vec3, f32, f32)> = rays.iter().map(|r| (r.origin, r.direction.recip(), r.t_min, r.t_max)).collect();
+    let rays = batch(3, aabb, |r| {
+        aabb.hit(r.origin, r.direction.recip(), r.t_min, r.t_max)
+            .is_some()
+    });
+    let box_rays: Vec<(Vec3, Vec3, f32, f32)> = rays
+        .iter()
+        .map(|r| (r.origin, r.direction.recip(), r.t_min, r.t_max))
+        .collect();
     group.bench_function("box", |b| {
         b.iter(|| {
             let mut n = 0usize;
@@ -113,14 +138,30 @@ fn intersect(c: &mut Criterion) {
     });
 
     // Cylinder: a cone with equal radii, along a tilted axis.
-    let cylinder = Cone::new(Vec3::new(0.0, -1.0, 0.0), 0.6, Vec3::new(0.3, 1.2, 0.4), 0.6).unwrap();
+    let cylinder = Cone::new(
+        Vec3::new(0.0, -1.0, 0.0),
+        0.6,
+        Vec3::new(0.3, 1.2, 0.4),
+        0.6,
+    )
+    .unwrap();
     let rays = batch(4, cylinder.bounds(), |r| cylinder.intersect(r).is_some());
-    group.bench_function("cylinder", |b| b.iter(|| count_hits(&rays, |r| cylinder.intersect(r))));
+    group.bench_function("cylinder", |b| {
+        b.iter(|| count_hits(&rays, |r| cylinder.intersect(r)))
+    });
 
     // Truncated cone.
-    let cone = Cone::new(Vec3::new(0.0, -1.0, 0.0), 0.9, Vec3::new(0.3, 1.2, 0.4), 0.2).unwrap();
+    let cone = Cone::new(
+        Vec3::new(0.0, -1.0, 0.0),
+        0.9,
+        Vec3::new(0.3, 1.2, 0.4),
+        0.2,
+    )
+    .unwrap();
     let rays = batch(5, cone.bounds(), |r| cone.intersect(r).is_some());
-    group.bench_function("cone", |b| b.iter(|| count_hits(&rays, |r| cone.intersect(r))));
+    group.bench_function("cone", |b| {
+        b.iter(|| count_hits(&rays, |r| cone.intersect(r)))
+    });
 
     // Polygons: a tilted quad (every edge tested) and a 144-vertex concave gear face (banded).
     let normal = Vec3::new(0.2, 0.3, 1.0).normalize();

@@ -20,7 +20,9 @@ mod common;
 
 use common::{finite_bounds, load_spd, random_in_box, random_unit};
 use criterion::measurement::WallTime;
-use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, SamplingMode, Throughput};
+use criterion::{
+    criterion_group, criterion_main, BenchmarkGroup, Criterion, SamplingMode, Throughput,
+};
 use lucent::accel::Accel;
 use lucent::geometry::Ray;
 use lucent::rng::Rng;
@@ -40,13 +42,20 @@ struct RaySet {
 fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
     let camera = &scene.camera;
     let primary: Vec<Ray> = (0..SIZE)
-        .flat_map(|y| (0..SIZE).map(move |x| camera.ray(x as f32 + 0.5, y as f32 + 0.5, SIZE, SIZE)))
+        .flat_map(|y| {
+            (0..SIZE).map(move |x| camera.ray(x as f32 + 0.5, y as f32 + 0.5, SIZE, SIZE))
+        })
         .collect();
 
     let bounds = finite_bounds(&scene.shapes);
     let mut rng = Rng::new(11, 3);
     let random: Vec<Ray> = (0..RANDOM_RAYS)
-        .map(|_| Ray::new(random_in_box(&mut rng, bounds.min, bounds.max), random_unit(&mut rng)))
+        .map(|_| {
+            Ray::new(
+                random_in_box(&mut rng, bounds.min, bounds.max),
+                random_unit(&mut rng),
+            )
+        })
         .collect();
 
     let mut rng = Rng::new(12, 5);
@@ -61,9 +70,21 @@ fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
         .collect();
 
     vec![
-        RaySet { name: "primary", rays: primary, shadow: false },
-        RaySet { name: "random", rays: random, shadow: false },
-        RaySet { name: "shadow", rays: shadow, shadow: true },
+        RaySet {
+            name: "primary",
+            rays: primary,
+            shadow: false,
+        },
+        RaySet {
+            name: "random",
+            rays: random,
+            shadow: false,
+        },
+        RaySet {
+            name: "shadow",
+            rays: shadow,
+            shadow: true,
+        },
     ]
 }
 
@@ -85,7 +106,9 @@ fn trace(accel: &Accel, set: &RaySet) -> (usize, RayStats) {
 }
 
 fn bench_scene(c: &mut Criterion, label: &str, relative: &str) {
-    let Some(scene) = load_spd(relative) else { return };
+    let Some(scene) = load_spd(relative) else {
+        return;
+    };
     let accel = Accel::build(&scene.shapes);
     let sets = ray_sets(&scene);
 

@@ -15,7 +15,13 @@ fn main() {
             std::process::exit(2);
         }
     };
-    let bounds: Vec<_> = loaded.scene.shapes.iter().filter(|s| s.is_bounded()).map(|s| s.bounds()).collect();
+    let bounds: Vec<_> = loaded
+        .scene
+        .shapes
+        .iter()
+        .filter(|s| s.is_bounded())
+        .map(|s| s.bounds())
+        .collect();
     let start = Instant::now();
     let bvh = Bvh::build(&bounds);
     let seconds = start.elapsed().as_secs_f64();

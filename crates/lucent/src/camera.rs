@@ -31,19 +31,39 @@ pub enum CameraError {
 
 impl Camera {
     /// `fov_degrees` is the horizontal field of view between the image edges.
-    pub fn look_at(position: Vec3, look_at: Vec3, up: Vec3, fov_degrees: f32) -> Result<Camera, CameraError> {
-        let forward = (look_at - position).try_normalize().ok_or(CameraError::NoDirection)?;
+    pub fn look_at(
+        position: Vec3,
+        look_at: Vec3,
+        up: Vec3,
+        fov_degrees: f32,
+    ) -> Result<Camera, CameraError> {
+        let forward = (look_at - position)
+            .try_normalize()
+            .ok_or(CameraError::NoDirection)?;
         Self::looking(position, forward, up, fov_degrees, false)
     }
 
     /// NFF's `angle` is measured between the centres of the outermost pixel columns, at whatever
     /// resolution the image is rendered.
-    pub fn look_at_nff(position: Vec3, look_at: Vec3, up: Vec3, angle_degrees: f32) -> Result<Camera, CameraError> {
-        let forward = (look_at - position).try_normalize().ok_or(CameraError::NoDirection)?;
+    pub fn look_at_nff(
+        position: Vec3,
+        look_at: Vec3,
+        up: Vec3,
+        angle_degrees: f32,
+    ) -> Result<Camera, CameraError> {
+        let forward = (look_at - position)
+            .try_normalize()
+            .ok_or(CameraError::NoDirection)?;
         Self::looking(position, forward, up, angle_degrees, true)
     }
 
-    fn looking(position: Vec3, forward: Vec3, up: Vec3, fov: f32, between_pixel_centres: bool) -> Result<Camera, CameraError> {
+    fn looking(
+        position: Vec3,
+        forward: Vec3,
+        up: Vec3,
+        fov: f32,
+        between_pixel_centres: bool,
+    ) -> Result<Camera, CameraError> {
         if !(fov > 0.0 && fov < 180.0) {
             return Err(CameraError::FieldOfView(fov));
         }
@@ -56,7 +76,14 @@ impl Camera {
         }
         let right = right.normalize();
         let up = right.cross(forward).normalize();
-        Ok(Camera { position, forward, right, up, half_width, between_pixel_centres })
+        Ok(Camera {
+            position,
+            forward,
+            right,
+            up,
+            half_width,
+            between_pixel_centres,
+        })
     }
 
     /// Half-width of the image plane between the image edges at this resolution.
@@ -87,7 +114,13 @@ mod tests {
     use super::*;
 
     fn camera() -> Camera {
-        Camera::look_at(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::new(0.0, 3.0, 0.5), 90.0).unwrap()
+        Camera::look_at(
+            Vec3::new(0.0, 0.0, 5.0),
+            Vec3::ZERO,
+            Vec3::new(0.0, 3.0, 0.5),
+            90.0,
+        )
+        .unwrap()
     }
 
     #[test]
@@ -95,8 +128,14 @@ mod tests {
         let c = camera();
         let r = c.ray(50.0, 50.0, 100, 100);
         assert!((r.direction - -Vec3::Z).length() < 1e-6);
-        assert!((c.right - Vec3::X).length() < 1e-6, "view x up is to the right");
-        assert!((c.up - Vec3::Y).length() < 1e-6, "up re-derived perpendicular");
+        assert!(
+            (c.right - Vec3::X).length() < 1e-6,
+            "view x up is to the right"
+        );
+        assert!(
+            (c.up - Vec3::Y).length() < 1e-6,
+            "up re-derived perpendicular"
+        );
     }
 
     #[test]
@@ -109,7 +148,10 @@ mod tests {
         assert!(c.ray(50.0, 0.5, 100, 100).direction.y > 0.0);
         // Aspect: half-height = half-width / (w / h).
         let top = c.ray(200.0, 0.0, 200, 100).direction;
-        assert!((top.y / -top.z - 0.5).abs() < 1e-6 && (top.x / -top.z - 1.0).abs() < 1e-6, "{top}");
+        assert!(
+            (top.y / -top.z - 0.5).abs() < 1e-6 && (top.x / -top.z - 1.0).abs() < 1e-6,
+            "{top}"
+        );
     }
 
     #[test]
@@ -122,14 +164,26 @@ mod tests {
         assert!((d.x / -d.z - 1.0).abs() < 1e-6 && (d.y / -d.z + 1.0).abs() < 1e-6);
         // At another resolution the angle still spans the outer pixel centres.
         let d = c.ray(0.5, 0.5, 513, 513).direction;
-        assert!((d.x / -d.z + 1.0).abs() < 1e-6 && (d.y / -d.z - 1.0).abs() < 1e-6, "{d}");
+        assert!(
+            (d.x / -d.z + 1.0).abs() < 1e-6 && (d.y / -d.z - 1.0).abs() < 1e-6,
+            "{d}"
+        );
     }
 
     #[test]
     fn degenerate_views_are_errors() {
-        assert_eq!(Camera::look_at(Vec3::ONE, Vec3::ONE, Vec3::Y, 45.0), Err(CameraError::NoDirection));
-        assert_eq!(Camera::look_at(Vec3::ZERO, Vec3::Y, Vec3::Y * 2.0, 45.0), Err(CameraError::UpParallel));
-        assert_eq!(Camera::look_at(Vec3::ZERO, Vec3::Y, Vec3::ZERO, 45.0), Err(CameraError::UpParallel));
+        assert_eq!(
+            Camera::look_at(Vec3::ONE, Vec3::ONE, Vec3::Y, 45.0),
+            Err(CameraError::NoDirection)
+        );
+        assert_eq!(
+            Camera::look_at(Vec3::ZERO, Vec3::Y, Vec3::Y * 2.0, 45.0),
+            Err(CameraError::UpParallel)
+        );
+        assert_eq!(
+            Camera::look_at(Vec3::ZERO, Vec3::Y, Vec3::ZERO, 45.0),
+            Err(CameraError::UpParallel)
+        );
         assert!(Camera::look_at(Vec3::ZERO, Vec3::X, Vec3::Y, 180.0).is_err());
         assert!(Camera::look_at(Vec3::ZERO, Vec3::X, Vec3::Y, 0.0).is_err());
     }

@@ -26,7 +26,11 @@ impl AovSet {
                 "normal" => set.normal = true,
                 "albedo" => set.albedo = true,
                 "id" => set.id = true,
-                other => return Err(format!("unknown AOV '{other}': expected depth, normal, albedo or id")),
+                other => {
+                    return Err(format!(
+                        "unknown AOV '{other}': expected depth, normal, albedo or id"
+                    ))
+                }
             }
         }
         Ok(set)

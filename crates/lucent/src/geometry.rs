@@ -14,11 +14,21 @@ pub struct Ray {
 
 impl Ray {
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
-        Ray { origin, direction, t_min: 0.0, t_max: f32::INFINITY }
+        Ray {
+            origin,
+            direction,
+            t_min: 0.0,
+            t_max: f32::INFINITY,
+        }
     }
 
     pub fn with_range(origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Self {
-        Ray { origin, direction, t_min, t_max }
+        Ray {
+            origin,
+            direction,
+            t_min,
+            t_max,
+        }
     }
 
     #[inline(always)]
@@ -35,7 +45,10 @@ pub struct Aabb {
 }
 
 impl Aabb {
-    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
 
     pub fn new(min: Vec3, max: Vec3) -> Self {
         Aabb { min, max }
@@ -47,12 +60,18 @@ impl Aabb {
 
     #[inline]
     pub fn grow(self, p: Vec3) -> Self {
-        Aabb { min: self.min.min(p), max: self.max.max(p) }
+        Aabb {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
     }
 
     #[inline]
     pub fn union(self, other: Aabb) -> Self {
-        Aabb { min: self.min.min(other.min), max: self.max.max(other.max) }
+        Aabb {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+        }
     }
 
     pub fn is_empty(&self) -> bool {
@@ -87,7 +106,13 @@ impl Aabb {
     /// Slab test; returns the entry distance when the ray overlaps the box within (t_min, t_max).
     /// `inverse_direction` may hold infinities; the min/max order keeps NaN (0 * inf) from passing.
     #[inline(always)]
-    pub fn hit(&self, origin: Vec3, inverse_direction: Vec3, t_min: f32, t_max: f32) -> Option<f32> {
+    pub fn hit(
+        &self,
+        origin: Vec3,
+        inverse_direction: Vec3,
+        t_min: f32,
+        t_max: f32,
+    ) -> Option<f32> {
         let t0 = (self.min - origin) * inverse_direction;
         let t1 = (self.max - origin) * inverse_direction;
         let near = t0.min(t1);
@@ -158,11 +183,20 @@ mod tests {
         let b = Aabb::new(Vec3::splat(-1.0), Vec3::splat(1.0));
         let d = Vec3::X;
         let inv = safe_inverse(d);
-        assert_eq!(b.hit(Vec3::new(-5.0, 0.0, 0.0), inv, 0.0, f32::INFINITY), Some(4.0));
+        assert_eq!(
+            b.hit(Vec3::new(-5.0, 0.0, 0.0), inv, 0.0, f32::INFINITY),
+            Some(4.0)
+        );
         assert_eq!(b.hit(Vec3::ZERO, inv, 0.0, f32::INFINITY), Some(0.0));
-        assert_eq!(b.hit(Vec3::new(-5.0, 2.0, 0.0), inv, 0.0, f32::INFINITY), None);
+        assert_eq!(
+            b.hit(Vec3::new(-5.0, 2.0, 0.0), inv, 0.0, f32::INFINITY),
+            None
+        );
         // Behind the origin.
-        assert_eq!(b.hit(Vec3::new(5.0, 0.0, 0.0), inv, 0.0, f32::INFINITY), None);
+        assert_eq!(
+            b.hit(Vec3::new(5.0, 0.0, 0.0), inv, 0.0, f32::INFINITY),
+            None
+        );
         // Beyond t_max.
         assert_eq!(b.hit(Vec3::new(-5.0, 0.0, 0.0), inv, 0.0, 3.0), None);
     }
@@ -175,14 +209,24 @@ mod tests {
         let d = Vec3::Y;
         let inv = safe_inverse(d);
         assert!(b.hit(Vec3::new(-2.0, -5.0, 0.0), inv, 0.0, 1e6).is_none());
-        assert!(b.hit(Vec3::new(0.5, -5.0, 0.0), inv, 0.0, f32::INFINITY).is_some());
+        assert!(b
+            .hit(Vec3::new(0.5, -5.0, 0.0), inv, 0.0, f32::INFINITY)
+            .is_some());
         // Exactly in the plane of a min face: inside, and no NaN.
-        assert!(b.hit(Vec3::new(-1.0, -5.0, 0.0), inv, 0.0, f32::INFINITY).is_some());
+        assert!(b
+            .hit(Vec3::new(-1.0, -5.0, 0.0), inv, 0.0, f32::INFINITY)
+            .is_some());
     }
 
     #[test]
     fn basis_is_orthonormal() {
-        for n in [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::Z, Vec3::new(1.0, 2.0, -3.0).normalize()] {
+        for n in [
+            Vec3::X,
+            Vec3::Y,
+            Vec3::Z,
+            -Vec3::Z,
+            Vec3::new(1.0, 2.0, -3.0).normalize(),
+        ] {
             let (a, b) = orthonormal_basis(n);
             assert!((a.length() - 1.0).abs() < 1e-5 && (b.length() - 1.0).abs() < 1e-5);
             assert!(a.dot(b).abs() < 1e-5 && a.dot(n).abs() < 1e-5 && b.dot(n).abs() < 1e-5);

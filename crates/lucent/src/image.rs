@@ -24,12 +24,19 @@ pub enum Format {
 
 impl Format {
     pub fn from_path(path: &Path) -> Result<Format, ImageError> {
-        let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
         match extension.as_str() {
             "png" => Ok(Format::Png),
             "ppm" => Ok(Format::Ppm),
             "exr" => Ok(Format::Exr),
-            _ => Err(ImageError::Format { path: path.to_path_buf(), extension }),
+            _ => Err(ImageError::Format {
+                path: path.to_path_buf(),
+                extension,
+            }),
         }
     }
 }
@@ -41,24 +48,37 @@ pub fn to_byte(value: f32) -> u8 {
 }
 
 fn temporary_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
 /// Writes with `write` to a temporary file, then renames it to `path` (atomic: a reader or a
 /// crash never sees a partial file; no fsync, since durability across power loss is not the goal).
-fn atomically(path: &Path, write: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), ImageError> {
+fn atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), ImageError> {
     let temporary = temporary_path(path);
-    let result = write(&temporary).and_then(|()| std::fs::rename(&temporary, path).map_err(|e| e.to_string()));
+    let result = write(&temporary)
+        .and_then(|()| std::fs::rename(&temporary, path).map_err(|e| e.to_string()));
     if let Err(message) = result {
         let _ = std::fs::remove_file(&temporary);
-        return Err(ImageError::Write { path: path.to_path_buf(), message });
+        return Err(ImageError::Write {
+            path: path.to_path_buf(),
+            message,
+        });
     }
     Ok(())
 }
 
 fn bytes(pixels: &[Vec3]) -> Vec<u8> {
-    pixels.iter().flat_map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)]).collect()
+    pixels
+        .iter()
+        .flat_map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)])
+        .collect()
 }
 
 /// 8-bit RGB PNG with fast compression: for renders, writing time matters more than a few
@@ -80,7 +100,9 @@ pub fn write_rgb(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Resul
     atomically(path, |temporary| match format {
         Format::Png => write_png(temporary, width, height, &bytes(pixels)),
         Format::Ppm => {
-            let mut file = std::io::BufWriter::new(std::fs::File::create(temporary).map_err(|e| e.to_string())?);
+            let mut file = std::io::BufWriter::new(
+                std::fs::File::create(temporary).map_err(|e| e.to_string())?,
+            );
             write!(file, "P6\n{width} {height}\n255\n").map_err(|e| e.to_string())?;
             file.write_all(&bytes(pixels)).map_err(|e| e.to_string())?;
             file.into_inner().map(drop).map_err(|e| e.to_string())
@@ -97,10 +119,19 @@ pub fn write_rgb(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Resul
 }
 
 /// Writes one 32-bit float channel (named `channel`) to an EXR file.
-pub fn write_exr_channel(path: &Path, width: u32, height: u32, channel: &str, values: &[f32]) -> Result<(), ImageError> {
+pub fn write_exr_channel(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channel: &str,
+    values: &[f32],
+) -> Result<(), ImageError> {
     use exr::prelude::*;
     atomically(path, |temporary| {
-        let channels = AnyChannels::sort(smallvec::smallvec![AnyChannel::new(channel, FlatSamples::F32(values.to_vec()))]);
+        let channels = AnyChannels::sort(smallvec::smallvec![AnyChannel::new(
+            channel,
+            FlatSamples::F32(values.to_vec())
+        )]);
         let image = Image::from_channels((width as usize, height as usize), channels);
         image.write().to_file(temporary).map_err(|e| e.to_string())
     })
@@ -108,7 +139,10 @@ pub fn write_exr_channel(path: &Path, width: u32, height: u32, channel: &str, va
 
 /// `OUT` = `dir/stem.ext` gives `dir/stem.<aov>.exr`.
 pub fn aov_path(out: &Path, aov: &str) -> PathBuf {
-    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "lucent".into());
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "lucent".into());
     out.with_file_name(format!("{stem}.{aov}.exr"))
 }
 
@@ -162,7 +196,10 @@ mod tests {
         assert_eq!(Format::from_path(Path::new("a.PNG")).unwrap(), Format::Png);
         assert_eq!(Format::from_path(Path::new("a.exr")).unwrap(), Format::Exr);
         assert!(Format::from_path(Path::new("a.jpg")).is_err());
-        assert_eq!(aov_path(Path::new("out/x.png"), "depth"), PathBuf::from("out/x.depth.exr"));
+        assert_eq!(
+            aov_path(Path::new("out/x.png"), "depth"),
+            PathBuf::from("out/x.depth.exr")
+        );
     }
 
     #[test]

@@ -27,7 +27,12 @@ pub struct FirstHit {
 }
 
 impl FirstHit {
-    pub const BACKGROUND: FirstHit = FirstHit { depth: f32::INFINITY, normal: Vec3::ZERO, albedo: Vec3::ZERO, id: -1.0 };
+    pub const BACKGROUND: FirstHit = FirstHit {
+        depth: f32::INFINITY,
+        normal: Vec3::ZERO,
+        albedo: Vec3::ZERO,
+        id: -1.0,
+    };
 }
 
 /// Per-tile tracing state: the statistics and the shadow cache. The cache holds, for each light
@@ -79,12 +84,20 @@ impl<'a> Integrator<'a> {
             .iter()
             .map(|&i| &scene.materials[scene.shape_material[i as usize] as usize])
             .collect();
-        Integrator { scene, accel, material, max_depth }
+        Integrator {
+            scene,
+            accel,
+            material,
+            max_depth,
+        }
     }
 
     /// A fresh tracing context (one per tile).
     pub fn context(&self) -> Context {
-        Context { stats: RayStats::default(), shadow_cache: vec![NO_OCCLUDER; 2 * self.scene.lights.len()] }
+        Context {
+            stats: RayStats::default(),
+            shadow_cache: vec![NO_OCCLUDER; 2 * self.scene.lights.len()],
+        }
     }
 
     /// Radiance along an eye ray.
@@ -122,7 +135,11 @@ impl<'a> Integrator<'a> {
             Some(hit) => {
                 let shape = &self.accel.shapes[hit.primitive as usize];
                 let surface = shape.surface(ray, &hit.local());
-                let facing = if surface.shading_normal.dot(ray.direction) > 0.0 { -surface.shading_normal } else { surface.shading_normal };
+                let facing = if surface.shading_normal.dot(ray.direction) > 0.0 {
+                    -surface.shading_normal
+                } else {
+                    surface.shading_normal
+                };
                 let scene_index = self.accel.scene_index[hit.primitive as usize] as usize;
                 FirstHit {
                     depth: hit.t,
@@ -145,7 +162,14 @@ impl<'a> Integrator<'a> {
         self.shade(ray, &hit, &surface, depth, context)
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, surface: &Surface, depth: u32, context: &mut Context) -> Vec3 {
+    fn shade(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        surface: &Surface,
+        depth: u32,
+        context: &mut Context,
+    ) -> Vec3 {
         let material = self.material[hit.primitive as usize];
         let d = ray.direction;
         let entering = surface.geometric_normal.dot(d) < 0.0;
@@ -160,7 +184,9 @@ impl<'a> Integrator<'a> {
         let mut color = self.scene.ambient * diffuse;
 
         for (light_index, light) in self.scene.lights.iter().enumerate() {
-            let Some((to_light, distance, intensity)) = light.illuminate(point) else { continue };
+            let Some((to_light, distance, intensity)) = light.illuminate(point) else {
+                continue;
+            };
             let cosine = shading.dot(to_light);
             if cosine <= 0.0 {
                 continue; // the normal faces away: no shadow ray (protocol rule 10)
@@ -175,7 +201,8 @@ impl<'a> Integrator<'a> {
             if material.specular > 0.0 {
                 let highlight = reflect(-to_light, shading).dot(-d);
                 if highlight > 0.0 {
-                    contribution += Vec3::splat(material.specular * highlight.powf(material.shininess));
+                    contribution +=
+                        Vec3::splat(material.specular * highlight.powf(material.shininess));
                 }
             }
             color += intensity * contribution;
@@ -186,13 +213,18 @@ impl<'a> Integrator<'a> {
         }
         let mut reflection_weight = material.reflection;
         if material.transmission > 0.0 {
-            let eta = if entering { 1.0 / material.ior } else { material.ior };
+            let eta = if entering {
+                1.0 / material.ior
+            } else {
+                material.ior
+            };
             match refract(d, shading, eta) {
                 Some(direction) => {
                     context.stats.refraction_rays += 1;
                     let origin = offset_origin(point, geometric, direction, scale);
                     let refracted = Ray::new(origin, direction);
-                    color += material.transmission * self.trace(&refracted, depth + 1, RayKind::Refraction, context);
+                    color += material.transmission
+                        * self.trace(&refracted, depth + 1, RayKind::Refraction, context);
                 }
                 None => reflection_weight += material.transmission,
             }

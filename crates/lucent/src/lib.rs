@@ -5,6 +5,9 @@
 //! ([`accel`]), and shades it ([`integrator`]). Scenes are read by the readers in [`format`] into the
 //! scene model ([`scene`]); [`render`] drives tiles over threads and [`image`] writes the result.
 
+// `!(a > b)` is deliberate throughout: it is true for NaN, where `a <= b` is not.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod accel;
 pub mod camera;
 pub mod film;

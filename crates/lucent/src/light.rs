@@ -48,7 +48,10 @@ mod tests {
 
     #[test]
     fn point_light_direction_and_distance() {
-        let l = Light::Point { position: Vec3::new(0.0, 0.0, 2.0), color: Vec3::ONE };
+        let l = Light::Point {
+            position: Vec3::new(0.0, 0.0, 2.0),
+            color: Vec3::ONE,
+        };
         let (d, dist, c) = l.illuminate(Vec3::ZERO).unwrap();
         assert_eq!((d, dist, c), (Vec3::Z, 2.0, Vec3::ONE));
         assert!(l.illuminate(Vec3::new(0.0, 0.0, 2.0)).is_none());

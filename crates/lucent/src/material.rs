@@ -21,7 +21,15 @@ pub struct Material {
 
 impl Default for Material {
     fn default() -> Self {
-        Material { color: Vec3::ONE, diffuse: 1.0, specular: 0.0, shininess: 1.0, reflection: 0.0, transmission: 0.0, ior: 1.0 }
+        Material {
+            color: Vec3::ONE,
+            diffuse: 1.0,
+            specular: 0.0,
+            shininess: 1.0,
+            reflection: 0.0,
+            transmission: 0.0,
+            ior: 1.0,
+        }
     }
 }
 

@@ -30,7 +30,15 @@ pub struct Settings {
 
 impl Settings {
     pub fn for_scene(scene: &Scene) -> Settings {
-        Settings { width: scene.width, height: scene.height, spp: 1, max_depth: scene.max_depth, threads: 0, seed: 0, aovs: AovSet::default() }
+        Settings {
+            width: scene.width,
+            height: scene.height,
+            spp: 1,
+            max_depth: scene.max_depth,
+            threads: 0,
+            seed: 0,
+            aovs: AovSet::default(),
+        }
     }
 }
 
@@ -53,7 +61,12 @@ struct Tile {
 }
 
 /// Renders `scene` with a prebuilt `accel`; fills in the ray statistics, sizes and render time.
-pub fn render(scene: &Scene, accel: &Accel, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
+pub fn render(
+    scene: &Scene,
+    accel: &Accel,
+    settings: &Settings,
+    progress: Option<Progress>,
+) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
     let pool = thread_pool(settings.threads)?;
     render_in(&pool, scene, accel, settings, progress)
@@ -74,7 +87,10 @@ fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, RenderError> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| RenderError::Threads { threads, message: e.to_string() })
+        .map_err(|e| RenderError::Threads {
+            threads,
+            message: e.to_string(),
+        })
 }
 
 fn render_in(
@@ -99,19 +115,20 @@ fn render_in(
         .collect();
     let done = AtomicUsize::new(0);
     let start = Instant::now();
-    let results: Vec<(Vec<Vec3>, Vec<crate::integrator::FirstHit>, RayStats)> = pool.install(|| {
-        tiles
-            .par_iter()
-            .map(|tile| {
-                let result = render_tile(&integrator, scene, settings, tile);
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = progress {
-                    p(n, tiles.len());
-                }
-                result
-            })
-            .collect()
-    });
+    let results: Vec<(Vec<Vec3>, Vec<crate::integrator::FirstHit>, RayStats)> =
+        pool.install(|| {
+            tiles
+                .par_iter()
+                .map(|tile| {
+                    let result = render_tile(&integrator, scene, settings, tile);
+                    let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if let Some(p) = progress {
+                        p(n, tiles.len());
+                    }
+                    result
+                })
+                .collect()
+        });
     let mut film = Film::new(width, height, settings.aovs);
     let mut rays = RayStats::default();
     for (tile, (pixels, first_hits, stats)) in tiles.iter().zip(results) {
@@ -158,14 +175,18 @@ fn render_tile(
         for x in tile.x0..tile.x1 {
             let mut sum = Vec3::ZERO;
             if settings.spp == 1 {
-                let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+                let ray = scene
+                    .camera
+                    .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
                 sum = integrator.eye(&ray, &mut context);
             } else {
                 let pixel = y as u64 * width as u64 + x as u64;
                 for sample in 0..settings.spp {
                     let mut rng = Rng::for_sample(pixel, sample, settings.seed);
                     let (jx, jy) = (rng.next_f32(), rng.next_f32());
-                    let ray = scene.camera.ray(x as f32 + jx, y as f32 + jy, width, height);
+                    let ray = scene
+                        .camera
+                        .ray(x as f32 + jx, y as f32 + jy, width, height);
                     sum += integrator.eye(&ray, &mut context);
                 }
                 sum *= inverse_spp;
@@ -176,7 +197,9 @@ fn render_tile(
             }
             pixels.push(sum);
             if settings.aovs.any() {
-                let ray = scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+                let ray = scene
+                    .camera
+                    .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
                 first_hits.push(integrator.first_hit(&ray));
             }
         }
@@ -185,13 +208,21 @@ fn render_tile(
 }
 
 /// Builds the acceleration structure and renders; fills in the build and render timings.
-pub fn build_and_render(scene: &Scene, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
+pub fn build_and_render(
+    scene: &Scene,
+    settings: &Settings,
+    progress: Option<Progress>,
+) -> Result<(Film, RenderReport), RenderError> {
     render_scene(scene.clone(), settings, progress)
 }
 
 /// As [`build_and_render`], moving the scene's geometry into the BVH instead of copying it.
 /// The BVH is built on the render threads.
-pub fn render_scene(mut scene: Scene, settings: &Settings, progress: Option<Progress>) -> Result<(Film, RenderReport), RenderError> {
+pub fn render_scene(
+    mut scene: Scene,
+    settings: &Settings,
+    progress: Option<Progress>,
+) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
     let pool = thread_pool(settings.threads)?;
     let start = Instant::now();

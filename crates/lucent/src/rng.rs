@@ -18,7 +18,10 @@ pub struct Rng {
 
 impl Rng {
     pub fn new(seed: u64, stream: u64) -> Self {
-        let mut rng = Rng { state: 0, increment: (stream << 1) | 1 };
+        let mut rng = Rng {
+            state: 0,
+            increment: (stream << 1) | 1,
+        };
         rng.next_u32();
         rng.state = rng.state.wrapping_add(seed);
         rng.next_u32();
@@ -27,13 +30,18 @@ impl Rng {
 
     /// The stream for one sample of one pixel.
     pub fn for_sample(pixel: u64, sample: u32, seed: u64) -> Self {
-        Rng::new(pixel ^ (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)), ((sample as u64) << 32) | hash(pixel as u32) as u64)
+        Rng::new(
+            pixel ^ (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)),
+            ((sample as u64) << 32) | hash(pixel as u32) as u64,
+        )
     }
 
     #[inline]
     pub fn next_u32(&mut self) -> u32 {
         let old = self.state;
-        self.state = old.wrapping_mul(6364136223846793005).wrapping_add(self.increment);
+        self.state = old
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(self.increment);
         let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
         let rot = (old >> 59) as u32;
         xorshifted.rotate_right(rot)

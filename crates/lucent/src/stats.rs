@@ -59,7 +59,10 @@ impl RenderReport {
             ("reflection_rays", r.reflection_rays.to_string()),
             ("refraction_rays", r.refraction_rays.to_string()),
             ("shadow_rays", r.shadow_rays.to_string()),
-            ("total_rays", (r.eye_rays + r.reflection_rays + r.refraction_rays + r.shadow_rays).to_string()),
+            (
+                "total_rays",
+                (r.eye_rays + r.reflection_rays + r.refraction_rays + r.shadow_rays).to_string(),
+            ),
             ("intersection_tests", r.intersection_tests.to_string()),
             ("intersection_hits", r.intersection_hits.to_string()),
             ("bvh_nodes_visited", r.bvh_nodes_visited.to_string()),
@@ -83,7 +86,11 @@ impl RenderReport {
         let mut s = String::from("{\n");
         let fields = self.fields();
         for (i, (k, v)) in fields.iter().enumerate() {
-            let _ = write!(s, "  \"{k}\": {v}{}\n", if i + 1 < fields.len() { "," } else { "" });
+            let _ = writeln!(
+                s,
+                "  \"{k}\": {v}{}",
+                if i + 1 < fields.len() { "," } else { "" }
+            );
         }
         s.push('}');
         s.push('\n');
@@ -94,14 +101,30 @@ impl RenderReport {
     pub fn to_text(&self) -> String {
         let r = &self.rays;
         let mut s = String::new();
-        let _ = writeln!(s, "image        {} x {}, {} spp, depth {}, {} threads", self.width, self.height, self.spp, self.max_depth, self.threads);
-        let _ = writeln!(s, "scene        {} primitives, {} BVH nodes", self.primitives, self.bvh_nodes);
-        let _ = writeln!(s, "time         parse {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s", self.parse_seconds, self.build_seconds, self.render_seconds, self.write_seconds);
+        let _ = writeln!(
+            s,
+            "image        {} x {}, {} spp, depth {}, {} threads",
+            self.width, self.height, self.spp, self.max_depth, self.threads
+        );
+        let _ = writeln!(
+            s,
+            "scene        {} primitives, {} BVH nodes",
+            self.primitives, self.bvh_nodes
+        );
+        let _ = writeln!(
+            s,
+            "time         parse {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s",
+            self.parse_seconds, self.build_seconds, self.render_seconds, self.write_seconds
+        );
         let _ = writeln!(s, "eye rays     {} ({} hit)", r.eye_rays, r.eye_hits);
         let _ = writeln!(s, "reflection   {}", r.reflection_rays);
         let _ = writeln!(s, "refraction   {}", r.refraction_rays);
         let _ = writeln!(s, "shadow       {}", r.shadow_rays);
-        let _ = writeln!(s, "tests        {} intersection tests ({} hit), {} BVH nodes visited", r.intersection_tests, r.intersection_hits, r.bvh_nodes_visited);
+        let _ = writeln!(
+            s,
+            "tests        {} intersection tests ({} hit), {} BVH nodes visited",
+            r.intersection_tests, r.intersection_hits, r.bvh_nodes_visited
+        );
         if r.nonfinite_pixels > 0 {
             let _ = writeln!(s, "WARNING      {} non-finite pixels", r.nonfinite_pixels);
         }
@@ -115,9 +138,32 @@ mod tests {
 
     #[test]
     fn json_is_flat_and_has_the_required_keys() {
-        let report = RenderReport { width: 3, height: 2, rays: RayStats { eye_rays: 6, ..Default::default() }, ..Default::default() };
+        let report = RenderReport {
+            width: 3,
+            height: 2,
+            rays: RayStats {
+                eye_rays: 6,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
         let json = report.to_json();
-        for key in ["eye_rays", "eye_hits", "reflection_rays", "refraction_rays", "shadow_rays", "intersection_tests", "primitives", "bvh_nodes", "threads", "width", "height", "parse_seconds", "build_seconds", "render_seconds"] {
+        for key in [
+            "eye_rays",
+            "eye_hits",
+            "reflection_rays",
+            "refraction_rays",
+            "shadow_rays",
+            "intersection_tests",
+            "primitives",
+            "bvh_nodes",
+            "threads",
+            "width",
+            "height",
+            "parse_seconds",
+            "build_seconds",
+            "render_seconds",
+        ] {
             assert!(json.contains(&format!("\"{key}\": ")), "{key} missing");
         }
         assert!(json.contains("\"eye_rays\": 6,"));

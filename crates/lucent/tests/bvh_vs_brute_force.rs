@@ -32,7 +32,11 @@ use lucent::Vec3;
 
 fn random_unit(rng: &mut Rng) -> Vec3 {
     loop {
-        let v = Vec3::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0);
+        let v = Vec3::new(
+            rng.next_f32() * 2.0 - 1.0,
+            rng.next_f32() * 2.0 - 1.0,
+            rng.next_f32() * 2.0 - 1.0,
+        );
         let l = v.length_squared();
         if l > 1e-4 && l <= 1.0 {
             return v / l.sqrt();
@@ -76,7 +80,9 @@ impl Checker<'_> {
                 self.name, ray.origin, ray.direction, ray.t_min, ray.t_max
             ));
         } else if self.tally.failures.len() == 10 {
-            self.tally.failures.push("... (further failures not listed)".into());
+            self.tally
+                .failures
+                .push("... (further failures not listed)".into());
         }
     }
 
@@ -125,25 +131,42 @@ impl Checker<'_> {
             (Some(f), Some(b)) => {
                 self.tally.hits += 1;
                 if f.primitive == b.primitive {
-                    if (f.t.to_bits(), f.u.to_bits(), f.v.to_bits()) != (b.t.to_bits(), b.u.to_bits(), b.v.to_bits()) {
-                        let message = format!("same primitive, different hit: bvh {} vs brute {}", self.describe(&fast), self.describe(&brute));
+                    if (f.t.to_bits(), f.u.to_bits(), f.v.to_bits())
+                        != (b.t.to_bits(), b.u.to_bits(), b.v.to_bits())
+                    {
+                        let message = format!(
+                            "same primitive, different hit: bvh {} vs brute {}",
+                            self.describe(&fast),
+                            self.describe(&brute)
+                        );
                         self.fail(kind, ray, message);
                     }
                 } else if f.t.to_bits() == b.t.to_bits() {
                     self.tally.ties += 1;
                 } else {
-                    let message = format!("different closest hit: bvh {} vs brute {}", self.describe(&fast), self.describe(&brute));
+                    let message = format!(
+                        "different closest hit: bvh {} vs brute {}",
+                        self.describe(&fast),
+                        self.describe(&brute)
+                    );
                     self.fail(kind, ray, message);
                 }
             }
             _ => {
-                let message = format!("bvh {} vs brute {}", self.describe(&fast), self.describe(&brute));
+                let message = format!(
+                    "bvh {} vs brute {}",
+                    self.describe(&fast),
+                    self.describe(&brute)
+                );
                 self.fail(kind, ray, message);
             }
         }
         let occluded = self.accel.occluded(ray, &mut stats);
         if occluded != brute.is_some() && !self.outside_own_bounds(ray, &brute) {
-            let message = format!("occluded() = {occluded} but brute force finds {}", self.describe(&brute));
+            let message = format!(
+                "occluded() = {occluded} but brute force finds {}",
+                self.describe(&brute)
+            );
             self.fail(kind, ray, message);
         }
         brute
@@ -185,12 +208,23 @@ fn setup(name: &str) -> Option<Setup> {
     let scene = common::load_spd(&dir, name).scene;
     let accel = Accel::build(&scene.shapes);
     assert_eq!(accel.len(), scene.shapes.len());
-    let bounded: Vec<Aabb> = scene.shapes.iter().filter(|s| s.is_bounded()).map(|s| s.bounds()).filter(|b| b.is_finite()).collect();
+    let bounded: Vec<Aabb> = scene
+        .shapes
+        .iter()
+        .filter(|s| s.is_bounded())
+        .map(|s| s.bounds())
+        .filter(|b| b.is_finite())
+        .collect();
     assert!(!bounded.is_empty(), "{name}: no bounded primitives");
     let bounds = bounded.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
     let pad = bounds.extent() * 0.25 + Vec3::splat(bounds.extent().max_element() * 0.01);
     let around = Aabb::new(bounds.min - pad, bounds.max + pad);
-    Some(Setup { scene, accel, bounded, around })
+    Some(Setup {
+        scene,
+        accel,
+        bounded,
+        around,
+    })
 }
 
 fn rng_for(name: &str, salt: u64) -> Rng {
@@ -200,7 +234,9 @@ fn rng_for(name: &str, salt: u64) -> Rng {
 /// A direction toward a random point of `b` with the `axis` component zeroed; 30% of the time
 /// parallel to a single other axis.
 fn axis_direction(rng: &mut Rng, origin: Vec3, b: Aabb, axis: usize) -> Option<Vec3> {
-    let mut direction = (random_in(rng, b) - origin).try_normalize().unwrap_or(Vec3::X);
+    let mut direction = (random_in(rng, b) - origin)
+        .try_normalize()
+        .unwrap_or(Vec3::X);
     direction[axis] = 0.0;
     if rng.next_f32() < 0.3 {
         let keep = (axis + 1 + index(rng, 2)) % 3;
@@ -214,9 +250,21 @@ fn axis_direction(rng: &mut Rng, origin: Vec3, b: Aabb, axis: usize) -> Option<V
 /// Rays in general position (and axis-parallel ones from random origins) on one SPD scene; `n`
 /// rays of each kind.
 fn compare(name: &str, n: usize) {
-    let Some(Setup { scene, accel, bounded, around }) = setup(name) else { return };
+    let Some(Setup {
+        scene,
+        accel,
+        bounded,
+        around,
+    }) = setup(name)
+    else {
+        return;
+    };
     let mut rng = rng_for(name, 1);
-    let mut checker = Checker { name, accel: &accel, tally: Tally::default() };
+    let mut checker = Checker {
+        name,
+        accel: &accel,
+        tally: Tally::default(),
+    };
 
     // 1. From around the bounds, in random directions.
     for _ in 0..n {
@@ -239,7 +287,9 @@ fn compare(name: &str, n: usize) {
         let b = bounded[index(&mut rng, bounded.len())];
         let target = random_in(&mut rng, b);
         let origin = random_in(&mut rng, around);
-        let Some(direction) = (target - origin).try_normalize() else { continue };
+        let Some(direction) = (target - origin).try_normalize() else {
+            continue;
+        };
         let ray = Ray::new(origin, direction);
         if let Some(hit) = checker.check("aimed", &ray) {
             if i % 2 == 0 {
@@ -253,7 +303,9 @@ fn compare(name: &str, n: usize) {
         let b = bounded[index(&mut rng, bounded.len())];
         let origin = random_in(&mut rng, around);
         let axis = index(&mut rng, 3);
-        let Some(direction) = axis_direction(&mut rng, origin, b, axis) else { continue };
+        let Some(direction) = axis_direction(&mut rng, origin, b, axis) else {
+            continue;
+        };
         checker.check("axis-parallel", &Ray::new(origin, direction));
     }
     // 5. Random finite ranges.
@@ -261,7 +313,9 @@ fn compare(name: &str, n: usize) {
         let b = bounded[index(&mut rng, bounded.len())];
         let target = random_in(&mut rng, b);
         let origin = random_in(&mut rng, around);
-        let Some(direction) = (target - origin).try_normalize() else { continue };
+        let Some(direction) = (target - origin).try_normalize() else {
+            continue;
+        };
         let distance = (target - origin).length();
         let t_min = rng.next_f32() * distance;
         let t_max = t_min + rng.next_f32() * distance * 1.5;
@@ -280,16 +334,38 @@ fn compare(name: &str, n: usize) {
         t.bvh_tests as f64 / t.rays as f64,
         t.outside_own_bounds
     );
-    assert!(t.failures.is_empty(), "{} BVH/brute-force disagreements:\n{}", t.failures.len(), t.failures.join("\n"));
+    assert!(
+        t.failures.is_empty(),
+        "{} BVH/brute-force disagreements:\n{}",
+        t.failures.len(),
+        t.failures.join("\n")
+    );
     // The rays must exercise the structure: many hit, and shadow rays were cast.
-    assert!(t.hits * 4 >= t.rays, "{name}: only {} of {} rays hit anything", t.hits, t.rays);
-    assert!(t.shadow_rays >= n / 4, "{name}: only {} shadow rays", t.shadow_rays);
+    assert!(
+        t.hits * 4 >= t.rays,
+        "{name}: only {} of {} rays hit anything",
+        t.hits,
+        t.rays
+    );
+    assert!(
+        t.shadow_rays >= n / 4,
+        "{name}: only {} shadow rays",
+        t.shadow_rays
+    );
     // No shape may report a hit outside its own bounds.
-    assert_eq!(t.outside_own_bounds, 0, "{name}: {} of {} rays hit outside their primitive's bounds", t.outside_own_bounds, t.rays);
+    assert_eq!(
+        t.outside_own_bounds, 0,
+        "{name}: {} of {} rays hit outside their primitive's bounds",
+        t.outside_own_bounds, t.rays
+    );
     if accel.len() >= 1000 {
         // And the hierarchy actually culls.
         let per_ray = t.bvh_tests as f64 / t.rays as f64;
-        assert!(per_ray < accel.len() as f64 / 10.0, "{name}: {per_ray} intersection tests per ray for {} primitives", accel.len());
+        assert!(
+            per_ray < accel.len() as f64 / 10.0,
+            "{name}: {per_ray} intersection tests per ray for {} primitives",
+            accel.len()
+        );
     }
 }
 
@@ -358,28 +434,63 @@ const FACE_PLANE_BUG: &str = "bug: geometry::Aabb::hit misses a box when the ray
 fn rays_in_box_face_planes() {
     let mut failures = Vec::new();
     let mut hits = 0;
-    for name in ["balls", "gears", "jacks", "lattice", "mount", "rings", "shells", "sombrero", "teapot", "tetra", "tree"] {
-        let Some(Setup { accel, bounded, around, .. }) = setup(name) else { return };
+    for name in [
+        "balls", "gears", "jacks", "lattice", "mount", "rings", "shells", "sombrero", "teapot",
+        "tetra", "tree",
+    ] {
+        let Some(Setup {
+            accel,
+            bounded,
+            around,
+            ..
+        }) = setup(name)
+        else {
+            return;
+        };
         let mut rng = rng_for(name, 2);
-        let mut checker = Checker { name, accel: &accel, tally: Tally::default() };
+        let mut checker = Checker {
+            name,
+            accel: &accel,
+            tally: Tally::default(),
+        };
         for _ in 0..RAYS / 2 {
             let b = bounded[index(&mut rng, bounded.len())];
             let mut origin = random_in(&mut rng, around);
             let axis = index(&mut rng, 3);
-            origin[axis] = if rng.next_f32() < 0.5 { b.min[axis] } else { b.max[axis] };
-            let Some(direction) = axis_direction(&mut rng, origin, b, axis) else { continue };
+            origin[axis] = if rng.next_f32() < 0.5 {
+                b.min[axis]
+            } else {
+                b.max[axis]
+            };
+            let Some(direction) = axis_direction(&mut rng, origin, b, axis) else {
+                continue;
+            };
             checker.check("face-plane", &Ray::new(origin, direction));
         }
-        eprintln!("{name}: {} face-plane rays, {} hits, {} disagreements", checker.tally.rays, checker.tally.hits, checker.tally.failures.len());
+        eprintln!(
+            "{name}: {} face-plane rays, {} hits, {} disagreements",
+            checker.tally.rays,
+            checker.tally.hits,
+            checker.tally.failures.len()
+        );
         hits += checker.tally.hits;
         failures.extend(checker.tally.failures.into_iter().take(2));
     }
     assert!(hits > 1000, "too few hits ({hits}) to mean anything");
-    assert!(failures.is_empty(), "{FACE_PLANE_BUG}\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{FACE_PLANE_BUG}\n{}",
+        failures.join("\n")
+    );
 }
 
 fn square(x0: f32, y0: f32) -> Shape {
-    let v = vec![Vec3::new(x0, y0, 0.0), Vec3::new(x0 + 1.0, y0, 0.0), Vec3::new(x0 + 1.0, y0 + 1.0, 0.0), Vec3::new(x0, y0 + 1.0, 0.0)];
+    let v = vec![
+        Vec3::new(x0, y0, 0.0),
+        Vec3::new(x0 + 1.0, y0, 0.0),
+        Vec3::new(x0 + 1.0, y0 + 1.0, 0.0),
+        Vec3::new(x0, y0 + 1.0, 0.0),
+    ];
     Shape::Polygon(Box::new(Polygon::new(v).unwrap()))
 }
 
@@ -391,9 +502,14 @@ fn square(x0: f32, y0: f32) -> Shape {
 fn ray_in_the_plane_of_a_shared_box_face() {
     let shapes: Vec<Shape> = (-8..8).map(|x| square(x as f32, 0.0)).collect();
     let accel = Accel::build(&shapes);
-    let ray = Ray::new(Vec3::new(0.0, -0.5, 1.0), Vec3::new(0.0, 1.0, -1.0).normalize());
+    let ray = Ray::new(
+        Vec3::new(0.0, -0.5, 1.0),
+        Vec3::new(0.0, 1.0, -1.0).normalize(),
+    );
     assert_eq!(ray.direction.x, 0.0);
-    let brute = accel.intersect_brute_force(&ray).expect("brute force hits the shared edge");
+    let brute = accel
+        .intersect_brute_force(&ray)
+        .expect("brute force hits the shared edge");
     assert!((brute.t - 2f32.sqrt()).abs() < 1e-5);
     let mut stats = RayStats::default();
     let fast = accel.intersect(&ray, &mut stats);
@@ -421,13 +537,23 @@ fn demo_at_an_odd_width_has_no_hole_in_the_floor() {
             missed.push(y);
         }
     }
-    let settings = Settings { width, height, spp: 1, max_depth: 5, threads: 1, seed: 0, aovs: Default::default() };
+    let settings = Settings {
+        width,
+        height,
+        spp: 1,
+        max_depth: 5,
+        threads: 1,
+        seed: 0,
+        aovs: Default::default(),
+    };
     let (film, _) = build_and_render(&scene, &settings, None).unwrap();
     let background = common::to_bytes(&[scene.background])[0];
     let pixels = common::to_bytes(&film.pixels);
     let at = |x: u32, y: u32| pixels[(y * width + x) as usize];
     // Centre-column pixels showing the background while both neighbours show the floor.
-    let holes: Vec<u32> = (0..height).filter(|&y| at(50, y) == background && at(49, y) != background && at(51, y) != background).collect();
+    let holes: Vec<u32> = (0..height)
+        .filter(|&y| at(50, y) == background && at(49, y) != background && at(51, y) != background)
+        .collect();
     assert!(missed.is_empty() && holes.is_empty(), "{FACE_PLANE_BUG}\neye rays of column 50 the BVH misses (rows): {missed:?}\nbackground pixels in column 50 between floor pixels (rows): {holes:?}");
 }
 
@@ -443,7 +569,11 @@ fn thin_sphere_far_away_is_hit_on_its_surface() {
     let (mut hits, mut off_surface, mut missed_centre) = (0, 0, 0);
     for i in 0..4000 {
         let through_centre = i % 2 == 0;
-        let target = if through_centre { center } else { random_in(&mut rng, shape.bounds()) };
+        let target = if through_centre {
+            center
+        } else {
+            random_in(&mut rng, shape.bounds())
+        };
         let origin = eye + random_unit(&mut rng) * 0.5;
         let ray = Ray::new(origin, (target - origin).normalize());
         let Some(hit) = shape.intersect(&ray) else {
@@ -451,7 +581,8 @@ fn thin_sphere_far_away_is_hit_on_its_surface() {
             continue;
         };
         hits += 1;
-        let error = ((ray.at(hit.t).as_dvec3() - center.as_dvec3()).length() - radius as f64).abs() / radius as f64;
+        let error = ((ray.at(hit.t).as_dvec3() - center.as_dvec3()).length() - radius as f64).abs()
+            / radius as f64;
         if error > 0.02 {
             off_surface += 1;
         }
@@ -499,7 +630,8 @@ fn thin_cone_far_away_is_hit_on_its_surface() {
         let local = p - base.as_dvec3();
         let z = local.dot(axis.as_dvec3());
         let radial = (local - axis.as_dvec3() * z).length();
-        let radius = base_radius as f64 + (apex_radius as f64 - base_radius as f64) * z / height as f64;
+        let radius =
+            base_radius as f64 + (apex_radius as f64 - base_radius as f64) * z / height as f64;
         let error = (radial - radius).abs() / base_radius as f64;
         worst = worst.max(error);
         if error > 0.02 || z < -1e-4 || z > height as f64 + 1e-4 {

@@ -11,7 +11,15 @@ use lucent::scene::Scene;
 use lucent::stats::RenderReport;
 
 fn settings(width: u32, height: u32, spp: u32, threads: usize, seed: u64) -> Settings {
-    Settings { width, height, spp, max_depth: 5, threads, seed, aovs: AovSet::default() }
+    Settings {
+        width,
+        height,
+        spp,
+        max_depth: 5,
+        threads,
+        seed,
+        aovs: AovSet::default(),
+    }
 }
 
 fn run(scene: &Scene, s: &Settings) -> (Film, RenderReport) {
@@ -22,22 +30,52 @@ fn run(scene: &Scene, s: &Settings) -> (Film, RenderReport) {
 fn same_for_every_thread_count(name: &str, scene: &Scene, width: u32, height: u32) {
     let accel = Accel::build(&scene.shapes);
     for spp in [1, 4] {
-        let (reference, reference_report) = render(scene, &accel, &settings(width, height, spp, 1, 0), None).unwrap();
+        let (reference, reference_report) =
+            render(scene, &accel, &settings(width, height, spp, 1, 0), None).unwrap();
         assert_eq!(reference_report.threads, 1);
         let rays = reference_report.rays;
-        assert_eq!(rays.eye_rays, (width * height * spp) as u64, "{name}: one eye ray per sample");
-        assert!(rays.eye_hits > 0 && rays.shadow_rays > 0, "{name}: the scene must be visible and lit: {rays:?}");
+        assert_eq!(
+            rays.eye_rays,
+            (width * height * spp) as u64,
+            "{name}: one eye ray per sample"
+        );
+        assert!(
+            rays.eye_hits > 0 && rays.shadow_rays > 0,
+            "{name}: the scene must be visible and lit: {rays:?}"
+        );
         assert_eq!(rays.nonfinite_pixels, 0, "{name}");
         let bits = common::pixel_bits(&reference.pixels);
         assert_eq!(bits.len(), (width * height) as usize);
         for threads in [2, 3] {
-            let (film, report) = render(scene, &accel, &settings(width, height, spp, threads, 0), None).unwrap();
-            assert_eq!(report.threads, threads as u64, "{name}: the requested thread count is used");
+            let (film, report) = render(
+                scene,
+                &accel,
+                &settings(width, height, spp, threads, 0),
+                None,
+            )
+            .unwrap();
+            assert_eq!(
+                report.threads, threads as u64,
+                "{name}: the requested thread count is used"
+            );
             assert_eq!((film.width, film.height), (width, height));
-            let differing = common::pixel_bits(&film.pixels).iter().zip(&bits).filter(|(a, b)| a != b).count();
-            assert_eq!(differing, 0, "{name}, spp {spp}: {differing} pixels differ between 1 and {threads} threads");
-            assert_eq!(report.rays, rays, "{name}, spp {spp}: ray statistics differ between 1 and {threads} threads");
-            assert_eq!((report.primitives, report.bvh_nodes), (reference_report.primitives, reference_report.bvh_nodes));
+            let differing = common::pixel_bits(&film.pixels)
+                .iter()
+                .zip(&bits)
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(
+                differing, 0,
+                "{name}, spp {spp}: {differing} pixels differ between 1 and {threads} threads"
+            );
+            assert_eq!(
+                report.rays, rays,
+                "{name}, spp {spp}: ray statistics differ between 1 and {threads} threads"
+            );
+            assert_eq!(
+                (report.primitives, report.bvh_nodes),
+                (reference_report.primitives, reference_report.bvh_nodes)
+            );
         }
     }
 }
@@ -54,7 +92,11 @@ fn demo_is_identical_for_any_thread_count() {
     let scene = lucent::format::demo().unwrap().scene;
     // The demo has reflection and refraction, so secondary rays are in the statistics too.
     let (_, report) = run(&scene, &settings(80, 60, 1, 1, 0));
-    assert!(report.rays.reflection_rays > 0 && report.rays.refraction_rays > 0, "{:?}", report.rays);
+    assert!(
+        report.rays.reflection_rays > 0 && report.rays.refraction_rays > 0,
+        "{:?}",
+        report.rays
+    );
     same_for_every_thread_count("demo", &scene, 80, 60);
 }
 
@@ -63,16 +105,33 @@ fn same_seed_same_image_and_a_different_seed_changes_jittered_samples() {
     let scene = lucent::format::demo().unwrap().scene;
     let (a, report_a) = run(&scene, &settings(80, 60, 4, 2, 7));
     let (b, report_b) = run(&scene, &settings(80, 60, 4, 2, 7));
-    assert_eq!(common::pixel_bits(&a.pixels), common::pixel_bits(&b.pixels), "same seed, same image");
+    assert_eq!(
+        common::pixel_bits(&a.pixels),
+        common::pixel_bits(&b.pixels),
+        "same seed, same image"
+    );
     assert_eq!(report_a.rays, report_b.rays);
 
     let (c, _) = run(&scene, &settings(80, 60, 4, 2, 8));
-    let changed = common::pixel_bits(&a.pixels).iter().zip(common::pixel_bits(&c.pixels)).filter(|(x, y)| **x != *y).count();
+    let changed = common::pixel_bits(&a.pixels)
+        .iter()
+        .zip(common::pixel_bits(&c.pixels))
+        .filter(|(x, y)| **x != *y)
+        .count();
     // Jitter moves samples across edges and highlights: many pixels change, not just a few.
-    assert!(changed > 100, "a different seed changed only {changed} of {} pixels at 4 spp", a.pixels.len());
+    assert!(
+        changed > 100,
+        "a different seed changed only {changed} of {} pixels at 4 spp",
+        a.pixels.len()
+    );
     // But it is the same picture: the mean colour barely moves.
     let mean = |f: &Film| f.pixels.iter().copied().sum::<lucent::Vec3>() / f.pixels.len() as f32;
-    assert!((mean(&a) - mean(&c)).abs().max_element() < 0.01, "{} vs {}", mean(&a), mean(&c));
+    assert!(
+        (mean(&a) - mean(&c)).abs().max_element() < 0.01,
+        "{} vs {}",
+        mean(&a),
+        mean(&c)
+    );
 }
 
 #[test]
@@ -88,7 +147,15 @@ fn one_sample_per_pixel_ignores_the_seed() {
 fn aovs_do_not_change_the_image_or_the_statistics() {
     let scene = lucent::format::demo().unwrap().scene;
     let plain = settings(80, 60, 2, 2, 3);
-    let with_aovs = Settings { aovs: AovSet { depth: true, normal: true, albedo: true, id: true }, ..plain.clone() };
+    let with_aovs = Settings {
+        aovs: AovSet {
+            depth: true,
+            normal: true,
+            albedo: true,
+            id: true,
+        },
+        ..plain.clone()
+    };
     let (a, report_a) = run(&scene, &plain);
     let (b, report_b) = run(&scene, &with_aovs);
     assert_eq!(common::pixel_bits(&a.pixels), common::pixel_bits(&b.pixels));

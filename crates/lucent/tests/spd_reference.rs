@@ -32,27 +32,41 @@ use lucent::render::{build_and_render, Settings};
 use lucent::Vec3;
 use std::path::{Path, PathBuf};
 
-const SCENES: [&str; 7] = ["balls", "gears", "mount", "rings", "teapot", "tetra", "tree"];
+const SCENES: [&str; 7] = [
+    "balls", "gears", "mount", "rings", "teapot", "tetra", "tree",
+];
 const SIZE: u32 = 128;
 const UPDATE_VARIABLE: &str = "LUCENT_UPDATE_REFERENCES";
 
 type Image = Vec<[u8; 3]>;
 
 fn reference_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/reference").join(format!("{name}-{SIZE}.png"))
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/reference")
+        .join(format!("{name}-{SIZE}.png"))
 }
 
 /// The 128 x 128 render (linear pixels) and the scene's background colour.
 fn render(dir: &Path, name: &str) -> (Vec<Vec3>, Vec3) {
     let scene = common::load_spd(dir, name).scene;
-    let settings = Settings { width: SIZE, height: SIZE, spp: 1, max_depth: 5, threads: 0, seed: 0, aovs: Default::default() };
+    let settings = Settings {
+        width: SIZE,
+        height: SIZE,
+        spp: 1,
+        max_depth: 5,
+        threads: 0,
+        seed: 0,
+        aovs: Default::default(),
+    };
     let (film, report) = build_and_render(&scene, &settings, None).unwrap();
     assert_eq!(report.rays.nonfinite_pixels, 0, "{name}");
     (film.pixels, scene.background)
 }
 
 fn read_png(path: &Path) -> (u32, u32, Image) {
-    let image = ::image::open(path).unwrap_or_else(|e| panic!("reading {}: {e}", path.display())).to_rgb8();
+    let image = ::image::open(path)
+        .unwrap_or_else(|e| panic!("reading {}: {e}", path.display()))
+        .to_rgb8();
     let (w, h) = image.dimensions();
     (w, h, image.pixels().map(|p| p.0).collect())
 }
@@ -131,7 +145,10 @@ const ORIENTATION_MARGIN: f64 = 0.05;
 
 /// Box-filters a square image down to SIZE x SIZE.
 fn downscale(width: u32, height: u32, pixels: &Image) -> Image {
-    assert!(width == height && width % SIZE == 0, "{width} x {height} does not box-filter to {SIZE}");
+    assert!(
+        width == height && width.is_multiple_of(SIZE),
+        "{width} x {height} does not box-filter to {SIZE}"
+    );
     let f = (width / SIZE) as usize;
     let n = SIZE as usize;
     let mut out = Vec::with_capacity(n * n);
@@ -154,7 +171,10 @@ fn downscale(width: u32, height: u32, pixels: &Image) -> Image {
 }
 
 fn mask(image: &Image, background: [u8; 3], tolerance: u8) -> Vec<bool> {
-    image.iter().map(|p| (0..3).all(|c| p[c].abs_diff(background[c]) <= tolerance)).collect()
+    image
+        .iter()
+        .map(|p| (0..3).all(|c| p[c].abs_diff(background[c]) <= tolerance))
+        .collect()
 }
 
 /// Fraction of pixels where the two background masks agree (see the module comment).
@@ -163,16 +183,19 @@ fn mask_agreement(a: &Image, b: &Image, background: [u8; 3]) -> f64 {
     let (strict_a, loose_a) = (mask(a, background, STRICT), mask(a, background, LOOSE));
     let (strict_b, loose_b) = (mask(b, background, STRICT), mask(b, background, LOOSE));
     let near = |m: &[bool], x: i64, y: i64| {
-        (-1..=1).any(|dy| (-1..=1).any(|dx| {
-            let (u, v) = (x + dx, y + dy);
-            (0..n).contains(&u) && (0..n).contains(&v) && m[(v * n + u) as usize]
-        }))
+        (-1..=1).any(|dy| {
+            (-1..=1).any(|dx| {
+                let (u, v) = (x + dx, y + dy);
+                (0..n).contains(&u) && (0..n).contains(&v) && m[(v * n + u) as usize]
+            })
+        })
     };
     let mut agree = 0;
     for y in 0..n {
         for x in 0..n {
             let i = (y * n + x) as usize;
-            let bad = (strict_a[i] && !near(&loose_b, x, y)) || (strict_b[i] && !near(&loose_a, x, y));
+            let bad =
+                (strict_a[i] && !near(&loose_b, x, y)) || (strict_b[i] && !near(&loose_a, x, y));
             agree += !bad as usize;
         }
     }
@@ -180,7 +203,10 @@ fn mask_agreement(a: &Image, b: &Image, background: [u8; 3]) -> f64 {
 }
 
 fn luminance(image: &Image) -> Vec<f64> {
-    image.iter().map(|p| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64).collect()
+    image
+        .iter()
+        .map(|p| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64)
+        .collect()
 }
 
 fn correlation(a: &[f64], b: &[f64]) -> f64 {
@@ -200,12 +226,16 @@ fn correlation(a: &[f64], b: &[f64]) -> f64 {
 
 fn mirrored(image: &Image) -> Image {
     let n = SIZE as usize;
-    (0..n * n).map(|i| image[(i / n) * n + (n - 1 - i % n)]).collect()
+    (0..n * n)
+        .map(|i| image[(i / n) * n + (n - 1 - i % n)])
+        .collect()
 }
 
 fn upside_down(image: &Image) -> Image {
     let n = SIZE as usize;
-    (0..n * n).map(|i| image[(n - 1 - i / n) * n + i % n]).collect()
+    (0..n * n)
+        .map(|i| image[(n - 1 - i / n) * n + i % n])
+        .collect()
 }
 
 /// Structural comparison of an image with a (downscaled) SPD image; Err describes the mismatch.
@@ -216,7 +246,10 @@ fn structure_matches(image: &Image, spd: &Image, background: [u8; 3]) -> Result<
     let c_mirror = correlation(&luminance(&mirrored(image)), &l);
     let c_flip = correlation(&luminance(&upside_down(image)), &l);
     let summary = format!("mask agreement {agreement:.4}, correlation {c:.3} (mirrored {c_mirror:.3}, upside down {c_flip:.3})");
-    if agreement >= MIN_MASK_AGREEMENT && c >= MIN_CORRELATION && c >= c_mirror.max(c_flip) + ORIENTATION_MARGIN {
+    if agreement >= MIN_MASK_AGREEMENT
+        && c >= MIN_CORRELATION
+        && c >= c_mirror.max(c_flip) + ORIENTATION_MARGIN
+    {
         Ok(summary)
     } else {
         Err(summary)
@@ -236,7 +269,12 @@ fn load_all(dir: &Path) -> Vec<Spd> {
         .map(|&name| {
             let (w, h, full) = read_png(&dir.join("reference").join(format!("{name}.png")));
             let (pixels, background) = render(dir, name);
-            Spd { name, image: downscale(w, h, &full), background: common::to_bytes(&[background])[0], render: common::to_bytes(&pixels) }
+            Spd {
+                name,
+                image: downscale(w, h, &full),
+                background: common::to_bytes(&[background])[0],
+                render: common::to_bytes(&pixels),
+            }
         })
         .collect()
 }
@@ -262,7 +300,11 @@ fn committed_references_match_the_spd_images() {
             }
         }
     }
-    assert!(failures.is_empty(), "structure differs from the SPD reference images:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "structure differs from the SPD reference images:\n{}",
+        failures.join("\n")
+    );
 }
 
 /// The structural check can fail: each scene's SPD image is matched by its own render and by no
@@ -276,14 +318,29 @@ fn the_structure_check_tells_the_scenes_apart() {
         for other in &all {
             if other.name != spd.name {
                 if let Ok(summary) = structure_matches(&other.render, &spd.image, spd.background) {
-                    wrongly_accepted.push(format!("{}'s render passes as {}: {summary}", other.name, spd.name));
+                    wrongly_accepted.push(format!(
+                        "{}'s render passes as {}: {summary}",
+                        other.name, spd.name
+                    ));
                 }
             }
         }
         // Neither a blank background image nor a mirrored render passes.
         let blank = vec![spd.background; spd.render.len()];
-        assert!(structure_matches(&blank, &spd.image, spd.background).is_err(), "{}: a blank image passes", spd.name);
-        assert!(structure_matches(&mirrored(&spd.render), &spd.image, spd.background).is_err(), "{}: the mirrored render passes", spd.name);
+        assert!(
+            structure_matches(&blank, &spd.image, spd.background).is_err(),
+            "{}: a blank image passes",
+            spd.name
+        );
+        assert!(
+            structure_matches(&mirrored(&spd.render), &spd.image, spd.background).is_err(),
+            "{}: the mirrored render passes",
+            spd.name
+        );
     }
-    assert!(wrongly_accepted.is_empty(), "{}", wrongly_accepted.join("\n"));
+    assert!(
+        wrongly_accepted.is_empty(),
+        "{}",
+        wrongly_accepted.join("\n")
+    );
 }

@@ -12,7 +12,11 @@ use std::path::PathBuf;
 /// Uniformly distributed unit vector (rejection sampling in the unit ball).
 pub fn random_unit(rng: &mut Rng) -> Vec3 {
     loop {
-        let v = Vec3::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0);
+        let v = Vec3::new(
+            rng.next_f32() * 2.0 - 1.0,
+            rng.next_f32() * 2.0 - 1.0,
+            rng.next_f32() * 2.0 - 1.0,
+        );
         let l = v.length_squared();
         if l > 1e-4 && l <= 1.0 {
             return v / l.sqrt();
@@ -34,14 +38,20 @@ pub fn shuffle<T>(rng: &mut Rng, items: &mut [T]) {
 
 /// The shared scenes directory (`shared/scenes/spd` beside the repository).
 pub fn spd_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/scenes/spd"))
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/scenes/spd"
+    ))
 }
 
 /// Loads a scene below [`spd_dir`], or prints why not and returns None (the benchmark is skipped).
 pub fn load_spd(relative: &str) -> Option<lucent::scene::Scene> {
     let path = spd_dir().join(relative);
     if !path.exists() {
-        eprintln!("skipping benchmarks on {relative}: {} not found", path.display());
+        eprintln!(
+            "skipping benchmarks on {relative}: {} not found",
+            path.display()
+        );
         return None;
     }
     match lucent::format::load(&path) {

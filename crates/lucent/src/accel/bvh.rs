@@ -73,16 +73,25 @@ struct BoxA {
 }
 
 impl BoxA {
-    const EMPTY: BoxA = BoxA { min: Vec3A::INFINITY, max: Vec3A::NEG_INFINITY };
+    const EMPTY: BoxA = BoxA {
+        min: Vec3A::INFINITY,
+        max: Vec3A::NEG_INFINITY,
+    };
 
     #[inline(always)]
     fn union(self, o: BoxA) -> BoxA {
-        BoxA { min: self.min.min(o.min), max: self.max.max(o.max) }
+        BoxA {
+            min: self.min.min(o.min),
+            max: self.max.max(o.max),
+        }
     }
 
     #[inline(always)]
     fn grow(self, p: Vec3A) -> BoxA {
-        BoxA { min: self.min.min(p), max: self.max.max(p) }
+        BoxA {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
     }
 
     fn aabb(self) -> Aabb {
@@ -104,7 +113,10 @@ struct Extent {
 }
 
 impl Extent {
-    const EMPTY: Extent = Extent { bounds: BoxA::EMPTY, centroids: BoxA::EMPTY };
+    const EMPTY: Extent = Extent {
+        bounds: BoxA::EMPTY,
+        centroids: BoxA::EMPTY,
+    };
 
     fn of(refs: &[Reference]) -> Extent {
         let mut e = Extent::EMPTY;
@@ -117,7 +129,12 @@ impl Extent {
     }
 }
 
-const BLANK: Node = Node { min: Vec3::ZERO, first: 0, max: Vec3::ZERO, count: 0 };
+const BLANK: Node = Node {
+    min: Vec3::ZERO,
+    first: 0,
+    max: Vec3::ZERO,
+    count: 0,
+};
 
 impl Bvh {
     /// Builds over items with the given (finite) bounds.
@@ -133,7 +150,12 @@ impl Bvh {
         let mut refs: Vec<Reference> = (0..count)
             .map(|i| {
                 let b = bounds_of(i);
-                Reference { min: b.min, index: i as u32, max: b.max, _pad: 0 }
+                Reference {
+                    min: b.min,
+                    index: i as u32,
+                    max: b.max,
+                    _pad: 0,
+                }
             })
             .collect();
         let extent = Extent::of(&refs);
@@ -147,7 +169,10 @@ impl Bvh {
     }
 
     pub fn bounds(&self) -> Aabb {
-        self.nodes.first().map(|n| n.bounds()).unwrap_or(Aabb::EMPTY)
+        self.nodes
+            .first()
+            .map(|n| n.bounds())
+            .unwrap_or(Aabb::EMPTY)
     }
 
     /// SAH cost of the tree relative to the root's area (for comparing builders).
@@ -157,7 +182,11 @@ impl Bvh {
             .iter()
             .map(|n| {
                 let a = n.bounds().half_area() / root;
-                if n.count == 0 { a * TRAVERSAL_COST } else { a * n.count as f32 }
+                if n.count == 0 {
+                    a * TRAVERSAL_COST
+                } else {
+                    a * n.count as f32
+                }
             })
             .sum()
     }
@@ -165,7 +194,12 @@ impl Bvh {
     /// Closest hit: `test(item, ray)` returns the item's hit distance within the ray's range; the
     /// range shrinks as hits are found. Returns the item (a position in `order`) and its payload.
     #[inline]
-    pub fn closest<T, F>(&self, ray: &mut Ray, stats: &mut RayStats, mut test: F) -> Option<(u32, T)>
+    pub fn closest<T, F>(
+        &self,
+        ray: &mut Ray,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> Option<(u32, T)>
     where
         F: FnMut(u32, &Ray) -> Option<(f32, T)>,
     {
@@ -177,7 +211,11 @@ impl Bvh {
         let mut stack = [0u32; STACK];
         let mut top = 0usize;
         let mut index = 0u32;
-        if self.nodes[0].bounds().hit(ray.origin, inverse, ray.t_min, ray.t_max).is_none() {
+        if self.nodes[0]
+            .bounds()
+            .hit(ray.origin, inverse, ray.t_min, ray.t_max)
+            .is_none()
+        {
             stats.bvh_nodes_visited += 1;
             return None;
         }
@@ -195,8 +233,12 @@ impl Bvh {
                 }
             } else {
                 let (a, b) = (node.first, node.first + 1);
-                let hit_a = self.nodes[a as usize].bounds().hit(ray.origin, inverse, ray.t_min, ray.t_max);
-                let hit_b = self.nodes[b as usize].bounds().hit(ray.origin, inverse, ray.t_min, ray.t_max);
+                let hit_a = self.nodes[a as usize]
+                    .bounds()
+                    .hit(ray.origin, inverse, ray.t_min, ray.t_max);
+                let hit_b = self.nodes[b as usize]
+                    .bounds()
+                    .hit(ray.origin, inverse, ray.t_min, ray.t_max);
                 match (hit_a, hit_b) {
                     (Some(ta), Some(tb)) => {
                         let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
@@ -225,7 +267,11 @@ impl Bvh {
                 }
                 top -= 1;
                 let candidate = stack[top];
-                if self.nodes[candidate as usize].bounds().hit(ray.origin, inverse, ray.t_min, ray.t_max).is_some() {
+                if self.nodes[candidate as usize]
+                    .bounds()
+                    .hit(ray.origin, inverse, ray.t_min, ray.t_max)
+                    .is_some()
+                {
                     index = candidate;
                     break;
                 }
@@ -250,7 +296,11 @@ impl Bvh {
             top -= 1;
             let node = &self.nodes[stack[top] as usize];
             stats.bvh_nodes_visited += 1;
-            if node.bounds().hit(ray.origin, inverse, ray.t_min, ray.t_max).is_none() {
+            if node
+                .bounds()
+                .hit(ray.origin, inverse, ray.t_min, ray.t_max)
+                .is_none()
+            {
                 continue;
             }
             if node.count > 0 {
@@ -278,7 +328,16 @@ impl Bvh {
 /// two halves' regions are disjoint, so large halves are built in parallel into the one final
 /// array, with no copying (slots a subtree does not need stay unused).
 #[allow(clippy::too_many_arguments)]
-fn fill(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, region: &mut [Node], start: usize, depth: usize, may_fork: bool) {
+fn fill(
+    refs: &mut [Reference],
+    extent: Extent,
+    offset: usize,
+    slot: &mut Node,
+    region: &mut [Node],
+    start: usize,
+    depth: usize,
+    may_fork: bool,
+) {
     let bounds = extent.bounds.aabb();
     slot.min = bounds.min;
     slot.max = bounds.max;
@@ -293,17 +352,58 @@ fn fill(refs: &mut [Reference], extent: Extent, offset: usize, slot: &mut Node, 
     let (left_slot, right_slot) = pair.split_at_mut(1);
     let left_room = 2 * mid - 2;
     let (left_region, right_region) = rest.split_at_mut(left_room);
-    let parallel = may_fork && refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
+    let parallel =
+        may_fork && refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
     let (left, right) = refs.split_at_mut(mid);
     let (left_start, right_start) = (start + 2, start + 2 + left_room);
     if parallel {
         rayon::join(
-            || fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1, true),
-            || fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1, true),
+            || {
+                fill(
+                    left,
+                    left_extent,
+                    offset,
+                    &mut left_slot[0],
+                    left_region,
+                    left_start,
+                    depth + 1,
+                    true,
+                )
+            },
+            || {
+                fill(
+                    right,
+                    right_extent,
+                    offset + mid,
+                    &mut right_slot[0],
+                    right_region,
+                    right_start,
+                    depth + 1,
+                    true,
+                )
+            },
         );
     } else {
-        fill(left, left_extent, offset, &mut left_slot[0], left_region, left_start, depth + 1, may_fork);
-        fill(right, right_extent, offset + mid, &mut right_slot[0], right_region, right_start, depth + 1, may_fork);
+        fill(
+            left,
+            left_extent,
+            offset,
+            &mut left_slot[0],
+            left_region,
+            left_start,
+            depth + 1,
+            may_fork,
+        );
+        fill(
+            right,
+            right_extent,
+            offset + mid,
+            &mut right_slot[0],
+            right_region,
+            right_start,
+            depth + 1,
+            may_fork,
+        );
     }
 }
 
@@ -325,9 +425,17 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
     }
     let bounds = extent.bounds;
     let size = Vec3::from((extent.centroids.max - extent.centroids.min).max(Vec3A::ZERO));
-    let axis = if size.x >= size.y && size.x >= size.z { 0 } else if size.y >= size.z { 1 } else { 2 };
+    let axis = if size.x >= size.y && size.x >= size.z {
+        0
+    } else if size.y >= size.z {
+        1
+    } else {
+        2
+    };
     let median = |refs: &mut [Reference]| {
-        refs.select_nth_unstable_by(count / 2, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
+        refs.select_nth_unstable_by(count / 2, |a, b| {
+            a.centroid()[axis].total_cmp(&b.centroid()[axis])
+        });
         let (left, right) = refs.split_at(count / 2);
         Some((count / 2, Extent::of(left), Extent::of(right)))
     };
@@ -375,7 +483,11 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
     let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
     let split_cost = TRAVERSAL_COST + best_cost / parent_area;
     if best_cost.is_infinite() || (split_cost >= count as f32 && count <= MAX_LEAF) {
-        return if count <= MAX_LEAF { None } else { median(refs) };
+        return if count <= MAX_LEAF {
+            None
+        } else {
+            median(refs)
+        };
     }
     // Partition in place; the halves' extents come from the bins.
     let (mut i, mut j) = (0, count);
@@ -465,21 +577,25 @@ mod tests {
             let mut brute: Option<(usize, f32)> = None;
             for (i, s) in shapes.iter().enumerate() {
                 if let Some(h) = s.intersect(&ray) {
-                    if brute.map_or(true, |(_, t)| h.t < t) {
+                    if brute.is_none_or(|(_, t)| h.t < t) {
                         brute = Some((i, h.t));
                     }
                 }
             }
             let mut r = ray;
             let fast = bvh.closest(&mut r, &mut stats, |slot, ray| {
-                shapes[bvh.order[slot as usize] as usize].intersect(ray).map(|h| (h.t, ()))
+                shapes[bvh.order[slot as usize] as usize]
+                    .intersect(ray)
+                    .map(|h| (h.t, ()))
             });
             let fast = fast.map(|(slot, _)| (bvh.order[slot as usize] as usize, r.t_max));
             assert_eq!(fast.map(|f| f.0), brute.map(|b| b.0));
             if let (Some(f), Some(b)) = (fast, brute) {
                 assert_eq!(f.1, b.1);
                 hits += 1;
-                let any = bvh.any(&ray, &mut stats, |slot, ray| shapes[bvh.order[slot as usize] as usize].occluded(ray));
+                let any = bvh.any(&ray, &mut stats, |slot, ray| {
+                    shapes[bvh.order[slot as usize] as usize].occluded(ray)
+                });
                 assert!(any);
             }
         }
@@ -495,7 +611,12 @@ mod tests {
         let mut refs: Vec<Reference> = bounds
             .iter()
             .enumerate()
-            .map(|(i, b)| Reference { min: b.min, index: i as u32, max: b.max, _pad: 0 })
+            .map(|(i, b)| Reference {
+                min: b.min,
+                index: i as u32,
+                max: b.max,
+                _pad: 0,
+            })
             .collect();
         let extent = Extent::of(&refs);
         let nodes = build_tree(&mut refs, extent, false);

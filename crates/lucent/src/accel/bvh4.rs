@@ -25,7 +25,14 @@ pub const EMPTY: u32 = u32::MAX;
 const STACK: usize = 96;
 
 impl Node4 {
-    const BLANK: Node4 = Node4 { min: [[f32::NAN; 4]; 3], max: [[f32::NAN; 4]; 3], child: [EMPTY; 4], count: [0; 4], inner: 0, leaves: 0 };
+    const BLANK: Node4 = Node4 {
+        min: [[f32::NAN; 4]; 3],
+        max: [[f32::NAN; 4]; 3],
+        child: [EMPTY; 4],
+        count: [0; 4],
+        inner: 0,
+        leaves: 0,
+    };
 
     fn set_leaf(&mut self, i: usize, first: u32, count: u32) {
         self.child[i] = first;
@@ -43,7 +50,9 @@ impl Node4 {
     /// geometry touches (an edge shared by two floor tiles, seen along the axis) are then strictly
     /// inside the box instead of on its boundary, where the slab test is ambiguous.
     fn set_box(&mut self, i: usize, b: Aabb) {
-        let pad = (b.max - b.min).max(Vec3::ZERO) * 1e-6 + b.min.abs().max(b.max.abs()) * 4.0 * f32::EPSILON + Vec3::splat(f32::MIN_POSITIVE);
+        let pad = (b.max - b.min).max(Vec3::ZERO) * 1e-6
+            + b.min.abs().max(b.max.abs()) * 4.0 * f32::EPSILON
+            + Vec3::splat(f32::MIN_POSITIVE);
         for axis in 0..3 {
             self.min[axis][i] = b.min[axis] - pad[axis];
             self.max[axis][i] = b.max[axis] + pad[axis];
@@ -69,7 +78,9 @@ struct Stack<T: Copy> {
 impl<T: Copy> Stack<T> {
     #[inline(always)]
     fn new(first: T) -> Self {
-        let mut s = Stack { slots: [std::mem::MaybeUninit::uninit(); STACK] };
+        let mut s = Stack {
+            slots: [std::mem::MaybeUninit::uninit(); STACK],
+        };
         s.slots[0] = std::mem::MaybeUninit::new(first);
         s
     }
@@ -96,7 +107,11 @@ impl Bvh4 {
     pub fn from_binary(mut binary: Bvh) -> Bvh4 {
         let order = std::mem::take(&mut binary.order);
         let binary = &binary;
-        let mut out = Bvh4 { nodes: Vec::with_capacity(binary.nodes.len() / 2 + 1), order, root_leaf: None };
+        let mut out = Bvh4 {
+            nodes: Vec::with_capacity(binary.nodes.len() / 2 + 1),
+            order,
+            root_leaf: None,
+        };
         if binary.nodes.is_empty() {
             return out;
         }
@@ -166,14 +181,22 @@ impl Bvh4 {
 
     /// Closest hit; see [`Bvh::closest`] for the contract of `test`.
     #[inline]
-    pub fn closest<T, F>(&self, ray: &mut Ray, stats: &mut RayStats, mut test: F) -> Option<(u32, T)>
+    pub fn closest<T, F>(
+        &self,
+        ray: &mut Ray,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> Option<(u32, T)>
     where
         F: FnMut(u32, &Ray) -> Option<(f32, T)>,
     {
         if self.nodes.is_empty() {
             return None;
         }
-        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: crate::geometry::safe_inverse(ray.direction).to_array() };
+        let boxes = RayBoxes {
+            origin: ray.origin.to_array(),
+            inverse: crate::geometry::safe_inverse(ray.direction).to_array(),
+        };
         let mut best = None;
         let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
         let mut top = 0usize;
@@ -273,7 +296,10 @@ impl Bvh4 {
         if self.nodes.is_empty() {
             return None;
         }
-        let boxes = RayBoxes { origin: ray.origin.to_array(), inverse: crate::geometry::safe_inverse(ray.direction).to_array() };
+        let boxes = RayBoxes {
+            origin: ray.origin.to_array(),
+            inverse: crate::geometry::safe_inverse(ray.direction).to_array(),
+        };
         let mut stack = Stack::<u32>::new(0);
         let mut top = 0usize;
         let mut index = 0u32;
@@ -336,7 +362,10 @@ fn collapse(binary: &Bvh, binary_index: u32, at: usize, nodes: &mut Vec<Node4>) 
             .enumerate()
             .filter(|(_, &c)| binary.nodes[c as usize].count == 0)
             .max_by(|(_, &x), (_, &y)| {
-                let area = |c: u32| Aabb::new(binary.nodes[c as usize].min, binary.nodes[c as usize].max).half_area();
+                let area = |c: u32| {
+                    Aabb::new(binary.nodes[c as usize].min, binary.nodes[c as usize].max)
+                        .half_area()
+                };
                 area(x).total_cmp(&area(y))
             })
             .map(|(k, _)| k);
@@ -385,7 +414,12 @@ mod tests {
                 } else {
                     // Flat, axis-aligned triangles: their boxes have zero thickness.
                     let d = v() * 0.05;
-                    Triangle::new(c, c + Vec3::new(d.x, 0.0, 0.0), c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0)).map(Shape::Triangle)
+                    Triangle::new(
+                        c,
+                        c + Vec3::new(d.x, 0.0, 0.0),
+                        c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0),
+                    )
+                    .map(Shape::Triangle)
                 }
             })
             .collect()
@@ -414,10 +448,16 @@ mod tests {
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 let mut r = ray;
                 let got = wide
-                    .closest(&mut r, &mut stats, |slot, ray| shapes[wide.order[slot as usize] as usize].intersect(ray).map(|h| (h.t, ())))
+                    .closest(&mut r, &mut stats, |slot, ray| {
+                        shapes[wide.order[slot as usize] as usize]
+                            .intersect(ray)
+                            .map(|h| (h.t, ()))
+                    })
                     .map(|(slot, _)| (wide.order[slot as usize] as usize, r.t_max));
                 assert_eq!(got.map(|g| g.1), brute.map(|b| b.1), "n {n} ray {k}");
-                let any = wide.any(&ray, &mut stats, |slot, ray| shapes[wide.order[slot as usize] as usize].occluded(ray));
+                let any = wide.any(&ray, &mut stats, |slot, ray| {
+                    shapes[wide.order[slot as usize] as usize].occluded(ray)
+                });
                 assert_eq!(any, brute.is_some());
             }
         }

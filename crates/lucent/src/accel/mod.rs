@@ -23,7 +23,11 @@ pub struct Hit {
 
 impl Hit {
     pub fn local(&self) -> LocalHit {
-        LocalHit { t: self.t, u: self.u, v: self.v }
+        LocalHit {
+            t: self.t,
+            u: self.u,
+            v: self.v,
+        }
     }
 }
 
@@ -71,13 +75,20 @@ impl Accel {
                 let s = &scene_shapes[i as usize];
                 s.is_bounded() && s.bounds().is_finite()
             });
-        let binary = Bvh::build_with(bounded.len(), |k| scene_shapes[bounded[k] as usize].bounds());
+        let binary = Bvh::build_with(bounded.len(), |k| {
+            scene_shapes[bounded[k] as usize].bounds()
+        });
         let bvh = Bvh4::from_binary(binary);
         let mut scene_index: Vec<u32> = bvh.order.iter().map(|&k| bounded[k as usize]).collect();
         scene_index.extend_from_slice(&unbounded);
         let mut shapes = scene_shapes;
         permute_in_place(&mut shapes, &scene_index);
-        Accel { shapes, scene_index, bvh, bounded: bounded.len() }
+        Accel {
+            shapes,
+            scene_index,
+            bvh,
+            bounded: bounded.len(),
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -95,14 +106,26 @@ impl Accel {
         let shapes = &self.shapes;
         let mut best = self
             .bvh
-            .closest(&mut r, stats, |slot, ray| shapes[slot as usize].intersect(ray).map(|h| (h.t, h)))
-            .map(|(slot, h)| Hit { t: h.t, primitive: slot, u: h.u, v: h.v });
+            .closest(&mut r, stats, |slot, ray| {
+                shapes[slot as usize].intersect(ray).map(|h| (h.t, h))
+            })
+            .map(|(slot, h)| Hit {
+                t: h.t,
+                primitive: slot,
+                u: h.u,
+                v: h.v,
+            });
         for slot in self.bounded..self.shapes.len() {
             stats.intersection_tests += 1;
             if let Some(h) = self.shapes[slot].intersect(&r) {
                 stats.intersection_hits += 1;
                 r.t_max = h.t;
-                best = Some(Hit { t: h.t, primitive: slot as u32, u: h.u, v: h.v });
+                best = Some(Hit {
+                    t: h.t,
+                    primitive: slot as u32,
+                    u: h.u,
+                    v: h.v,
+                });
             }
         }
         best
@@ -125,7 +148,8 @@ impl Accel {
             }
         }
         let shapes = &self.shapes;
-        self.bvh.first_accepted(ray, stats, |slot, ray| shapes[slot as usize].occluded(ray))
+        self.bvh
+            .first_accepted(ray, stats, |slot, ray| shapes[slot as usize].occluded(ray))
     }
 
     /// The reference: test every primitive and keep the nearest hit. Used by tests as the oracle.
@@ -135,7 +159,12 @@ impl Accel {
         for (slot, shape) in self.shapes.iter().enumerate() {
             if let Some(h) = shape.intersect(&r) {
                 r.t_max = h.t;
-                best = Some(Hit { t: h.t, primitive: slot as u32, u: h.u, v: h.v });
+                best = Some(Hit {
+                    t: h.t,
+                    primitive: slot as u32,
+                    u: h.u,
+                    v: h.v,
+                });
             }
         }
         best

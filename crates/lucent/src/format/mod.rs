@@ -25,10 +25,21 @@ pub enum LoadError {
 }
 
 fn format_at(location: &Location, message: &str) -> String {
-    let mut s = format!("{}:{}:{}: {}", location.path.display(), location.line, location.column, message);
+    let mut s = format!(
+        "{}:{}:{}: {}",
+        location.path.display(),
+        location.line,
+        location.column,
+        message
+    );
     if !location.text.is_empty() {
         let gutter = location.line.to_string();
-        s.push_str(&format!("\n {gutter} | {}\n {} | {}^", location.text, " ".repeat(gutter.len()), " ".repeat(location.column.saturating_sub(1))));
+        s.push_str(&format!(
+            "\n {gutter} | {}\n {} | {}^",
+            location.text,
+            " ".repeat(gutter.len()),
+            " ".repeat(location.column.saturating_sub(1))
+        ));
     }
     s
 }
@@ -43,7 +54,13 @@ pub struct Warning {
 
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: warning: {}", self.path.display(), self.line, self.message)
+        write!(
+            f,
+            "{}:{}: warning: {}",
+            self.path.display(),
+            self.line,
+            self.message
+        )
     }
 }
 
@@ -55,12 +72,21 @@ pub struct Loaded {
 /// Opens a file for reading, decompressing gzip (recognised by its magic bytes) on the fly.
 pub fn open(path: &Path) -> Result<Box<dyn std::io::Read + Send>, LoadError> {
     use std::io::{BufRead, BufReader};
-    let file = std::fs::File::open(path).map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
+    let file = std::fs::File::open(path).map_err(|e| LoadError::File {
+        path: path.to_path_buf(),
+        message: io_message(&e),
+    })?;
     if file.metadata().is_ok_and(|m| m.is_dir()) {
-        return Err(LoadError::File { path: path.to_path_buf(), message: "is a directory, expected a scene file".into() });
+        return Err(LoadError::File {
+            path: path.to_path_buf(),
+            message: "is a directory, expected a scene file".into(),
+        });
     }
     let mut reader = BufReader::with_capacity(1 << 20, file);
-    let magic = reader.fill_buf().map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
+    let magic = reader.fill_buf().map_err(|e| LoadError::File {
+        path: path.to_path_buf(),
+        message: io_message(&e),
+    })?;
     if magic.starts_with(&[0x1f, 0x8b]) {
         return Ok(Box::new(Gzip(flate2::bufread::MultiGzDecoder::new(reader))));
     }
@@ -72,21 +98,31 @@ struct Gzip<R>(R);
 
 impl<R: std::io::Read> std::io::Read for Gzip<R> {
     fn read(&mut self, buffer: &mut [u8]) -> std::io::Result<usize> {
-        self.0.read(buffer).map_err(|e| std::io::Error::new(e.kind(), format!("corrupt gzip data: {e}")))
+        self.0
+            .read(buffer)
+            .map_err(|e| std::io::Error::new(e.kind(), format!("corrupt gzip data: {e}")))
     }
 }
 
 /// Reads a whole file, decompressing gzip transparently.
 pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
-    let raw = std::fs::read(path).map_err(|e| LoadError::File { path: path.to_path_buf(), message: io_message(&e) })?;
+    let raw = std::fs::read(path).map_err(|e| LoadError::File {
+        path: path.to_path_buf(),
+        message: io_message(&e),
+    })?;
     if raw.starts_with(&[0x1f, 0x8b]) {
         use std::io::Read;
         // The gzip trailer holds the uncompressed size (mod 2^32): allocate once.
-        let hint = raw.len().checked_sub(4).map_or(0, |i| u32::from_le_bytes([raw[i], raw[i + 1], raw[i + 2], raw[i + 3]]) as usize);
+        let hint = raw.len().checked_sub(4).map_or(0, |i| {
+            u32::from_le_bytes([raw[i], raw[i + 1], raw[i + 2], raw[i + 3]]) as usize
+        });
         let mut out = Vec::with_capacity(hint.max(raw.len()).min(1 << 32) + 1);
         flate2::read::MultiGzDecoder::new(&raw[..])
             .read_to_end(&mut out)
-            .map_err(|e| LoadError::File { path: path.to_path_buf(), message: format!("corrupt gzip data: {e}") })?;
+            .map_err(|e| LoadError::File {
+                path: path.to_path_buf(),
+                message: format!("corrupt gzip data: {e}"),
+            })?;
         return Ok(out);
     }
     Ok(raw)
@@ -102,11 +138,17 @@ fn io_message(e: &std::io::Error) -> String {
 
 /// Loads a scene file of any supported format.
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
-    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
     if name.ends_with(".nff") || name.ends_with(".nff.gz") {
         return nff::parse_stream(open(path)?, path);
     }
-    Err(LoadError::File { path: path.to_path_buf(), message: "unknown scene format: expected a .nff or .nff.gz file".into() })
+    Err(LoadError::File {
+        path: path.to_path_buf(),
+        message: "unknown scene format: expected a .nff or .nff.gz file".into(),
+    })
 }
 
 /// The built-in demo scene, embedded in the binary so `lucent render` works with no file.

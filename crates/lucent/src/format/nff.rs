@@ -83,7 +83,16 @@ struct Lexer<'a> {
 
 impl<'a> Lexer<'a> {
     fn new(text: &'a str, first_line: usize, tail: Option<&'a Tail>) -> Self {
-        Lexer { text, first_line, tail, position: 0, line: first_line, line_start: 0, peeked: None, last_line: 0 }
+        Lexer {
+            text,
+            first_line,
+            tail,
+            position: 0,
+            line: first_line,
+            line_start: 0,
+            peeked: None,
+            last_line: 0,
+        }
     }
 
     fn scan(&mut self) -> Option<Token<'a>> {
@@ -121,7 +130,11 @@ impl<'a> Lexer<'a> {
             }
             self.position = i;
             // Token boundaries are ASCII bytes, so the slice is valid UTF-8.
-            return Some(Token { text: &self.text[start..i], line: self.line, column: start - self.line_start + 1 });
+            return Some(Token {
+                text: &self.text[start..i],
+                line: self.line,
+                column: start - self.line_start + 1,
+            });
         }
     }
 
@@ -156,7 +169,11 @@ impl<'a> Lexer<'a> {
                 return &tail.line_text;
             }
         }
-        self.text.lines().nth(line.saturating_sub(self.first_line)).unwrap_or("").trim_end_matches('\r')
+        self.text
+            .lines()
+            .nth(line.saturating_sub(self.first_line))
+            .unwrap_or("")
+            .trim_end_matches('\r')
     }
 }
 
@@ -169,7 +186,12 @@ struct Parser<'a> {
 impl<'a> Parser<'a> {
     fn error_at(&self, line: usize, column: usize, message: String) -> LoadError {
         LoadError::At {
-            location: Location { path: self.path.to_path_buf(), line, column, text: self.lexer.line_text(line).to_string() },
+            location: Location {
+                path: self.path.to_path_buf(),
+                line,
+                column,
+                text: self.lexer.line_text(line).to_string(),
+            },
             message,
         }
     }
@@ -200,7 +222,11 @@ impl<'a> Parser<'a> {
     }
 
     fn warn(&mut self, line: usize, message: String) {
-        self.warnings.push(Warning { path: self.path.to_path_buf(), line, message });
+        self.warnings.push(Warning {
+            path: self.path.to_path_buf(),
+            line,
+            message,
+        });
     }
 
     fn found(&self, token: Option<Token>) -> String {
@@ -227,12 +253,21 @@ impl<'a> Parser<'a> {
         }
         let what = what();
         let Some(t) = token else {
-            return Err(self.error(None, format!("expected a number ({what}), found {}", self.found_at_end())));
+            return Err(self.error(
+                None,
+                format!("expected a number ({what}), found {}", self.found_at_end()),
+            ));
         };
         match t.text.parse::<f32>() {
             Ok(v) if v.is_finite() => Ok(v),
-            Ok(_) => Err(self.error(token, format!("expected a finite number ({what}), found '{}'", t.text))),
-            Err(_) => Err(self.error(token, format!("expected a number ({what}), found '{}'", t.text))),
+            Ok(_) => Err(self.error(
+                token,
+                format!("expected a finite number ({what}), found '{}'", t.text),
+            )),
+            Err(_) => Err(self.error(
+                token,
+                format!("expected a number ({what}), found '{}'", t.text),
+            )),
         }
     }
 
@@ -252,16 +287,32 @@ impl<'a> Parser<'a> {
     fn integer(&mut self, what: &str, min: u64, max: u64) -> Result<u64, LoadError> {
         let token = self.lexer.next();
         let Some(t) = token else {
-            return Err(self.error(None, format!("expected a whole number ({what}), found {}", self.found_at_end())));
+            return Err(self.error(
+                None,
+                format!(
+                    "expected a whole number ({what}), found {}",
+                    self.found_at_end()
+                ),
+            ));
         };
         let value = t.text.parse::<u64>().ok().or_else(|| {
             // Accept "512.0" as 512 but not "512.5".
-            t.text.parse::<f64>().ok().filter(|v| v.fract() == 0.0 && *v >= 0.0 && *v < 1e18).map(|v| v as u64)
+            t.text
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.fract() == 0.0 && *v >= 0.0 && *v < 1e18)
+                .map(|v| v as u64)
         });
         match value {
             Some(v) if (min..=max).contains(&v) => Ok(v),
-            Some(v) => Err(self.error(token, format!("{what} must be between {min} and {max}, found {v}"))),
-            None => Err(self.error(token, format!("expected a whole number ({what}), found '{}'", t.text))),
+            Some(v) => Err(self.error(
+                token,
+                format!("{what} must be between {min} and {max}, found {v}"),
+            )),
+            None => Err(self.error(
+                token,
+                format!("expected a whole number ({what}), found '{}'", t.text),
+            )),
         }
     }
 
@@ -274,7 +325,10 @@ impl<'a> Parser<'a> {
                 self.lexer.next();
                 extra += 1;
             }
-            self.warn(line, format!("{extra} extra field(s) after the {entity} ignored"));
+            self.warn(
+                line,
+                format!("{extra} extra field(s) after the {entity} ignored"),
+            );
         }
     }
 }
@@ -340,16 +394,31 @@ impl State {
 }
 
 fn file_error(path: &Path, message: String) -> LoadError {
-    LoadError::File { path: path.to_path_buf(), message }
+    LoadError::File {
+        path: path.to_path_buf(),
+        message,
+    }
 }
 
 /// Checks a chunk is text: no NUL bytes, valid UTF-8.
 fn text_of<'a>(data: &'a [u8], path: &Path, offset: usize) -> Result<&'a str, LoadError> {
     if let Some(position) = data.iter().position(|&b| b == 0) {
-        return Err(file_error(path, format!("not a text file (binary data at byte {}): expected an NFF scene", offset + position)));
+        return Err(file_error(
+            path,
+            format!(
+                "not a text file (binary data at byte {}): expected an NFF scene",
+                offset + position
+            ),
+        ));
     }
     std::str::from_utf8(data).map_err(|e| {
-        file_error(path, format!("not a text file (invalid UTF-8 at byte {}): expected an NFF scene", offset + e.valid_up_to()))
+        file_error(
+            path,
+            format!(
+                "not a text file (invalid UTF-8 at byte {}): expected an NFF scene",
+                offset + e.valid_up_to()
+            ),
+        )
     })
 }
 
@@ -381,7 +450,11 @@ pub fn parse_stream(reader: impl std::io::Read + Send, path: &Path) -> Result<Lo
     parse_stream_in_chunks(reader, path, CHUNK_BYTES)
 }
 
-fn parse_stream_in_chunks(reader: impl std::io::Read + Send, path: &Path, chunk_bytes: usize) -> Result<Loaded, LoadError> {
+fn parse_stream_in_chunks(
+    reader: impl std::io::Read + Send,
+    path: &Path,
+    chunk_bytes: usize,
+) -> Result<Loaded, LoadError> {
     let (sender, receiver) = std::sync::mpsc::sync_channel::<Result<Chunk, std::io::Error>>(2);
     std::thread::scope(|scope| {
         scope.spawn(move || read_chunks(reader, sender, chunk_bytes));
@@ -389,9 +462,22 @@ fn parse_stream_in_chunks(reader: impl std::io::Read + Send, path: &Path, chunk_
         // Returning early drops the receiver, which stops the reader thread.
         for chunk in receiver {
             let chunk = chunk.map_err(|e| file_error(path, format!("read error: {e}")))?;
-            let data = if chunk.offset == 0 { chunk.data.strip_prefix(BYTE_ORDER_MARK).unwrap_or(&chunk.data) } else { &chunk.data };
+            let data = if chunk.offset == 0 {
+                chunk
+                    .data
+                    .strip_prefix(BYTE_ORDER_MARK)
+                    .unwrap_or(&chunk.data)
+            } else {
+                &chunk.data
+            };
             let text = text_of(data, path, chunk.offset)?;
-            parse_chunk(text, chunk.first_line, chunk.tail.as_ref(), path, &mut state)?;
+            parse_chunk(
+                text,
+                chunk.first_line,
+                chunk.tail.as_ref(),
+                path,
+                &mut state,
+            )?;
         }
         finish(state, path)
     })
@@ -399,17 +485,31 @@ fn parse_stream_in_chunks(reader: impl std::io::Read + Send, path: &Path, chunk_
 
 /// Is the line starting here an entity line that a chunk may begin with?
 fn starts_entity(line: &[u8]) -> bool {
-    let word_end = line.iter().position(|b| b.is_ascii_whitespace()).unwrap_or(line.len());
-    word_end < line.len() && matches!(&line[..word_end], b"p" | b"pp" | b"s" | b"c" | b"f" | b"l" | b"b")
+    let word_end = line
+        .iter()
+        .position(|b| b.is_ascii_whitespace())
+        .unwrap_or(line.len());
+    word_end < line.len()
+        && matches!(
+            &line[..word_end],
+            b"p" | b"pp" | b"s" | b"c" | b"f" | b"l" | b"b"
+        )
 }
 
-fn read_chunks(mut reader: impl std::io::Read, sender: std::sync::mpsc::SyncSender<Result<Chunk, std::io::Error>>, chunk_bytes: usize) {
+fn read_chunks(
+    mut reader: impl std::io::Read,
+    sender: std::sync::mpsc::SyncSender<Result<Chunk, std::io::Error>>,
+    chunk_bytes: usize,
+) {
     let mut buffer: Vec<u8> = Vec::with_capacity(chunk_bytes * 2);
     let (mut offset, mut first_line) = (0usize, 1usize);
     let mut finished = false;
     while !finished {
         // Read one more chunk's worth (read_to_end fills spare capacity without zeroing it).
-        match (&mut reader).take(chunk_bytes as u64).read_to_end(&mut buffer) {
+        match (&mut reader)
+            .take(chunk_bytes as u64)
+            .read_to_end(&mut buffer)
+        {
             Ok(0) => finished = true,
             Ok(_) => {}
             Err(e) => {
@@ -440,9 +540,19 @@ fn read_chunks(mut reader: impl std::io::Read, sender: std::sync::mpsc::SyncSend
         let lines = buffer.iter().filter(|&&b| b == b'\n').count();
         let tail = (!rest.is_empty()).then(|| {
             let line_end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
-            let line_text = String::from_utf8_lossy(&rest[..line_end]).trim_end_matches('\r').to_string();
-            let token = line_text.split_ascii_whitespace().next().unwrap_or("").to_string();
-            Tail { token, line: first_line + lines, line_text }
+            let line_text = String::from_utf8_lossy(&rest[..line_end])
+                .trim_end_matches('\r')
+                .to_string();
+            let token = line_text
+                .split_ascii_whitespace()
+                .next()
+                .unwrap_or("")
+                .to_string();
+            Tail {
+                token,
+                line: first_line + lines,
+                line_text,
+            }
         });
         let mut data = std::mem::replace(&mut buffer, rest);
         buffer.reserve(chunk_bytes);
@@ -451,7 +561,15 @@ fn read_chunks(mut reader: impl std::io::Read, sender: std::sync::mpsc::SyncSend
         if data.is_empty() && finished && offset > 0 {
             break;
         }
-        if sender.send(Ok(Chunk { data, offset, first_line, tail })).is_err() {
+        if sender
+            .send(Ok(Chunk {
+                data,
+                offset,
+                first_line,
+                tail,
+            }))
+            .is_err()
+        {
             return; // the parser stopped at an error
         }
         offset += size;
@@ -459,8 +577,18 @@ fn read_chunks(mut reader: impl std::io::Read, sender: std::sync::mpsc::SyncSend
     }
 }
 
-fn parse_chunk(text: &str, first_line: usize, tail: Option<&Tail>, path: &Path, state: &mut State) -> Result<(), LoadError> {
-    let mut p = Parser { lexer: Lexer::new(text, first_line, tail), path, warnings: Vec::new() };
+fn parse_chunk(
+    text: &str,
+    first_line: usize,
+    tail: Option<&Tail>,
+    path: &Path,
+    state: &mut State,
+) -> Result<(), LoadError> {
+    let mut p = Parser {
+        lexer: Lexer::new(text, first_line, tail),
+        path,
+        warnings: Vec::new(),
+    };
     let result = parse_entities(&mut p, state);
     state.warnings.append(&mut p.warnings);
     result
@@ -477,13 +605,21 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 state.view = Some(parse_view(p, token)?);
             }
             "b" => {
-                state.background = Vec3::new(p.number("background red")?, p.number("background green")?, p.number("background blue")?);
+                state.background = Vec3::new(
+                    p.number("background red")?,
+                    p.number("background green")?,
+                    p.number("background blue")?,
+                );
                 p.finish_line("background");
             }
             "l" => {
                 let position = p.vector("light position")?;
                 let color = if p.lexer.more_on_line() {
-                    Some(Vec3::new(p.number("light red")?, p.number("light green")?, p.number("light blue")?))
+                    Some(Vec3::new(
+                        p.number("light red")?,
+                        p.number("light green")?,
+                        p.number("light blue")?,
+                    ))
                 } else {
                     None
                 };
@@ -491,16 +627,25 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 p.finish_line("light");
             }
             "f" => {
-                let color = Vec3::new(p.number("fill red")?, p.number("fill green")?, p.number("fill blue")?);
+                let color = Vec3::new(
+                    p.number("fill red")?,
+                    p.number("fill green")?,
+                    p.number("fill blue")?,
+                );
                 let kd = p.number("fill Kd, the diffuse weight")?;
                 let ks = p.number("fill Ks, the specular weight")?;
                 let shine = p.number("fill Shine, the Phong exponent")?;
                 let t = p.number("fill T, the transmittance")?;
                 let ior = p.number("fill index of refraction")?;
                 if t > 0.0 && ior <= 0.0 {
-                    p.warn(token.line, format!("index of refraction {ior} is not positive; using 1"));
+                    p.warn(
+                        token.line,
+                        format!("index of refraction {ior} is not positive; using 1"),
+                    );
                 }
-                state.materials.push(Material::from_nff(color, kd, ks, shine, t, ior));
+                state
+                    .materials
+                    .push(Material::from_nff(color, kd, ks, shine, t, ior));
                 state.current_material = (state.materials.len() - 1) as u32;
                 p.finish_line("fill");
             }
@@ -510,7 +655,11 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 if radius == 0.0 {
                     p.warn(token.line, "sphere of radius 0 skipped".into());
                 } else {
-                    state.shapes.push(Shape::Sphere(Sphere::new(center, radius)), state.current_material, state.primitive_number);
+                    state.shapes.push(
+                        Shape::Sphere(Sphere::new(center, radius)),
+                        state.current_material,
+                        state.primitive_number,
+                    );
                 }
                 state.primitive_number += 1;
                 p.finish_line("sphere");
@@ -520,12 +669,26 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 let base_radius = p.number("cone base radius")?;
                 let apex = p.vector("cone apex")?;
                 let apex_radius = p.number("cone apex radius")?;
-                if (base_radius < 0.0) != (apex_radius < 0.0) && base_radius != 0.0 && apex_radius != 0.0 {
-                    p.warn(token.line, "cone radii of mixed sign: both are used by magnitude, seen from outside".into());
+                if (base_radius < 0.0) != (apex_radius < 0.0)
+                    && base_radius != 0.0
+                    && apex_radius != 0.0
+                {
+                    p.warn(
+                        token.line,
+                        "cone radii of mixed sign: both are used by magnitude, seen from outside"
+                            .into(),
+                    );
                 }
                 match Cone::new(base, base_radius, apex, apex_radius) {
-                    Some(cone) => state.shapes.push(Shape::Cone(cone), state.current_material, state.primitive_number),
-                    None => p.warn(token.line, "degenerate cone (zero length or both radii 0) skipped".into()),
+                    Some(cone) => state.shapes.push(
+                        Shape::Cone(cone),
+                        state.current_material,
+                        state.primitive_number,
+                    ),
+                    None => p.warn(
+                        token.line,
+                        "degenerate cone (zero length or both radii 0) skipped".into(),
+                    ),
                 }
                 state.primitive_number += 1;
                 p.finish_line("cone");
@@ -534,7 +697,10 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 let patch = token.text == "pp";
                 let count = p.integer("the vertex count", 0, MAX_POLYGON_VERTICES as u64)? as usize;
                 if count < 3 {
-                    return Err(p.error(Some(token), format!("a polygon needs at least 3 vertices, this one declares {count}")));
+                    return Err(p.error(
+                        Some(token),
+                        format!("a polygon needs at least 3 vertices, this one declares {count}"),
+                    ));
                 }
                 p.finish_line("vertex count");
                 let mut vertices = Vec::with_capacity(count);
@@ -542,11 +708,21 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 for i in 0..count {
                     vertices.push(p.vector_with(|| format!("vertex {} of {count}", i + 1))?);
                     if patch {
-                        normals.push(p.vector_with(|| format!("normal of vertex {} of {count}", i + 1))?);
+                        normals.push(
+                            p.vector_with(|| format!("normal of vertex {} of {count}", i + 1))?,
+                        );
                     }
                     p.finish_line("vertex");
                 }
-                add_polygon(p, &mut state.shapes, token.line, vertices, normals, state.current_material, state.primitive_number);
+                add_polygon(
+                    p,
+                    &mut state.shapes,
+                    token.line,
+                    vertices,
+                    normals,
+                    state.current_material,
+                    state.primitive_number,
+                );
                 state.primitive_number += 1;
             }
             other => {
@@ -564,14 +740,28 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
 /// The scene from everything read.
 fn finish(state: State, path: &Path) -> Result<Loaded, LoadError> {
     if !state.any_token {
-        return Err(file_error(path, "empty file: expected an NFF scene (a 'v' view, lights and objects)".into()));
+        return Err(file_error(
+            path,
+            "empty file: expected an NFF scene (a 'v' view, lights and objects)".into(),
+        ));
     }
     let Some(view) = state.view else {
-        return Err(file_error(path, "no view: an NFF scene needs a 'v' entity (from, at, up, angle, hither, resolution)".into()));
+        return Err(file_error(
+            path,
+            "no view: an NFF scene needs a 'v' entity (from, at, up, angle, hither, resolution)"
+                .into(),
+        ));
     };
-    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle).map_err(|e| LoadError::At {
-        location: Location { path: path.to_path_buf(), line: view.line, column: 1, text: "v".into() },
-        message: format!("invalid view: {e}"),
+    let camera = Camera::look_at_nff(view.from, view.at, view.up, view.angle).map_err(|e| {
+        LoadError::At {
+            location: Location {
+                path: path.to_path_buf(),
+                line: view.line,
+                column: 1,
+                text: "v".into(),
+            },
+            message: format!("invalid view: {e}"),
+        }
     })?;
     let mut scene = Scene::new(camera, view.width, view.height);
     scene.background = state.background;
@@ -580,13 +770,19 @@ fn finish(state: State, path: &Path) -> Result<Loaded, LoadError> {
     scene.lights = state
         .lights
         .into_iter()
-        .map(|(position, color)| Light::Point { position, color: color.unwrap_or(Vec3::splat(intensity)) })
+        .map(|(position, color)| Light::Point {
+            position,
+            color: color.unwrap_or(Vec3::splat(intensity)),
+        })
         .collect();
     scene.materials = state.materials;
     scene.shapes = state.shapes.shapes;
     scene.shape_material = state.shapes.materials;
     scene.shape_id = state.shapes.ids;
-    Ok(Loaded { scene, warnings: state.warnings })
+    Ok(Loaded {
+        scene,
+        warnings: state.warnings,
+    })
 }
 
 fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
@@ -610,7 +806,10 @@ fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
                 let token = p.lexer.peek();
                 let a = p.number("field of view in degrees")?;
                 if !(a > 0.0 && a < 180.0) {
-                    return Err(p.error(token, format!("the view angle must be between 0 and 180 degrees, found {a}")));
+                    return Err(p.error(
+                        token,
+                        format!("the view angle must be between 0 and 180 degrees, found {a}"),
+                    ));
                 }
                 angle = Some(a);
             }
@@ -628,7 +827,10 @@ fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
                 let w = p.integer("image width", 1, MAX_RESOLUTION as u64)? as u32;
                 let h = p.integer("image height", 1, MAX_RESOLUTION as u64)? as u32;
                 if w as u64 * h as u64 > MAX_PIXELS {
-                    return Err(p.error(token, format!("resolution {w} x {h} is too large (at most {MAX_PIXELS} pixels)")));
+                    return Err(p.error(
+                        token,
+                        format!("resolution {w} x {h} is too large (at most {MAX_PIXELS} pixels)"),
+                    ));
                 }
                 resolution = Some((w, h));
             }
@@ -636,18 +838,43 @@ fn parse_view(p: &mut Parser, v: Token) -> Result<View, LoadError> {
         }
         p.finish_line("view parameter");
     }
-    let missing: Vec<&str> = [("from", from.is_some()), ("at", at.is_some()), ("up", up.is_some()), ("angle", angle.is_some()), ("resolution", resolution.is_some())]
-        .iter()
-        .filter(|(_, present)| !present)
-        .map(|(name, _)| *name)
-        .collect();
+    let missing: Vec<&str> = [
+        ("from", from.is_some()),
+        ("at", at.is_some()),
+        ("up", up.is_some()),
+        ("angle", angle.is_some()),
+        ("resolution", resolution.is_some()),
+    ]
+    .iter()
+    .filter(|(_, present)| !present)
+    .map(|(name, _)| *name)
+    .collect();
     if !missing.is_empty() {
         let next = p.lexer.peek();
-        return Err(p.error(next.or(Some(v)), format!("incomplete view: expected {} (found {})", missing.join(", "), p.found(next))));
+        return Err(p.error(
+            next.or(Some(v)),
+            format!(
+                "incomplete view: expected {} (found {})",
+                missing.join(", "),
+                p.found(next)
+            ),
+        ));
     }
-    let (from, at, up) = (from.unwrap_or_default(), at.unwrap_or_default(), up.unwrap_or_default());
+    let (from, at, up) = (
+        from.unwrap_or_default(),
+        at.unwrap_or_default(),
+        up.unwrap_or_default(),
+    );
     let (width, height) = resolution.unwrap_or((1, 1));
-    Ok(View { from, at, up, angle: angle.unwrap_or(45.0), width, height, line: v.line })
+    Ok(View {
+        from,
+        at,
+        up,
+        angle: angle.unwrap_or(45.0),
+        width,
+        height,
+        line: v.line,
+    })
 }
 
 fn add_polygon(
@@ -676,7 +903,11 @@ fn add_polygon(
         let before = shapes.len();
         for i in 1..vertices.len() - 1 {
             if let Some(t) = Triangle::new(vertices[0], vertices[i], vertices[i + 1]) {
-                shapes.push(Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]])), material, id);
+                shapes.push(
+                    Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]])),
+                    material,
+                    id,
+                );
             }
         }
         if shapes.len() == before {
@@ -720,11 +951,26 @@ mod tests {
         assert_eq!(s.background, Vec3::new(0.1, 0.2, 0.3));
         assert_eq!(s.lights.len(), 2);
         let i = 2f32.sqrt() / 4.0;
-        assert_eq!(s.lights[0], Light::Point { position: Vec3::new(1.0, 2.0, 3.0), color: Vec3::splat(i) });
-        assert_eq!(s.lights[1], Light::Point { position: Vec3::new(4.0, 5.0, 6.0), color: Vec3::splat(0.5) });
+        assert_eq!(
+            s.lights[0],
+            Light::Point {
+                position: Vec3::new(1.0, 2.0, 3.0),
+                color: Vec3::splat(i)
+            }
+        );
+        assert_eq!(
+            s.lights[1],
+            Light::Point {
+                position: Vec3::new(4.0, 5.0, 6.0),
+                color: Vec3::splat(0.5)
+            }
+        );
         assert_eq!(s.ambient, Vec3::splat(i));
         let kinds: Vec<_> = s.shapes.iter().map(|s| s.kind()).collect();
-        assert_eq!(kinds, ["sphere", "cone", "cone", "triangle", "polygon", "triangle"]);
+        assert_eq!(
+            kinds,
+            ["sphere", "cone", "cone", "triangle", "polygon", "triangle"]
+        );
         assert_eq!(s.shape_id, [0, 1, 2, 3, 4, 5]);
         assert!(s.shape_material.iter().all(|&m| m == 1));
         assert_eq!(s.materials[1].color, Vec3::X);
@@ -746,14 +992,23 @@ mod tests {
     #[test]
     fn errors_name_line_column_and_expectation() {
         let e = error(&format!("{VIEW}s 0 0 zero 1\n"));
-        assert!(e.starts_with("test.nff:8:7: expected a number (sphere centre z), found 'zero'"), "{e}");
+        assert!(
+            e.starts_with("test.nff:8:7: expected a number (sphere centre z), found 'zero'"),
+            "{e}"
+        );
         assert!(e.contains("s 0 0 zero 1") && e.contains("^"), "{e}");
         let e = error(&format!("{VIEW}x 1 2 3\n"));
         assert!(e.contains("test.nff:8:1: unknown entity 'x'"), "{e}");
         let e = error(&format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n"));
-        assert!(e.contains("test.nff:12:1: expected a number (vertex 4 of 4 x), found 's'"), "{e}");
+        assert!(
+            e.contains("test.nff:12:1: expected a number (vertex 4 of 4 x), found 's'"),
+            "{e}"
+        );
         let e = error(&format!("{VIEW}s 0 0 0\n"));
-        assert!(e.contains("expected a number (sphere radius), found the end of the file"), "{e}");
+        assert!(
+            e.contains("expected a number (sphere radius), found the end of the file"),
+            "{e}"
+        );
         let e = error(&format!("{VIEW}s 0 0 nan 1\n"));
         assert!(e.contains("expected a finite number"), "{e}");
         let e = error(&format!("{VIEW}s 0 0 inf 1\n"));
@@ -767,26 +1022,50 @@ mod tests {
         let e = error("s 0 0 0 1\n");
         assert!(e.contains("no view"), "{e}");
         let e = error("v\nfrom 1 1 1\nat 1 1 1\nup 0 0 1\nangle 45\nhither 1\nresolution 10 10\n");
-        assert!(e.contains("test.nff:1:1: invalid view: the eye position equals the look-at point"), "{e}");
+        assert!(
+            e.contains("test.nff:1:1: invalid view: the eye position equals the look-at point"),
+            "{e}"
+        );
         let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 0 1\nangle 45\nhither 1\nresolution 10 10\n");
         assert!(e.contains("parallel"), "{e}");
         let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 0 10\n");
-        assert!(e.contains("test.nff:7:12: image width must be between 1 and 65536, found 0"), "{e}");
-        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 100000 10\n");
+        assert!(
+            e.contains("test.nff:7:12: image width must be between 1 and 65536, found 0"),
+            "{e}"
+        );
+        let e =
+            error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 100000 10\n");
         assert!(e.contains("image width must be between"), "{e}");
         let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution -5 10\n");
-        assert!(e.contains("expected a whole number (image width), found '-5'"), "{e}");
-        let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 60000 60000\n");
+        assert!(
+            e.contains("expected a whole number (image width), found '-5'"),
+            "{e}"
+        );
+        let e = error(
+            "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 60000 60000\n",
+        );
         assert!(e.contains("too large"), "{e}");
         let e = error("v\nfrom 0 0 5\nat 0 0 0\nangle 45\nresolution 10 10\ns 0 0 0 1\n");
-        assert!(e.contains("incomplete view: expected up (found 's')"), "{e}");
+        assert!(
+            e.contains("incomplete view: expected up (found 's')"),
+            "{e}"
+        );
         let e = error("v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 200\nresolution 10 10\n");
-        assert!(e.contains("test.nff:5:7: the view angle must be between 0 and 180"), "{e}");
+        assert!(
+            e.contains("test.nff:5:7: the view angle must be between 0 and 180"),
+            "{e}"
+        );
     }
 
     fn summary(l: &Loaded) -> (Vec<String>, Vec<u32>, Vec<u32>, usize, Vec<Warning>) {
         let s = &l.scene;
-        (s.shapes.iter().map(|x| format!("{x:?}")).collect(), s.shape_material.clone(), s.shape_id.clone(), s.lights.len(), l.warnings.clone())
+        (
+            s.shapes.iter().map(|x| format!("{x:?}")).collect(),
+            s.shape_material.clone(),
+            s.shape_id.clone(),
+            s.lights.len(),
+            l.warnings.clone(),
+        )
     }
 
     #[test]
@@ -797,8 +1076,14 @@ mod tests {
         );
         let whole = parse_str(&text).unwrap();
         for chunk_bytes in [1usize, 2, 7, 16, 33, 100, 10_000] {
-            let streamed = parse_stream_in_chunks(text.as_bytes(), Path::new("test.nff"), chunk_bytes).unwrap();
-            assert_eq!(summary(&streamed), summary(&whole), "chunks of {chunk_bytes}");
+            let streamed =
+                parse_stream_in_chunks(text.as_bytes(), Path::new("test.nff"), chunk_bytes)
+                    .unwrap();
+            assert_eq!(
+                summary(&streamed),
+                summary(&whole),
+                "chunks of {chunk_bytes}"
+            );
         }
     }
 
@@ -806,21 +1091,37 @@ mod tests {
     fn errors_across_a_chunk_boundary_name_what_follows() {
         // The polygon lacks a vertex; the chunk ends before the sphere line.
         let text = format!("{VIEW}p 4\n0 0 0\n1 0 0\n1 1 0\ns 0 0 0 1\n");
-        let whole = match parse_str(&text) { Err(e) => e.to_string(), Ok(_) => panic!() };
+        let whole = match parse_str(&text) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!(),
+        };
         for chunk_bytes in [1usize, 5, 64] {
-            let e = match parse_stream_in_chunks(text.as_bytes(), Path::new("test.nff"), chunk_bytes) { Err(e) => e.to_string(), Ok(_) => panic!() };
+            let e =
+                match parse_stream_in_chunks(text.as_bytes(), Path::new("test.nff"), chunk_bytes) {
+                    Err(e) => e.to_string(),
+                    Ok(_) => panic!(),
+                };
             assert_eq!(e, whole, "chunks of {chunk_bytes}");
         }
-        assert!(whole.contains("test.nff:12:1: expected a number (vertex 4 of 4 x), found 's'"), "{whole}");
+        assert!(
+            whole.contains("test.nff:12:1: expected a number (vertex 4 of 4 x), found 's'"),
+            "{whole}"
+        );
     }
 
     #[test]
     fn empty_and_binary_files() {
         assert!(error("").contains("empty file"));
         assert!(error("# only a comment\n\n").contains("empty file"));
-        let e = parse(b"v\x00\x01\x02", Path::new("bin.nff")).err().unwrap().to_string();
+        let e = parse(b"v\x00\x01\x02", Path::new("bin.nff"))
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("bin.nff: not a text file"), "{e}");
-        let e = parse(b"v \xff\xfe", Path::new("bin.nff")).err().unwrap().to_string();
+        let e = parse(b"v \xff\xfe", Path::new("bin.nff"))
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("not a text file"), "{e}");
     }
 }

@@ -60,13 +60,21 @@ fn fast_path(bytes: &[u8]) -> Option<f32> {
             return None;
         }
         i = j;
-        exponent += if exponent_negative { -(e as i32) } else { e as i32 };
+        exponent += if exponent_negative {
+            -(e as i32)
+        } else {
+            e as i32
+        };
     }
     if i != bytes.len() || mantissa >= 1 << 24 || !(-10..=10).contains(&exponent) {
         return None;
     }
     let m = mantissa as f32;
-    let value = if exponent >= 0 { m * POWERS[exponent as usize] } else { m / POWERS[(-exponent) as usize] };
+    let value = if exponent >= 0 {
+        m * POWERS[exponent as usize]
+    } else {
+        m / POWERS[(-exponent) as usize]
+    };
     Some(if negative { -value } else { value })
 }
 
@@ -84,10 +92,47 @@ mod tests {
     #[test]
     fn known_values_match_the_standard_parser() {
         for text in [
-            "0", "-0", "1", "-1", "0.5", "0.998559", "-2.55836e-17", "1.24194e-14", "16.902", "100000", "1e10", "1e11",
-            "3.0827", ".5", "5.", "+2", "1e-10", "16777216", "16777217", "0.1", "123456.7", "9.999999", "1E3", "2e+2",
-            "nan", "inf", "-inf", "abc", "1.2.3", "", "-", ".", "1e", "1e+", "--1", "0x10", "1_0", "00000000000000012",
-            "0.000000000001", "340282350000000000000000000000000000000", "1e39",
+            "0",
+            "-0",
+            "1",
+            "-1",
+            "0.5",
+            "0.998559",
+            "-2.55836e-17",
+            "1.24194e-14",
+            "16.902",
+            "100000",
+            "1e10",
+            "1e11",
+            "3.0827",
+            ".5",
+            "5.",
+            "+2",
+            "1e-10",
+            "16777216",
+            "16777217",
+            "0.1",
+            "123456.7",
+            "9.999999",
+            "1E3",
+            "2e+2",
+            "nan",
+            "inf",
+            "-inf",
+            "abc",
+            "1.2.3",
+            "",
+            "-",
+            ".",
+            "1e",
+            "1e+",
+            "--1",
+            "0x10",
+            "1_0",
+            "00000000000000012",
+            "0.000000000001",
+            "340282350000000000000000000000000000000",
+            "1e39",
         ] {
             same(text);
         }

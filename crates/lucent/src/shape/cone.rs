@@ -83,7 +83,11 @@ impl Cone {
                     continue;
                 }
             }
-            return Some(LocalHit { t, u: 0.0, v: z / self.height });
+            return Some(LocalHit {
+                t,
+                u: 0.0,
+                v: z / self.height,
+            });
         }
         None
     }
@@ -114,8 +118,14 @@ impl Cone {
         let spread = (Vec3::ONE - w * w).max(Vec3::ZERO);
         let spread = Vec3::new(spread.x.sqrt(), spread.y.sqrt(), spread.z.sqrt());
         let apex = self.apex();
-        let base = Aabb::new(self.base - spread * self.base_radius, self.base + spread * self.base_radius);
-        base.union(Aabb::new(apex - spread * self.apex_radius, apex + spread * self.apex_radius))
+        let base = Aabb::new(
+            self.base - spread * self.base_radius,
+            self.base + spread * self.base_radius,
+        );
+        base.union(Aabb::new(
+            apex - spread * self.apex_radius,
+            apex + spread * self.apex_radius,
+        ))
     }
 }
 
@@ -128,21 +138,37 @@ mod tests {
     #[test]
     fn cylinder_hit_miss_open_ends_inside() {
         let c = Cone::new(Vec3::ZERO, 1.0, Vec3::new(0.0, 0.0, 2.0), 1.0).unwrap();
-        let hit = c.intersect(&Ray::new(Vec3::new(-5.0, 0.0, 1.0), Vec3::X)).unwrap();
+        let hit = c
+            .intersect(&Ray::new(Vec3::new(-5.0, 0.0, 1.0), Vec3::X))
+            .unwrap();
         assert!((hit.t - 4.0).abs() < 1e-5);
-        assert!(c.intersect(&Ray::new(Vec3::new(-5.0, 0.0, 3.0), Vec3::X)).is_none(), "above");
+        assert!(
+            c.intersect(&Ray::new(Vec3::new(-5.0, 0.0, 3.0), Vec3::X))
+                .is_none(),
+            "above"
+        );
         // Down the axis through the open ends: no caps, no hit.
-        assert!(c.intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z)).is_none());
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z))
+            .is_none());
         // Starting inside: hits the wall at distance 1.
-        let inside = c.intersect(&Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::Y)).unwrap();
+        let inside = c
+            .intersect(&Ray::new(Vec3::new(0.0, 0.0, 1.0), Vec3::Y))
+            .unwrap();
         assert!((inside.t - 1.0).abs() < 1e-5);
         // Behind.
-        assert!(c.intersect(&Ray::new(Vec3::new(5.0, 0.0, 1.0), Vec3::X)).is_none());
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(5.0, 0.0, 1.0), Vec3::X))
+            .is_none());
         // Tangent to the wall.
-        let tangent = c.intersect(&Ray::new(Vec3::new(-5.0, 1.0, 1.0), Vec3::X)).unwrap();
+        let tangent = c
+            .intersect(&Ray::new(Vec3::new(-5.0, 1.0, 1.0), Vec3::X))
+            .unwrap();
         assert!((tangent.t - 5.0).abs() < 1e-3);
         // Parallel to the axis, outside.
-        assert!(c.intersect(&Ray::new(Vec3::new(2.0, 0.0, -1.0), Vec3::Z)).is_none());
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(2.0, 0.0, -1.0), Vec3::Z))
+            .is_none());
     }
 
     #[test]
@@ -154,9 +180,15 @@ mod tests {
         assert!((hit.t - 4.5).abs() < 1e-5, "{}", hit.t);
         let s = c.surface(&ray, &hit);
         let expected = Vec3::new(-1.0, 0.0, 1.0).normalize();
-        assert!((s.geometric_normal - expected).length() < 1e-5, "{}", s.geometric_normal);
+        assert!(
+            (s.geometric_normal - expected).length() < 1e-5,
+            "{}",
+            s.geometric_normal
+        );
         // The other nappe of the double cone (z > 1) is not part of it.
-        assert!(c.intersect(&Ray::new(Vec3::new(-5.0, 0.0, 1.5), Vec3::X)).is_none());
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(-5.0, 0.0, 1.5), Vec3::X))
+            .is_none());
     }
 
     #[test]
@@ -171,12 +203,24 @@ mod tests {
     #[test]
     fn thin_cone_far_away_is_hit_on_its_surface() {
         // A twig of radius 5e-3, seen from 5 units away: hits must lie on the surface.
-        let c = Cone::new(Vec3::new(0.0, 0.0, 1.0), 0.005, Vec3::new(0.0, 0.05, 1.05), 0.004).unwrap();
+        let c = Cone::new(
+            Vec3::new(0.0, 0.0, 1.0),
+            0.005,
+            Vec3::new(0.0, 0.05, 1.05),
+            0.004,
+        )
+        .unwrap();
         let eye = Vec3::new(4.5, 0.4, 2.0);
         let mut rng = Rng::new(21, 0);
         let mut hits = 0;
         for _ in 0..2000 {
-            let target = c.base + (c.apex() - c.base) * rng.next_f32() + Vec3::new(rng.next_f32() - 0.5, rng.next_f32() - 0.5, rng.next_f32() - 0.5) * 0.008;
+            let target = c.base
+                + (c.apex() - c.base) * rng.next_f32()
+                + Vec3::new(
+                    rng.next_f32() - 0.5,
+                    rng.next_f32() - 0.5,
+                    rng.next_f32() - 0.5,
+                ) * 0.008;
             let ray = Ray::new(eye, (target - eye).normalize());
             if let Some(hit) = c.intersect(&ray) {
                 hits += 1;
@@ -184,21 +228,34 @@ mod tests {
                 let z = (p - c.base).dot(c.axis);
                 let radial = (p - c.base - c.axis * z).length();
                 let expected = c.base_radius + (c.apex_radius - c.base_radius) * z / c.height;
-                assert!((radial - expected).abs() < 0.02 * c.base_radius, "{radial} vs {expected}");
+                assert!(
+                    (radial - expected).abs() < 0.02 * c.base_radius,
+                    "{radial} vs {expected}"
+                );
             }
         }
         assert!(hits > 500, "{hits}");
         // Straight through the axis: always a hit.
         for i in 0..100 {
             let target = c.base + (c.apex() - c.base) * (0.05 + 0.9 * i as f32 / 100.0);
-            assert!(c.intersect(&Ray::new(eye, (target - eye).normalize())).is_some(), "{i}");
+            assert!(
+                c.intersect(&Ray::new(eye, (target - eye).normalize()))
+                    .is_some(),
+                "{i}"
+            );
         }
     }
 
     #[test]
     fn random_rays_hit_on_surface_within_bounds() {
         let mut rng = Rng::new(5, 0);
-        let c = Cone::new(Vec3::new(0.5, -1.0, 0.0), 1.2, Vec3::new(-0.5, 1.0, 2.0), 0.4).unwrap();
+        let c = Cone::new(
+            Vec3::new(0.5, -1.0, 0.0),
+            1.2,
+            Vec3::new(-0.5, 1.0, 2.0),
+            0.4,
+        )
+        .unwrap();
         let bounds = c.bounds();
         let mut hits = 0;
         for _ in 0..3000 {
@@ -215,7 +272,10 @@ mod tests {
                 assert!((radial - expected).abs() < 1e-3, "{radial} vs {expected}");
                 assert!(z >= -1e-4 && z <= c.height + 1e-4);
                 assert!((s.geometric_normal.length() - 1.0).abs() < 1e-5);
-                assert!(bounds.grow(p) == bounds || (bounds.grow(p).extent() - bounds.extent()).length() < 1e-4);
+                assert!(
+                    bounds.grow(p) == bounds
+                        || (bounds.grow(p).extent() - bounds.extent()).length() < 1e-4
+                );
                 // The normal points away from the axis.
                 assert!(s.geometric_normal.dot(p - c.base - c.axis * z) > 0.0);
             }

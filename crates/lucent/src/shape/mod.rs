@@ -92,7 +92,9 @@ impl Shape {
     pub fn bounds(&self) -> Aabb {
         match self {
             Shape::Sphere(s) => s.bounds(),
-            Shape::Plane(_) => Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY)),
+            Shape::Plane(_) => {
+                Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY))
+            }
             Shape::Triangle(s) => s.bounds(),
             Shape::Polygon(s) => s.bounds(),
             Shape::Cone(s) => s.bounds(),
@@ -143,7 +145,11 @@ pub(crate) mod testing {
 
     pub fn random_unit(rng: &mut Rng) -> Vec3 {
         loop {
-            let v = Vec3::new(rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0, rng.next_f32() * 2.0 - 1.0);
+            let v = Vec3::new(
+                rng.next_f32() * 2.0 - 1.0,
+                rng.next_f32() * 2.0 - 1.0,
+                rng.next_f32() * 2.0 - 1.0,
+            );
             let l = v.length_squared();
             if l > 1e-4 && l <= 1.0 {
                 return v / l.sqrt();
@@ -180,7 +186,11 @@ mod size_tests {
     #[test]
     fn shape_stays_small() {
         // Large variants are boxed so the enum stays compact in the contiguous array.
-        assert!(std::mem::size_of::<super::Shape>() <= 56, "{}", std::mem::size_of::<super::Shape>());
+        assert!(
+            std::mem::size_of::<super::Shape>() <= 56,
+            "{}",
+            std::mem::size_of::<super::Shape>()
+        );
         assert_eq!(std::mem::size_of::<crate::accel::Hit>(), 16);
     }
 }

@@ -38,9 +38,23 @@ struct Bands {
 impl Bands {
     fn new(points: &[Vec2]) -> Bands {
         let count = points.len();
-        let (low, high) = points.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| (l.min(p.y), h.max(p.y)));
-        let scale = if high > low { count as f32 / (high - low) } else { 0.0 };
-        let mut bands = Bands { low, scale, count, offsets: vec![0; count + 1], edges: Vec::new() };
+        let (low, high) = points
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(l, h), p| {
+                (l.min(p.y), h.max(p.y))
+            });
+        let scale = if high > low {
+            count as f32 / (high - low)
+        } else {
+            0.0
+        };
+        let mut bands = Bands {
+            low,
+            scale,
+            count,
+            offsets: vec![0; count + 1],
+            edges: Vec::new(),
+        };
         let ranges: Vec<(usize, usize)> = (0..count)
             .map(|i| {
                 let a = points[(i + count - 1) % count];
@@ -60,9 +74,9 @@ impl Bands {
         let mut fill = bands.offsets.clone();
         bands.edges = vec![0; bands.offsets[count] as usize];
         for (i, &(first, last)) in ranges.iter().enumerate() {
-            for k in first..=last {
-                bands.edges[fill[k] as usize] = i as u32;
-                fill[k] += 1;
+            for next in &mut fill[first..=last] {
+                bands.edges[*next as usize] = i as u32;
+                *next += 1;
             }
         }
         bands
@@ -86,7 +100,11 @@ pub fn newell_normal(vertices: &[Vec3]) -> Vec3 {
     let mut n = Vec3::ZERO;
     for (i, a) in vertices.iter().enumerate() {
         let b = vertices[(i + 1) % vertices.len()];
-        n += Vec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+        n += Vec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
     }
     n
 }
@@ -114,15 +132,28 @@ impl Polygon {
         } else {
             (0, 1)
         };
-        let points: Vec<Vec2> = vertices.iter().map(|v| Vec2::new(v[axes.0], v[axes.1])).collect();
+        let points: Vec<Vec2> = vertices
+            .iter()
+            .map(|v| Vec2::new(v[axes.0], v[axes.1]))
+            .collect();
         let bands = (points.len() > BANDED_VERTICES).then(|| Bands::new(&points));
-        Some(Polygon { normal, distance: normal.dot(centroid), axes, points, vertices, bounds, bands })
+        Some(Polygon {
+            normal,
+            distance: normal.dot(centroid),
+            axes,
+            points,
+            vertices,
+            bounds,
+            bands,
+        })
     }
 
     /// Crossing-number test of the point (x, y) in the projected polygon.
     #[inline]
     fn contains(&self, x: f32, y: f32) -> bool {
-        let Some(bands) = &self.bands else { return self.contains_all_edges(x, y) };
+        let Some(bands) = &self.bands else {
+            return self.contains_all_edges(x, y);
+        };
         let k = bands.band(y);
         let n = self.points.len();
         let mut inside = false;
@@ -130,7 +161,8 @@ impl Polygon {
             let current = self.points[edge as usize];
             let previous = self.points[(edge as usize + n - 1) % n];
             if (current.y > y) != (previous.y > y) {
-                let crossing = current.x + (y - current.y) * (previous.x - current.x) / (previous.y - current.y);
+                let crossing = current.x
+                    + (y - current.y) * (previous.x - current.x) / (previous.y - current.y);
                 if x < crossing {
                     inside = !inside;
                 }
@@ -146,7 +178,8 @@ impl Polygon {
         let mut previous = self.points[self.points.len() - 1];
         for &current in &self.points {
             if (current.y > y) != (previous.y > y) {
-                let crossing = current.x + (y - current.y) * (previous.x - current.x) / (previous.y - current.y);
+                let crossing = current.x
+                    + (y - current.y) * (previous.x - current.x) / (previous.y - current.y);
                 if x < crossing {
                     inside = !inside;
                 }
@@ -167,7 +200,8 @@ impl Polygon {
             return None;
         }
         let p = ray.at(t);
-        self.contains(p[self.axes.0], p[self.axes.1]).then_some(LocalHit::at(t))
+        self.contains(p[self.axes.0], p[self.axes.1])
+            .then_some(LocalHit::at(t))
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
@@ -175,7 +209,12 @@ impl Polygon {
         // Remove the error along the normal so the point lies on the plane.
         let point = point - self.normal * (self.normal.dot(point) - self.distance);
         let uv = Vec2::new(point[self.axes.0], point[self.axes.1]);
-        Surface { point, geometric_normal: self.normal, shading_normal: self.normal, uv }
+        Surface {
+            point,
+            geometric_normal: self.normal,
+            shading_normal: self.normal,
+            uv,
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -196,12 +235,21 @@ mod tests {
     #[test]
     fn square_hit_miss_parallel_and_orientation() {
         let p = Polygon::new(vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]).unwrap();
-        assert!((p.normal - Vec3::Z).length() < 1e-6, "counter-clockwise seen from +z faces +z");
+        assert!(
+            (p.normal - Vec3::Z).length() < 1e-6,
+            "counter-clockwise seen from +z faces +z"
+        );
         let hit = p.intersect(&down(0.5, 0.5)).unwrap();
         assert!((hit.t - 1.0).abs() < 1e-6);
         assert!(p.intersect(&down(1.5, 0.5)).is_none());
-        assert!(p.intersect(&Ray::new(Vec3::new(0.5, 0.5, 1.0), Vec3::X)).is_none());
-        assert!(p.intersect(&Ray::new(Vec3::new(0.5, 0.5, 1.0), Vec3::Z)).is_none(), "behind");
+        assert!(p
+            .intersect(&Ray::new(Vec3::new(0.5, 0.5, 1.0), Vec3::X))
+            .is_none());
+        assert!(
+            p.intersect(&Ray::new(Vec3::new(0.5, 0.5, 1.0), Vec3::Z))
+                .is_none(),
+            "behind"
+        );
     }
 
     #[test]
@@ -248,13 +296,19 @@ mod tests {
         assert!(inside > 5000, "{inside}");
         // Points exactly on vertex heights, where band edges meet.
         for v in &p.points {
-            assert_eq!(p.contains(v.x * 0.5, v.y), p.contains_all_edges(v.x * 0.5, v.y));
+            assert_eq!(
+                p.contains(v.x * 0.5, v.y),
+                p.contains_all_edges(v.x * 0.5, v.y)
+            );
         }
     }
 
     #[test]
     fn degenerate_polygons_are_rejected_and_repeated_vertices_tolerated() {
-        assert!(Polygon::new(vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0]).is_none(), "collinear");
+        assert!(
+            Polygon::new(vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0]).is_none(),
+            "collinear"
+        );
         assert!(Polygon::new(vec![Vec3::ZERO, Vec3::X]).is_none());
         // Repeated leading vertex: the first three vertices alone would give no normal.
         let p = Polygon::new(vec![Vec3::ZERO, Vec3::ZERO, Vec3::X, Vec3::Y]).unwrap();
@@ -275,10 +329,21 @@ mod tests {
             .collect();
         let p = Polygon::new(vertices.clone()).unwrap();
         let fan: Vec<_> = (0..n)
-            .map(|i| crate::shape::Triangle::new(Vec3::new(0.0, 0.0, 0.5), vertices[i], vertices[(i + 1) % n]).unwrap())
+            .map(|i| {
+                crate::shape::Triangle::new(
+                    Vec3::new(0.0, 0.0, 0.5),
+                    vertices[i],
+                    vertices[(i + 1) % n],
+                )
+                .unwrap()
+            })
             .collect();
         for _ in 0..5000 {
-            let q = random_in_box(&mut rng, Vec3::new(-2.0, -2.0, 0.0), Vec3::new(2.0, 2.0, 0.0));
+            let q = random_in_box(
+                &mut rng,
+                Vec3::new(-2.0, -2.0, 0.0),
+                Vec3::new(2.0, 2.0, 0.0),
+            );
             let ray = down(q.x, q.y);
             let expected = fan.iter().any(|t| t.intersect(&ray).is_some());
             // Skip points within rounding distance of an edge.

@@ -15,7 +15,11 @@ pub struct Sphere {
 
 impl Sphere {
     pub fn new(center: Vec3, radius: f32) -> Self {
-        Sphere { center, radius: radius.abs(), inside_only: radius < 0.0 }
+        Sphere {
+            center,
+            radius: radius.abs(),
+            inside_only: radius < 0.0,
+        }
     }
 
     /// Half-chord length squared along the ray, or None when the ray's line misses. The distance
@@ -61,17 +65,28 @@ impl Sphere {
         if self.inside_only {
             normal = -normal;
         }
-        Surface { point, geometric_normal: normal, shading_normal: normal, uv: Self::uv(outward) }
+        Surface {
+            point,
+            geometric_normal: normal,
+            shading_normal: normal,
+            uv: Self::uv(outward),
+        }
     }
 
     /// Longitude and colatitude in [0, 1] of the outward unit normal.
     #[inline(always)]
     fn uv(normal: Vec3) -> Vec2 {
-        Vec2::new(0.5 + normal.y.atan2(normal.x) / (2.0 * PI), normal.z.clamp(-1.0, 1.0).acos() / PI)
+        Vec2::new(
+            0.5 + normal.y.atan2(normal.x) / (2.0 * PI),
+            normal.z.clamp(-1.0, 1.0).acos() / PI,
+        )
     }
 
     pub fn bounds(&self) -> Aabb {
-        Aabb::new(self.center - Vec3::splat(self.radius), self.center + Vec3::splat(self.radius))
+        Aabb::new(
+            self.center - Vec3::splat(self.radius),
+            self.center + Vec3::splat(self.radius),
+        )
     }
 }
 
@@ -88,19 +103,34 @@ mod tests {
     #[test]
     fn hit_miss_tangent_inside_behind() {
         let s = unit();
-        let hit = s.intersect(&Ray::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z)).unwrap();
+        let hit = s
+            .intersect(&Ray::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z))
+            .unwrap();
         assert!((hit.t - 4.0).abs() < 1e-6);
-        assert!(s.intersect(&Ray::new(Vec3::new(0.0, 2.0, -5.0), Vec3::Z)).is_none());
+        assert!(s
+            .intersect(&Ray::new(Vec3::new(0.0, 2.0, -5.0), Vec3::Z))
+            .is_none());
         // Tangent: the line touches at one point.
-        let tangent = s.intersect(&Ray::new(Vec3::new(0.0, 1.0, -5.0), Vec3::Z)).unwrap();
+        let tangent = s
+            .intersect(&Ray::new(Vec3::new(0.0, 1.0, -5.0), Vec3::Z))
+            .unwrap();
         assert!((tangent.t - 5.0).abs() < 1e-5);
         // Starting inside: the far root.
         let inside = s.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
         assert!((inside.t - 1.0).abs() < 1e-6);
         // Sphere behind the origin.
-        assert!(s.intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z)).is_none());
+        assert!(s
+            .intersect(&Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::Z))
+            .is_none());
         // t_max cuts it off.
-        assert!(s.intersect(&Ray::with_range(Vec3::new(0.0, 0.0, -5.0), Vec3::Z, 0.0, 3.9)).is_none());
+        assert!(s
+            .intersect(&Ray::with_range(
+                Vec3::new(0.0, 0.0, -5.0),
+                Vec3::Z,
+                0.0,
+                3.9
+            ))
+            .is_none());
     }
 
     #[test]
@@ -110,7 +140,10 @@ mod tests {
         let hit = s.intersect(&ray).unwrap();
         assert!((hit.t - 6.0).abs() < 1e-5, "far wall, {}", hit.t);
         let surface = s.surface(&ray, &hit);
-        assert!(surface.geometric_normal.dot(ray.direction) < 0.0, "normal faces inward, toward the viewer");
+        assert!(
+            surface.geometric_normal.dot(ray.direction) < 0.0,
+            "normal faces inward, toward the viewer"
+        );
     }
 
     #[test]
@@ -118,7 +151,9 @@ mod tests {
         let s = Sphere::new(Vec3::new(0.0, 0.0, 1e5), 1e-2);
         let hit = s.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap();
         assert!((hit.t - (1e5 - 1e-2)).abs() < 0.02);
-        assert!(s.intersect(&Ray::new(Vec3::new(0.011, 0.0, 0.0), Vec3::Z)).is_none());
+        assert!(s
+            .intersect(&Ray::new(Vec3::new(0.011, 0.0, 0.0), Vec3::Z))
+            .is_none());
     }
 
     #[test]
@@ -128,7 +163,11 @@ mod tests {
         let mut hits = 0;
         for _ in 0..2000 {
             let origin = random_in_box(&mut rng, Vec3::splat(-6.0), Vec3::splat(6.0));
-            let target = random_in_box(&mut rng, s.center - Vec3::splat(1.5), s.center + Vec3::splat(1.5));
+            let target = random_in_box(
+                &mut rng,
+                s.center - Vec3::splat(1.5),
+                s.center + Vec3::splat(1.5),
+            );
             let ray = Ray::new(origin, (target - origin).normalize());
             if let Some(hit) = s.intersect(&ray) {
                 hits += 1;
@@ -139,7 +178,11 @@ mod tests {
                 assert!(surface.geometric_normal.dot(p - s.center) > 0.0);
                 // Leaving a convex shape from its surface, outward, never hits it again.
                 let out = random_unit(&mut rng);
-                let out = if out.dot(surface.geometric_normal) < 0.0 { -out } else { out };
+                let out = if out.dot(surface.geometric_normal) < 0.0 {
+                    -out
+                } else {
+                    out
+                };
                 let leave = Ray::with_range(surface.point, out, 1e-4, f32::INFINITY);
                 assert!(s.intersect(&leave).is_none());
             }

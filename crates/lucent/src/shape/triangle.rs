@@ -22,7 +22,12 @@ impl Triangle {
         if !(n.length_squared() > 0.0) || !n.is_finite() {
             return None;
         }
-        Some(Triangle { v0, edge1, edge2, normals: None })
+        Some(Triangle {
+            v0,
+            edge1,
+            edge2,
+            normals: None,
+        })
     }
 
     pub fn with_normals(mut self, normals: [Vec3; 3]) -> Self {
@@ -67,13 +72,23 @@ impl Triangle {
         let shading_normal = match &self.normals {
             Some(n) => {
                 let w = 1.0 - hit.u - hit.v;
-                let interpolated = (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
+                let interpolated =
+                    (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
                 // Keep the shading normal on the geometric side so shading and offsets agree.
-                if interpolated.dot(geometric_normal) < 0.0 { -interpolated } else { interpolated }
+                if interpolated.dot(geometric_normal) < 0.0 {
+                    -interpolated
+                } else {
+                    interpolated
+                }
             }
             None => geometric_normal,
         };
-        Surface { point, geometric_normal, shading_normal, uv: Vec2::new(hit.u, hit.v) }
+        Surface {
+            point,
+            geometric_normal,
+            shading_normal,
+            uv: Vec2::new(hit.u, hit.v),
+        }
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -94,15 +109,32 @@ mod tests {
     #[test]
     fn hit_miss_parallel_behind_edge() {
         let t = tri();
-        let hit = t.intersect(&Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z)).unwrap();
+        let hit = t
+            .intersect(&Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z))
+            .unwrap();
         assert!((hit.t - 1.0).abs() < 1e-6);
         assert!((hit.u - 0.25).abs() < 1e-6 && (hit.v - 0.25).abs() < 1e-6);
-        assert!(t.intersect(&Ray::new(Vec3::new(0.75, 0.75, 1.0), -Vec3::Z)).is_none());
-        assert!(t.intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::X)).is_none(), "parallel");
-        assert!(t.intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::Z)).is_none(), "behind");
+        assert!(t
+            .intersect(&Ray::new(Vec3::new(0.75, 0.75, 1.0), -Vec3::Z))
+            .is_none());
+        assert!(
+            t.intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::X))
+                .is_none(),
+            "parallel"
+        );
+        assert!(
+            t.intersect(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::Z))
+                .is_none(),
+            "behind"
+        );
         // From the back side: two-sided.
-        assert!(t.intersect(&Ray::new(Vec3::new(0.2, 0.2, -1.0), Vec3::Z)).is_some());
-        assert!(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0).is_none(), "degenerate");
+        assert!(t
+            .intersect(&Ray::new(Vec3::new(0.2, 0.2, -1.0), Vec3::Z))
+            .is_some());
+        assert!(
+            Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0).is_none(),
+            "degenerate"
+        );
     }
 
     #[test]
@@ -121,12 +153,21 @@ mod tests {
     #[test]
     fn random_hits_lie_on_the_triangle() {
         let mut rng = Rng::new(11, 0);
-        let t = Triangle::new(Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 2.0, 1.0), Vec3::new(-1.0, -1.0, 3.0)).unwrap();
+        let t = Triangle::new(
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 2.0, 1.0),
+            Vec3::new(-1.0, -1.0, 3.0),
+        )
+        .unwrap();
         let n = t.edge1.cross(t.edge2).normalize();
         let mut hits = 0;
         for _ in 0..2000 {
             let origin = random_in_box(&mut rng, Vec3::splat(-5.0), Vec3::splat(5.0));
-            let target = random_in_box(&mut rng, Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, 2.0, 3.0));
+            let target = random_in_box(
+                &mut rng,
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, 2.0, 3.0),
+            );
             let ray = Ray::new(origin, (target - origin).normalize());
             if let Some(hit) = t.intersect(&ray) {
                 hits += 1;

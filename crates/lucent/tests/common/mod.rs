@@ -8,11 +8,17 @@ use std::path::{Path, PathBuf};
 /// `../shared/scenes/spd` beside the checkout, or None (with the skip message printed) when
 /// `../shared` is absent.
 pub fn spd_dir() -> Option<PathBuf> {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/scenes/spd"));
+    let dir = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/scenes/spd"
+    ));
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!("skipping: ../shared not found (looked for {})", dir.display());
+        eprintln!(
+            "skipping: ../shared not found (looked for {})",
+            dir.display()
+        );
         None
     }
 }
@@ -25,13 +31,17 @@ pub fn load_spd(dir: &Path, name: &str) -> Loaded {
 
 /// Parses NFF text given in the test.
 pub fn parse_nff(text: &str, name: &str) -> Loaded {
-    format::nff::parse(text.as_bytes(), Path::new(name)).unwrap_or_else(|e| panic!("parsing {name}: {e}"))
+    format::nff::parse(text.as_bytes(), Path::new(name))
+        .unwrap_or_else(|e| panic!("parsing {name}: {e}"))
 }
 
 /// The 8-bit RGB bytes the PNG writer would store for these pixels.
 pub fn to_bytes(pixels: &[Vec3]) -> Vec<[u8; 3]> {
     use lucent::image::to_byte;
-    pixels.iter().map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)]).collect()
+    pixels
+        .iter()
+        .map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)])
+        .collect()
 }
 
 /// Largest per-channel difference of two 8-bit pixels.
@@ -56,5 +66,8 @@ pub fn count_differing(a: &[[u8; 3]], b: &[[u8; 3]], tolerance: u8) -> (usize, u
 
 /// Bit patterns of linear pixels, for exact comparisons (NaN-safe, -0 distinct from +0).
 pub fn pixel_bits(pixels: &[Vec3]) -> Vec<[u32; 3]> {
-    pixels.iter().map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).collect()
+    pixels
+        .iter()
+        .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect()
 }
