@@ -1063,3 +1063,41 @@ fn extra_trailing_fields_warn_but_render() {
         "ignored fields change the image"
     );
 }
+
+#[test]
+fn every_example_scene_renders_without_warnings() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let dir = TempDir::new("examples");
+    let mut rendered = 0;
+    for entry in std::fs::read_dir(&scenes).expect("scenes/ exists") {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("nff") {
+            continue;
+        }
+        let out = dir.path().join(format!(
+            "{}.png",
+            path.file_stem().unwrap().to_string_lossy()
+        ));
+        let o = lucent(
+            dir.path(),
+            [
+                OsStr::new("render"),
+                path.as_os_str(),
+                OsStr::new("-o"),
+                out.as_os_str(),
+                OsStr::new("--width"),
+                OsStr::new("64"),
+            ],
+        );
+        assert_success(&o, &path.display().to_string());
+        assert!(
+            !stderr(&o).contains("warning"),
+            "{}: {}",
+            path.display(),
+            stderr(&o)
+        );
+        assert_eq!(png_size(&out).0, 64);
+        rendered += 1;
+    }
+    assert!(rendered >= 4, "only {rendered} example scenes");
+}
