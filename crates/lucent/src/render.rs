@@ -119,6 +119,9 @@ fn render_in(
         pool.install(|| {
             tiles
                 .par_iter()
+                // One tile per job: tiles differ widely in cost (glass, deep reflections), and
+                // rayon's default splitting left a thread idle for a third of mount's render.
+                .with_max_len(1)
                 .map(|tile| {
                     let result = render_tile(&integrator, scene, settings, tile);
                     let n = done.fetch_add(1, Ordering::Relaxed) + 1;
