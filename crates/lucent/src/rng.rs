@@ -1,6 +1,8 @@
 //! Deterministic random numbers. Every stream is seeded from (pixel, sample, seed), never from the
 //! thread or the time, so images do not depend on scheduling.
 
+use glam::Vec3;
+
 /// PCG-style hash of 32-bit values (Jarzynski and Olano 2020).
 #[inline]
 pub fn hash(mut x: u32) -> u32 {
@@ -51,6 +53,26 @@ impl Rng {
     #[inline]
     pub fn next_f32(&mut self) -> f32 {
         (self.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+    }
+
+    /// A uniformly distributed unit vector (rejection sampling in the unit ball).
+    pub fn unit_vector(&mut self) -> Vec3 {
+        loop {
+            let v = Vec3::new(
+                self.next_f32() * 2.0 - 1.0,
+                self.next_f32() * 2.0 - 1.0,
+                self.next_f32() * 2.0 - 1.0,
+            );
+            let l = v.length_squared();
+            if l > 1e-4 && l <= 1.0 {
+                return v / l.sqrt();
+            }
+        }
+    }
+
+    /// A uniform point in the box [min, max].
+    pub fn in_box(&mut self, min: Vec3, max: Vec3) -> Vec3 {
+        min + (max - min) * Vec3::new(self.next_f32(), self.next_f32(), self.next_f32())
     }
 }
 

@@ -31,17 +31,7 @@ use lucent::stats::RayStats;
 use lucent::Vec3;
 
 fn random_unit(rng: &mut Rng) -> Vec3 {
-    loop {
-        let v = Vec3::new(
-            rng.next_f32() * 2.0 - 1.0,
-            rng.next_f32() * 2.0 - 1.0,
-            rng.next_f32() * 2.0 - 1.0,
-        );
-        let l = v.length_squared();
-        if l > 1e-4 && l <= 1.0 {
-            return v / l.sqrt();
-        }
-    }
+    rng.unit_vector()
 }
 
 fn random_in(rng: &mut Rng, b: Aabb) -> Vec3 {

@@ -9,24 +9,14 @@ use lucent::rng::Rng;
 use lucent::Vec3;
 use std::path::PathBuf;
 
-/// Uniformly distributed unit vector (rejection sampling in the unit ball).
+/// Uniformly distributed unit vector.
 pub fn random_unit(rng: &mut Rng) -> Vec3 {
-    loop {
-        let v = Vec3::new(
-            rng.next_f32() * 2.0 - 1.0,
-            rng.next_f32() * 2.0 - 1.0,
-            rng.next_f32() * 2.0 - 1.0,
-        );
-        let l = v.length_squared();
-        if l > 1e-4 && l <= 1.0 {
-            return v / l.sqrt();
-        }
-    }
+    rng.unit_vector()
 }
 
 /// Uniform point in the box `[min, max]`.
 pub fn random_in_box(rng: &mut Rng, min: Vec3, max: Vec3) -> Vec3 {
-    min + (max - min) * Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32())
+    rng.in_box(min, max)
 }
 
 /// Seeded Fisher-Yates shuffle.

@@ -147,20 +147,7 @@ impl Bvh {
         if count == 0 {
             return Bvh::default();
         }
-        let mut refs: Vec<Reference> = (0..count)
-            .map(|i| {
-                let b = bounds_of(i);
-                Reference {
-                    min: b.min,
-                    index: i as u32,
-                    max: b.max,
-                    _pad: 0,
-                }
-            })
-            .collect();
-        let extent = Extent::of(&refs);
-        let nodes = build_tree(&mut refs, extent, true);
-        let order = refs.iter().map(|r| r.index).collect();
+        let (nodes, order) = build_references(count, bounds_of, true);
         Bvh { nodes, order }
     }
 
@@ -407,6 +394,28 @@ fn fill(
     }
 }
 
+/// The tree's nodes and item order over `count` items with bounds `bounds_of(i)`.
+fn build_references(
+    count: usize,
+    bounds_of: impl Fn(usize) -> Aabb,
+    parallel: bool,
+) -> (Vec<Node>, Vec<u32>) {
+    let mut refs: Vec<Reference> = (0..count)
+        .map(|i| {
+            let b = bounds_of(i);
+            Reference {
+                min: b.min,
+                index: i as u32,
+                max: b.max,
+                _pad: 0,
+            }
+        })
+        .collect();
+    let extent = Extent::of(&refs);
+    let nodes = build_tree(&mut refs, extent, parallel);
+    (nodes, refs.iter().map(|r| r.index).collect())
+}
+
 /// Builds the whole tree into one array of 2n - 1 nodes, root at 0; `parallel` allows forking.
 fn build_tree(refs: &mut [Reference], extent: Extent, parallel: bool) -> Vec<Node> {
     let mut nodes = vec![BLANK; 2 * refs.len() - 1];
@@ -608,19 +617,7 @@ mod tests {
         let spheres = random_spheres(3 * PARALLEL_ITEMS, 4);
         let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
         let parallel = Bvh::build(&bounds);
-        let mut refs: Vec<Reference> = bounds
-            .iter()
-            .enumerate()
-            .map(|(i, b)| Reference {
-                min: b.min,
-                index: i as u32,
-                max: b.max,
-                _pad: 0,
-            })
-            .collect();
-        let extent = Extent::of(&refs);
-        let nodes = build_tree(&mut refs, extent, false);
-        let order: Vec<u32> = refs.iter().map(|r| r.index).collect();
+        let (nodes, order) = build_references(bounds.len(), |i| bounds[i], false);
         check_tree(&parallel, &bounds);
         assert_eq!(parallel.order, order);
         assert_eq!(parallel.nodes.len(), nodes.len());
