@@ -343,34 +343,7 @@ fn fill(
         may_fork && refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
     let (left, right) = refs.split_at_mut(mid);
     let (left_start, right_start) = (start + 2, start + 2 + left_room);
-    if parallel {
-        rayon::join(
-            || {
-                fill(
-                    left,
-                    left_extent,
-                    offset,
-                    &mut left_slot[0],
-                    left_region,
-                    left_start,
-                    depth + 1,
-                    true,
-                )
-            },
-            || {
-                fill(
-                    right,
-                    right_extent,
-                    offset + mid,
-                    &mut right_slot[0],
-                    right_region,
-                    right_start,
-                    depth + 1,
-                    true,
-                )
-            },
-        );
-    } else {
+    let mut build_left = move || {
         fill(
             left,
             left_extent,
@@ -380,7 +353,9 @@ fn fill(
             left_start,
             depth + 1,
             may_fork,
-        );
+        )
+    };
+    let mut build_right = move || {
         fill(
             right,
             right_extent,
@@ -390,7 +365,13 @@ fn fill(
             right_start,
             depth + 1,
             may_fork,
-        );
+        )
+    };
+    if parallel {
+        rayon::join(build_left, build_right);
+    } else {
+        build_left();
+        build_right();
     }
 }
 
