@@ -24,13 +24,34 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene (NFF, optionally gzipped) to an image; with no scene, the built-in demo.
+    /// Render a scene (native .yaml/.json, or NFF, optionally gzipped) to an image; with no
+    /// scene, the built-in demo.
     Render(RenderArgs),
+    /// Convert an NFF scene to the native YAML format (renders the same image).
+    Convert(ConvertArgs),
+    /// Print the JSON Schema of the native scene format (for editor validation and completion).
+    Schema(SchemaArgs),
+}
+
+#[derive(clap::Args)]
+struct ConvertArgs {
+    /// The NFF scene (.nff or .nff.gz).
+    scene: PathBuf,
+    /// The native scene to write (.yaml); `-` writes to standard output.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct SchemaArgs {
+    /// Write the schema to this file instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// Scene file (.nff or .nff.gz). Omit it to render the built-in demo scene.
+    /// Scene file (.yaml, .yml, .json, .nff or .nff.gz). Omit it to render the built-in demo.
     scene: Option<PathBuf>,
     /// Output image: .png (8-bit), .ppm or .exr (32-bit float, linear).
     #[arg(short, long, default_value = "lucent.png")]
@@ -41,12 +62,13 @@ struct RenderArgs {
     /// Image height in pixels (overrides the scene's; the field of view is kept).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536))]
     height: Option<u32>,
-    /// Samples per pixel: 1 is the pixel centre, more are jittered over the pixel.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
-    spp: u32,
-    /// Maximum ray tree depth, the eye ray being depth 1.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
-    max_depth: u32,
+    /// Samples per pixel: 1 is the pixel centre, more are jittered over the pixel (overrides the
+    /// scene's; default 1).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    spp: Option<u32>,
+    /// Maximum ray tree depth, the eye ray being depth 1 (overrides the scene's; default 5).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    max_depth: Option<u32>,
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     threads: Option<u32>,
@@ -75,6 +97,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render_command(args),
+        Command::Convert(args) => convert_command(args),
+        Command::Schema(args) => schema_command(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -106,6 +130,40 @@ fn input(e: impl Into<anyhow::Error>) -> Failure {
 
 const MAX_WARNINGS_SHOWN: usize = 20;
 
+fn show_warnings(warnings: &[format::Warning]) {
+    for warning in warnings.iter().take(MAX_WARNINGS_SHOWN) {
+        eprintln!("{warning}");
+    }
+    if warnings.len() > MAX_WARNINGS_SHOWN {
+        eprintln!(
+            "... and {} more warnings",
+            warnings.len() - MAX_WARNINGS_SHOWN
+        );
+    }
+}
+
+fn convert_command(args: ConvertArgs) -> Result<(), Failure> {
+    let (text, warnings) = format::native::nff_to_native(&args.scene).map_err(input)?;
+    show_warnings(&warnings);
+    if args.output.as_os_str() == "-" {
+        print!("{text}");
+        return Ok(());
+    }
+    write_atomically(&args.output, text.as_bytes())
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    Ok(())
+}
+
+fn schema_command(args: SchemaArgs) -> Result<(), Failure> {
+    let schema = format::native::schema();
+    match &args.output {
+        None => println!("{schema}"),
+        Some(path) => write_atomically(path, format!("{schema}\n").as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?,
+    }
+    Ok(())
+}
+
 fn render_command(args: RenderArgs) -> Result<(), Failure> {
     // Reject a bad output name before any work.
     lucent::image::Format::from_path(&args.output).map_err(input)?;
@@ -116,15 +174,7 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     }
     .map_err(|e: LoadError| input(e))?;
     let parse_seconds = parse_start.elapsed().as_secs_f64();
-    for warning in loaded.warnings.iter().take(MAX_WARNINGS_SHOWN) {
-        eprintln!("{warning}");
-    }
-    if loaded.warnings.len() > MAX_WARNINGS_SHOWN {
-        eprintln!(
-            "... and {} more warnings",
-            loaded.warnings.len() - MAX_WARNINGS_SHOWN
-        );
-    }
+    show_warnings(&loaded.warnings);
     let scene = loaded.scene;
 
     let mut settings = Settings::for_scene(&scene);
@@ -154,8 +204,8 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
             settings.height
         )));
     }
-    settings.spp = args.spp;
-    settings.max_depth = args.max_depth;
+    settings.spp = args.spp.unwrap_or(settings.spp);
+    settings.max_depth = args.max_depth.unwrap_or(settings.max_depth);
     settings.threads = args.threads.unwrap_or(0) as usize;
     settings.seed = args.seed;
     settings.aovs = args.aov.unwrap_or_default();

@@ -114,7 +114,7 @@ fn render_without_a_scene_writes_the_demo_to_lucent_png() {
     let out = lucent(dir.path(), ["render"]);
     assert_success(&out, "lucent render");
     let png = dir.path().join("lucent.png");
-    assert_eq!(png_size(&png), (640, 480), "the demo's resolution");
+    assert_eq!(png_size(&png), (640, 400), "the demo's resolution");
     assert_eq!(
         listing(dir.path()),
         ["lucent.png"],
@@ -597,8 +597,9 @@ fn stats_json_counts_secondary_rays_in_the_demo() {
     );
     assert_success(&out, "demo stats");
     let stats = parse_flat_json(&std::fs::read_to_string(dir.path().join("s.json")).unwrap());
-    assert_eq!((stats["width"], stats["height"]), (64.0, 48.0));
-    assert_eq!(stats["eye_rays"], 64.0 * 48.0);
+    assert_eq!((stats["width"], stats["height"]), (64.0, 40.0));
+    // The demo asks for 4 samples per pixel.
+    assert_eq!(stats["eye_rays"], 64.0 * 40.0 * 4.0);
     assert!(
         stats["eye_hits"] > 0.0 && stats["eye_hits"] < stats["eye_rays"],
         "the demo shows floor and sky"
@@ -901,9 +902,10 @@ fn one_dimension_keeps_the_aspect_ratio() {
     let dir = TempDir::new("aspect");
     let square = dir.write("square.nff", SPHERE);
     let cases: [(&[&str], (u32, u32)); 5] = [
-        (&["--width", "100"], (100, 75)),
-        (&["--height", "60"], (80, 60)),
-        (&["--width", "101"], (101, 76)),
+        // The demo is 640 x 400: the other side is rounded to the nearest pixel.
+        (&["--width", "100"], (100, 63)),
+        (&["--height", "60"], (96, 60)),
+        (&["--width", "101"], (101, 63)),
         (&["--width", "100", "--height", "50"], (100, 50)),
         (&["--width", "1"], (1, 1)),
     ];
@@ -916,7 +918,7 @@ fn one_dimension_keeps_the_aspect_ratio() {
         assert_eq!(
             png_size(&dir.path().join(&name)),
             *size,
-            "demo (640 x 480) with {args:?}"
+            "demo (640 x 400) with {args:?}"
         );
     }
     let out = lucent(
@@ -970,7 +972,7 @@ fn one_and_two_threads_give_byte_identical_pngs() {
         );
         assert_eq!(
             png_size(&dir.path().join(format!("t1-s{spp}.png"))),
-            (160, 120)
+            (160, 100)
         );
     }
 }
@@ -1071,7 +1073,10 @@ fn every_example_scene_renders_without_warnings() {
     let mut rendered = 0;
     for entry in std::fs::read_dir(&scenes).expect("scenes/ exists") {
         let path = entry.unwrap().path();
-        if path.extension().and_then(|e| e.to_str()) != Some("nff") {
+        if !matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("nff" | "yaml" | "json")
+        ) {
             continue;
         }
         let out = dir.path().join(format!(
@@ -1099,5 +1104,100 @@ fn every_example_scene_renders_without_warnings() {
         assert_eq!(png_size(&out).0, 64);
         rendered += 1;
     }
-    assert!(rendered >= 4, "only {rendered} example scenes");
+    assert!(rendered >= 20, "only {rendered} example scenes");
+}
+
+// ---- the native format on the command line ----
+
+#[test]
+fn convert_writes_a_native_scene_that_renders_the_same_png_and_counts() {
+    let dir = TempDir::new("convert");
+    let nff = dir.write(
+        "s.nff",
+        "v\nfrom 0 -6 1\nat 0 0 0.5\nup 0 0 1\nangle 40\nhither 1\nresolution 48 32\nb 0.2 0.3 0.4\nl 3 -4 6\nl -3 -2 5 0.5 0.4 0.3\nf 1 0 0 0.7 0.3 10 0 1\ns 0 0 0.5 0.5\nf 0.5 0.5 1 0.2 0.5 30 0.6 1.4\np 4\n-2 -2 0\n2 -2 0\n2 2 0\n-2 2 0\nc 1 0 0 0.3 1 0 1 0.1\n",
+    );
+    let o = lucent(dir.path(), ["convert", "s.nff", "-o", "s.yaml"]);
+    assert_success(&o, "convert");
+    let yaml = std::fs::read_to_string(dir.path().join("s.yaml")).unwrap();
+    assert!(yaml.contains("fov_spans: pixel_centres"), "{yaml}");
+    for (scene, out, stats) in [("s.nff", "a.png", "a.json"), ("s.yaml", "b.png", "b.json")] {
+        let o = lucent(
+            dir.path(),
+            ["render", scene, "-o", out, "--stats-json", stats, "--quiet"],
+        );
+        assert_success(&o, scene);
+    }
+    assert_eq!(
+        std::fs::read(dir.path().join("a.png")).unwrap(),
+        std::fs::read(dir.path().join("b.png")).unwrap(),
+        "the converted scene renders the same image"
+    );
+    let counts = |name: &str| {
+        let mut stats = parse_flat_json(&std::fs::read_to_string(dir.path().join(name)).unwrap());
+        stats.retain(|k, _| !k.ends_with("_seconds"));
+        stats
+    };
+    assert_eq!(counts("a.json"), counts("b.json"));
+    assert!(counts("a.json")["refraction_rays"] > 0.0);
+
+    // `-o -` writes to standard output.
+    let o = lucent(dir.path(), ["convert", nff.to_str().unwrap(), "-o", "-"]);
+    assert_success(&o, "convert to stdout");
+    assert_eq!(String::from_utf8_lossy(&o.stdout), yaml);
+}
+
+#[test]
+fn schema_prints_a_json_schema_of_the_format() {
+    let dir = TempDir::new("schema");
+    let o = lucent(dir.path(), ["schema"]);
+    assert_success(&o, "schema");
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("\"$schema\""), "{text}");
+    for key in [
+        "camera",
+        "objects",
+        "torus",
+        "quadric",
+        "infinite_cylinder",
+        "transform",
+        "clip",
+    ] {
+        assert!(
+            text.contains(&format!("\"{key}\"")),
+            "the schema lacks {key}"
+        );
+    }
+    let o = lucent(dir.path(), ["schema", "-o", "lucent.schema.json"]);
+    assert_success(&o, "schema -o");
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("lucent.schema.json"))
+            .unwrap()
+            .trim(),
+        text.trim()
+    );
+}
+
+#[test]
+fn native_scene_errors_exit_2_naming_file_line_and_column() {
+    let dir = TempDir::new("native-errors");
+    let cases = [
+        ("unknown-key.yaml", "camera: { position: [0, -5, 0], look_at: [0, 0, 0] }\nobjects:\n  - sphere: { radius: 1, centre: [0, 0, 0] }\n", "unknown-key.yaml:3:26", "did you mean `center`?"),
+        ("negative.yaml", "camera: { position: [0, -5, 0], look_at: [0, 0, 0] }\nobjects:\n  - sphere: { radius: -2 }\n", "negative.yaml:3:23", "positive"),
+        ("material.yaml", "camera: { position: [0, -5, 0], look_at: [0, 0, 0] }\nobjects:\n  - sphere: { radius: 1 }\n    material: gold\n", "material.yaml:4:15", "unknown material `gold`"),
+        ("syntax.yaml", "camera: { position: [0, -5, 0], look_at: [0, 0, 0]\n", "syntax.yaml:1:", "bracket"),
+    ];
+    for (name, text, place, expected) in cases {
+        dir.write(name, text);
+        let o = lucent(dir.path(), ["render", name, "-o", "out.png"]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let message = stderr(&o);
+        assert!(message.contains(place), "{name}: {message}");
+        assert!(message.contains(expected), "{name}: {message}");
+        assert_eq!(message.matches("error").count(), 1, "{name}: {message}");
+        assert!(!message.contains("panicked"), "{message}");
+        assert!(
+            !dir.path().join("out.png").exists(),
+            "{name}: an image was written"
+        );
+    }
 }

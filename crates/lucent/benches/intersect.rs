@@ -101,7 +101,7 @@ fn intersect(c: &mut Criterion) {
         b.iter(|| count_hits(&rays, |r| sphere.intersect(r)))
     });
 
-    // Triangle (Möller-Trumbore).
+    // Triangle (watertight, Woop et al.).
     let triangle = Triangle::new(
         Vec3::new(-1.0, -0.5, 0.2),
         Vec3::new(1.2, -0.3, -0.4),

@@ -103,6 +103,33 @@ impl Aabb {
         p.cmpge(self.min).all() && p.cmple(self.max).all()
     }
 
+    /// The overlap of two boxes (empty when they are disjoint).
+    pub fn intersection(self, other: Aabb) -> Self {
+        Aabb {
+            min: self.min.max(other.min),
+            max: self.max.min(other.max),
+        }
+    }
+
+    /// The box around this box's eight corners after an affine map; an infinite box stays
+    /// infinite (its corners would give NaN).
+    pub fn transformed(&self, destination_from_source: &glam::Affine3A) -> Self {
+        if self.is_empty() {
+            return *self;
+        }
+        if !self.is_finite() {
+            return Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY));
+        }
+        Aabb::from_points((0..8).map(|corner| {
+            let pick = |bit: u32, lo: f32, hi: f32| if corner & bit == 0 { lo } else { hi };
+            destination_from_source.transform_point3(Vec3::new(
+                pick(1, self.min.x, self.max.x),
+                pick(2, self.min.y, self.max.y),
+                pick(4, self.min.z, self.max.z),
+            ))
+        }))
+    }
+
     /// Slab test; returns the entry distance when the ray overlaps the box within (t_min, t_max).
     /// `inverse_direction` may hold infinities; the min/max order keeps NaN (0 * inf) from passing.
     #[inline(always)]

@@ -92,6 +92,16 @@ impl<'a> Integrator<'a> {
         }
     }
 
+    /// The material at a hit: the primitive's, or for a shape inside an instance the shape's own
+    /// when it has one.
+    #[inline]
+    fn material_of(&self, hit: &Hit) -> &'a Material {
+        match self.accel.shapes[hit.primitive as usize].part_material(hit.part) {
+            Some(index) => &self.scene.materials[index as usize],
+            None => self.material[hit.primitive as usize],
+        }
+    }
+
     /// A fresh tracing context (one per tile).
     pub fn context(&self) -> Context {
         Context {
@@ -144,7 +154,7 @@ impl<'a> Integrator<'a> {
                 FirstHit {
                     depth: hit.t,
                     normal: facing,
-                    albedo: self.material[hit.primitive as usize].color,
+                    albedo: self.material_of(&hit).color,
                     id: self.scene.shape_id[scene_index] as f32,
                 }
             }
@@ -170,7 +180,7 @@ impl<'a> Integrator<'a> {
         depth: u32,
         context: &mut Context,
     ) -> Vec3 {
-        let material = self.material[hit.primitive as usize];
+        let material = self.material_of(hit);
         let d = ray.direction;
         let entering = surface.geometric_normal.dot(d) < 0.0;
         let (geometric, shading) = if entering {

@@ -33,7 +33,7 @@ impl Settings {
         Settings {
             width: scene.width,
             height: scene.height,
-            spp: 1,
+            spp: scene.samples_per_pixel,
             max_depth: scene.max_depth,
             threads: 0,
             seed: 0,

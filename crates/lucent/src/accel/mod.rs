@@ -17,6 +17,8 @@ pub struct Hit {
     pub t: f32,
     /// Position in [`Accel::shapes`].
     pub primitive: u32,
+    /// The part of a compound primitive (the shape inside an instance); 0 otherwise.
+    pub part: u32,
     pub u: f32,
     pub v: f32,
 }
@@ -27,10 +29,12 @@ impl Hit {
             t: self.t,
             u: self.u,
             v: self.v,
+            part: self.part,
         }
     }
 }
 
+#[derive(Debug)]
 pub struct Accel {
     /// Bounded shapes in BVH leaf order, then unbounded ones.
     pub shapes: Vec<Shape>,
@@ -112,6 +116,7 @@ impl Accel {
             .map(|(slot, h)| Hit {
                 t: h.t,
                 primitive: slot,
+                part: h.part,
                 u: h.u,
                 v: h.v,
             });
@@ -123,6 +128,7 @@ impl Accel {
                 best = Some(Hit {
                     t: h.t,
                     primitive: slot as u32,
+                    part: h.part,
                     u: h.u,
                     v: h.v,
                 });
@@ -162,6 +168,7 @@ impl Accel {
                 best = Some(Hit {
                     t: h.t,
                     primitive: slot as u32,
+                    part: h.part,
                     u: h.u,
                     v: h.v,
                 });

@@ -1,7 +1,10 @@
-//! Scene file readers. [`load`] picks the reader from the file name (`.nff`, `.nff.gz`).
+//! Scene file readers. [`load`] picks the reader from the file name: the native format
+//! (`.yaml`, `.yml`, `.json`), NFF (`.nff`, `.nff.gz`); OBJ meshes are read for the native format.
 
+pub mod native;
 pub mod nff;
 pub mod number;
+pub mod obj;
 
 use crate::scene::Scene;
 use std::fmt;
@@ -145,15 +148,18 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     if name.ends_with(".nff") || name.ends_with(".nff.gz") {
         return nff::parse_stream(open(path)?, path);
     }
+    if name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json") {
+        return native::load(path);
+    }
     Err(LoadError::File {
         path: path.to_path_buf(),
-        message: "unknown scene format: expected a .nff or .nff.gz file".into(),
+        message: "unknown scene format: expected a .yaml, .yml or .json (native) or a .nff or .nff.gz file".into(),
     })
 }
 
 /// The built-in demo scene, embedded in the binary so `lucent render` works with no file.
-pub const DEMO_NFF: &str = include_str!("../../../../scenes/demo.nff");
+pub const DEMO: &str = include_str!("../../../../scenes/demo.yaml");
 
 pub fn demo() -> Result<Loaded, LoadError> {
-    nff::parse(DEMO_NFF.as_bytes(), Path::new("<demo>"))
+    native::load_text(DEMO, Path::new("<demo>"))
 }

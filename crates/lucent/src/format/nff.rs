@@ -21,7 +21,7 @@ use crate::camera::Camera;
 use crate::light::{spd_intensity, Light};
 use crate::material::Material;
 use crate::scene::Scene;
-use crate::shape::{Cone, Polygon, Shape, Sphere, Triangle};
+use crate::shape::{polygon_shapes, Cone, Shape, Sphere};
 use glam::Vec3;
 use std::io::Read;
 use std::path::Path;
@@ -347,10 +347,6 @@ impl Shapes {
         self.materials.push(material);
         self.ids.push(id);
     }
-
-    fn len(&self) -> usize {
-        self.shapes.len()
-    }
 }
 
 struct View {
@@ -375,6 +371,45 @@ struct State {
     primitive_number: u32,
     warnings: Vec<Warning>,
     any_token: bool,
+    /// The entities as written, kept only for `lucent convert`.
+    record: Option<Vec<Entity>>,
+}
+
+/// An NFF entity with its values as read, for conversion to another format.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Entity {
+    Fill(Material),
+    Sphere {
+        center: Vec3,
+        radius: f32,
+    },
+    Cone {
+        base: Vec3,
+        base_radius: f32,
+        apex: Vec3,
+        apex_radius: f32,
+    },
+    Polygon {
+        vertices: Vec<Vec3>,
+        normals: Vec<Vec3>,
+    },
+}
+
+/// A whole NFF file as written: the view and the entities in order, with lights and the ambient
+/// term resolved to the intensities the renderer uses.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    pub from: Vec3,
+    pub at: Vec3,
+    pub up: Vec3,
+    pub angle: f32,
+    pub width: u32,
+    pub height: u32,
+    pub background: Vec3,
+    pub ambient: Vec3,
+    pub lights: Vec<(Vec3, Vec3)>,
+    pub entities: Vec<Entity>,
+    pub warnings: Vec<Warning>,
 }
 
 impl State {
@@ -389,6 +424,7 @@ impl State {
             primitive_number: 0,
             warnings: Vec::new(),
             any_token: false,
+            record: None,
         }
     }
 }
@@ -455,10 +491,52 @@ fn parse_stream_in_chunks(
     path: &Path,
     chunk_bytes: usize,
 ) -> Result<Loaded, LoadError> {
+    let state = read_state(reader, path, chunk_bytes, false)?;
+    finish(state, path)
+}
+
+/// Reads an NFF file keeping its entities as written (for `lucent convert`).
+pub fn record(reader: impl std::io::Read + Send, path: &Path) -> Result<Recording, LoadError> {
+    let mut state = read_state(reader, path, CHUNK_BYTES, true)?;
+    let entities = state.record.take().unwrap_or_default();
+    let view = state.view.as_ref().map(|v| (v.from, v.at, v.up, v.angle));
+    let loaded = finish(state, path)?;
+    let scene = loaded.scene;
+    let (from, at, up, angle) = view.unwrap_or_default();
+    Ok(Recording {
+        from,
+        at,
+        up,
+        angle,
+        width: scene.width,
+        height: scene.height,
+        background: scene.background,
+        ambient: scene.ambient,
+        lights: scene
+            .lights
+            .iter()
+            .map(|l| match l {
+                Light::Point { position, color } => (*position, *color),
+            })
+            .collect(),
+        entities,
+        warnings: loaded.warnings,
+    })
+}
+
+fn read_state(
+    reader: impl std::io::Read + Send,
+    path: &Path,
+    chunk_bytes: usize,
+    record: bool,
+) -> Result<State, LoadError> {
     let (sender, receiver) = std::sync::mpsc::sync_channel::<Result<Chunk, std::io::Error>>(2);
     std::thread::scope(|scope| {
         scope.spawn(move || read_chunks(reader, sender, chunk_bytes));
         let mut state = State::new();
+        if record {
+            state.record = Some(Vec::new());
+        }
         // Returning early drops the receiver, which stops the reader thread.
         for chunk in receiver {
             let chunk = chunk.map_err(|e| file_error(path, format!("read error: {e}")))?;
@@ -479,7 +557,7 @@ fn parse_stream_in_chunks(
                 &mut state,
             )?;
         }
-        finish(state, path)
+        Ok(state)
     })
 }
 
@@ -643,15 +721,20 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                         format!("index of refraction {ior} is not positive; using 1"),
                     );
                 }
-                state
-                    .materials
-                    .push(Material::from_nff(color, kd, ks, shine, t, ior));
+                let material = Material::from_nff(color, kd, ks, shine, t, ior);
+                if let Some(record) = &mut state.record {
+                    record.push(Entity::Fill(material.clone()));
+                }
+                state.materials.push(material);
                 state.current_material = (state.materials.len() - 1) as u32;
                 p.finish_line("fill");
             }
             "s" => {
                 let center = p.vector("sphere centre")?;
                 let radius = p.number("sphere radius")?;
+                if let Some(record) = &mut state.record {
+                    record.push(Entity::Sphere { center, radius });
+                }
                 if radius == 0.0 {
                     p.warn(token.line, "sphere of radius 0 skipped".into());
                 } else {
@@ -669,6 +752,14 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 let base_radius = p.number("cone base radius")?;
                 let apex = p.vector("cone apex")?;
                 let apex_radius = p.number("cone apex radius")?;
+                if let Some(record) = &mut state.record {
+                    record.push(Entity::Cone {
+                        base,
+                        base_radius,
+                        apex,
+                        apex_radius,
+                    });
+                }
                 if (base_radius < 0.0) != (apex_radius < 0.0)
                     && base_radius != 0.0
                     && apex_radius != 0.0
@@ -713,6 +804,12 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                         );
                     }
                     p.finish_line("vertex");
+                }
+                if let Some(record) = &mut state.record {
+                    record.push(Entity::Polygon {
+                        vertices: vertices.clone(),
+                        normals: normals.clone(),
+                    });
                 }
                 add_polygon(
                     p,
@@ -886,38 +983,17 @@ fn add_polygon(
     material: u32,
     id: u32,
 ) {
-    if vertices.len() == 3 {
-        match Triangle::new(vertices[0], vertices[1], vertices[2]) {
-            Some(mut t) => {
-                if normals.len() == 3 {
-                    t = t.with_normals([normals[0], normals[1], normals[2]]);
-                }
-                shapes.push(Shape::Triangle(t), material, id);
-            }
-            None => p.warn(line, "degenerate triangle (no area) skipped".into()),
-        }
-        return;
+    let what = match (vertices.len(), normals.is_empty()) {
+        (3, _) => "degenerate triangle (no area) skipped",
+        (_, false) => "degenerate polygonal patch (no area) skipped",
+        _ => "degenerate polygon (no area) skipped",
+    };
+    let built = polygon_shapes(vertices, normals);
+    if built.is_empty() {
+        p.warn(line, what.into());
     }
-    if !normals.is_empty() {
-        // A patch with more than three vertices: a fan of smooth triangles (the SPD has none).
-        let before = shapes.len();
-        for i in 1..vertices.len() - 1 {
-            if let Some(t) = Triangle::new(vertices[0], vertices[i], vertices[i + 1]) {
-                shapes.push(
-                    Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]])),
-                    material,
-                    id,
-                );
-            }
-        }
-        if shapes.len() == before {
-            p.warn(line, "degenerate polygonal patch (no area) skipped".into());
-        }
-        return;
-    }
-    match Polygon::new(vertices) {
-        Some(polygon) => shapes.push(Shape::Polygon(Box::new(polygon)), material, id),
-        None => p.warn(line, "degenerate polygon (no area) skipped".into()),
+    for shape in built {
+        shapes.push(shape, material, id);
     }
 }
 
@@ -974,7 +1050,7 @@ mod tests {
         assert_eq!(s.shape_id, [0, 1, 2, 3, 4, 5]);
         assert!(s.shape_material.iter().all(|&m| m == 1));
         assert_eq!(s.materials[1].color, Vec3::X);
-        assert!(matches!(&s.shapes[5], Shape::Triangle(t) if t.normals.is_some()));
+        assert!(matches!(&s.shapes[5], Shape::Triangle(t) if t.normals().is_some()));
         assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     }
 

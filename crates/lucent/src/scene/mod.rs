@@ -24,6 +24,8 @@ pub struct Scene {
     pub shape_id: Vec<u32>,
     /// Maximum ray tree depth, the eye ray being depth 1.
     pub max_depth: u32,
+    /// Samples per pixel the scene asks for (the command line may override it).
+    pub samples_per_pixel: u32,
 }
 
 impl Scene {
@@ -40,6 +42,7 @@ impl Scene {
             shape_material: Vec::new(),
             shape_id: Vec::new(),
             max_depth: 5,
+            samples_per_pixel: 1,
         }
     }
 

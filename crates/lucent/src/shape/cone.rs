@@ -1,8 +1,16 @@
-//! Truncated cone (a cylinder when both radii are equal) between two points, open: no end caps.
+//! Truncated cone (a cylinder when both radii are equal) between two points, open (no end caps) as
+//! NFF requires, or capped: a closed solid with a flat disc at each end of non-zero radius.
 //! NFF: `c` then `bx by bz br` and `ax ay az ar`; both radii negative makes only the inside visible.
+//! Scene: `cylinder: { base, top, radius, open: false }` (a cone with equal radii) and
+//! `cone: { base, base_radius, apex, apex_radius, open: false }`; `open: false` builds the closed
+//! solid with [`Cone::capped`], `open: true` the open side with [`Cone::new`].
 //!
 //! In the cone's frame (axis w from the base, height h) a point q at height z = (q - b) . w is on the
-//! surface when its distance from the axis equals r(z) = r_base + k z, with k = (r_apex - r_base) / h.
+//! side when its distance from the axis equals r(z) = r_base + k z, with k = (r_apex - r_base) / h;
+//! the caps are the discs z = 0, distance <= r_base and z = h, distance <= r_apex. The capped solid
+//! is the slab 0 <= z <= h intersected with the inside of the side, distance <= r(z).
+//!
+//! [`LocalHit`]: u is the part hit (0 side, 1 base cap, 2 apex cap); v is z / h on the side.
 
 use super::{solve_quadratic, LocalHit, Surface};
 use crate::geometry::{orthonormal_basis, Aabb, Ray};
@@ -18,7 +26,14 @@ pub struct Cone {
     pub apex_radius: f32,
     slope: f32,
     pub inside_only: bool,
+    /// Closed by end caps (never together with `inside_only`).
+    capped: bool,
 }
+
+/// Values of [`LocalHit::u`]: which part of the cone was hit.
+const SIDE: f32 = 0.0;
+const BASE_CAP: f32 = 1.0;
+const APEX_CAP: f32 = 2.0;
 
 impl Cone {
     /// None for a zero-length axis or two zero radii. Radii are used by magnitude; `inside_only`
@@ -41,7 +56,24 @@ impl Cone {
             apex_radius: ra,
             slope: (ra - rb) / height,
             inside_only: base_radius < 0.0 && apex_radius < 0.0,
+            capped: false,
         })
+    }
+
+    /// The closed solid: side plus a cap at each end whose radius is not zero (a pointed cone has
+    /// one cap). None for negative or non-finite radii and where [`Cone::new`] gives None.
+    pub fn capped(base: Vec3, base_radius: f32, apex: Vec3, apex_radius: f32) -> Option<Self> {
+        let valid = |radius: f32| radius.is_finite() && radius >= 0.0;
+        if !(valid(base_radius) && valid(apex_radius)) {
+            return None;
+        }
+        let mut cone = Cone::new(base, base_radius, apex, apex_radius)?;
+        cone.capped = true;
+        Some(cone)
+    }
+
+    pub fn is_capped(&self) -> bool {
+        self.capped
     }
 
     pub fn apex(&self) -> Vec3 {
@@ -50,6 +82,20 @@ impl Cone {
 
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+        if self.capped {
+            return self.intersect_closed(ray);
+        }
+        self.intersect_open(ray)
+    }
+
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.intersect(ray).is_some()
+    }
+
+    /// The NFF cone: side only.
+    #[inline(always)]
+    fn intersect_open(&self, ray: &Ray) -> Option<LocalHit> {
         let w = self.axis;
         // Solve from the point of the ray nearest the cone's middle, not from the ray's origin:
         // for a thin cone seen from afar the quadratic's terms would otherwise cancel in f32.
@@ -83,16 +129,109 @@ impl Cone {
                     continue;
                 }
             }
-            return Some(LocalHit {
-                t,
-                u: 0.0,
-                v: z / self.height,
-            });
+            return Some(LocalHit::new(t, 0.0, z / self.height));
         }
         None
     }
 
+    /// The closed solid: the ray's range inside the slab between the end planes, clipped to where
+    /// it is inside the side; the ends of that one range are the hits. Entering through a cap or
+    /// the side is decided by which bound is later, so a ray across the rim between them cannot
+    /// fall between two separate tests.
+    fn intersect_closed(&self, ray: &Ray) -> Option<LocalHit> {
+        let w = self.axis;
+        // Solved from the point of the ray nearest the middle, as in the open case.
+        let middle = self.base + w * (0.5 * self.height);
+        let shift = (middle - ray.origin).dot(ray.direction);
+        let oc = ray.origin + ray.direction * shift - self.base;
+        let oz = oc.dot(w);
+        let dz = ray.direction.dot(w);
+        let (mut enter, mut enter_part, mut exit, mut exit_part);
+        if dz == 0.0 {
+            // Parallel to the caps: inside the slab everywhere or nowhere.
+            if !(0.0..=self.height).contains(&oz) {
+                return None;
+            }
+            (enter, enter_part, exit, exit_part) = (f32::NEG_INFINITY, SIDE, f32::INFINITY, SIDE);
+        } else {
+            let to_base = -oz / dz;
+            let to_apex = (self.height - oz) / dz;
+            (enter, enter_part, exit, exit_part) = if dz > 0.0 {
+                (to_base, BASE_CAP, to_apex, APEX_CAP)
+            } else {
+                (to_apex, APEX_CAP, to_base, BASE_CAP)
+            };
+        }
+        // Inside the (double) cone where Q(t) = |radial|^2 - r(z)^2 = a t^2 + b t + c <= 0.
+        let ox = oc - w * oz;
+        let dx = ray.direction - w * dz;
+        let r0 = self.base_radius + self.slope * oz;
+        let r1 = self.slope * dz;
+        let a = dx.dot(dx) - r1 * r1;
+        let b = 2.0 * (ox.dot(dx) - r0 * r1);
+        let c = ox.dot(ox) - r0 * r0;
+        // Same threshold as solve_quadratic: below it the far root lies far outside the slab.
+        let linear = a == 0.0 || a.abs() < 1e-12 * (b.abs() + c.abs()).max(f32::MIN_POSITIVE);
+        if linear {
+            if b == 0.0 {
+                if c > 0.0 {
+                    return None; // parallel to the wall, outside it
+                }
+            } else {
+                let root = -c / b;
+                if b > 0.0 && root < exit {
+                    (exit, exit_part) = (root, SIDE);
+                } else if b < 0.0 && root > enter {
+                    (enter, enter_part) = (root, SIDE);
+                }
+            }
+        } else if a > 0.0 {
+            // Inside between the roots.
+            let (t0, t1) = solve_quadratic(a, b, c)?;
+            if t0 > enter {
+                (enter, enter_part) = (t0, SIDE);
+            }
+            if t1 < exit {
+                (exit, exit_part) = (t1, SIDE);
+            }
+        } else if let Some((t0, t1)) = solve_quadratic(a, b, c) {
+            // Steeper than the wall: inside before t0 and after t1, one piece in each nappe. Only
+            // one nappe meets the slab (the other touches it at most at a pointed end), so keep
+            // the longer piece. Without real roots the line is inside everywhere.
+            let first = t0.min(exit) - enter;
+            let second = exit - t1.max(enter);
+            if first >= second {
+                if t0 < exit {
+                    (exit, exit_part) = (t0, SIDE);
+                }
+            } else if t1 > enter {
+                (enter, enter_part) = (t1, SIDE);
+            }
+        }
+        if !(enter <= exit) {
+            return None;
+        }
+        for (local, part) in [(enter, enter_part), (exit, exit_part)] {
+            let t = local + shift;
+            if t > ray.t_min && t < ray.t_max {
+                let v = if part == SIDE {
+                    ((oz + local * dz) / self.height).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                return Some(LocalHit::new(t, part, v));
+            }
+        }
+        None
+    }
+
+    /// Side: outward normal, u = 0.5 + angle / 2pi around the axis (angle from the first vector of
+    /// `orthonormal_basis(axis)`), v = z / h. Caps: normal -axis at the base, +axis at the apex end;
+    /// the same u, so textures meet at the rim, and v = distance from the axis / cap radius.
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
+        if self.capped && hit.u > 0.5 {
+            return self.cap_surface(ray, hit.t, hit.u > 1.5);
+        }
         let point = ray.at(hit.t);
         let local = point - self.base;
         let z = local.dot(self.axis);
@@ -110,6 +249,48 @@ impl Cone {
             shading_normal: normal,
             uv: Vec2::new(0.5 + angle / (2.0 * PI), hit.v),
         }
+    }
+
+    fn cap_surface(&self, ray: &Ray, t: f32, at_apex: bool) -> Surface {
+        let (center, radius, normal) = if at_apex {
+            (self.apex(), self.apex_radius, self.axis)
+        } else {
+            (self.base, self.base_radius, -self.axis)
+        };
+        let offset = ray.at(t) - center;
+        // Project onto the cap's disc, which rounding may have left by a hair.
+        let mut radial = offset - self.axis * offset.dot(self.axis);
+        let distance = radial.length();
+        if distance > radius {
+            radial *= radius / distance;
+        }
+        let (a, b) = orthonormal_basis(self.axis);
+        let angle = radial.dot(b).atan2(radial.dot(a));
+        let v = if radius > 0.0 {
+            (distance / radius).min(1.0)
+        } else {
+            0.0
+        };
+        Surface {
+            point: center + radial,
+            geometric_normal: normal,
+            shading_normal: normal,
+            uv: Vec2::new(0.5 + angle / (2.0 * PI), v),
+        }
+    }
+
+    /// Strictly inside the capped solid. An open cone bounds no solid and contains nothing.
+    pub fn contains(&self, point: Vec3) -> bool {
+        if !self.capped {
+            return false;
+        }
+        let local = point - self.base;
+        let z = local.dot(self.axis);
+        if !(z > 0.0 && z < self.height) {
+            return false;
+        }
+        let radius = self.base_radius + self.slope * z;
+        (local - self.axis * z).length_squared() < radius * radius
     }
 
     pub fn bounds(&self) -> Aabb {
@@ -281,5 +462,436 @@ mod tests {
             }
         }
         assert!(hits > 500, "{hits}");
+    }
+
+    fn capped_cylinder() -> Cone {
+        Cone::capped(Vec3::ZERO, 1.0, Vec3::new(0.0, 0.0, 2.0), 1.0).unwrap()
+    }
+
+    /// A tilted truncated cone with two caps of different radii.
+    fn tilted_frustum() -> Cone {
+        Cone::capped(
+            Vec3::new(0.5, -1.0, 0.0),
+            1.2,
+            Vec3::new(-0.5, 1.0, 2.0),
+            0.4,
+        )
+        .unwrap()
+    }
+
+    /// Inside test written from the definition, independent of the intersection code.
+    fn inside_solid(c: &Cone, q: Vec3) -> bool {
+        let z = (q - c.base).dot(c.axis);
+        let radial = (q - c.base - c.axis * z).length();
+        z > 0.0
+            && z < c.height
+            && radial < c.base_radius + (c.apex_radius - c.base_radius) * z / c.height
+    }
+
+    /// First change of inside/outside along the ray after t_min, by marching and bisection.
+    fn first_crossing(
+        inside: impl Fn(Vec3) -> bool,
+        ray: &Ray,
+        t_end: f32,
+        step: f32,
+    ) -> Option<f32> {
+        let start = inside(ray.at(ray.t_min));
+        let mut previous = ray.t_min;
+        let mut t = ray.t_min + step;
+        while t < t_end {
+            if inside(ray.at(t)) != start {
+                let (mut lo, mut hi) = (previous, t);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if inside(ray.at(mid)) == start {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return Some(0.5 * (lo + hi));
+            }
+            previous = t;
+            t += step;
+        }
+        None
+    }
+
+    #[test]
+    fn capped_rejects_negative_and_non_finite_input() {
+        let top = Vec3::Z;
+        assert!(Cone::capped(Vec3::ZERO, 1.0, top, 1.0).is_some_and(|c| c.is_capped()));
+        assert!(Cone::capped(Vec3::ZERO, 1.0, top, 0.0).is_some(), "pointed");
+        assert!(
+            Cone::capped(Vec3::ZERO, -1.0, top, -1.0).is_none(),
+            "NFF inside-only sign"
+        );
+        assert!(Cone::capped(Vec3::ZERO, 1.0, top, -0.5).is_none());
+        assert!(
+            Cone::capped(Vec3::ZERO, 0.0, top, 0.0).is_none(),
+            "no radius"
+        );
+        assert!(
+            Cone::capped(Vec3::ZERO, 1.0, Vec3::ZERO, 1.0).is_none(),
+            "no height"
+        );
+        assert!(Cone::capped(Vec3::ZERO, f32::NAN, top, 1.0).is_none());
+        assert!(Cone::capped(Vec3::ZERO, 1.0, top, f32::INFINITY).is_none());
+        assert!(Cone::capped(Vec3::splat(f32::NAN), 1.0, top, 1.0).is_none());
+        // NFF cones stay open.
+        assert!(!Cone::new(Vec3::ZERO, 1.0, top, 1.0).unwrap().is_capped());
+    }
+
+    #[test]
+    fn capped_cylinder_caps_have_axis_normals_and_polar_uv() {
+        let c = capped_cylinder();
+        // orthonormal_basis(Z) is (X, Y), so the angle of (x, y) is atan2(y, x).
+        // Up into the base cap z = 0 from z = -5, 0.5 off the axis at angle 0: u = 0.5, v = 0.5.
+        let ray = Ray::new(Vec3::new(0.5, 0.0, -5.0), Vec3::Z);
+        let hit = c.intersect(&ray).unwrap();
+        assert!((hit.t - 5.0).abs() < 1e-5, "{}", hit.t);
+        let s = c.surface(&ray, &hit);
+        assert_eq!(s.geometric_normal, -Vec3::Z);
+        assert_eq!(s.shading_normal, -Vec3::Z);
+        assert!((s.point - Vec3::new(0.5, 0.0, 0.0)).length() < 1e-6);
+        assert!((s.uv - Vec2::new(0.5, 0.5)).length() < 1e-6, "{}", s.uv);
+        // Down onto the apex cap z = 2 from z = 7, at angle pi/2: u = 0.75, v = 0.5.
+        let ray = Ray::new(Vec3::new(0.0, 0.5, 7.0), -Vec3::Z);
+        let hit = c.intersect(&ray).unwrap();
+        assert!((hit.t - 5.0).abs() < 1e-5, "{}", hit.t);
+        let s = c.surface(&ray, &hit);
+        assert_eq!(s.geometric_normal, Vec3::Z);
+        assert!((s.uv - Vec2::new(0.75, 0.5)).length() < 1e-6, "{}", s.uv);
+        // Down the axis: the open cylinder lets it through, the capped one stops it at z = 2.
+        let ray = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
+        assert!((c.intersect(&ray).unwrap().t - 3.0).abs() < 1e-5);
+        // The side is unchanged: x = -1 from x = -5, v = z / h = 0.5.
+        let ray = Ray::new(Vec3::new(-5.0, 0.0, 1.0), Vec3::X);
+        let hit = c.intersect(&ray).unwrap();
+        assert!((hit.t - 4.0).abs() < 1e-5);
+        let s = c.surface(&ray, &hit);
+        assert!((s.geometric_normal + Vec3::X).length() < 1e-6);
+        assert!((hit.v - 0.5).abs() < 1e-6 && (s.uv.y - 0.5).abs() < 1e-6);
+        // Beside it, and parallel to the axis outside the wall: misses.
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(-5.0, 0.0, 2.5), Vec3::X))
+            .is_none());
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(1.5, 0.0, -5.0), Vec3::Z))
+            .is_none());
+        // t range: the base cap is at t = 5, the apex cap at t = 7.
+        let o = Vec3::new(0.5, 0.0, -5.0);
+        assert!(c
+            .intersect(&Ray::with_range(o, Vec3::Z, 0.0, 4.9))
+            .is_none());
+        let late = c
+            .intersect(&Ray::with_range(o, Vec3::Z, 5.1, 10.0))
+            .unwrap();
+        assert!((late.t - 7.0).abs() < 1e-5);
+        assert!(c
+            .intersect(&Ray::with_range(o, Vec3::Z, 7.1, 10.0))
+            .is_none());
+    }
+
+    #[test]
+    fn cap_and_side_share_u_at_the_rim() {
+        let c = tilted_frustum();
+        let (a, b) = orthonormal_basis(c.axis);
+        for i in 0..16 {
+            let angle = i as f32 * 0.39 - 3.0;
+            let around = a * angle.cos() + b * angle.sin();
+            // Just inside the base rim, seen along the axis, and just above it, seen from the side.
+            let on_cap = c.base + around * (0.98 * c.base_radius);
+            let cap_ray = Ray::new(on_cap - c.axis * 3.0, c.axis);
+            let on_side = c.base + c.axis * 0.01 + around * (c.base_radius + 0.01 * c.slope);
+            let side_ray = Ray::new(on_side + around * 3.0, -around);
+            let cap = c.surface(&cap_ray, &c.intersect(&cap_ray).unwrap());
+            let side = c.surface(&side_ray, &c.intersect(&side_ray).unwrap());
+            assert_eq!(cap.geometric_normal, -c.axis);
+            assert!((cap.uv.y - 0.98).abs() < 1e-4, "{}", cap.uv);
+            let du = (cap.uv.x - side.uv.x).abs();
+            assert!(du.min(1.0 - du) < 1e-4, "{i}: {} vs {}", cap.uv, side.uv);
+        }
+    }
+
+    #[test]
+    fn capped_rays_from_inside_reach_caps_and_wall() {
+        let c = capped_cylinder();
+        let center = Vec3::new(0.0, 0.0, 1.0);
+        for (direction, normal) in [(Vec3::Z, Vec3::Z), (-Vec3::Z, -Vec3::Z), (Vec3::Y, Vec3::Y)] {
+            let ray = Ray::new(center, direction);
+            let hit = c.intersect(&ray).unwrap();
+            assert!((hit.t - 1.0).abs() < 1e-5, "{direction}: {}", hit.t);
+            let s = c.surface(&ray, &hit);
+            assert!((s.geometric_normal - normal).length() < 1e-6, "{direction}");
+        }
+        // Starting on the base cap: going in reaches the apex cap 2 away; going out, nothing.
+        let on_cap = Vec3::new(0.3, 0.2, 0.0);
+        assert!((c.intersect(&Ray::new(on_cap, Vec3::Z)).unwrap().t - 2.0).abs() < 1e-5);
+        assert!(c.intersect(&Ray::new(on_cap, -Vec3::Z)).is_none());
+    }
+
+    #[test]
+    fn pointed_cones_have_one_cap() {
+        // Radius 1 at z = 0 to a point at z = 1: the wall is at 45 degrees.
+        let c = Cone::capped(Vec3::ZERO, 1.0, Vec3::Z, 0.0).unwrap();
+        let down = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
+        assert!(
+            (c.intersect(&down).unwrap().t - 4.0).abs() < 1e-4,
+            "the tip"
+        );
+        let up = Ray::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z);
+        let hit = c.intersect(&up).unwrap();
+        assert!((hit.t - 5.0).abs() < 1e-5);
+        assert_eq!(c.surface(&up, &hit).geometric_normal, -Vec3::Z);
+        // Steeper than the wall, 0.2 off the axis: in through the cap at t = 5, out through the
+        // wall where 1 - z = 0.2, z = 0.8, t = 5.8.
+        let steep = Ray::with_range(Vec3::new(0.2, 0.0, -5.0), Vec3::Z, 5.1, 100.0);
+        let hit = c.intersect(&steep).unwrap();
+        assert!((hit.t - 5.8).abs() < 1e-5, "{}", hit.t);
+        let s = c.surface(&steep, &hit);
+        let wall = Vec3::new(1.0, 0.0, 1.0).normalize();
+        assert!(
+            (s.geometric_normal - wall).length() < 1e-5,
+            "{}",
+            s.geometric_normal
+        );
+        // The other nappe (z > 1) is not part of the solid.
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(0.0, 0.0, 1.5), Vec3::Z))
+            .is_none());
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(-5.0, 0.0, 1.5), Vec3::X))
+            .is_none());
+        // Pointed at the base instead: only the apex end has a cap.
+        let c = Cone::capped(Vec3::ZERO, 0.0, Vec3::Z, 1.0).unwrap();
+        let down = Ray::new(Vec3::new(0.3, 0.0, 5.0), -Vec3::Z);
+        let hit = c.intersect(&down).unwrap();
+        assert!((hit.t - 4.0).abs() < 1e-5);
+        assert_eq!(c.surface(&down, &hit).geometric_normal, Vec3::Z);
+        let up = Ray::new(Vec3::new(0.0, 0.0, -5.0), Vec3::Z);
+        assert!((c.intersect(&up).unwrap().t - 5.0).abs() < 1e-4, "the tip");
+    }
+
+    #[test]
+    fn ray_parallel_to_a_generator_crosses_the_wall_once() {
+        // Radius 1 at z = 0 to a point at z = 1. Direction (-1, 0, 1) / sqrt 2 runs parallel to
+        // the wall x + z = 1, so the quadratic term vanishes. The line x + z = 0.5 from (1.5, 0, -1)
+        // enters the base cap at x = 0.5 (t = sqrt 2) and leaves through the opposite wall
+        // x - z = -1 at z = 0.75 (t = 1.75 sqrt 2).
+        let c = Cone::capped(Vec3::ZERO, 1.0, Vec3::Z, 0.0).unwrap();
+        let direction = Vec3::new(-1.0, 0.0, 1.0).normalize();
+        let origin = Vec3::new(1.5, 0.0, -1.0);
+        let ray = Ray::new(origin, direction);
+        let hit = c.intersect(&ray).unwrap();
+        assert!((hit.t - 2f32.sqrt()).abs() < 1e-5, "{}", hit.t);
+        assert_eq!(c.surface(&ray, &hit).geometric_normal, -Vec3::Z);
+        let ray = Ray::with_range(origin, direction, 2.0, 10.0);
+        let hit = c.intersect(&ray).unwrap();
+        assert!((hit.t - 1.75 * 2f32.sqrt()).abs() < 1e-5, "{}", hit.t);
+        let wall = c.surface(&ray, &hit).geometric_normal;
+        assert!(
+            (wall - Vec3::new(-1.0, 0.0, 1.0).normalize()).length() < 1e-5,
+            "{wall}"
+        );
+        // The parallel line x + z = 1.5 stays outside the wall.
+        assert!(c
+            .intersect(&Ray::new(Vec3::new(2.5, 0.0, -1.0), direction))
+            .is_none());
+    }
+
+    #[test]
+    fn steep_rays_through_the_tip_are_hit_there() {
+        // Lines through the apex steeper than the wall lie inside the double cone everywhere; in
+        // rounding the quadratic may then have no real roots, and the whole slab range counts.
+        // The tip is a double root, found only to about sqrt(epsilon) of the size.
+        let c = Cone::capped(
+            Vec3::new(0.3, -0.2, 0.1),
+            1.0,
+            Vec3::new(0.5, 0.4, 1.9),
+            0.0,
+        )
+        .unwrap();
+        let tip = c.apex();
+        let (a, b) = orthonormal_basis(c.axis);
+        let mut rng = Rng::new(31, 0);
+        for i in 0..400 {
+            // Within half the cone's opening angle of the axis.
+            let angle = rng.next_f32() * 2.0 * PI;
+            let tilt = rng.next_f32() * 0.5 * (c.base_radius / c.height);
+            let inward = (-c.axis + (a * angle.cos() + b * angle.sin()) * tilt).normalize();
+            let distance = 0.5 + 3.0 * rng.next_f32();
+            let ray = Ray::new(tip - inward * distance, inward);
+            let hit = c.intersect(&ray);
+            let t = hit.map(|h| h.t);
+            assert!(
+                t.is_some_and(|t| (t - distance).abs() < 1e-3),
+                "{i}: {t:?} vs {distance}"
+            );
+            let ray = Ray::new(tip + inward * 0.5, -inward);
+            let t = c.intersect(&ray).map(|h| h.t);
+            assert!(
+                t.is_some_and(|t| (t - 0.5).abs() < 1e-3),
+                "{i} from inside: {t:?}"
+            );
+        }
+    }
+
+    /// A random point on one of the two rims, that cap's outward normal and the side's there.
+    fn random_rim_point(rng: &mut Rng, c: &Cone) -> (Vec3, Vec3, Vec3, f32) {
+        let (a, b) = orthonormal_basis(c.axis);
+        let angle = rng.next_f32() * 2.0 * PI;
+        let around = a * angle.cos() + b * angle.sin();
+        let side_normal = (around - c.axis * c.slope).normalize();
+        if rng.next_f32() < 0.5 {
+            (
+                c.base + around * c.base_radius,
+                -c.axis,
+                side_normal,
+                BASE_CAP,
+            )
+        } else {
+            (
+                c.apex() + around * c.apex_radius,
+                c.axis,
+                side_normal,
+                APEX_CAP,
+            )
+        }
+    }
+
+    #[test]
+    fn rays_across_the_rim_do_not_slip_through() {
+        for c in [tilted_frustum(), capped_cylinder()] {
+            let mut rng = Rng::new(23, 0);
+            for i in 0..4000 {
+                let (target, cap_normal, side_normal, cap) = random_rim_point(&mut rng, &c);
+                let from_outside = i % 2 == 0;
+                let ray = if from_outside {
+                    // Entering through both the cap's plane and the wall there.
+                    let direction = loop {
+                        let d = random_unit(&mut rng);
+                        if d.dot(cap_normal) < -0.05 && d.dot(side_normal) < -0.05 {
+                            break d;
+                        }
+                    };
+                    Ray::new(target - direction * (0.5 + 5.0 * rng.next_f32()), direction)
+                } else {
+                    let bounds = c.bounds();
+                    let origin = loop {
+                        let p = random_in_box(&mut rng, bounds.min, bounds.max);
+                        if c.contains(p) {
+                            break p;
+                        }
+                    };
+                    Ray::new(origin, (target - origin).normalize())
+                };
+                let Some(hit) = c.intersect(&ray) else {
+                    panic!("ray {i} at the rim point {target} slipped through ({ray:?})");
+                };
+                let s = c.surface(&ray, &hit);
+                assert!(
+                    (s.point - target).length() < 1e-4,
+                    "{i}: {} vs {target}",
+                    s.point
+                );
+                assert!(hit.u == SIDE || hit.u == cap, "{i}: part {}", hit.u);
+                assert_eq!(
+                    s.geometric_normal.dot(ray.direction) < 0.0,
+                    from_outside,
+                    "{i}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn contains_is_strict_and_open_cones_contain_nothing() {
+        let c = capped_cylinder();
+        assert!(c.contains(Vec3::new(0.0, 0.0, 1.0)));
+        assert!(c.contains(Vec3::new(0.99, 0.0, 1.99)));
+        assert!(!c.contains(Vec3::new(0.0, 0.0, 2.0)), "on the apex cap");
+        assert!(!c.contains(Vec3::new(0.0, 0.0, -0.01)), "below the base");
+        assert!(!c.contains(Vec3::new(0.0, 1.01, 1.0)), "beside the wall");
+        assert!(!c.contains(Vec3::new(1.0, 0.0, 1.0)), "on the wall");
+        let pointed = Cone::capped(Vec3::ZERO, 1.0, Vec3::Z, 0.0).unwrap();
+        assert!(pointed.contains(Vec3::new(0.4, 0.0, 0.5)));
+        assert!(
+            !pointed.contains(Vec3::new(0.6, 0.0, 0.5)),
+            "radius 0.5 at z = 0.5"
+        );
+        let open = Cone::new(Vec3::ZERO, 1.0, Vec3::new(0.0, 0.0, 2.0), 1.0).unwrap();
+        assert!(!open.contains(Vec3::new(0.0, 0.0, 1.0)));
+    }
+
+    #[test]
+    fn capped_random_rays_agree_with_marching_and_hit_on_the_surface() {
+        let c = tilted_frustum();
+        let bounds = c.bounds();
+        let mut rng = Rng::new(9, 3);
+        let (mut hits, mut cap_hits, mut slivers) = (0, 0, 0);
+        let rays = 3000;
+        for i in 0..rays {
+            let origin = random_in_box(&mut rng, Vec3::splat(-5.0), Vec3::splat(5.0));
+            let target = random_in_box(&mut rng, bounds.min - 0.3, bounds.max + 0.3);
+            let ray = Ray::new(origin, (target - origin).normalize());
+            let oracle = first_crossing(|q| inside_solid(&c, q), &ray, 25.0, 1e-2);
+            let Some(hit) = c.intersect(&ray) else {
+                assert!(
+                    oracle.is_none(),
+                    "{i}: missed, but the oracle crossed at {oracle:?}"
+                );
+                continue;
+            };
+            hits += 1;
+            let s = c.surface(&ray, &hit);
+            let p = ray.at(hit.t);
+            let z = (p - c.base).dot(c.axis);
+            let radial = p - c.base - c.axis * z;
+            let radius = c.base_radius + (c.apex_radius - c.base_radius) * z / c.height;
+            let tolerance = 1e-4 * (1.0 + hit.t);
+            assert!((s.geometric_normal.length() - 1.0).abs() < 1e-5);
+            if hit.u == SIDE {
+                // On the wall, and the normal is along the gradient of |radial|^2 - r(z)^2.
+                assert!((radial.length() - radius).abs() < tolerance, "{i}");
+                assert!(z > -tolerance && z < c.height + tolerance, "{i}: z = {z}");
+                let gradient = (radial - c.axis * (radius * c.slope)).normalize();
+                assert!((s.geometric_normal - gradient).length() < 1e-3, "{i}");
+            } else {
+                cap_hits += 1;
+                let (plane, normal) = if hit.u == BASE_CAP {
+                    (0.0, -c.axis)
+                } else {
+                    (c.height, c.axis)
+                };
+                assert!((z - plane).abs() < tolerance, "{i}: z = {z} off the cap");
+                assert!(radial.length() < radius + tolerance, "{i}: beyond the rim");
+                assert_eq!(s.geometric_normal, normal);
+                assert!((0.0..=1.0).contains(&s.uv.y));
+            }
+            assert!((s.point - p).length() < tolerance);
+            assert!((0.0..=1.0).contains(&s.uv.x), "{i}: {}", s.uv);
+            let entering = s.geometric_normal.dot(ray.direction) < 0.0;
+            assert_eq!(entering, !inside_solid(&c, origin), "{i}");
+            match oracle {
+                Some(t) if (hit.t - t).abs() < 1e-3 => {}
+                // The oracle can step over a chord shorter than its step, never the reverse.
+                Some(t) if hit.t < t => slivers += 1,
+                None => slivers += 1,
+                Some(t) => panic!("{i}: hit at {} but the oracle crossed at {t}", hit.t),
+            }
+        }
+        assert!(hits > rays / 4 && cap_hits > hits / 10, "{hits} {cap_hits}");
+        assert!(slivers * 100 < hits, "{slivers} of {hits}");
+    }
+
+    #[test]
+    fn stays_small() {
+        // The Shape enum must stay at most 56 bytes.
+        assert!(
+            std::mem::size_of::<Cone>() <= 48,
+            "{}",
+            std::mem::size_of::<Cone>()
+        );
     }
 }

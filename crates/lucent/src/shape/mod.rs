@@ -5,20 +5,40 @@
 //! cheap part (t and local coordinates only); [`Shape::surface`] computes normals and uv for the one
 //! hit that is kept. Shapes form a closed enum dispatched with `match`, stored contiguously.
 
+mod clipped;
 mod cone;
+mod cuboid;
+mod disc;
+mod group;
+mod infinite;
+mod mesh;
 mod plane;
 mod polygon;
+mod polynomial;
+mod quadric;
 mod sphere;
+mod torus;
+mod transformed;
 mod triangle;
 
+pub use clipped::{ClipRegion, Clipped};
 pub use cone::Cone;
+pub use cuboid::Cuboid;
+pub use disc::Disc;
+pub use group::Group;
+pub use infinite::{InfiniteCone, InfiniteCylinder};
+pub use mesh::{MeshError, TriangleMesh};
 pub use plane::Plane;
-pub use polygon::Polygon;
+pub use polygon::{polygon_shapes, Polygon};
+pub use quadric::Quadric;
 pub use sphere::Sphere;
-pub use triangle::Triangle;
+pub use torus::Torus;
+pub use transformed::Transformed;
+pub use triangle::{RayShear, Triangle, TriangleAttributes};
 
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3};
+use std::sync::Arc;
 
 /// The cheap result of an intersection: distance and the shape's local coordinates (barycentrics
 /// for triangles), enough to compute the surface later.
@@ -27,12 +47,24 @@ pub struct LocalHit {
     pub t: f32,
     pub u: f32,
     pub v: f32,
+    /// Which part of a compound shape was hit (the primitive inside an instance); 0 otherwise.
+    pub part: u32,
 }
 
 impl LocalHit {
     #[inline(always)]
     pub fn at(t: f32) -> Self {
-        LocalHit { t, u: 0.0, v: 0.0 }
+        LocalHit {
+            t,
+            u: 0.0,
+            v: 0.0,
+            part: 0,
+        }
+    }
+
+    #[inline(always)]
+    pub fn new(t: f32, u: f32, v: f32) -> Self {
+        LocalHit { t, u, v, part: 0 }
     }
 }
 
@@ -55,6 +87,16 @@ pub enum Shape {
     Triangle(Triangle),
     Polygon(Box<Polygon>),
     Cone(Cone),
+    Cuboid(Cuboid),
+    Disc(Disc),
+    Torus(Box<Torus>),
+    Quadric(Box<Quadric>),
+    InfiniteCylinder(InfiniteCylinder),
+    InfiniteCone(InfiniteCone),
+    Transformed(Box<Transformed>),
+    Clipped(Box<Clipped>),
+    /// A definition's shapes with their own BVH, shared by all its instances.
+    Group(Arc<Group>),
 }
 
 impl Shape {
@@ -66,6 +108,15 @@ impl Shape {
             Shape::Triangle(s) => s.intersect(ray),
             Shape::Polygon(s) => s.intersect(ray),
             Shape::Cone(s) => s.intersect(ray),
+            Shape::Cuboid(s) => s.intersect(ray),
+            Shape::Disc(s) => s.intersect(ray),
+            Shape::Torus(s) => s.intersect(ray),
+            Shape::Quadric(s) => s.intersect(ray),
+            Shape::InfiniteCylinder(s) => s.intersect(ray),
+            Shape::InfiniteCone(s) => s.intersect(ray),
+            Shape::Transformed(s) => s.intersect(ray),
+            Shape::Clipped(s) => s.intersect(ray),
+            Shape::Group(s) => s.intersect(ray),
         }
     }
 
@@ -74,6 +125,15 @@ impl Shape {
     pub fn occluded(&self, ray: &Ray) -> bool {
         match self {
             Shape::Sphere(s) => s.occluded(ray),
+            Shape::Cone(s) => s.occluded(ray),
+            Shape::Cuboid(s) => s.occluded(ray),
+            Shape::Disc(s) => s.occluded(ray),
+            Shape::Torus(s) => s.occluded(ray),
+            Shape::Quadric(s) => s.occluded(ray),
+            Shape::InfiniteCylinder(s) => s.occluded(ray),
+            Shape::InfiniteCone(s) => s.occluded(ray),
+            Shape::Transformed(s) => s.occluded(ray),
+            Shape::Group(s) => s.occluded(ray),
             _ => self.intersect(ray).is_some(),
         }
     }
@@ -85,6 +145,15 @@ impl Shape {
             Shape::Triangle(s) => s.surface(ray, hit),
             Shape::Polygon(s) => s.surface(ray, hit),
             Shape::Cone(s) => s.surface(ray, hit),
+            Shape::Cuboid(s) => s.surface(ray, hit),
+            Shape::Disc(s) => s.surface(ray, hit),
+            Shape::Torus(s) => s.surface(ray, hit),
+            Shape::Quadric(s) => s.surface(ray, hit),
+            Shape::InfiniteCylinder(s) => s.surface(ray, hit),
+            Shape::InfiniteCone(s) => s.surface(ray, hit),
+            Shape::Transformed(s) => s.surface(ray, hit),
+            Shape::Clipped(s) => s.surface(ray, hit),
+            Shape::Group(s) => s.surface(ray, hit),
         }
     }
 
@@ -98,11 +167,43 @@ impl Shape {
             Shape::Triangle(s) => s.bounds(),
             Shape::Polygon(s) => s.bounds(),
             Shape::Cone(s) => s.bounds(),
+            Shape::Cuboid(s) => s.bounds(),
+            Shape::Disc(s) => s.bounds(),
+            Shape::Torus(s) => s.bounds(),
+            Shape::Quadric(s) => s.bounds(),
+            Shape::InfiniteCylinder(s) => s.bounds(),
+            Shape::InfiniteCone(s) => s.bounds(),
+            Shape::Transformed(s) => s.bounds(),
+            Shape::Clipped(s) => s.bounds(),
+            Shape::Group(s) => s.bounds(),
         }
     }
 
+    /// Finite bounds: the shape can go into a BVH.
     pub fn is_bounded(&self) -> bool {
-        !matches!(self, Shape::Plane(_))
+        match self {
+            Shape::Plane(_) => false,
+            Shape::Sphere(_)
+            | Shape::Triangle(_)
+            | Shape::Polygon(_)
+            | Shape::Cone(_)
+            | Shape::Cuboid(_)
+            | Shape::Disc(_)
+            | Shape::Torus(_) => true,
+            Shape::Quadric(_) | Shape::InfiniteCylinder(_) | Shape::InfiniteCone(_) => false,
+            _ => self.bounds().is_finite(),
+        }
+    }
+
+    /// The material of part `part` of a compound shape (a shape inside an instance), if the part
+    /// has its own; None takes the material of the shape itself.
+    pub fn part_material(&self, part: u32) -> Option<u32> {
+        match self {
+            Shape::Group(g) => g.materials.get(part as usize).copied().flatten(),
+            Shape::Transformed(t) => t.shape.part_material(part),
+            Shape::Clipped(c) => c.shape.part_material(part),
+            _ => None,
+        }
     }
 
     pub fn kind(&self) -> &'static str {
@@ -112,6 +213,15 @@ impl Shape {
             Shape::Triangle(_) => "triangle",
             Shape::Polygon(_) => "polygon",
             Shape::Cone(_) => "cone",
+            Shape::Cuboid(_) => "box",
+            Shape::Disc(_) => "disc",
+            Shape::Torus(_) => "torus",
+            Shape::Quadric(_) => "quadric",
+            Shape::InfiniteCylinder(_) => "infinite cylinder",
+            Shape::InfiniteCone(_) => "infinite cone",
+            Shape::Transformed(s) => s.shape.kind(),
+            Shape::Clipped(s) => s.shape.kind(),
+            Shape::Group(_) => "instance",
         }
     }
 }
@@ -181,6 +291,6 @@ mod size_tests {
             "{}",
             std::mem::size_of::<super::Shape>()
         );
-        assert_eq!(std::mem::size_of::<crate::accel::Hit>(), 16);
+        assert_eq!(std::mem::size_of::<crate::accel::Hit>(), 20);
     }
 }

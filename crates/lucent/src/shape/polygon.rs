@@ -222,6 +222,40 @@ impl Polygon {
     }
 }
 
+/// The shapes for a polygon as NFF and the native format both define it: three vertices make a
+/// triangle; with vertex normals (a patch) more than three make a fan of smooth triangles;
+/// otherwise a polygon. Empty when it has no area.
+pub fn polygon_shapes(vertices: Vec<Vec3>, normals: Vec<Vec3>) -> Vec<super::Shape> {
+    use super::{Shape, Triangle};
+    if vertices.len() == 3 {
+        return Triangle::new(vertices[0], vertices[1], vertices[2])
+            .map(|t| {
+                if normals.len() == 3 {
+                    t.with_normals([normals[0], normals[1], normals[2]])
+                } else {
+                    t
+                }
+            })
+            .map(Shape::Triangle)
+            .into_iter()
+            .collect();
+    }
+    if !normals.is_empty() {
+        // A patch with more than three vertices: a fan of smooth triangles (the SPD has none).
+        return (1..vertices.len().saturating_sub(1))
+            .filter_map(|i| {
+                Triangle::new(vertices[0], vertices[i], vertices[i + 1]).map(|t| {
+                    Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]]))
+                })
+            })
+            .collect();
+    }
+    Polygon::new(vertices)
+        .map(|p| Shape::Polygon(Box::new(p)))
+        .into_iter()
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,77 +1,201 @@
-//! Triangle, optionally with vertex normals interpolated for smooth shading (NFF `pp`).
+//! Triangle with vertices p0, p1, p2: the points p0 + u (p1 - p0) + v (p2 - p0) with u, v >= 0 and
+//! u + v <= 1, where u and v are the barycentric weights of vertices 1 and 2. Optional per-vertex
+//! normals (interpolated for smooth shading) and texture coordinates.
+//!
+//! Scene syntax: NFF `p 3` (flat) and `pp 3` (with vertex normals); the triangles of a `mesh:`
+//! (see [`super::mesh`]).
+//!
+//! Intersection is the watertight test of Woop, Benthin and Wald ("Watertight Ray/Triangle
+//! Intersection", JCGT 2(1), 2013). The vertices are moved to the ray's origin, then sheared and
+//! scaled so that the ray becomes the +z axis ([`RayShear`]); the ray meets the triangle when the
+//! 2-D origin lies inside the projected triangle, which the signs of three 2-D edge functions
+//! decide. Each edge function depends only on its edge's two projected vertices, and a neighbour
+//! sharing the edge (bitwise equal vertices) computes exactly its negation. A nonzero f32 edge
+//! function has the sign of the exact one (rounding is monotonic); one that rounds to 0 is
+//! recomputed in f64, where products of f32 values are exact. So every sign is exact for the
+//! projected vertices, which neighbours share: of the triangles around an edge or a vertex that
+//! a ray passes through, at least one accepts it, and no ray slips through a closed mesh.
 
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A, Vec3Swizzles};
 
 #[derive(Clone, Debug)]
 pub struct Triangle {
+    /// The vertices themselves, not edge vectors: watertightness needs the bitwise-equal shared
+    /// vertices of a mesh, which v0 + (v1 - v0) need not reproduce.
     pub v0: Vec3,
-    pub edge1: Vec3,
-    pub edge2: Vec3,
-    /// Vertex normals, boxed: only the kept hit reads them, so they stay out of the hot data.
-    pub normals: Option<Box<[Vec3; 3]>>,
+    pub v1: Vec3,
+    pub v2: Vec3,
+    /// Boxed: only the kept hit reads them, so they stay out of the hot data.
+    pub attributes: Option<Box<TriangleAttributes>>,
+}
+
+/// Optional per-vertex data of a [`Triangle`], in vertex order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriangleAttributes {
+    /// Unit vertex normals for smooth shading.
+    pub normals: Option<[Vec3; 3]>,
+    /// Texture coordinates.
+    pub uvs: Option<[Vec2; 3]>,
+}
+
+/// The per-ray part of the watertight test, the same for every triangle: the axis permutation
+/// that makes the direction's largest component z (x and y swapped when that component is
+/// negative, so that the winding is kept) and the shear that maps the direction to +z.
+/// [`Triangle::intersect`] builds it for each test; a caller testing many triangles against one ray
+/// can build it once and call [`Triangle::intersect_sheared`].
+#[derive(Clone, Copy, Debug)]
+pub struct RayShear {
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    /// d[kx] / d[kz], d[ky] / d[kz] and 1 / d[kz].
+    shear_x: f32,
+    shear_y: f32,
+    scale_z: f32,
+}
+
+impl RayShear {
+    #[inline(always)]
+    pub fn new(direction: Vec3) -> Self {
+        let a = direction.abs();
+        let x_largest = a.x >= a.y && a.x >= a.z;
+        let kz = if x_largest {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let kx = if kz == 2 { 0 } else { kz + 1 };
+        let ky = if kx == 2 { 0 } else { kx + 1 };
+        let d = direction.to_array();
+        let (kx, ky) = if d[kz] < 0.0 { (ky, kx) } else { (kx, ky) };
+        let scale_z = 1.0 / d[kz];
+        RayShear {
+            kx,
+            ky,
+            kz,
+            shear_x: d[kx] * scale_z,
+            shear_y: d[ky] * scale_z,
+            scale_z,
+        }
+    }
 }
 
 impl Triangle {
-    /// None when the triangle has no area.
+    /// None when the triangle has no area or a vertex is not finite.
     pub fn new(v0: Vec3, v1: Vec3, v2: Vec3) -> Option<Self> {
-        let edge1 = v1 - v0;
-        let edge2 = v2 - v0;
-        let n = edge1.cross(edge2);
+        let n = (v1 - v0).cross(v2 - v0);
         if !(n.length_squared() > 0.0) || !n.is_finite() {
             return None;
         }
         Some(Triangle {
             v0,
-            edge1,
-            edge2,
-            normals: None,
+            v1,
+            v2,
+            attributes: None,
         })
     }
 
+    /// Adds vertex normals for smooth shading; a zero or non-finite one falls back to the face
+    /// normal.
     pub fn with_normals(mut self, normals: [Vec3; 3]) -> Self {
-        let geometric = self.edge1.cross(self.edge2);
-        // A zero vertex normal falls back to the face normal.
-        let fixed = normals.map(|n| n.try_normalize().unwrap_or(geometric.normalize()));
-        self.normals = Some(Box::new(fixed));
+        let face = self.face_normal();
+        let fixed = normals.map(|n| n.try_normalize().unwrap_or(face));
+        self.attributes.get_or_insert_with(Default::default).normals = Some(fixed);
         self
     }
 
-    pub fn vertices(&self) -> [Vec3; 3] {
-        [self.v0, self.v0 + self.edge1, self.v0 + self.edge2]
+    /// Adds per-vertex texture coordinates; ignored (the triangle keeps its barycentric uv) when
+    /// one is not finite.
+    pub fn with_uvs(mut self, uvs: [Vec2; 3]) -> Self {
+        if uvs.iter().all(|uv| uv.is_finite()) {
+            self.attributes.get_or_insert_with(Default::default).uvs = Some(uvs);
+        }
+        self
     }
 
-    /// Möller-Trumbore; u, v are the barycentric weights of vertices 1 and 2.
+    pub fn normals(&self) -> Option<&[Vec3; 3]> {
+        self.attributes.as_ref()?.normals.as_ref()
+    }
+
+    pub fn uvs(&self) -> Option<&[Vec2; 3]> {
+        self.attributes.as_ref()?.uvs.as_ref()
+    }
+
+    pub fn vertices(&self) -> [Vec3; 3] {
+        [self.v0, self.v1, self.v2]
+    }
+
+    /// Unit normal, (p1 - p0) x (p2 - p0) normalised: counter-clockwise vertices face the viewer.
+    pub fn face_normal(&self) -> Vec3 {
+        (self.v1 - self.v0).cross(self.v2 - self.v0).normalize()
+    }
+
+    /// The nearest hit in the ray's range, from either side; u, v are the barycentric weights of
+    /// vertices 1 and 2.
     #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
-        let p = ray.direction.cross(self.edge2);
-        let determinant = self.edge1.dot(p);
+        self.intersect_sheared(ray, &RayShear::new(ray.direction))
+    }
+
+    /// [`Self::intersect`] with the ray's shear computed once by the caller, as
+    /// `RayShear::new(ray.direction)`.
+    #[inline(always)]
+    pub fn intersect_sheared(&self, ray: &Ray, shear: &RayShear) -> Option<LocalHit> {
+        // One SIMD lane per vertex: the vertices' x, y and z coordinates relative to the origin.
+        let o = ray.origin;
+        let xs = Vec3A::new(self.v0.x, self.v1.x, self.v2.x) - Vec3A::splat(o.x);
+        let ys = Vec3A::new(self.v0.y, self.v1.y, self.v2.y) - Vec3A::splat(o.y);
+        let zs = Vec3A::new(self.v0.z, self.v1.z, self.v2.z) - Vec3A::splat(o.z);
+        let columns = [xs, ys, zs];
+        // Sheared into ray space (the ray is the z axis): lane i holds vertex i's (x, y, z).
+        let z = columns[shear.kz];
+        let x = columns[shear.kx] - shear.shear_x * z;
+        let y = columns[shear.ky] - shear.shear_y * z;
+        // Edge functions, lane i opposite vertex i (its barycentric weight, scaled):
+        // (cx by - cy bx, ax cy - ay cx, bx ay - by ax) for vertices a, b, c.
+        let mut edges = x.zxy() * y.yzx() - y.zxy() * x.yzx();
+        // Two-sided: inside when no two edge functions have opposite signs. A nonzero f32 edge
+        // function has the exact sign, so mixed signs are a sure miss before any fallback.
+        let negative = edges.cmplt(Vec3A::ZERO).bitmask();
+        let positive = edges.cmpgt(Vec3A::ZERO).bitmask();
+        if negative != 0 && positive != 0 {
+            return None;
+        }
+        if negative | positive != 0b111 {
+            // Some edge function rounded to 0 (or is NaN): decide with its exact sign.
+            edges = edge_functions_f64([x.x, y.x, x.y, y.y, x.z, y.z]);
+            if edges.cmplt(Vec3A::ZERO).any() && edges.cmpgt(Vec3A::ZERO).any() {
+                return None;
+            }
+        }
+        let determinant = edges.x + edges.y + edges.z;
         if determinant == 0.0 {
+            // The ray lies in the triangle's plane.
             return None;
         }
         let inverse = 1.0 / determinant;
-        let s = ray.origin - self.v0;
-        let u = s.dot(p) * inverse;
-        if !(0.0..=1.0).contains(&u) {
-            return None;
-        }
-        let q = s.cross(self.edge1);
-        let v = ray.direction.dot(q) * inverse;
-        if v < 0.0 || u + v > 1.0 {
-            return None;
-        }
-        let t = self.edge2.dot(q) * inverse;
-        (t > ray.t_min && t < ray.t_max).then_some(LocalHit { t, u, v })
+        let depths = edges * z;
+        let t = shear.scale_z * (depths.x + depths.y + depths.z) * inverse;
+        (t > ray.t_min && t < ray.t_max)
+            .then(|| LocalHit::new(t, edges.y * inverse, edges.z * inverse))
+    }
+
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        self.intersect(ray).is_some()
     }
 
     pub fn surface(&self, _ray: &Ray, hit: &LocalHit) -> Surface {
+        let (edge1, edge2) = (self.v1 - self.v0, self.v2 - self.v0);
         // Interpolating the vertices keeps the point's error relative to the triangle.
-        let point = self.v0 + self.edge1 * hit.u + self.edge2 * hit.v;
-        let geometric_normal = self.edge1.cross(self.edge2).normalize();
-        let shading_normal = match &self.normals {
+        let point = self.v0 + edge1 * hit.u + edge2 * hit.v;
+        let geometric_normal = edge1.cross(edge2).normalize();
+        let w = 1.0 - hit.u - hit.v;
+        let shading_normal = match self.normals() {
             Some(n) => {
-                let w = 1.0 - hit.u - hit.v;
                 let interpolated =
                     (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
                 // Keep the shading normal on the geometric side so shading and offsets agree.
@@ -83,11 +207,15 @@ impl Triangle {
             }
             None => geometric_normal,
         };
+        let uv = match self.uvs() {
+            Some(uv) => uv[0] * w + uv[1] * hit.u + uv[2] * hit.v,
+            None => Vec2::new(hit.u, hit.v),
+        };
         Surface {
             point,
             geometric_normal,
             shading_normal,
-            uv: Vec2::new(hit.u, hit.v),
+            uv,
         }
     }
 
@@ -96,11 +224,28 @@ impl Triangle {
     }
 }
 
+/// The three edge functions recomputed in f64 from the projected (x, y) of the three vertices:
+/// products of f32 values are exact there, so the signs are exact (a value too small for f32
+/// becomes 0, which accepts: never a hole). Only reached when an f32 edge function rounds to
+/// exactly 0 (a ray through an edge or a vertex, or grazing one).
+#[cold]
+#[inline(never)]
+fn edge_functions_f64(projected: [f32; 6]) -> Vec3A {
+    let [ax, ay, bx, by, cx, cy] = projected.map(f64::from);
+    Vec3A::new(
+        (cx * by - cy * bx) as f32,
+        (ax * cy - ay * cx) as f32,
+        (bx * ay - by * ax) as f32,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rng::Rng;
     use crate::shape::testing::*;
+    use glam::DVec3;
+    use std::collections::HashMap;
 
     fn tri() -> Triangle {
         Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y).unwrap()
@@ -109,6 +254,8 @@ mod tests {
     #[test]
     fn hit_miss_parallel_behind_edge() {
         let t = tri();
+        // Straight down onto (0.25, 0.25, 0) from height 1: t = 1; the weights of v1 and v2 are
+        // the point's x and y.
         let hit = t
             .intersect(&Ray::new(Vec3::new(0.25, 0.25, 1.0), -Vec3::Z))
             .unwrap();
@@ -135,6 +282,99 @@ mod tests {
             Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0).is_none(),
             "degenerate"
         );
+        assert!(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::new(f32::NAN, 1.0, 0.0)).is_none());
+    }
+
+    #[test]
+    fn barycentrics_follow_the_vertex_order() {
+        // The hit point (0.1, 0.2, 0.7) of the plane x + y + z = 1 is 0.1 v0 + 0.2 v1 + 0.7 v2 for
+        // the unit vertices v0 = X, v1 = Y, v2 = Z: u = 0.2, v = 0.7, seen from either side.
+        let t = Triangle::new(Vec3::X, Vec3::Y, Vec3::Z).unwrap();
+        let target = Vec3::new(0.1, 0.2, 0.7);
+        for origin in [Vec3::ZERO, Vec3::splat(2.0), Vec3::new(-3.0, 1.0, 0.5)] {
+            let ray = Ray::new(origin, (target - origin).normalize());
+            let hit = t.intersect(&ray).unwrap();
+            assert!(
+                (hit.u - 0.2).abs() < 1e-5 && (hit.v - 0.7).abs() < 1e-5,
+                "{hit:?}"
+            );
+            assert!((hit.t - (target - origin).length()).abs() < 1e-5);
+            let s = t.surface(&ray, &hit);
+            assert!((s.point - target).length() < 1e-5);
+            assert!((s.geometric_normal - Vec3::ONE.normalize()).length() < 1e-5);
+            assert_eq!(s.uv, Vec2::new(hit.u, hit.v));
+        }
+    }
+
+    #[test]
+    fn t_range_is_open_at_both_ends() {
+        // The plane z = 0 is at distance exactly 1 from the origin (0.2, 0.2, 1) going down.
+        let t = tri();
+        let down = |t_min, t_max| Ray::with_range(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z, t_min, t_max);
+        assert!(t.intersect(&down(0.0, 1.0)).is_none());
+        assert!(t.intersect(&down(1.0, 2.0)).is_none());
+        assert!(t.intersect(&down(0.999, 1.001)).is_some());
+        assert!(t.occluded(&down(0.5, 1.5)));
+        assert!(!t.occluded(&down(0.5, 0.9)));
+        // A ray starting on the triangle (t = 0) does not hit it again, in either direction.
+        for d in [Vec3::Z, -Vec3::Z, Vec3::new(0.3, -0.4, 0.866).normalize()] {
+            assert!(t
+                .intersect(&Ray::new(Vec3::new(0.2, 0.3, 0.0), d))
+                .is_none());
+        }
+    }
+
+    #[test]
+    fn edge_functions_that_round_to_zero_get_their_exact_sign() {
+        // Looking down -z from (0, 0, 1), the 2-D coordinates of a vertex (x, y, 0) are (y, x).
+        // With h = 2^-23, b = (1 + h, 1) and c = (-(1 + 2h), -(1 + h)) the edge function of the
+        // edge bc is c.y b.x - c.x b.y = -(1 + h)^2 + (1 + 2h) = -h^2: its f32 products round to
+        // the same value, so f32 says 0 (on the edge) although the ray passes 2^-46 off the line
+        // bc, on the side of d = (-1, 1, 0) and not of a = (1, -1, 0). Only the triangle cbd may
+        // report the hit.
+        let h = f32::EPSILON;
+        let (b, c) = (
+            Vec3::new(1.0 + h, 1.0, 0.0),
+            Vec3::new(-(1.0 + 2.0 * h), -(1.0 + h), 0.0),
+        );
+        let (a, d) = (Vec3::new(1.0, -1.0, 0.0), Vec3::new(-1.0, 1.0, 0.0));
+        let ray = Ray::new(Vec3::Z, -Vec3::Z);
+        let abc = Triangle::new(a, b, c).unwrap();
+        let cbd = Triangle::new(c, b, d).unwrap();
+        assert!(abc.intersect(&ray).is_none(), "{:?}", abc.intersect(&ray));
+        let hit = cbd.intersect(&ray).unwrap();
+        assert!((hit.t - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn rays_parallel_to_the_plane_miss() {
+        // Triangles in the planes x, y or z = 0.5 and rays whose direction has no component along
+        // that axis: the ray never meets the plane, or lies in it (no single hit point).
+        let mut rng = Rng::new(5, 0);
+        for axis in 0..3 {
+            // The point with in-plane coordinates (a, b) on the plane where `axis` is 0.5.
+            let place = |a: f32, b: f32| {
+                let mut full = [0.5f32; 3];
+                full[(axis + 1) % 3] = a;
+                full[(axis + 2) % 3] = b;
+                Vec3::from_array(full)
+            };
+            let t = Triangle::new(place(-1.0, -1.0), place(1.5, -0.5), place(0.0, 1.2)).unwrap();
+            for _ in 0..500 {
+                let mut d = rng.unit_vector().to_array();
+                d[axis] = 0.0;
+                let Some(direction) = Vec3::from_array(d).try_normalize() else {
+                    continue;
+                };
+                let mut o = random_in_box(&mut rng, Vec3::splat(-2.0), Vec3::splat(2.0)).to_array();
+                if rng.next_f32() < 0.5 {
+                    // In the plane itself, often through the triangle.
+                    o[axis] = 0.5;
+                }
+                let ray = Ray::new(Vec3::from_array(o), direction);
+                assert!(t.intersect(&ray).is_none(), "{ray:?}");
+            }
+        }
     }
 
     #[test]
@@ -148,6 +388,35 @@ mod tests {
         let s = t.surface(&ray, &t.intersect(&ray).unwrap());
         assert!(s.shading_normal.x > 0.1 && s.shading_normal.y > 0.1);
         assert!((s.shading_normal.length() - 1.0).abs() < 1e-5);
+        // Normals pointing to the back are flipped to the geometric side.
+        let t = tri().with_normals([-Vec3::Z; 3]);
+        let s = t.surface(&ray, &t.intersect(&ray).unwrap());
+        assert!((s.shading_normal - Vec3::Z).length() < 1e-5);
+        // A zero normal falls back to the face normal.
+        let t = tri().with_normals([Vec3::ZERO; 3]);
+        assert_eq!(t.normals(), Some(&[Vec3::Z; 3]));
+    }
+
+    #[test]
+    fn uvs_are_interpolated_when_present() {
+        let uvs = [
+            Vec2::new(0.5, 0.5),
+            Vec2::new(1.0, 0.5),
+            Vec2::new(0.5, 2.0),
+        ];
+        let t = tri().with_uvs(uvs).with_normals([Vec3::Z; 3]);
+        assert_eq!(t.uvs(), Some(&uvs));
+        assert!(t.normals().is_some(), "with_normals keeps the uvs");
+        // At (0.25, 0.5) the weights are 0.25, 0.25 (v1), 0.5 (v2): uv = 0.25 (0.5, 0.5)
+        // + 0.25 (1, 0.5) + 0.5 (0.5, 2) = (0.625, 1.25).
+        let ray = Ray::new(Vec3::new(0.25, 0.5, 1.0), -Vec3::Z);
+        let s = t.surface(&ray, &t.intersect(&ray).unwrap());
+        assert!((s.uv - Vec2::new(0.625, 1.25)).length() < 1e-5, "{}", s.uv);
+        // Non-finite uvs are ignored: the barycentric uv stays.
+        let t = tri().with_uvs([Vec2::NAN, Vec2::ZERO, Vec2::ONE]);
+        assert!(t.uvs().is_none() && t.attributes.is_none());
+        let s = t.surface(&ray, &t.intersect(&ray).unwrap());
+        assert!((s.uv - Vec2::new(0.25, 0.5)).length() < 1e-6);
     }
 
     #[test]
@@ -159,7 +428,7 @@ mod tests {
             Vec3::new(-1.0, -1.0, 3.0),
         )
         .unwrap();
-        let n = t.edge1.cross(t.edge2).normalize();
+        let n = t.face_normal();
         let mut hits = 0;
         for _ in 0..2000 {
             let origin = random_in_box(&mut rng, Vec3::splat(-5.0), Vec3::splat(5.0));
@@ -174,9 +443,240 @@ mod tests {
                 let s = t.surface(&ray, &hit);
                 assert!((s.point - ray.at(hit.t)).length() < 1e-4);
                 assert!((s.point - t.v0).dot(n).abs() < 1e-4);
-                assert!(hit.u >= 0.0 && hit.v >= 0.0 && hit.u + hit.v <= 1.0);
+                assert!(hit.u >= 0.0 && hit.v >= 0.0 && hit.u + hit.v <= 1.0 + 1e-6);
             }
         }
         assert!(hits > 200, "{hits}");
+    }
+
+    /// Möller-Trumbore in f64: the reference (t, u, v) of the line through the ray, or None when
+    /// parallel.
+    fn reference(t: &Triangle, ray: &Ray) -> Option<(f64, f64, f64)> {
+        let [v0, v1, v2] = t.vertices().map(|v| v.as_dvec3());
+        let (o, d) = (ray.origin.as_dvec3(), ray.direction.as_dvec3());
+        let (e1, e2) = (v1 - v0, v2 - v0);
+        let p = d.cross(e2);
+        let det = e1.dot(p);
+        if det == 0.0 {
+            return None;
+        }
+        let s = o - v0;
+        let q = s.cross(e1);
+        Some((e2.dot(q) / det, s.dot(p) / det, d.dot(q) / det))
+    }
+
+    #[test]
+    fn random_rays_agree_with_an_f64_reference() {
+        // Away from the edges (margin in barycentric weight) and the range ends, the watertight
+        // test must give the same answer as exact-enough f64 arithmetic, with the same t, u, v.
+        let mut rng = Rng::new(12, 3);
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..4000 {
+            let [a, b, c] =
+                [0; 3].map(|_| random_in_box(&mut rng, Vec3::splat(-3.0), Vec3::splat(3.0)));
+            let Some(t) = Triangle::new(a, b, c) else {
+                continue;
+            };
+            let origin = random_in_box(&mut rng, Vec3::splat(-6.0), Vec3::splat(6.0));
+            let (s, r) = (1.3 * rng.next_f32() - 0.3, 1.3 * rng.next_f32() - 0.3);
+            let target = a + (b - a) * s + (c - a) * r;
+            let Some(direction) = (target - origin).try_normalize() else {
+                continue;
+            };
+            let ray = Ray::with_range(origin, direction, 0.0, 2.0 + 20.0 * rng.next_f32());
+            let Some((rt, ru, rv)) = reference(&t, &ray) else {
+                continue;
+            };
+            let margin = ru.min(rv).min(1.0 - ru - rv);
+            let range = (rt - ray.t_min as f64).min(ray.t_max as f64 - rt);
+            let found = t.intersect(&ray);
+            if margin > 1e-3 && range > 1e-3 {
+                let hit = found.unwrap_or_else(|| panic!("missed {ray:?} {t:?}"));
+                hits += 1;
+                let scale = 1.0 + rt.abs();
+                assert!((hit.t as f64 - rt).abs() < 1e-4 * scale, "{} {rt}", hit.t);
+                assert!((hit.u as f64 - ru).abs() < 1e-4 && (hit.v as f64 - rv).abs() < 1e-4);
+            } else if margin < -1e-3 || range < -1e-3 {
+                assert!(found.is_none(), "false hit {found:?} for {ray:?} {t:?}");
+                misses += 1;
+            }
+        }
+        assert!(hits > 600 && misses > 600, "{hits} {misses}");
+    }
+
+    /// A closed sphere-like mesh with shared vertices: the icosahedron subdivided `levels` times,
+    /// moved by `transform` (each vertex once, so shared vertices stay bitwise equal).
+    fn geodesic_sphere(
+        levels: u32,
+        transform: impl Fn(DVec3) -> Vec3,
+    ) -> (Vec<Vec3>, Vec<[usize; 3]>) {
+        let phi = (1.0 + 5f64.sqrt()) / 2.0;
+        let mut vertices: Vec<DVec3> = [
+            (-1.0, phi, 0.0),
+            (1.0, phi, 0.0),
+            (-1.0, -phi, 0.0),
+            (1.0, -phi, 0.0),
+            (0.0, -1.0, phi),
+            (0.0, 1.0, phi),
+            (0.0, -1.0, -phi),
+            (0.0, 1.0, -phi),
+            (phi, 0.0, -1.0),
+            (phi, 0.0, 1.0),
+            (-phi, 0.0, -1.0),
+            (-phi, 0.0, 1.0),
+        ]
+        .map(|(x, y, z)| DVec3::new(x, y, z).normalize())
+        .to_vec();
+        let mut faces = vec![
+            [0, 11, 5],
+            [0, 5, 1],
+            [0, 1, 7],
+            [0, 7, 10],
+            [0, 10, 11],
+            [1, 5, 9],
+            [5, 11, 4],
+            [11, 10, 2],
+            [10, 7, 6],
+            [7, 1, 8],
+            [3, 9, 4],
+            [3, 4, 2],
+            [3, 2, 6],
+            [3, 6, 8],
+            [3, 8, 9],
+            [4, 9, 5],
+            [2, 4, 11],
+            [6, 2, 10],
+            [8, 6, 7],
+            [9, 8, 1],
+        ];
+        for _ in 0..levels {
+            let mut midpoints = HashMap::new();
+            let mut midpoint = |a: usize, b: usize, vertices: &mut Vec<DVec3>| {
+                *midpoints.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                    vertices.push(((vertices[a] + vertices[b]) * 0.5).normalize());
+                    vertices.len() - 1
+                })
+            };
+            faces = faces
+                .iter()
+                .flat_map(|&[a, b, c]| {
+                    let ab = midpoint(a, b, &mut vertices);
+                    let bc = midpoint(b, c, &mut vertices);
+                    let ca = midpoint(c, a, &mut vertices);
+                    [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+                })
+                .collect();
+        }
+        (vertices.into_iter().map(transform).collect(), faces)
+    }
+
+    #[test]
+    fn geodesic_sphere_fixture_is_closed_and_outward() {
+        // Guards the watertightness test below: every edge is used exactly once in each direction.
+        let (vertices, faces) = geodesic_sphere(1, |p| p.as_vec3());
+        assert_eq!((vertices.len(), faces.len()), (42, 80));
+        let mut edges = HashMap::new();
+        for &[a, b, c] in &faces {
+            for edge in [(a, b), (b, c), (c, a)] {
+                *edges.entry(edge).or_insert(0) += 1;
+            }
+            let n = (vertices[b] - vertices[a]).cross(vertices[c] - vertices[a]);
+            assert!(
+                n.dot(vertices[a] + vertices[b] + vertices[c]) > 0.0,
+                "inward face"
+            );
+        }
+        assert_eq!(edges.len(), 240);
+        assert!(edges
+            .iter()
+            .all(|(&(a, b), &n)| n == 1 && edges.get(&(b, a)) == Some(&1)));
+    }
+
+    /// The original f32 Möller-Trumbore with precomputed edges: leaks through shared edges.
+    fn moller_trumbore_hits(t: &Triangle, ray: &Ray) -> bool {
+        let (edge1, edge2) = (t.v1 - t.v0, t.v2 - t.v0);
+        let p = ray.direction.cross(edge2);
+        let determinant = edge1.dot(p);
+        if determinant == 0.0 {
+            return false;
+        }
+        let inverse = 1.0 / determinant;
+        let s = ray.origin - t.v0;
+        let u = s.dot(p) * inverse;
+        let q = s.cross(edge1);
+        let v = ray.direction.dot(q) * inverse;
+        let d = edge2.dot(q) * inverse;
+        (0.0..=1.0).contains(&u) && v >= 0.0 && u + v <= 1.0 && d > ray.t_min && d < ray.t_max
+    }
+
+    #[test]
+    fn no_ray_slips_through_a_closed_mesh() {
+        // From points inside a closed mesh every ray leaves through the surface. The rays aim at
+        // the vertices and at points on the edges (rounding puts them a hair to either side) and
+        // in random directions; at least one triangle must report the hit, at the right place.
+        let mut rng = Rng::new(2024, 1);
+        let mut rays = 0;
+        let mut moller_trumbore_leaks = 0;
+        for round in 0..4 {
+            // Off-centre, rotated, scaled: vertex coordinates with full mantissas.
+            let (axis, angle) = (rng.unit_vector().as_dvec3(), 6.0 * rng.next_f32() as f64);
+            let rotation = glam::DQuat::from_axis_angle(axis, angle);
+            let scale = [1.0, 1e-3, 250.0][round % 3];
+            let centre =
+                (rng.in_box(Vec3::splat(-10.0), Vec3::splat(10.0)) * scale as f32).as_dvec3();
+            let (vertices, faces) = geodesic_sphere(1 + round as u32 / 3, |p| {
+                (rotation * p * scale + centre).as_vec3()
+            });
+            let triangles: Vec<Triangle> = faces
+                .iter()
+                .map(|&[a, b, c]| Triangle::new(vertices[a], vertices[b], vertices[c]).unwrap())
+                .collect();
+            let mut targets: Vec<Vec3> = vertices.clone();
+            for &[a, b, c] in &faces {
+                for (p, q) in [(a, b), (b, c), (c, a)] {
+                    let s = rng.next_f32();
+                    targets.push(vertices[p] + (vertices[q] - vertices[p]) * s);
+                    targets.push(vertices[p].lerp(vertices[q], 0.5));
+                }
+            }
+            for _ in 0..[12, 12, 12, 3][round] {
+                // Anywhere from the centre to near the surface (the inscribed radius is > 0.79).
+                let origin = centre.as_vec3()
+                    + rng.unit_vector() * (0.78 * rng.next_f32().sqrt()) * scale as f32;
+                let random = (0..100).map(|_| origin + rng.unit_vector());
+                for target in targets.iter().copied().chain(random) {
+                    let ray = Ray::new(origin, (target - origin).normalize());
+                    rays += 1;
+                    let hits: Vec<(usize, LocalHit)> = triangles
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(i, t)| Some((i, t.intersect(&ray)?)))
+                        .collect();
+                    assert!(!hits.is_empty(), "ray {ray:?} slipped through");
+                    if !triangles.iter().any(|t| moller_trumbore_hits(t, &ray)) {
+                        moller_trumbore_leaks += 1;
+                    }
+                    for (i, hit) in hits {
+                        // The mesh is convex: every hit is the one exit point, on the triangle.
+                        let s = triangles[i].surface(&ray, &hit);
+                        let radius = scale as f32;
+                        assert!((s.point - ray.at(hit.t)).length() < 1e-5 * radius);
+                        assert!(hit.u >= -1e-6 && hit.v >= -1e-6 && hit.u + hit.v <= 1.0 + 1e-6);
+                        let distance = (s.point - origin).dot(s.geometric_normal);
+                        let plane = (triangles[i].v0 - origin).dot(s.geometric_normal);
+                        assert!(
+                            (distance - plane).abs() < 1e-5 * radius,
+                            "{distance} {plane}"
+                        );
+                    }
+                }
+            }
+        }
+        // The rays do probe the edges: the non-watertight test lets some through.
+        assert!(
+            rays > 20_000 && moller_trumbore_leaks > 0,
+            "{rays} {moller_trumbore_leaks}"
+        );
+        eprintln!("{rays} rays, {moller_trumbore_leaks} slip through with f32 Moller-Trumbore");
     }
 }

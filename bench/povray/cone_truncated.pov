@@ -1,0 +1,14 @@
+// A truncated cone, capped at both ends.
+//
+// Silhouette pair with cone_truncated.yaml (docs/povray-comparison.md). The camera is lucent's
+// right-handed, z-up one (see the handedness note there); flat white, no lights.
+#version 3.7;
+#include "transforms.inc"
+global_settings { assumed_gamma 1.0 }
+camera {
+  location <4, -8, 3.5> sky <0, 0, 1> up <0, 0, 1> right <-4/3, 0, 0>
+  look_at <0, 0, 0.3> angle 38
+}
+background { color rgb 0 }
+#default { texture { pigment { color rgb 1 } finish { ambient 1 diffuse 0 } } }
+cone { <0, 0, -0.5>, 1, <0.4, -0.3, 1>, 0.4 }

@@ -1,0 +1,10 @@
+# A sphere.
+#
+# Silhouette pair with sphere.pov (docs/povray-comparison.md): black background, the object alone,
+# lit flatly by an ambient light of 1 on the default material (white, diffuse 1).
+camera: { position: [4, -8, 3.5], look_at: [0, 0, 0.3], up: [0, 0, 1], fov: 38 }
+image: { width: 320, height: 240, background: [0, 0, 0] }
+lights:
+  - ambient: { color: [1, 1, 1] }
+objects:
+  - sphere: { center: [0.3, 0.2, 0.5], radius: 1.2 }

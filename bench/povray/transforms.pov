@@ -1,0 +1,16 @@
+// An ellipsoid: a unit sphere scaled per axis, rotated about an axis, then by Euler angles, then
+// moved.
+//
+// Silhouette pair with transforms.yaml (docs/povray-comparison.md). The camera is lucent's right-
+// handed, z-up one (see the handedness note there); flat white, no lights.
+#version 3.7;
+#include "transforms.inc"
+global_settings { assumed_gamma 1.0 }
+camera {
+  location <4, -8, 3.5> sky <0, 0, 1> up <0, 0, 1> right <-4/3, 0, 0>
+  look_at <0, 0, 0.3> angle 38
+}
+background { color rgb 0 }
+#default { texture { pigment { color rgb 1 } finish { ambient 1 diffuse 0 } } }
+sphere { <0, 0, 0>, 1
+  scale <1.4, 0.5, 0.7> Axis_Rotate_Trans(<1, 1, 0>, -35) rotate <20, 0, 40> translate <0, 0, 0.3> }

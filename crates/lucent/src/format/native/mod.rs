@@ -1,0 +1,1048 @@
+//! lucent's native scene format: YAML (or JSON, which is YAML too) read through serde into the
+//! types of [`spec`], then resolved into a [`Scene`]: includes, named materials, definitions and
+//! their instances, transforms and clipping. The complete reference is docs/scene-format.md;
+//! `lucent schema` prints the JSON Schema derived from the same types.
+//!
+//! Every error names file:line:column and shows the offending line: syntax, wrong types, unknown
+//! keys (with a "did you mean"), values out of range (checked as they are read, see [`values`]),
+//! unknown material or definition names, missing files and include or instancing cycles.
+
+pub mod spec;
+pub mod values;
+mod write;
+
+pub use write::nff_to_native;
+
+use super::{LoadError, Loaded, Location, Warning};
+use crate::camera::Camera;
+use crate::light::Light;
+use crate::material::Material;
+use crate::scene::Scene;
+use crate::shape::{
+    polygon_shapes, ClipRegion, Clipped, Cone, Cuboid, Disc, Group, InfiniteCone, InfiniteCylinder,
+    Plane, Quadric, Shape, Sphere, Torus, Transformed, TriangleMesh,
+};
+use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
+use spec::{
+    ClipSpec, FovSpans, LightSpec, MaterialRef, MaterialSpec, ObjectSpec, Rotation, SceneFile,
+    ShapeSpec, TransformStep,
+};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use values::Located;
+
+/// Loads a native scene file (.yaml, .yml or .json) and everything it includes.
+pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    let text = read_text(path, None)?;
+    load_text(&text, path)
+}
+
+/// Loads a native scene from text; `path` names it in messages and anchors relative paths.
+pub fn load_text(text: &str, path: &Path) -> Result<Loaded, LoadError> {
+    let mut loader = Loader::default();
+    let root = loader.parse(text.to_string(), path.to_path_buf(), &mut Vec::new())?;
+    loader.resolve(root)
+}
+
+/// The JSON Schema of the format, for editors.
+pub fn schema() -> String {
+    let schema = schemars::generate::SchemaSettings::draft2020_12()
+        .into_generator()
+        .into_root_schema_for::<SceneFile>();
+    serde_json::to_string_pretty(&schema).unwrap_or_default()
+}
+
+/// " (did you mean `x`?)" for the candidate nearest to `word`, when one is near enough.
+pub fn did_you_mean(word: &str, candidates: &[&str]) -> String {
+    let best = candidates
+        .iter()
+        .map(|c| (edit_distance(word, c), *c))
+        .min_by_key(|(d, _)| *d);
+    match best {
+        Some((d, c)) if d > 0 && d <= (word.chars().count().max(2) / 3 + 1) => {
+            format!(" (did you mean `{c}`?)")
+        }
+        _ => String::new(),
+    }
+}
+
+/// Levenshtein distance over characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let above = row[j + 1];
+            row[j + 1] = (above + 1)
+                .min(row[j] + 1)
+                .min(diagonal + (ca != *cb) as usize);
+            diagonal = above;
+        }
+    }
+    row[b.len()]
+}
+
+fn read_text(path: &Path, from: Option<(&Source, usize, usize)>) -> Result<String, LoadError> {
+    let message = match std::fs::read(path) {
+        Ok(bytes) => match String::from_utf8(bytes) {
+            Ok(text) => return Ok(text),
+            Err(_) => "is not UTF-8 text, expected a YAML or JSON scene".to_string(),
+        },
+        Err(e) => super::io_message(&e),
+    };
+    Err(match from {
+        Some((source, line, column)) => source.error(
+            line,
+            column,
+            format!("cannot read included file {}: {message}", path.display()),
+        ),
+        None => LoadError::File {
+            path: path.to_path_buf(),
+            message,
+        },
+    })
+}
+
+/// A parsed file's text, kept to quote lines in messages.
+struct Source {
+    path: PathBuf,
+    text: String,
+}
+
+impl Source {
+    fn error(&self, line: usize, column: usize, message: String) -> LoadError {
+        LoadError::At {
+            location: Location {
+                path: self.path.clone(),
+                line,
+                column,
+                text: self
+                    .text
+                    .lines()
+                    .nth(line.saturating_sub(1))
+                    .unwrap_or("")
+                    .to_string(),
+            },
+            message,
+        }
+    }
+
+    fn error_at<T>(&self, at: &Located<T>, message: String) -> LoadError {
+        self.error(at.line, at.column, message)
+    }
+
+    fn directory(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+}
+
+/// serde-saphyr's message without its location suffix, with a "did you mean" for unknown names.
+fn yaml_message(error: &serde_saphyr::Error) -> String {
+    let mut message = error.without_snippet().to_string();
+    if let Some(at) = message.rfind(" at line ") {
+        message.truncate(at);
+    }
+    if let Some(rest) = message.strip_prefix("error: ") {
+        message = rest.to_string();
+    }
+    if let Some(end) = message.find(": ").filter(|_| message.starts_with("line ")) {
+        message = message[end + 2..].to_string();
+    }
+    // "unknown field `radus`, expected `center` or `radius`": suggest the nearest.
+    for kind in ["unknown field `", "unknown variant `"] {
+        if let Some(start) = message.find(kind) {
+            let word_start = start + kind.len();
+            if let Some(len) = message[word_start..].find('`') {
+                let word = message[word_start..word_start + len].to_string();
+                let expected: Vec<&str> = message[word_start + len + 1..]
+                    .split('`')
+                    .skip(1)
+                    .step_by(2)
+                    .collect();
+                let hint = did_you_mean(&word, &expected);
+                if !hint.is_empty() {
+                    let cut = message[word_start + len + 1..]
+                        .find(", expected")
+                        .map_or(message.len(), |i| i + word_start + len + 1);
+                    message.insert_str(cut, &hint);
+                }
+            }
+        }
+    }
+    if let Some(key) = message
+        .strip_prefix("duplicate mapping key: ")
+        .and_then(|k| k.split(',').next())
+    {
+        message = format!("duplicate key `{key}`");
+    }
+    message
+}
+
+/// Where a built definition puts things: its own shapes, and the instances it contains (placed
+/// at the top level, composed with the instance's transform, so instancing is two levels deep).
+#[derive(Default)]
+struct Sink {
+    shapes: Vec<Shape>,
+    materials: Vec<Option<u32>>,
+    ids: Vec<u32>,
+    instances: Vec<NestedInstance>,
+}
+
+#[derive(Clone)]
+struct NestedInstance {
+    name: String,
+    file: usize,
+    line: usize,
+    column: usize,
+    definition_from_instance: Affine3A,
+    material: Option<u32>,
+}
+
+struct BuiltDefinition {
+    group: Option<Arc<Group>>,
+    instances: Vec<NestedInstance>,
+}
+
+struct Definition {
+    file: usize,
+    line: usize,
+    column: usize,
+    objects: Vec<Located<ObjectSpec>>,
+    built: Option<Arc<BuiltDefinition>>,
+}
+
+#[derive(Default)]
+struct Loader {
+    sources: Vec<Source>,
+    /// (file index, parsed file), included files before the files that include them.
+    files: Vec<(usize, SceneFile)>,
+    materials: Vec<Material>,
+    material_names: HashMap<String, (u32, usize, usize, usize)>,
+    definitions: HashMap<String, Definition>,
+    /// Definitions being built, to report instancing cycles.
+    building: Vec<String>,
+    warnings: Vec<Warning>,
+    next_id: u32,
+}
+
+/// The default material (white, diffuse) is material 0.
+const DEFAULT_MATERIAL: u32 = 0;
+
+impl Loader {
+    /// Parses a file and, depth first, the files it includes. Returns its source index.
+    fn parse(
+        &mut self,
+        text: String,
+        path: PathBuf,
+        stack: &mut Vec<PathBuf>,
+    ) -> Result<usize, LoadError> {
+        let index = self.sources.len();
+        self.sources.push(Source { path, text });
+        let source = &self.sources[index];
+        // Scenes are data, not configuration: converted SPD scenes hold millions of nodes. The
+        // file is already in memory, so only nesting (which recursion follows) stays limited.
+        let options = serde_saphyr::options! {
+            budget: serde_saphyr::budget! {
+                max_depth: 200,
+                max_events: usize::MAX,
+                max_nodes: usize::MAX,
+                max_total_scalar_bytes: usize::MAX,
+            },
+        };
+        let file: SceneFile = if source.text.trim().is_empty() {
+            return Err(LoadError::File {
+                path: source.path.clone(),
+                message: "empty file: expected a scene (camera, lights and objects)".into(),
+            });
+        } else {
+            serde_saphyr::from_str_with_options(&source.text, options).map_err(|e| {
+                let (line, column) = e
+                    .location()
+                    .map_or((1, 1), |l| (l.line() as usize, l.column() as usize));
+                source.error(line.max(1), column.max(1), yaml_message(&e))
+            })?
+        };
+        let canonical = source
+            .path
+            .canonicalize()
+            .unwrap_or_else(|_| source.path.clone());
+        stack.push(canonical);
+        for include in &file.include {
+            let source = &self.sources[index];
+            let path = source.directory().join(&include.value);
+            let canonical = path.canonicalize().unwrap_or_else(|_| path.clone());
+            if stack.contains(&canonical) {
+                return Err(source.error_at(
+                    include,
+                    format!(
+                        "include cycle: {} includes itself (through {})",
+                        path.display(),
+                        stack
+                            .iter()
+                            .map(|p| p.display().to_string())
+                            .collect::<Vec<_>>()
+                            .join(" -> ")
+                    ),
+                ));
+            }
+            let text = read_text(&path, Some((source, include.line, include.column)))?;
+            self.parse(text, path, stack)?;
+        }
+        stack.pop();
+        self.files.push((index, file));
+        Ok(index)
+    }
+
+    fn resolve(mut self, root: usize) -> Result<Loaded, LoadError> {
+        let files = std::mem::take(&mut self.files);
+        self.materials.push(Material::default());
+        for (file, scene_file) in &files {
+            for (name, spec) in &scene_file.materials {
+                if let Some((_, first, line, column)) = self.material_names.get(&name.value) {
+                    let first = &self.sources[*first];
+                    return Err(self.sources[*file].error_at(
+                        name,
+                        format!(
+                            "material `{}` is defined twice (first at {}:{line}:{column})",
+                            name.value,
+                            first.path.display()
+                        ),
+                    ));
+                }
+                let index = self.materials.len() as u32;
+                self.materials.push(material_from(spec));
+                self.material_names
+                    .insert(name.value.clone(), (index, *file, name.line, name.column));
+            }
+        }
+        for (file, scene_file) in &files {
+            for (name, objects) in &scene_file.definitions {
+                if let Some(first) = self.definitions.get(&name.value) {
+                    let first_path = self.sources[first.file].path.display().to_string();
+                    return Err(self.sources[*file].error_at(
+                        name,
+                        format!(
+                            "definition `{}` is defined twice (first at {first_path}:{}:{})",
+                            name.value, first.line, first.column
+                        ),
+                    ));
+                }
+                self.definitions.insert(
+                    name.value.clone(),
+                    Definition {
+                        file: *file,
+                        line: name.line,
+                        column: name.column,
+                        objects: objects.clone(),
+                        built: None,
+                    },
+                );
+            }
+        }
+
+        // The root file's camera and image win; otherwise the first included file's.
+        let with_camera = files
+            .iter()
+            .rev()
+            .find(|(_, f)| f.camera.is_some())
+            .map(|(i, f)| (*i, f));
+        let Some((camera_file, camera_spec)) =
+            with_camera.and_then(|(i, f)| f.camera.as_ref().map(|c| (i, c)))
+        else {
+            return Err(LoadError::File {
+                path: self.sources[root].path.clone(),
+                message: "no camera: a scene needs `camera: { position: [..], look_at: [..] }`"
+                    .into(),
+            });
+        };
+        let c = &camera_spec.value;
+        let (position, look_at, up) = (c.position.vec3(), c.look_at.vec3(), c.up.vec3());
+        let camera = match c.fov_spans {
+            FovSpans::Edges => Camera::look_at(position, look_at, up, c.fov.0),
+            FovSpans::PixelCentres => Camera::look_at_nff(position, look_at, up, c.fov.0),
+        }
+        .map_err(|e| {
+            self.sources[camera_file].error_at(camera_spec, format!("invalid camera: {e}"))
+        })?;
+        let image_at = files
+            .iter()
+            .rev()
+            .find_map(|(i, f)| f.image.clone().map(|image| (*i, image)));
+        if let Some((file, image)) = &image_at {
+            let pixels = image.value.width.0 as u64 * image.value.height.0 as u64;
+            if pixels > super::nff::MAX_PIXELS {
+                return Err(self.sources[*file].error_at(
+                    image,
+                    format!(
+                        "{} x {} is too many pixels (at most {})",
+                        image.value.width.0,
+                        image.value.height.0,
+                        super::nff::MAX_PIXELS
+                    ),
+                ));
+            }
+        }
+        let image = image_at.map(|(_, image)| image.value);
+        let (width, height) = image
+            .as_ref()
+            .map_or((512, 512), |i| (i.width.0, i.height.0));
+        let mut scene = Scene::new(camera, width, height);
+        if let Some(image) = &image {
+            scene.samples_per_pixel = image.spp.0;
+            scene.max_depth = image.max_depth.0;
+            scene.background = image.background.map_or(Vec3::ZERO, |c| c.vec3());
+        }
+        for (_, scene_file) in &files {
+            for light in &scene_file.lights {
+                match light {
+                    LightSpec::Point { position, color } => scene.lights.push(Light::Point {
+                        position: position.vec3(),
+                        color: color.vec3(),
+                    }),
+                    LightSpec::Ambient { color } => scene.ambient += color.vec3(),
+                }
+            }
+        }
+
+        let mut top = Sink::default();
+        for (file, scene_file) in &files {
+            for object in &scene_file.objects {
+                self.place(
+                    object,
+                    *file,
+                    Affine3A::IDENTITY,
+                    Some(DEFAULT_MATERIAL),
+                    &mut top,
+                    true,
+                )?;
+            }
+        }
+        scene.materials = std::mem::take(&mut self.materials);
+        for ((shape, material), id) in top.shapes.into_iter().zip(top.materials).zip(top.ids) {
+            scene.add_shape(shape, material.unwrap_or(DEFAULT_MATERIAL), id);
+        }
+        Ok(Loaded {
+            scene,
+            warnings: self.warnings,
+        })
+    }
+
+    fn warn(&mut self, file: usize, line: usize, message: String) {
+        self.warnings.push(Warning {
+            path: self.sources[file].path.clone(),
+            line,
+            message,
+        });
+    }
+
+    fn material(
+        &mut self,
+        reference: &Located<MaterialRef>,
+        file: usize,
+    ) -> Result<u32, LoadError> {
+        match &reference.value {
+            MaterialRef::Inline(spec) => {
+                self.materials.push(material_from(spec));
+                Ok(self.materials.len() as u32 - 1)
+            }
+            MaterialRef::Name(name) => match self.material_names.get(name) {
+                Some((index, ..)) => Ok(*index),
+                None => {
+                    let names: Vec<&str> = self.material_names.keys().map(|s| s.as_str()).collect();
+                    Err(self.sources[file].error_at(
+                        reference,
+                        format!(
+                            "unknown material `{name}`{}",
+                            if names.is_empty() {
+                                " (the scene defines no materials)".to_string()
+                            } else {
+                                did_you_mean(name, &names)
+                            }
+                        ),
+                    ))
+                }
+            },
+        }
+    }
+
+    /// Places one object (and, for groups, its children) into `sink` under `world_from_object`.
+    /// `top` is false inside definitions, where instances are recorded rather than expanded.
+    fn place(
+        &mut self,
+        object: &Located<ObjectSpec>,
+        file: usize,
+        parent_from_object: Affine3A,
+        inherited_material: Option<u32>,
+        sink: &mut Sink,
+        top: bool,
+    ) -> Result<(), LoadError> {
+        let spec = &object.value;
+        let local = compose(&spec.transform);
+        let world_from_object = parent_from_object * local;
+        if world_from_object.matrix3.determinant().abs() < 1e-30 || !world_from_object.is_finite() {
+            return Err(self.sources[file].error_at(
+                object,
+                "the transform is degenerate (it flattens the object or is not finite)".into(),
+            ));
+        }
+        let material = match &spec.material {
+            Some(reference) => Some(self.material(reference, file)?),
+            None => inherited_material,
+        };
+        let id = self.next_id;
+        match &spec.shape {
+            ShapeSpec::Group(children) => {
+                if !spec.clip.is_empty() {
+                    return Err(self.sources[file]
+                        .error_at(object, "a group cannot be clipped; clip its objects".into()));
+                }
+                for child in children {
+                    self.place(child, file, world_from_object, material, sink, top)?;
+                }
+                return Ok(());
+            }
+            ShapeSpec::Instance(name) => {
+                if !spec.clip.is_empty() {
+                    return Err(self.sources[file].error_at(
+                        object,
+                        "an instance cannot be clipped; clip the objects of its definition".into(),
+                    ));
+                }
+                let nested = NestedInstance {
+                    name: name.value.clone(),
+                    file,
+                    line: name.line,
+                    column: name.column,
+                    definition_from_instance: world_from_object,
+                    material,
+                };
+                // Build it now even inside a definition: unknown names and cycles show early.
+                self.definition(&nested)?;
+                if top {
+                    self.place_instance(&nested, sink)?;
+                } else {
+                    sink.instances.push(nested);
+                }
+                return Ok(());
+            }
+            _ => {}
+        }
+        self.next_id += 1;
+        let clipped = !spec.clip.is_empty();
+        let build_from = if clipped {
+            Affine3A::IDENTITY
+        } else {
+            world_from_object
+        };
+        let mut shapes = self.shapes(&spec.shape, build_from, file, object)?;
+        if clipped {
+            let regions: Vec<ClipRegion> = spec.clip.iter().map(clip_region).collect();
+            let before = shapes.len();
+            shapes = shapes
+                .into_iter()
+                .map(|s| Clipped::new(s, regions.clone()))
+                .filter(|c| !c.bounds().is_empty())
+                .map(|c| wrap(Shape::Clipped(Box::new(c)), world_from_object))
+                .collect::<Option<Vec<_>>>()
+                .ok_or_else(|| {
+                    self.sources[file].error_at(object, "the transform is degenerate".into())
+                })?;
+            if shapes.is_empty() && before > 0 {
+                self.warn(
+                    file,
+                    object.line,
+                    "the clip region does not overlap the object: nothing is left".into(),
+                );
+            }
+        }
+        for shape in shapes {
+            sink.shapes.push(shape);
+            sink.materials.push(material);
+            sink.ids.push(id);
+        }
+        Ok(())
+    }
+
+    /// The built geometry of a definition (built once, shared by every instance).
+    fn definition(&mut self, at: &NestedInstance) -> Result<Arc<BuiltDefinition>, LoadError> {
+        let name = &at.name;
+        let Some(definition) = self.definitions.get(name) else {
+            let names: Vec<&str> = self.definitions.keys().map(|s| s.as_str()).collect();
+            let hint = if names.is_empty() {
+                " (the scene has no definitions)".to_string()
+            } else {
+                did_you_mean(name, &names)
+            };
+            return Err(self.sources[at.file].error(
+                at.line,
+                at.column,
+                format!("unknown definition `{name}`{hint}"),
+            ));
+        };
+        if let Some(built) = &definition.built {
+            return Ok(built.clone());
+        }
+        if self.building.contains(name) {
+            return Err(self.sources[at.file].error(
+                at.line,
+                at.column,
+                format!(
+                    "instancing cycle: `{name}` contains itself (through {} -> {name})",
+                    self.building.join(" -> ")
+                ),
+            ));
+        }
+        let (file, objects) = (definition.file, definition.objects.clone());
+        self.building.push(name.clone());
+        let mut sink = Sink::default();
+        let ids = self.next_id;
+        for object in &objects {
+            self.place(object, file, Affine3A::IDENTITY, None, &mut sink, false)?;
+        }
+        // Ids count placements at the top level, not the objects inside definitions.
+        self.next_id = ids;
+        self.building.pop();
+        let group =
+            (!sink.shapes.is_empty()).then(|| Arc::new(Group::new(sink.shapes, sink.materials)));
+        let built = Arc::new(BuiltDefinition {
+            group,
+            instances: sink.instances,
+        });
+        if let Some(definition) = self.definitions.get_mut(name) {
+            definition.built = Some(built.clone());
+        }
+        Ok(built)
+    }
+
+    /// Places an instance at the top level: its group under the instance's transform, and the
+    /// instances inside its definition with the composed transforms.
+    fn place_instance(&mut self, at: &NestedInstance, sink: &mut Sink) -> Result<(), LoadError> {
+        let built = self.definition(at)?;
+        let id = self.next_id;
+        self.next_id += 1;
+        if let Some(group) = &built.group {
+            let shape = wrap(Shape::Group(group.clone()), at.definition_from_instance).ok_or_else(
+                || {
+                    self.sources[at.file].error(
+                        at.line,
+                        at.column,
+                        "the instance's transform is degenerate".into(),
+                    )
+                },
+            )?;
+            sink.shapes.push(shape);
+            sink.materials.push(at.material);
+            sink.ids.push(id);
+        }
+        for nested in &built.instances {
+            let composed = NestedInstance {
+                definition_from_instance: at.definition_from_instance
+                    * nested.definition_from_instance,
+                material: nested.material.or(at.material),
+                ..nested.clone()
+            };
+            self.place_instance(&composed, sink)?;
+        }
+        Ok(())
+    }
+
+    /// The shapes of one primitive under `world_from_object`: baked into world space where the
+    /// shape can absorb the transform exactly, otherwise wrapped.
+    fn shapes(
+        &mut self,
+        spec: &ShapeSpec,
+        m: Affine3A,
+        file: usize,
+        object: &Located<ObjectSpec>,
+    ) -> Result<Vec<Shape>, LoadError> {
+        let source = &self.sources[file];
+        let invalid = |message: String| source.error_at(object, message);
+        let degenerate = || invalid("the transform is degenerate".into());
+        let similarity = similarity_scale(&m);
+        let point = |p: Vec3| m.transform_point3(p);
+        let direction = |d: Vec3| m.transform_vector3(d);
+        let one = |shape: Shape| Ok(vec![shape]);
+        match spec {
+            ShapeSpec::Sphere(s) => {
+                let radius = if s.inside_only {
+                    -s.radius.0
+                } else {
+                    s.radius.0
+                };
+                match similarity {
+                    Some(scale) => one(Shape::Sphere(Sphere::new(
+                        point(s.center.vec3()),
+                        radius * scale,
+                    ))),
+                    None => wrap(Shape::Sphere(Sphere::new(s.center.vec3(), radius)), m)
+                        .map_or_else(|| Err(degenerate()), one),
+                }
+            }
+            ShapeSpec::Box(b) => {
+                let (min, max) = (b.min.vec3(), b.max.vec3());
+                if !(min.cmplt(max).all()) {
+                    return Err(invalid(format!(
+                        "a box needs min < max on every axis, got min {min} and max {max}"
+                    )));
+                }
+                if is_axis_aligned(&m) {
+                    let (a, b) = (point(min), point(max));
+                    if let Some(cuboid) = Cuboid::new(a.min(b), a.max(b)) {
+                        return one(Shape::Cuboid(cuboid));
+                    }
+                }
+                let cuboid =
+                    Cuboid::new(min, max).ok_or_else(|| invalid("degenerate box".into()))?;
+                wrap(Shape::Cuboid(cuboid), m).map_or_else(|| Err(degenerate()), one)
+            }
+            ShapeSpec::Cylinder(c) => self.cone(
+                c.base.vec3(),
+                c.radius.0,
+                c.top.vec3(),
+                c.radius.0,
+                !c.open,
+                false,
+                m,
+                file,
+                object,
+            ),
+            ShapeSpec::Cone(c) => {
+                if c.inside_only && !c.open {
+                    return Err(invalid(
+                        "`inside_only` needs an open cone (`open: true`)".into(),
+                    ));
+                }
+                self.cone(
+                    c.base.vec3(),
+                    c.base_radius.0,
+                    c.apex.vec3(),
+                    c.apex_radius.0,
+                    !c.open,
+                    c.inside_only,
+                    m,
+                    file,
+                    object,
+                )
+            }
+            ShapeSpec::Disc(d) => {
+                if d.inner_radius.0 >= d.radius.0 {
+                    return Err(invalid(format!(
+                        "a disc's inner_radius ({}) must be smaller than its radius ({})",
+                        d.inner_radius.0, d.radius.0
+                    )));
+                }
+                let make = |center, normal, scale: f32| {
+                    Disc::new(center, normal, d.radius.0 * scale, d.inner_radius.0 * scale)
+                };
+                match similarity {
+                    Some(scale) => make(point(d.center.vec3()), direction(d.normal.vec3()), scale)
+                        .map(Shape::Disc)
+                        .map_or_else(|| Err(invalid("degenerate disc".into())), one),
+                    None => make(d.center.vec3(), d.normal.vec3(), 1.0)
+                        .and_then(|disc| wrap(Shape::Disc(disc), m))
+                        .map_or_else(|| Err(degenerate()), one),
+                }
+            }
+            ShapeSpec::Plane(p) => {
+                let normal = p.normal.vec3().normalize();
+                let on_plane = normal * p.distance.map_or(0.0, |d| d.0);
+                let world_normal = m.matrix3.inverse().transpose() * normal;
+                Plane::new(point(on_plane), world_normal)
+                    .map(Shape::Plane)
+                    .map_or_else(|| Err(degenerate()), one)
+            }
+            ShapeSpec::Polygon(p) | ShapeSpec::Triangle(p) => {
+                if matches!(spec, ShapeSpec::Triangle(_)) && p.vertices.len() != 3 {
+                    return Err(invalid(format!(
+                        "a triangle has 3 vertices, this one has {}",
+                        p.vertices.len()
+                    )));
+                }
+                if p.vertices.len() < 3 {
+                    return Err(invalid(format!(
+                        "a polygon needs at least 3 vertices, this one has {}",
+                        p.vertices.len()
+                    )));
+                }
+                let normals = p.normals.as_deref().unwrap_or(&[]);
+                if !normals.is_empty() && normals.len() != p.vertices.len() {
+                    return Err(invalid(format!(
+                        "{} normals for {} vertices: give one normal per vertex",
+                        normals.len(),
+                        p.vertices.len()
+                    )));
+                }
+                let normal_matrix = m.matrix3.inverse().transpose();
+                let shapes = polygon_shapes(
+                    p.vertices.iter().map(|v| point(v.vec3())).collect(),
+                    normals.iter().map(|n| normal_matrix * n.vec3()).collect(),
+                );
+                if shapes.is_empty() {
+                    self.warn(
+                        file,
+                        object.line,
+                        "degenerate polygon (no area) skipped".into(),
+                    );
+                }
+                Ok(shapes)
+            }
+            ShapeSpec::Mesh(mesh) => self.mesh(mesh, m, file, object),
+            ShapeSpec::Torus(t) => {
+                let make = |center, axis, scale: f32| {
+                    Torus::new(
+                        center,
+                        axis,
+                        t.major_radius.0 * scale,
+                        t.minor_radius.0 * scale,
+                    )
+                };
+                match similarity {
+                    Some(scale) => make(point(t.center.vec3()), direction(t.axis.vec3()), scale)
+                        .map(|t| Shape::Torus(Box::new(t)))
+                        .map_or_else(|| Err(invalid("degenerate torus".into())), one),
+                    None => make(t.center.vec3(), t.axis.vec3(), 1.0)
+                        .and_then(|torus| wrap(Shape::Torus(Box::new(torus)), m))
+                        .map_or_else(|| Err(degenerate()), one),
+                }
+            }
+            ShapeSpec::Quadric(q) => {
+                let coefficients = q.coefficients.map(|c| c.0);
+                let quadric = Quadric::new(coefficients).ok_or_else(|| {
+                    invalid("a quadric needs a non-zero coefficient of x, y or z".into())
+                })?;
+                quadric
+                    .transformed(&m)
+                    .map(|q| Shape::Quadric(Box::new(q)))
+                    .map_or_else(|| Err(degenerate()), one)
+            }
+            ShapeSpec::InfiniteCylinder(c) => {
+                let make = |p, axis, scale: f32| InfiniteCylinder::new(p, axis, c.radius.0 * scale);
+                match similarity {
+                    Some(scale) => make(point(c.point.vec3()), direction(c.axis.vec3()), scale)
+                        .map(Shape::InfiniteCylinder)
+                        .map_or_else(|| Err(invalid("degenerate cylinder".into())), one),
+                    None => make(c.point.vec3(), c.axis.vec3(), 1.0)
+                        .and_then(|s| wrap(Shape::InfiniteCylinder(s), m))
+                        .map_or_else(|| Err(degenerate()), one),
+                }
+            }
+            ShapeSpec::InfiniteCone(c) => {
+                if c.half_angle.0 >= 90.0 {
+                    return Err(invalid(format!(
+                        "an infinite cone's half_angle must be below 90 degrees, got {}",
+                        c.half_angle.0
+                    )));
+                }
+                let make = |apex, axis| InfiniteCone::new(apex, axis, c.half_angle.0);
+                match similarity {
+                    Some(_) => make(point(c.apex.vec3()), direction(c.axis.vec3()))
+                        .map(Shape::InfiniteCone)
+                        .map_or_else(|| Err(invalid("degenerate cone".into())), one),
+                    None => make(c.apex.vec3(), c.axis.vec3())
+                        .and_then(|s| wrap(Shape::InfiniteCone(s), m))
+                        .map_or_else(|| Err(degenerate()), one),
+                }
+            }
+            ShapeSpec::Group(_) | ShapeSpec::Instance(_) => Ok(Vec::new()),
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn cone(
+        &mut self,
+        base: Vec3,
+        base_radius: f32,
+        apex: Vec3,
+        apex_radius: f32,
+        capped: bool,
+        inside_only: bool,
+        m: Affine3A,
+        file: usize,
+        object: &Located<ObjectSpec>,
+    ) -> Result<Vec<Shape>, LoadError> {
+        let source = &self.sources[file];
+        let sign = if inside_only { -1.0 } else { 1.0 };
+        let make = |base, base_radius: f32, apex, apex_radius: f32| {
+            if capped {
+                Cone::capped(base, base_radius, apex, apex_radius)
+            } else {
+                Cone::new(base, sign * base_radius, apex, sign * apex_radius)
+            }
+        };
+        let shape = match similarity_scale(&m) {
+            Some(scale) => make(
+                m.transform_point3(base),
+                base_radius * scale,
+                m.transform_point3(apex),
+                apex_radius * scale,
+            )
+            .map(Shape::Cone),
+            None => {
+                make(base, base_radius, apex, apex_radius).and_then(|c| wrap(Shape::Cone(c), m))
+            }
+        };
+        shape.map(|s| vec![s]).ok_or_else(|| {
+            source.error_at(
+                object,
+                "degenerate cone or cylinder: base and apex coincide, or both radii are 0".into(),
+            )
+        })
+    }
+
+    fn mesh(
+        &mut self,
+        spec: &spec::MeshSpec,
+        m: Affine3A,
+        file: usize,
+        object: &Located<ObjectSpec>,
+    ) -> Result<Vec<Shape>, LoadError> {
+        let source = &self.sources[file];
+        let mesh = match (&spec.file, &spec.vertices, &spec.triangles) {
+            (Some(path), None, None) => {
+                if spec.normals.is_some() || spec.uvs.is_some() {
+                    return Err(source.error_at(
+                        object,
+                        "a mesh read from a file takes its normals and uvs from the file".into(),
+                    ));
+                }
+                let full = source.directory().join(&path.value);
+                super::obj::load_obj(&full)
+                    .map_err(|e| source.error_at(path, format!("cannot load the mesh: {e}")))?
+            }
+            (None, Some(vertices), Some(triangles)) => TriangleMesh::new(
+                vertices.iter().map(|v| v.vec3()).collect(),
+                spec.normals
+                    .as_deref()
+                    .unwrap_or(&[])
+                    .iter()
+                    .map(|n| n.vec3())
+                    .collect(),
+                spec.uvs
+                    .as_deref()
+                    .unwrap_or(&[])
+                    .iter()
+                    .map(|[u, v]| Vec2::new(u.0, v.0))
+                    .collect(),
+                triangles.clone(),
+            )
+            .map_err(|e| source.error_at(object, format!("invalid mesh: {e}")))?,
+            _ => {
+                return Err(source.error_at(
+                    object,
+                    "a mesh needs either `file` or both `vertices` and `triangles`".into(),
+                ))
+            }
+        };
+        let (triangles, skipped) = mesh.triangles(&m, spec.smooth);
+        if skipped > 0 {
+            self.warn(
+                file,
+                object.line,
+                format!("{skipped} degenerate mesh triangles (no area) skipped"),
+            );
+        }
+        Ok(triangles.into_iter().map(Shape::Triangle).collect())
+    }
+}
+
+/// The transform of a list of steps, the first applied first.
+fn compose(steps: &[TransformStep]) -> Affine3A {
+    steps.iter().fold(Affine3A::IDENTITY, |m, step| {
+        let next = match step {
+            TransformStep::Translate(v) => Affine3A::from_translation(v.vec3()),
+            TransformStep::Rotate(Rotation::Euler([x, y, z])) => Affine3A::from_quat(
+                Quat::from_rotation_z(z.to_radians())
+                    * Quat::from_rotation_y(y.to_radians())
+                    * Quat::from_rotation_x(x.to_radians()),
+            ),
+            TransformStep::Rotate(Rotation::AxisAngle { axis, angle }) => {
+                Affine3A::from_axis_angle(axis.vec3().normalize(), angle.to_radians())
+            }
+            TransformStep::Scale(s) => Affine3A::from_scale(Vec3::from_array(s.0)),
+            TransformStep::Matrix(rows) => {
+                let row = |i: usize| {
+                    rows.get(i).map_or(Vec4::new(0.0, 0.0, 0.0, 1.0), |r| {
+                        Vec4::new(r[0].0, r[1].0, r[2].0, r[3].0)
+                    })
+                };
+                let matrix = Mat4::from_cols(row(0), row(1), row(2), row(3)).transpose();
+                Affine3A::from_mat4(matrix)
+            }
+        };
+        next * m
+    })
+}
+
+/// The uniform scale of a transform made of rotations, mirrors, uniform scales and
+/// translations; None when it distorts shapes (non-uniform scale or shear).
+fn similarity_scale(m: &Affine3A) -> Option<f32> {
+    let l = Mat3::from(m.matrix3);
+    let (x, y, z) = (l.x_axis, l.y_axis, l.z_axis);
+    let (lx, ly, lz) = (x.length(), y.length(), z.length());
+    let scale = (lx + ly + lz) / 3.0;
+    let tolerance = 1e-5 * scale;
+    let equal = (lx - scale).abs() <= tolerance
+        && (ly - scale).abs() <= tolerance
+        && (lz - scale).abs() <= tolerance;
+    let orthogonal = x.dot(y).abs() <= tolerance * scale
+        && y.dot(z).abs() <= tolerance * scale
+        && z.dot(x).abs() <= tolerance * scale;
+    (equal && orthogonal && scale > 0.0).then_some(scale)
+}
+
+/// No rotation: the linear part is diagonal, so an axis-aligned box stays axis-aligned.
+fn is_axis_aligned(m: &Affine3A) -> bool {
+    let l = Mat3::from(m.matrix3);
+    l.x_axis.y == 0.0
+        && l.x_axis.z == 0.0
+        && l.y_axis.x == 0.0
+        && l.y_axis.z == 0.0
+        && l.z_axis.x == 0.0
+        && l.z_axis.y == 0.0
+}
+
+/// `shape` placed by `m`; the identity needs no wrapper.
+fn wrap(shape: Shape, m: Affine3A) -> Option<Shape> {
+    if m == Affine3A::IDENTITY {
+        return Some(shape);
+    }
+    Transformed::new(shape, m).map(|t| Shape::Transformed(Box::new(t)))
+}
+
+fn clip_region(spec: &ClipSpec) -> ClipRegion {
+    match spec {
+        ClipSpec::Box { min, max } => {
+            let (a, b) = (min.vec3(), max.vec3());
+            ClipRegion::Box(crate::geometry::Aabb::new(a.min(b), a.max(b)))
+        }
+        ClipSpec::Sphere { center, radius } => ClipRegion::Sphere {
+            center: center.map_or(Vec3::ZERO, |c| c.vec3()),
+            radius: radius.0,
+        },
+        ClipSpec::Plane { normal, distance } => ClipRegion::HalfSpace {
+            normal: normal.vec3().normalize(),
+            distance: distance.map_or(0.0, |d| d.0),
+        },
+    }
+}
+
+/// The material a spec describes. Reflection and transmission summing above 1 are scaled to 1,
+/// as for NFF (a little slack keeps already-normalised values, e.g. from `lucent convert`,
+/// exactly as written).
+fn material_from(spec: &MaterialSpec) -> Material {
+    let (reflection, transmission) = (spec.reflection.0, spec.transmission.0);
+    let total = reflection + transmission;
+    let scale = if total > 1.0 + 1e-6 { 1.0 / total } else { 1.0 };
+    Material {
+        color: spec.color.vec3(),
+        diffuse: spec.diffuse.0,
+        specular: spec.specular.0,
+        shininess: spec.shininess.0,
+        reflection: reflection * scale,
+        transmission: transmission * scale,
+        ior: spec.ior.0,
+    }
+}

@@ -1,0 +1,753 @@
+//! The native scene format's syntax as Rust types: what serde reads and what `lucent schema`
+//! describes. Meaning (defaults, how values combine) is documented in docs/scene-format.md; the
+//! loader (`super::load`) turns these into a [`crate::scene::Scene`].
+
+use super::values::{
+    Color, Depth, Direction, Located, NonNegative, Number, Pixels, Positive, Samples, Vector,
+};
+use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
+use serde::de::{self, value::MapAccessDeserializer, value::SeqAccessDeserializer, Deserializer};
+use serde::Deserialize;
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fmt;
+
+/// A lucent scene: camera, image settings, lights, named materials, reusable definitions and the
+/// objects to render.
+#[derive(Debug, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Scene files whose lights, materials, definitions and objects are added to this one; paths
+    /// are relative to this file. Camera and image settings of this file take precedence.
+    #[serde(default)]
+    pub include: Vec<Located<String>>,
+    pub camera: Option<Located<CameraSpec>>,
+    pub image: Option<Located<ImageSpec>>,
+    #[serde(default)]
+    pub lights: Vec<LightSpec>,
+    /// Named materials, referred to by name from objects.
+    #[serde(default)]
+    pub materials: BTreeMap<Located<String>, MaterialSpec>,
+    /// Named lists of objects, placed any number of times with `instance`; every instance shares
+    /// the geometry.
+    #[serde(default)]
+    pub definitions: BTreeMap<Located<String>, Vec<Located<ObjectSpec>>>,
+    #[serde(default)]
+    pub objects: Vec<Located<ObjectSpec>>,
+}
+
+fn default_up() -> Direction {
+    Direction([0.0, 0.0, 1.0])
+}
+
+fn default_fov() -> Positive {
+    Positive(45.0)
+}
+
+/// A pinhole camera looking from `position` at `look_at`.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    pub position: Vector,
+    pub look_at: Vector,
+    /// Which way is up in the image (need not be perpendicular to the view). Default [0, 0, 1].
+    #[serde(default = "default_up")]
+    pub up: Direction,
+    /// Horizontal field of view in degrees, 0 < fov < 180. Default 45.
+    #[serde(default = "default_fov")]
+    pub fov: Positive,
+    /// What the field of view spans: the image edges (default) or the centres of the outermost
+    /// pixel columns (NFF's convention).
+    #[serde(default)]
+    pub fov_spans: FovSpans,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FovSpans {
+    #[default]
+    Edges,
+    PixelCentres,
+}
+
+fn default_size() -> Pixels {
+    Pixels(512)
+}
+
+fn one() -> Samples {
+    Samples(1)
+}
+
+fn default_depth() -> Depth {
+    Depth(5)
+}
+
+/// Image and sampling settings (the command line can override each).
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ImageSpec {
+    /// Width in pixels, 1 to 65536. Default 512.
+    #[serde(default = "default_size")]
+    pub width: Pixels,
+    /// Height in pixels, 1 to 65536. Default 512.
+    #[serde(default = "default_size")]
+    pub height: Pixels,
+    /// Samples per pixel: 1 is the pixel centre, more are jittered. Default 1.
+    #[serde(default = "one")]
+    pub spp: Samples,
+    /// Maximum ray tree depth, the eye ray being depth 1. Default 5.
+    #[serde(default = "default_depth")]
+    pub max_depth: Depth,
+    /// Colour of rays that hit nothing. Default black.
+    #[serde(default)]
+    pub background: Option<Color>,
+}
+
+fn white() -> Color {
+    Color([1.0, 1.0, 1.0])
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum LightSpec {
+    /// A point light: no falloff, hard shadows.
+    Point {
+        position: Vector,
+        /// Intensity per channel. Default [1, 1, 1].
+        #[serde(default = "white")]
+        color: Color,
+    },
+    /// Light reaching every surface from everywhere, without shadows: it multiplies each
+    /// surface's colour and diffuse weight. Several ambient entries add up.
+    Ambient { color: Color },
+}
+
+fn unit_ior() -> Positive {
+    Positive(1.0)
+}
+
+fn one_weight() -> NonNegative {
+    NonNegative(1.0)
+}
+
+fn zero_weight() -> NonNegative {
+    NonNegative(0.0)
+}
+
+fn default_shininess() -> Positive {
+    Positive(20.0)
+}
+
+/// The Whitted material: ambient and Lambert diffuse from `color`, Phong highlights, mirror
+/// reflection and refraction.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Surface colour. Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// Weight of diffuse (and ambient) light. Default 1.
+    #[serde(default = "one_weight")]
+    pub diffuse: NonNegative,
+    /// Weight of the Phong highlight of each light. Default 0.
+    #[serde(default = "zero_weight")]
+    pub specular: NonNegative,
+    /// Phong exponent of the highlight. Default 20.
+    #[serde(default = "default_shininess")]
+    pub shininess: Positive,
+    /// Weight of mirror reflection. Default 0.
+    #[serde(default = "zero_weight")]
+    pub reflection: NonNegative,
+    /// Weight of refracted light. Default 0. When reflection + transmission > 1 both are scaled
+    /// to sum to 1.
+    #[serde(default = "zero_weight")]
+    pub transmission: NonNegative,
+    /// Index of refraction of the inside. Default 1.
+    #[serde(default = "unit_ior")]
+    pub ior: Positive,
+}
+
+/// A material by name (from `materials`) or written in place.
+#[derive(Clone, Debug)]
+pub enum MaterialRef {
+    Name(String),
+    Inline(Box<MaterialSpec>),
+}
+
+impl<'de> Deserialize<'de> for MaterialRef {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = MaterialRef;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a material name or a material (a mapping of its properties)")
+            }
+            fn visit_str<E: de::Error>(self, name: &str) -> Result<MaterialRef, E> {
+                Ok(MaterialRef::Name(name.to_string()))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<MaterialRef, A::Error> {
+                MaterialSpec::deserialize(MapAccessDeserializer::new(map))
+                    .map(|m| MaterialRef::Inline(Box::new(m)))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for MaterialRef {
+    fn schema_name() -> Cow<'static, str> {
+        "MaterialRef".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let inline = generator.subschema_for::<MaterialSpec>();
+        json_schema!({
+            "description": "A material name (a key of `materials`) or a material written in place.",
+            "oneOf": [{"type": "string"}, inline]
+        })
+    }
+}
+
+/// One step of a transform; a transform is a list of steps applied in the order written.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum TransformStep {
+    /// Move by [x, y, z].
+    Translate(Vector),
+    /// Rotate about the x, then y, then z axis by [x, y, z] degrees, or `{axis, angle}`.
+    Rotate(Rotation),
+    /// Scale uniformly by a number, or per axis by [x, y, z]; factors must not be zero.
+    Scale(ScaleFactors),
+    /// A raw affine matrix: 3 or 4 rows of 4 numbers (row-major, acting on column vectors; a
+    /// fourth row must be [0, 0, 0, 1]). It must be invertible.
+    Matrix(Vec<[Number; 4]>),
+}
+
+#[derive(Clone, Debug)]
+pub enum Rotation {
+    Euler([f32; 3]),
+    AxisAngle { axis: Direction, angle: f32 },
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AxisAngle {
+    axis: Direction,
+    angle: Number,
+}
+
+impl<'de> Deserialize<'de> for Rotation {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = Rotation;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("[x, y, z] angles in degrees, or {axis: [x, y, z], angle: degrees}")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Rotation, A::Error> {
+                let [x, y, z] = <[Number; 3]>::deserialize(SeqAccessDeserializer::new(seq))?;
+                Ok(Rotation::Euler([x.0, y.0, z.0]))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Rotation, A::Error> {
+                let a = AxisAngle::deserialize(MapAccessDeserializer::new(map))?;
+                Ok(Rotation::AxisAngle {
+                    axis: a.axis,
+                    angle: a.angle.0,
+                })
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for Rotation {
+    fn schema_name() -> Cow<'static, str> {
+        "Rotation".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let vector = generator.subschema_for::<Vector>();
+        let direction = generator.subschema_for::<Direction>();
+        json_schema!({
+            "oneOf": [
+                vector,
+                {"type": "object", "additionalProperties": false, "required": ["axis", "angle"],
+                 "properties": {"axis": direction, "angle": {"type": "number"}}}
+            ]
+        })
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct ScaleFactors(pub [f32; 3]);
+
+impl<'de> Deserialize<'de> for ScaleFactors {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        fn check<E: de::Error>(factors: [f32; 3]) -> Result<ScaleFactors, E> {
+            if factors.iter().all(|f| *f != 0.0 && f.is_finite()) {
+                Ok(ScaleFactors(factors))
+            } else {
+                Err(E::custom(
+                    "a scale factor is zero: the transform would flatten the object (degenerate)",
+                ))
+            }
+        }
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = ScaleFactors;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a scale factor or [x, y, z] factors")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScaleFactors, E> {
+                check([v as f32; 3])
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScaleFactors, E> {
+                check([v as f32; 3])
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScaleFactors, E> {
+                check([v as f32; 3])
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<ScaleFactors, A::Error> {
+                let [x, y, z] = <[Number; 3]>::deserialize(SeqAccessDeserializer::new(seq))?;
+                check([x.0, y.0, z.0])
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for ScaleFactors {
+    fn schema_name() -> Cow<'static, str> {
+        "ScaleFactors".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let vector = generator.subschema_for::<Vector>();
+        json_schema!({"oneOf": [{"type": "number"}, vector]})
+    }
+}
+
+/// A region of space that clips an object (see docs/scene-format.md, "Clipping").
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum ClipSpec {
+    Box {
+        min: Vector,
+        max: Vector,
+    },
+    Sphere {
+        #[serde(default)]
+        center: Option<Vector>,
+        radius: Positive,
+    },
+    /// Keeps the side of the plane n . q = distance that the normal points away from.
+    Plane {
+        normal: Direction,
+        #[serde(default)]
+        distance: Option<Number>,
+    },
+}
+
+/// One clip region or a list of them.
+#[derive(Clone, Debug, Default)]
+pub struct ClipList(pub Vec<ClipSpec>);
+
+impl<'de> Deserialize<'de> for ClipList {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = ClipList;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a clip region (box, sphere or plane) or a list of them")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<ClipList, A::Error> {
+                Vec::<ClipSpec>::deserialize(SeqAccessDeserializer::new(seq)).map(ClipList)
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<ClipList, A::Error> {
+                ClipSpec::deserialize(MapAccessDeserializer::new(map)).map(|c| ClipList(vec![c]))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for ClipList {
+    fn schema_name() -> Cow<'static, str> {
+        "ClipList".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let one = generator.subschema_for::<ClipSpec>();
+        json_schema!({"oneOf": [one, {"type": "array", "items": one}]})
+    }
+}
+
+fn origin() -> Vector {
+    Vector([0.0; 3])
+}
+
+fn z_axis() -> Direction {
+    Direction([0.0, 0.0, 1.0])
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SphereSpec {
+    #[serde(default = "origin")]
+    pub center: Vector,
+    pub radius: Positive,
+    /// Only the inside is visible (NFF's negative radius). Default false.
+    #[serde(default)]
+    pub inside_only: bool,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub min: Vector,
+    pub max: Vector,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderSpec {
+    pub base: Vector,
+    pub top: Vector,
+    pub radius: Positive,
+    /// No end caps (NFF's cylinders are open). Default false.
+    #[serde(default)]
+    pub open: bool,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ConeSpec {
+    pub base: Vector,
+    pub base_radius: NonNegative,
+    pub apex: Vector,
+    #[serde(default = "zero_weight")]
+    pub apex_radius: NonNegative,
+    /// No end caps (NFF's cones are open). Default false.
+    #[serde(default)]
+    pub open: bool,
+    /// Only the inside is visible (NFF's negative radii); only for open cones. Default false.
+    #[serde(default)]
+    pub inside_only: bool,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DiscSpec {
+    #[serde(default = "origin")]
+    pub center: Vector,
+    #[serde(default = "z_axis")]
+    pub normal: Direction,
+    pub radius: Positive,
+    /// A hole of this radius in the middle makes a ring. Default 0.
+    #[serde(default = "zero_weight")]
+    pub inner_radius: NonNegative,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    pub normal: Direction,
+    /// The plane is n . q = distance with n normalised. Default 0.
+    #[serde(default)]
+    pub distance: Option<Number>,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonSpec {
+    /// Three or more vertices in order around a planar polygon (convex or not).
+    pub vertices: Vec<Vector>,
+    /// Optional vertex normals for smooth shading (NFF `pp`).
+    #[serde(default)]
+    pub normals: Option<Vec<Direction>>,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MeshSpec {
+    /// A Wavefront OBJ file (relative to the scene file). Either `file` or `vertices` and
+    /// `triangles`.
+    #[serde(default)]
+    pub file: Option<Located<String>>,
+    #[serde(default)]
+    pub vertices: Option<Vec<Vector>>,
+    /// Vertex indices (from 0), three per triangle.
+    #[serde(default)]
+    pub triangles: Option<Vec<[u32; 3]>>,
+    /// One normal per vertex.
+    #[serde(default)]
+    pub normals: Option<Vec<Direction>>,
+    /// One [u, v] per vertex.
+    #[serde(default)]
+    pub uvs: Option<Vec<[Number; 2]>>,
+    /// Interpolate vertex normals (computed from the faces when the mesh has none). Default true.
+    #[serde(default = "yes")]
+    pub smooth: bool,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TorusSpec {
+    #[serde(default = "origin")]
+    pub center: Vector,
+    /// The axis through the hole. Default [0, 0, 1].
+    #[serde(default = "z_axis")]
+    pub axis: Direction,
+    /// Distance from the centre to the middle of the tube.
+    pub major_radius: Positive,
+    /// Radius of the tube.
+    pub minor_radius: Positive,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct QuadricSpec {
+    /// [A, B, C, D, E, F, G, H, I, J] of A x^2 + B y^2 + C z^2 + D xy + E xz + F yz + G x + H y
+    /// + I z + J = 0; inside is where the sum is negative.
+    pub coefficients: [Number; 10],
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct InfiniteCylinderSpec {
+    #[serde(default = "origin")]
+    pub point: Vector,
+    #[serde(default = "z_axis")]
+    pub axis: Direction,
+    pub radius: Positive,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct InfiniteConeSpec {
+    #[serde(default = "origin")]
+    pub apex: Vector,
+    /// The cone opens from the apex along this axis (one nappe). Default [0, 0, 1].
+    #[serde(default = "z_axis")]
+    pub axis: Direction,
+    /// Angle between the axis and the surface in degrees, 0 < angle < 90.
+    pub half_angle: Positive,
+}
+
+#[derive(Clone, Debug)]
+pub enum ShapeSpec {
+    Sphere(SphereSpec),
+    Box(BoxSpec),
+    Cylinder(CylinderSpec),
+    Cone(ConeSpec),
+    Disc(DiscSpec),
+    Plane(PlaneSpec),
+    Polygon(PolygonSpec),
+    Triangle(PolygonSpec),
+    Mesh(Box<MeshSpec>),
+    Torus(TorusSpec),
+    Quadric(QuadricSpec),
+    InfiniteCylinder(InfiniteCylinderSpec),
+    InfiniteCone(InfiniteConeSpec),
+    Group(Vec<Located<ObjectSpec>>),
+    Instance(Located<String>),
+}
+
+/// The object keys, each with its schema; a closure per key so the list is written once.
+type SchemaOf = fn(&mut SchemaGenerator) -> Schema;
+
+pub const SHAPE_KEYS: &[(&str, SchemaOf, &str)] = &[
+    ("sphere", |g| g.subschema_for::<SphereSpec>(), "A sphere."),
+    (
+        "box",
+        |g| g.subschema_for::<BoxSpec>(),
+        "An axis-aligned box (rotate it with a transform).",
+    ),
+    (
+        "cylinder",
+        |g| g.subschema_for::<CylinderSpec>(),
+        "A finite cylinder, capped unless open.",
+    ),
+    (
+        "cone",
+        |g| g.subschema_for::<ConeSpec>(),
+        "A finite (truncated) cone, capped unless open.",
+    ),
+    (
+        "disc",
+        |g| g.subschema_for::<DiscSpec>(),
+        "A disc, or a ring with an inner radius.",
+    ),
+    (
+        "plane",
+        |g| g.subschema_for::<PlaneSpec>(),
+        "An infinite plane.",
+    ),
+    (
+        "polygon",
+        |g| g.subschema_for::<PolygonSpec>(),
+        "A planar polygon.",
+    ),
+    (
+        "triangle",
+        |g| g.subschema_for::<PolygonSpec>(),
+        "A triangle (three vertices).",
+    ),
+    (
+        "mesh",
+        |g| g.subschema_for::<MeshSpec>(),
+        "A triangle mesh, inline or from an OBJ file.",
+    ),
+    ("torus", |g| g.subschema_for::<TorusSpec>(), "A torus."),
+    (
+        "quadric",
+        |g| g.subschema_for::<QuadricSpec>(),
+        "A general quadric surface (infinite).",
+    ),
+    (
+        "infinite_cylinder",
+        |g| g.subschema_for::<InfiniteCylinderSpec>(),
+        "An infinite cylinder.",
+    ),
+    (
+        "infinite_cone",
+        |g| g.subschema_for::<InfiniteConeSpec>(),
+        "An infinite cone (one nappe).",
+    ),
+    (
+        "group",
+        |g| g.subschema_for::<Vec<ObjectSpec>>(),
+        "Objects sharing a transform and a default material.",
+    ),
+    (
+        "instance",
+        |_| json_schema!({"type": "string"}),
+        "A placement of a definition, by name.",
+    ),
+];
+
+/// Keys every object may carry besides its shape.
+pub const COMMON_KEYS: &[&str] = &["material", "transform", "clip"];
+
+/// An object: one shape key, plus optional `material`, `transform` and `clip`.
+#[derive(Clone, Debug)]
+pub struct ObjectSpec {
+    pub shape: ShapeSpec,
+    pub material: Option<Located<MaterialRef>>,
+    pub transform: Vec<TransformStep>,
+    pub clip: Vec<ClipSpec>,
+}
+
+impl<'de> Deserialize<'de> for ObjectSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = ObjectSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object: a mapping with one shape key (sphere, box, mesh, ...)")
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<ObjectSpec, A::Error> {
+                let mut shape = None;
+                let mut material = None;
+                let mut transform = None;
+                let mut clip = None;
+                while let Some(key) = map.next_key::<String>()? {
+                    let kind = key.as_str();
+                    match kind {
+                        "material" if material.is_none() => material = Some(map.next_value()?),
+                        "transform" if transform.is_none() => transform = Some(map.next_value()?),
+                        "clip" if clip.is_none() => clip = Some(map.next_value::<ClipList>()?.0),
+                        "material" | "transform" | "clip" => {
+                            return Err(de::Error::custom(format!("duplicate key `{kind}`")))
+                        }
+                        _ if SHAPE_KEYS.iter().any(|(k, _, _)| *k == kind) => {
+                            if let Some((first, _)) = &shape {
+                                return Err(de::Error::custom(format!(
+                                    "an object has one shape, this one has `{first}` and `{kind}` (use a group for several)"
+                                )));
+                            }
+                            let spec = match kind {
+                                "sphere" => ShapeSpec::Sphere(map.next_value()?),
+                                "box" => ShapeSpec::Box(map.next_value()?),
+                                "cylinder" => ShapeSpec::Cylinder(map.next_value()?),
+                                "cone" => ShapeSpec::Cone(map.next_value()?),
+                                "disc" => ShapeSpec::Disc(map.next_value()?),
+                                "plane" => ShapeSpec::Plane(map.next_value()?),
+                                "polygon" => ShapeSpec::Polygon(map.next_value()?),
+                                "triangle" => ShapeSpec::Triangle(map.next_value()?),
+                                "mesh" => ShapeSpec::Mesh(map.next_value()?),
+                                "torus" => ShapeSpec::Torus(map.next_value()?),
+                                "quadric" => ShapeSpec::Quadric(map.next_value()?),
+                                "infinite_cylinder" => {
+                                    ShapeSpec::InfiniteCylinder(map.next_value()?)
+                                }
+                                "infinite_cone" => ShapeSpec::InfiniteCone(map.next_value()?),
+                                "group" => ShapeSpec::Group(map.next_value()?),
+                                _ => ShapeSpec::Instance(map.next_value()?),
+                            };
+                            shape = Some((key, spec));
+                        }
+                        _ => {
+                            let known: Vec<&str> = SHAPE_KEYS
+                                .iter()
+                                .map(|(k, _, _)| *k)
+                                .chain(COMMON_KEYS.iter().copied())
+                                .collect();
+                            return Err(de::Error::custom(format!(
+                                "unknown object key `{kind}`{}; an object has one shape ({}) and may have {}",
+                                super::did_you_mean(kind, &known),
+                                SHAPE_KEYS.iter().map(|(k, _, _)| *k).collect::<Vec<_>>().join(", "),
+                                COMMON_KEYS.join(", ")
+                            )));
+                        }
+                    }
+                }
+                let Some((_, shape)) = shape else {
+                    return Err(de::Error::custom(
+                        "an object needs a shape key (sphere, box, cylinder, cone, disc, plane, polygon, triangle, mesh, torus, quadric, infinite_cylinder, infinite_cone, group or instance)",
+                    ));
+                };
+                Ok(ObjectSpec {
+                    shape,
+                    material,
+                    transform: transform.unwrap_or_default(),
+                    clip: clip.unwrap_or_default(),
+                })
+            }
+        }
+        deserializer.deserialize_map(Visitor)
+    }
+}
+
+impl JsonSchema for ObjectSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "Object".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let material = generator.subschema_for::<MaterialRef>();
+        let transform = generator.subschema_for::<Vec<TransformStep>>();
+        let clip = generator.subschema_for::<ClipList>();
+        let variants: Vec<Schema> = SHAPE_KEYS
+            .iter()
+            .map(|(key, schema_of, description)| {
+                let shape = schema_of(generator);
+                json_schema!({
+                    "type": "object",
+                    "description": description,
+                    "required": [key],
+                    "additionalProperties": false,
+                    "properties": {
+                        (*key): shape,
+                        "material": material,
+                        "transform": transform,
+                        "clip": clip
+                    }
+                })
+            })
+            .collect();
+        json_schema!({
+            "description": "An object: one shape key, plus optional material, transform and clip.",
+            "oneOf": variants
+        })
+    }
+}

@@ -1,0 +1,176 @@
+//! `lucent convert`: NFF to the native format. Values are written exactly as the NFF reader
+//! understood them (shortest round-trip decimals), so the converted scene renders the same image
+//! with the same ray statistics: the same constructors build the same shapes in the same order.
+//! Consecutive objects with one fill become a group carrying that material.
+
+use crate::format::nff::{Entity, Recording};
+use crate::format::LoadError;
+use crate::material::Material;
+use glam::Vec3;
+use std::fmt::Write;
+use std::path::Path;
+
+/// A number that reads back as the same f32 (Debug prints the shortest such decimal).
+fn number(x: f32) -> String {
+    let text = format!("{x:?}");
+    text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
+}
+
+fn vector(v: Vec3) -> String {
+    format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
+}
+
+fn material(m: &Material) -> String {
+    format!(
+        "{{ color: {}, diffuse: {}, specular: {}, shininess: {}, reflection: {}, transmission: {}, ior: {} }}",
+        vector(m.color),
+        number(m.diffuse),
+        number(m.specular),
+        number(m.shininess),
+        number(m.reflection),
+        number(m.transmission),
+        number(m.ior)
+    )
+}
+
+/// Converts an NFF file (optionally gzipped) to native YAML text. Entities the NFF reader skips
+/// (zero radius, no area) are left out with the same warnings.
+pub fn nff_to_native(path: &Path) -> Result<(String, Vec<super::Warning>), LoadError> {
+    let recording = crate::format::nff::record(crate::format::open(path)?, path)?;
+    Ok((
+        write_recording(&recording, path),
+        recording.warnings.clone(),
+    ))
+}
+
+fn write_recording(r: &Recording, path: &Path) -> String {
+    let mut out = String::new();
+    let name = path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    // Writing to a String cannot fail.
+    let _ = writeln!(out, "# Converted from {name} by lucent convert.");
+    let _ = writeln!(
+        out,
+        "camera: {{ position: {}, look_at: {}, up: {}, fov: {}, fov_spans: pixel_centres }}",
+        vector(r.from),
+        vector(r.at),
+        vector(r.up),
+        number(r.angle)
+    );
+    let _ = writeln!(
+        out,
+        "image: {{ width: {}, height: {}, max_depth: 5, background: {} }}",
+        r.width,
+        r.height,
+        vector(r.background)
+    );
+    let _ = writeln!(out, "lights:");
+    let _ = writeln!(out, "  - ambient: {{ color: {} }}", vector(r.ambient));
+    for (position, color) in &r.lights {
+        let _ = writeln!(
+            out,
+            "  - point: {{ position: {}, color: {} }}",
+            vector(*position),
+            vector(*color)
+        );
+    }
+    let fills: Vec<&Material> = r
+        .entities
+        .iter()
+        .filter_map(|e| match e {
+            Entity::Fill(m) => Some(m),
+            _ => None,
+        })
+        .collect();
+    // Zero-padded names sort in file order.
+    let digits = fills.len().max(1).to_string().len();
+    let fill_name = |i: usize| format!("fill{i:0digits$}");
+    if !fills.is_empty() {
+        let _ = writeln!(out, "materials:");
+        for (i, m) in fills.iter().enumerate() {
+            let _ = writeln!(out, "  {}: {}", fill_name(i + 1), material(m));
+        }
+    }
+    let _ = writeln!(out, "objects:");
+    let mut fill = 0;
+    let mut open_group = false;
+    let mut indent = "  ";
+    for entity in &r.entities {
+        let line = match entity {
+            Entity::Fill(_) => {
+                fill += 1;
+                open_group = false;
+                continue;
+            }
+            Entity::Sphere { center, radius } => {
+                if *radius == 0.0 {
+                    continue;
+                }
+                let inside = if *radius < 0.0 {
+                    ", inside_only: true"
+                } else {
+                    ""
+                };
+                format!(
+                    "sphere: {{ center: {}, radius: {}{inside} }}",
+                    vector(*center),
+                    number(radius.abs())
+                )
+            }
+            Entity::Cone {
+                base,
+                base_radius,
+                apex,
+                apex_radius,
+            } => {
+                let inside_only = *base_radius < 0.0 && *apex_radius < 0.0;
+                if crate::shape::Cone::new(*base, *base_radius, *apex, *apex_radius).is_none() {
+                    continue;
+                }
+                format!(
+                    "cone: {{ base: {}, base_radius: {}, apex: {}, apex_radius: {}, open: true{} }}",
+                    vector(*base),
+                    number(base_radius.abs()),
+                    vector(*apex),
+                    number(apex_radius.abs()),
+                    if inside_only { ", inside_only: true" } else { "" }
+                )
+            }
+            Entity::Polygon { vertices, normals } => {
+                if crate::shape::polygon_shapes(vertices.clone(), normals.clone()).is_empty() {
+                    continue;
+                }
+                let list = |v: &[Vec3]| v.iter().map(|p| vector(*p)).collect::<Vec<_>>().join(", ");
+                let kind = if vertices.len() == 3 {
+                    "triangle"
+                } else {
+                    "polygon"
+                };
+                if normals.is_empty() {
+                    format!("{kind}: {{ vertices: [{}] }}", list(vertices))
+                } else {
+                    format!(
+                        "{kind}: {{ vertices: [{}], normals: [{}] }}",
+                        list(vertices),
+                        list(normals)
+                    )
+                }
+            }
+        };
+        if fill > 0 && !open_group {
+            let _ = writeln!(out, "  - material: {}", fill_name(fill));
+            let _ = writeln!(out, "    group:");
+            open_group = true;
+            indent = "      ";
+        } else if fill == 0 {
+            indent = "  ";
+        }
+        let _ = writeln!(out, "{indent}- {line}");
+    }
+    if r.entities.iter().all(|e| matches!(e, Entity::Fill(_))) {
+        out.push_str("  []\n");
+        // "objects:" followed by "  []" is an empty list.
+    }
+    out
+}

@@ -1,0 +1,523 @@
+//! Triangle mesh: shared vertex positions, optional per-vertex normals and texture coordinates,
+//! and triangles as triples of vertex indices. The surface is the union of the triangles
+//! p = (1 - u - v) p[i0] + u p[i1] + v p[i2], u, v >= 0, u + v <= 1 (see [`Triangle`]); it is
+//! rendered as individual [`Triangle`]s made by [`TriangleMesh::triangles`]. Vertices shared by
+//! index stay bitwise equal through the transform, so the watertight triangle test lets no ray
+//! slip through a closed mesh.
+//!
+//! Scene syntax, from a file (Wavefront OBJ, read by [`crate::format::obj::load_obj`]; a relative
+//! path is relative to the scene file):
+//!
+//! ```yaml
+//! mesh: { file: "teapot.obj", smooth: true }
+//! ```
+//!
+//! or inline (`normals` and `uvs` optional, each one per vertex):
+//!
+//! ```yaml
+//! mesh: {
+//!   vertices: [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
+//!   triangles: [[0, 1, 2]],
+//!   normals: [[0, 0, 1], [0, 0, 1], [0, 0, 1]],
+//!   uvs: [[0, 0], [1, 0], [0, 1]],
+//!   smooth: false
+//! }
+//! ```
+//!
+//! `smooth: true` interpolates the vertex normals (area-weighted averages of the face normals
+//! when the data has none); `smooth: false` shades every triangle flat.
+
+use super::Triangle;
+use crate::geometry::Aabb;
+use glam::{Affine3A, Mat3, Vec2, Vec3};
+
+/// Indexed triangles. `normals` and `uvs` are either empty or hold one entry per position.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TriangleMesh {
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub uvs: Vec<Vec2>,
+    pub indices: Vec<[u32; 3]>,
+}
+
+/// The first entry whose `finite` flag is false, as an error.
+fn non_finite(what: &'static str, mut finite: impl Iterator<Item = bool>) -> Result<(), MeshError> {
+    match finite.position(|ok| !ok) {
+        Some(index) => Err(MeshError::NonFinite { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// Why a mesh's data is invalid.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MeshError {
+    #[error(
+        "triangle {triangle} uses vertex {index}, but the mesh has only {vertices} vertices \
+         (indices start at 0)"
+    )]
+    IndexOutOfRange {
+        triangle: usize,
+        index: u32,
+        vertices: usize,
+    },
+    #[error("the mesh has {found} {what}, expected none or one per vertex ({vertices})")]
+    LengthMismatch {
+        what: &'static str,
+        found: usize,
+        vertices: usize,
+    },
+    #[error("{what} {index} is not finite")]
+    NonFinite { what: &'static str, index: usize },
+}
+
+impl TriangleMesh {
+    /// Checks that every index names a vertex, that normals and uvs are absent or one per vertex,
+    /// and that all values are finite.
+    pub fn new(
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        uvs: Vec<Vec2>,
+        indices: Vec<[u32; 3]>,
+    ) -> Result<Self, MeshError> {
+        let vertices = positions.len();
+        for (what, found) in [("normals", normals.len()), ("uvs", uvs.len())] {
+            if found != 0 && found != vertices {
+                return Err(MeshError::LengthMismatch {
+                    what,
+                    found,
+                    vertices,
+                });
+            }
+        }
+        non_finite("position", positions.iter().map(|p| p.is_finite()))?;
+        non_finite("normal", normals.iter().map(|n| n.is_finite()))?;
+        non_finite("uv", uvs.iter().map(|uv| uv.is_finite()))?;
+        for (triangle, corners) in indices.iter().enumerate() {
+            if let Some(&index) = corners.iter().find(|&&i| i as usize >= vertices) {
+                return Err(MeshError::IndexOutOfRange {
+                    triangle,
+                    index,
+                    vertices,
+                });
+            }
+        }
+        Ok(TriangleMesh {
+            positions,
+            normals,
+            uvs,
+            indices,
+        })
+    }
+
+    /// Object-space bounds of the vertices that triangles use (empty for no triangles).
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(
+            self.indices
+                .iter()
+                .flatten()
+                .filter_map(|&i| self.positions.get(i as usize).copied()),
+        )
+    }
+
+    /// The mesh's triangles in world space, and how many were skipped as degenerate (no area
+    /// after the transform). Normals go through the inverse transpose and are renormalised; uvs
+    /// are kept. `smooth: false` drops vertex normals (flat shading); `smooth: true` without
+    /// normals in the data computes area-weighted vertex normals. A transform that mirrors
+    /// (negative determinant) reverses each triangle's winding so that the face normal keeps its
+    /// side relative to the vertex normals (outward stays outward).
+    pub fn triangles(&self, world_from_object: &Affine3A, smooth: bool) -> (Vec<Triangle>, usize) {
+        let positions: Vec<Vec3> = self
+            .positions
+            .iter()
+            .map(|&p| world_from_object.transform_point3(p))
+            .collect();
+        let linear = Mat3::from(world_from_object.matrix3);
+        let mirrored = linear.determinant() < 0.0;
+        // Attributes whose length does not match (fields changed after `new`) are ignored.
+        let per_vertex = |n: usize| n == positions.len() && n != 0;
+        let uvs = per_vertex(self.uvs.len()).then_some(&self.uvs);
+        let normals: Option<Vec<Vec3>> = if !smooth {
+            None
+        } else if per_vertex(self.normals.len()) {
+            let normal_from_object = linear.inverse().transpose();
+            Some(
+                self.normals
+                    .iter()
+                    // A zero result is replaced by the face normal in `Triangle::with_normals`.
+                    .map(|&n| (normal_from_object * n).normalize_or_zero())
+                    .collect(),
+            )
+        } else {
+            Some(self.area_weighted_normals(&positions, mirrored))
+        };
+        let mut triangles = Vec::with_capacity(self.indices.len());
+        let mut skipped = 0;
+        for &[i0, i1, i2] in &self.indices {
+            // Swapping vertices 1 and 2 reverses the winding of mirrored triangles.
+            let corners = if mirrored { [i0, i2, i1] } else { [i0, i1, i2] }.map(|i| i as usize);
+            let Some(triangle) = self.triangle(&positions, normals.as_deref(), uvs, corners) else {
+                skipped += 1;
+                continue;
+            };
+            triangles.push(triangle);
+        }
+        (triangles, skipped)
+    }
+
+    /// One triangle from world-space data; None when an index is out of range or it has no area.
+    fn triangle(
+        &self,
+        positions: &[Vec3],
+        normals: Option<&[Vec3]>,
+        uvs: Option<&Vec<Vec2>>,
+        corners: [usize; 3],
+    ) -> Option<Triangle> {
+        let gather = |data: &[Vec3]| -> Option<[Vec3; 3]> {
+            Some([
+                *data.get(corners[0])?,
+                *data.get(corners[1])?,
+                *data.get(corners[2])?,
+            ])
+        };
+        let [p0, p1, p2] = gather(positions)?;
+        let mut triangle = Triangle::new(p0, p1, p2)?;
+        if let Some(normals) = normals.and_then(gather) {
+            triangle = triangle.with_normals(normals);
+        }
+        if let Some(uvs) = uvs {
+            if let (Some(&a), Some(&b), Some(&c)) = (
+                uvs.get(corners[0]),
+                uvs.get(corners[1]),
+                uvs.get(corners[2]),
+            ) {
+                triangle = triangle.with_uvs([a, b, c]);
+            }
+        }
+        Some(triangle)
+    }
+
+    /// Vertex normals as sums of the (world-space) face normals of the triangles around each
+    /// vertex weighted by their areas: the cross product's length is twice the area. Faces are
+    /// oriented as their final winding says (reversed when `mirrored`); a vertex with no area
+    /// around it gets a zero normal.
+    fn area_weighted_normals(&self, positions: &[Vec3], mirrored: bool) -> Vec<Vec3> {
+        let mut sums = vec![Vec3::ZERO; positions.len()];
+        for corners in &self.indices {
+            let [i0, i1, i2] = corners.map(|i| i as usize);
+            let (Some(&p0), Some(&p1), Some(&p2)) =
+                (positions.get(i0), positions.get(i1), positions.get(i2))
+            else {
+                continue;
+            };
+            let weighted = (p1 - p0).cross(p2 - p0) * if mirrored { -1.0 } else { 1.0 };
+            for i in [i0, i1, i2] {
+                sums[i] += weighted;
+            }
+        }
+        sums.into_iter().map(Vec3::normalize_or_zero).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Ray;
+    use crate::rng::Rng;
+    use glam::Quat;
+
+    /// The cube [-1, 1]^3 with 8 shared corners (corner i has x, y, z = -1 or 1 from bits 0, 1,
+    /// 2 of i) and 12 outward-wound triangles.
+    fn cube() -> TriangleMesh {
+        let positions = (0..8)
+            .map(|i| {
+                let bit = |b: u32| if i >> b & 1 == 1 { 1.0 } else { -1.0 };
+                Vec3::new(bit(0), bit(1), bit(2))
+            })
+            .collect();
+        let indices = vec![
+            [0, 2, 3],
+            [0, 3, 1], // z = -1
+            [4, 5, 7],
+            [4, 7, 6], // z = 1
+            [0, 1, 5],
+            [0, 5, 4], // y = -1
+            [2, 6, 7],
+            [2, 7, 3], // y = 1
+            [0, 4, 6],
+            [0, 6, 2], // x = -1
+            [1, 3, 7],
+            [1, 7, 5], // x = 1
+        ];
+        TriangleMesh::new(positions, vec![], vec![], indices).unwrap()
+    }
+
+    fn quad(normals: Vec<Vec3>, uvs: Vec<Vec2>) -> Result<TriangleMesh, MeshError> {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        TriangleMesh::new(positions, normals, uvs, vec![[0, 1, 2], [0, 2, 3]])
+    }
+
+    #[test]
+    fn validation_reports_the_first_problem() {
+        assert!(quad(vec![], vec![]).is_ok());
+        assert!(quad(vec![Vec3::Z; 4], vec![Vec2::ZERO; 4]).is_ok());
+        assert_eq!(
+            quad(vec![Vec3::Z; 3], vec![]),
+            Err(MeshError::LengthMismatch {
+                what: "normals",
+                found: 3,
+                vertices: 4
+            })
+        );
+        assert_eq!(
+            quad(vec![], vec![Vec2::ZERO; 5]),
+            Err(MeshError::LengthMismatch {
+                what: "uvs",
+                found: 5,
+                vertices: 4
+            })
+        );
+        let mut normals = vec![Vec3::Z; 4];
+        normals[2] = Vec3::new(0.0, f32::INFINITY, 1.0);
+        assert_eq!(
+            quad(normals, vec![]),
+            Err(MeshError::NonFinite {
+                what: "normal",
+                index: 2
+            })
+        );
+        let mut uvs = vec![Vec2::ZERO; 4];
+        uvs[3].y = f32::NAN;
+        assert_eq!(
+            quad(vec![], uvs),
+            Err(MeshError::NonFinite {
+                what: "uv",
+                index: 3
+            })
+        );
+        let nan = TriangleMesh::new(vec![Vec3::ZERO, Vec3::NAN, Vec3::X], vec![], vec![], vec![]);
+        assert_eq!(
+            nan,
+            Err(MeshError::NonFinite {
+                what: "position",
+                index: 1
+            })
+        );
+        let out = TriangleMesh::new(
+            vec![Vec3::ZERO; 3],
+            vec![],
+            vec![],
+            vec![[0, 1, 2], [2, 3, 0]],
+        );
+        assert_eq!(
+            out,
+            Err(MeshError::IndexOutOfRange {
+                triangle: 1,
+                index: 3,
+                vertices: 3
+            })
+        );
+        let message = out.unwrap_err().to_string();
+        assert!(
+            message.contains("triangle 1 uses vertex 3") && message.contains("only 3"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn bounds_cover_the_used_vertices() {
+        assert_eq!(cube().bounds(), Aabb::new(Vec3::splat(-1.0), Vec3::ONE));
+        // An unused far vertex does not count.
+        let mut mesh = cube();
+        mesh.positions.push(Vec3::splat(100.0));
+        assert_eq!(mesh.bounds(), Aabb::new(Vec3::splat(-1.0), Vec3::ONE));
+        assert!(TriangleMesh::default().bounds().is_empty());
+    }
+
+    #[test]
+    fn flat_triangles_keep_positions_uvs_and_face_outward() {
+        let mesh = cube();
+        let (triangles, skipped) = mesh.triangles(&Affine3A::IDENTITY, false);
+        assert_eq!((triangles.len(), skipped), (12, 0));
+        for (t, corners) in triangles.iter().zip(&mesh.indices) {
+            assert_eq!(t.vertices(), corners.map(|i| mesh.positions[i as usize]));
+            assert!(t.attributes.is_none(), "flat and no uvs");
+            // Outward: the face normal points away from the centre.
+            assert!(t.face_normal().dot(t.v0 + t.v1 + t.v2) > 0.0);
+        }
+        let uvs = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        let (triangles, _) = quad(vec![Vec3::Z; 4], uvs.clone())
+            .unwrap()
+            .triangles(&Affine3A::IDENTITY, false);
+        assert!(
+            triangles.iter().all(|t| t.normals().is_none()),
+            "smooth: false drops normals"
+        );
+        assert_eq!(triangles[1].uvs(), Some(&[uvs[0], uvs[2], uvs[3]]));
+    }
+
+    #[test]
+    fn degenerate_triangles_are_skipped_and_counted() {
+        let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::X * 2.0];
+        // A repeated index and three collinear points have no area.
+        let indices = vec![[0, 1, 2], [0, 0, 2], [0, 1, 3], [2, 1, 0]];
+        let mesh = TriangleMesh::new(positions, vec![], vec![], indices).unwrap();
+        let (triangles, skipped) = mesh.triangles(&Affine3A::IDENTITY, true);
+        assert_eq!((triangles.len(), skipped), (2, 2));
+        // Flattening the cube onto z = 0 collapses the 8 side triangles to segments; the 4 of the
+        // faces z = -1 and z = 1 keep their area.
+        let flatten = Affine3A::from_scale(Vec3::new(1.0, 1.0, 0.0));
+        let (triangles, skipped) = cube().triangles(&flatten, false);
+        assert_eq!((triangles.len(), skipped), (4, 8));
+        // Indices broken after validation are skipped, not a panic.
+        let mut broken = cube();
+        broken.indices[3] = [0, 1, 99];
+        broken.normals = vec![Vec3::Z; 2];
+        let (triangles, skipped) = broken.triangles(&Affine3A::IDENTITY, true);
+        assert_eq!((triangles.len(), skipped), (11, 1));
+    }
+
+    #[test]
+    fn transform_moves_points_and_normals_by_the_inverse_transpose() {
+        // A tilted plane z = x through the origin, normal (-1, 0, 1) / sqrt 2, under a
+        // non-uniform scale, a rotation and a shift. Normals must stay perpendicular to the
+        // transformed surface, which a plain linear map of the normal would break.
+        let n = Vec3::new(-1.0, 0.0, 1.0).normalize();
+        let positions = [
+            Vec3::ZERO,
+            Vec3::new(1.0, 0.0, 1.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let mesh =
+            TriangleMesh::new(positions.to_vec(), vec![n; 3], vec![], vec![[0, 1, 2]]).unwrap();
+        let transform = Affine3A::from_scale_rotation_translation(
+            Vec3::new(3.0, 0.5, 1.0),
+            Quat::from_axis_angle(Vec3::new(1.0, 2.0, 0.5).normalize(), 0.7),
+            Vec3::new(10.0, -2.0, 5.0),
+        );
+        let (triangles, _) = mesh.triangles(&transform, true);
+        let t = &triangles[0];
+        assert_eq!(
+            t.vertices(),
+            positions.map(|p| transform.transform_point3(p))
+        );
+        let normal = t.normals().unwrap()[0];
+        assert!((normal.length() - 1.0).abs() < 1e-5);
+        for edge in [t.v1 - t.v0, t.v2 - t.v0] {
+            assert!(
+                normal.dot(edge.normalize()).abs() < 1e-5,
+                "{}",
+                normal.dot(edge)
+            );
+        }
+        // Same side as the transformed face normal (no mirror here).
+        assert!((normal - t.face_normal()).length() < 1e-5);
+    }
+
+    #[test]
+    fn mirroring_keeps_faces_outward_and_attributes_on_their_vertices() {
+        let mut mesh = cube();
+        mesh.uvs = (0..8).map(|i| Vec2::new(i as f32, 0.0)).collect();
+        let mirror = Affine3A::from_scale(Vec3::new(-2.0, 1.0, 1.0));
+        for smooth in [false, true] {
+            let (triangles, _) = mesh.triangles(&mirror, smooth);
+            for (t, corners) in triangles.iter().zip(&mesh.indices) {
+                assert!(t.face_normal().dot(t.v0 + t.v1 + t.v2) > 0.0, "inward face");
+                // Vertices 1 and 2 swapped, each with its own uv.
+                let expected = [corners[0], corners[2], corners[1]];
+                assert_eq!(
+                    t.vertices(),
+                    expected.map(|i| mirror.transform_point3(mesh.positions[i as usize]))
+                );
+                assert_eq!(t.uvs(), Some(&expected.map(|i| Vec2::new(i as f32, 0.0))));
+                if smooth {
+                    // Computed normals point outward too: along the corner's direction.
+                    for (n, v) in t.normals().unwrap().iter().zip(t.vertices()) {
+                        assert!(n.dot(v.normalize()) > 0.5, "{n} at {v}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn computed_normals_are_area_weighted() {
+        // The origin is shared by a triangle of area 2 in the plane z = 0 (normal +z) and one of
+        // area 0.5 in the plane x = 0 (normal +x): its normal is (0.5 x + 2 z) normalised.
+        let positions = vec![
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.0, 1.0),
+        ];
+        let mesh =
+            TriangleMesh::new(positions, vec![], vec![], vec![[0, 1, 2], [0, 3, 4]]).unwrap();
+        let (triangles, _) = mesh.triangles(&Affine3A::IDENTITY, true);
+        let expected = Vec3::new(0.5, 0.0, 2.0).normalize();
+        assert!((triangles[0].normals().unwrap()[0] - expected).length() < 1e-6);
+        assert!((triangles[1].normals().unwrap()[0] - expected).length() < 1e-6);
+        // Vertices of one triangle only get its face normal.
+        assert!((triangles[0].normals().unwrap()[1] - Vec3::Z).length() < 1e-6);
+        assert!((triangles[1].normals().unwrap()[2] - Vec3::X).length() < 1e-6);
+        // At a cube corner each of the three faces adds the area of one or both of its triangles
+        // (2 or 4), so the normal is (±a, ±b, ±c) with a, b, c in {2, 4}: within 20 degrees of
+        // the corner's diagonal (cosine at least 8 / sqrt(24 * 3) = 0.94), never along an axis.
+        let (triangles, _) = cube().triangles(&Affine3A::IDENTITY, true);
+        for t in &triangles {
+            for (n, v) in t.normals().unwrap().iter().zip(t.vertices()) {
+                let cosine = n.dot(v.normalize());
+                assert!(cosine > 0.94 && n.abs().min_element() > 0.3, "{n} at {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn transformed_closed_mesh_has_no_holes() {
+        // Shared corners go through the transform once, so the watertight triangle test sees
+        // bitwise-equal vertices: rays from inside aimed at the corners and along the edges all
+        // leave through some triangle.
+        let transform = Affine3A::from_scale_rotation_translation(
+            Vec3::new(1.7, 0.3, 2.9),
+            Quat::from_axis_angle(Vec3::new(0.3, -1.0, 0.2).normalize(), 1.1),
+            Vec3::new(-3.3, 7.1, 0.9),
+        );
+        let mesh = cube();
+        let (triangles, _) = mesh.triangles(&transform, false);
+        let corners: Vec<Vec3> = mesh
+            .positions
+            .iter()
+            .map(|&p| transform.transform_point3(p))
+            .collect();
+        let mut rng = Rng::new(77, 0);
+        let mut rays = 0;
+        for _ in 0..100 {
+            let origin =
+                transform.transform_point3(rng.in_box(Vec3::splat(-0.9), Vec3::splat(0.9)));
+            let mut targets = corners.clone();
+            for t in &triangles {
+                for (a, b) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
+                    targets.push(a.lerp(b, rng.next_f32()));
+                }
+            }
+            for target in targets {
+                let ray = Ray::new(origin, (target - origin).normalize());
+                rays += 1;
+                assert!(
+                    triangles.iter().any(|t| t.intersect(&ray).is_some()),
+                    "{ray:?}"
+                );
+            }
+        }
+        assert!(rays > 4000);
+    }
+}
