@@ -10,6 +10,7 @@
 
 pub mod accel;
 pub mod camera;
+pub mod expr;
 pub mod film;
 pub mod format;
 pub mod geometry;
@@ -22,5 +23,6 @@ pub mod rng;
 pub mod scene;
 pub mod shape;
 pub mod stats;
+pub mod texture;
 
 pub use glam::Vec3;

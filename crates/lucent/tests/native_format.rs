@@ -379,10 +379,21 @@ fn every_example_scene_loads_and_validates_against_the_schema() {
     let validator = jsonschema::validator_for(&schema).expect("the schema is valid");
     let scenes = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes"));
     let mut checked = 0;
-    let mut entries: Vec<_> = std::fs::read_dir(&scenes).unwrap().flatten().collect();
-    entries.sort_by_key(|e| e.path());
-    for entry in entries {
-        let path = entry.path();
+    // scenes/ and its subfolders (included parts such as common/studio.yaml).
+    let mut paths = Vec::new();
+    let mut folders = vec![scenes.clone()];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap().flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                folders.push(path);
+            } else {
+                paths.push(path);
+            }
+        }
+    }
+    paths.sort();
+    for path in paths {
         let Some(ext) = path.extension().and_then(|e| e.to_str()) else {
             continue;
         };

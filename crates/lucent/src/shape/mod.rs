@@ -7,15 +7,19 @@
 
 mod clipped;
 mod cone;
+mod csg;
 mod cuboid;
 mod disc;
 mod group;
+mod height_field;
 mod infinite;
+mod isosurface;
 mod mesh;
 mod plane;
 mod polygon;
 mod polynomial;
 mod quadric;
+mod spans;
 mod sphere;
 mod torus;
 mod transformed;
