@@ -539,3 +539,38 @@ fn a_thousand_instances_of_a_100k_triangle_mesh_hold_one_copy() {
     assert!(film.pixels.iter().any(|p| p.max_element() > 0.0));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn csg_objects_place_their_leaves_and_reject_open_surfaces() {
+    // A lens: two spheres of radius 2 whose centres are 3.2 apart meet in a lens 0.8 thick and
+    // 2 * sqrt(4 - 1.6^2) = 2.4 wide; lifted by 5 along z.
+    let scene = load(&format!(
+        "{CAMERA}objects:\n  - intersection:\n      - sphere: {{ center: [0, 0, -1.6], radius: 2 }}\n      - sphere: {{ center: [0, 0, 1.6], radius: 2 }}\n    transform: [ {{ translate: [0, 0, 5] }} ]\n"
+    ))
+    .unwrap()
+    .scene;
+    let down = first_hit(&scene, Vec3::new(0.0, 0.0, 10.0), -Vec3::Z).unwrap();
+    assert!((down - 4.6).abs() < 1e-4, "top face at z = 5.4: {down}");
+    let side = first_hit(&scene, Vec3::new(0.0, -10.0, 5.0), Vec3::Y).unwrap();
+    assert!((side - 8.8).abs() < 1e-3, "rim at y = -1.2: {side}");
+    assert!(first_hit(&scene, Vec3::new(1.5, -10.0, 5.0), Vec3::Y).is_none());
+
+    // A hollow ball: the ray through the centre meets the outer wall, then (after the hollow)
+    // the inner wall is the next surface.
+    let scene = load(&format!(
+        "{CAMERA}objects:\n  - difference:\n      - sphere: {{ radius: 1 }}\n      - sphere: {{ radius: 0.5 }}\n"
+    ))
+    .unwrap()
+    .scene;
+    let outer = first_hit(&scene, Vec3::new(0.0, 0.0, 5.0), -Vec3::Z).unwrap();
+    assert!((outer - 4.0).abs() < 1e-4, "{outer}");
+    let inner = first_hit(&scene, Vec3::new(0.0, 0.0, 0.75), -Vec3::Z).unwrap();
+    assert!((inner - 0.25).abs() < 1e-4, "from inside the wall: {inner}");
+
+    // A disc inside a difference is not a solid: the error names the disc's line.
+    let (line, column, message) = error(&format!(
+        "{CAMERA}objects:\n  - difference:\n      - sphere: {{ radius: 1 }}\n      - disc: {{ radius: 2 }}\n"
+    ));
+    assert_eq!((line, column), (5, 9), "{message}");
+    assert!(message.contains("disc is not a closed solid"), "{message}");
+}

@@ -8,9 +8,11 @@
 //! move with its transform.
 //!
 //! The shape's hits are visited in order along the ray and the first one inside the regions is
-//! kept, so a clipped surface shows its far side through the cut.
+//! kept, so a clipped surface shows its far side through the cut. As a solid in CSG
+//! ([`Clipped::spans`]) a clipped solid is instead closed by the regions' faces: the shape's
+//! solid intersected with the regions.
 
-use super::{LocalHit, Shape, Surface};
+use super::{Boundary, Cuboid, LocalHit, Plane, Shape, Spans, Sphere, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::Vec3;
 
@@ -51,6 +53,38 @@ impl ClipRegion {
                 Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY))
             }
         }
+    }
+}
+
+/// Marks a [`LocalHit::part`] (from a CSG boundary) as a clip region's face: the low bits are the
+/// region's index.
+pub(crate) const REGION_PART: u32 = 1 << 31;
+
+/// The span of a clip region along the ray's line, with the face data of the matching primitive.
+#[inline]
+fn region_span(region: &ClipRegion, ray: &Ray, leaf: u32) -> Option<(Boundary, Boundary)> {
+    match *region {
+        ClipRegion::Box(b) => Cuboid {
+            min: b.min,
+            max: b.max,
+        }
+        .span(ray, leaf),
+        ClipRegion::Sphere { center, radius } => Sphere::new(center, radius).span(ray, leaf),
+        ClipRegion::HalfSpace { normal, distance } => Plane { normal, distance }.span(ray, leaf),
+    }
+}
+
+/// The region's own surface, outward (out of the region, hence out of the clipped solid).
+fn region_surface(region: &ClipRegion, ray: &Ray, hit: &LocalHit) -> Surface {
+    let hit = LocalHit { part: 0, ..*hit };
+    match *region {
+        ClipRegion::Box(b) => Cuboid {
+            min: b.min,
+            max: b.max,
+        }
+        .surface(ray, &hit),
+        ClipRegion::Sphere { center, radius } => Sphere::new(center, radius).surface(ray, &hit),
+        ClipRegion::HalfSpace { normal, distance } => Plane { normal, distance }.surface(ray, &hit),
     }
 }
 
@@ -95,8 +129,58 @@ impl Clipped {
         None
     }
 
+    /// The shape's surface, or a clip region's where a CSG boundary says so (see [`Clipped::spans`]).
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
-        self.shape.surface(ray, hit)
+        if hit.part & REGION_PART == 0 {
+            return self.shape.surface(ray, hit);
+        }
+        let index = (hit.part & !REGION_PART) as usize;
+        match self.regions.get(index) {
+            Some(region) => region_surface(region, ray, hit),
+            // A region of a clipped shape inside this one: renumbered as in `spans`.
+            None => {
+                let inner = (index - self.regions.len()) as u32;
+                self.shape.surface(
+                    ray,
+                    &LocalHit {
+                        part: REGION_PART | inner,
+                        ..*hit
+                    },
+                )
+            }
+        }
+    }
+
+    /// The clipped solid along the ray's line (CSG): the shape's spans intersected with each
+    /// region's single span, so the cuts are closed by the regions' faces (unlike the clipped
+    /// surface of [`Clipped::intersect`], which is open there). A boundary on region k has
+    /// `part` = [`REGION_PART`] | k and the region's face data in u; regions of a clipped shape
+    /// nested inside (through a transform) are renumbered after this one's. False when the shape
+    /// is no solid.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) -> bool {
+        if !self.shape.spans(ray, leaf, out) {
+            return false;
+        }
+        let own = self.regions.len() as u32;
+        out.renumber_parts(|part| {
+            if part & REGION_PART != 0 {
+                part + own
+            } else {
+                part
+            }
+        });
+        for (k, region) in self.regions.iter().enumerate() {
+            if out.is_empty() {
+                break;
+            }
+            let tag = |b: Boundary| b.with_part(REGION_PART | k as u32);
+            match region_span(region, ray, leaf) {
+                Some((enter, exit)) => out.clip_to(tag(enter), tag(exit)),
+                None => out.clear(),
+            }
+        }
+        true
     }
 
     /// Empty when the regions do not overlap the shape; infinite when nothing bounds it.

@@ -12,7 +12,7 @@
 //!
 //! [`LocalHit`]: u is the part hit (0 side, 1 base cap, 2 apex cap); v is z / h on the side.
 
-use super::{solve_quadratic, LocalHit, Surface};
+use super::{solve_quadratic, Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{orthonormal_basis, Aabb, Ray};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
@@ -28,6 +28,16 @@ pub struct Cone {
     pub inside_only: bool,
     /// Closed by end caps (never together with `inside_only`).
     capped: bool,
+}
+
+/// The capped solid along a ray's line, solved from the ray point `shift` away from the origin
+/// (height `oz` above the base there, climbing `dz` per unit): its two ends as (distance from that
+/// point, part), entry first; the entry may be -inf and the exit +inf (parallel to the caps).
+struct ClosedInterval {
+    shift: f32,
+    oz: f32,
+    dz: f32,
+    ends: [(f32, f32); 2],
 }
 
 /// Values of [`LocalHit::u`]: which part of the cone was hit.
@@ -134,11 +144,12 @@ impl Cone {
         None
     }
 
-    /// The closed solid: the ray's range inside the slab between the end planes, clipped to where
-    /// it is inside the side; the ends of that one range are the hits. Entering through a cap or
-    /// the side is decided by which bound is later, so a ray across the rim between them cannot
-    /// fall between two separate tests.
-    fn intersect_closed(&self, ray: &Ray) -> Option<LocalHit> {
+    /// The closed solid along the ray's line: its part inside the slab between the end planes,
+    /// clipped to where it is inside the side; the ends of that one interval are the hits.
+    /// Entering through a cap or the side is decided by which bound is later, so a ray across the
+    /// rim between them cannot fall between two separate tests.
+    #[inline(always)]
+    fn closed_interval(&self, ray: &Ray) -> Option<ClosedInterval> {
         let w = self.axis;
         // Solved from the point of the ray nearest the middle, as in the open case.
         let middle = self.base + w * (0.5 * self.height);
@@ -211,18 +222,50 @@ impl Cone {
         if !(enter <= exit) {
             return None;
         }
-        for (local, part) in [(enter, enter_part), (exit, exit_part)] {
-            let t = local + shift;
-            if t > ray.t_min && t < ray.t_max {
-                let v = if part == SIDE {
-                    ((oz + local * dz) / self.height).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                return Some(LocalHit::new(t, part, v));
-            }
+        Some(ClosedInterval {
+            shift,
+            oz,
+            dz,
+            ends: [(enter, enter_part), (exit, exit_part)],
+        })
+    }
+
+    /// The [`LocalHit`] of one end of the interval: (distance from the shifted origin, part).
+    #[inline(always)]
+    fn end_hit(&self, interval: &ClosedInterval, (local, part): (f32, f32)) -> LocalHit {
+        let v = if part == SIDE {
+            ((interval.oz + local * interval.dz) / self.height).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        LocalHit::new(local + interval.shift, part, v)
+    }
+
+    fn intersect_closed(&self, ray: &Ray) -> Option<LocalHit> {
+        let interval = self.closed_interval(ray)?;
+        interval
+            .ends
+            .into_iter()
+            .map(|end| self.end_hit(&interval, end))
+            .find(|hit| hit.t > ray.t_min && hit.t < ray.t_max)
+    }
+
+    /// The capped solid's span along the ray's line (CSG), each end with the [`LocalHit`] data of
+    /// [`Cone::intersect`]; false (no solid) for an open cone.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) -> bool {
+        out.begin(ray);
+        if !self.capped {
+            return false;
         }
-        None
+        if let Some(interval) = self.closed_interval(ray) {
+            let [enter, exit] = interval.ends.map(|end| {
+                let hit = self.end_hit(&interval, end);
+                Boundary::new(hit.t, leaf, hit.u, hit.v)
+            });
+            out.push(enter, exit);
+        }
+        true
     }
 
     /// Side: outward normal, u = 0.5 + angle / 2pi around the axis (angle from the first vector of

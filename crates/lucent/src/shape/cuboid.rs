@@ -6,7 +6,7 @@
 //! the earliest exit from the three slabs min_i <= q_i <= max_i. The face hit is recorded in
 //! [`LocalHit::u`] as an index: 0, 1, 2 for the min faces (-x, -y, -z), 3, 4, 5 for the max faces.
 
-use super::{LocalHit, Surface};
+use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3};
 
@@ -30,8 +30,10 @@ impl Cuboid {
         Some(Cuboid { min, max })
     }
 
-    #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+    /// The slab method: (entry, entry face, exit, exit face) of the ray's line, None when it
+    /// misses. The entry may exceed the exit by the slack at an edge or corner.
+    #[inline(always)]
+    fn slabs(&self, ray: &Ray) -> Option<(f32, usize, f32, usize)> {
         let origin = ray.origin.to_array();
         let direction = ray.direction.to_array();
         let min = self.min.to_array();
@@ -70,6 +72,12 @@ impl Cuboid {
         if !(enter <= exit + exit.abs() * EXIT_SLACK) {
             return None;
         }
+        Some((enter, enter_face, exit, exit_face))
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+        let (enter, enter_face, exit, exit_face) = self.slabs(ray)?;
         if enter > ray.t_min && enter < ray.t_max {
             return Some(LocalHit::new(enter, enter_face as f32, 0.0));
         }
@@ -77,6 +85,26 @@ impl Cuboid {
             return Some(LocalHit::new(exit, exit_face as f32, 0.0));
         }
         None
+    }
+
+    /// The solid box's span along the ray's line (CSG), each end with its face in `u` as in
+    /// [`Cuboid::intersect`]. A ray through an edge within the slack gives no span.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) {
+        out.begin(ray);
+        if let Some((enter, exit)) = self.span(ray, leaf) {
+            out.push(enter, exit);
+        }
+    }
+
+    /// The one span of [`Cuboid::spans`], if the line meets the box.
+    #[inline(always)]
+    pub(super) fn span(&self, ray: &Ray, leaf: u32) -> Option<(Boundary, Boundary)> {
+        let (enter, enter_face, exit, exit_face) = self.slabs(ray)?;
+        Some((
+            Boundary::new(enter, leaf, enter_face as f32, 0.0),
+            Boundary::new(exit, leaf, exit_face as f32, 0.0),
+        ))
     }
 
     #[inline]

@@ -27,14 +27,18 @@ mod triangle;
 
 pub use clipped::{ClipRegion, Clipped};
 pub use cone::Cone;
+pub use csg::{Csg, CsgError, CsgLeaf, CsgNode, CsgOperation};
 pub use cuboid::Cuboid;
 pub use disc::Disc;
 pub use group::Group;
+pub use height_field::{HeightField, HeightFieldError};
 pub use infinite::{InfiniteCone, InfiniteCylinder};
+pub use isosurface::{Container, Isosurface};
 pub use mesh::{MeshError, TriangleMesh};
 pub use plane::Plane;
 pub use polygon::{polygon_shapes, Polygon};
 pub use quadric::Quadric;
+pub use spans::{Boundary, Span, Spans, MAX_SPANS};
 pub use sphere::Sphere;
 pub use torus::Torus;
 pub use transformed::Transformed;
@@ -97,10 +101,14 @@ pub enum Shape {
     Quadric(Box<Quadric>),
     InfiniteCylinder(InfiniteCylinder),
     InfiniteCone(InfiniteCone),
+    HeightField(Box<HeightField>),
+    Isosurface(Box<Isosurface>),
     Transformed(Box<Transformed>),
     Clipped(Box<Clipped>),
     /// A definition's shapes with their own BVH, shared by all its instances.
     Group(Arc<Group>),
+    /// Union, intersection or difference of solids.
+    Csg(Box<Csg>),
 }
 
 impl Shape {
@@ -118,9 +126,12 @@ impl Shape {
             Shape::Quadric(s) => s.intersect(ray),
             Shape::InfiniteCylinder(s) => s.intersect(ray),
             Shape::InfiniteCone(s) => s.intersect(ray),
+            Shape::HeightField(s) => s.intersect(ray),
+            Shape::Isosurface(s) => s.intersect(ray),
             Shape::Transformed(s) => s.intersect(ray),
             Shape::Clipped(s) => s.intersect(ray),
             Shape::Group(s) => s.intersect(ray),
+            Shape::Csg(s) => s.intersect(ray),
         }
     }
 
@@ -136,10 +147,46 @@ impl Shape {
             Shape::Quadric(s) => s.occluded(ray),
             Shape::InfiniteCylinder(s) => s.occluded(ray),
             Shape::InfiniteCone(s) => s.occluded(ray),
+            Shape::HeightField(s) => s.occluded(ray),
+            Shape::Isosurface(s) => s.occluded(ray),
             Shape::Transformed(s) => s.occluded(ray),
             Shape::Group(s) => s.occluded(ray),
+            Shape::Csg(s) => s.occluded(ray),
             _ => self.intersect(ray).is_some(),
         }
+    }
+
+    /// The intervals of the ray's whole line inside the shape as a closed solid (for CSG), into
+    /// `out`: every span that overlaps the ray's range, complete (see [`Spans`]), with boundaries
+    /// labelled `leaf` and carrying what [`Shape::surface`] needs. False when the shape is not a
+    /// closed solid (a triangle, polygon, disc, open cone, infinite cone, a group that is not a
+    /// triangle mesh), which depends only on the shape, never on the ray; `out` is then empty.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) -> bool {
+        match self {
+            Shape::Sphere(s) => s.spans(ray, leaf, out),
+            Shape::Plane(s) => s.spans(ray, leaf, out),
+            Shape::Cuboid(s) => s.spans(ray, leaf, out),
+            Shape::Torus(s) => s.spans(ray, leaf, out),
+            Shape::Quadric(s) => s.spans(ray, leaf, out),
+            Shape::InfiniteCylinder(s) => spans::infinite_cylinder_spans(s, ray, leaf, out),
+            Shape::Cone(s) => return s.spans(ray, leaf, out),
+            Shape::Transformed(s) => return s.spans(ray, leaf, out),
+            Shape::Clipped(s) => return s.spans(ray, leaf, out),
+            Shape::Group(s) => return s.spans(ray, leaf, out),
+            Shape::Csg(s) => return s.spans(ray, leaf, out),
+            Shape::Triangle(_)
+            | Shape::Polygon(_)
+            | Shape::Disc(_)
+            | Shape::InfiniteCone(_)
+            | Shape::HeightField(_)
+            // An isosurface is a solid, but its spans (all crossings) are not written yet.
+            | Shape::Isosurface(_) => {
+                out.begin(ray);
+                return false;
+            }
+        }
+        true
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
@@ -155,9 +202,12 @@ impl Shape {
             Shape::Quadric(s) => s.surface(ray, hit),
             Shape::InfiniteCylinder(s) => s.surface(ray, hit),
             Shape::InfiniteCone(s) => s.surface(ray, hit),
+            Shape::HeightField(s) => s.surface(ray, hit),
+            Shape::Isosurface(s) => s.surface(ray, hit),
             Shape::Transformed(s) => s.surface(ray, hit),
             Shape::Clipped(s) => s.surface(ray, hit),
             Shape::Group(s) => s.surface(ray, hit),
+            Shape::Csg(s) => s.surface(ray, hit),
         }
     }
 
@@ -177,9 +227,12 @@ impl Shape {
             Shape::Quadric(s) => s.bounds(),
             Shape::InfiniteCylinder(s) => s.bounds(),
             Shape::InfiniteCone(s) => s.bounds(),
+            Shape::HeightField(s) => s.bounds(),
+            Shape::Isosurface(s) => s.bounds(),
             Shape::Transformed(s) => s.bounds(),
             Shape::Clipped(s) => s.bounds(),
             Shape::Group(s) => s.bounds(),
+            Shape::Csg(s) => s.bounds(),
         }
     }
 
@@ -206,6 +259,7 @@ impl Shape {
             Shape::Group(g) => g.materials.get(part as usize).copied().flatten(),
             Shape::Transformed(t) => t.shape.part_material(part),
             Shape::Clipped(c) => c.shape.part_material(part),
+            Shape::Csg(c) => c.part_material(part),
             _ => None,
         }
     }
@@ -223,9 +277,12 @@ impl Shape {
             Shape::Quadric(_) => "quadric",
             Shape::InfiniteCylinder(_) => "infinite cylinder",
             Shape::InfiniteCone(_) => "infinite cone",
+            Shape::HeightField(_) => "height field",
+            Shape::Isosurface(_) => "isosurface",
             Shape::Transformed(s) => s.shape.kind(),
             Shape::Clipped(s) => s.shape.kind(),
             Shape::Group(_) => "instance",
+            Shape::Csg(_) => "csg",
         }
     }
 }

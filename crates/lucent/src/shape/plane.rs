@@ -1,6 +1,7 @@
-//! Infinite plane: n . q = d. Unbounded, so it is tested outside the BVH.
+//! Infinite plane: n . q = d. Unbounded, so it is tested outside the BVH. As a solid (in CSG) it
+//! is the half-space n . q < d, the side the normal points away from.
 
-use super::{LocalHit, Surface};
+use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{orthonormal_basis, Ray};
 use glam::{Vec2, Vec3};
 
@@ -28,6 +29,42 @@ impl Plane {
         }
         let t = (self.distance - self.normal.dot(ray.origin)) / denominator;
         (t > ray.t_min && t < ray.t_max).then_some(LocalHit::at(t))
+    }
+
+    /// The half-space n . q < d (the side the normal points away from) as a solid for CSG: a
+    /// half-line of the ray's line, all of it or none of it for a parallel ray.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) {
+        out.begin(ray);
+        if let Some((enter, exit)) = self.span(ray, leaf) {
+            out.push(enter, exit);
+        }
+    }
+
+    /// The one span of [`Plane::spans`], if the line meets the half-space.
+    #[inline(always)]
+    pub(super) fn span(&self, ray: &Ray, leaf: u32) -> Option<(Boundary, Boundary)> {
+        let denominator = self.normal.dot(ray.direction);
+        let height = self.normal.dot(ray.origin) - self.distance;
+        let (enter, exit) = if denominator == 0.0 {
+            if !(height < 0.0) {
+                return None;
+            }
+            (f32::NEG_INFINITY, f32::INFINITY)
+        } else {
+            let t = -height / denominator;
+            if denominator > 0.0 {
+                (f32::NEG_INFINITY, t)
+            } else {
+                (t, f32::INFINITY)
+            }
+        };
+        Some((Boundary::at(enter, leaf), Boundary::at(exit, leaf)))
+    }
+
+    /// Strictly inside the half-space n . q < d.
+    pub fn contains(&self, point: Vec3) -> bool {
+        self.normal.dot(point) < self.distance
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {

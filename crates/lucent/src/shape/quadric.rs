@@ -19,7 +19,7 @@
 //! ray point nearest r: from the ray origin, a far ray's quadratic has terms of size distance^2
 //! whose small difference is the answer.
 
-use super::{LocalHit, Surface};
+use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Affine3A, DMat3, DVec3, Mat3, Vec2, Vec3};
 use std::f64::consts::PI;
@@ -119,32 +119,44 @@ impl Quadric {
         self.value(point) < 0.0
     }
 
-    #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+    /// F along the ray's line, solved from the ray point nearest the reference point: a far ray's
+    /// quadratic would otherwise have terms of size distance^2 whose difference is the answer.
+    /// Returns that point's distance along the ray and F(s) in terms of the offset s from it.
+    #[inline(always)]
+    fn along_line(&self, ray: &Ray) -> (f64, AlongLine) {
         let k = &self.local;
         let v = ray.direction.as_dvec3();
         let origin = ray.origin.as_dvec3() - self.reference;
-        // Solve from the ray point nearest the reference point: a far ray's quadratic would
-        // otherwise have terms of size distance^2 whose difference is the answer.
         let shift = -origin.dot(v) / v.length_squared();
         let o = origin + v * shift;
         let sv = times_s(k, v);
         let a = v.dot(sv);
         let b = 2.0 * o.dot(sv) + (k[6] * v.x + k[7] * v.y + k[8] * v.z);
         let c = evaluate(k, o);
-        let roots = if a.abs() <= NEGLIGIBLE * abs_form(k, v.abs(), v.abs()) {
+        let along = if a.abs() <= NEGLIGIBLE * abs_form(k, v.abs(), v.abs()) {
             // Linear along the ray (a paraboloid along its axis, a plane, a ray parallel to a
-            // cone's generator): one root; none when F is constant along the ray (a cylinder
-            // along its axis, a line lying in the surface).
+            // cone's generator); constant when F does not change along the ray (a cylinder along
+            // its axis, a line lying in the surface).
             let b_bound = 2.0 * abs_form(k, o.abs(), v.abs())
                 + (k[6].abs() * v.x.abs() + k[7].abs() * v.y.abs() + k[8].abs() * v.z.abs());
             if b.abs() <= NEGLIGIBLE * b_bound {
-                return None;
+                AlongLine::Constant { c }
+            } else {
+                AlongLine::Linear { b, c }
             }
-            let root = -c / b;
-            (root, root)
         } else {
-            solve_quadratic_f64(a, b, c)?
+            AlongLine::Quadratic { a, b, c }
+        };
+        (shift, along)
+    }
+
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+        let (shift, along) = self.along_line(ray);
+        let roots = match along {
+            AlongLine::Constant { .. } => return None,
+            AlongLine::Linear { b, c } => (-c / b, -c / b),
+            AlongLine::Quadratic { a, b, c } => solve_quadratic_f64(a, b, c)?,
         };
         for local in [roots.0, roots.1] {
             let t = (shift + local) as f32;
@@ -153,6 +165,45 @@ impl Quadric {
             }
         }
         None
+    }
+
+    /// The solid F < 0 along the ray's line (CSG): one span between the roots, the two half-lines
+    /// outside them (a hyperboloid, a cone's two nappes), a half-line (a paraboloid along its
+    /// axis, a plane), the whole line or nothing. Unbounded ends are infinite.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) {
+        out.begin(ray);
+        let (shift, along) = self.along_line(ray);
+        let at = |s: f64| Boundary::at((shift + s) as f32, leaf);
+        let (minus, plus) = (
+            Boundary::at(f32::NEG_INFINITY, leaf),
+            Boundary::at(f32::INFINITY, leaf),
+        );
+        match along {
+            AlongLine::Constant { c } => {
+                if c < 0.0 {
+                    out.push(minus, plus);
+                }
+            }
+            AlongLine::Linear { b, c } => {
+                let root = -c / b;
+                if b > 0.0 {
+                    out.push(minus, at(root));
+                } else {
+                    out.push(at(root), plus);
+                }
+            }
+            AlongLine::Quadratic { a, b, c } => match solve_quadratic_f64(a, b, c) {
+                Some((s0, s1)) if a > 0.0 => out.push(at(s0), at(s1)),
+                Some((s0, s1)) => {
+                    out.push(minus, at(s0));
+                    out.push(at(s1), plus);
+                }
+                // No real roots: F keeps the sign of a everywhere.
+                None if a < 0.0 => out.push(minus, plus),
+                None => {}
+            },
+        }
     }
 
     #[inline(always)]
@@ -191,6 +242,23 @@ impl Quadric {
     pub fn bounds(&self) -> Aabb {
         Aabb::new(Vec3::splat(f32::NEG_INFINITY), Vec3::splat(f32::INFINITY))
     }
+}
+
+/// F along a ray's line as a function of the offset s from a point on it.
+enum AlongLine {
+    Quadratic {
+        a: f64,
+        b: f64,
+        c: f64,
+    },
+    /// b s + c with b not negligible.
+    Linear {
+        b: f64,
+        c: f64,
+    },
+    Constant {
+        c: f64,
+    },
 }
 
 /// (S, g, J) from [A, ..., J].

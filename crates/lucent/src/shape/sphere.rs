@@ -1,6 +1,7 @@
 //! Sphere: |q - c|^2 = r^2. NFF: `s x y z r`; a negative radius makes only the inside visible.
+//! As a CSG solid it is the ball |q - c| < r (inside-only or not).
 
-use super::{LocalHit, Surface};
+use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
@@ -80,6 +81,31 @@ impl Sphere {
             0.5 + normal.y.atan2(normal.x) / (2.0 * PI),
             normal.z.clamp(-1.0, 1.0).acos() / PI,
         )
+    }
+
+    /// The solid ball's span along the ray's line (CSG): between the two roots. An inside-only
+    /// sphere is the same ball.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) {
+        out.begin(ray);
+        if let Some((enter, exit)) = self.span(ray, leaf) {
+            out.push(enter, exit);
+        }
+    }
+
+    /// The one span of [`Sphere::spans`], if the line meets the ball.
+    #[inline(always)]
+    pub(super) fn span(&self, ray: &Ray, leaf: u32) -> Option<(Boundary, Boundary)> {
+        let (along, half) = self.chord(ray)?;
+        Some((
+            Boundary::at(along - half, leaf),
+            Boundary::at(along + half, leaf),
+        ))
+    }
+
+    /// Strictly inside the ball.
+    pub fn contains(&self, point: Vec3) -> bool {
+        (point - self.center).length_squared() < self.radius * self.radius
     }
 
     pub fn bounds(&self) -> Aabb {

@@ -24,7 +24,7 @@
 //! [`Torus::contains`] describes.
 
 use super::polynomial::Polynomial;
-use super::{LocalHit, Surface};
+use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{max_abs, orthonormal_basis, Aabb, Ray};
 use glam::{DVec3, Vec2, Vec3};
 use std::f32::consts::TAU;
@@ -105,6 +105,53 @@ impl Torus {
                 && (!spindle || self.on_outer_surface(local.origin + local.direction * s))
         })?;
         Some(LocalHit::new((local.along + s) as f32, s as f32, 0.0))
+    }
+
+    /// The solid tube's spans along the ray's line (CSG), at most two, each end with the
+    /// [`LocalHit::u`] of [`Torus::intersect`]. All roots of the quartic inside the bounding sphere
+    /// are found and each gap between neighbours is classified by the inside test at its middle,
+    /// so a tangent (double) root, reported once, and a spindle torus's inner lemon cannot upset
+    /// the pairing of entries and exits. Spans outside the ray's range are not needed, so the
+    /// reject of [`Torus::intersect`] applies.
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) {
+        out.begin(ray);
+        if !self.may_hit(ray) {
+            return;
+        }
+        let local = LocalRay::new(self, ray);
+        let (r_major, r_minor) = (self.major_radius as f64, self.minor_radius as f64);
+        let bound = (r_major + r_minor) * (1.0 + 1e-7);
+        let half_squared = bound * bound - local.origin.length_squared();
+        if !(half_squared >= 0.0) {
+            return;
+        }
+        let half = (half_squared / local.direction.length_squared()).sqrt();
+        let Some(quartic) = local.quartic(r_major, r_minor) else {
+            return;
+        };
+        let roots = quartic.roots_in(-half, half);
+        let inside = |s: f64| {
+            let q = local.origin + local.direction * s;
+            let z = q.dot(local.axis);
+            let rho = (q.length_squared() - z * z).max(0.0).sqrt();
+            (rho - r_major).powi(2) + z * z < r_minor * r_minor
+        };
+        let boundary = |s: f64| Boundary::new((local.along + s) as f32, leaf, s as f32, 0.0);
+        // The ends of the chord lie on the padded bounding sphere, outside the tube.
+        let mut was_inside = false;
+        let mut enter = 0.0;
+        for (k, &root) in roots.iter().enumerate() {
+            let is_inside = match roots.get(k + 1) {
+                Some(&next) => inside(0.5 * (root + next)),
+                None => false,
+            };
+            if is_inside && !was_inside {
+                enter = root;
+            } else if was_inside && !is_inside {
+                out.push(boundary(enter), boundary(root));
+            }
+            was_inside = is_inside;
+        }
     }
 
     /// The cheap reject, in f32: the ray's range must meet the bounding sphere (radius R + r)

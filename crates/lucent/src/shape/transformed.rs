@@ -8,7 +8,7 @@
 //! The object-space direction is renormalised, so object-space distances are t * |M^-1 v|: the
 //! shapes keep their unit-direction precondition and the ray's range maps exactly.
 
-use super::{LocalHit, Shape, Surface};
+use super::{LocalHit, Shape, Spans, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Affine3A, Mat3A, Vec3};
 
@@ -70,6 +70,16 @@ impl Transformed {
     pub fn occluded(&self, ray: &Ray) -> bool {
         let (object, _) = self.object_ray(ray);
         self.shape.occluded(&object)
+    }
+
+    /// The inner solid's spans along the ray's line (CSG), computed in object space and scaled
+    /// back to world distances; false when the inner shape is no solid.
+    #[inline]
+    pub fn spans(&self, ray: &Ray, leaf: u32, out: &mut Spans) -> bool {
+        let (object, length) = self.object_ray(ray);
+        let solid = self.shape.spans(&object, leaf, out);
+        out.divide_distances(length, ray);
+        solid
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {

@@ -15,12 +15,14 @@ pub use write::nff_to_native;
 
 use super::{LoadError, Loaded, Location, Warning};
 use crate::camera::Camera;
+use crate::expr::Expression;
 use crate::light::Light;
 use crate::material::Material;
 use crate::scene::Scene;
 use crate::shape::{
-    polygon_shapes, ClipRegion, Clipped, Cone, Cuboid, Disc, Group, InfiniteCone, InfiniteCylinder,
-    Plane, Quadric, Shape, Sphere, Torus, Transformed, TriangleMesh,
+    polygon_shapes, ClipRegion, Clipped, Cone, Container, Csg, CsgError, CsgNode, CsgOperation,
+    Cuboid, Disc, Group, HeightField, InfiniteCone, InfiniteCylinder, Isosurface, Plane, Quadric,
+    Shape, Sphere, Torus, Transformed, TriangleMesh,
 };
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
@@ -531,6 +533,30 @@ impl Loader {
             _ => {}
         }
         self.next_id += 1;
+        let shapes = match &spec.shape {
+            ShapeSpec::Union(_) | ShapeSpec::Intersection(_) | ShapeSpec::Difference(_) => {
+                // The tree composes the object's own transform into its leaves.
+                vec![self.csg(object, file, parent_from_object)?]
+            }
+            _ => self.object_shapes(object, file, world_from_object)?,
+        };
+        for shape in shapes {
+            sink.shapes.push(shape);
+            sink.materials.push(material);
+            sink.ids.push(id);
+        }
+        Ok(())
+    }
+
+    /// The shapes of a primitive object (not a group, instance or CSG) under
+    /// `world_from_object`, clipped when it says so.
+    fn object_shapes(
+        &mut self,
+        object: &Located<ObjectSpec>,
+        file: usize,
+        world_from_object: Affine3A,
+    ) -> Result<Vec<Shape>, LoadError> {
+        let spec = &object.value;
         let clipped = !spec.clip.is_empty();
         let build_from = if clipped {
             Affine3A::IDENTITY
@@ -558,12 +584,90 @@ impl Loader {
                 );
             }
         }
-        for shape in shapes {
-            sink.shapes.push(shape);
-            sink.materials.push(material);
-            sink.ids.push(id);
+        Ok(shapes)
+    }
+
+    /// A CSG object: its tree with every leaf placed in world space.
+    fn csg(
+        &mut self,
+        object: &Located<ObjectSpec>,
+        file: usize,
+        world_from_parent: Affine3A,
+    ) -> Result<Shape, LoadError> {
+        let mut leaves = Vec::new();
+        let tree = self.csg_node(object, file, world_from_parent, None, &mut leaves)?;
+        let csg = Csg::new(tree).map_err(|e| match e {
+            CsgError::NotClosed { leaf } => {
+                let (kind, line, column) = leaves.get(leaf).cloned().unwrap_or_default();
+                self.sources[file].error(
+                    line,
+                    column,
+                    format!(
+                        "this {kind} is not a closed solid, so it cannot be part of an intersection or difference (only a union may hold surfaces such as polygons, triangles, discs, open cones, infinite cones, height fields and open meshes)"
+                    ),
+                )
+            }
+            other => self.sources[file].error_at(object, format!("invalid CSG: {other}")),
+        })?;
+        Ok(Shape::Csg(Box::new(csg)))
+    }
+
+    /// One node of a CSG tree. `leaves` records, depth first, each leaf's kind and place, to
+    /// name it in errors.
+    fn csg_node(
+        &mut self,
+        object: &Located<ObjectSpec>,
+        file: usize,
+        parent_from_object: Affine3A,
+        inherited_material: Option<u32>,
+        leaves: &mut Vec<(&'static str, usize, usize)>,
+    ) -> Result<CsgNode, LoadError> {
+        let spec = &object.value;
+        let world_from_object = parent_from_object * compose(&spec.transform);
+        let material = match &spec.material {
+            Some(reference) => Some(self.material(reference, file)?),
+            None => inherited_material,
+        };
+        let (operation, children) =
+            match &spec.shape {
+                ShapeSpec::Union(c) | ShapeSpec::Group(c) => (CsgOperation::Union, c),
+                ShapeSpec::Intersection(c) => (CsgOperation::Intersection, c),
+                ShapeSpec::Difference(c) => (CsgOperation::Difference, c),
+                ShapeSpec::Instance(_) => return Err(self.sources[file].error_at(
+                    object,
+                    "an instance cannot be part of a CSG operation; use the definition's objects"
+                        .into(),
+                )),
+                _ => {
+                    let mut shapes = self.object_shapes(object, file, world_from_object)?;
+                    leaves.push((shape_key(&spec.shape), object.line, object.column));
+                    // A mesh is one solid: its triangles become one leaf with its own BVH.
+                    let shape = if shapes.len() == 1 {
+                        shapes.remove(0)
+                    } else {
+                        let count = shapes.len();
+                        Shape::Group(Arc::new(Group::new(shapes, vec![None; count])))
+                    };
+                    return Ok(CsgNode::leaf(shape, material));
+                }
+            };
+        if (operation != CsgOperation::Union || matches!(spec.shape, ShapeSpec::Union(_)))
+            && children.is_empty()
+        {
+            return Err(self.sources[file]
+                .error_at(object, "a CSG operation needs at least one object".into()));
         }
-        Ok(())
+        if !spec.clip.is_empty() {
+            return Err(self.sources[file].error_at(
+                object,
+                "a CSG operation cannot be clipped; intersect it with the region instead".into(),
+            ));
+        }
+        let mut nodes = Vec::with_capacity(children.len());
+        for child in children {
+            nodes.push(self.csg_node(child, file, world_from_object, material, leaves)?);
+        }
+        Ok(CsgNode::operation(operation, nodes))
     }
 
     /// The built geometry of a definition (built once, shared by every instance).
@@ -846,7 +950,39 @@ impl Loader {
                         .map_or_else(|| Err(degenerate()), one),
                 }
             }
-            ShapeSpec::Group(_) | ShapeSpec::Instance(_) => Ok(Vec::new()),
+            ShapeSpec::HeightField(h) => {
+                let field = self.height_field(h, file)?;
+                wrap(Shape::HeightField(Box::new(field)), m).map_or_else(|| Err(degenerate()), one)
+            }
+            ShapeSpec::Isosurface(i) => {
+                let source = &self.sources[file];
+                let expression = parse_expression(source, &i.function, &i.parameters)?;
+                let container = match &i.container {
+                    spec::ContainerSpec::Box { min, max } => {
+                        let (a, b) = (min.vec3(), max.vec3());
+                        if !a.cmplt(b).all() {
+                            return Err(invalid(
+                                "an isosurface's container box needs min < max on every axis"
+                                    .into(),
+                            ));
+                        }
+                        Container::Box(crate::geometry::Aabb::new(a, b))
+                    }
+                    spec::ContainerSpec::Sphere { center, radius } => Container::Sphere {
+                        center: center.map_or(Vec3::ZERO, |c| c.vec3()),
+                        radius: radius.0,
+                    },
+                };
+                let threshold = i.threshold.map_or(0.0, |t| t.0);
+                let surface = Isosurface::new(Arc::new(expression), threshold, container)
+                    .ok_or_else(|| invalid("invalid isosurface".into()))?;
+                wrap(Shape::Isosurface(Box::new(surface)), m).map_or_else(|| Err(degenerate()), one)
+            }
+            ShapeSpec::Group(_)
+            | ShapeSpec::Instance(_)
+            | ShapeSpec::Union(_)
+            | ShapeSpec::Intersection(_)
+            | ShapeSpec::Difference(_) => Ok(Vec::new()),
         }
     }
 
@@ -889,6 +1025,67 @@ impl Loader {
                 object,
                 "degenerate cone or cylinder: base and apex coincide, or both radii are 0".into(),
             )
+        })
+    }
+
+    fn height_field(
+        &self,
+        spec: &spec::HeightFieldSpec,
+        file: usize,
+    ) -> Result<HeightField, LoadError> {
+        let source = &self.sources[file];
+        let field = match (&spec.image, &spec.function) {
+            (Some(path), None) => {
+                let full = source.directory().join(&path.value);
+                HeightField::from_image(&full).map_err(|e| {
+                    source.error_at(path, format!("cannot load the height field: {e}"))
+                })?
+            }
+            (None, Some(function)) => {
+                let expression = parse_expression(source, function, &spec.parameters)?;
+                let [columns, rows] =
+                    [spec.resolution[0].0 as usize, spec.resolution[1].0 as usize];
+                if columns < 2 || rows < 2 || columns * rows > 1 << 26 {
+                    return Err(source.error_at(
+                        function,
+                        format!(
+                            "a height field needs 2 to 8192 samples a side, got {columns} x {rows}"
+                        ),
+                    ));
+                }
+                let mut heights = Vec::with_capacity(columns * rows);
+                for j in 0..rows {
+                    for i in 0..columns {
+                        let x = i as f64 / (columns - 1) as f64;
+                        let y = j as f64 / (rows - 1) as f64;
+                        heights.push(expression.eval([x, y, 0.0]) as f32);
+                    }
+                }
+                if let Some(bad) = heights.iter().position(|h| !h.is_finite()) {
+                    return Err(source.error_at(
+                        function,
+                        format!(
+                            "the function is not finite at x = {}, y = {}",
+                            (bad % columns) as f64 / (columns - 1) as f64,
+                            (bad / columns) as f64 / (rows - 1) as f64
+                        ),
+                    ));
+                }
+                HeightField::from_samples(columns, rows, heights).ok_or_else(|| {
+                    source.error_at(function, "invalid height field samples".into())
+                })?
+            }
+            _ => {
+                return Err(LoadError::File {
+                    path: source.path.clone(),
+                    message: "a height field needs either `image` or `function`".into(),
+                })
+            }
+        };
+        let field = field.with_smooth(spec.smooth);
+        Ok(match spec.water_level {
+            Some(level) => field.with_water_level(level.0),
+            None => field,
         })
     }
 
@@ -945,6 +1142,64 @@ impl Loader {
             );
         }
         Ok(triangles.into_iter().map(Shape::Triangle).collect())
+    }
+}
+
+/// Parses an expression written in a scene, reporting errors at their column in the file.
+fn parse_expression(
+    source: &Source,
+    text: &Located<String>,
+    parameters: &std::collections::BTreeMap<String, values::Number>,
+) -> Result<Expression, LoadError> {
+    let parameters: Vec<(String, f64)> = parameters
+        .iter()
+        .map(|(name, value)| (name.clone(), value.0 as f64))
+        .collect();
+    Expression::parse(&text.value, &parameters).map_err(|e| {
+        // The scalar starts at text.column; a quote before the expression shifts it by one.
+        let line = source
+            .text
+            .lines()
+            .nth(text.line.saturating_sub(1))
+            .unwrap_or("");
+        let quoted = line
+            .chars()
+            .nth(text.column.saturating_sub(1))
+            .is_some_and(|c| c == '"' || c == '\'');
+        let column = if e.column == 0 {
+            text.column
+        } else {
+            text.column + quoted as usize + e.column - 1
+        };
+        source.error(text.line, column, format!("in the function: {}", e.message))
+    })
+}
+
+/// The scene key of a shape, to name it in messages.
+fn shape_key(spec: &ShapeSpec) -> &'static str {
+    match spec {
+        ShapeSpec::Sphere(_) => "sphere",
+        ShapeSpec::Box(_) => "box",
+        ShapeSpec::Cylinder(c) if c.open => "open cylinder",
+        ShapeSpec::Cylinder(_) => "cylinder",
+        ShapeSpec::Cone(c) if c.open => "open cone",
+        ShapeSpec::Cone(_) => "cone",
+        ShapeSpec::Disc(_) => "disc",
+        ShapeSpec::Plane(_) => "plane",
+        ShapeSpec::Polygon(_) => "polygon",
+        ShapeSpec::Triangle(_) => "triangle",
+        ShapeSpec::Mesh(_) => "mesh",
+        ShapeSpec::Torus(_) => "torus",
+        ShapeSpec::Quadric(_) => "quadric",
+        ShapeSpec::InfiniteCylinder(_) => "infinite cylinder",
+        ShapeSpec::InfiniteCone(_) => "infinite cone",
+        ShapeSpec::HeightField(_) => "height field",
+        ShapeSpec::Isosurface(_) => "isosurface",
+        ShapeSpec::Group(_) => "group",
+        ShapeSpec::Instance(_) => "instance",
+        ShapeSpec::Union(_) => "union",
+        ShapeSpec::Intersection(_) => "intersection",
+        ShapeSpec::Difference(_) => "difference",
     }
 }
 

@@ -534,6 +534,67 @@ pub struct InfiniteConeSpec {
     pub half_angle: Positive,
 }
 
+fn default_resolution() -> [Pixels; 2] {
+    [Pixels(256), Pixels(256)]
+}
+
+/// A height field over the unit square x, y in [0, 1] (z up), from a grayscale image or a
+/// function of x and y.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct HeightFieldSpec {
+    /// A PNG (8 or 16 bit) or TGA image (relative to the scene file); heights are the luminance
+    /// in [0, 1].
+    #[serde(default)]
+    pub image: Option<Located<String>>,
+    /// A function of x and y (see `isosurface` for the syntax) giving the height.
+    #[serde(default)]
+    pub function: Option<Located<String>>,
+    /// Samples [columns, rows] of the function over the unit square. Default [256, 256].
+    #[serde(default = "default_resolution")]
+    pub resolution: [Pixels; 2],
+    /// Named numbers the function may use.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, Number>,
+    /// Interpolate normals across cells. Default false.
+    #[serde(default)]
+    pub smooth: bool,
+    /// Cells below this height are not drawn. Default: none.
+    #[serde(default)]
+    pub water_level: Option<Number>,
+}
+
+/// Where an isosurface is looked for.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum ContainerSpec {
+    Box {
+        min: Vector,
+        max: Vector,
+    },
+    Sphere {
+        #[serde(default)]
+        center: Option<Vector>,
+        radius: Positive,
+    },
+}
+
+/// The surface f(x, y, z) = threshold of a function written in the scene, inside a container.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct IsosurfaceSpec {
+    /// The function of x, y and z: numbers, + - * / ^, parentheses, sin cos tan asin acos atan
+    /// atan2 sqrt abs min max pow exp log floor ceil mod noise3d, and the parameters.
+    pub function: Located<String>,
+    /// Default 0. Inside is where the function is below it.
+    #[serde(default)]
+    pub threshold: Option<Number>,
+    pub container: ContainerSpec,
+    /// Named numbers the function may use.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, Number>,
+}
+
 #[derive(Clone, Debug)]
 pub enum ShapeSpec {
     Sphere(SphereSpec),
@@ -551,6 +612,11 @@ pub enum ShapeSpec {
     InfiniteCone(InfiniteConeSpec),
     Group(Vec<Located<ObjectSpec>>),
     Instance(Located<String>),
+    HeightField(Box<HeightFieldSpec>),
+    Isosurface(Box<IsosurfaceSpec>),
+    Union(Vec<Located<ObjectSpec>>),
+    Intersection(Vec<Located<ObjectSpec>>),
+    Difference(Vec<Located<ObjectSpec>>),
 }
 
 /// The object keys, each with its schema; a closure per key so the list is written once.
@@ -624,6 +690,31 @@ pub const SHAPE_KEYS: &[(&str, SchemaOf, &str)] = &[
         |_| json_schema!({"type": "string"}),
         "A placement of a definition, by name.",
     ),
+    (
+        "height_field",
+        |g| g.subschema_for::<HeightFieldSpec>(),
+        "A height field from an image or a function over the unit square.",
+    ),
+    (
+        "isosurface",
+        |g| g.subschema_for::<IsosurfaceSpec>(),
+        "The surface where a function written in the scene equals a threshold.",
+    ),
+    (
+        "union",
+        |g| g.subschema_for::<Vec<ObjectSpec>>(),
+        "CSG: everything inside any of the objects.",
+    ),
+    (
+        "intersection",
+        |g| g.subschema_for::<Vec<ObjectSpec>>(),
+        "CSG: what is inside all of the objects.",
+    ),
+    (
+        "difference",
+        |g| g.subschema_for::<Vec<ObjectSpec>>(),
+        "CSG: the first object minus all the others.",
+    ),
 ];
 
 /// Keys every object may carry besides its shape.
@@ -683,6 +774,11 @@ impl<'de> Deserialize<'de> for ObjectSpec {
                                 }
                                 "infinite_cone" => ShapeSpec::InfiniteCone(map.next_value()?),
                                 "group" => ShapeSpec::Group(map.next_value()?),
+                                "height_field" => ShapeSpec::HeightField(map.next_value()?),
+                                "isosurface" => ShapeSpec::Isosurface(map.next_value()?),
+                                "union" => ShapeSpec::Union(map.next_value()?),
+                                "intersection" => ShapeSpec::Intersection(map.next_value()?),
+                                "difference" => ShapeSpec::Difference(map.next_value()?),
                                 _ => ShapeSpec::Instance(map.next_value()?),
                             };
                             shape = Some((key, spec));
@@ -704,7 +800,7 @@ impl<'de> Deserialize<'de> for ObjectSpec {
                 }
                 let Some((_, shape)) = shape else {
                     return Err(de::Error::custom(
-                        "an object needs a shape key (sphere, box, cylinder, cone, disc, plane, polygon, triangle, mesh, torus, quadric, infinite_cylinder, infinite_cone, group or instance)",
+                        "an object needs a shape key (sphere, box, cylinder, cone, disc, plane, polygon, triangle, mesh, torus, quadric, infinite_cylinder, infinite_cone, height_field, isosurface, union, intersection, difference, group or instance)",
                     ));
                 };
                 Ok(ObjectSpec {
