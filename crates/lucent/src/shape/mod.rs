@@ -175,13 +175,12 @@ impl Shape {
             Shape::Clipped(s) => return s.spans(ray, leaf, out),
             Shape::Group(s) => return s.spans(ray, leaf, out),
             Shape::Csg(s) => return s.spans(ray, leaf, out),
+            Shape::Isosurface(s) => return s.spans(ray, leaf, out),
             Shape::Triangle(_)
             | Shape::Polygon(_)
             | Shape::Disc(_)
             | Shape::InfiniteCone(_)
-            | Shape::HeightField(_)
-            // An isosurface is a solid, but its spans (all crossings) are not written yet.
-            | Shape::Isosurface(_) => {
+            | Shape::HeightField(_) => {
                 out.begin(ray);
                 return false;
             }
