@@ -531,35 +531,6 @@ mod tests {
             && radial < c.base_radius + (c.apex_radius - c.base_radius) * z / c.height
     }
 
-    /// First change of inside/outside along the ray after t_min, by marching and bisection.
-    fn first_crossing(
-        inside: impl Fn(Vec3) -> bool,
-        ray: &Ray,
-        t_end: f32,
-        step: f32,
-    ) -> Option<f32> {
-        let start = inside(ray.at(ray.t_min));
-        let mut previous = ray.t_min;
-        let mut t = ray.t_min + step;
-        while t < t_end {
-            if inside(ray.at(t)) != start {
-                let (mut lo, mut hi) = (previous, t);
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    if inside(ray.at(mid)) == start {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                return Some(0.5 * (lo + hi));
-            }
-            previous = t;
-            t += step;
-        }
-        None
-    }
-
     #[test]
     fn capped_rejects_negative_and_non_finite_input() {
         let top = Vec3::Z;

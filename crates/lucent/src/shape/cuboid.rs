@@ -176,35 +176,6 @@ mod tests {
         ((q - c).abs() - h).max_element()
     }
 
-    /// First change of inside/outside along the ray after t_min, by marching and bisection.
-    fn first_crossing(
-        inside: impl Fn(Vec3) -> bool,
-        ray: &Ray,
-        t_end: f32,
-        step: f32,
-    ) -> Option<f32> {
-        let start = inside(ray.at(ray.t_min));
-        let mut previous = ray.t_min;
-        let mut t = ray.t_min + step;
-        while t < t_end {
-            if inside(ray.at(t)) != start {
-                let (mut lo, mut hi) = (previous, t);
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    if inside(ray.at(mid)) == start {
-                        lo = mid;
-                    } else {
-                        hi = mid;
-                    }
-                }
-                return Some(0.5 * (lo + hi));
-            }
-            previous = t;
-            t += step;
-        }
-        None
-    }
-
     #[test]
     fn new_rejects_empty_flat_and_non_finite_boxes() {
         assert!(Cuboid::new(Vec3::ZERO, Vec3::ONE).is_some());

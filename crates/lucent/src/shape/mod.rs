@@ -309,7 +309,9 @@ pub(crate) fn solve_quadratic(a: f32, b: f32, c: f32) -> Option<(f32, f32)> {
 
 #[cfg(test)]
 pub(crate) mod testing {
-    //! Helpers shared by the shape tests: seeded random rays aimed at a shape.
+    //! Helpers shared by the shape tests: seeded random rays aimed at a shape, and a
+    //! marching-plus-bisection oracle.
+    use crate::geometry::Ray;
     use crate::rng::Rng;
     use glam::Vec3;
 
@@ -319,6 +321,35 @@ pub(crate) mod testing {
 
     pub fn random_in_box(rng: &mut Rng, min: Vec3, max: Vec3) -> Vec3 {
         rng.in_box(min, max)
+    }
+
+    /// First change of inside/outside along the ray after t_min, by marching and bisection.
+    pub fn first_crossing(
+        inside: impl Fn(Vec3) -> bool,
+        ray: &Ray,
+        t_end: f32,
+        step: f32,
+    ) -> Option<f32> {
+        let start = inside(ray.at(ray.t_min));
+        let mut previous = ray.t_min;
+        let mut t = ray.t_min + step;
+        while t < t_end {
+            if inside(ray.at(t)) != start {
+                let (mut lo, mut hi) = (previous, t);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if inside(ray.at(mid)) == start {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return Some(0.5 * (lo + hi));
+            }
+            previous = t;
+            t += step;
+        }
+        None
     }
 }
 
