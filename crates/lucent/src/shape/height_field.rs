@@ -29,22 +29,29 @@
 //!   clipped by the plane z = water level), so cells entirely below it are not drawn. Without it
 //!   nothing is removed.
 //!
-//! Intersection walks the cells along the ray's x-y path, skipping empty space with a min/max
-//! pyramid: level 0 holds the [min, max] of the heights in each block of 2 x 2 cells, each further
-//! level the range of 2 x 2 blocks of the one below, up to one block over the whole grid. The
-//! traversal starts at that block and, front to back, descends only into the blocks whose height
-//! range overlaps the ray's z-range over the block's x-y footprint (and whose maximum is above the
-//! water), down to single cells, whose two triangles get the watertight test of Woop, Benthin and
-//! Wald (as [`super::Triangle`]). The test runs in sample units, where the cell corners have
+//! Intersection walks the cells along the ray's x-y path, front to back, under a min/max pyramid
+//! that skips empty space: level 0 holds the [min, max] of the heights (above the water) of each
+//! block of 4 x 4 cells, each further level the range of 4 x 4 blocks of the one below (blocks of
+//! 4^k x 4^k cells), up to one block over the whole grid. From that block the traversal descends
+//! only into the children whose height range overlaps the ray's z-range over the child's x-y
+//! footprint: a box test, four children at a time in SIMD lanes, children in the order the ray
+//! meets them (row by row, each row along x, both flipped to the ray's direction: for the cells
+//! a ray crosses, that is their order along it). A 4 x 4 fan-out takes a ray down a 4096 x 4096
+//! grid in 6 levels where a quadtree needs 12. At the cells, the two triangles get the watertight
+//! test of Woop, Benthin and Wald (as [`super::Triangle`]), in sample units, where the corners have
 //! integer x and y: a vertex shared by neighbouring cells has bitwise equal sheared coordinates in
 //! both, a shared edge's edge function is computed from the same two vertices (negated exactly),
-//! and an edge function that rounds to 0 gets its exact sign in f64, so no ray slips between cells.
-//! Memory: the grid (4 bytes a sample) and the pyramid (8 bytes a block, about 1/3 more than its
-//! finest level's columns * rows / 4 blocks: about 2.7 bytes a sample), 6.7 bytes a sample in all.
+//! and one that rounds to 0 gets its exact sign in f64, so no ray slips between cells. The
+//! footprints and height ranges are widened by a few ulps so that rounding never culls a cell
+//! that test would hit.
+//!
+//! Memory: the grid (4 bytes a sample) and the pyramid, 8 bytes (min and max) a block: one block
+//! per 16 cells at level 0 and 1/15 more above, about 0.53 bytes a sample. A 4096 x 4096 field
+//! takes 67.1 + 9.0 MB.
 
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
-use glam::{BVec4A, Vec2, Vec3, Vec4, Vec4Swizzles};
+use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -164,7 +171,8 @@ struct Shear {
 }
 
 impl Shear {
-    fn new(direction: Vec3) -> Self {
+    /// The shear of `direction`, whose component-wise inverse is `inverse`.
+    fn new(direction: Vec3, inverse: Vec3) -> Self {
         let a = direction.abs();
         let kz = if a.x >= a.y && a.x >= a.z {
             0
@@ -178,7 +186,7 @@ impl Shear {
         let d = direction.to_array();
         // Swapping x and y for a negative z component keeps the winding.
         let (kx, ky) = if d[kz] < 0.0 { (ky, kx) } else { (kx, ky) };
-        let scale_z = 1.0 / d[kz];
+        let scale_z = inverse.to_array()[kz];
         Shear {
             kx,
             ky,
@@ -194,13 +202,15 @@ impl Shear {
 /// field's box, with what the traversal needs of it precomputed.
 struct GridRay {
     origin: Vec3,
-    direction: Vec3,
     /// 1 / direction, infinite where the ray does not move.
     inverse: Vec3,
     shear: Shear,
-    /// Whether the children of a block are visited with x, and y, decreasing: the ray's order.
-    flip_x: bool,
-    flip_y: bool,
+    /// The children of a block are visited in the ray's order: row by row, each row by x, child
+    /// (i, j) at position (4 j + i) ^ flip, flip having 3 when x decreases and 12 when y does.
+    /// `lane_order` maps a row's 4 bits into that order, `row_flip` is flip >> 2.
+    flip: u32,
+    lane_order: &'static [u8; 16],
+    row_flip: usize,
     /// The box clip of the ray's range: no hit lies outside [t_enter, t_exit].
     t_enter: f32,
     t_exit: f32,
@@ -208,6 +218,10 @@ struct GridRay {
     /// never culls a block a triangle test would hit.
     xy_pad: f32,
     z_pad: f32,
+    /// The origin's z moved up and down by `z_pad`, and whether the ray does not move along z.
+    z_for_low: Vec4,
+    z_for_high: Vec4,
+    z_frozen: bool,
 }
 
 impl GridRay {
@@ -232,24 +246,25 @@ impl GridRay {
         (a.min(b), a.max(b))
     }
 
-    /// The t-intervals in which the ray's z is in [low, high], lane by lane.
+    /// The t-intervals in which the ray's z is in [low - z_pad, high + z_pad], lane by lane.
     #[inline(always)]
     fn height_intervals(&self, low: Vec4, high: Vec4) -> (Vec4, Vec4) {
-        let z = Vec4::splat(self.origin.z);
-        if self.inverse.z.is_infinite() {
-            let inside = low.cmple(z) & z.cmple(high);
+        if self.z_frozen {
+            let z = Vec4::splat(self.origin.z);
+            let inside = (low - self.z_pad).cmple(z) & z.cmple(high + self.z_pad);
             let always = Vec4::select(inside, Vec4::NEG_INFINITY, Vec4::INFINITY);
             return (always, -always);
         }
-        let a = (low - z) * self.inverse.z;
-        let b = (high - z) * self.inverse.z;
+        // The widening moves the low bounds down and the high ones up, whatever the direction.
+        let a = (low - self.z_for_low) * self.inverse.z;
+        let b = (high - self.z_for_high) * self.inverse.z;
         (a.min(b), a.max(b))
     }
 }
 
-/// A block on the traversal's current path: its children still to visit (bit p of `children`
-/// for the child at position p of the ray's visiting order, row by row) and where the ray
-/// enters them.
+/// A block on the traversal's current path above the current one: its children still to visit
+/// (bit p of `children` for the child at position p of the ray's visiting order) and where the
+/// ray enters them (`enter[4 j + i]` for child (i, j)).
 #[derive(Clone, Copy, Debug, Default)]
 struct Frame {
     x: u32,
@@ -287,7 +302,7 @@ impl HeightField {
                 min: r.min.min(h),
                 max: r.max.max(h),
             });
-        let (levels, blocks) = build_pyramid(columns, rows, &heights);
+        let (levels, blocks) = build_pyramid(columns, rows, &heights, f32::NEG_INFINITY);
         Some(HeightField {
             columns,
             rows,
@@ -338,8 +353,11 @@ impl HeightField {
     /// Removes the points of the surface below `level` (POV-Ray's `water_level`); a level that is
     /// not a number is ignored.
     pub fn with_water_level(mut self, level: f32) -> Self {
-        if !level.is_nan() {
+        if !level.is_nan() && level != self.water_level {
             self.water_level = level;
+            // The pyramid holds the ranges above the water.
+            (self.levels, self.blocks) =
+                build_pyramid(self.columns, self.rows, &self.heights, level);
         }
         self
     }
@@ -436,15 +454,22 @@ impl HeightField {
         }
         Some(GridRay {
             origin,
-            direction,
             inverse,
-            shear: Shear::new(direction),
-            flip_x: inverse.x < 0.0,
-            flip_y: inverse.y < 0.0,
+            shear: Shear::new(direction, inverse),
+            flip: if inverse.x < 0.0 { 3 } else { 0 } | if inverse.y < 0.0 { 12 } else { 0 },
+            lane_order: if inverse.x < 0.0 {
+                &REVERSED_NIBBLE
+            } else {
+                &SAME_NIBBLE
+            },
+            row_flip: if inverse.y < 0.0 { 3 } else { 0 },
             t_enter: enter,
             t_exit: exit,
             xy_pad,
             z_pad,
+            z_for_low: Vec4::splat(origin.z + z_pad),
+            z_for_high: Vec4::splat(origin.z - z_pad),
+            z_frozen: inverse.z.is_infinite(),
         })
     }
 
@@ -459,31 +484,37 @@ impl HeightField {
         // ray does not move along).
         let mut t_cut = grid.t_exit;
         let top = self.levels.len() - 1;
+        // The current block (level, x, y) and its children left to visit stay in registers; the
+        // frames keep the blocks above it on the path.
         let mut frames = [Frame::default(); MAX_LEVELS];
-        let mut level = top;
-        frames[level] = self.visit(&grid, level, 0, 0, t_cut);
+        let (mut level, mut x, mut y) = (top, 0, 0);
+        let mut children = self.visit(&grid, level, x, y, t_cut, &mut frames[level].enter);
         loop {
-            let frame = &mut frames[level];
-            if frame.children == 0 {
+            if children == 0 {
                 if level == top {
                     break;
                 }
                 level += 1;
+                let frame = &frames[level];
+                (x, y, children) = (frame.x, frame.y, frame.children);
                 continue;
             }
-            // The nearest child left; skipped when a hit was found before it.
-            let position = frame.children.trailing_zeros() as usize;
-            frame.children &= frame.children - 1;
-            if frame.enter[position] > t_cut {
+            // The nearest child left, child 4 j + i; skipped when a hit was found before it.
+            let child = (children.trailing_zeros() ^ grid.flip) as usize;
+            children &= children - 1;
+            if frames[level].enter[child] > t_cut {
                 continue;
             }
-            let (i, j) = child_of_position(&grid, position);
-            let (x, y) = (4 * frame.x + i, 4 * frame.y + j);
+            let (child_x, child_y) = (4 * x + (child & 3) as u32, 4 * y + (child >> 2) as u32);
             if level > 0 {
-                level -= 1;
-                frames[level] = self.visit(&grid, level, x, y, t_cut);
+                frames[level].x = x;
+                frames[level].y = y;
+                frames[level].children = children;
+                (level, x, y) = (level - 1, child_x, child_y);
+                children = self.visit(&grid, level, x, y, t_cut, &mut frames[level].enter);
                 continue;
             }
+            let (x, y) = (child_x, child_y);
             if let Some((t, upper)) =
                 self.intersect_cell(&grid, x, y, self.cell_heights(x, y), ray.t_min, t_best)
             {
@@ -504,53 +535,54 @@ impl HeightField {
         nearest
     }
 
-    /// The frame of block (x, y) of `level`: which of its 4 x 4 children (blocks of the level
-    /// below, or cells) the ray passes over within their heights above the water, before
-    /// `t_cut`, in the ray's visiting order, and where it enters them.
+    /// Which of the 4 x 4 children (blocks of the level below, or cells) of block (x, y) of
+    /// `level` the ray passes over within their heights above the water, before `t_cut`: the
+    /// bitmask in the ray's visiting order. Writes where the ray enters child (i, j) to
+    /// `enter[4 j + i]`.
     #[inline(always)]
-    fn visit(&self, grid: &GridRay, level: usize, x: u32, y: u32, t_cut: f32) -> Frame {
+    fn visit(
+        &self,
+        grid: &GridRay,
+        level: usize,
+        x: u32,
+        y: u32,
+        t_cut: f32,
+        enter: &mut [f32; 16],
+    ) -> u32 {
         let size = 1u32 << (2 * level);
         let (x_near, x_far) = grid.slabs(0, 4 * size * x, size);
         let (y_near, y_far) = grid.slabs(1, 4 * size * y, size);
+        let (y_near, y_far) = (y_near.to_array(), y_far.to_array());
+        let cells;
         let ranges = if level == 0 {
-            self.cell_ranges(x, y)
+            cells = self.cell_ranges(x, y);
+            &cells
         } else {
             let level = &self.levels[level];
-            self.blocks[level.children + (y * level.width + x) as usize]
+            debug_assert!(x < level.width && y < level.height);
+            &self.blocks[level.children + (y * level.width + x) as usize]
         };
-        let water = Vec4::splat(self.water_level);
-        // Lanes in visiting order along x; rows in visiting order along y.
-        let order_x = |v: Vec4| if grid.flip_x { v.wzyx() } else { v };
-        let (x_near, x_far) = (order_x(x_near), order_x(x_far));
-        let mut frame = Frame {
-            x,
-            y,
-            ..Frame::default()
-        };
-        for row in 0..4 {
-            let j = if grid.flip_y { 3 - row } else { row };
-            // Where the ray is over each child and within its heights above the water: a box
-            // test, empty for the children under water or beyond the grid.
-            let low = order_x(ranges.min[j]).max(water) - grid.z_pad;
-            let high = order_x(ranges.max[j]) + grid.z_pad;
+        let x_near = x_near.max(Vec4::splat(grid.t_enter));
+        let x_far = x_far.min(Vec4::splat(t_cut));
+        let mut children = 0;
+        for j in 0..4 {
+            // Where the ray is over each child of row j and within its heights above the water:
+            // a box test, empty for the children under water or beyond the grid.
+            let (low, high) = (ranges.min[j], ranges.max[j]);
             let (z_near, z_far) = grid.height_intervals(low, high);
-            let enter = x_near
-                .max(Vec4::splat(y_near[j]))
-                .max(z_near)
-                .max(Vec4::splat(grid.t_enter));
-            let exit = x_far
-                .min(Vec4::splat(y_far[j]))
-                .min(z_far)
-                .min(Vec4::splat(t_cut));
-            let overlapping = enter.cmple(exit) & low.cmple(high);
-            frame.children |= overlapping.bitmask() << (4 * row);
-            frame.enter[4 * row..4 * row + 4].copy_from_slice(&enter.to_array());
+            let row_enter = x_near.max(Vec4::splat(y_near[j])).max(z_near);
+            let row_exit = x_far.min(Vec4::splat(y_far[j])).min(z_far);
+            let overlapping = row_enter.cmple(row_exit) & low.cmple(high);
+            // The row's bits, lanes in the ray's order along x, at its place in the order along y.
+            let lanes = grid.lane_order[overlapping.bitmask() as usize];
+            children |= u32::from(lanes) << (4 * (j ^ grid.row_flip));
+            enter[4 * j..4 * j + 4].copy_from_slice(&row_enter.to_array());
         }
-        frame
+        children
     }
 
-    /// The height ranges of the 4 x 4 cells of level-0 block (x, y), from its 5 x 5 samples;
-    /// empty for the cells beyond the grid.
+    /// The height ranges above the water of the 4 x 4 cells of level-0 block (x, y), from its
+    /// 5 x 5 samples; empty for the cells beyond the grid or under water.
     #[inline(always)]
     fn cell_ranges(&self, x: u32, y: u32) -> RangeBlock {
         let (cells_x, cells_y) = (self.columns - 1, self.rows - 1);
@@ -565,10 +597,12 @@ impl HeightField {
                 let row = &self.heights[(j0 + j) * self.columns + i0..][..5];
                 (Vec4::from_slice(&row[..4]), Vec4::from_slice(&row[1..]))
             };
+            let water = Vec4::splat(self.water_level);
             let mut below = corners(0);
             for j in 0..4 {
                 let above = corners(j + 1);
-                ranges.min[j] = below.0.min(below.1).min(above.0.min(above.1));
+                let lowest = below.0.min(below.1).min(above.0.min(above.1));
+                ranges.min[j] = lowest.max(water);
                 ranges.max[j] = below.0.max(below.1).max(above.0.max(above.1));
                 below = above;
             }
@@ -578,7 +612,7 @@ impl HeightField {
         for j in 0..4.min(cells_y.saturating_sub(j0)) {
             for i in 0..4.min(cells_x.saturating_sub(i0)) {
                 let corners = self.cell_heights((i0 + i) as u32, (j0 + j) as u32);
-                ranges.min[j][i] = corners.min_element();
+                ranges.min[j][i] = corners.min_element().max(self.water_level);
                 ranges.max[j][i] = corners.max_element();
             }
         }
@@ -725,13 +759,9 @@ impl HeightField {
     }
 }
 
-/// The child (i, j) of a block at position p of the ray's visiting order (row p / 4, lane p % 4).
-#[inline(always)]
-fn child_of_position(grid: &GridRay, position: usize) -> (u32, u32) {
-    let (lane, row) = ((position & 3) as u32, (position >> 2) as u32);
-    let flip = |flipped: bool, k: u32| if flipped { 3 - k } else { k };
-    (flip(grid.flip_x, lane), flip(grid.flip_y, row))
-}
+/// 4-bit masks unchanged, and with their bits reversed (bit i to bit 3 - i).
+const SAME_NIBBLE: [u8; 16] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+const REVERSED_NIBBLE: [u8; 16] = [0, 8, 4, 12, 2, 10, 6, 14, 1, 9, 5, 13, 3, 11, 7, 15];
 
 /// The t-interval [near, far] in which the ray is inside the slab [low, high] along one axis. A
 /// ray that does not move along the axis is inside for all t or for none.
@@ -806,14 +836,23 @@ fn edge_functions_f64(x: Vec4, y: Vec4) -> (Vec4, f32) {
     )
 }
 
-/// The min/max pyramid: level 0 holds the height range of each block of 4 x 4 cells (5 x 5
-/// samples, fewer at the far borders), each further level the union of 4 x 4 blocks of the one
-/// below, up to a single block. Each level's ranges are stored as the `RangeBlock`s of their
-/// parents.
+/// The part of `range` above `water_level`: empty (min > max) when it is all under water.
+fn above_water(range: HeightRange, water_level: f32) -> HeightRange {
+    HeightRange {
+        min: range.min.max(water_level),
+        max: range.max,
+    }
+}
+
+/// The min/max pyramid: level 0 holds the height range above the water of each block of 4 x 4
+/// cells (5 x 5 samples, fewer at the far borders), each further level the union of 4 x 4 blocks
+/// of the one below, up to a single block. Each level's ranges are stored as the `RangeBlock`s
+/// of their parents. A block entirely under water has an empty range.
 fn build_pyramid(
     columns: usize,
     rows: usize,
     heights: &[f32],
+    water_level: f32,
 ) -> (Vec<PyramidLevel>, Vec<RangeBlock>) {
     let (cells_x, cells_y) = (columns - 1, rows - 1);
     let (mut width, mut height) = (cells_x.div_ceil(4), cells_y.div_ceil(4));
@@ -830,7 +869,7 @@ fn build_pyramid(
                     min: r.min.min(h),
                     max: r.max.max(h),
                 });
-            current.push(range);
+            current.push(above_water(range, water_level));
         }
     }
     let mut levels = vec![PyramidLevel {
@@ -1080,7 +1119,6 @@ mod tests {
                 marginal += 1;
             }
         }
-        eprintln!("MARGINAL {marginal} of {}", rays.len());
         assert!(
             marginal <= max_marginal,
             "{marginal} marginal disagreements"
@@ -1110,10 +1148,12 @@ mod tests {
                         let z = low - 0.2 * span + 1.4 * span * rng.next_f32();
                         Vec3::new(0.5 + 2.0 * side.cos(), 0.5 + 2.0 * side.sin(), z)
                     }
-                    // Grazing: nearly horizontal, aimed at a point on the surface's level.
+                    // Grazing: nearly horizontal (every other one exactly), aimed at a point on
+                    // the surface's level.
                     2 => {
                         let side = rng.next_f32() * std::f32::consts::TAU;
                         let rise = 0.04 * (rng.next_f32() - 0.5);
+                        let rise = if n % 10 == 2 { 0.0 } else { rise };
                         target + Vec3::new(1.5 * side.cos(), 1.5 * side.sin(), rise)
                     }
                     // Below.
@@ -1245,15 +1285,22 @@ mod tests {
     fn random_rays_agree_with_brute_force_on_a_random_grid() {
         let field = random_field(17, 23, 1);
         let rays = random_rays(2, 6000, 0.0, 0.5);
-        let (hits, misses) = agree_with_oracle(&field, &rays, 6);
+        let (hits, misses) = agree_with_oracle(&field, &rays, 2);
         assert!(hits > 2500 && misses > 800, "{hits} {misses}");
+        // Among them, rays that do not move along z (their own branch of the traversal).
+        let level = rays.iter().filter(|r| r.direction.z == 0.0);
+        let level_hits = level
+            .clone()
+            .filter(|r| field.intersect(r).is_some())
+            .count();
+        assert!(level.count() > 500 && level_hits > 200, "{level_hits}");
     }
 
     #[test]
     fn random_rays_agree_with_brute_force_on_a_function_grid() {
         let field = sine_field();
         let rays = random_rays(3, 6000, -0.3, 0.3);
-        let (hits, misses) = agree_with_oracle(&field, &rays, 6);
+        let (hits, misses) = agree_with_oracle(&field, &rays, 2);
         assert!(hits > 2500 && misses > 800, "{hits} {misses}");
     }
 
@@ -1263,7 +1310,7 @@ mod tests {
         for (columns, rows) in [(2, 2), (2, 9), (9, 2), (3, 40), (64, 5), (33, 33)] {
             let field = random_field(columns, rows, columns as u64 * 100 + rows as u64);
             let rays = random_rays(columns as u64, 1500, 0.0, 0.5);
-            let (hits, _) = agree_with_oracle(&field, &rays, 3);
+            let (hits, _) = agree_with_oracle(&field, &rays, 2);
             assert!(hits > 500, "{columns} x {rows}: {hits}");
         }
     }
@@ -1348,14 +1395,15 @@ mod tests {
 
     #[test]
     fn rays_through_vertices_and_along_edges_do_not_slip_through() {
-        for field in [random_field(17, 23, 8), sine_field()] {
+        let coarse_sine = function_field(17, 13, |x, y| 0.3 * (10.0 * x).sin() * (10.0 * y).cos());
+        for field in [random_field(17, 23, 8), coarse_sine] {
             let triangles = oracle_triangles(&field);
             let (columns, rows) = (field.columns, field.rows);
             // A ray falling faster than the steepest slope cannot touch the surface without
             // crossing it (no edge is a silhouette for it), so over the square it must hit.
             let steep = 0.9 / steepest_slope(&field);
             let mut rng = Rng::new(9, 4);
-            let mut steep_ray_at = |target: Vec3, rng: &mut Rng| {
+            let steep_ray_at = |target: Vec3, rng: &mut Rng| {
                 let angle = rng.next_f32() * std::f32::consts::TAU;
                 let tilt = steep * rng.next_f32();
                 let direction = Vec3::new(tilt * angle.cos(), tilt * angle.sin(), -1.0).normalize();
@@ -1435,7 +1483,7 @@ mod tests {
         let field = sine_field().with_water_level(0.1);
         assert_eq!(field.bounds().min.z, 0.1);
         let rays = random_rays(10, 5000, -0.3, 0.3);
-        let (hits, misses) = agree_with_oracle(&field, &rays, 5);
+        let (hits, misses) = agree_with_oracle(&field, &rays, 2);
         assert!(hits > 1000 && misses > 1000, "{hits} {misses}");
         for ray in &rays {
             if let Some(hit) = field.intersect(ray) {
@@ -1464,7 +1512,8 @@ mod tests {
         }
         assert!(drowned > 100, "{drowned}");
         // A level above every sample leaves nothing; one below every sample removes nothing.
-        let dry = sine_field().with_water_level(-1.0);
+        // Lowering the level again restores what it had removed.
+        let dry = sine_field().with_water_level(0.2).with_water_level(-1.0);
         let flooded = sine_field().with_water_level(0.5);
         let mut dry_hits = 0;
         for ray in &rays {
@@ -1648,7 +1697,8 @@ mod tests {
         let field = random_field(71, 37, 14);
         assert_eq!(field.levels.len(), 4);
         assert_eq!(field.blocks.len(), 15 + 2 + 1);
-        assert_eq!(field.memory_bytes(), 4 * 71 * 37 + 128 * 18 + 4 * 16 * 4);
+        let level_records = 4 * std::mem::size_of::<PyramidLevel>();
+        assert_eq!(field.memory_bytes(), 4 * 71 * 37 + 128 * 18 + level_records);
     }
 
     /// A scratch directory for the image tests, unique to this process and test.
@@ -1803,23 +1853,11 @@ mod tests {
     }
 }
 
+/// Timing of a large field against sphere scenes, for the performance notes.
 #[cfg(test)]
-mod timing_tmp {
+mod timing {
     use super::*;
-    /// CPU time of this thread, in ns (immune to other processes taking the cores).
-    struct Instant(u64);
-    fn cpu_ns() -> u64 {
-        let text = std::fs::read_to_string("/proc/thread-self/schedstat").unwrap();
-        text.split_whitespace().next().unwrap().parse().unwrap()
-    }
-    impl Instant {
-        fn now() -> Self {
-            Instant(cpu_ns())
-        }
-        fn elapsed(&self) -> std::time::Duration {
-            std::time::Duration::from_nanos(cpu_ns() - self.0)
-        }
-    }
+    use std::time::Instant;
 
     fn value_noise(x: f32, y: f32, seed: u32) -> f32 {
         let (ix, iy) = (x.floor(), y.floor());
@@ -1872,21 +1910,49 @@ mod timing_tmp {
         rays
     }
 
+    fn min_ns_per_ray(
+        rays: &[Ray],
+        rounds: usize,
+        mut trace: impl FnMut(&Ray) -> bool,
+    ) -> (f64, f64) {
+        let mut best = f64::INFINITY;
+        let mut hits = 0;
+        for _ in 0..rounds {
+            let start = Instant::now();
+            hits = 0;
+            for ray in rays {
+                hits += usize::from(trace(std::hint::black_box(ray)));
+            }
+            best = best.min(start.elapsed().as_nanos() as f64 / rays.len() as f64);
+        }
+        (best, 100.0 * hits as f64 / rays.len() as f64)
+    }
+
     #[test]
-    #[ignore]
-    fn timing() {
-        let start = Instant::now();
+    #[ignore = "timing; run with --release -- --ignored --nocapture"]
+    fn height_field_against_spheres() {
         let n = std::env::var("HF_N")
             .map(|v| v.parse().unwrap())
             .unwrap_or(4096);
+        let start = Instant::now();
         let field = fractal(n).with_smooth(true);
         eprintln!(
-            "build {:.2?}; memory {} MB (grid {} MB); range {:?}",
+            "{n} x {n}: build {:.2?}; memory {:.1} MB (grid {:.1} MB)",
             start.elapsed(),
-            field.memory_bytes() / 1_000_000,
-            field.heights.len() * 4 / 1_000_000,
-            field.range
+            field.memory_bytes() as f64 / 1e6,
+            field.heights.len() as f64 * 4.0 / 1e6,
         );
+        let samples = field.heights.clone();
+        let start = Instant::now();
+        let rebuilt = HeightField::from_samples(n, n, samples).unwrap();
+        eprintln!(
+            "from_samples (validation, range, pyramid): {:.2?}",
+            start.elapsed()
+        );
+        drop(rebuilt);
+        if std::env::var("HF_BUILD_ONLY").is_ok() {
+            return;
+        }
         let views = [
             (
                 "oblique",
@@ -1907,65 +1973,56 @@ mod timing_tmp {
                 60.0,
             ),
         ];
-        let only = std::env::var("HF_VIEW").ok();
-        for (name, eye, target, fov) in views {
-            if only.as_deref().is_some_and(|v| v != name) {
-                continue;
-            }
-            let rays = camera_rays(eye, target, 512, fov);
-            for round in 0..4 {
-                let start = Instant::now();
-                let mut hits = 0;
-                for ray in &rays {
-                    hits += usize::from(field.intersect(std::hint::black_box(ray)).is_some());
-                }
-                let elapsed = start.elapsed();
-                let start = Instant::now();
-                let mut shadowed = 0;
-                for ray in &rays {
-                    shadowed += usize::from(field.occluded(std::hint::black_box(ray)));
-                }
-                let occluded = start.elapsed();
-                if round == 3 {
-                    eprintln!(
-                        "{name}: {:.1} ns/ray intersect, {:.1} ns/ray occluded, {:.1}% hit ({shadowed})",
-                        elapsed.as_nanos() as f64 / rays.len() as f64,
-                        occluded.as_nanos() as f64 / rays.len() as f64,
-                        100.0 * hits as f64 / rays.len() as f64
-                    );
-                }
-            }
-        }
-        // Baseline: the SPD balls scene (7,381 spheres), its camera's 512 x 512 primary rays.
+        let view_rays: Vec<(&str, Vec<Ray>)> = views
+            .iter()
+            .map(|&(name, eye, target, fov)| (name, camera_rays(eye, target, 512, fov)))
+            .collect();
+        // Sphere scenes: the SPD balls (7,381 spheres and a floor quad) with its camera, and
+        // 1,000 and 3,000 random spheres filling the view of a camera.
         let path =
             Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/scenes/spd/balls.nff");
-        if std::env::var("HF_VIEW").is_err() { if let Ok(loaded) = crate::format::load(&path) {
+        let mut sphere_scenes = Vec::new();
+        if let Ok(loaded) = crate::format::load(&path) {
             let scene = loaded.scene;
-            let accel = crate::accel::Accel::build(&scene.shapes);
             let rays: Vec<Ray> = (0..512)
                 .flat_map(|y| (0..512).map(move |x| (x, y)))
                 .map(|(x, y)| scene.camera.ray(x as f32 + 0.5, y as f32 + 0.5, 512, 512))
                 .collect();
-            for round in 0..4 {
+            sphere_scenes.push((
+                "balls 7381".to_string(),
+                crate::accel::Accel::build(&scene.shapes),
+                rays,
+            ));
+        }
+        for count in [1000, 3000] {
+            let mut rng = crate::rng::Rng::new(3, 3);
+            let radius = 0.5 / (count as f32).cbrt();
+            let shapes: Vec<crate::shape::Shape> = (0..count)
+                .map(|_| {
+                    let c = rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0));
+                    crate::shape::Shape::Sphere(crate::shape::Sphere::new(c, radius))
+                })
+                .collect();
+            let rays = camera_rays(Vec3::new(0.0, -4.0, 0.5), Vec3::ZERO, 512, 35.0);
+            sphere_scenes.push((
+                format!("random {count}"),
+                crate::accel::Accel::build(&shapes),
+                rays,
+            ));
+        }
+        let rounds = 9;
+        for (name, rays) in &view_rays {
+            let (t, hit) = min_ns_per_ray(rays, rounds, |r| field.intersect(r).is_some());
+            let (o, _) = min_ns_per_ray(rays, rounds, |r| field.occluded(r));
+            eprintln!(
+                "height field {name}: {t:.1} ns/ray intersect, {o:.1} occluded, {hit:.1}% hit"
+            );
+            for (scene, accel, rays) in &sphere_scenes {
                 let mut stats = crate::stats::RayStats::default();
-                let start = Instant::now();
-                let mut hits = 0;
-                for ray in &rays {
-                    hits += usize::from(
-                        accel
-                            .intersect(std::hint::black_box(ray), &mut stats)
-                            .is_some(),
-                    );
-                }
-                if round == 3 {
-                    eprintln!(
-                        "balls ({} shapes): {:.1} ns/ray, {:.1}% hit",
-                        accel.len(),
-                        start.elapsed().as_nanos() as f64 / rays.len() as f64,
-                        100.0 * hits as f64 / rays.len() as f64
-                    );
-                }
+                let (t, hit) =
+                    min_ns_per_ray(rays, rounds, |r| accel.intersect(r, &mut stats).is_some());
+                eprintln!("    {scene}: {t:.1} ns/ray, {hit:.1}% hit");
             }
-        } }
+        }
     }
 }
