@@ -1,6 +1,9 @@
-//! Whitted shading: ambient + Lambert diffuse + Phong highlights for each visible light, hard
-//! shadows, recursive mirror reflection and refraction (Snell's law; total internal reflection
-//! sends the transmitted weight into the reflection ray).
+//! Whitted shading: emission + ambient + Lambert diffuse + Phong or Blinn highlights for each
+//! visible light, hard shadows, recursive mirror reflection and refraction (Snell's law; total
+//! internal reflection sends the transmitted weight into the reflection ray; optional Fresnel
+//! weights; Beer-Lambert absorption of rays arriving from inside a solid). Material values come
+//! from [`Material::values_at`] when textured (evaluated in the object's space, with bump-mapped
+//! normals), else from its constants.
 //!
 //! The SPD protocol's rules hold exactly: every ray hitting a reflective or transmitting surface
 //! below the depth limit spawns a reflection ray; every ray hitting a transmitting surface spawns a
@@ -11,11 +14,12 @@
 
 use crate::accel::{Accel, Hit};
 use crate::geometry::{offset_origin, offset_scale, Ray};
-use crate::material::Material;
+use crate::material::{Highlight, Material, SurfaceValues};
 use crate::scene::Scene;
-use crate::shape::Surface;
+use crate::shape::{Shape, Surface};
 use crate::stats::RayStats;
-use glam::Vec3;
+use crate::texture::TexturePoint;
+use glam::{Mat3A, Vec3};
 
 /// What the pixel-centre eye ray saw first (for the AOVs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -151,10 +155,11 @@ impl<'a> Integrator<'a> {
                     surface.shading_normal
                 };
                 let scene_index = self.accel.scene_index[hit.primitive as usize] as usize;
+                let material = self.material_of(&hit);
                 FirstHit {
                     depth: hit.t,
                     normal: facing,
-                    albedo: self.material_of(&hit).color,
+                    albedo: self.surface_values(&hit, &surface, material).0.color,
                     id: self.scene.shape_id[scene_index] as f32,
                 }
             }
@@ -172,6 +177,52 @@ impl<'a> Integrator<'a> {
         self.shade(ray, &hit, &surface, depth, context)
     }
 
+    /// Where textures of `material` are read at this hit: the point in the object's own space
+    /// (the material copy placed on the object carries object_from_world; a shape inside an
+    /// instance is first taken into its definition's space), with the map's linear part for
+    /// bump gradients.
+    fn texture_point(
+        &self,
+        hit: &Hit,
+        surface: &Surface,
+        material: &Material,
+    ) -> (TexturePoint, Mat3A) {
+        let shape = &self.accel.shapes[hit.primitive as usize];
+        let mut point = surface.point;
+        let mut object_from_world = material.object_from_world.matrix3;
+        if let Shape::Transformed(placed) = shape {
+            if shape.part_material(hit.part).is_some() {
+                point = placed.object_from_world.transform_point3(point);
+                object_from_world *= placed.object_from_world.matrix3;
+            }
+        }
+        let at = TexturePoint {
+            point: material.object_from_world.transform_point3(point),
+            uv: surface.uv,
+        };
+        (at, object_from_world)
+    }
+
+    /// The material's values at a hit, and the shading normal (bump mapped when the material says
+    /// so; on the shape's front side like the surface's).
+    #[inline]
+    fn surface_values(
+        &self,
+        hit: &Hit,
+        surface: &Surface,
+        material: &Material,
+    ) -> (SurfaceValues, Vec3) {
+        let Some(textures) = &material.textures else {
+            return (material.constant_values(), surface.shading_normal);
+        };
+        let (at, object_from_world) = self.texture_point(hit, surface, material);
+        let normal = match &textures.bump {
+            Some(bump) => bump.perturb(&at, surface.shading_normal, &object_from_world),
+            None => surface.shading_normal,
+        };
+        (material.values_at(&at), normal)
+    }
+
     fn shade(
         &self,
         ray: &Ray,
@@ -181,17 +232,33 @@ impl<'a> Integrator<'a> {
         context: &mut Context,
     ) -> Vec3 {
         let material = self.material_of(hit);
+        let (values, front_shading) = self.surface_values(hit, surface, material);
         let d = ray.direction;
         let entering = surface.geometric_normal.dot(d) < 0.0;
         let (geometric, shading) = if entering {
-            (surface.geometric_normal, surface.shading_normal)
+            (surface.geometric_normal, front_shading)
         } else {
-            (-surface.geometric_normal, -surface.shading_normal)
+            (-surface.geometric_normal, -front_shading)
         };
         let point = surface.point;
         let scale = offset_scale(point, ray, hit.t);
-        let diffuse = material.color * material.diffuse;
-        let mut color = self.scene.ambient * diffuse;
+        // A one-sided surface seen from behind takes no light from the lights.
+        let lit = entering || material.two_sided;
+        let diffuse = if lit {
+            values.color * values.diffuse
+        } else {
+            Vec3::ZERO
+        };
+        let specular = if lit { values.specular } else { 0.0 };
+        let mut color = self.scene.ambient * (values.color * values.ambient) + values.emission;
+        // The ray reached this point from inside the solid: Beer-Lambert absorption over its length.
+        let absorb = |color: Vec3| {
+            if entering || material.absorption == Vec3::ZERO {
+                color
+            } else {
+                color * (-material.absorption * hit.t).exp()
+            }
+        };
 
         for (light_index, light) in self.scene.lights.iter().enumerate() {
             let Some((to_light, distance, intensity)) = light.illuminate(point) else {
@@ -208,21 +275,20 @@ impl<'a> Integrator<'a> {
                 continue;
             }
             let mut contribution = diffuse * cosine;
-            if material.specular > 0.0 {
-                let highlight = reflect(-to_light, shading).dot(-d);
-                if highlight > 0.0 {
-                    contribution +=
-                        Vec3::splat(material.specular * highlight.powf(material.shininess));
-                }
+            if specular > 0.0 {
+                contribution += Vec3::splat(
+                    specular
+                        * highlight(material.highlight, to_light, shading, d, values.shininess),
+                );
             }
             color += intensity * contribution;
         }
 
         if depth >= self.max_depth || !material.spawns_reflection() {
-            return color;
+            return absorb(color);
         }
-        let mut reflection_weight = material.reflection;
-        if material.transmission > 0.0 {
+        let mut reflection_weight = values.reflection;
+        if values.transmission > 0.0 {
             let eta = if entering {
                 1.0 / material.ior
             } else {
@@ -230,13 +296,16 @@ impl<'a> Integrator<'a> {
             };
             match refract(d, shading, eta) {
                 Some(direction) => {
+                    // Fresnel: the dielectric reflects F of the transmitted share (0 without).
+                    let reflected = material.reflectance(-d.dot(shading), entering);
+                    reflection_weight += Vec3::splat(values.transmission * reflected);
                     context.stats.refraction_rays += 1;
                     let origin = offset_origin(point, geometric, direction, scale);
                     let refracted = Ray::new(origin, direction);
-                    color += material.transmission
+                    color += (values.transmission * (1.0 - reflected))
                         * self.trace(&refracted, depth + 1, RayKind::Refraction, context);
                 }
-                None => reflection_weight += material.transmission,
+                None => reflection_weight += Vec3::splat(values.transmission),
             }
         }
         context.stats.reflection_rays += 1;
@@ -248,7 +317,22 @@ impl<'a> Integrator<'a> {
         let origin = offset_origin(point, geometric, direction, scale);
         let reflected = Ray::new(origin, direction);
         let incoming = self.trace(&reflected, depth + 1, RayKind::Reflection, context);
-        color + reflection_weight * incoming
+        absorb(color + reflection_weight * incoming)
+    }
+}
+
+/// The highlight of a light in direction `to_light` seen along `d` (toward the surface), before
+/// the specular weight: Phong's (R . V)^n or Blinn's (N . H)^n, 0 when facing away.
+#[inline]
+fn highlight(kind: Highlight, to_light: Vec3, normal: Vec3, d: Vec3, shininess: f32) -> f32 {
+    let cosine = match kind {
+        Highlight::Phong => reflect(-to_light, normal).dot(-d),
+        Highlight::Blinn => (to_light - d).normalize_or_zero().dot(normal),
+    };
+    if cosine > 0.0 {
+        cosine.powf(shininess)
+    } else {
+        0.0
     }
 }
 
@@ -269,6 +353,25 @@ mod tests {
         assert!(refract(d, n, 1.5).is_none());
         // Straight through at normal incidence.
         assert!((refract(-Vec3::Y, n, 1.0 / 1.5).unwrap() - -Vec3::Y).length() < 1e-6);
+    }
+
+    /// Light and viewer at angle a on either side of the normal: both highlights peak (R = V and
+    /// H = N). Light and viewer together at angle a: Phong sees cos 2a, Blinn cos a.
+    #[test]
+    fn phong_and_blinn_highlights() {
+        let a = 0.3f32;
+        let n = Vec3::Z;
+        let to_light = Vec3::new(a.sin(), 0.0, a.cos());
+        let mirrored_view = Vec3::new(-a.sin(), 0.0, a.cos());
+        for kind in [Highlight::Phong, Highlight::Blinn] {
+            assert!((highlight(kind, to_light, n, -mirrored_view, 10.0) - 1.0).abs() < 1e-5);
+        }
+        let phong = highlight(Highlight::Phong, to_light, n, -to_light, 1.0);
+        let blinn = highlight(Highlight::Blinn, to_light, n, -to_light, 1.0);
+        assert!((phong - (2.0 * a).cos()).abs() < 1e-5);
+        assert!((blinn - a.cos()).abs() < 1e-5);
+        // Behind the surface: none.
+        assert_eq!(highlight(Highlight::Blinn, -n, n, -n, 5.0), 0.0);
     }
 
     #[test]

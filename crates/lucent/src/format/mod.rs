@@ -131,7 +131,7 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     Ok(raw)
 }
 
-fn io_message(e: &std::io::Error) -> String {
+pub(crate) fn io_message(e: &std::io::Error) -> String {
     match e.kind() {
         std::io::ErrorKind::NotFound => "no such file".into(),
         std::io::ErrorKind::PermissionDenied => "permission denied".into(),

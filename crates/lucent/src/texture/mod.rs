@@ -1,4 +1,451 @@
-//! Textures: values that vary over a surface. So far the noise shared by textures and procedural
-//! objects.
+//! Textures: material values that vary over a surface. A texture is a [`Pattern`] (a number in
+//! [0, 1] at each point: checker, marble, an image's luminance, ...) placed by a transform and
+//! turned into the value a material needs:
+//! - a colour, through a colour map (sorted stops, linearly interpolated), a pair of colours or
+//!   textures the pattern blends between (which nests textures: a checker of marble and wood),
+//!   an image's own colours, or layers painted over each other with an opacity;
+//! - a number, mapped linearly from [0, 1] to a range.
+//!
+//! Bump maps ([`Bump`]) perturb the shading normal by the gradient of a height pattern.
+//!
+//! Textures are built once by the loader (boxed trees, closed enums dispatched with `match`);
+//! evaluating one allocates nothing. Untextured materials never reach this module.
+//!
+//! Scene syntax: a texture is a mapping with one pattern key where a material takes a colour or a
+//! number, e.g. `color: {checker: {}, colors: [[1, 1, 1], [0.1, 0.1, 0.1]]}` (see
+//! docs/scene-format.md, "Textures").
 
+pub mod image;
 pub mod noise;
+pub mod pattern;
+
+pub use pattern::{Pattern, PlacedPattern, Projection, TexturePoint};
+
+use self::image::{TextureImage, Wrap};
+use glam::{Affine3A, Mat3A, Vec3};
+use std::sync::Arc;
+
+/// Colour stops sorted by position, interpolated linearly; below the first stop the first colour,
+/// above the last the last.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ColorMap {
+    stops: Vec<(f32, Vec3)>,
+}
+
+impl ColorMap {
+    /// None when there are no stops. Stops are sorted here (a stable sort: equal positions keep
+    /// their order, giving a sharp step).
+    pub fn new(mut stops: Vec<(f32, Vec3)>) -> Option<ColorMap> {
+        if stops.is_empty() {
+            return None;
+        }
+        stops.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Some(ColorMap { stops })
+    }
+
+    #[inline]
+    pub fn at(&self, value: f32) -> Vec3 {
+        let stops = &self.stops;
+        let first = stops[0];
+        if !(value > first.0) {
+            return first.1;
+        }
+        for pair in stops.windows(2) {
+            let ((a, ca), (b, cb)) = (pair[0], pair[1]);
+            if value <= b {
+                if b > a {
+                    return ca.lerp(cb, (value - a) / (b - a));
+                }
+                return cb;
+            }
+        }
+        stops[stops.len() - 1].1
+    }
+}
+
+/// A colour: constant (the fast path) or a texture.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ColorSource {
+    Constant(Vec3),
+    Texture(Box<ColorTexture>),
+}
+
+impl ColorSource {
+    #[inline]
+    pub fn at(&self, at: &TexturePoint) -> Vec3 {
+        match self {
+            ColorSource::Constant(c) => *c,
+            ColorSource::Texture(t) => t.at(at),
+        }
+    }
+}
+
+/// A number: constant or a pattern mapped to [low, high].
+#[derive(Clone, Debug, PartialEq)]
+pub enum ScalarSource {
+    Constant(f32),
+    Texture(Box<ScalarTexture>),
+}
+
+impl ScalarSource {
+    #[inline]
+    pub fn at(&self, at: &TexturePoint) -> f32 {
+        match self {
+            ScalarSource::Constant(v) => *v,
+            ScalarSource::Texture(t) => t.at(at),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalarTexture {
+    pub pattern: PlacedPattern,
+    pub low: f32,
+    pub high: f32,
+}
+
+impl ScalarTexture {
+    #[inline]
+    pub fn at(&self, at: &TexturePoint) -> f32 {
+        let v = self.pattern.value(at);
+        self.low + (self.high - self.low) * v
+    }
+}
+
+/// A colour texture.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ColorTexture {
+    /// The pattern's value through a colour map.
+    Mapped {
+        pattern: PlacedPattern,
+        map: ColorMap,
+    },
+    /// The pattern blends from the first colour (at 0) to the second (at 1); each may itself be a
+    /// texture, evaluated at the same point.
+    Pair {
+        pattern: PlacedPattern,
+        first: ColorSource,
+        second: ColorSource,
+    },
+    /// An image's colours at the projected (u, v).
+    Image {
+        image: Arc<TextureImage>,
+        projection: Projection,
+        wrap: Wrap,
+        pattern_from_object: Affine3A,
+    },
+    /// Each layer painted over those before it with its opacity (0 leaves what is below).
+    Layers(Vec<(ColorSource, ScalarSource)>),
+}
+
+impl ColorTexture {
+    #[inline]
+    pub fn at(&self, at: &TexturePoint) -> Vec3 {
+        match self {
+            ColorTexture::Mapped { pattern, map } => map.at(pattern.value(at)),
+            ColorTexture::Pair {
+                pattern,
+                first,
+                second,
+            } => {
+                let v = pattern.value(at);
+                // A checker's 0 or 1 needs only one side evaluated.
+                if v <= 0.0 {
+                    first.at(at)
+                } else if v >= 1.0 {
+                    second.at(at)
+                } else {
+                    first.at(at).lerp(second.at(at), v)
+                }
+            }
+            ColorTexture::Image {
+                image,
+                projection,
+                wrap,
+                pattern_from_object,
+            } => {
+                let uv = match projection {
+                    Projection::Uv => {
+                        let t =
+                            pattern_from_object.transform_point3(Vec3::new(at.uv.x, at.uv.y, 0.0));
+                        glam::Vec2::new(t.x, t.y)
+                    }
+                    p => p.uv(pattern_from_object.transform_point3(at.point)),
+                };
+                image.sample(uv, *wrap)
+            }
+            ColorTexture::Layers(layers) => {
+                let mut color = Vec3::ZERO;
+                for (layer, opacity) in layers {
+                    let alpha = opacity.at(at).clamp(0.0, 1.0);
+                    if alpha > 0.0 {
+                        color = color.lerp(layer.at(at), alpha);
+                    }
+                }
+                color
+            }
+        }
+    }
+}
+
+/// What a bump map's height is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BumpKind {
+    /// Perlin noise: a lumpy surface.
+    Bumps { offset: Vec3 },
+    /// Noise cubed: mostly flat with sharp pits and bumps (hammered metal).
+    Dents { offset: Vec3 },
+    /// Turbulence (octaves of |noise|): crumpled, creased.
+    Wrinkles { offset: Vec3 },
+    /// Concentric waves about the origin of pattern space, wavelength 1, weakening with distance.
+    Waves,
+    /// Ripples from ten sources scattered in the unit cube (wavelength 1), like rain on a pond.
+    Ripples { seed: u32 },
+    /// An image's luminance (height map) at the projected (u, v).
+    Image(Pattern),
+}
+
+/// A perturbation of the shading normal by the gradient of a height field h in pattern space:
+/// n' = normalize(n - amount (g - (g . n) n)), g the gradient mapped to world space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bump {
+    pub kind: BumpKind,
+    pub pattern_from_object: Affine3A,
+    pub amount: f32,
+}
+
+/// Step of the central differences that take the height's gradient, in pattern space (patterns
+/// vary over about one unit; a thousandth resolves them without rounding noise in f32).
+const GRADIENT_STEP: f32 = 1e-3;
+
+impl Bump {
+    /// The height at a point of pattern space.
+    #[inline]
+    fn height(&self, q: Vec3, uv: glam::Vec2) -> f32 {
+        match &self.kind {
+            BumpKind::Bumps { offset } => noise::noise3(q + *offset),
+            BumpKind::Dents { offset } => noise::noise3(q + *offset).powi(3),
+            BumpKind::Wrinkles { offset } => noise::turbulence(q + *offset, 8, 2.0, 0.5),
+            BumpKind::Waves => {
+                let r = q.length();
+                (std::f32::consts::TAU * r).cos() / (1.0 + r)
+            }
+            BumpKind::Ripples { seed } => {
+                let mut sum = 0.0;
+                for i in 0..10 {
+                    let source = pattern::hash3(i, 17, 3, *seed);
+                    sum += (std::f32::consts::TAU * q.distance(source)).sin();
+                }
+                sum / 10.0
+            }
+            BumpKind::Image(pattern) => pattern.value(q, uv),
+        }
+    }
+
+    /// The perturbed unit normal at `at` (object space point) for world normal `normal`, where
+    /// `object_from_world` maps world to object space.
+    pub fn perturb(&self, at: &TexturePoint, normal: Vec3, object_from_world: &Mat3A) -> Vec3 {
+        let q = self.pattern_from_object.transform_point3(at.point);
+        let uv = if let BumpKind::Image(p) = &self.kind {
+            if p.uses_uv() {
+                let t = self
+                    .pattern_from_object
+                    .transform_point3(Vec3::new(at.uv.x, at.uv.y, 0.0));
+                glam::Vec2::new(t.x, t.y)
+            } else {
+                at.uv
+            }
+        } else {
+            at.uv
+        };
+        let h = GRADIENT_STEP;
+        let gradient_pattern = if matches!(&self.kind, BumpKind::Image(p) if p.uses_uv()) {
+            // A uv height map: differences in (u, v), laid along the two axes of the uv plane.
+            let du = self.height(q, uv + glam::Vec2::new(h, 0.0))
+                - self.height(q, uv - glam::Vec2::new(h, 0.0));
+            let dv = self.height(q, uv + glam::Vec2::new(0.0, h))
+                - self.height(q, uv - glam::Vec2::new(0.0, h));
+            return uv_perturb(normal, Vec3::new(du, dv, 0.0) / (2.0 * h), self.amount);
+        } else {
+            Vec3::new(
+                self.height(q + Vec3::X * h, uv) - self.height(q - Vec3::X * h, uv),
+                self.height(q + Vec3::Y * h, uv) - self.height(q - Vec3::Y * h, uv),
+                self.height(q + Vec3::Z * h, uv) - self.height(q - Vec3::Z * h, uv),
+            ) / (2.0 * h)
+        };
+        // Gradients are covectors: they map back by the transpose of the forward maps.
+        let gradient_object =
+            Mat3A::from(self.pattern_from_object.matrix3).transpose() * gradient_pattern;
+        let gradient_world = object_from_world.transpose() * gradient_object;
+        let tangential = gradient_world - normal * gradient_world.dot(normal);
+        (normal - self.amount * tangential).normalize_or(normal)
+    }
+}
+
+/// A uv-space gradient (du, dv) applied in a tangent frame built from the normal (shapes do not
+/// supply dP/du, so u runs along the normal's projection of the world x axis, or y when the
+/// normal is along x).
+fn uv_perturb(normal: Vec3, gradient_uv: Vec3, amount: f32) -> Vec3 {
+    let reference = if normal.x.abs() < 0.9 {
+        Vec3::X
+    } else {
+        Vec3::Y
+    };
+    let tangent = (reference - normal * reference.dot(normal)).normalize_or(Vec3::X);
+    let bitangent = normal.cross(tangent);
+    let tangential = tangent * gradient_uv.x + bitangent * gradient_uv.y;
+    (normal - amount * tangential).normalize_or(normal)
+}
+
+/// The textured parameters of a material (each None stays the material's constant).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MaterialTextures {
+    pub color: Option<ColorSource>,
+    pub ambient: Option<ScalarSource>,
+    pub diffuse: Option<ScalarSource>,
+    pub specular: Option<ScalarSource>,
+    pub shininess: Option<ScalarSource>,
+    pub reflection: Option<ScalarSource>,
+    pub reflection_color: Option<ColorSource>,
+    pub transmission: Option<ScalarSource>,
+    pub emission: Option<ColorSource>,
+    pub bump: Option<Bump>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn point(p: Vec3) -> TexturePoint {
+        TexturePoint {
+            point: p,
+            uv: Vec2::ZERO,
+        }
+    }
+
+    fn placed(pattern: Pattern) -> PlacedPattern {
+        PlacedPattern {
+            pattern,
+            pattern_from_object: Affine3A::IDENTITY,
+        }
+    }
+
+    #[test]
+    fn color_map_interpolates_sorted_stops() {
+        // Written out of order: the loader's map sorts them.
+        let map = ColorMap::new(vec![
+            (1.0, Vec3::new(0.0, 0.0, 1.0)),
+            (0.0, Vec3::new(1.0, 0.0, 0.0)),
+            (0.5, Vec3::new(0.0, 1.0, 0.0)),
+        ])
+        .unwrap();
+        assert_eq!(map.at(-1.0), Vec3::X);
+        assert_eq!(map.at(0.0), Vec3::X);
+        assert!((map.at(0.25) - Vec3::new(0.5, 0.5, 0.0)).length() < 1e-6);
+        assert_eq!(map.at(0.5), Vec3::Y);
+        assert!((map.at(0.75) - Vec3::new(0.0, 0.5, 0.5)).length() < 1e-6);
+        assert_eq!(map.at(2.0), Vec3::Z);
+        assert_eq!(map.at(f32::NAN), Vec3::X);
+        assert!(ColorMap::new(vec![]).is_none());
+        // Two stops at one place: a sharp step.
+        let step = ColorMap::new(vec![(0.5, Vec3::ZERO), (0.5, Vec3::ONE)]).unwrap();
+        assert_eq!((step.at(0.49), step.at(0.51)), (Vec3::ZERO, Vec3::ONE));
+    }
+
+    #[test]
+    fn pair_nests_textures() {
+        // A checker of (stripes of red and green) and blue.
+        let stripes = ColorTexture::Pair {
+            pattern: placed(Pattern::Stripes),
+            first: ColorSource::Constant(Vec3::X),
+            second: ColorSource::Constant(Vec3::Y),
+        };
+        let checker = ColorTexture::Pair {
+            pattern: placed(Pattern::Checker),
+            first: ColorSource::Texture(Box::new(stripes)),
+            second: ColorSource::Constant(Vec3::Z),
+        };
+        assert_eq!(checker.at(&point(Vec3::splat(0.5))), Vec3::X);
+        assert_eq!(checker.at(&point(Vec3::new(1.5, 1.5, 0.5))), Vec3::Y);
+        assert_eq!(checker.at(&point(Vec3::new(1.5, 0.5, 0.5))), Vec3::Z);
+    }
+
+    #[test]
+    fn layers_paint_over_with_opacity() {
+        let layers = ColorTexture::Layers(vec![
+            (ColorSource::Constant(Vec3::X), ScalarSource::Constant(1.0)),
+            (ColorSource::Constant(Vec3::Z), ScalarSource::Constant(0.25)),
+        ]);
+        let c = layers.at(&point(Vec3::ZERO));
+        assert!((c - Vec3::new(0.75, 0.0, 0.25)).length() < 1e-6);
+    }
+
+    #[test]
+    fn scalar_texture_maps_to_its_range() {
+        let t = ScalarTexture {
+            pattern: placed(Pattern::Gradient(Vec3::X)),
+            low: 10.0,
+            high: 20.0,
+        };
+        assert_eq!(t.at(&point(Vec3::new(0.5, 0.0, 0.0))), 15.0);
+    }
+
+    #[test]
+    fn flat_height_leaves_the_normal() {
+        // Waves at the origin of pattern space: the gradient vanishes by symmetry.
+        let bump = Bump {
+            kind: BumpKind::Waves,
+            pattern_from_object: Affine3A::IDENTITY,
+            amount: 1.0,
+        };
+        let n = bump.perturb(&point(Vec3::ZERO), Vec3::Z, &Mat3A::IDENTITY);
+        assert!((n - Vec3::Z).length() < 1e-3);
+    }
+
+    #[test]
+    fn bump_tilts_the_normal_down_the_slope() {
+        // Waves at r = 0.25 + small: h = cos(2πr)/(1+r) falls with r, so on the plane z = 0 at
+        // (0.25, 0, 0) the normal tilts toward +x (away from the centre, downhill is outward).
+        let bump = Bump {
+            kind: BumpKind::Waves,
+            pattern_from_object: Affine3A::IDENTITY,
+            amount: 0.1,
+        };
+        let p = Vec3::new(0.25, 0.0, 0.0);
+        let n = bump.perturb(&point(p), Vec3::Z, &Mat3A::IDENTITY);
+        // Analytic slope dh/dr = -2π sin(2πr)/(1+r) - cos(2πr)/(1+r)^2 at r = 1/4.
+        let slope = -std::f32::consts::TAU / 1.25;
+        let expected = (Vec3::Z - 0.1 * Vec3::new(slope, 0.0, 0.0)).normalize();
+        assert!((n - expected).length() < 1e-3, "{n} vs {expected}");
+        assert!((n.length() - 1.0).abs() < 1e-5);
+        // Zero amount: unchanged.
+        let flat = Bump {
+            amount: 0.0,
+            ..bump
+        };
+        assert_eq!(flat.perturb(&point(p), Vec3::Z, &Mat3A::IDENTITY), Vec3::Z);
+    }
+
+    #[test]
+    fn bump_patterns_are_deterministic_and_bounded() {
+        for kind in [
+            BumpKind::Bumps { offset: Vec3::ZERO },
+            BumpKind::Dents { offset: Vec3::ZERO },
+            BumpKind::Wrinkles { offset: Vec3::ZERO },
+            BumpKind::Ripples { seed: 1 },
+        ] {
+            let bump = Bump {
+                kind,
+                pattern_from_object: Affine3A::IDENTITY,
+                amount: 0.5,
+            };
+            let at = point(Vec3::new(0.31, 0.77, 0.12));
+            let a = bump.perturb(&at, Vec3::Y, &Mat3A::IDENTITY);
+            assert_eq!(a, bump.perturb(&at, Vec3::Y, &Mat3A::IDENTITY));
+            assert!((a.length() - 1.0).abs() < 1e-5);
+            assert!(a.dot(Vec3::Y) > 0.0, "{:?} flipped the normal", bump.kind);
+            assert_ne!(a, Vec3::Y, "{:?} did nothing", bump.kind);
+        }
+    }
+}

@@ -7,7 +7,9 @@
 //! keys (with a "did you mean"), values out of range (checked as they are read, see [`values`]),
 //! unknown material or definition names, missing files and include or instancing cycles.
 
+mod materials;
 pub mod spec;
+pub mod texture_spec;
 pub mod values;
 mod write;
 
@@ -26,8 +28,8 @@ use crate::shape::{
 };
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
-    ClipSpec, FovSpans, LightSpec, MaterialRef, MaterialSpec, ObjectSpec, Rotation, SceneFile,
-    ShapeSpec, TransformStep,
+    ClipSpec, FovSpans, LightSpec, MaterialRef, ObjectSpec, Rotation, SceneFile, ShapeSpec,
+    TransformStep,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -228,6 +230,13 @@ struct Loader {
     building: Vec<String>,
     warnings: Vec<Warning>,
     next_id: u32,
+    /// Texture images by file and encoding, each read once.
+    images: HashMap<
+        (PathBuf, crate::texture::image::Encoding),
+        Arc<crate::texture::image::TextureImage>,
+    >,
+    /// Copies of textured materials per (material, placement transform bits).
+    placed_materials: HashMap<(u32, [u32; 12]), u32>,
 }
 
 /// The default material (white, diffuse) is material 0.
@@ -315,7 +324,8 @@ impl Loader {
                     ));
                 }
                 let index = self.materials.len() as u32;
-                self.materials.push(material_from(spec));
+                let material = self.material_from(spec, *file)?;
+                self.materials.push(material);
                 self.material_names
                     .insert(name.value.clone(), (index, *file, name.line, name.column));
             }
@@ -447,7 +457,8 @@ impl Loader {
     ) -> Result<u32, LoadError> {
         match &reference.value {
             MaterialRef::Inline(spec) => {
-                self.materials.push(material_from(spec));
+                let material = self.material_from(spec, file)?;
+                self.materials.push(material);
                 Ok(self.materials.len() as u32 - 1)
             }
             MaterialRef::Name(name) => match self.material_names.get(name) {
@@ -533,6 +544,8 @@ impl Loader {
             _ => {}
         }
         self.next_id += 1;
+        // Solid textures follow the object: its material copy knows where it is.
+        let material = material.map(|m| self.placed_material(m, world_from_object));
         let shapes = match &spec.shape {
             ShapeSpec::Union(_) | ShapeSpec::Intersection(_) | ShapeSpec::Difference(_) => {
                 // The tree composes the object's own transform into its leaves.
@@ -648,6 +661,7 @@ impl Loader {
                         let count = shapes.len();
                         Shape::Group(Arc::new(Group::new(shapes, vec![None; count])))
                     };
+                    let material = material.map(|m| self.placed_material(m, world_from_object));
                     return Ok(CsgNode::leaf(shape, material));
                 }
             };
@@ -737,8 +751,11 @@ impl Loader {
                     )
                 },
             )?;
+            let material = at
+                .material
+                .map(|m| self.placed_material(m, at.definition_from_instance));
             sink.shapes.push(shape);
-            sink.materials.push(at.material);
+            sink.materials.push(material);
             sink.ids.push(id);
         }
         for nested in &built.instances {
@@ -1281,23 +1298,5 @@ fn clip_region(spec: &ClipSpec) -> ClipRegion {
             normal: normal.vec3().normalize(),
             distance: distance.map_or(0.0, |d| d.0),
         },
-    }
-}
-
-/// The material a spec describes. Reflection and transmission summing above 1 are scaled to 1,
-/// as for NFF (a little slack keeps already-normalised values, e.g. from `lucent convert`,
-/// exactly as written).
-fn material_from(spec: &MaterialSpec) -> Material {
-    let (reflection, transmission) = (spec.reflection.0, spec.transmission.0);
-    let total = reflection + transmission;
-    let scale = if total > 1.0 + 1e-6 { 1.0 / total } else { 1.0 };
-    Material {
-        color: spec.color.vec3(),
-        diffuse: spec.diffuse.0,
-        specular: spec.specular.0,
-        shininess: spec.shininess.0,
-        reflection: reflection * scale,
-        transmission: transmission * scale,
-        ior: spec.ior.0,
     }
 }
