@@ -189,7 +189,7 @@ fn read_exr(path: &Path) -> Result<(usize, usize, Vec<Vec3>), TextureImageError>
         },
     })?;
     let (width, pixels) = image.layer_data.channel_data.pixels;
-    let height = if width > 0 { pixels.len() / width } else { 0 };
+    let height = pixels.len().checked_div(width).unwrap_or(0);
     // Non-finite texels (a NaN in the file) would poison every sample near them.
     let pixels = pixels
         .into_iter()

@@ -274,8 +274,7 @@ impl Bump {
             ) / (2.0 * h)
         };
         // Gradients are covectors: they map back by the transpose of the forward maps.
-        let gradient_object =
-            Mat3A::from(self.pattern_from_object.matrix3).transpose() * gradient_pattern;
+        let gradient_object = self.pattern_from_object.matrix3.transpose() * gradient_pattern;
         let gradient_world = object_from_world.transpose() * gradient_object;
         let tangential = gradient_world - normal * gradient_world.dot(normal);
         (normal - self.amount * tangential).normalize_or(normal)

@@ -396,6 +396,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // 3.14 is the reference implementation's test point
     fn noise_matches_the_reference_implementation() {
         // Perlin's reference gives 0.13691995878400012 at (3.14, 42, 7).
         let v = at(
