@@ -37,6 +37,13 @@ else
     for f in "$here"/*.yaml; do names+=("$(basename "$f" .yaml)"); done
 fi
 
+# POV-Ray may only read from /tmp, the current directory and a few others (Debian's
+# povray.conf), so the height field images go into its working folder: hf_*.tga from here and
+# the SPD's sombrero (hf000.tga; the hf_sombrero pairs fail to load without it).
+cp "$here"/*.tga "$out"/
+spd_pov=$root/../shared/scenes/spd/pov
+if [[ -f $spd_pov/hf000.tga ]]; then cp "$spd_pov/hf000.tga" "$out"/; fi
+
 echo "lucent: $lucent" >&2
 echo "povray: $(povray --version 2>&1 | grep -m1 '^POV-Ray')" >&2
 for n in "${names[@]}"; do
