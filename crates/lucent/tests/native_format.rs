@@ -574,3 +574,103 @@ fn csg_objects_place_their_leaves_and_reject_open_surfaces() {
     assert_eq!((line, column), (5, 9), "{message}");
     assert!(message.contains("disc is not a closed solid"), "{message}");
 }
+
+#[test]
+fn csg_rejects_every_kind_of_open_surface_where_it_needs_a_solid() {
+    // Each case: the open object's line inside the CSG text, and the words naming it. The
+    // expected place is found in the text itself: the line of the open object, the column of its
+    // key.
+    let cases = [
+        (
+            "  - intersection:\n      - sphere: { radius: 1 }\n      - height_field: { function: \"x * y\", resolution: [4, 4] }\n",
+            "height_field",
+            "height field is not a closed solid",
+        ),
+        (
+            "  - union:\n      - sphere: { radius: 3 }\n      - difference:\n          - box: { min: [-1, -1, -1], max: [1, 1, 1] }\n          - cylinder: { base: [0, 0, -2], top: [0, 0, 2], radius: 0.5, open: true }\n",
+            "cylinder",
+            "open cylinder is not a closed solid",
+        ),
+        (
+            "  - difference:\n      - sphere: { radius: 1 }\n      - union:\n          - sphere: { radius: 0.5 }\n          - triangle: { vertices: [[0, 0, 0], [1, 0, 0], [0, 1, 0]] }\n",
+            "triangle",
+            "triangle is not a closed solid",
+        ),
+        (
+            "  - intersection:\n      - polygon: { vertices: [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]] }\n      - sphere: { radius: 1 }\n",
+            "polygon",
+            "polygon is not a closed solid",
+        ),
+        (
+            "  - intersection:\n      - sphere: { radius: 1 }\n      - cone: { base: [0, 0, 0], base_radius: 1, apex: [0, 0, 1], open: true }\n",
+            "cone",
+            "open cone is not a closed solid",
+        ),
+        (
+            "  - difference:\n      - sphere: { radius: 1 }\n      - infinite_cone: { apex: [0, 0, 0], axis: [0, 0, 1], half_angle: 30 }\n",
+            "infinite_cone",
+            "infinite cone is not a closed solid",
+        ),
+    ];
+    for (objects, key, expected) in cases {
+        let text = format!("{CAMERA}objects:\n{objects}");
+        let (line, column, message) = error(&text);
+        let (want_line, want_column) = text
+            .lines()
+            .enumerate()
+            .find_map(|(i, l)| l.find(&format!("- {key}:")).map(|c| (i + 1, c + 3)))
+            .unwrap();
+        assert_eq!((line, column), (want_line, want_column), "{key}: {message}");
+        assert!(message.contains(expected), "{key}: {message}");
+    }
+    // The same surfaces directly in a top-level union are allowed; in a union nested inside
+    // it they are not (only the top-level union treats them as plain surfaces).
+    let text = format!(
+        "{CAMERA}objects:\n  - union:\n      - sphere: {{ radius: 1 }}\n      - disc: {{ radius: 2 }}\n      - height_field: {{ function: \"x * y\", resolution: [4, 4] }}\n"
+    );
+    assert!(load(&text).is_ok());
+    let (line, column, message) = error(&format!(
+        "{CAMERA}objects:\n  - union:\n      - sphere: {{ radius: 1 }}\n      - union:\n          - disc: {{ radius: 2 }}\n"
+    ));
+    assert_eq!((line, column), (6, 13), "{message}");
+    assert!(
+        message.contains("union nested in another CSG object"),
+        "{message}"
+    );
+}
+
+#[test]
+fn expression_errors_point_at_the_column_in_the_file() {
+    // Each case: a scene line holding a function, and the text at which the error must point
+    // (found in the line itself, so the expected column does not come from the loader's
+    // arithmetic).
+    let iso = |function: &str| {
+        format!(
+            "{CAMERA}objects:\n  - isosurface: {{ function: {function}, container: {{ sphere: {{ radius: 1 }} }} }}\n"
+        )
+    };
+    let hf = |function: &str| {
+        format!("{CAMERA}objects:\n  - height_field: {{ function: {function} }}\n")
+    };
+    let cases = [
+        (iso("\"x^2 + * 2\""), "* 2", "found `*`"),
+        (iso("'sin(x) + sni(y)'"), "sni", "unknown function `sni`"),
+        (iso("\"atan2(y)\""), "atan2", "takes 2 arguments"),
+        (iso("\"x + a\""), "a\"", "unknown name `a`"),
+        (iso("\"(x + y\""), "\",", "expected `)`"),
+        (
+            hf("\"0.2 * sin(10 * x) # cos(y)\""),
+            "# cos",
+            "unexpected character `#`",
+        ),
+        (hf("\"2x + y\""), "x + y", "write `*` to multiply"),
+    ];
+    for (text, at, expected) in cases {
+        let (line, column, message) = error(&text);
+        let scene_line = text.lines().nth(line - 1).unwrap();
+        let want = scene_line.find(at).map(|c| c + 1);
+        assert_eq!(Some(column), want, "{text}\n{message}");
+        assert!(message.contains(expected), "{message}");
+        assert!(message.contains("in the function"), "{message}");
+    }
+}

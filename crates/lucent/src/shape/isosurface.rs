@@ -1145,39 +1145,4 @@ mod tests {
         }
         assert!(samples > 50_000, "{samples}");
     }
-
-    #[test]
-    #[ignore = "timing; run with --release -- --ignored --nocapture"]
-    fn timing() {
-        let cases = [
-            ("x^2 + y^2 + z^2 - 1", cube(Vec3::ZERO, 1.2)),
-            (
-                "sin(x)*cos(y) + sin(y)*cos(z) + sin(z)*cos(x)",
-                Container::Sphere {
-                    center: Vec3::ZERO,
-                    radius: 3.0,
-                },
-            ),
-            (
-                "x^2 + y^2 + z^2 - 1 + 0.4 * noise3d(3*x, 3*y, 3*z)",
-                cube(Vec3::ZERO, 1.6),
-            ),
-        ];
-        for (text, container) in cases {
-            let iso = isosurface(text, &[], container);
-            let half = iso.bounds().extent().max_element() * 0.5;
-            let mut rng = Rng::new(1, 0);
-            let rays: Vec<Ray> = (0..200_000)
-                .map(|_| random_ray_at(&mut rng, 3.0 * half, Vec3::ZERO, half))
-                .collect();
-            let start = std::time::Instant::now();
-            let hits = rays.iter().filter(|r| iso.intersect(r).is_some()).count();
-            let seconds = start.elapsed().as_secs_f64();
-            println!(
-                "{text}: {:.0} rays/s ({hits} hits of {})",
-                rays.len() as f64 / seconds,
-                rays.len()
-            );
-        }
-    }
 }

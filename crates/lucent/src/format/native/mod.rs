@@ -603,7 +603,7 @@ impl Loader {
                     line,
                     column,
                     format!(
-                        "this {kind} is not a closed solid, so it cannot be part of an intersection or difference (only a union may hold surfaces such as polygons, triangles, discs, open cones, infinite cones, height fields and open meshes)"
+                        "this {kind} is not a closed solid, so it cannot be part of an intersection, a difference or a union nested in another CSG object (only a top-level union may hold surfaces such as polygons, triangles, discs, open cones, infinite cones, height fields and open meshes directly)"
                     ),
                 )
             }

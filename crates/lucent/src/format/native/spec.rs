@@ -543,8 +543,9 @@ fn default_resolution() -> [Pixels; 2] {
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HeightFieldSpec {
-    /// A PNG (8 or 16 bit) or TGA image (relative to the scene file); heights are the luminance
-    /// in [0, 1].
+    /// A PNG (8 or 16 bit) or TGA image (relative to the scene file), its top row at y = 1;
+    /// heights in [0, 1]: gray value / maximum, 16-bit colour luminance, 8-bit colour
+    /// (256 red + green) / 65535 (POV-Ray's encoding).
     #[serde(default)]
     pub image: Option<Located<String>>,
     /// A function of x and y (see `isosurface` for the syntax) giving the height.
@@ -559,7 +560,7 @@ pub struct HeightFieldSpec {
     /// Interpolate normals across cells. Default false.
     #[serde(default)]
     pub smooth: bool,
-    /// Cells below this height are not drawn. Default: none.
+    /// The surface below this height is removed. Default: none.
     #[serde(default)]
     pub water_level: Option<Number>,
 }
