@@ -53,7 +53,7 @@ struct SchemaArgs {
 struct RenderArgs {
     /// Scene file (.yaml, .yml, .json, .nff or .nff.gz). Omit it to render the built-in demo.
     scene: Option<PathBuf>,
-    /// Output image: .png (8-bit), .ppm or .exr (32-bit float, linear).
+    /// Output image: .png (8 or 16 bits), .ppm or .exr (half or float, linear).
     #[arg(short, long, default_value = "lucent.png")]
     output: PathBuf,
     /// Image width in pixels (overrides the scene's; the field of view is kept).
@@ -81,6 +81,40 @@ struct RenderArgs {
     /// Also write AOVs next to the output: any of depth,normal,albedo,id.
     #[arg(long, value_parser = parse_aovs)]
     aov: Option<AovSet>,
+    /// Exposure in stops: pixels are multiplied by 2^EXPOSURE before writing (overrides the
+    /// scene's).
+    #[arg(long, allow_hyphen_values = true)]
+    exposure: Option<f32>,
+    /// Tone mapping for PNG and PPM (overrides the scene's).
+    #[arg(long, value_enum)]
+    tonemap: Option<ToneMapArg>,
+    /// Transfer curve for PNG and PPM: linear (gamma 1) or srgb (overrides the scene's).
+    #[arg(long, value_enum, conflicts_with = "gamma")]
+    encoding: Option<EncodingArg>,
+    /// Encode PNG and PPM with value^(1/GAMMA) (overrides the scene's).
+    #[arg(long)]
+    gamma: Option<f32>,
+    /// Bits per channel of PNG and PPM: 8 or 16 (overrides the scene's).
+    #[arg(long, value_parser = parse_bit_depth)]
+    bit_depth: Option<u8>,
+    /// EXR sample type (overrides the scene's).
+    #[arg(long, value_enum)]
+    exr: Option<ExrArg>,
+    /// Write an alpha channel (PNG, EXR): what no object covers is transparent.
+    #[arg(long)]
+    alpha: bool,
+    /// Reconstruction filter for spp > 1 (overrides the scene's).
+    #[arg(long, value_enum)]
+    filter: Option<FilterArg>,
+    /// Filter radius in pixels, 0.5 to 16 (default: the filter's own).
+    #[arg(long)]
+    filter_radius: Option<f32>,
+    /// Adaptive supersampling: subdivide where corner colours differ by more than this.
+    #[arg(long)]
+    adaptive: Option<f32>,
+    /// Adaptive supersampling levels, 0 to 6 (default 3; implies --adaptive 0.1 if not given).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=6))]
+    adaptive_depth: Option<u32>,
     /// No progress bar or statistics (warnings and errors still show).
     #[arg(short, long)]
     quiet: bool,
@@ -88,6 +122,113 @@ struct RenderArgs {
 
 fn parse_aovs(s: &str) -> Result<AovSet, String> {
     AovSet::parse(s)
+}
+
+fn parse_bit_depth(s: &str) -> Result<u8, String> {
+    match s {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!("expected 8 or 16, found {s}")),
+    }
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ToneMapArg {
+    Clamp,
+    Reinhard,
+    Aces,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum EncodingArg {
+    Linear,
+    Srgb,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ExrArg {
+    Half,
+    Float,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum FilterArg {
+    Box,
+    Tent,
+    Gaussian,
+    Mitchell,
+}
+
+/// Applies the output and sampling flags over the scene's settings.
+fn override_scene(args: &RenderArgs, scene: &mut lucent::scene::Scene) -> Result<(), Failure> {
+    use lucent::image::{Encoding, ExrPrecision, ToneMap};
+    use lucent::sampling::{Adaptive, Filter, FilterKind};
+    let output = &mut scene.output;
+    if let Some(exposure) = args.exposure {
+        if !exposure.is_finite() {
+            return Err(input(anyhow::anyhow!("--exposure must be a finite number")));
+        }
+        output.exposure = exposure;
+    }
+    if let Some(tonemap) = args.tonemap {
+        output.tone_map = match tonemap {
+            ToneMapArg::Clamp => ToneMap::Clamp,
+            ToneMapArg::Reinhard => ToneMap::Reinhard,
+            ToneMapArg::Aces => ToneMap::Aces,
+        };
+    }
+    match (args.encoding, args.gamma) {
+        (_, Some(gamma)) if !(gamma > 0.0 && gamma.is_finite()) => {
+            return Err(input(anyhow::anyhow!("--gamma must be a positive number")))
+        }
+        (_, Some(gamma)) => output.encoding = Encoding::Gamma(gamma),
+        (Some(EncodingArg::Linear), None) => output.encoding = Encoding::Linear,
+        (Some(EncodingArg::Srgb), None) => output.encoding = Encoding::Srgb,
+        (None, None) => {}
+    }
+    if let Some(bits) = args.bit_depth {
+        output.bit_depth = bits;
+    }
+    if let Some(exr) = args.exr {
+        output.exr = match exr {
+            ExrArg::Half => ExrPrecision::Half,
+            ExrArg::Float => ExrPrecision::Float,
+        };
+    }
+    output.alpha |= args.alpha;
+    let sampling = &mut scene.sampling;
+    if let Some(filter) = args.filter {
+        let kind = match filter {
+            FilterArg::Box => FilterKind::Box,
+            FilterArg::Tent => FilterKind::Tent,
+            FilterArg::Gaussian => FilterKind::Gaussian,
+            FilterArg::Mitchell => FilterKind::Mitchell,
+        };
+        sampling.filter = Filter {
+            kind,
+            radius: kind.default_radius(),
+        };
+    }
+    if let Some(radius) = args.filter_radius {
+        if !(0.5..=16.0).contains(&radius) {
+            return Err(input(anyhow::anyhow!(
+                "--filter-radius must be from 0.5 to 16 pixels"
+            )));
+        }
+        sampling.filter.radius = radius;
+    }
+    if args.adaptive.is_some() || args.adaptive_depth.is_some() {
+        let threshold = args.adaptive.unwrap_or(0.1);
+        if !(threshold >= 0.0 && threshold.is_finite()) {
+            return Err(input(anyhow::anyhow!("--adaptive must be a number >= 0")));
+        }
+        let depth = args
+            .adaptive_depth
+            .or(sampling.adaptive.map(|a| a.depth))
+            .unwrap_or(3);
+        sampling.adaptive = Some(Adaptive { threshold, depth });
+    }
+    Ok(())
 }
 
 /// Errors in the user's input exit with status 2, everything else with 1.
@@ -175,7 +316,9 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     .map_err(|e: LoadError| input(e))?;
     let parse_seconds = parse_start.elapsed().as_secs_f64();
     show_warnings(&loaded.warnings);
-    let scene = loaded.scene;
+    let mut scene = loaded.scene;
+    override_scene(&args, &mut scene)?;
+    let output = scene.output;
 
     let mut settings = Settings::for_scene(&scene);
     match (args.width, args.height) {
@@ -238,7 +381,8 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     report.parse_seconds = parse_seconds;
 
     let write_start = Instant::now();
-    let written = lucent::image::write_film(&args.output, &film).context("writing the image")?;
+    let written =
+        lucent::image::write_film(&args.output, &film, &output).context("writing the image")?;
     report.write_seconds = write_start.elapsed().as_secs_f64();
     if let Some(path) = &args.stats_json {
         write_atomically(path, report.to_json().as_bytes())

@@ -1,10 +1,23 @@
-//! Pinhole camera. The image plane sits at distance 1 along the viewing direction; its half-width
-//! is tan(fov/2) (fov between the image edges) and its half-height is half-width / aspect. The
-//! horizontal axis is view x up, normalised; the vertical axis is re-derived from it, so `up` need
-//! not be perpendicular to the view or of unit length. Row 0 is the top of the image.
+//! Cameras: how an image position (and, for a thin lens, a point on the lens) becomes an eye ray.
+//!
+//! Every camera has a frame: `forward` (towards `look_at`), `right` (view x up, normalised) and
+//! `up` (re-derived from both, so the scene's `up` need not be perpendicular to the view or of unit
+//! length). Row 0 is the top of the image. The projections (scene syntax
+//! `camera: { projection: perspective | orthographic | panorama, aperture, focus_distance,
+//! view_width }`, see docs/scene-format.md):
+//! - perspective (pinhole): the image plane sits at distance 1 along `forward`; its half-width is
+//!   tan(fov/2) (fov between the image edges) and its half-height is half-width / aspect.
+//! - thin lens (perspective with `aperture` > 0): the pinhole ray fixes the point it reaches on the
+//!   plane of focus (`focus_distance` along `forward`); the ray starts instead at a point on the
+//!   lens disc (radius `aperture`) and passes through that point, so only the focus plane is sharp.
+//! - orthographic: parallel rays along `forward`, starting on the plane through the eye; the image
+//!   spans `view_width` world units horizontally.
+//! - panorama: 360 x 180 degree equirectangular; column x is the longitude about `up` (the image
+//!   centre looks along `forward`, the right half turns towards `right`), row y the latitude
+//!   (top row straight up).
 
 use crate::geometry::Ray;
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
@@ -17,6 +30,24 @@ pub struct Camera {
     /// The fov is measured between the centres of the outermost pixel columns (NFF), not between
     /// the image edges: at any resolution the edges then lie half a pixel further out.
     pub between_pixel_centres: bool,
+    pub projection: Projection,
+}
+
+/// How image positions map to rays; see the module docs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    Perspective,
+    ThinLens {
+        /// Radius of the lens disc, world units.
+        aperture_radius: f32,
+        /// Distance of the sharp plane along the view direction.
+        focus_distance: f32,
+    },
+    Orthographic {
+        /// Half the horizontal extent of the view, world units.
+        half_width: f32,
+    },
+    Panorama,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -27,6 +58,8 @@ pub enum CameraError {
     UpParallel,
     #[error("the field of view must be between 0 and 180 degrees (exclusive), got {0}")]
     FieldOfView(f32),
+    #[error("{0} must be a positive finite number")]
+    NotPositive(&'static str),
 }
 
 impl Camera {
@@ -83,7 +116,40 @@ impl Camera {
             up,
             half_width,
             between_pixel_centres,
+            projection: Projection::Perspective,
         })
+    }
+
+    /// This camera with another projection (the frame and fov are kept); checks its sizes.
+    pub fn with_projection(mut self, projection: Projection) -> Result<Camera, CameraError> {
+        let positive = |v: f32| v > 0.0 && v.is_finite();
+        match projection {
+            Projection::ThinLens {
+                aperture_radius,
+                focus_distance,
+            } => {
+                if !positive(aperture_radius) {
+                    return Err(CameraError::NotPositive("the aperture"));
+                }
+                if !positive(focus_distance) {
+                    return Err(CameraError::NotPositive("the focus distance"));
+                }
+            }
+            Projection::Orthographic { half_width } => {
+                if !positive(half_width) {
+                    return Err(CameraError::NotPositive("the view width"));
+                }
+            }
+            Projection::Perspective | Projection::Panorama => {}
+        }
+        self.projection = projection;
+        Ok(self)
+    }
+
+    /// Does the ray depend on the lens sample (so pixels need several lens positions)?
+    #[inline]
+    pub fn has_lens(&self) -> bool {
+        matches!(self.projection, Projection::ThinLens { .. })
     }
 
     /// Half-width of the image plane between the image edges at this resolution.
@@ -98,15 +164,81 @@ impl Camera {
 
     /// The ray through the continuous image position (x, y) in pixels, (0, 0) being the top-left
     /// corner of the image: pixel (i, j)'s centre is (i + 0.5, j + 0.5).
+    /// A thin lens uses the lens centre (the pinhole ray).
     #[inline]
     pub fn ray(&self, x: f32, y: f32, width: u32, height: u32) -> Ray {
+        match self.projection {
+            Projection::Perspective | Projection::ThinLens { .. } => {
+                Ray::new(self.position, self.pinhole_direction(x, y, width, height))
+            }
+            _ => self.ray_through_lens(x, y, width, height, Vec2::splat(0.5)),
+        }
+    }
+
+    /// The ray through image position (x, y) and, for a thin lens, through the lens point that
+    /// `lens` (uniform in the unit square) maps to; other projections ignore `lens`.
+    #[inline]
+    pub fn ray_through_lens(&self, x: f32, y: f32, width: u32, height: u32, lens: Vec2) -> Ray {
+        match self.projection {
+            Projection::Perspective => {
+                Ray::new(self.position, self.pinhole_direction(x, y, width, height))
+            }
+            Projection::ThinLens {
+                aperture_radius,
+                focus_distance,
+            } => {
+                let direction = self.pinhole_direction(x, y, width, height);
+                let focus =
+                    self.position + direction * (focus_distance / direction.dot(self.forward));
+                let disc = concentric_disc(lens) * aperture_radius;
+                let origin = self.position + self.right * disc.x + self.up * disc.y;
+                Ray::new(origin, (focus - origin).normalize())
+            }
+            Projection::Orthographic { half_width } => {
+                let half_height = half_width * height as f32 / width as f32;
+                let sx = (2.0 * x / width as f32 - 1.0) * half_width;
+                let sy = (1.0 - 2.0 * y / height as f32) * half_height;
+                Ray::new(self.position + self.right * sx + self.up * sy, self.forward)
+            }
+            Projection::Panorama => {
+                let longitude = (x / width as f32 - 0.5) * std::f32::consts::TAU;
+                let latitude = (0.5 - y / height as f32) * std::f32::consts::PI;
+                let (sin_lon, cos_lon) = longitude.sin_cos();
+                let (sin_lat, cos_lat) = latitude.sin_cos();
+                let direction =
+                    (self.right * sin_lon + self.forward * cos_lon) * cos_lat + self.up * sin_lat;
+                Ray::new(self.position, direction.normalize())
+            }
+        }
+    }
+
+    #[inline]
+    fn pinhole_direction(&self, x: f32, y: f32, width: u32, height: u32) -> Vec3 {
         let half_width = self.edge_half_width(width);
         let half_height = half_width * height as f32 / width as f32;
         let sx = (2.0 * x / width as f32 - 1.0) * half_width;
         let sy = (1.0 - 2.0 * y / height as f32) * half_height;
-        let direction = (self.forward + self.right * sx + self.up * sy).normalize();
-        Ray::new(self.position, direction)
+        (self.forward + self.right * sx + self.up * sy).normalize()
     }
+}
+
+/// Shirley and Chiu's concentric map from the unit square to the unit disc: it keeps strata
+/// compact and adjacent, so stratified square samples stay stratified on the lens.
+#[inline]
+pub fn concentric_disc(square: Vec2) -> Vec2 {
+    let a = 2.0 * square.x - 1.0;
+    let b = 2.0 * square.y - 1.0;
+    if a == 0.0 && b == 0.0 {
+        return Vec2::ZERO;
+    }
+    let quarter = std::f32::consts::FRAC_PI_4;
+    let (radius, angle) = if a.abs() > b.abs() {
+        (a, quarter * (b / a))
+    } else {
+        (b, 2.0 * quarter - quarter * (a / b))
+    };
+    let (sin, cos) = angle.sin_cos();
+    Vec2::new(radius * cos, radius * sin)
 }
 
 #[cfg(test)]
@@ -186,5 +318,105 @@ mod tests {
         );
         assert!(Camera::look_at(Vec3::ZERO, Vec3::X, Vec3::Y, 180.0).is_err());
         assert!(Camera::look_at(Vec3::ZERO, Vec3::X, Vec3::Y, 0.0).is_err());
+        let c = camera();
+        assert!(c
+            .clone()
+            .with_projection(Projection::Orthographic { half_width: 0.0 })
+            .is_err());
+        assert!(c
+            .with_projection(Projection::ThinLens {
+                aperture_radius: 0.1,
+                focus_distance: f32::NAN
+            })
+            .is_err());
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel_and_span_the_view_width() {
+        let c = camera()
+            .with_projection(Projection::Orthographic { half_width: 2.0 })
+            .unwrap();
+        let (w, h) = (200, 100);
+        for (x, y) in [(0.0, 0.0), (100.0, 50.0), (200.0, 100.0), (37.5, 81.25)] {
+            let r = c.ray(x, y, w, h);
+            assert!(
+                (r.direction - -Vec3::Z).length() < 1e-6,
+                "parallel to the view"
+            );
+            // The origin lies on the plane through the eye, at the image position scaled to 4 x 2.
+            let expected = Vec3::new(x / 200.0 * 4.0 - 2.0, 1.0 - y / 100.0 * 2.0, 5.0);
+            assert!(
+                (r.origin - expected).length() < 1e-5,
+                "{} vs {expected}",
+                r.origin
+            );
+        }
+    }
+
+    #[test]
+    fn panorama_directions_at_known_pixels() {
+        let c = camera().with_projection(Projection::Panorama).unwrap();
+        let (w, h) = (360, 180);
+        let at = |x: f32, y: f32| c.ray(x, y, w, h).direction;
+        let close = |a: Vec3, b: Vec3| (a - b).length() < 1e-5;
+        // Centre: forward (-z); a quarter turn right: `right` (+x); left: -x; half a turn: +z.
+        assert!(close(at(180.0, 90.0), -Vec3::Z));
+        assert!(close(at(270.0, 90.0), Vec3::X));
+        assert!(close(at(90.0, 90.0), -Vec3::X));
+        assert!(close(at(0.0, 90.0), Vec3::Z) && close(at(360.0, 90.0), Vec3::Z));
+        // Top row straight up, bottom row straight down, 45 degrees up halfway.
+        assert!(close(at(123.0, 0.0), Vec3::Y));
+        assert!(close(at(17.0, 180.0), -Vec3::Y));
+        assert!(close(
+            at(180.0, 45.0),
+            Vec3::new(0.0, 1.0, -1.0).normalize()
+        ));
+    }
+
+    #[test]
+    fn thin_lens_rays_of_one_pixel_meet_on_the_focus_plane() {
+        let focus_distance = 3.0;
+        let c = camera()
+            .with_projection(Projection::ThinLens {
+                aperture_radius: 0.5,
+                focus_distance,
+            })
+            .unwrap();
+        let (x, y) = (70.25, 20.5);
+        // Where the pinhole ray through the pixel meets the plane z = 5 - 3.
+        let pinhole = c.ray(x, y, 100, 100);
+        let t = focus_distance / -pinhole.direction.z;
+        let focus = pinhole.origin + pinhole.direction * t;
+        for (u, v) in [(0.0, 0.0), (0.99, 0.1), (0.3, 0.8), (0.5, 0.5)] {
+            let r = c.ray_through_lens(x, y, 100, 100, Vec2::new(u, v));
+            // The origin lies on the lens disc in the plane through the eye.
+            assert!((r.origin.z - 5.0).abs() < 1e-6);
+            assert!(r.origin.truncate().length() <= 0.5 + 1e-6);
+            let s = (r.origin.z - 2.0) / -r.direction.z;
+            let reached = r.origin + r.direction * s;
+            assert!((reached - focus).length() < 1e-4, "{reached} vs {focus}");
+        }
+        // Different lens points give different origins.
+        let a = c
+            .ray_through_lens(x, y, 100, 100, Vec2::new(0.1, 0.1))
+            .origin;
+        let b = c
+            .ray_through_lens(x, y, 100, 100, Vec2::new(0.9, 0.9))
+            .origin;
+        assert!((a - b).length() > 0.3);
+    }
+
+    #[test]
+    fn concentric_map_stays_in_the_disc_and_reaches_its_rim() {
+        for i in 0..=20 {
+            for j in 0..=20 {
+                let p = concentric_disc(Vec2::new(i as f32 / 20.0, j as f32 / 20.0));
+                assert!(p.length() <= 1.0 + 1e-6);
+            }
+        }
+        assert!((concentric_disc(Vec2::new(1.0, 0.5)) - Vec2::X).length() < 1e-6);
+        assert!((concentric_disc(Vec2::new(0.5, 1.0)) - Vec2::Y).length() < 1e-6);
+        assert!((concentric_disc(Vec2::new(1.0, 1.0)).length() - 1.0).abs() < 1e-6);
+        assert_eq!(concentric_disc(Vec2::splat(0.5)), Vec2::ZERO);
     }
 }

@@ -1,4 +1,5 @@
-//! The film: linear RGB pixels plus the optional AOV buffers (what the pixel-centre ray saw first).
+//! The film: linear RGB pixels, their coverage (alpha) and the optional AOV buffers (what the
+//! pixel-centre ray saw first).
 
 use crate::integrator::FirstHit;
 use glam::Vec3;
@@ -42,6 +43,9 @@ pub struct Film {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<Vec3>,
+    /// Filtered fraction of eye samples that hit something, per pixel. When the output has an
+    /// alpha channel, `pixels` are premultiplied by it (eye rays that miss add nothing).
+    pub alpha: Vec<f32>,
     pub aovs: AovSet,
     pub depth: Vec<f32>,
     pub normal: Vec<Vec3>,
@@ -57,6 +61,7 @@ impl Film {
             width,
             height,
             pixels: vec![Vec3::ZERO; n],
+            alpha: vec![0.0; n],
             aovs,
             depth: vec![f32::INFINITY; sized(aovs.depth)],
             normal: vec![Vec3::ZERO; sized(aovs.normal)],

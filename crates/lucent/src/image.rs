@@ -1,6 +1,14 @@
-//! Image output: PNG (8-bit), binary PPM and OpenEXR (32-bit float, linear), chosen by the file
-//! extension. Writing is atomic: the data goes to a temporary file beside the target, which is
-//! renamed over it only once complete, so a failed render never leaves a partial file.
+//! Image output: PNG (8 or 16 bits), binary PPM (8 or 16 bits) and OpenEXR (half or 32-bit float,
+//! linear), chosen by the file extension. Writing is atomic: the data goes to a temporary file
+//! beside the target, which is renamed over it only once complete, so a failed render never leaves
+//! a partial file.
+//!
+//! Pixels are linear radiance all through the renderer; only here do they become display values.
+//! For PNG and PPM: multiply by 2^exposure, tone-map (clamp, Reinhard or ACES-fitted), encode
+//! (linear, i.e. gamma 1, the SPD look and the default; sRGB; or a power 1/gamma) and quantise.
+//! EXR gets the exposure only and stays linear. With `alpha`, PNG gets straight RGBA and EXR
+//! premultiplied RGBA; the film is premultiplied (eye rays that miss add nothing). Scene syntax:
+//! `image: { encoding: srgb, exposure: 0.5, tonemap: aces, bit_depth: 16, exr: half, alpha: true }`.
 
 use crate::film::Film;
 use glam::Vec3;
@@ -41,6 +49,146 @@ impl Format {
     }
 }
 
+/// How linear values become display values (PNG and PPM).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Encoding {
+    /// Values written as computed: gamma 1, the SPD look.
+    Linear,
+    /// The sRGB transfer curve (IEC 61966-2-1).
+    Srgb,
+    /// value^(1 / gamma).
+    Gamma(f32),
+}
+
+/// The curve that maps radiance (after exposure) into [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ToneMap {
+    Clamp,
+    /// L / (1 + L) on the Rec. 709 luminance, the colour scaled with it (hue kept).
+    Reinhard,
+    /// Narkowicz's fit of the ACES filmic curve, per channel.
+    Aces,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExrPrecision {
+    Half,
+    Float,
+}
+
+/// How the film is written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output {
+    pub encoding: Encoding,
+    /// In stops: pixels are multiplied by 2^exposure.
+    pub exposure: f32,
+    pub tone_map: ToneMap,
+    /// 8 or 16 bits per channel for PNG and PPM.
+    pub bit_depth: u8,
+    pub exr: ExrPrecision,
+    /// Write an alpha channel (PNG, EXR): the fraction of eye samples that hit something.
+    pub alpha: bool,
+}
+
+impl Default for Output {
+    /// Today's look: gamma 1, clamped, 8 bits, float EXR, no alpha.
+    fn default() -> Self {
+        Output {
+            encoding: Encoding::Linear,
+            exposure: 0.0,
+            tone_map: ToneMap::Clamp,
+            bit_depth: 8,
+            exr: ExrPrecision::Float,
+            alpha: false,
+        }
+    }
+}
+
+/// sRGB encoding of a linear value in [0, 1].
+#[inline]
+pub fn srgb_encode(linear: f32) -> f32 {
+    if linear <= 0.003_130_8 {
+        12.92 * linear
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Linear value of an sRGB-encoded value in [0, 1].
+#[inline]
+pub fn srgb_decode(encoded: f32) -> f32 {
+    if encoded <= 0.040_45 {
+        encoded / 12.92
+    } else {
+        ((encoded + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+impl ToneMap {
+    #[inline]
+    pub fn apply(self, c: Vec3) -> Vec3 {
+        match self {
+            ToneMap::Clamp => c,
+            ToneMap::Reinhard => {
+                let luminance = c.dot(Vec3::new(0.2126, 0.7152, 0.0722));
+                if luminance > 0.0 {
+                    c / (1.0 + luminance)
+                } else {
+                    c
+                }
+            }
+            ToneMap::Aces => {
+                let c = c.max(Vec3::ZERO);
+                (c * (c * 2.51 + 0.03)) / (c * (c * 2.43 + 0.59) + 0.14)
+            }
+        }
+    }
+}
+
+impl Output {
+    /// Display value in [0, 1] of one linear pixel (straight, not premultiplied), per channel.
+    #[inline]
+    pub fn display(&self, linear: Vec3) -> [f32; 3] {
+        let exposed = if self.exposure == 0.0 {
+            linear
+        } else {
+            linear * self.exposure.exp2()
+        };
+        let mapped = self.tone_map.apply(exposed);
+        let encode = |v: f32| {
+            let v = v.clamp(0.0, 1.0);
+            match self.encoding {
+                Encoding::Linear => v,
+                Encoding::Srgb => srgb_encode(v),
+                Encoding::Gamma(gamma) => v.powf(1.0 / gamma),
+            }
+        };
+        [encode(mapped.x), encode(mapped.y), encode(mapped.z)]
+    }
+
+    /// Display values quantised to `bit_depth` bits, RGB or RGBA, one u16 per channel.
+    fn quantised(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<u16> {
+        let max = if self.bit_depth == 16 { 65535.0 } else { 255.0 };
+        let quantise = |v: f32| (v * max + 0.5) as u16;
+        let channels = if alpha.is_some() { 4 } else { 3 };
+        let mut out = Vec::with_capacity(pixels.len() * channels);
+        for (i, &p) in pixels.iter().enumerate() {
+            let a = alpha.map(|a| a[i]);
+            // The film is premultiplied: PNG wants the straight colour.
+            let straight = match a {
+                Some(a) if a > 0.0 => p / a,
+                _ => p,
+            };
+            let [r, g, b] = self.display(straight);
+            out.extend([quantise(r), quantise(g), quantise(b)]);
+            if let Some(a) = a {
+                out.push(quantise(a.clamp(0.0, 1.0)));
+            }
+        }
+        out
+    }
+}
+
 /// 8-bit value of a linear channel written as computed (gamma 1, the SPD look), clamped.
 #[inline]
 pub fn to_byte(value: f32) -> u8 {
@@ -74,47 +222,132 @@ fn atomically(
     Ok(())
 }
 
-fn bytes(pixels: &[Vec3]) -> Vec<u8> {
-    pixels
-        .iter()
-        .flat_map(|p| [to_byte(p.x), to_byte(p.y), to_byte(p.z)])
-        .collect()
-}
-
-/// 8-bit RGB PNG with fast compression: for renders, writing time matters more than a few
-/// percent of file size.
-fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), String> {
+/// PNG with fast compression (for renders, writing time matters more than a few percent of file
+/// size); `values` holds 3 or 4 channels per pixel, 8 or 16 bits each.
+fn write_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    values: &[u16],
+    alpha: bool,
+    sixteen: bool,
+) -> Result<(), String> {
     use ::image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    use ::image::ImageEncoder;
+    use ::image::{ExtendedColorType, ImageEncoder};
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
     let mut writer = std::io::BufWriter::new(file);
+    let (data, color): (Vec<u8>, _) = match (sixteen, alpha) {
+        // The encoder takes 16-bit samples in native byte order.
+        (true, a) => (
+            values.iter().flat_map(|v| v.to_ne_bytes()).collect(),
+            if a {
+                ExtendedColorType::Rgba16
+            } else {
+                ExtendedColorType::Rgb16
+            },
+        ),
+        (false, a) => (
+            values.iter().map(|&v| v as u8).collect(),
+            if a {
+                ExtendedColorType::Rgba8
+            } else {
+                ExtendedColorType::Rgb8
+            },
+        ),
+    };
     PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Adaptive)
-        .write_image(rgb, width, height, ::image::ExtendedColorType::Rgb8)
+        .write_image(&data, width, height, color)
         .map_err(|e| e.to_string())?;
     writer.into_inner().map(drop).map_err(|e| e.to_string())
 }
 
-/// Writes RGB pixels in the format the extension names.
+/// Binary PPM: 8 bits, or 16 bits big-endian (maxval 65535); no alpha.
+fn write_ppm(
+    path: &Path,
+    width: u32,
+    height: u32,
+    values: &[u16],
+    sixteen: bool,
+) -> Result<(), String> {
+    let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| e.to_string())?);
+    let max = if sixteen { 65535 } else { 255 };
+    write!(file, "P6\n{width} {height}\n{max}\n").map_err(|e| e.to_string())?;
+    let data: Vec<u8> = if sixteen {
+        values.iter().flat_map(|v| v.to_be_bytes()).collect()
+    } else {
+        values.iter().map(|&v| v as u8).collect()
+    };
+    file.write_all(&data).map_err(|e| e.to_string())?;
+    file.into_inner().map(drop).map_err(|e| e.to_string())
+}
+
+/// Linear EXR, half or float, RGB or premultiplied RGBA, after the exposure.
+fn write_exr(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[Vec3],
+    alpha: Option<&[f32]>,
+    output: &Output,
+) -> Result<(), String> {
+    use exr::prelude::*;
+    let scale = output.exposure.exp2();
+    let channel = |name: &str, value: &dyn Fn(usize) -> f32| {
+        let values = (0..pixels.len()).map(value);
+        let samples = match output.exr {
+            ExrPrecision::Float => FlatSamples::F32(values.collect()),
+            ExrPrecision::Half => FlatSamples::F16(values.map(f16::from_f32).collect()),
+        };
+        AnyChannel::new(name, samples)
+    };
+    let mut list = smallvec::smallvec![
+        channel("R", &|i| pixels[i].x * scale),
+        channel("G", &|i| pixels[i].y * scale),
+        channel("B", &|i| pixels[i].z * scale),
+    ];
+    if let Some(alpha) = alpha {
+        list.push(channel("A", &|i| alpha[i]));
+    }
+    let image = Image::from_channels((width as usize, height as usize), AnyChannels::sort(list));
+    image.write().to_file(path).map_err(|e| e.to_string())
+}
+
+/// Writes RGB pixels in the format the extension names, linear and clamped (gamma 1): for the
+/// AOVs and callers without output settings.
 pub fn write_rgb(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<(), ImageError> {
+    write_image(path, width, height, pixels, None, &Output::default())
+}
+
+/// Writes pixels (premultiplied by `alpha` where given) with the output settings; the alpha
+/// channel is written when `output.alpha` is set and `alpha` given (PPM has none).
+pub fn write_image(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[Vec3],
+    alpha: Option<&[f32]>,
+    output: &Output,
+) -> Result<(), ImageError> {
     let format = Format::from_path(path)?;
+    let alpha = alpha.filter(|_| output.alpha);
+    let sixteen = output.bit_depth == 16;
     atomically(path, |temporary| match format {
-        Format::Png => write_png(temporary, width, height, &bytes(pixels)),
-        Format::Ppm => {
-            let mut file = std::io::BufWriter::new(
-                std::fs::File::create(temporary).map_err(|e| e.to_string())?,
-            );
-            write!(file, "P6\n{width} {height}\n255\n").map_err(|e| e.to_string())?;
-            file.write_all(&bytes(pixels)).map_err(|e| e.to_string())?;
-            file.into_inner().map(drop).map_err(|e| e.to_string())
-        }
-        Format::Exr => {
-            let (w, h) = (width as usize, height as usize);
-            exr::prelude::write_rgb_file(temporary, w, h, |x, y| {
-                let p = pixels[y * w + x];
-                (p.x, p.y, p.z)
-            })
-            .map_err(|e| e.to_string())
-        }
+        Format::Png => write_png(
+            temporary,
+            width,
+            height,
+            &output.quantised(pixels, alpha),
+            alpha.is_some(),
+            sixteen,
+        ),
+        Format::Ppm => write_ppm(
+            temporary,
+            width,
+            height,
+            &output.quantised(pixels, None),
+            sixteen,
+        ),
+        Format::Exr => write_exr(temporary, width, height, pixels, alpha, output),
     })
 }
 
@@ -146,13 +379,13 @@ pub fn aov_path(out: &Path, aov: &str) -> PathBuf {
     out.with_file_name(format!("{stem}.{aov}.exr"))
 }
 
-/// Writes the film's image and each AOV it recorded.
-pub fn write_film(out: &Path, film: &Film) -> Result<Vec<PathBuf>, ImageError> {
+/// Writes the film's image with the output settings, and each AOV it recorded.
+pub fn write_film(out: &Path, film: &Film, output: &Output) -> Result<Vec<PathBuf>, ImageError> {
     let (w, h) = (film.width, film.height);
     let mut written = Vec::new();
     // Check every name first so nothing is written when one is bad.
     Format::from_path(out)?;
-    write_rgb(out, w, h, &film.pixels)?;
+    write_image(out, w, h, &film.pixels, Some(&film.alpha), output)?;
     written.push(out.to_path_buf());
     if film.aovs.depth {
         let p = aov_path(out, "depth");

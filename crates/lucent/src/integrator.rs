@@ -163,13 +163,15 @@ impl<'a> Integrator<'a> {
 
     fn trace(&self, ray: &Ray, depth: u32, kind: RayKind, context: &mut Context) -> Vec3 {
         let Some(hit) = self.accel.intersect(ray, &mut context.stats) else {
-            return self.scene.background;
+            return self.scene.background_in(ray.direction);
         };
         if kind == RayKind::Eye {
             context.stats.eye_hits += 1;
         }
         let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
-        self.shade(ray, &hit, &surface, depth, context)
+        let color = self.shade(ray, &hit, &surface, depth, context);
+        // Directions are unit, so t is the distance through the fog.
+        self.scene.fog.apply(color, hit.t)
     }
 
     fn shade(

@@ -9,6 +9,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
+pub mod background;
 pub mod camera;
 pub mod expr;
 pub mod film;
@@ -20,6 +21,7 @@ pub mod light;
 pub mod material;
 pub mod render;
 pub mod rng;
+pub mod sampling;
 pub mod scene;
 pub mod shape;
 pub mod stats;

@@ -1,9 +1,12 @@
 //! The scene model: camera, image settings, lights, materials and primitives, independent of the
 //! file format they were read from.
 
+use crate::background::{Backdrop, Fog};
 use crate::camera::Camera;
+use crate::image::Output;
 use crate::light::Light;
 use crate::material::Material;
+use crate::sampling::Sampling;
 use crate::shape::Shape;
 use glam::Vec3;
 
@@ -12,7 +15,15 @@ pub struct Scene {
     pub camera: Camera,
     pub width: u32,
     pub height: u32,
+    /// Colour of rays that hit nothing, when `backdrop` is `Uniform`.
     pub background: Vec3,
+    /// What rays that hit nothing see: the uniform `background`, a sky gradient or an image.
+    pub backdrop: Backdrop,
+    pub fog: Fog,
+    /// Stratified or adaptive sampling and the reconstruction filter.
+    pub sampling: Sampling,
+    /// How the film is written (encoding, exposure, tone map, bit depth, alpha).
+    pub output: Output,
     /// Ambient light intensity, multiplied by each surface's colour and diffuse weight.
     pub ambient: Vec3,
     pub lights: Vec<Light>,
@@ -35,6 +46,10 @@ impl Scene {
             width,
             height,
             background: Vec3::ZERO,
+            backdrop: Backdrop::Uniform,
+            fog: Fog::None,
+            sampling: Sampling::default(),
+            output: Output::default(),
             ambient: Vec3::ZERO,
             lights: Vec::new(),
             materials: vec![Material::default()],
@@ -43,6 +58,16 @@ impl Scene {
             shape_id: Vec::new(),
             max_depth: 5,
             samples_per_pixel: 1,
+        }
+    }
+
+    /// Radiance of a ray leaving the scene in unit `direction`.
+    #[inline]
+    pub fn background_in(&self, direction: Vec3) -> Vec3 {
+        match &self.backdrop {
+            Backdrop::Uniform => self.background,
+            Backdrop::Sky(sky) => sky.radiance(direction),
+            Backdrop::Environment(map) => map.radiance(direction),
         }
     }
 

@@ -14,10 +14,13 @@ mod write;
 pub use write::nff_to_native;
 
 use super::{LoadError, Loaded, Location, Warning};
-use crate::camera::Camera;
+use crate::background::{Backdrop, EnvironmentError, EnvironmentMap, Fog, Sky};
+use crate::camera::{Camera, Projection};
 use crate::expr::Expression;
+use crate::image::{Encoding, ExrPrecision, ToneMap};
 use crate::light::Light;
 use crate::material::Material;
+use crate::sampling::{Adaptive, Filter, FilterKind};
 use crate::scene::Scene;
 use crate::shape::{
     polygon_shapes, ClipRegion, Clipped, Cone, Container, Csg, CsgError, CsgNode, CsgOperation,
@@ -26,13 +29,27 @@ use crate::shape::{
 };
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
-    ClipSpec, FovSpans, LightSpec, MaterialRef, MaterialSpec, ObjectSpec, Rotation, SceneFile,
-    ShapeSpec, TransformStep,
+    BackgroundSpec, ClipSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, LightSpec,
+    MaterialRef, MaterialSpec, ObjectSpec, ProjectionSpec, Rotation, SceneFile, ShapeSpec,
+    ToneMapSpec, TransformStep,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use values::Located;
+
+/// An error at `key` when it is given but not `allowed`.
+fn forbid<T>(
+    source: &Source,
+    key: &Option<Located<T>>,
+    allowed: bool,
+    message: &str,
+) -> Result<(), LoadError> {
+    match key {
+        Some(key) if !allowed => Err(source.error_at(key, message.to_string())),
+        _ => Ok(()),
+    }
+}
 
 /// Loads a native scene file (.yaml, .yml or .json) and everything it includes.
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
@@ -369,6 +386,7 @@ impl Loader {
         .map_err(|e| {
             self.sources[camera_file].error_at(camera_spec, format!("invalid camera: {e}"))
         })?;
+        let camera = self.projection(camera, c, camera_file, camera_spec)?;
         let image_at = files
             .iter()
             .rev()
@@ -387,15 +405,12 @@ impl Loader {
                 ));
             }
         }
-        let image = image_at.map(|(_, image)| image.value);
-        let (width, height) = image
+        let (width, height) = image_at
             .as_ref()
-            .map_or((512, 512), |i| (i.width.0, i.height.0));
+            .map_or((512, 512), |(_, i)| (i.value.width.0, i.value.height.0));
         let mut scene = Scene::new(camera, width, height);
-        if let Some(image) = &image {
-            scene.samples_per_pixel = image.spp.0;
-            scene.max_depth = image.max_depth.0;
-            scene.background = image.background.map_or(Vec3::ZERO, |c| c.vec3());
+        if let Some((file, image)) = &image_at {
+            self.image_settings(&mut scene, &image.value, *file)?;
         }
         for (_, scene_file) in &files {
             for light in &scene_file.lights {
@@ -1026,6 +1041,160 @@ impl Loader {
                 "degenerate cone or cylinder: base and apex coincide, or both radii are 0".into(),
             )
         })
+    }
+
+    /// Applies the camera's projection keys (aperture, view width, panorama) to the pinhole.
+    fn projection(
+        &self,
+        camera: Camera,
+        c: &spec::CameraSpec,
+        file: usize,
+        at: &Located<spec::CameraSpec>,
+    ) -> Result<Camera, LoadError> {
+        let source = &self.sources[file];
+        let distance = (c.look_at.vec3() - c.position.vec3()).length();
+        let perspective = c.projection == ProjectionSpec::Perspective;
+        let aperture = c.aperture.as_ref().map_or(0.0, |a| a.value.0);
+        forbid(
+            source,
+            &c.aperture,
+            perspective,
+            "`aperture` needs the perspective projection",
+        )?;
+        forbid(
+            source,
+            &c.focus_distance,
+            aperture > 0.0,
+            "`focus_distance` needs an `aperture` > 0",
+        )?;
+        forbid(
+            source,
+            &c.view_width,
+            c.projection == ProjectionSpec::Orthographic,
+            "`view_width` needs `projection: orthographic`",
+        )?;
+        let projection = match c.projection {
+            ProjectionSpec::Perspective if aperture > 0.0 => Projection::ThinLens {
+                aperture_radius: aperture,
+                focus_distance: c.focus_distance.as_ref().map_or(distance, |f| f.value.0),
+            },
+            ProjectionSpec::Perspective => return Ok(camera),
+            ProjectionSpec::Orthographic => Projection::Orthographic {
+                half_width: c
+                    .view_width
+                    .as_ref()
+                    .map_or(camera.half_width * distance, |w| w.value.0 * 0.5),
+            },
+            ProjectionSpec::Panorama => Projection::Panorama,
+        };
+        camera
+            .with_projection(projection)
+            .map_err(|e| source.error_at(at, format!("invalid camera: {e}")))
+    }
+
+    /// Background, fog, sampling and output settings of the `image` entry.
+    fn image_settings(
+        &self,
+        scene: &mut Scene,
+        image: &spec::ImageSpec,
+        file: usize,
+    ) -> Result<(), LoadError> {
+        let source = &self.sources[file];
+        scene.samples_per_pixel = image.spp.0;
+        scene.max_depth = image.max_depth.0;
+        match image.background.as_ref().map(|b| (&b.value, b)) {
+            None => {}
+            Some((BackgroundSpec::Color(c), _)) => scene.background = c.vec3(),
+            Some((BackgroundSpec::Sky(sky), _)) => {
+                scene.backdrop = Backdrop::Sky(Sky {
+                    zenith: sky.zenith.vec3(),
+                    horizon: sky.horizon.vec3(),
+                    nadir: sky.nadir.unwrap_or(sky.horizon).vec3(),
+                    up: sky.up.vec3().normalize(),
+                })
+            }
+            Some((BackgroundSpec::Environment(e), at)) => {
+                let path = source.directory().join(&e.file.value);
+                let map = EnvironmentMap::read(&path, e.up.vec3(), e.front.vec3(), e.intensity.0)
+                    .map_err(|error| match error {
+                    EnvironmentError::Parallel => source.error_at(at, error.to_string()),
+                    _ => source.error_at(
+                        &e.file,
+                        format!("cannot load the environment image: {error}"),
+                    ),
+                })?;
+                scene.backdrop = Backdrop::Environment(Arc::new(map));
+            }
+        }
+        scene.fog = match &image.fog {
+            None => Fog::None,
+            Some(spec::FogSpec::Exponential { color, distance }) => Fog::Exponential {
+                color: color.vec3(),
+                distance: distance.0,
+            },
+            Some(spec::FogSpec::Linear { color, start, end }) => {
+                if !(end.value.0 > start.0) {
+                    return Err(
+                        source.error_at(end, "the fog's `end` must exceed its `start`".into())
+                    );
+                }
+                Fog::Linear {
+                    color: color.vec3(),
+                    start: start.0,
+                    end: end.value.0,
+                }
+            }
+        };
+        if let Some(filter) = &image.filter {
+            let kind = match filter.kind {
+                FilterKindSpec::Box => FilterKind::Box,
+                FilterKindSpec::Tent => FilterKind::Tent,
+                FilterKindSpec::Gaussian => FilterKind::Gaussian,
+                FilterKindSpec::Mitchell => FilterKind::Mitchell,
+            };
+            let radius = match &filter.radius {
+                Some(r) if r.value.0 < 0.5 || r.value.0 > 16.0 => {
+                    return Err(source.error_at(
+                        r,
+                        format!(
+                            "the filter radius must be from 0.5 to 16 pixels, found {}",
+                            r.value.0
+                        ),
+                    ))
+                }
+                Some(r) => r.value.0,
+                None => kind.default_radius(),
+            };
+            scene.sampling.filter = Filter { kind, radius };
+        }
+        scene.sampling.adaptive = image.adaptive.as_ref().map(|a| Adaptive {
+            threshold: a.threshold.0,
+            depth: a.depth.0,
+        });
+        let output = &mut scene.output;
+        output.encoding = match (image.encoding, &image.gamma) {
+            (Some(_), Some(gamma)) => {
+                return Err(
+                    source.error_at(gamma, "give either `encoding` or `gamma`, not both".into())
+                )
+            }
+            (_, Some(gamma)) => Encoding::Gamma(gamma.value.0),
+            (Some(EncodingSpec::Srgb), None) => Encoding::Srgb,
+            (Some(EncodingSpec::Linear) | None, None) => Encoding::Linear,
+        };
+        output.exposure = image.exposure.map_or(0.0, |e| e.0);
+        output.tone_map = match image.tonemap {
+            None | Some(ToneMapSpec::Clamp) => ToneMap::Clamp,
+            Some(ToneMapSpec::Reinhard) => ToneMap::Reinhard,
+            Some(ToneMapSpec::Aces) => ToneMap::Aces,
+        };
+        output.bit_depth = image.bit_depth.map_or(8, |b| b.0);
+        output.exr = match image.exr {
+            None | Some(ExrSpec::Float) => ExrPrecision::Float,
+            Some(ExrSpec::Half) => ExrPrecision::Half,
+        };
+        output.alpha = image.alpha;
+        Ok(())
     }
 
     fn height_field(

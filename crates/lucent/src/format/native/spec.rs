@@ -3,7 +3,8 @@
 //! loader (`super::load`) turns these into a [`crate::scene::Scene`].
 
 use super::values::{
-    Color, Depth, Direction, Located, NonNegative, Number, Pixels, Positive, Samples, Vector,
+    BitDepth, Color, Depth, Direction, Located, NonNegative, Number, Pixels, Positive, Samples,
+    Subdivisions, Vector,
 };
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, value::MapAccessDeserializer, value::SeqAccessDeserializer, Deserializer};
@@ -44,7 +45,8 @@ fn default_fov() -> Positive {
     Positive(45.0)
 }
 
-/// A pinhole camera looking from `position` at `look_at`.
+/// A camera looking from `position` at `look_at`: pinhole, thin lens (depth of field),
+/// orthographic or 360-degree panorama.
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
@@ -60,6 +62,27 @@ pub struct CameraSpec {
     /// pixel columns (NFF's convention).
     #[serde(default)]
     pub fov_spans: FovSpans,
+    /// perspective (default), orthographic or panorama (equirectangular 360 x 180 degrees).
+    #[serde(default)]
+    pub projection: ProjectionSpec,
+    /// Perspective only: radius of the lens in world units; > 0 gives depth of field (a thin
+    /// lens). Default 0 (a pinhole).
+    pub aperture: Option<Located<NonNegative>>,
+    /// With an aperture: distance of the sharp plane along the view. Default: the distance to
+    /// `look_at`.
+    pub focus_distance: Option<Located<Positive>>,
+    /// Orthographic only: the horizontal extent of the view in world units. Default: the width
+    /// the fov spans at the distance of `look_at`.
+    pub view_width: Option<Located<Positive>>,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ProjectionSpec {
+    #[default]
+    Perspective,
+    Orthographic,
+    Panorama,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
@@ -98,9 +121,209 @@ pub struct ImageSpec {
     /// Maximum ray tree depth, the eye ray being depth 1. Default 5.
     #[serde(default = "default_depth")]
     pub max_depth: Depth,
-    /// Colour of rays that hit nothing. Default black.
+    /// What rays that hit nothing see: a colour, `{sky: ..}` or `{environment: ..}`. Default
+    /// black.
     #[serde(default)]
-    pub background: Option<Color>,
+    pub background: Option<Located<BackgroundSpec>>,
+    /// Fog over the distance a ray travels to a hit. Default none.
+    pub fog: Option<FogSpec>,
+    /// Reconstruction filter for spp > 1. Default box of radius 0.5.
+    pub filter: Option<FilterSpec>,
+    /// Adaptive supersampling instead of stratified (spp is then unused). Default off.
+    pub adaptive: Option<AdaptiveSpec>,
+    /// PNG and PPM transfer curve: linear (gamma 1, default) or srgb. See also `gamma`.
+    pub encoding: Option<EncodingSpec>,
+    /// PNG and PPM: encode with value^(1/gamma) instead (not with `encoding`).
+    pub gamma: Option<Located<Positive>>,
+    /// Exposure in stops: pixels are multiplied by 2^exposure before writing. Default 0.
+    pub exposure: Option<Number>,
+    /// Tone mapping for PNG and PPM: clamp (default), reinhard or aces.
+    pub tonemap: Option<ToneMapSpec>,
+    /// Bits per channel of PNG and PPM: 8 (default) or 16.
+    pub bit_depth: Option<BitDepth>,
+    /// EXR sample type: float (default) or half.
+    pub exr: Option<ExrSpec>,
+    /// Write an alpha channel (PNG and EXR): background pixels transparent. Default false.
+    #[serde(default)]
+    pub alpha: bool,
+}
+
+/// The backdrop: a colour `[r, g, b]`, or a mapping with `sky` or `environment`.
+#[derive(Clone, Debug)]
+pub enum BackgroundSpec {
+    Color(Color),
+    Sky(SkySpec),
+    Environment(EnvironmentSpec),
+}
+
+#[derive(Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+enum BackgroundMap {
+    /// A vertical gradient sky.
+    Sky(SkySpec),
+    /// An equirectangular image (Radiance .hdr or OpenEXR), linear.
+    Environment(EnvironmentSpec),
+}
+
+impl<'de> Deserialize<'de> for BackgroundSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = BackgroundSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a colour [r, g, b], {sky: {..}} or {environment: {..}}")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<BackgroundSpec, A::Error> {
+                Color::deserialize(SeqAccessDeserializer::new(seq)).map(BackgroundSpec::Color)
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<BackgroundSpec, A::Error> {
+                Ok(
+                    match BackgroundMap::deserialize(MapAccessDeserializer::new(map))? {
+                        BackgroundMap::Sky(sky) => BackgroundSpec::Sky(sky),
+                        BackgroundMap::Environment(e) => BackgroundSpec::Environment(e),
+                    },
+                )
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for BackgroundSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "BackgroundSpec".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let color = generator.subschema_for::<Color>();
+        let map = generator.subschema_for::<BackgroundMap>();
+        json_schema!({
+            "description": "A colour [r, g, b], {sky: {..}} or {environment: {..}}.",
+            "oneOf": [color, map]
+        })
+    }
+}
+
+fn default_zenith() -> Color {
+    Color([0.2, 0.4, 0.9])
+}
+
+fn default_horizon() -> Color {
+    Color([0.8, 0.9, 1.0])
+}
+
+/// A vertical gradient: horizon to zenith above, horizon to nadir below, linear in the sine of
+/// the elevation.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SkySpec {
+    /// Colour straight up. Default [0.2, 0.4, 0.9].
+    #[serde(default = "default_zenith")]
+    pub zenith: Color,
+    /// Colour at the horizon. Default [0.8, 0.9, 1].
+    #[serde(default = "default_horizon")]
+    pub horizon: Color,
+    /// Colour straight down. Default: the horizon colour.
+    pub nadir: Option<Color>,
+    /// Towards the zenith. Default [0, 0, 1].
+    #[serde(default = "default_up")]
+    pub up: Direction,
+}
+
+fn default_front() -> Direction {
+    Direction([0.0, 1.0, 0.0])
+}
+
+/// An equirectangular environment image.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentSpec {
+    /// The image (.hdr or .exr), relative to this scene file.
+    pub file: Located<String>,
+    /// The direction the image's top row looks. Default [0, 0, 1].
+    #[serde(default = "default_up")]
+    pub up: Direction,
+    /// The direction the image's centre looks (made perpendicular to `up`). Default [0, 1, 0].
+    #[serde(default = "default_front")]
+    pub front: Direction,
+    /// Multiplies the image. Default 1.
+    #[serde(default = "one_weight")]
+    pub intensity: NonNegative,
+}
+
+/// Fog: the radiance of a hit at distance t is blended towards `color`.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum FogSpec {
+    /// Keeps exp(-t / distance) of the radiance (POV-Ray's fog).
+    Exponential { color: Color, distance: Positive },
+    /// VMD's linear depth cueing: full radiance up to `start`, only fog from `end` on.
+    Linear {
+        color: Color,
+        start: NonNegative,
+        end: Located<Positive>,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterKindSpec {
+    Box,
+    Tent,
+    Gaussian,
+    Mitchell,
+}
+
+/// A reconstruction filter.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FilterSpec {
+    /// box, tent, gaussian (sigma = radius / 3) or mitchell (B = C = 1/3).
+    pub kind: FilterKindSpec,
+    /// Support half-width in pixels, >= 0.5. Default 0.5 (box), 1 (tent), 1.5 (gaussian), 2
+    /// (mitchell).
+    pub radius: Option<Located<Positive>>,
+}
+
+fn default_threshold() -> NonNegative {
+    NonNegative(0.1)
+}
+
+fn default_subdivisions() -> Subdivisions {
+    Subdivisions(3)
+}
+
+/// POV-Ray's adaptive supersampling (method 1).
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveSpec {
+    /// Subdivide where corner colours differ by more than this (sum over channels). Default 0.1.
+    #[serde(default = "default_threshold")]
+    pub threshold: NonNegative,
+    /// Subdivision levels, 0 to 6. Default 3.
+    #[serde(default = "default_subdivisions")]
+    pub depth: Subdivisions,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum EncodingSpec {
+    Linear,
+    Srgb,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ToneMapSpec {
+    Clamp,
+    Reinhard,
+    Aces,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ExrSpec {
+    Half,
+    Float,
 }
 
 fn white() -> Color {

@@ -251,3 +251,34 @@ bounded_integer!(
 bounded_integer!(
     /// A ray tree depth.
     Depth, 1u64, 1000u64);
+bounded_integer!(
+    /// Adaptive supersampling levels.
+    Subdivisions, 0u64, 6u64);
+
+/// Bits per channel of PNG and PPM output: 8 or 16.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BitDepth(pub u8);
+
+impl<'de> Deserialize<'de> for BitDepth {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        match u64::deserialize(deserializer)? {
+            8 => Ok(BitDepth(8)),
+            16 => Ok(BitDepth(16)),
+            other => Err(de::Error::custom(format!(
+                "expected a bit depth of 8 or 16, found {other}"
+            ))),
+        }
+    }
+}
+
+impl JsonSchema for BitDepth {
+    fn schema_name() -> Cow<'static, str> {
+        "BitDepth".into()
+    }
+    fn json_schema(_: &mut SchemaGenerator) -> Schema {
+        json_schema!({"type": "integer", "enum": [8, 16]})
+    }
+    fn inline_schema() -> bool {
+        true
+    }
+}
