@@ -1201,3 +1201,43 @@ fn native_scene_errors_exit_2_naming_file_line_and_column() {
         );
     }
 }
+
+#[test]
+fn output_flags_choose_bit_depth_alpha_and_encoding() {
+    let dir = TempDir::new("output-flags");
+    let scene = dir.write("sphere.nff", SPHERE);
+    let png = dir.sub("a.png");
+    let out = lucent(
+        dir.path(),
+        [
+            OsStr::new("render"),
+            scene.as_os_str(),
+            OsStr::new("-o"),
+            png.as_os_str(),
+            OsStr::new("-q"),
+            OsStr::new("--bit-depth"),
+            OsStr::new("16"),
+            OsStr::new("--alpha"),
+        ],
+    );
+    assert_success(&out, "16-bit with alpha");
+    let data = std::fs::read(&png).unwrap();
+    // IHDR: bit depth at byte 24, colour type at 25 (6 = RGBA).
+    assert_eq!((data[24], data[25]), (16, 6));
+    // The centre pixel hits the sphere; an sRGB encoding brightens the mid-tones.
+    let centre = |args: &[&str]| {
+        let mut all = vec!["render", scene.to_str().unwrap(), "-o", "c.ppm", "-q"];
+        all.extend_from_slice(args);
+        assert_success(&lucent(dir.path(), &all), "ppm");
+        let data = std::fs::read(dir.path().join("c.ppm")).unwrap();
+        let header = b"P6\n33 33\n255\n".len();
+        data[header + (16 * 33 + 16) * 3]
+    };
+    let (linear, srgb) = (centre(&[]), centre(&["--encoding", "srgb"]));
+    assert!(srgb > linear && linear > 0, "{linear} {srgb}");
+    let bad = lucent(
+        dir.path(),
+        ["render", scene.to_str().unwrap(), "--bit-depth", "12"],
+    );
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+}

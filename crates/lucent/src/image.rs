@@ -425,6 +425,61 @@ mod tests {
     }
 
     #[test]
+    fn srgb_known_values_and_inverse() {
+        // IEC 61966-2-1: 0.5 linear encodes to 0.735357, 18% grey to 0.461356; the linear
+        // segment ends at 0.0031308 -> 0.04045.
+        assert!((srgb_encode(0.5) - 0.735_357).abs() < 1e-5);
+        assert!((srgb_encode(0.18) - 0.461_356).abs() < 1e-5);
+        assert!((srgb_encode(0.003_130_8) - 0.040_45).abs() < 1e-5);
+        assert_eq!(srgb_encode(0.0), 0.0);
+        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-6);
+        assert!((srgb_decode(0.735_357) - 0.5).abs() < 1e-5);
+        for i in 0..=100 {
+            let x = i as f32 / 100.0;
+            assert!((srgb_decode(srgb_encode(x)) - x).abs() < 1e-5, "{x}");
+        }
+    }
+
+    #[test]
+    fn exposure_tone_maps_and_gamma() {
+        let output = |tone_map, exposure, encoding| Output {
+            tone_map,
+            exposure,
+            encoding,
+            ..Output::default()
+        };
+        // One stop doubles; clamping then caps at 1.
+        let d = output(ToneMap::Clamp, 1.0, Encoding::Linear).display(Vec3::new(0.25, 0.6, 2.0));
+        assert_eq!(d, [0.5, 1.0, 1.0]);
+        // Reinhard on a grey of luminance 1 halves it; luminance 3 gives 3 / 4.
+        let r = output(ToneMap::Reinhard, 0.0, Encoding::Linear);
+        assert!((r.display(Vec3::ONE)[0] - 0.5).abs() < 1e-6);
+        assert!((r.display(Vec3::splat(3.0))[1] - 0.75).abs() < 1e-6);
+        // ACES fit: 0 stays 0, 1 gives 2.54 / 3.16, large values approach 2.51 / 2.43 (clamped).
+        let a = output(ToneMap::Aces, 0.0, Encoding::Linear);
+        assert_eq!(a.display(Vec3::ZERO), [0.0; 3]);
+        assert!((a.display(Vec3::ONE)[0] - 2.54 / 3.16).abs() < 1e-6);
+        assert_eq!(a.display(Vec3::splat(1e4))[0], 1.0);
+        // Gamma 2 is a square root.
+        let g = output(ToneMap::Clamp, 0.0, Encoding::Gamma(2.0));
+        assert!((g.display(Vec3::splat(0.25))[2] - 0.5).abs() < 1e-6);
+        // The default is gamma 1, as before: the same bytes as to_byte.
+        let q = Output::default().quantised(&[Vec3::new(0.5, 0.2, 1.5)], None);
+        assert_eq!(q, vec![128, 51, 255]);
+    }
+
+    #[test]
+    fn straight_alpha_for_png_from_the_premultiplied_film() {
+        let o = Output {
+            alpha: true,
+            ..Output::default()
+        };
+        // Half covered by a colour 0.8: the film holds 0.4, PNG the straight 0.8 and alpha 0.5.
+        let q = o.quantised(&[Vec3::splat(0.4), Vec3::ZERO], Some(&[0.5, 0.0]));
+        assert_eq!(q, vec![204, 204, 204, 128, 0, 0, 0, 0]);
+    }
+
+    #[test]
     fn formats_by_extension_and_aov_names() {
         assert_eq!(Format::from_path(Path::new("a.PNG")).unwrap(), Format::Png);
         assert_eq!(Format::from_path(Path::new("a.exr")).unwrap(), Format::Exr);

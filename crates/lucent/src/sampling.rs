@@ -123,7 +123,7 @@ pub struct Sampling {
 /// columns <= rows.
 pub fn strata(spp: u32) -> (u32, u32) {
     let mut columns = (spp as f64).sqrt() as u32;
-    while columns > 1 && spp % columns != 0 {
+    while columns > 1 && !spp.is_multiple_of(columns) {
         columns -= 1;
     }
     let columns = columns.max(1);
