@@ -350,6 +350,10 @@ fn unit_ior() -> Positive {
     Positive(1.0)
 }
 
+fn one_weight() -> NonNegative {
+    NonNegative(1.0)
+}
+
 fn zero_weight() -> NonNegative {
     NonNegative(0.0)
 }
