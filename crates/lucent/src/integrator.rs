@@ -1,5 +1,6 @@
-//! Whitted shading: ambient + Lambert diffuse + Phong highlights for each visible light, hard
-//! shadows, recursive mirror reflection and refraction (Snell's law; total internal reflection
+//! Whitted shading: ambient + Lambert diffuse + Phong highlights for each visible light sample,
+//! shadows (opaque, or filtered through transmitting surfaces; soft from area lights), ambient
+//! occlusion, recursive mirror reflection and refraction (Snell's law; total internal reflection
 //! sends the transmitted weight into the reflection ray).
 //!
 //! The SPD protocol's rules hold exactly: every ray hitting a reflective or transmitting surface
@@ -11,9 +12,11 @@
 
 use crate::accel::{Accel, Hit};
 use crate::geometry::{offset_origin, offset_scale, Ray};
+use crate::light::{cosine_direction, stratum, Light, LightKind, LightSample, Shadows};
 use crate::material::Material;
+use crate::rng::Rng;
 use crate::scene::Scene;
-use crate::shape::Surface;
+use crate::shape::{Shape, Surface};
 use crate::stats::RayStats;
 use glam::Vec3;
 
@@ -35,16 +38,47 @@ impl FirstHit {
     };
 }
 
-/// Per-tile tracing state: the statistics and the shadow cache. The cache holds, for each light
-/// and for eye-ray hits versus deeper hits, the primitive that last blocked a shadow ray; it is
-/// tested first, since neighbouring shadow rays are usually blocked by the same object. Starting
-/// empty in every tile keeps the counts independent of scheduling.
+/// Per-tile tracing state: the statistics, the shadow cache and the current sample's random
+/// stream. The cache holds, for each light and for eye-ray hits versus deeper hits, the (opaque)
+/// primitive that last blocked a shadow ray; it is tested first, since neighbouring shadow rays
+/// are usually blocked by the same object. Starting empty in every tile keeps the counts
+/// independent of scheduling.
 pub struct Context {
     pub stats: RayStats,
     shadow_cache: Vec<u32>,
+    /// Jitters area-light and ambient-occlusion samples; seeded per (pixel, sample, seed) by
+    /// [`Context::begin_sample`], so images do not depend on the thread count. Made on first
+    /// use: scenes of point lights never pay for it.
+    rng: Option<Rng>,
+    /// The (pixel, sample, seed) the stream is seeded from.
+    sample: (u64, u32, u64),
+}
+
+impl Context {
+    /// Starts sample `sample` of pixel `pixel`: the light-sampling stream restarts from it.
+    #[inline]
+    pub fn begin_sample(&mut self, pixel: u64, sample: u32, seed: u64) {
+        self.sample = (pixel, sample, seed);
+        self.rng = None;
+    }
+
+    /// The current sample's light-sampling stream. Its seed differs from the camera jitter's so
+    /// the two are not correlated.
+    #[inline]
+    pub fn rng(&mut self) -> &mut Rng {
+        let (pixel, sample, seed) = self.sample;
+        self.rng
+            .get_or_insert_with(|| Rng::for_sample(pixel, sample, seed ^ LIGHT_SEED))
+    }
 }
 
 const NO_OCCLUDER: u32 = u32::MAX;
+
+/// Distinguishes the light-sampling stream from the camera's for the same (pixel, sample, seed).
+const LIGHT_SEED: u64 = 0x6C69_6768_7473_2121;
+
+/// A filtered shadow ray gives up (the light is blocked) after crossing this many surfaces.
+const MAX_FILTER_SURFACES: u32 = 64;
 
 pub struct Integrator<'a> {
     pub scene: &'a Scene,
@@ -52,6 +86,24 @@ pub struct Integrator<'a> {
     /// Material of each accel slot.
     material: Vec<&'a Material>,
     max_depth: u32,
+    /// Some material transmits, so filtered shadow rays may have to look past a first hit.
+    transmitting: bool,
+    /// For each accel slot when `transmitting`: nothing in it transmits, so a filtered shadow
+    /// ray it blocks is blocked for good (and it may be cached).
+    slot_opaque: Vec<bool>,
+    /// Point lights without falloff whose shadow rays need only an any-hit test: the SPD light,
+    /// shaded by a tight loop of its own.
+    point_lights: Vec<PointLight>,
+    /// Indices of the other lights in `scene.lights`.
+    other_lights: Vec<usize>,
+}
+
+/// A point light shaded on the fast path.
+struct PointLight {
+    /// Its index in `scene.lights` (for the shadow cache).
+    index: usize,
+    position: Vec3,
+    color: Vec3,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -79,16 +131,48 @@ fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 
 impl<'a> Integrator<'a> {
     pub fn new(scene: &'a Scene, accel: &'a Accel, max_depth: u32) -> Self {
-        let material = accel
+        let material: Vec<&Material> = accel
             .scene_index
             .iter()
             .map(|&i| &scene.materials[scene.shape_material[i as usize] as usize])
             .collect();
+        let transmitting = scene.materials.iter().any(|m| m.transmission > 0.0);
+        let slot_opaque = if transmitting {
+            accel
+                .shapes
+                .iter()
+                .zip(&material)
+                .map(|(shape, own)| own.transmission <= 0.0 && parts_opaque(shape, scene))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut point_lights = Vec::new();
+        let mut other_lights = Vec::new();
+        for (index, light) in scene.lights.iter().enumerate() {
+            let any_hit = light.shadows == Shadows::Opaque
+                || (light.shadows == Shadows::Filtered && !transmitting);
+            match light.kind {
+                LightKind::Point {
+                    position,
+                    inverse_square: false,
+                } if any_hit => point_lights.push(PointLight {
+                    index,
+                    position,
+                    color: light.color,
+                }),
+                _ => other_lights.push(index),
+            }
+        }
         Integrator {
             scene,
             accel,
             material,
             max_depth,
+            transmitting,
+            slot_opaque,
+            point_lights,
+            other_lights,
         }
     }
 
@@ -107,6 +191,8 @@ impl<'a> Integrator<'a> {
         Context {
             stats: RayStats::default(),
             shadow_cache: vec![NO_OCCLUDER; 2 * self.scene.lights.len()],
+            rng: None,
+            sample: (0, 0, 0),
         }
     }
 
@@ -116,8 +202,31 @@ impl<'a> Integrator<'a> {
         self.trace(ray, 1, RayKind::Eye, context)
     }
 
-    /// Is the shadow ray toward light `light` blocked? Tries the cached occluder first.
-    #[inline]
+    /// What light `light`'s shadow ray lets through: None when blocked, else the filter of the
+    /// transmitting surfaces it crosses (exactly one when it crosses none).
+    #[inline(always)]
+    fn transmittance(
+        &self,
+        shadow: &Ray,
+        shadows: Shadows,
+        light: usize,
+        depth: u32,
+        context: &mut Context,
+    ) -> Option<Vec3> {
+        if shadows == Shadows::Filtered && self.transmitting {
+            return self.filtered_transmittance(shadow, light, depth, context);
+        }
+        // Opaque shadows (and filtered ones in a scene where nothing transmits): the SPD path.
+        if self.shadowed(shadow, light, depth, context) {
+            None
+        } else {
+            Some(Vec3::ONE)
+        }
+    }
+
+    /// Is the shadow ray toward light `light` blocked by anything? Tries the cached occluder
+    /// first. Always inlined: a call here costs the SPD scenes about 1% of their instructions.
+    #[inline(always)]
     fn shadowed(&self, shadow: &Ray, light: usize, depth: u32, context: &mut Context) -> bool {
         let key = 2 * light + (depth > 1) as usize;
         let cached = context.shadow_cache[key];
@@ -135,6 +244,169 @@ impl<'a> Integrator<'a> {
             }
             None => false,
         }
+    }
+
+    /// A filtered shadow ray: the cached (opaque) occluder first, then any hit; only a
+    /// transmitting first hit needs the walk along the ray.
+    #[inline(never)]
+    fn filtered_transmittance(
+        &self,
+        shadow: &Ray,
+        light: usize,
+        depth: u32,
+        context: &mut Context,
+    ) -> Option<Vec3> {
+        let key = 2 * light + (depth > 1) as usize;
+        let cached = context.shadow_cache[key];
+        if cached != NO_OCCLUDER {
+            context.stats.intersection_tests += 1;
+            if self.accel.shapes[cached as usize].occluded(shadow) {
+                context.stats.intersection_hits += 1;
+                return None;
+            }
+        }
+        match self.accel.occluder(shadow, &mut context.stats) {
+            None => Some(Vec3::ONE),
+            Some(slot) if self.slot_opaque[slot as usize] => {
+                context.shadow_cache[key] = slot;
+                None
+            }
+            Some(_) => self.filter_through(shadow, key, context),
+        }
+    }
+
+    /// Walks a shadow ray from hit to hit, multiplying colour x transmission of each surface it
+    /// crosses (no bending); None at the first opaque one.
+    fn filter_through(&self, shadow: &Ray, key: usize, context: &mut Context) -> Option<Vec3> {
+        let mut ray = *shadow;
+        let mut filter = Vec3::ONE;
+        for _ in 0..MAX_FILTER_SURFACES {
+            let Some(hit) = self.accel.intersect(&ray, &mut context.stats) else {
+                return Some(filter);
+            };
+            let material = self.material_of(&hit);
+            if material.transmission <= 0.0 {
+                if self.slot_opaque[hit.primitive as usize] {
+                    context.shadow_cache[key] = hit.primitive;
+                }
+                return None;
+            }
+            filter *= shadow_filter(material);
+            if filter.max_element() <= 0.0 {
+                return None;
+            }
+            ray.t_min = hit.t + offset_scale(ray.at(hit.t), &ray, hit.t);
+        }
+        None
+    }
+
+    /// The shadow ray from `point` toward one light sample: None when blocked, else the filter.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn light_reaches(
+        &self,
+        point: Vec3,
+        geometric: Vec3,
+        scale: f32,
+        sample: &LightSample,
+        light: (usize, &Light),
+        depth: u32,
+        context: &mut Context,
+    ) -> Option<Vec3> {
+        let (light_index, light) = light;
+        if light.shadows == Shadows::None {
+            return Some(Vec3::ONE);
+        }
+        context.stats.shadow_rays += 1;
+        let origin = offset_origin(point, geometric, sample.direction, scale);
+        let shadow = Ray::with_range(
+            origin,
+            sample.direction,
+            0.0,
+            sample.distance * (1.0 - 1e-5),
+        );
+        self.transmittance(&shadow, light.shadows, light_index, depth, context)
+    }
+
+    /// The sky light reaching `point`, relative to its colour: the mean over cosine-weighted
+    /// directions about `shading` of what each lets through within the light's `max_distance`.
+    #[allow(clippy::too_many_arguments)]
+    fn ambient_occlusion(
+        &self,
+        point: Vec3,
+        geometric: Vec3,
+        shading: Vec3,
+        scale: f32,
+        light: (usize, &Light),
+        depth: u32,
+        context: &mut Context,
+    ) -> Vec3 {
+        let (light_index, light) = light;
+        let LightKind::AmbientOcclusion {
+            strata,
+            max_distance,
+        } = light.kind
+        else {
+            return Vec3::ZERO;
+        };
+        let mut open = Vec3::ZERO;
+        for index in 0..strata * strata {
+            let (s, t) = stratum(index, strata, context.rng());
+            let direction = cosine_direction(shading, s, t);
+            if direction.dot(geometric) <= 0.0 {
+                continue; // a bent shading normal points it into the surface
+            }
+            if light.shadows == Shadows::None {
+                open += Vec3::ONE;
+                continue;
+            }
+            context.stats.shadow_rays += 1;
+            let origin = offset_origin(point, geometric, direction, scale);
+            let ray = Ray::with_range(origin, direction, 0.0, max_distance);
+            if let Some(filter) =
+                self.transmittance(&ray, light.shadows, light_index, depth, context)
+            {
+                open += filter;
+            }
+        }
+        open / (strata * strata) as f32
+    }
+
+    /// The part of light `light` reaching `point` on a surface with unit normal `normal`,
+    /// ignoring the cosine: the mean over the light's samples of what their shadow rays let
+    /// through (for ambient occlusion, the open fraction of the hemisphere). For tests and tools.
+    pub fn light_visibility(
+        &self,
+        point: Vec3,
+        normal: Vec3,
+        light: usize,
+        context: &mut Context,
+    ) -> Vec3 {
+        let entry = &self.scene.lights[light];
+        let scale = offset_scale(point, &Ray::new(point, normal), 0.0);
+        if matches!(entry.kind, LightKind::AmbientOcclusion { .. }) {
+            return self.ambient_occlusion(
+                point,
+                normal,
+                normal,
+                scale,
+                (light, entry),
+                1,
+                context,
+            );
+        }
+        let count = entry.sample_count();
+        let mut total = Vec3::ZERO;
+        for index in 0..count {
+            if let Some(sample) = entry.sample(point, index, context.rng()) {
+                if let Some(filter) =
+                    self.light_reaches(point, normal, scale, &sample, (light, entry), 1, context)
+                {
+                    total += filter;
+                }
+            }
+        }
+        total / count as f32
     }
 
     /// AOV values for the eye ray (not counted in the statistics).
@@ -193,20 +465,8 @@ impl<'a> Integrator<'a> {
         let diffuse = material.color * material.diffuse;
         let mut color = self.scene.ambient * diffuse;
 
-        for (light_index, light) in self.scene.lights.iter().enumerate() {
-            let Some((to_light, distance, intensity)) = light.illuminate(point) else {
-                continue;
-            };
-            let cosine = shading.dot(to_light);
-            if cosine <= 0.0 {
-                continue; // the normal faces away: no shadow ray (protocol rule 10)
-            }
-            context.stats.shadow_rays += 1;
-            let origin = offset_origin(point, geometric, to_light, scale);
-            let shadow = Ray::with_range(origin, to_light, 0.0, distance * (1.0 - 1e-5));
-            if self.shadowed(&shadow, light_index, depth, context) {
-                continue;
-            }
+        // Diffuse and highlight from unit direction `to_light` at `cosine` = N.L > 0.
+        let lit = |to_light: Vec3, cosine: f32| {
             let mut contribution = diffuse * cosine;
             if material.specular > 0.0 {
                 let highlight = reflect(-to_light, shading).dot(-d);
@@ -215,7 +475,65 @@ impl<'a> Integrator<'a> {
                         Vec3::splat(material.specular * highlight.powf(material.shininess));
                 }
             }
-            color += intensity * contribution;
+            contribution
+        };
+        // The classic point lights (the SPD's), the hot path: one any-hit shadow ray each.
+        for light in &self.point_lights {
+            let to = light.position - point;
+            let distance = to.length();
+            if !(distance > 0.0) {
+                continue;
+            }
+            let to_light = to / distance;
+            let cosine = shading.dot(to_light);
+            if cosine <= 0.0 {
+                continue; // the normal faces away: no shadow ray (protocol rule 10)
+            }
+            context.stats.shadow_rays += 1;
+            let origin = offset_origin(point, geometric, to_light, scale);
+            let shadow = Ray::with_range(origin, to_light, 0.0, distance * (1.0 - 1e-5));
+            if self.shadowed(&shadow, light.index, depth, context) {
+                continue;
+            }
+            color += light.color * lit(to_light, cosine);
+        }
+        // Every other light: falloff, cones, area-light samples, filtered shadows, sky light.
+        for &light_index in &self.other_lights {
+            let light = &self.scene.lights[light_index];
+            if let LightKind::AmbientOcclusion { .. } = light.kind {
+                let open = self.ambient_occlusion(
+                    point,
+                    geometric,
+                    shading,
+                    scale,
+                    (light_index, light),
+                    depth,
+                    context,
+                );
+                color += light.color * open * diffuse;
+                continue;
+            }
+            for index in 0..light.sample_count() {
+                let Some(sample) = light.sample(point, index, context.rng()) else {
+                    continue;
+                };
+                let cosine = shading.dot(sample.direction);
+                if cosine <= 0.0 {
+                    continue; // as above: no shadow ray
+                }
+                let Some(filter) = self.light_reaches(
+                    point,
+                    geometric,
+                    scale,
+                    &sample,
+                    (light_index, light),
+                    depth,
+                    context,
+                ) else {
+                    continue;
+                };
+                color += sample.intensity * filter * lit(sample.direction, cosine);
+            }
         }
 
         if depth >= self.max_depth || !material.spawns_reflection() {
@@ -249,6 +567,32 @@ impl<'a> Integrator<'a> {
         let reflected = Ray::new(origin, direction);
         let incoming = self.trace(&reflected, depth + 1, RayKind::Reflection, context);
         color + reflection_weight * incoming
+    }
+}
+
+/// What a transmitting surface lets through to a filtered shadow ray: its colour times its
+/// transmission.
+#[inline]
+fn shadow_filter(material: &Material) -> Vec3 {
+    material.color * material.transmission
+}
+
+/// Do the materials a compound shape's parts carry (instances, CSG leaves) all block light?
+fn parts_opaque(shape: &Shape, scene: &Scene) -> bool {
+    let opaque = |m: &Option<u32>| {
+        m.is_none_or(|m| {
+            scene
+                .materials
+                .get(m as usize)
+                .is_none_or(|m| m.transmission <= 0.0)
+        })
+    };
+    match shape {
+        Shape::Group(g) => g.materials.iter().all(opaque),
+        Shape::Transformed(t) => parts_opaque(&t.shape, scene),
+        Shape::Clipped(c) => parts_opaque(&c.shape, scene),
+        Shape::Csg(c) => c.leaves().iter().all(|leaf| opaque(&leaf.material)),
+        _ => true,
     }
 }
 

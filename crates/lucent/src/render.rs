@@ -177,14 +177,16 @@ fn render_tile(
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
             let mut sum = Vec3::ZERO;
+            let pixel = y as u64 * width as u64 + x as u64;
             if settings.spp == 1 {
                 let ray = scene
                     .camera
                     .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+                context.begin_sample(pixel, 0, settings.seed);
                 sum = integrator.eye(&ray, &mut context);
             } else {
-                let pixel = y as u64 * width as u64 + x as u64;
                 for sample in 0..settings.spp {
+                    context.begin_sample(pixel, sample, settings.seed);
                     let mut rng = Rng::for_sample(pixel, sample, settings.seed);
                     let (jx, jy) = (rng.next_f32(), rng.next_f32());
                     let ray = scene

@@ -22,7 +22,7 @@ mod common;
 
 use lucent::accel::{Accel, Hit};
 use lucent::geometry::{offset_origin, offset_scale, Aabb, Ray};
-use lucent::light::Light;
+use lucent::light::LightKind;
 use lucent::render::{build_and_render, Settings};
 use lucent::rng::Rng;
 use lucent::scene::Scene;
@@ -167,8 +167,10 @@ impl Checker<'_> {
         let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
         let scale = offset_scale(surface.point, ray, hit.t);
         for light in &scene.lights {
-            let Light::Point { position, .. } = light;
-            let to = *position - surface.point;
+            let LightKind::Point { position, .. } = light.kind else {
+                continue;
+            };
+            let to = position - surface.point;
             let distance = to.length();
             if distance <= 0.0 || distance.is_nan() {
                 continue;

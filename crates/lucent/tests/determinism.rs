@@ -174,3 +174,35 @@ fn build_and_render_equals_render_with_a_prebuilt_hierarchy() {
     assert_eq!(common::pixel_bits(&a.pixels), common::pixel_bits(&b.pixels));
     assert_eq!(report_a.rays, report_b.rays);
 }
+
+fn example_scene(name: &str) -> Scene {
+    let path =
+        std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes")).join(name);
+    lucent::format::load(&path)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .scene
+}
+
+#[test]
+fn area_lights_and_ambient_occlusion_are_identical_for_any_thread_count() {
+    // Every light kind (area lights jittered by the per-sample stream), filtered shadows through
+    // glass, and a sky light.
+    let scene = example_scene("lights.yaml");
+    same_for_every_thread_count("lights", &scene, 64, 36);
+    let scene = example_scene("ambient_occlusion.yaml");
+    same_for_every_thread_count("ambient_occlusion", &scene, 40, 40);
+}
+
+#[test]
+fn area_light_jitter_follows_the_seed_even_at_one_sample_per_pixel() {
+    let scene = example_scene("soft_shadows.yaml");
+    let (a, _) = run(&scene, &settings(60, 40, 1, 2, 0));
+    let (b, _) = run(&scene, &settings(60, 40, 1, 1, 0));
+    let (c, _) = run(&scene, &settings(60, 40, 1, 2, 99));
+    assert_eq!(common::pixel_bits(&a.pixels), common::pixel_bits(&b.pixels));
+    assert_ne!(
+        common::pixel_bits(&a.pixels),
+        common::pixel_bits(&c.pixels),
+        "the light samples are jittered by the seeded stream"
+    );
+}

@@ -14,11 +14,13 @@
 //!
 //! Numbers of an entity may continue over following lines; extra numbers left on an entity's last
 //! line are ignored with a warning. Uncoloured lights and the ambient term get the SPD protocol's
-//! intensity sqrt(n) / (2 n) for n lights. Degenerate polygons and cones are skipped with a warning.
+//! intensity sqrt(n) / (2 n) for n lights. Lights are SPD point lights: no falloff, and opaque
+//! shadows (a transmitting surface blocks them, as the protocol renders). Degenerate polygons and
+//! cones are skipped with a warning.
 
 use super::{LoadError, Loaded, Location, Warning};
 use crate::camera::Camera;
-use crate::light::{spd_intensity, Light};
+use crate::light::{spd_intensity, Light, LightKind};
 use crate::material::Material;
 use crate::scene::Scene;
 use crate::shape::{polygon_shapes, Cone, Shape, Sphere};
@@ -515,8 +517,9 @@ pub fn record(reader: impl std::io::Read + Send, path: &Path) -> Result<Recordin
         lights: scene
             .lights
             .iter()
-            .map(|l| match l {
-                Light::Point { position, color } => (*position, *color),
+            .filter_map(|l| match l.kind {
+                LightKind::Point { position, .. } => Some((position, l.color)),
+                _ => None,
             })
             .collect(),
         entities,
@@ -867,10 +870,8 @@ fn finish(state: State, path: &Path) -> Result<Loaded, LoadError> {
     scene.lights = state
         .lights
         .into_iter()
-        .map(|(position, color)| Light::Point {
-            position,
-            color: color.unwrap_or(Vec3::splat(intensity)),
-        })
+        // Opaque shadows and no falloff: the SPD protocol's lights.
+        .map(|(position, color)| Light::point(position, color.unwrap_or(Vec3::splat(intensity))))
         .collect();
     scene.materials = state.materials;
     scene.shapes = state.shapes.shapes;
@@ -1029,17 +1030,11 @@ mod tests {
         let i = 2f32.sqrt() / 4.0;
         assert_eq!(
             s.lights[0],
-            Light::Point {
-                position: Vec3::new(1.0, 2.0, 3.0),
-                color: Vec3::splat(i)
-            }
+            Light::point(Vec3::new(1.0, 2.0, 3.0), Vec3::splat(i))
         );
         assert_eq!(
             s.lights[1],
-            Light::Point {
-                position: Vec3::new(4.0, 5.0, 6.0),
-                color: Vec3::splat(0.5)
-            }
+            Light::point(Vec3::new(4.0, 5.0, 6.0), Vec3::splat(0.5))
         );
         assert_eq!(s.ambient, Vec3::splat(i));
         let kinds: Vec<_> = s.shapes.iter().map(|s| s.kind()).collect();

@@ -7,6 +7,7 @@
 //! keys (with a "did you mean"), values out of range (checked as they are read, see [`values`]),
 //! unknown material or definition names, missing files and include or instancing cycles.
 
+mod lights;
 pub mod spec;
 pub mod values;
 mod write;
@@ -16,7 +17,6 @@ pub use write::nff_to_native;
 use super::{LoadError, Loaded, Location, Warning};
 use crate::camera::Camera;
 use crate::expr::Expression;
-use crate::light::Light;
 use crate::material::Material;
 use crate::scene::Scene;
 use crate::shape::{
@@ -26,8 +26,8 @@ use crate::shape::{
 };
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
-    ClipSpec, FovSpans, LightSpec, MaterialRef, MaterialSpec, ObjectSpec, Rotation, SceneFile,
-    ShapeSpec, TransformStep,
+    ClipSpec, FovSpans, MaterialRef, MaterialSpec, ObjectSpec, Rotation, SceneFile, ShapeSpec,
+    TransformStep,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -397,14 +397,12 @@ impl Loader {
             scene.max_depth = image.max_depth.0;
             scene.background = image.background.map_or(Vec3::ZERO, |c| c.vec3());
         }
-        for (_, scene_file) in &files {
-            for light in &scene_file.lights {
-                match light {
-                    LightSpec::Point { position, color } => scene.lights.push(Light::Point {
-                        position: position.vec3(),
-                        color: color.vec3(),
-                    }),
-                    LightSpec::Ambient { color } => scene.ambient += color.vec3(),
+        for (file, scene_file) in &files {
+            for entry in &scene_file.lights {
+                match lights::lighting(entry) {
+                    Ok(lights::Lighting::Light(light)) => scene.lights.push(light),
+                    Ok(lights::Lighting::Ambient(color)) => scene.ambient += color,
+                    Err(message) => return Err(self.sources[*file].error_at(entry, message)),
                 }
             }
         }

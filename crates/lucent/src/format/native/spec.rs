@@ -3,7 +3,8 @@
 //! loader (`super::load`) turns these into a [`crate::scene::Scene`].
 
 use super::values::{
-    Color, Depth, Direction, Located, NonNegative, Number, Pixels, Positive, Samples, Vector,
+    Color, Depth, Direction, LightSamples, Located, NonNegative, Number, Pixels, Positive, Samples,
+    Vector,
 };
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, value::MapAccessDeserializer, value::SeqAccessDeserializer, Deserializer};
@@ -24,7 +25,7 @@ pub struct SceneFile {
     pub camera: Option<Located<CameraSpec>>,
     pub image: Option<Located<ImageSpec>>,
     #[serde(default)]
-    pub lights: Vec<LightSpec>,
+    pub lights: Vec<Located<LightSpec>>,
     /// Named materials, referred to by name from objects.
     #[serde(default)]
     pub materials: BTreeMap<Located<String>, MaterialSpec>,
@@ -107,19 +108,232 @@ fn white() -> Color {
     Color([1.0, 1.0, 1.0])
 }
 
+/// How shadow rays toward a light treat what they meet.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ShadowsSpec {
+    /// Transmitting surfaces tint the light by colour x transmission; opaque ones block it.
+    #[default]
+    Filtered,
+    /// Any surface blocks the light (as NFF / SPD scenes render).
+    Opaque,
+    /// No shadows from this light.
+    None,
+}
+
+fn unit_intensity() -> NonNegative {
+    NonNegative(1.0)
+}
+
+fn default_strata() -> LightSamples {
+    LightSamples(4)
+}
+
+/// A light of one kind. Every kind has `color` (default [1, 1, 1]), `intensity` (a factor on
+/// the colour, default 1) and `shadows` (default filtered).
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub enum LightSpec {
-    /// A point light: no falloff, hard shadows.
-    Point {
-        position: Vector,
-        /// Intensity per channel. Default [1, 1, 1].
-        #[serde(default = "white")]
-        color: Color,
-    },
+    /// A point light; no falloff unless `inverse_square`.
+    Point(PointLightSpec),
+    /// Parallel light (a sun) travelling along `direction`.
+    Directional(DirectionalLightSpec),
+    /// A point light limited to a cone, with a soft edge.
+    Spot(SpotLightSpec),
+    /// An area light: a rectangle (parallelogram), soft shadows.
+    Rectangle(RectangleLightSpec),
+    /// An area light: a disc, soft shadows.
+    Disc(DiscLightSpec),
+    /// An area light: a sphere, soft shadows.
+    Sphere(SphereLightSpec),
+    /// Sky light with ambient occlusion: cosine-weighted samples over each surface's hemisphere.
+    AmbientOcclusion(AmbientOcclusionSpec),
     /// Light reaching every surface from everywhere, without shadows: it multiplies each
     /// surface's colour and diffuse weight. Several ambient entries add up.
     Ambient { color: Color },
+}
+
+/// A point light.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PointLightSpec {
+    pub position: Vector,
+    /// Intensity per channel. Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// Light falls off as 1 / distance^2 (`color` is then the intensity at distance 1). Default
+    /// false: the same at any distance.
+    #[serde(default)]
+    pub inverse_square: bool,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
+}
+
+/// Parallel light from infinitely far away.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DirectionalLightSpec {
+    /// The direction the light travels in ([0, 0, -1]: straight down, with z up).
+    pub direction: Direction,
+    /// Intensity per channel. Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
+}
+
+/// A spot light: a point light shining into a cone.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SpotLightSpec {
+    pub position: Vector,
+    /// The cone's axis, away from the light. Give this or `point_at`.
+    #[serde(default)]
+    pub direction: Option<Direction>,
+    /// A point on the cone's axis. Give this or `direction`.
+    #[serde(default)]
+    pub point_at: Option<Vector>,
+    /// Half-angle of the cone in degrees (0 < angle < 180): no light beyond it.
+    pub cone_angle: Positive,
+    /// Width in degrees of the soft edge inside the cone, over which the light fades smoothly
+    /// to 0 (0 <= penumbra <= cone_angle). Default 0: a sharp edge.
+    #[serde(default = "zero_weight")]
+    pub penumbra_angle: NonNegative,
+    /// Intensity per channel. Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// Light falls off as 1 / distance^2. Default false.
+    #[serde(default)]
+    pub inverse_square: bool,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
+}
+
+/// A rectangular area light: `corner` with `edge_u` and `edge_v` (any parallelogram), or
+/// `center` with `size` [width, height], `normal` and optionally `width_axis`.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RectangleLightSpec {
+    /// One corner (with `edge_u` and `edge_v`).
+    #[serde(default)]
+    pub corner: Option<Vector>,
+    /// The edge from `corner` to the next corner.
+    #[serde(default)]
+    pub edge_u: Option<Vector>,
+    /// The other edge from `corner`.
+    #[serde(default)]
+    pub edge_v: Option<Vector>,
+    /// The centre (with `size`).
+    #[serde(default)]
+    pub center: Option<Vector>,
+    /// [width, height], both > 0.
+    #[serde(default)]
+    pub size: Option<[Positive; 2]>,
+    /// Perpendicular to the rectangle (with `center`). Default [0, 0, 1].
+    #[serde(default)]
+    pub normal: Option<Direction>,
+    /// Which way the width runs (with `center`; projected onto the rectangle's plane). Default:
+    /// x, or y when the normal is along x.
+    #[serde(default)]
+    pub width_axis: Option<Direction>,
+    /// Strata per side: samples x samples shadow rays. 1 to 64, default 4.
+    #[serde(default = "default_strata")]
+    pub samples: LightSamples,
+    /// Intensity per channel (of the whole light). Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// Each sample's light falls off as 1 / distance^2. Default false.
+    #[serde(default)]
+    pub inverse_square: bool,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
+}
+
+/// A disc-shaped area light.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DiscLightSpec {
+    pub center: Vector,
+    /// Perpendicular to the disc. Default [0, 0, 1].
+    #[serde(default = "default_up")]
+    pub normal: Direction,
+    pub radius: Positive,
+    /// Strata per side: samples x samples shadow rays. 1 to 64, default 4.
+    #[serde(default = "default_strata")]
+    pub samples: LightSamples,
+    /// Intensity per channel (of the whole light). Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// Each sample's light falls off as 1 / distance^2. Default false.
+    #[serde(default)]
+    pub inverse_square: bool,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
+}
+
+/// A spherical area light.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SphereLightSpec {
+    pub center: Vector,
+    pub radius: Positive,
+    /// Strata per side: samples x samples shadow rays. 1 to 64, default 4.
+    #[serde(default = "default_strata")]
+    pub samples: LightSamples,
+    /// Intensity per channel (of the whole light). Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// Each sample's light falls off as 1 / distance^2. Default false.
+    #[serde(default)]
+    pub inverse_square: bool,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
+}
+
+/// Sky light with ambient occlusion.
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct AmbientOcclusionSpec {
+    /// The sky's colour: what an unoccluded surface receives (times its diffuse colour).
+    /// Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub color: Color,
+    /// A factor on `color`. Default 1.
+    #[serde(default = "unit_intensity")]
+    pub intensity: NonNegative,
+    /// Strata per side: samples x samples rays per shaded point. 1 to 64, default 4.
+    #[serde(default = "default_strata")]
+    pub samples: LightSamples,
+    /// Occluders farther than this do not count. Default: unlimited.
+    #[serde(default)]
+    pub max_distance: Option<Positive>,
+    /// filtered (default), opaque or none.
+    #[serde(default)]
+    pub shadows: ShadowsSpec,
 }
 
 fn unit_ior() -> Positive {

@@ -251,3 +251,6 @@ bounded_integer!(
 bounded_integer!(
     /// A ray tree depth.
     Depth, 1u64, 1000u64);
+bounded_integer!(
+    /// Strata per side of an area light or ambient occlusion (samples x samples rays).
+    LightSamples, 1u64, 64u64);

@@ -70,7 +70,7 @@ fn write_recording(r: &Recording, path: &Path) -> String {
     for (position, color) in &r.lights {
         let _ = writeln!(
             out,
-            "  - point: {{ position: {}, color: {} }}",
+            "  - point: {{ position: {}, color: {}, shadows: opaque }}",
             vector(*position),
             vector(*color)
         );
