@@ -222,6 +222,7 @@ impl Tracer<'_, '_> {
             Vec2::splat(0.5)
         };
         let ray = self.ray(position.x, position.y, lens);
+        self.context.begin_sample(pixel, index, settings.seed);
         let (radiance, coverage) = self.sample(&ray);
         (position, radiance, coverage)
     }
@@ -230,8 +231,10 @@ impl Tracer<'_, '_> {
     /// a thin lens takes its lens point from a hash of the position.
     #[inline]
     fn point(&mut self, x: f32, y: f32) -> (Vec3, f32) {
+        // Light samples, like the lens point, are keyed by the position: shared corners agree.
+        let key = ((x.to_bits() as u64) << 32) | y.to_bits() as u64;
+        self.context.begin_sample(key, 0, self.settings.seed);
         let lens = if self.scene.camera.has_lens() {
-            let key = ((x.to_bits() as u64) << 32) | y.to_bits() as u64;
             let mut rng = Rng::for_sample(key, 0, self.settings.seed);
             Vec2::new(rng.next_f32(), rng.next_f32())
         } else {
@@ -368,6 +371,8 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
                 .scene
                 .camera
                 .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+            let pixel = y as u64 * width as u64 + x as u64;
+            tracer.context.begin_sample(pixel, 0, tracer.settings.seed);
             let (color, a) = tracer.sample(&ray);
             pixels.push(color);
             alpha.push(a);

@@ -7,6 +7,7 @@
 //! keys (with a "did you mean"), values out of range (checked as they are read, see [`values`]),
 //! unknown material or definition names, missing files and include or instancing cycles.
 
+mod lights;
 mod materials;
 pub mod spec;
 pub mod texture_spec;
@@ -20,7 +21,6 @@ use crate::background::{Backdrop, EnvironmentError, EnvironmentMap, Fog, Sky};
 use crate::camera::{Camera, Projection};
 use crate::expr::Expression;
 use crate::image::{Encoding, ExrPrecision, ToneMap};
-use crate::light::Light;
 use crate::material::Material;
 use crate::sampling::{Adaptive, Filter, FilterKind};
 use crate::scene::Scene;
@@ -31,8 +31,8 @@ use crate::shape::{
 };
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
-    BackgroundSpec, ClipSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, LightSpec,
-    MaterialRef, ObjectSpec, ProjectionSpec, Rotation, SceneFile, ShapeSpec, ToneMapSpec,
+    BackgroundSpec, ClipSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, MaterialRef,
+    ObjectSpec, ProjectionSpec, Rotation, SceneFile, ShapeSpec, ToneMapSpec,
     TransformStep,
 };
 use std::collections::HashMap;
@@ -422,14 +422,12 @@ impl Loader {
         if let Some((file, image)) = &image_at {
             self.image_settings(&mut scene, &image.value, *file)?;
         }
-        for (_, scene_file) in &files {
-            for light in &scene_file.lights {
-                match light {
-                    LightSpec::Point { position, color } => scene.lights.push(Light::Point {
-                        position: position.vec3(),
-                        color: color.vec3(),
-                    }),
-                    LightSpec::Ambient { color } => scene.ambient += color.vec3(),
+        for (file, scene_file) in &files {
+            for entry in &scene_file.lights {
+                match lights::lighting(entry) {
+                    Ok(lights::Lighting::Light(light)) => scene.lights.push(light),
+                    Ok(lights::Lighting::Ambient(color)) => scene.ambient += color,
+                    Err(message) => return Err(self.sources[*file].error_at(entry, message)),
                 }
             }
         }

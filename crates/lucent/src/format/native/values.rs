@@ -282,3 +282,7 @@ impl JsonSchema for BitDepth {
         true
     }
 }
+
+bounded_integer!(
+    /// Strata per side of an area light or ambient occlusion (samples x samples rays).
+    LightSamples, 1u64, 64u64);
