@@ -32,8 +32,7 @@ use crate::shape::{
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
     BackgroundSpec, ClipSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, MaterialRef,
-    ObjectSpec, ProjectionSpec, Rotation, SceneFile, ShapeSpec, ToneMapSpec,
-    TransformStep,
+    ObjectSpec, ProjectionSpec, Rotation, SceneFile, ShapeSpec, ToneMapSpec, TransformStep,
 };
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
