@@ -1206,7 +1206,7 @@ fn native_scene_errors_exit_2_naming_file_line_and_column() {
 fn output_flags_choose_bit_depth_alpha_and_encoding() {
     let dir = TempDir::new("output-flags");
     let scene = dir.write("sphere.nff", SPHERE);
-    let png = dir.sub("a.png");
+    let png = dir.path().join("a.png");
     let out = lucent(
         dir.path(),
         [
