@@ -49,7 +49,7 @@
 //! per 16 cells at level 0 and 1/15 more above, about 0.53 bytes a sample. A 4096 x 4096 field
 //! takes 67.1 + 9.0 MB.
 
-use super::{LocalHit, Surface};
+use super::{LocalHit, RayShear, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 use std::fmt;
@@ -157,54 +157,14 @@ impl fmt::Debug for HeightField {
     }
 }
 
-/// The per-ray part of the watertight test ([`super::RayShear`] for a ray in sample units): the
-/// axis permutation that makes the direction's largest component z and the shear that maps the
-/// direction to +z.
-#[derive(Clone, Copy, Debug)]
-struct Shear {
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    shear_x: f32,
-    shear_y: f32,
-    scale_z: f32,
-}
-
-impl Shear {
-    /// The shear of `direction`, whose component-wise inverse is `inverse`.
-    fn new(direction: Vec3, inverse: Vec3) -> Self {
-        let a = direction.abs();
-        let kz = if a.x >= a.y && a.x >= a.z {
-            0
-        } else if a.y >= a.z {
-            1
-        } else {
-            2
-        };
-        let kx = (kz + 1) % 3;
-        let ky = (kx + 1) % 3;
-        let d = direction.to_array();
-        // Swapping x and y for a negative z component keeps the winding.
-        let (kx, ky) = if d[kz] < 0.0 { (ky, kx) } else { (kx, ky) };
-        let scale_z = inverse.to_array()[kz];
-        Shear {
-            kx,
-            ky,
-            kz,
-            shear_x: d[kx] * scale_z,
-            shear_y: d[ky] * scale_z,
-            scale_z,
-        }
-    }
-}
-
 /// The ray in sample units (x scaled by columns - 1, y by rows - 1; the same t), clipped to the
 /// field's box, with what the traversal needs of it precomputed.
 struct GridRay {
     origin: Vec3,
     /// 1 / direction, infinite where the ray does not move.
     inverse: Vec3,
-    shear: Shear,
+    /// The watertight test's shear of the direction in sample units.
+    shear: RayShear,
     /// The children of a block are visited in the ray's order: row by row, each row by x, child
     /// (i, j) at position (4 j + i) ^ flip, flip having 3 when x decreases and 12 when y does.
     /// `lane_order` maps a row's 4 bits into that order, `row_flip` is flip >> 2.
@@ -455,7 +415,7 @@ impl HeightField {
         Some(GridRay {
             origin,
             inverse,
-            shear: Shear::new(direction, inverse),
+            shear: RayShear::new(direction),
             flip: if inverse.x < 0.0 { 3 } else { 0 } | if inverse.y < 0.0 { 12 } else { 0 },
             lane_order: if inverse.x < 0.0 {
                 &REVERSED_NIBBLE

@@ -47,13 +47,13 @@ pub struct TriangleAttributes {
 /// can build it once and call [`Triangle::intersect_sheared`].
 #[derive(Clone, Copy, Debug)]
 pub struct RayShear {
-    kx: usize,
-    ky: usize,
-    kz: usize,
+    pub(crate) kx: usize,
+    pub(crate) ky: usize,
+    pub(crate) kz: usize,
     /// d[kx] / d[kz], d[ky] / d[kz] and 1 / d[kz].
-    shear_x: f32,
-    shear_y: f32,
-    scale_z: f32,
+    pub(crate) shear_x: f32,
+    pub(crate) shear_y: f32,
+    pub(crate) scale_z: f32,
 }
 
 impl RayShear {
