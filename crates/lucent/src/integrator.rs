@@ -228,18 +228,32 @@ impl<'a> Integrator<'a> {
         }
     }
 
+    /// The shadow cache's slot for light `light`: eye-ray hits and deeper hits apart.
+    #[inline(always)]
+    fn shadow_key(light: usize, depth: u32) -> usize {
+        2 * light + (depth > 1) as usize
+    }
+
+    /// Does the occluder cached in slot `key` block the shadow ray?
+    #[inline(always)]
+    fn cached_occluder_blocks(&self, shadow: &Ray, key: usize, context: &mut Context) -> bool {
+        let cached = context.shadow_cache[key];
+        if cached == NO_OCCLUDER {
+            return false;
+        }
+        context.stats.intersection_tests += 1;
+        let blocks = self.accel.shapes[cached as usize].occluded(shadow);
+        context.stats.intersection_hits += blocks as u64;
+        blocks
+    }
+
     /// Is the shadow ray toward light `light` blocked by anything? Tries the cached occluder
     /// first. Always inlined: a call here costs the SPD scenes about 1% of their instructions.
     #[inline(always)]
     fn shadowed(&self, shadow: &Ray, light: usize, depth: u32, context: &mut Context) -> bool {
-        let key = 2 * light + (depth > 1) as usize;
-        let cached = context.shadow_cache[key];
-        if cached != NO_OCCLUDER {
-            context.stats.intersection_tests += 1;
-            if self.accel.shapes[cached as usize].occluded(shadow) {
-                context.stats.intersection_hits += 1;
-                return true;
-            }
+        let key = Self::shadow_key(light, depth);
+        if self.cached_occluder_blocks(shadow, key, context) {
+            return true;
         }
         match self.accel.occluder(shadow, &mut context.stats) {
             Some(slot) => {
@@ -260,14 +274,9 @@ impl<'a> Integrator<'a> {
         depth: u32,
         context: &mut Context,
     ) -> Option<Vec3> {
-        let key = 2 * light + (depth > 1) as usize;
-        let cached = context.shadow_cache[key];
-        if cached != NO_OCCLUDER {
-            context.stats.intersection_tests += 1;
-            if self.accel.shapes[cached as usize].occluded(shadow) {
-                context.stats.intersection_hits += 1;
-                return None;
-            }
+        let key = Self::shadow_key(light, depth);
+        if self.cached_occluder_blocks(shadow, key, context) {
+            return None;
         }
         match self.accel.occluder(shadow, &mut context.stats) {
             None => Some(Vec3::ONE),
