@@ -21,7 +21,7 @@ use crate::rng::Rng;
 use crate::scene::Scene;
 use crate::shape::{Shape, Surface};
 use crate::stats::RayStats;
-use crate::texture::TexturePoint;
+use crate::texture::{uv_derivatives, TexturePoint};
 use glam::{Mat3A, Vec3};
 
 /// What the pixel-centre eye ray saw first (for the AOVs).
@@ -140,13 +140,13 @@ impl<'a> Integrator<'a> {
             .iter()
             .map(|&i| &scene.materials[scene.shape_material[i as usize] as usize])
             .collect();
-        let transmitting = scene.materials.iter().any(|m| m.transmission > 0.0);
+        let transmitting = scene.materials.iter().any(Material::may_transmit);
         let slot_opaque = if transmitting {
             accel
                 .shapes
                 .iter()
                 .zip(&material)
-                .map(|(shape, own)| own.transmission <= 0.0 && parts_opaque(shape, scene))
+                .map(|(shape, own)| !own.may_transmit() && parts_opaque(shape, scene))
                 .collect()
         } else {
             Vec::new()
@@ -298,19 +298,32 @@ impl<'a> Integrator<'a> {
                 return Some(filter);
             };
             let material = self.material_of(&hit);
-            if material.transmission <= 0.0 {
+            if !material.may_transmit() {
                 if self.slot_opaque[hit.primitive as usize] {
                     context.shadow_cache[key] = hit.primitive;
                 }
                 return None;
             }
-            filter *= shadow_filter(material);
+            filter *= self.shadow_filter(&ray, &hit, material);
             if filter.max_element() <= 0.0 {
                 return None;
             }
             ray.t_min = hit.t + offset_scale(ray.at(hit.t), &ray, hit.t);
         }
         None
+    }
+
+    /// What a transmitting surface lets through to a filtered shadow ray: its colour times its
+    /// transmission, read from its textures at the hit when it has any.
+    #[inline]
+    fn shadow_filter(&self, ray: &Ray, hit: &Hit, material: &Material) -> Vec3 {
+        if material.textures.is_none() {
+            return material.color * material.transmission;
+        }
+        let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
+        let (at, _) = self.texture_point(hit, &surface, material);
+        let values = material.values_at(&at);
+        values.color * values.transmission
     }
 
     /// The shadow ray from `point` toward one light sample: None when blocked, else the filter.
@@ -500,7 +513,14 @@ impl<'a> Integrator<'a> {
         };
         let (at, object_from_world) = self.texture_point(hit, surface, material);
         let normal = match &textures.bump {
-            Some(bump) => bump.perturb(&at, surface.shading_normal, &object_from_world),
+            Some(bump) => {
+                let frame = if bump.uses_uv() {
+                    uv_frame(&self.accel.shapes[hit.primitive as usize], hit.part)
+                } else {
+                    None
+                };
+                bump.perturb(&at, surface.shading_normal, &object_from_world, frame)
+            }
             None => surface.shading_normal,
         };
         (material.values_at(&at), normal)
@@ -665,11 +685,20 @@ fn highlight(kind: Highlight, to_light: Vec3, normal: Vec3, d: Vec3, shininess: 
     }
 }
 
-/// What a transmitting surface lets through to a filtered shadow ray: its colour times its
-/// transmission.
-#[inline]
-fn shadow_filter(material: &Material) -> Vec3 {
-    material.color * material.transmission
+/// World-space dP/du and dP/dv of the mesh triangle hit (part `part` of an instance), where it
+/// has texture coordinates.
+fn uv_frame(shape: &Shape, part: u32) -> Option<[Vec3; 2]> {
+    match shape {
+        Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), *triangle.uvs()?),
+        Shape::Group(group) => match group.accel.shapes.get(part as usize)? {
+            Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), *triangle.uvs()?),
+            _ => None,
+        },
+        Shape::Transformed(placed) => uv_frame(&placed.shape, part).map(|frame| {
+            frame.map(|derivative| placed.world_from_object.transform_vector3(derivative))
+        }),
+        _ => None,
+    }
 }
 
 /// Do the materials a compound shape's parts carry (instances, CSG leaves) all block light?
@@ -679,7 +708,7 @@ fn parts_opaque(shape: &Shape, scene: &Scene) -> bool {
             scene
                 .materials
                 .get(m as usize)
-                .is_none_or(|m| m.transmission <= 0.0)
+                .is_none_or(|m| !m.may_transmit())
         })
     };
     match shape {
@@ -733,5 +762,48 @@ mod tests {
     fn mirror_reflection() {
         let r = reflect(Vec3::new(1.0, -1.0, 0.0), Vec3::Y);
         assert_eq!(r, Vec3::new(1.0, 1.0, 0.0));
+    }
+
+    /// A uv height map on a mesh tilts the normal along the mesh's uv directions: a ramp h = u on
+    /// a 2 x 2 quad whose u runs along +y is the surface z = amount y / 2, with normal
+    /// (0, -amount / 2, 1); turned 90 degrees about z, (amount / 2, 0, 1).
+    #[test]
+    fn uv_height_map_on_a_mesh_follows_its_uvs() {
+        let dir = std::env::temp_dir().join(format!("lucent-uv-bump-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // 64 pixels from 0 to 252 in steps of 4: between pixel centres h rises 4/255 per 1/64 of u.
+        let ramp = image::GrayImage::from_fn(64, 1, |x, _| image::Luma([(4 * x) as u8]));
+        ramp.save(dir.join("ramp.png")).unwrap();
+        let slope = 4.0 / 255.0 * 64.0;
+        let amount = 0.4f32;
+        for (rotation, expected) in [
+            (0.0f32, Vec3::new(0.0, -amount * slope / 2.0, 1.0)),
+            (90.0, Vec3::new(amount * slope / 2.0, 0.0, 1.0)),
+        ] {
+            let text = format!(
+                "camera: {{ position: [0, 0, 5], look_at: [0, 0, 0], up: [0, 1, 0] }}\n\
+                 materials:\n  bumpy: {{ bump: {{ image: {{ file: ramp.png, encoding: linear, wrap: clamp }}, amount: {amount} }} }}\n\
+                 objects:\n  - mesh: {{ vertices: [[1, -1, 0], [1, 1, 0], [-1, 1, 0], [-1, -1, 0]], \
+                 triangles: [[0, 1, 2], [0, 2, 3]], uvs: [[0, 0], [1, 0], [1, 1], [0, 1]] }}\n    \
+                 material: bumpy\n    transform: [{{ rotate: [0, 0, {rotation}] }}]\n"
+            );
+            let scene = crate::format::native::load_text(&text, &dir.join("bump.yaml"))
+                .unwrap()
+                .scene;
+            let accel = Accel::build(&scene.shapes);
+            let integrator = Integrator::new(&scene, &accel, 5);
+            // Away from the diagonal and the uv edges, where the differences are one-sided.
+            let ray = Ray::new(Vec3::new(0.3, -0.2, 3.0), -Vec3::Z);
+            let hit = accel.intersect(&ray, &mut RayStats::default()).unwrap();
+            let surface = accel.shapes[hit.primitive as usize].surface(&ray, &hit.local());
+            let material = integrator.material_of(&hit);
+            let (_, normal) = integrator.surface_values(&hit, &surface, material);
+            let expected = expected.normalize();
+            assert!(
+                (normal - expected).length() < 2e-3,
+                "rotated {rotation}: {normal} vs {expected}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -177,6 +177,16 @@ impl Material {
                 .is_some_and(|t| t.reflection.is_some() || t.transmission.is_some())
     }
 
+    /// Lets light through somewhere: a constant transmission, or a textured one (which may be
+    /// zero in places; shadow rays then read it at the hit).
+    pub fn may_transmit(&self) -> bool {
+        self.transmission > 0.0
+            || self
+                .textures
+                .as_ref()
+                .is_some_and(|t| t.transmission.is_some())
+    }
+
     pub fn is_textured(&self) -> bool {
         self.textures.is_some()
     }

@@ -319,3 +319,36 @@ fn bad_lights_are_reported_at_their_line() {
         assert!(message.contains(wanted), "{light}: {message}");
     }
 }
+
+#[test]
+fn filtered_shadow_reads_textured_transmission_and_colour_at_the_crossing() {
+    // A pane at z = 2 whose transmission is a checker of unit cubes: 0 where floor(x) + floor(y)
+    // + floor(z) is even, 0.75 where odd (z = 2 is even, so odd x + y cells let light through);
+    // its colour is a 3-D gradient in x. A point light straight above each floor point sends its
+    // shadow ray vertically, so the pane is crossed at the same (x, y).
+    let s = scene(
+        "lights:\n  - point: { position: [0.0, 0.0, 50] }\n\
+         materials:\n  checkered: { color: { gradient: { direction: [1, 0, 0] }, colors: [[1, 0, 0], [0, 0, 1]] }, \
+         transmission: { checker: {}, range: [0, 0.75] } }\n\
+         objects:\n  - polygon: { vertices: [[-10, -10, 2], [10, -10, 2], [10, 10, 2], [-10, 10, 2]] }\n    material: checkered\n",
+    );
+    for (x, y) in [
+        (0.5f32, 0.5f32),
+        (1.5, 0.5),
+        (0.5, 1.5),
+        (1.5, 1.5),
+        (0.25, -0.5),
+    ] {
+        // The shadow ray to (0, 0, 50) from (x, y, 0) crosses z = 2 at 48/50 of (x, y).
+        let (cx, cy) = (x * 0.96, y * 0.96);
+        let odd = (cx.floor() + cy.floor() + 2.0) as i32 % 2 != 0;
+        let gradient = cx.clamp(0.0, 1.0);
+        let color = Vec3::new(1.0 - gradient, 0.0, gradient);
+        let expected = if odd { color * 0.75 } else { Vec3::ZERO };
+        let got = visibility(&s, Vec3::new(x, y, 0.0), 0);
+        assert!(
+            close(got, expected, 1e-3),
+            "({x}, {y}): {got:?}, expected {expected:?}"
+        );
+    }
+}

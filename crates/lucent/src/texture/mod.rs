@@ -219,6 +219,11 @@ pub struct Bump {
 const GRADIENT_STEP: f32 = 1e-3;
 
 impl Bump {
+    /// A height map read at the surface's (u, v): its slope needs the surface's uv directions.
+    pub fn uses_uv(&self) -> bool {
+        matches!(&self.kind, BumpKind::Image(p) if p.uses_uv())
+    }
+
     /// The height at a point of pattern space.
     #[inline]
     fn height(&self, q: Vec3, uv: glam::Vec2) -> f32 {
@@ -243,36 +248,45 @@ impl Bump {
     }
 
     /// The perturbed unit normal at `at` (object space point) for world normal `normal`, where
-    /// `object_from_world` maps world to object space.
-    pub fn perturb(&self, at: &TexturePoint, normal: Vec3, object_from_world: &Mat3A) -> Vec3 {
+    /// `object_from_world` maps world to object space. `uv_frame` is the surface's world-space
+    /// (dP/du, dP/dv) where it has one (meshes with texture coordinates): a uv height map is then
+    /// laid along the true uv directions, else along a frame built from the normal.
+    pub fn perturb(
+        &self,
+        at: &TexturePoint,
+        normal: Vec3,
+        object_from_world: &Mat3A,
+        uv_frame: Option<[Vec3; 2]>,
+    ) -> Vec3 {
         let q = self.pattern_from_object.transform_point3(at.point);
-        let uv = if let BumpKind::Image(p) = &self.kind {
-            if p.uses_uv() {
-                let t = self
-                    .pattern_from_object
-                    .transform_point3(Vec3::new(at.uv.x, at.uv.y, 0.0));
-                glam::Vec2::new(t.x, t.y)
-            } else {
-                at.uv
-            }
-        } else {
-            at.uv
-        };
         let h = GRADIENT_STEP;
-        let gradient_pattern = if matches!(&self.kind, BumpKind::Image(p) if p.uses_uv()) {
-            // A uv height map: differences in (u, v), laid along the two axes of the uv plane.
-            let du = self.height(q, uv + glam::Vec2::new(h, 0.0))
-                - self.height(q, uv - glam::Vec2::new(h, 0.0));
-            let dv = self.height(q, uv + glam::Vec2::new(0.0, h))
-                - self.height(q, uv - glam::Vec2::new(0.0, h));
-            return uv_perturb(normal, Vec3::new(du, dv, 0.0) / (2.0 * h), self.amount);
-        } else {
-            Vec3::new(
-                self.height(q + Vec3::X * h, uv) - self.height(q - Vec3::X * h, uv),
-                self.height(q + Vec3::Y * h, uv) - self.height(q - Vec3::Y * h, uv),
-                self.height(q + Vec3::Z * h, uv) - self.height(q - Vec3::Z * h, uv),
-            ) / (2.0 * h)
-        };
+        if let BumpKind::Image(p) = &self.kind {
+            if p.uses_uv() {
+                // Differences in the surface's own (u, v), so a transformed map steepens as it
+                // shrinks, as solid bumps do.
+                let height_at = |offset: glam::Vec2| {
+                    let uv = at.uv + offset;
+                    let t = self
+                        .pattern_from_object
+                        .transform_point3(Vec3::new(uv.x, uv.y, 0.0));
+                    self.height(q, glam::Vec2::new(t.x, t.y))
+                };
+                let du = (height_at(glam::Vec2::new(h, 0.0)) - height_at(glam::Vec2::new(-h, 0.0)))
+                    / (2.0 * h);
+                let dv = (height_at(glam::Vec2::new(0.0, h)) - height_at(glam::Vec2::new(0.0, -h)))
+                    / (2.0 * h);
+                return match uv_frame {
+                    Some(frame) => uv_frame_perturb(normal, frame, du, dv, self.amount),
+                    None => uv_perturb(normal, Vec3::new(du, dv, 0.0), self.amount),
+                };
+            }
+        }
+        let uv = at.uv;
+        let gradient_pattern = Vec3::new(
+            self.height(q + Vec3::X * h, uv) - self.height(q - Vec3::X * h, uv),
+            self.height(q + Vec3::Y * h, uv) - self.height(q - Vec3::Y * h, uv),
+            self.height(q + Vec3::Z * h, uv) - self.height(q - Vec3::Z * h, uv),
+        ) / (2.0 * h);
         // Gradients are covectors: they map back by the transpose of the forward maps.
         let gradient_object = self.pattern_from_object.matrix3.transpose() * gradient_pattern;
         let gradient_world = object_from_world.transpose() * gradient_object;
@@ -281,8 +295,8 @@ impl Bump {
     }
 }
 
-/// A uv-space gradient (du, dv) applied in a tangent frame built from the normal (shapes do not
-/// supply dP/du, so u runs along the normal's projection of the world x axis, or y when the
+/// A uv-space gradient (du, dv) applied in a tangent frame built from the normal (for shapes
+/// without dP/du, u runs along the normal's projection of the world x axis, or y when the
 /// normal is along x).
 fn uv_perturb(normal: Vec3, gradient_uv: Vec3, amount: f32) -> Vec3 {
     let reference = if normal.x.abs() < 0.9 {
@@ -294,6 +308,35 @@ fn uv_perturb(normal: Vec3, gradient_uv: Vec3, amount: f32) -> Vec3 {
     let bitangent = normal.cross(tangent);
     let tangential = tangent * gradient_uv.x + bitangent * gradient_uv.y;
     (normal - amount * tangential).normalize_or(normal)
+}
+
+/// Blinn's bump mapping with the surface's own derivatives: displacing P by amount h n gives
+/// the normal dP'/du x dP'/dv = N + amount (h_u (n x dP/dv) + h_v (dP/du x n)), N = dP/du x dP/dv
+/// (taken on `normal`'s side).
+fn uv_frame_perturb(normal: Vec3, [dpdu, dpdv]: [Vec3; 2], du: f32, dv: f32, amount: f32) -> Vec3 {
+    let cross = dpdu.cross(dpdv);
+    let length = cross.length();
+    if !(length > 0.0) || !length.is_finite() {
+        return uv_perturb(normal, Vec3::new(du, dv, 0.0), amount);
+    }
+    let side = if cross.dot(normal) < 0.0 { -1.0 } else { 1.0 };
+    let offset = du * normal.cross(dpdv) + dv * dpdu.cross(normal);
+    (normal + (side * amount / length) * offset).normalize_or(normal)
+}
+
+/// dP/du and dP/dv of the triangle with corners `positions` and texture coordinates `uvs`;
+/// None when the uvs are degenerate (collinear).
+pub fn uv_derivatives(positions: [Vec3; 3], uvs: [glam::Vec2; 3]) -> Option<[Vec3; 2]> {
+    let (e1, e2) = (positions[1] - positions[0], positions[2] - positions[0]);
+    let (d1, d2) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
+    let determinant = d1.x * d2.y - d1.y * d2.x;
+    if !(determinant.abs() > 1e-12) {
+        return None;
+    }
+    let inverse = 1.0 / determinant;
+    let dpdu = (e1 * d2.y - e2 * d1.y) * inverse;
+    let dpdv = (e2 * d1.x - e1 * d2.x) * inverse;
+    (dpdu.is_finite() && dpdv.is_finite()).then_some([dpdu, dpdv])
 }
 
 /// The textured parameters of a material (each None stays the material's constant).
@@ -398,7 +441,7 @@ mod tests {
             pattern_from_object: Affine3A::IDENTITY,
             amount: 1.0,
         };
-        let n = bump.perturb(&point(Vec3::ZERO), Vec3::Z, &Mat3A::IDENTITY);
+        let n = bump.perturb(&point(Vec3::ZERO), Vec3::Z, &Mat3A::IDENTITY, None);
         assert!((n - Vec3::Z).length() < 1e-3);
     }
 
@@ -412,7 +455,7 @@ mod tests {
             amount: 0.1,
         };
         let p = Vec3::new(0.25, 0.0, 0.0);
-        let n = bump.perturb(&point(p), Vec3::Z, &Mat3A::IDENTITY);
+        let n = bump.perturb(&point(p), Vec3::Z, &Mat3A::IDENTITY, None);
         // Analytic slope dh/dr = -2π sin(2πr)/(1+r) - cos(2πr)/(1+r)^2 at r = 1/4.
         let slope = -std::f32::consts::TAU / 1.25;
         let expected = (Vec3::Z - 0.1 * Vec3::new(slope, 0.0, 0.0)).normalize();
@@ -423,7 +466,10 @@ mod tests {
             amount: 0.0,
             ..bump
         };
-        assert_eq!(flat.perturb(&point(p), Vec3::Z, &Mat3A::IDENTITY), Vec3::Z);
+        assert_eq!(
+            flat.perturb(&point(p), Vec3::Z, &Mat3A::IDENTITY, None),
+            Vec3::Z
+        );
     }
 
     #[test]
@@ -440,11 +486,51 @@ mod tests {
                 amount: 0.5,
             };
             let at = point(Vec3::new(0.31, 0.77, 0.12));
-            let a = bump.perturb(&at, Vec3::Y, &Mat3A::IDENTITY);
-            assert_eq!(a, bump.perturb(&at, Vec3::Y, &Mat3A::IDENTITY));
+            let a = bump.perturb(&at, Vec3::Y, &Mat3A::IDENTITY, None);
+            assert_eq!(a, bump.perturb(&at, Vec3::Y, &Mat3A::IDENTITY, None));
             assert!((a.length() - 1.0).abs() < 1e-5);
             assert!(a.dot(Vec3::Y) > 0.0, "{:?} flipped the normal", bump.kind);
             assert_ne!(a, Vec3::Y, "{:?} did nothing", bump.kind);
         }
+    }
+
+    #[test]
+    fn uv_derivatives_recover_a_linear_map() {
+        // P(u, v) = origin + u a + v b: dP/du = a and dP/dv = b whatever corners are chosen.
+        let (origin, a, b) = (
+            Vec3::new(1.0, -2.0, 0.5),
+            Vec3::new(2.0, 0.5, 0.0),
+            Vec3::new(-0.5, 3.0, 1.0),
+        );
+        let uvs = [
+            Vec2::new(0.1, 0.2),
+            Vec2::new(0.9, 0.3),
+            Vec2::new(0.4, 1.1),
+        ];
+        let positions = uvs.map(|uv| origin + a * uv.x + b * uv.y);
+        let [dpdu, dpdv] = uv_derivatives(positions, uvs).unwrap();
+        assert!(
+            (dpdu - a).length() < 1e-5 && (dpdv - b).length() < 1e-5,
+            "{dpdu} {dpdv}"
+        );
+        // Collinear uvs have no derivatives.
+        let flat = [Vec2::ZERO, Vec2::ONE, Vec2::splat(2.0)];
+        assert_eq!(uv_derivatives(positions, flat), None);
+    }
+
+    #[test]
+    fn uv_frame_bump_is_the_normal_of_the_displaced_surface() {
+        // P = (s u, t v, 0) displaced by amount h, h = gu u + gv v: the surface
+        // z = amount (gu x / s + gv y / t), whose normal is (-amount gu / s, -amount gv / t, 1).
+        let (s, t, gu, gv, amount) = (2.0f32, 0.5f32, 0.3f32, -0.2f32, 0.7f32);
+        let frame = [Vec3::X * s, Vec3::Y * t];
+        let expected = Vec3::new(-amount * gu / s, -amount * gv / t, 1.0).normalize();
+        let got = uv_frame_perturb(Vec3::Z, frame, gu, gv, amount);
+        assert!((got - expected).length() < 1e-6, "{got} vs {expected}");
+        // Mirrored uvs (dP/du x dP/dv = -z) describe the same displacement of the +z side.
+        let mirrored = [Vec3::X * s, -Vec3::Y * t];
+        let expected = Vec3::new(-amount * gu / s, amount * gv / t, 1.0).normalize();
+        let got = uv_frame_perturb(Vec3::Z, mirrored, gu, gv, amount);
+        assert!((got - expected).length() < 1e-6, "{got} vs {expected}");
     }
 }
