@@ -14,7 +14,7 @@ use crate::scene::Scene;
 use crate::stats::{RayStats, RenderReport};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 pub const TILE: u32 = 16;
@@ -52,6 +52,8 @@ pub enum RenderError {
     Threads { threads: usize, message: String },
     #[error("invalid render settings: {0}")]
     Settings(String),
+    #[error("the render was cancelled")]
+    Cancelled,
 }
 
 /// Progress reports: (tiles done, tiles in all). Called from worker threads.
@@ -73,7 +75,21 @@ pub fn render(
 ) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
     let pool = thread_pool(settings.threads)?;
-    render_in(&pool, scene, accel, settings, progress)
+    render_in(&pool, scene, accel, settings, progress, None)
+}
+
+/// As [`render`], stopping early with [`RenderError::Cancelled`] once `cancel` is set: tiles not
+/// yet started are skipped (the Python module sets it on Ctrl-C).
+pub fn render_cancellable(
+    scene: &Scene,
+    accel: &Accel,
+    settings: &Settings,
+    progress: Option<Progress>,
+    cancel: &AtomicBool,
+) -> Result<(Film, RenderReport), RenderError> {
+    check(settings)?;
+    let pool = thread_pool(settings.threads)?;
+    render_in(&pool, scene, accel, settings, progress, Some(cancel))
 }
 
 fn check(settings: &Settings) -> Result<(), RenderError> {
@@ -103,6 +119,7 @@ fn render_in(
     accel: &Accel,
     settings: &Settings,
     progress: Option<Progress>,
+    cancel: Option<&AtomicBool>,
 ) -> Result<(Film, RenderReport), RenderError> {
     let (width, height) = (settings.width, settings.height);
     let threads = pool.current_num_threads();
@@ -119,22 +136,27 @@ fn render_in(
         .collect();
     let done = AtomicUsize::new(0);
     let start = Instant::now();
-    let results: Vec<TileResult> = pool.install(|| {
+    let results: Option<Vec<TileResult>> = pool.install(|| {
         tiles
             .par_iter()
             // One tile per job: tiles differ widely in cost (glass, deep reflections), and
             // rayon's default splitting left a thread idle for a third of mount's render.
             .with_max_len(1)
             .map(|tile| {
+                // A None stops the collection: tiles not yet started are never rendered.
+                if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                    return None;
+                }
                 let result = render_tile(&integrator, scene, settings, tile);
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(p) = progress {
                     p(n, tiles.len());
                 }
-                result
+                Some(result)
             })
             .collect()
     });
+    let results = results.ok_or(RenderError::Cancelled)?;
     let mut film = Film::new(width, height, settings.aovs);
     let mut rays = RayStats::default();
     for (tile, result) in tiles.iter().zip(results) {
@@ -503,7 +525,7 @@ pub fn render_scene(
     let start = Instant::now();
     let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
     let build_seconds = start.elapsed().as_secs_f64();
-    let (film, mut report) = render_in(&pool, &scene, &accel, settings, progress)?;
+    let (film, mut report) = render_in(&pool, &scene, &accel, settings, progress, None)?;
     report.build_seconds = build_seconds;
     Ok((film, report))
 }

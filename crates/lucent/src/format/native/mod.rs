@@ -65,6 +65,17 @@ pub fn load_text(text: &str, path: &Path) -> Result<Loaded, LoadError> {
     loader.resolve(root)
 }
 
+/// As [`load_text`], also giving the index in [`Scene::materials`] of each named material (the
+/// Python module adds objects by material name after loading).
+pub fn load_text_with_material_names(
+    text: &str,
+    path: &Path,
+) -> Result<(Loaded, HashMap<String, u32>), LoadError> {
+    let mut loader = Loader::default();
+    let root = loader.parse(text.to_string(), path.to_path_buf(), &mut Vec::new())?;
+    loader.resolve_named(root)
+}
+
 /// The JSON Schema of the format, for editors.
 pub fn schema() -> String {
     let schema = schemars::generate::SchemaSettings::draft2020_12()
@@ -323,7 +334,12 @@ impl Loader {
         Ok(index)
     }
 
-    fn resolve(mut self, root: usize) -> Result<Loaded, LoadError> {
+    fn resolve(self, root: usize) -> Result<Loaded, LoadError> {
+        self.resolve_named(root).map(|(loaded, _)| loaded)
+    }
+
+    /// The scene, and the material index of each material name.
+    fn resolve_named(mut self, root: usize) -> Result<(Loaded, HashMap<String, u32>), LoadError> {
         let files = std::mem::take(&mut self.files);
         self.materials.push(Material::default());
         for (file, scene_file) in &files {
@@ -448,10 +464,16 @@ impl Loader {
         for ((shape, material), id) in top.shapes.into_iter().zip(top.materials).zip(top.ids) {
             scene.add_shape(shape, material.unwrap_or(DEFAULT_MATERIAL), id);
         }
-        Ok(Loaded {
+        let names = self
+            .material_names
+            .iter()
+            .map(|(name, (index, ..))| (name.clone(), *index))
+            .collect();
+        let loaded = Loaded {
             scene,
             warnings: self.warnings,
-        })
+        };
+        Ok((loaded, names))
     }
 
     fn warn(&mut self, file: usize, line: usize, message: String) {
