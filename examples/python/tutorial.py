@@ -19,7 +19,7 @@ import lucent
 #    format (docs/scene-format.md): anything a scene file can say, a dict can say.
 scene = lucent.Scene.from_dict(
     {
-        "camera": {"position": [0, -14, 6], "look_at": [0, 0, 4.5], "up": [0, 0, 1], "fov": 42},
+        "camera": {"position": [0, -22, 9], "look_at": [0, 0, 4.6], "up": [0, 0, 1], "fov": 36},
         "image": {"width": 640, "height": 480, "spp": 4, "background": [0.05, 0.06, 0.09],
                   "encoding": "srgb"},
         "lights": [
@@ -37,9 +37,9 @@ scene = lucent.Scene.from_dict(
     }
 )
 
-# 2. Atom positions: two strands of a helix, 160 atoms each.
-steps = 160
-turn = np.linspace(0, 6 * np.pi, steps)
+# 2. Atom positions: two strands of a helix, 72 atoms each.
+steps = 72
+turn = np.linspace(0, 4 * np.pi, steps)
 height = np.linspace(0.8, 9, steps)
 radius = 2.2
 strand_a = np.stack([radius * np.cos(turn), radius * np.sin(turn), height], axis=1)

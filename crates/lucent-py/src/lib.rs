@@ -221,6 +221,7 @@ impl Scene {
         Ok(out)
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn settings(
         &self,
         width: Option<u32>,
