@@ -46,7 +46,7 @@ use std::fmt;
 pub const MAX_STACK: usize = 32;
 
 /// Deepest nesting of parentheses, calls and unary operators the parser follows.
-const MAX_NESTING: usize = 200;
+pub const MAX_NESTING: usize = 200;
 
 /// Deepest syntax tree (long sums are left-deep chains); keeps the recursive passes bounded.
 const MAX_TREE_DEPTH: usize = 2000;
@@ -2228,6 +2228,24 @@ mod tests {
         }
         let twice = vec![("a".to_string(), 1.0), ("a".to_string(), 2.0)];
         assert!(error("a", &twice).message.contains("twice"));
+    }
+
+    #[test]
+    fn a_hundred_thousand_levels_of_nesting_are_an_error_not_a_stack_overflow() {
+        // Run on the test thread's ordinary stack: the parser must stop at its limit long before.
+        let n = 100_000;
+        for (open, close) in [("(", ")"), ("sin(", ")"), ("-", ""), ("x^", ""), ("+", "")] {
+            let deep = format!("{}x{}", open.repeat(n), close.repeat(n));
+            let e = error(&deep, &[]);
+            assert!(
+                e.message.contains(&MAX_NESTING.to_string()) && e.message.contains("nests"),
+                "{open}: {e}"
+            );
+        }
+        // A 100k-term sum is flat, not nested, but its tree would be as deep: also refused.
+        let long = vec!["x"; n].join(" + ");
+        let e = error(&long, &[]);
+        assert!(e.message.contains(&MAX_TREE_DEPTH.to_string()), "{e}");
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub mod geometry;
 pub mod image;
 pub mod integrator;
 pub mod light;
+pub mod limits;
 pub mod material;
 pub mod render;
 pub mod rng;

@@ -52,6 +52,8 @@ pub enum RenderError {
     Threads { threads: usize, message: String },
     #[error("invalid render settings: {0}")]
     Settings(String),
+    #[error(transparent)]
+    Limit(#[from] crate::limits::LimitError),
 }
 
 /// Progress reports: (tiles done, tiles in all). Called from worker threads.
@@ -84,6 +86,8 @@ fn check(settings: &Settings) -> Result<(), RenderError> {
             settings.spp, settings.max_depth
         )));
     }
+    // Before any per-pixel buffer exists: an absurd size or depth is refused, not aborted on.
+    crate::limits::check_settings(settings)?;
     Ok(())
 }
 
@@ -499,6 +503,7 @@ pub fn render_scene(
     progress: Option<Progress>,
 ) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
+    crate::limits::check_render(&scene, settings)?;
     let pool = thread_pool(settings.threads)?;
     let start = Instant::now();
     let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));

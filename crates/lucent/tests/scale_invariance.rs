@@ -166,6 +166,16 @@ fn scaled_up_by_1e4_renders_the_same_picture() {
     same_picture_at(1e4);
 }
 
+#[test]
+fn scaled_down_by_1e6_renders_the_same_picture() {
+    same_picture_at(1e-6);
+}
+
+#[test]
+fn scaled_up_by_1e6_renders_the_same_picture() {
+    same_picture_at(1e6);
+}
+
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
@@ -266,6 +276,16 @@ fn no_shadow_acne_at_scale_1e_minus_3() {
 #[test]
 fn no_shadow_acne_at_scale_1e4() {
     floor_without_acne_at(1e4);
+}
+
+#[test]
+fn no_shadow_acne_at_scale_1e_minus_6() {
+    floor_without_acne_at(1e-6);
+}
+
+#[test]
+fn no_shadow_acne_at_scale_1e6() {
+    floor_without_acne_at(1e6);
 }
 
 /// The other side of the acne check's model: floor points deep in the first light's shadow (its

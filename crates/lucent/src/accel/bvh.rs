@@ -42,6 +42,9 @@ const STACK: usize = 64;
 /// Subtrees with more items than this are built in parallel (rayon::join).
 const PARALLEL_ITEMS: usize = 16 * 1024;
 
+/// Bytes of one build reference (bounds and item index), for the memory estimate.
+pub const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();
+
 /// An item during the build: its bounds and index, 32 bytes, partitioned in place so the binning
 /// passes read memory in order.
 #[derive(Clone, Copy)]

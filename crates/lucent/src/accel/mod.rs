@@ -66,6 +66,14 @@ fn permute_in_place<T>(items: &mut [T], source: &[u32]) {
     }
 }
 
+/// Peak bytes the BVH build needs per bounded primitive beyond the shapes themselves: the build
+/// references, the binary tree (2n - 1 nodes), the 4-wide tree it is collapsed into, the leaf
+/// orders and the partition of bounded and unbounded shapes.
+pub const BUILD_BYTES_PER_PRIMITIVE: usize = bvh::BUILD_REFERENCE_BYTES
+    + 2 * std::mem::size_of::<bvh::Node>()
+    + std::mem::size_of::<bvh4::Node4>() / 2
+    + 6 * std::mem::size_of::<u32>();
+
 impl Accel {
     /// Builds over a copy of the scene's shapes.
     pub fn build(scene_shapes: &[Shape]) -> Accel {
@@ -93,6 +101,20 @@ impl Accel {
             bvh,
             bounded: bounded.len(),
         }
+    }
+
+    /// Bytes held by the structure and its shapes (theirs included), for the memory estimate.
+    pub(crate) fn heap_bytes(&self, seen: &mut crate::shape::SeenGroups) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self.shapes.as_slice())
+            + size_of_val(self.scene_index.as_slice())
+            + size_of_val(self.bvh.nodes.as_slice())
+            + size_of_val(self.bvh.order.as_slice())
+            + self
+                .shapes
+                .iter()
+                .map(|s| s.heap_bytes(seen))
+                .sum::<usize>()
     }
 
     pub fn len(&self) -> usize {

@@ -188,3 +188,12 @@ impl Clipped {
         self.bounds
     }
 }
+
+impl Clipped {
+    /// Bytes this clipped shape holds on the heap, the clipped shape's own included.
+    pub(crate) fn heap_bytes(&self, seen: &mut super::SeenGroups) -> usize {
+        std::mem::size_of_val(self)
+            + std::mem::size_of_val(self.regions.as_slice())
+            + self.shape.heap_bytes(seen)
+    }
+}

@@ -505,6 +505,24 @@ impl Csg {
     }
 }
 
+impl Csg {
+    /// Bytes this CSG tree holds on the heap, leaves' own heap included; shared groups are counted
+    /// once through `seen`.
+    pub(crate) fn heap_bytes(&self, seen: &mut super::SeenGroups) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self)
+            + size_of_val(self.leaves.as_slice())
+            + size_of_val(self.nodes.as_slice())
+            + size_of_val(self.children.as_slice())
+            + size_of_val(self.surfaces.as_slice())
+            + self
+                .leaves
+                .iter()
+                .map(|leaf| leaf.shape.heap_bytes(seen))
+                .sum::<usize>()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -192,3 +192,12 @@ impl Crossings {
         &self.items[..self.len]
     }
 }
+
+impl Group {
+    /// Bytes this group holds: its shapes (and theirs), BVH and part materials.
+    pub(crate) fn heap_bytes(&self, seen: &mut super::SeenGroups) -> usize {
+        std::mem::size_of_val(self)
+            + std::mem::size_of_val(self.materials.as_slice())
+            + self.accel.heap_bytes(seen)
+    }
+}

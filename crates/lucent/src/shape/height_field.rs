@@ -935,6 +935,18 @@ fn image_heights(image: ::image::DynamicImage) -> Vec<f32> {
     heights
 }
 
+impl HeightField {
+    /// Bytes this height field holds on the heap (the grid and its range pyramid), for the memory
+    /// estimate.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self)
+            + size_of_val(self.heights.as_slice())
+            + size_of_val(self.levels.as_slice())
+            + size_of_val(self.blocks.as_slice())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

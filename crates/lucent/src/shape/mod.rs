@@ -286,6 +286,44 @@ impl Shape {
     }
 }
 
+/// Groups (definitions shared by instances) already counted by [`Shape::heap_bytes`], by address.
+pub(crate) type SeenGroups = std::collections::HashSet<*const Group>;
+
+impl Shape {
+    /// Bytes the shape holds on the heap beyond its slot in a shape array (boxed variants, mesh
+    /// attributes, height-field grids, CSG trees, the shapes and BVH of a group), for the memory
+    /// estimate in [`crate::limits`]. A group shared by several instances is counted once.
+    pub(crate) fn heap_bytes(&self, seen: &mut SeenGroups) -> usize {
+        use std::mem::size_of_val;
+        match self {
+            Shape::Sphere(_)
+            | Shape::Plane(_)
+            | Shape::Cone(_)
+            | Shape::Cuboid(_)
+            | Shape::Disc(_)
+            | Shape::InfiniteCylinder(_)
+            | Shape::InfiniteCone(_) => 0,
+            Shape::Triangle(t) => t.attributes.as_ref().map_or(0, |a| size_of_val(&**a)),
+            Shape::Polygon(p) => p.heap_bytes(),
+            Shape::Torus(t) => size_of_val(&**t),
+            Shape::Quadric(q) => size_of_val(&**q),
+            Shape::HeightField(h) => h.heap_bytes(),
+            // The compiled program: a few words per instruction.
+            Shape::Isosurface(i) => size_of_val(&**i) + 16 * i.expression().instruction_count(),
+            Shape::Transformed(t) => size_of_val(&**t) + t.shape.heap_bytes(seen),
+            Shape::Clipped(c) => c.heap_bytes(seen),
+            Shape::Group(g) => {
+                if seen.insert(Arc::as_ptr(g)) {
+                    g.heap_bytes(seen)
+                } else {
+                    0
+                }
+            }
+            Shape::Csg(c) => c.heap_bytes(seen),
+        }
+    }
+}
+
 /// Both roots of a t^2 + b t + c = 0 in ascending order, computed without cancellation; None when
 /// there are no real roots. Falls back to the linear case when a vanishes.
 #[inline]

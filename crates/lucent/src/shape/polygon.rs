@@ -256,6 +256,20 @@ pub fn polygon_shapes(vertices: Vec<Vec3>, normals: Vec<Vec3>) -> Vec<super::Sha
         .collect()
 }
 
+impl Polygon {
+    /// Bytes this polygon holds on the heap (vertices, projected points, edge bands), for the
+    /// memory estimate.
+    pub(crate) fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(self)
+            + size_of_val(self.points.as_slice())
+            + size_of_val(self.vertices.as_slice())
+            + self.bands.as_ref().map_or(0, |b| {
+                size_of_val(b.offsets.as_slice()) + size_of_val(b.edges.as_slice())
+            })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,7 +2,7 @@
 //! As a CSG solid it is the ball |q - c| < r (inside-only or not).
 
 use super::{Boundary, LocalHit, Spans, Surface};
-use crate::geometry::{Aabb, Ray};
+use crate::geometry::{max_abs, Aabb, Ray};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
@@ -44,13 +44,53 @@ impl Sphere {
         let (along, half) = self.chord(ray)?;
         let near = along - half;
         let far = along + half;
+        let t = if !self.inside_only && near > ray.t_min && near < ray.t_max {
+            near
+        } else if far > ray.t_min && far < ray.t_max {
+            far
+        } else {
+            return None;
+        };
+        if self.is_huge_for(ray.origin, t) {
+            return self.intersect_precisely(ray);
+        }
+        Some(LocalHit::at(t))
+    }
+
+    /// Is the sphere so large, relative to the coordinates near this hit, that f32 rounding of
+    /// the centre-to-origin vector (about 2^-24 of its length) exceeds what a secondary ray's
+    /// offset (64 x 2^-24 of the hit's coordinates) absorbs? A ground sphere of radius 1e5 seen
+    /// from a metre away is; then the hit would be off by centimetres and shadow rays would
+    /// start inside it (acne). Rare, so the f32 path above stays the fast one.
+    #[inline(always)]
+    fn is_huge_for(&self, origin: Vec3, t: f32) -> bool {
+        max_abs(self.center - origin) + self.radius > 4.0 * (max_abs(origin) + t.abs())
+    }
+
+    /// [`Sphere::intersect`] in f64: the centre-to-origin vector and the roots exact enough for a
+    /// sphere any size relative to the ray's coordinates. The f32 direction is not exactly unit
+    /// length, which matters at this precision, so this solves a t^2 + 2 b t + c = 0 in full.
+    #[cold]
+    fn intersect_precisely(&self, ray: &Ray) -> Option<LocalHit> {
+        let direction = ray.direction.as_dvec3();
+        let from_center = ray.origin.as_dvec3() - self.center.as_dvec3();
+        let radius = self.radius as f64;
+        let a = direction.length_squared();
+        let b = from_center.dot(direction);
+        let distance = from_center.length();
+        let c = (distance - radius) * (distance + radius);
+        let discriminant = b * b - a * c;
+        if !(discriminant >= 0.0) || a == 0.0 {
+            return None;
+        }
+        // Both roots without cancellation: q / a and c / q.
+        let q = -(b + discriminant.sqrt().copysign(b));
+        let (r0, r1) = (q / a, if q == 0.0 { 0.0 } else { c / q });
+        let (near, far) = (r0.min(r1) as f32, r0.max(r1) as f32);
         if !self.inside_only && near > ray.t_min && near < ray.t_max {
             return Some(LocalHit::at(near));
         }
-        if far > ray.t_min && far < ray.t_max {
-            return Some(LocalHit::at(far));
-        }
-        None
+        (far > ray.t_min && far < ray.t_max).then(|| LocalHit::at(far))
     }
 
     #[inline(always)]
@@ -59,9 +99,21 @@ impl Sphere {
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
-        let mut normal = (ray.at(hit.t) - self.center).normalize_or(Vec3::Z);
-        // Project onto the sphere: the error is then relative to the sphere, not to the ray origin.
-        let point = self.center + normal * self.radius;
+        let (point, mut normal) = if self.is_huge_for(ray.origin, hit.t) {
+            // In f32, centre + radius x normal would carry the rounding of the huge centre.
+            let at = ray.origin.as_dvec3() + ray.direction.as_dvec3() * hit.t as f64;
+            let center = self.center.as_dvec3();
+            let normal = (at - center).normalize_or(glam::DVec3::Z);
+            (
+                (center + normal * self.radius as f64).as_vec3(),
+                normal.as_vec3(),
+            )
+        } else {
+            let normal = (ray.at(hit.t) - self.center).normalize_or(Vec3::Z);
+            // Project onto the sphere: the error is then relative to the sphere, not to the ray
+            // origin.
+            (self.center + normal * self.radius, normal)
+        };
         let outward = normal;
         if self.inside_only {
             normal = -normal;
@@ -124,6 +176,46 @@ mod tests {
 
     fn unit() -> Sphere {
         Sphere::new(Vec3::ZERO, 1.0)
+    }
+
+    /// Regression (stress suite, tiny_and_huge.yaml): a ground sphere of radius 1e5 seen from a
+    /// few units away was hit centimetres off in f32, so shadow rays started inside it and the
+    /// ground was speckled. The hit must be as accurate as the hit point's own coordinates allow,
+    /// and a ray leaving the surface upward, offset as the integrator offsets, must not hit again.
+    #[test]
+    fn a_huge_sphere_is_hit_accurately_from_close_by() {
+        let radius = 1e5f32;
+        let s = Sphere::new(Vec3::new(0.0, 0.0, -radius), radius);
+        let mut rng = Rng::new(3, 0);
+        for _ in 0..2000 {
+            let origin = rng.in_box(Vec3::new(-3.0, -3.0, 0.5), Vec3::new(3.0, 3.0, 2.0));
+            let direction =
+                (rng.in_box(Vec3::new(-2.0, -2.0, -1.0), Vec3::new(2.0, 2.0, -0.2))).normalize();
+            let ray = Ray::new(origin, direction);
+            // f64 reference: the sphere's top is the plane z = 0 to within x^2 / 2r.
+            let (o, d) = (origin.as_dvec3(), direction.as_dvec3());
+            let c = glam::DVec3::new(0.0, 0.0, -radius as f64);
+            let b = (o - c).dot(d);
+            let q = (o - c).length_squared() - (radius as f64).powi(2);
+            let expected = -b - (b * b - q).sqrt();
+            let hit = s.intersect(&ray).expect("the ground is below");
+            assert!(
+                (hit.t as f64 - expected).abs() < 1e-5 * (1.0 + expected),
+                "t {} expected {expected}",
+                hit.t
+            );
+            let surface = s.surface(&ray, &hit);
+            let height = (surface.point.as_dvec3() - c).length() - radius as f64;
+            assert!(height.abs() < 1e-5, "{height}");
+            let up = (rng.unit_vector() + surface.geometric_normal * 1.01).normalize();
+            let scale = crate::geometry::offset_scale(surface.point, &ray, hit.t);
+            let from =
+                crate::geometry::offset_origin(surface.point, surface.geometric_normal, up, scale);
+            assert!(
+                s.intersect(&Ray::new(from, up)).is_none(),
+                "self-hit from {from}"
+            );
+        }
     }
 
     #[test]

@@ -171,6 +171,12 @@ fn yaml_message(error: &serde_saphyr::Error) -> String {
     if let Some(end) = message.find(": ").filter(|_| message.starts_with("line ")) {
         message = message[end + 2..].to_string();
     }
+    if message.contains("recursion limit exceeded") || message.contains("budget breached: Depth") {
+        message = format!(
+            "the file nests deeper than MAX_YAML_DEPTH = {} levels (lists, maps, groups and CSG trees nest)",
+            crate::limits::MAX_YAML_DEPTH
+        );
+    }
     // "unknown field `radus`, expected `center` or `radius`": suggest the nearest.
     for kind in ["unknown field `", "unknown variant `"] {
         if let Some(start) = message.find(kind) {
@@ -244,6 +250,8 @@ struct Loader {
     definitions: HashMap<String, Definition>,
     /// Definitions being built, to report instancing cycles.
     building: Vec<String>,
+    /// Instances placed at the top level so far (bounded by `MAX_PLACED_INSTANCES`).
+    placed_instances: u64,
     warnings: Vec<Warning>,
     next_id: u32,
     /// Texture images by file and encoding, each read once.
@@ -273,7 +281,7 @@ impl Loader {
         // file is already in memory, so only nesting (which recursion follows) stays limited.
         let options = serde_saphyr::options! {
             budget: serde_saphyr::budget! {
-                max_depth: 200,
+                max_depth: crate::limits::MAX_YAML_DEPTH,
                 max_events: usize::MAX,
                 max_nodes: usize::MAX,
                 max_total_scalar_bytes: usize::MAX,
@@ -312,6 +320,15 @@ impl Loader {
                             .map(|p| p.display().to_string())
                             .collect::<Vec<_>>()
                             .join(" -> ")
+                    ),
+                ));
+            }
+            if stack.len() >= crate::limits::MAX_INCLUDE_DEPTH {
+                return Err(source.error_at(
+                    include,
+                    format!(
+                        "includes nest too deeply: more than MAX_INCLUDE_DEPTH = {} files include one another",
+                        crate::limits::MAX_INCLUDE_DEPTH
                     ),
                 ));
             }
@@ -725,6 +742,17 @@ impl Loader {
                 ),
             ));
         }
+        if self.building.len() >= crate::limits::MAX_DEFINITION_DEPTH {
+            return Err(self.sources[at.file].error(
+                at.line,
+                at.column,
+                format!(
+                    "definitions nest too deeply: more than MAX_DEFINITION_DEPTH = {} definitions place one another (through {} -> {name})",
+                    crate::limits::MAX_DEFINITION_DEPTH,
+                    self.building.join(" -> ")
+                ),
+            ));
+        }
         let (file, objects) = (definition.file, definition.objects.clone());
         self.building.push(name.clone());
         let mut sink = Sink::default();
@@ -751,6 +779,19 @@ impl Loader {
     /// instances inside its definition with the composed transforms.
     fn place_instance(&mut self, at: &NestedInstance, sink: &mut Sink) -> Result<(), LoadError> {
         let built = self.definition(at)?;
+        // Definitions placing several copies of one another multiply: 2 copies over 40 levels
+        // would be a trillion instances.
+        self.placed_instances += 1;
+        if self.placed_instances > crate::limits::MAX_PLACED_INSTANCES {
+            return Err(self.sources[at.file].error(
+                at.line,
+                at.column,
+                format!(
+                    "too many instances: nested definitions place more than MAX_PLACED_INSTANCES = {}",
+                    crate::limits::MAX_PLACED_INSTANCES
+                ),
+            ));
+        }
         let id = self.next_id;
         self.next_id += 1;
         if let Some(group) = &built.group {
