@@ -54,6 +54,8 @@ pub enum RenderError {
     Settings(String),
     #[error("the render was cancelled")]
     Cancelled,
+    #[error(transparent)]
+    Limit(#[from] crate::limits::LimitError),
 }
 
 /// Progress reports: (tiles done, tiles in all). Called from worker threads.
@@ -100,6 +102,8 @@ fn check(settings: &Settings) -> Result<(), RenderError> {
             settings.spp, settings.max_depth
         )));
     }
+    // Before any per-pixel buffer exists: an absurd size or depth is refused, not aborted on.
+    crate::limits::check_settings(settings)?;
     Ok(())
 }
 
@@ -521,6 +525,7 @@ pub fn render_scene(
     progress: Option<Progress>,
 ) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
+    crate::limits::check_render(&scene, settings)?;
     let pool = thread_pool(settings.threads)?;
     let start = Instant::now();
     let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
