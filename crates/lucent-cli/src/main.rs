@@ -3,12 +3,16 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lucent::checkpoint::{self, Saver};
 use lucent::film::AovSet;
 use lucent::format::{self, LoadError};
-use lucent::render::{self, Settings};
+use lucent::partial;
+use lucent::render::{self, Job, Part, Region, Settings, TileStore};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -22,6 +26,8 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once: the size of the render variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene (native .yaml/.json, or NFF, optionally gzipped) to an image; with no
@@ -31,6 +37,23 @@ enum Command {
     Convert(ConvertArgs),
     /// Print the JSON Schema of the native scene format (for editor validation and completion).
     Schema(SchemaArgs),
+    /// Merge partial renders (EXR pieces from `render --region` / `--spp-range`) into one image:
+    /// regions are stitched, sample ranges added; the pieces must cover every pixel's samples
+    /// exactly once and come from the same render.
+    Merge(MergeArgs),
+}
+
+#[derive(clap::Args)]
+struct MergeArgs {
+    /// The pieces (.exr files written by `lucent render --region/--spp-range`).
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The merged image: .png, .ppm or .exr, written with the pieces' output settings.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Print nothing but warnings and errors.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -115,9 +138,56 @@ struct RenderArgs {
     /// Adaptive supersampling levels, 0 to 6 (default 3; implies --adaptive 0.1 if not given).
     #[arg(long, value_parser = clap::value_parser!(u32).range(0..=6))]
     adaptive_depth: Option<u32>,
+    /// Render only this rectangle of the image, X0,Y0,X1,Y1 in pixels from the top left,
+    /// half-open (columns X0..X1, rows Y0..Y1), into an EXR piece for `lucent merge`.
+    #[arg(long, value_parser = parse_region, value_name = "X0,Y0,X1,Y1")]
+    region: Option<Region>,
+    /// Take only samples A..B (half-open) of every pixel's --spp, into an EXR piece for
+    /// `lucent merge`.
+    #[arg(long, value_parser = parse_sample_range, value_name = "A..B")]
+    spp_range: Option<std::ops::Range<u32>>,
+    /// Save finished tiles to FILE periodically, at the end and on Ctrl-C / SIGTERM.
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between checkpoint saves (default 30).
+    #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
+    checkpoint_interval: f64,
+    /// Continue the render saved in FILE (same scene and settings); it goes on saving there
+    /// unless --checkpoint names another file.
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
     /// No progress bar or statistics (warnings and errors still show).
     #[arg(short, long)]
     quiet: bool,
+}
+
+fn parse_region(s: &str) -> Result<Region, String> {
+    let numbers: Vec<u32> = s
+        .split(',')
+        .map(|n| n.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("expected X0,Y0,X1,Y1 (four whole numbers), found {s}"))?;
+    match numbers[..] {
+        [x0, y0, x1, y1] if x0 < x1 && y0 < y1 => Ok(Region { x0, y0, x1, y1 }),
+        [_, _, _, _] => Err(format!("{s}: X0 < X1 and Y0 < Y1 are needed (half-open)")),
+        _ => Err(format!(
+            "expected X0,Y0,X1,Y1 (four whole numbers), found {s}"
+        )),
+    }
+}
+
+fn parse_sample_range(s: &str) -> Result<std::ops::Range<u32>, String> {
+    let bad = || format!("expected A..B (whole numbers, A < B), found {s}");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    let (a, b) = (
+        a.trim().parse::<u32>().map_err(|_| bad())?,
+        b.trim().parse::<u32>().map_err(|_| bad())?,
+    );
+    if a < b {
+        Ok(a..b)
+    } else {
+        Err(bad())
+    }
 }
 
 fn parse_aovs(s: &str) -> Result<AovSet, String> {
@@ -240,6 +310,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render_command(args),
         Command::Convert(args) => convert_command(args),
         Command::Schema(args) => schema_command(args),
+        Command::Merge(args) => merge_command(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -251,12 +322,15 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }
+        // The shell's status for a process stopped by SIGINT.
+        Err(Failure::Interrupted) => ExitCode::from(130),
     }
 }
 
 enum Failure {
     Input(InputError),
     Other(anyhow::Error),
+    Interrupted,
 }
 
 impl From<anyhow::Error> for Failure {
@@ -353,6 +427,54 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
     settings.seed = args.seed;
     settings.aovs = args.aov.unwrap_or_default();
 
+    let part = Part {
+        region: args
+            .region
+            .unwrap_or(Region::full(settings.width, settings.height)),
+        samples: args.spp_range.clone().unwrap_or(0..settings.spp),
+    };
+    render::check_part(&scene, &settings, &part).map_err(input)?;
+    let piece = args.region.is_some() || args.spp_range.is_some();
+    if piece {
+        if lucent::image::Format::from_path(&args.output).ok() != Some(lucent::image::Format::Exr) {
+            return Err(input(anyhow::anyhow!(
+                "{}: a --region or --spp-range render writes an EXR piece for `lucent merge`: \
+                 name the output .exr",
+                args.output.display()
+            )));
+        }
+        if settings.aovs.any() {
+            return Err(input(anyhow::anyhow!(
+                "--aov is not supported with --region or --spp-range"
+            )));
+        }
+    }
+    if !(args.checkpoint_interval >= 0.0 && args.checkpoint_interval.is_finite()) {
+        return Err(input(anyhow::anyhow!(
+            "--checkpoint-interval must be a number of seconds >= 0"
+        )));
+    }
+    let scene_bytes = match &args.scene {
+        Some(path) => {
+            std::fs::read(path).with_context(|| format!("reading {} to hash it", path.display()))?
+        }
+        None => format::DEMO.as_bytes().to_vec(),
+    };
+    let scene_hash = partial::scene_hash(&scene_bytes, &scene, &settings);
+    let identity = checkpoint::identity(scene_hash, &part, settings.aovs);
+    let done = match &args.resume {
+        Some(path) => checkpoint::load(path, identity, &part).map_err(input)?,
+        None => Vec::new(),
+    };
+    let saver = args.checkpoint.clone().or(args.resume.clone()).map(|path| {
+        Saver::new(
+            path,
+            identity,
+            Duration::from_secs_f64(args.checkpoint_interval),
+        )
+    });
+    install_stop_handler()?;
+
     let show_progress = !args.quiet && std::io::stderr().is_terminal();
     let bar = if show_progress {
         let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
@@ -373,16 +495,82 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
             bar.set_position(done as u64);
         }
     };
-    let (film, mut report) = render::render_scene(scene, &settings, Some(&progress))
+    let after_tile = |store: &TileStore| {
+        if let Some(saver) = &saver {
+            saver.after_tile(store);
+        }
+    };
+    let job = Job {
+        progress: Some(&progress),
+        stop: Some(&STOP),
+        done,
+        after_tile: Some(&after_tile),
+    };
+    let rendered = render::render_scene_part(scene, &settings, &part, job)
         .map_err(|e| Failure::Other(e.into()))?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
+    let mut report = rendered.report;
     report.parse_seconds = parse_seconds;
+    let finished = rendered.tiles.iter().filter(|t| t.is_some()).count();
+    if let Some(saver) = &saver {
+        saver
+            .save(&rendered.tiles)
+            .context("saving the checkpoint")?;
+        if let Some(error) = saver.error.lock().ok().and_then(|e| e.clone()) {
+            eprintln!("warning: a periodic checkpoint save failed: {error}");
+        }
+    }
+    if !rendered.complete {
+        let tiles = rendered.tiles.len();
+        match &saver {
+            Some(saver) => eprintln!(
+                "interrupted: {finished} of {tiles} tiles are saved in {}; continue with the \
+                 same command and --resume {}",
+                saver.path.display(),
+                saver.path.display()
+            ),
+            None => {
+                let path = partial_path(&args.output);
+                lucent::image::write_film(&path, &rendered.film, &output)
+                    .context("writing the partial image")?;
+                eprintln!(
+                    "interrupted: wrote the {finished} of {tiles} finished tiles to {} (the \
+                     rest is black)",
+                    path.display()
+                );
+            }
+        }
+        return Err(Failure::Interrupted);
+    }
 
     let write_start = Instant::now();
-    let written =
-        lucent::image::write_film(&args.output, &film, &output).context("writing the image")?;
+    let written = if piece {
+        let info = partial::PartInfo {
+            width: settings.width,
+            height: settings.height,
+            region: part.region,
+            samples: part.samples.clone(),
+            spp: settings.spp,
+            scene_hash,
+            version: partial::VERSION.to_string(),
+            output,
+        };
+        let film = &rendered.film;
+        partial::write_part(
+            &args.output,
+            &info,
+            &film.pixels,
+            &film.alpha,
+            rendered.sums.as_deref(),
+        )
+        .context("writing the piece")?;
+        vec![args.output.clone()]
+    } else {
+        lucent::image::write_film(&args.output, &rendered.film, &output)
+            .context("writing the image")?
+    };
     report.write_seconds = write_start.elapsed().as_secs_f64();
     if let Some(path) = &args.stats_json {
         write_atomically(path, report.to_json().as_bytes())
@@ -398,6 +586,61 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
         eprintln!(
             "warning: {} pixels were not finite and were written black",
             report.rays.nonfinite_pixels
+        );
+    }
+    Ok(())
+}
+
+/// Set by Ctrl-C, SIGTERM or SIGHUP: no new tile starts, and what is done is saved.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The first signal asks the render to stop after its running tiles; a second one exits now.
+fn install_stop_handler() -> Result<(), Failure> {
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })
+    .map_err(|e| Failure::Other(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))
+}
+
+/// `dir/name.ext` gives `dir/name.partial.ext`.
+fn partial_path(out: &std::path::Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "lucent".into());
+    let extension = out
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!("{stem}.partial.{extension}"))
+}
+
+fn merge_command(args: MergeArgs) -> Result<(), Failure> {
+    lucent::image::Format::from_path(&args.output).map_err(input)?;
+    let parts = args
+        .parts
+        .iter()
+        .map(|path| partial::read_part(path))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(input)?;
+    let merged = partial::merge(&parts).map_err(input)?;
+    lucent::image::write_film(&args.output, &merged.film, &merged.output)
+        .context("writing the merged image")?;
+    if merged.nonfinite_pixels > 0 {
+        eprintln!(
+            "warning: {} pixels were not finite and were written black",
+            merged.nonfinite_pixels
+        );
+    }
+    if !args.quiet {
+        eprintln!(
+            "merged {} parts into {} ({} x {})",
+            parts.len(),
+            args.output.display(),
+            merged.film.width,
+            merged.film.height
         );
     }
     Ok(())

@@ -1241,3 +1241,259 @@ fn output_flags_choose_bit_depth_alpha_and_encoding() {
     );
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
 }
+
+// ---- partial renders, merging, checkpoints ----
+
+/// The demo at a size and sample count that renders in about a second; a wide filter so tiles
+/// re-trace their neighbours' samples.
+const PIECE_ARGS: [&str; 8] = [
+    "--width", "96", "--height", "60", "--spp", "6", "--filter", "gaussian",
+];
+
+fn args_with<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec!["render"];
+    v.extend(PIECE_ARGS);
+    v.extend(["-q"]);
+    v.extend(extra);
+    v
+}
+
+#[test]
+fn regions_and_sample_ranges_merge_to_the_full_image() {
+    let dir = TempDir::new("merge");
+    assert_success(
+        &lucent(dir.path(), args_with(&["-o", "full.png"])),
+        "full png",
+    );
+    assert_success(
+        &lucent(dir.path(), args_with(&["-o", "full.exr"])),
+        "full exr",
+    );
+    // Left half whole; right half in two sample ranges, one cut into two regions.
+    let pieces: [(&str, &str, &str); 4] = [
+        ("a.exr", "0,0,41,60", "0..6"),
+        ("b.exr", "41,0,96,60", "0..2"),
+        ("c.exr", "41,0,96,17", "2..6"),
+        ("d.exr", "41,17,96,60", "2..6"),
+    ];
+    for (name, region, samples) in pieces {
+        let out = lucent(
+            dir.path(),
+            args_with(&["--region", region, "--spp-range", samples, "-o", name]),
+        );
+        assert_success(&out, name);
+    }
+    // The piece is exactly the region's size.
+    let (w, h, channels) = read_exr(&dir.path().join("c.exr"));
+    assert_eq!((w, h), (55, 17));
+    assert!(channels.contains_key("R") && channels.contains_key("A"));
+    for (output, reference) in [("merged.png", "full.png"), ("merged.exr", "full.exr")] {
+        let out = lucent(
+            dir.path(),
+            ["merge", "d.exr", "b.exr", "a.exr", "c.exr", "-o", output],
+        );
+        assert_success(&out, "merge");
+        assert_eq!(
+            std::fs::read(dir.path().join(output)).unwrap(),
+            std::fs::read(dir.path().join(reference)).unwrap(),
+            "{output} differs from {reference}"
+        );
+    }
+    // A piece must be an EXR; a region outside the image and an empty range are refused.
+    for bad in [
+        vec!["--region", "0,0,10,10", "-o", "x.png"],
+        vec!["--region", "0,0,97,10", "-o", "x.exr"],
+        vec!["--spp-range", "3..3", "-o", "x.exr"],
+        vec!["--spp-range", "0..7", "-o", "x.exr"],
+    ] {
+        let out = lucent(dir.path(), args_with(&bad));
+        assert_eq!(out.status.code(), Some(2), "{bad:?}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn merge_refuses_overlaps_gaps_and_other_scenes_with_status_2() {
+    let dir = TempDir::new("merge-refuse");
+    for (name, region, extra) in [
+        ("left.exr", "0,0,50,60", "0"),
+        ("right.exr", "50,0,96,60", "0"),
+        ("wide.exr", "49,0,96,60", "0"),
+        ("narrow.exr", "51,0,96,60", "0"),
+        ("seed.exr", "50,0,96,60", "1"),
+    ] {
+        let out = lucent(
+            dir.path(),
+            args_with(&["--region", region, "--seed", extra, "-o", name]),
+        );
+        assert_success(&out, name);
+    }
+    let ok = lucent(
+        dir.path(),
+        ["merge", "left.exr", "right.exr", "-o", "m.png"],
+    );
+    assert_success(&ok, "merge");
+    for (parts, expected) in [
+        (["left.exr", "wide.exr"], "overlap"),
+        (
+            ["left.exr", "narrow.exr"],
+            "gap: no part holds samples 0..6 of pixel (50, 0)",
+        ),
+        (["left.exr", "seed.exr"], "different renders"),
+    ] {
+        let out = lucent(dir.path(), ["merge", parts[0], parts[1], "-o", "bad.png"]);
+        assert_eq!(out.status.code(), Some(2), "{parts:?}");
+        assert!(
+            stderr(&out).contains(expected),
+            "{parts:?}: {}",
+            stderr(&out)
+        );
+        assert!(!dir.path().join("bad.png").exists());
+    }
+}
+
+/// A small seeded generator for kill times.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next_unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Arguments of the long render that the kill tests interrupt.
+const LONG_ARGS: [&str; 12] = [
+    "render",
+    "--width",
+    "160",
+    "--height",
+    "100",
+    "--spp",
+    "9",
+    "--filter",
+    "mitchell",
+    "--threads",
+    "2",
+    "-q",
+];
+
+fn spawn_long(dir: &Path, extra: &[&str]) -> std::process::Child {
+    Command::new(LUCENT)
+        .args(LONG_ARGS)
+        .args(extra)
+        .current_dir(dir)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("running lucent")
+}
+
+#[cfg(unix)]
+fn send_signal(child: &std::process::Child, signal: &str) {
+    let status = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .expect("running kill");
+    assert!(status.success());
+}
+
+/// Kills a checkpointing render with SIGKILL or SIGINT at seeded random moments, resumes it
+/// (again and again until it finishes) and compares the image with an uninterrupted render.
+#[cfg(unix)]
+#[test]
+fn killed_renders_resume_to_the_same_bytes() {
+    let dir = TempDir::new("resume");
+    let start = std::time::Instant::now();
+    let out = Command::new(LUCENT)
+        .args(LONG_ARGS)
+        .args(["-o", "reference.png"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_success(&out, "uninterrupted render");
+    let duration = start.elapsed().as_secs_f64();
+    let reference = std::fs::read(dir.path().join("reference.png")).unwrap();
+    let mut random = Lcg(20_240_611);
+    for (round, signal) in ["-KILL", "-INT", "-KILL", "-INT", "-KILL", "-INT"]
+        .iter()
+        .enumerate()
+    {
+        let checkpoint = format!("round{round}.ckpt");
+        let image = format!("round{round}.png");
+        let mut interruptions = 0;
+        loop {
+            let resume = dir.path().join(&checkpoint).exists();
+            let flag = if resume { "--resume" } else { "--checkpoint" };
+            let child = spawn_long(
+                dir.path(),
+                &[
+                    flag,
+                    &checkpoint,
+                    "--checkpoint-interval",
+                    "0",
+                    "-o",
+                    &image,
+                ],
+            );
+            let wait = duration * (0.1 + 0.8 * random.next_unit());
+            std::thread::sleep(std::time::Duration::from_secs_f64(wait));
+            let interrupt = interruptions < 3;
+            if interrupt {
+                send_signal(&child, signal);
+                interruptions += 1;
+            }
+            let out = child.wait_with_output().unwrap();
+            if out.status.success() {
+                break;
+            }
+            let message = stderr(&out);
+            match *signal {
+                "-INT" => {
+                    assert_eq!(out.status.code(), Some(130), "{message}");
+                    assert!(message.contains("--resume"), "{message}");
+                }
+                _ => assert_eq!(out.status.code(), None, "killed: {message}"),
+            }
+        }
+        assert_eq!(
+            std::fs::read(dir.path().join(&image)).unwrap(),
+            reference,
+            "round {round} ({signal}): the resumed image differs"
+        );
+    }
+    // A checkpoint of another render is refused.
+    let out = Command::new(LUCENT)
+        .args(LONG_ARGS)
+        .args(["--seed", "3", "--resume", "round0.ckpt", "-o", "other.png"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("another render"), "{}", stderr(&out));
+}
+
+/// Ctrl-C without a checkpoint writes what was rendered to `<out>.partial.<ext>` and says so.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_without_a_checkpoint_writes_the_partial_image() {
+    let dir = TempDir::new("partial");
+    let start = std::time::Instant::now();
+    let out = Command::new(LUCENT)
+        .args(LONG_ARGS)
+        .args(["-o", "whole.png"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert_success(&out, "uninterrupted render");
+    let duration = start.elapsed().as_secs_f64();
+    let child = spawn_long(dir.path(), &["-o", "out.png"]);
+    std::thread::sleep(std::time::Duration::from_secs_f64(duration * 0.4));
+    send_signal(&child, "-INT");
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(stderr(&out).contains("out.partial.png"), "{}", stderr(&out));
+    assert_eq!(png_size(&dir.path().join("out.partial.png")), (160, 100));
+    assert!(!dir.path().join("out.png").exists());
+}

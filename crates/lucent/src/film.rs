@@ -85,3 +85,161 @@ impl Film {
         }
     }
 }
+
+/// Fractional bits of the fixed-point sums: terms down to 2^-64 are kept, sums up to 2^63.
+const FRACTION_BITS: i32 = 64;
+/// Terms of magnitude 2^60 or more do not fit the sums' headroom and count as non-finite.
+const MAX_SHIFT: i32 = 60 + FRACTION_BITS - 24;
+
+/// The exact value of a finite f32 in 64.64 fixed point (truncated below 2^-64), and whether
+/// it does not fit (not finite, or 2^60 and more). Branch-light: it runs per sample index.
+#[inline(always)]
+fn to_fixed(value: f32) -> (i128, bool) {
+    let bits = value.to_bits();
+    let biased = ((bits >> 23) & 0xff) as i32;
+    let hidden = if biased == 0 { 0 } else { 0x80_0000 };
+    let mantissa = ((bits & 0x7f_ffff) | hidden) as u64;
+    // value = mantissa * 2^(max(biased, 1) - 150), so value * 2^64 = mantissa * 2^shift.
+    let shift = biased.max(1) - 150 + FRACTION_BITS;
+    let magnitude = if shift >= 0 {
+        (mantissa as i128) << shift.min(MAX_SHIFT)
+    } else {
+        (mantissa >> (-shift).min(63)) as i128
+    };
+    let signed = if bits >> 31 == 0 {
+        magnitude
+    } else {
+        -magnitude
+    };
+    (signed, shift > MAX_SHIFT)
+}
+
+/// The un-normalised filter sums of one pixel over some of its samples: weighted radiance,
+/// weighted coverage and the weights, each term an f32 product added exactly in fixed point.
+/// Integer addition is associative, so the sums over sample ranges 0..a and a..b add up to
+/// exactly the sums over 0..b: rendering sample ranges apart and merging them gives the bits of
+/// a render that took all samples at once.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PixelSums {
+    pub color: [i128; 3],
+    pub coverage: i128,
+    pub weight: i128,
+    /// A sample had a non-finite (or beyond 2^60) radiance: the pixel is written black.
+    pub nonfinite: bool,
+}
+
+impl PixelSums {
+    /// Adds one sample index's terms: `color` and `coverage` already multiplied by `weight`.
+    #[inline]
+    pub fn add(&mut self, color: Vec3, coverage: f32, weight: f32) {
+        let (r, r_bad) = to_fixed(color.x);
+        let (g, g_bad) = to_fixed(color.y);
+        let (b, b_bad) = to_fixed(color.z);
+        let (c, c_bad) = to_fixed(coverage);
+        let (w, w_bad) = to_fixed(weight);
+        if r_bad | g_bad | b_bad | c_bad | w_bad {
+            self.nonfinite = true;
+            return;
+        }
+        // Wrapping: the total is order-independent even if a partial sum overflows.
+        self.color[0] = self.color[0].wrapping_add(r);
+        self.color[1] = self.color[1].wrapping_add(g);
+        self.color[2] = self.color[2].wrapping_add(b);
+        self.coverage = self.coverage.wrapping_add(c);
+        self.weight = self.weight.wrapping_add(w);
+    }
+
+    /// The sums of both sample sets.
+    pub fn merge(&mut self, other: &PixelSums) {
+        for (a, b) in self.color.iter_mut().zip(other.color) {
+            *a = a.wrapping_add(b);
+        }
+        self.coverage = self.coverage.wrapping_add(other.coverage);
+        self.weight = self.weight.wrapping_add(other.weight);
+        self.nonfinite |= other.nonfinite;
+    }
+
+    /// The filtered pixel (colour, coverage), or `None` when a sample was not finite. A pixel
+    /// whose weights cancel (negative filter lobes) is black.
+    pub fn resolve(&self) -> Option<(Vec3, f32)> {
+        if self.nonfinite {
+            return None;
+        }
+        // The 2^64 scale cancels in the quotients.
+        let total = self.weight as f64;
+        if !(total.abs() * (-FRACTION_BITS as f64).exp2() > 1e-12) {
+            return Some((Vec3::ZERO, 0.0));
+        }
+        let [r, g, b] = self.color.map(|c| (c as f64 / total) as f32);
+        Some((Vec3::new(r, g, b), (self.coverage as f64 / total) as f32))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_point_is_exact_for_representable_values() {
+        // 1.5 * 2^64, -2^-10 * 2^64, the largest f32 below 2^60, a subnormal truncates to 0.
+        let fits = |v: f32| match to_fixed(v) {
+            (f, false) => Some(f),
+            (_, true) => None,
+        };
+        assert_eq!(fits(1.5), Some(3i128 << 63));
+        assert_eq!(fits(-0.0009765625), Some(-(1i128 << 54)));
+        assert_eq!(fits(0.0), Some(0));
+        assert_eq!(fits(-0.0), Some(0));
+        assert_eq!(fits(f32::from_bits(1)), Some(0));
+        let below = f32::from_bits((2f32.powi(60)).to_bits() - 1);
+        assert_eq!(fits(below), Some(((1i128 << 24) - 1) << (60 - 24 + 64)));
+        assert_eq!(fits(2f32.powi(60)), None);
+        assert_eq!(fits(-2f32.powi(61)), None);
+        assert_eq!(fits(f32::INFINITY), None);
+        assert_eq!(fits(f32::NAN), None);
+        // Every f32 between 2^-40 and 2^59 converts exactly: back through f64 gives it again.
+        let mut x = 2f32.powi(-40);
+        while x < 2f32.powi(59) {
+            for v in [x, -x * 1.337] {
+                let f = fits(v).unwrap();
+                assert_eq!((f as f64 * 2f64.powi(-64)) as f32, v);
+            }
+            x *= 1.61;
+        }
+    }
+
+    #[test]
+    fn sums_split_anywhere_merge_to_the_same_bits() {
+        // Terms of very different magnitudes, where f32 or f64 addition depends on the order.
+        let terms: Vec<(Vec3, f32, f32)> = (0..200)
+            .map(|i| {
+                let t = i as f32;
+                let w = ((t * 0.37).sin() + 0.2) * 1.7;
+                (Vec3::new(1e6 * t.cos(), 1e-5 * t, 3.3) * w, w * 0.5, w)
+            })
+            .collect();
+        let mut all = PixelSums::default();
+        for &(c, a, w) in &terms {
+            all.add(c, a, w);
+        }
+        for split in [0, 1, 77, 199, 200] {
+            let (mut head, mut tail) = (PixelSums::default(), PixelSums::default());
+            for &(c, a, w) in &terms[..split] {
+                head.add(c, a, w);
+            }
+            for &(c, a, w) in terms[split..].iter().rev() {
+                tail.add(c, a, w);
+            }
+            tail.merge(&head);
+            assert_eq!(tail, all, "split at {split}");
+        }
+        let mut bad = PixelSums::default();
+        bad.add(Vec3::new(f32::NAN, 0.0, 0.0), 1.0, 1.0);
+        assert_eq!(bad.resolve(), None);
+        // Mean of 2 and 4 weighted 1 and 3: 3.5.
+        let mut mean = PixelSums::default();
+        mean.add(Vec3::splat(2.0), 1.0, 1.0);
+        mean.add(Vec3::splat(12.0), 0.0, 3.0);
+        assert_eq!(mean.resolve(), Some((Vec3::splat(3.5), 0.25)));
+    }
+}

@@ -370,6 +370,56 @@ pub fn write_exr_channel(
     })
 }
 
+/// Writes an EXR of the given channels (sorted by name, as EXR wants) with extra header
+/// attributes (metadata such as a partial render's place in the image).
+pub fn write_exr_with_attributes(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: Vec<exr::prelude::AnyChannel<exr::prelude::FlatSamples>>,
+    attributes: Vec<(&str, exr::prelude::AttributeValue)>,
+) -> Result<(), ImageError> {
+    use exr::prelude::*;
+    atomically(path, |temporary| {
+        let list = AnyChannels::sort(channels.into_iter().collect());
+        let mut layer = Layer::new(
+            (width as usize, height as usize),
+            LayerAttributes::default(),
+            exr::prelude::Encoding::FAST_LOSSLESS,
+            list,
+        );
+        for (name, value) in attributes {
+            layer
+                .attributes
+                .other
+                .insert(Text::from_slice_unchecked(name.as_bytes()), value);
+        }
+        Image::from_layer(layer)
+            .write()
+            .to_file(temporary)
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// Writes `data` so that a crash or power loss leaves either the old file or the new one:
+/// a temporary file beside it, flushed to disk, renamed over it, and the directory flushed.
+pub fn write_durably(path: &Path, data: &[u8]) -> Result<(), ImageError> {
+    atomically(path, |temporary| {
+        let mut file = std::fs::File::create(temporary).map_err(|e| e.to_string())?;
+        file.write_all(data).map_err(|e| e.to_string())?;
+        file.sync_all().map_err(|e| e.to_string())
+    })?;
+    // The rename itself is durable once the directory is flushed (not possible everywhere).
+    let directory = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if let Ok(dir) = std::fs::File::open(directory) {
+        let _ = dir.sync_all();
+    }
+    Ok(())
+}
+
 /// `OUT` = `dir/stem.ext` gives `dir/stem.<aov>.exr`.
 pub fn aov_path(out: &Path, aov: &str) -> PathBuf {
     let stem = out

@@ -11,6 +11,7 @@
 pub mod accel;
 pub mod background;
 pub mod camera;
+pub mod checkpoint;
 pub mod expr;
 pub mod film;
 pub mod format;
@@ -19,6 +20,7 @@ pub mod image;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod partial;
 pub mod render;
 pub mod rng;
 pub mod sampling;

@@ -6,7 +6,7 @@
 //! margin around it, counted in the ray statistics.
 
 use crate::accel::Accel;
-use crate::film::{AovSet, Film};
+use crate::film::{AovSet, Film, PixelSums};
 use crate::integrator::Integrator;
 use crate::rng::Rng;
 use crate::sampling;
@@ -14,7 +14,8 @@ use crate::scene::Scene;
 use crate::stats::{RayStats, RenderReport};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 pub const TILE: u32 = 16;
@@ -57,11 +58,118 @@ pub enum RenderError {
 /// Progress reports: (tiles done, tiles in all). Called from worker threads.
 pub type Progress<'a> = &'a (dyn Fn(usize, usize) + Sync);
 
-struct Tile {
-    x0: u32,
-    y0: u32,
-    x1: u32,
-    y1: u32,
+/// A rectangle of the image in pixels, half-open: columns x0..x1 and rows y0..y1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Region {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Region {
+    pub fn full(width: u32, height: u32) -> Region {
+        Region {
+            x0: 0,
+            y0: 0,
+            x1: width,
+            y1: height,
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.x1 - self.x0
+    }
+
+    pub fn height(&self) -> u32 {
+        self.y1 - self.y0
+    }
+
+    pub fn pixels(&self) -> usize {
+        self.width() as usize * self.height() as usize
+    }
+}
+
+/// What part of a render to compute: a region of the image and a range of each pixel's sample
+/// indices (of `Settings::spp`). The whole render is the full region and samples 0..spp.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Part {
+    pub region: Region,
+    pub samples: std::ops::Range<u32>,
+}
+
+impl Part {
+    pub fn whole(settings: &Settings) -> Part {
+        Part {
+            region: Region::full(settings.width, settings.height),
+            samples: 0..settings.spp,
+        }
+    }
+
+    /// Whether only some of the samples are taken, so pixels need their [`PixelSums`] to be
+    /// combined later.
+    pub fn partial_samples(&self, settings: &Settings) -> bool {
+        self.samples != (0..settings.spp)
+    }
+
+    /// The tiles of the part: the image's 16-pixel grid clipped to the region, row by row. A
+    /// checkpoint names tiles by their index here.
+    pub fn tiles(&self) -> Vec<Tile> {
+        let r = self.region;
+        let (tx0, ty0) = (r.x0 / TILE, r.y0 / TILE);
+        let (tx1, ty1) = (r.x1.div_ceil(TILE), r.y1.div_ceil(TILE));
+        (ty0..ty1)
+            .flat_map(|ty| {
+                (tx0..tx1).map(move |tx| Tile {
+                    x0: (tx * TILE).max(r.x0),
+                    y0: (ty * TILE).max(r.y0),
+                    x1: ((tx + 1) * TILE).min(r.x1),
+                    y1: ((ty + 1) * TILE).min(r.y1),
+                })
+            })
+            .collect()
+    }
+}
+
+/// How a render is driven: progress, an early stop, tiles already done (from a checkpoint) and
+/// a hook after each finished tile (to save checkpoints).
+#[derive(Default)]
+pub struct Job<'a> {
+    pub progress: Option<Progress<'a>>,
+    /// Checked before each tile: once set, no new tile starts.
+    pub stop: Option<&'a AtomicBool>,
+    /// Tiles finished earlier, by index in [`Part::tiles`]; empty or one entry per tile.
+    pub done: Vec<Option<TileData>>,
+    /// Called from a worker after it stored a finished tile.
+    pub after_tile: Option<&'a (dyn Fn(&TileStore) + Sync)>,
+}
+
+/// The finished tiles of a running render, by index in [`Part::tiles`].
+pub type TileStore = Mutex<Vec<Option<TileData>>>;
+
+/// A render of a part: the film holds the region (unfinished tiles black), `sums` the pixels'
+/// filter sums where the part takes only some samples.
+pub struct PartRender {
+    pub film: Film,
+    pub sums: Option<Vec<PixelSums>>,
+    pub report: RenderReport,
+    /// Every tile finished (false when stopped early).
+    pub complete: bool,
+    pub tiles: Vec<Option<TileData>>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Tile {
+    pub fn pixels(&self) -> usize {
+        ((self.x1 - self.x0) * (self.y1 - self.y0)) as usize
+    }
 }
 
 /// Renders `scene` with a prebuilt `accel`; fills in the ray statistics, sizes and render time.
@@ -73,7 +181,26 @@ pub fn render(
 ) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
     let pool = thread_pool(settings.threads)?;
-    render_in(&pool, scene, accel, settings, progress)
+    let job = Job {
+        progress,
+        ..Job::default()
+    };
+    let done = render_in(&pool, scene, accel, settings, &Part::whole(settings), job)?;
+    Ok((done.film, done.report))
+}
+
+/// Renders one part of the image with a prebuilt `accel`, driven by `job`.
+pub fn render_part(
+    scene: &Scene,
+    accel: &Accel,
+    settings: &Settings,
+    part: &Part,
+    job: Job,
+) -> Result<PartRender, RenderError> {
+    check(settings)?;
+    check_part(scene, settings, part)?;
+    let pool = thread_pool(settings.threads)?;
+    render_in(&pool, scene, accel, settings, part, job)
 }
 
 fn check(settings: &Settings) -> Result<(), RenderError> {
@@ -83,6 +210,33 @@ fn check(settings: &Settings) -> Result<(), RenderError> {
             "width {width}, height {height}, spp {} and max depth {} must all be at least 1",
             settings.spp, settings.max_depth
         )));
+    }
+    Ok(())
+}
+
+/// A part must lie in the image and take a non-empty range of its samples; adaptive and
+/// single-sample pixels have no sample indices to split.
+pub fn check_part(scene: &Scene, settings: &Settings, part: &Part) -> Result<(), RenderError> {
+    let r = part.region;
+    if !(r.x0 < r.x1 && r.y0 < r.y1 && r.x1 <= settings.width && r.y1 <= settings.height) {
+        return Err(RenderError::Settings(format!(
+            "region {},{},{},{} is not a non-empty rectangle inside the {} x {} image \
+             (x0,y0,x1,y1 with x0 < x1 <= width and y0 < y1 <= height)",
+            r.x0, r.y0, r.x1, r.y1, settings.width, settings.height
+        )));
+    }
+    let s = &part.samples;
+    if !(s.start < s.end && s.end <= settings.spp) {
+        return Err(RenderError::Settings(format!(
+            "sample range {}..{} is not a non-empty range of 0..{} (the samples per pixel)",
+            s.start, s.end, settings.spp
+        )));
+    }
+    if part.partial_samples(settings) && scene.sampling.adaptive.is_some() {
+        return Err(RenderError::Settings(
+            "a sample range needs stratified sampling: adaptive sampling has no sample indices"
+                .into(),
+        ));
     }
     Ok(())
 }
@@ -102,75 +256,114 @@ fn render_in(
     scene: &Scene,
     accel: &Accel,
     settings: &Settings,
-    progress: Option<Progress>,
-) -> Result<(Film, RenderReport), RenderError> {
-    let (width, height) = (settings.width, settings.height);
+    part: &Part,
+    job: Job,
+) -> Result<PartRender, RenderError> {
     let threads = pool.current_num_threads();
     let integrator = Integrator::new(scene, accel, settings.max_depth);
-    let tiles: Vec<Tile> = (0..height.div_ceil(TILE))
-        .flat_map(|ty| {
-            (0..width.div_ceil(TILE)).map(move |tx| Tile {
-                x0: tx * TILE,
-                y0: ty * TILE,
-                x1: ((tx + 1) * TILE).min(width),
-                y1: ((ty + 1) * TILE).min(height),
-            })
-        })
-        .collect();
-    let done = AtomicUsize::new(0);
+    let tiles = part.tiles();
+    let keep_sums = part.partial_samples(settings);
+    let mut done_before = job.done;
+    if done_before.len() != tiles.len() {
+        done_before = (0..tiles.len()).map(|_| None).collect();
+    }
+    let already = done_before.iter().filter(|t| t.is_some()).count();
+    let store = Mutex::new(done_before);
+    let done = AtomicUsize::new(already);
+    let stopped = || job.stop.is_some_and(|s| s.load(Ordering::Relaxed));
     let start = Instant::now();
-    let results: Vec<TileResult> = pool.install(|| {
-        tiles
-            .par_iter()
+    let todo: Vec<usize> = {
+        let finished = store.lock().unwrap_or_else(|e| e.into_inner());
+        (0..tiles.len())
+            .filter(|&i| finished[i].is_none())
+            .collect()
+    };
+    let stats: Vec<RayStats> = pool.install(|| {
+        todo.par_iter()
             // One tile per job: tiles differ widely in cost (glass, deep reflections), and
             // rayon's default splitting left a thread idle for a third of mount's render.
             .with_max_len(1)
-            .map(|tile| {
-                let result = render_tile(&integrator, scene, settings, tile);
+            .map(|&index| {
+                if stopped() {
+                    return RayStats::default();
+                }
+                let mut result = render_tile(&integrator, scene, settings, part, &tiles[index]);
+                if !keep_sums {
+                    result.data.sums = Vec::new();
+                }
+                store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(result.data);
+                if let Some(after) = job.after_tile {
+                    after(&store);
+                }
                 let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = progress {
+                if let Some(p) = job.progress {
                     p(n, tiles.len());
                 }
-                result
+                result.stats
             })
             .collect()
     });
-    let mut film = Film::new(width, height, settings.aovs);
+    let render_seconds = start.elapsed().as_secs_f64();
+    let finished = store.into_inner().unwrap_or_else(|e| e.into_inner());
+    let region = part.region;
+    let mut film = Film::new(region.width(), region.height(), settings.aovs);
+    let mut sums = keep_sums.then(|| vec![PixelSums::default(); region.pixels()]);
     let mut rays = RayStats::default();
-    for (tile, result) in tiles.iter().zip(results) {
-        rays += result.stats;
+    for s in stats {
+        rays += s;
+    }
+    for (tile, data) in tiles.iter().zip(&finished) {
+        let Some(data) = data else { continue };
         let tile_width = (tile.x1 - tile.x0) as usize;
-        for (k, color) in result.pixels.into_iter().enumerate() {
-            let x = tile.x0 as usize + k % tile_width;
-            let y = tile.y0 as usize + k / tile_width;
-            let index = y * width as usize + x;
+        for (k, &color) in data.pixels.iter().enumerate() {
+            let x = (tile.x0 - region.x0) as usize + k % tile_width;
+            let y = (tile.y0 - region.y0) as usize + k / tile_width;
+            let index = y * region.width() as usize + x;
             film.pixels[index] = color;
-            film.alpha[index] = result.alpha[k];
+            film.alpha[index] = data.alpha[k];
             if settings.aovs.any() {
-                film.set_first_hit(index, &result.first_hits[k]);
+                film.set_first_hit(index, &data.first_hits[k]);
+            }
+            if let (Some(sums), Some(s)) = (&mut sums, data.sums.get(k)) {
+                sums[index] = *s;
             }
         }
     }
+    let complete = finished.iter().all(Option::is_some);
     let report = RenderReport {
         rays,
         primitives: accel.len() as u64,
         bvh_nodes: accel.bvh.nodes.len() as u64,
         threads: threads as u64,
-        width,
-        height,
+        width: region.width(),
+        height: region.height(),
         spp: settings.spp,
         max_depth: settings.max_depth,
-        render_seconds: start.elapsed().as_secs_f64(),
+        render_seconds,
         ..Default::default()
     };
-    Ok((film, report))
+    Ok(PartRender {
+        film,
+        sums,
+        report,
+        complete,
+        tiles: finished,
+    })
 }
 
-/// What one tile computed: pixels (row-major in the tile), their alpha, the AOV hits and counts.
+/// What one finished tile holds, row-major in the tile: pixels, their alpha, their filter sums
+/// (only for a part of the samples) and the AOV hits (only with AOVs).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TileData {
+    pub pixels: Vec<Vec3>,
+    pub alpha: Vec<f32>,
+    pub sums: Vec<PixelSums>,
+    pub first_hits: Vec<crate::integrator::FirstHit>,
+}
+
+/// What one tile computed, and its ray counts.
 struct TileResult {
-    pixels: Vec<Vec3>,
-    alpha: Vec<f32>,
-    first_hits: Vec<crate::integrator::FirstHit>,
+    data: TileData,
     stats: RayStats,
 }
 
@@ -316,20 +509,25 @@ fn render_tile(
     integrator: &Integrator,
     scene: &Scene,
     settings: &Settings,
+    part: &Part,
     tile: &Tile,
 ) -> TileResult {
     let (width, height) = (settings.width, settings.height);
-    let count = ((tile.x1 - tile.x0) * (tile.y1 - tile.y0)) as usize;
+    let count = tile.pixels();
     let mut tracer = Tracer {
         integrator,
         scene,
         settings,
         context: integrator.context(),
     };
+    let mut sums = Vec::new();
     let (mut pixels, mut alpha) = match scene.sampling.adaptive {
         Some(adaptive) => adaptive_pixels(&mut tracer, tile, adaptive),
         None if settings.spp == 1 => centre_pixels(&mut tracer, tile),
-        None => filtered_pixels(&mut tracer, tile),
+        None => {
+            sums = filtered_sums(&mut tracer, tile, part.samples.clone());
+            resolve(&sums)
+        }
     };
     for (color, a) in pixels.iter_mut().zip(&mut alpha) {
         if !color.is_finite() {
@@ -352,11 +550,22 @@ fn render_tile(
         }
     }
     TileResult {
-        pixels,
-        alpha,
-        first_hits,
+        data: TileData {
+            pixels,
+            alpha,
+            sums,
+            first_hits,
+        },
         stats: tracer.context.stats,
     }
+}
+
+/// Filtered pixels from their sums; a pixel with a non-finite sample becomes NaN here, to be
+/// counted and blackened with the others.
+pub fn resolve(sums: &[PixelSums]) -> (Vec<Vec3>, Vec<f32>) {
+    sums.iter()
+        .map(|s| s.resolve().unwrap_or((Vec3::NAN, 0.0)))
+        .unzip()
 }
 
 /// One ray through each pixel centre (spp 1: the SPD protocol).
@@ -381,15 +590,20 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
     (pixels, alpha)
 }
 
-/// Stratified samples of the tile and of a margin around it as wide as the filter reaches, then
-/// each pixel gathers the samples within the filter radius of its centre. The margin's samples
-/// are recomputed from their own seeds, so a pixel's value is the same whichever tile (and thread)
-/// computed its neighbours.
-fn filtered_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
+/// Stratified samples `samples` of the tile and of a margin around it as wide as the filter
+/// reaches, then each pixel gathers the samples within the filter radius of its centre: per
+/// sample index in f32, then over the indices in exact fixed point ([`PixelSums`]), so sums over
+/// sample ranges merge to the bits of one render. The margin's samples are recomputed from their own seeds, so a pixel's value is the
+/// same whichever tile (and thread) computed its neighbours.
+fn filtered_sums(
+    tracer: &mut Tracer,
+    tile: &Tile,
+    samples: std::ops::Range<u32>,
+) -> Vec<PixelSums> {
     let settings = tracer.settings;
     let filter = tracer.scene.sampling.filter;
     let margin = filter.margin();
-    let spp = settings.spp as usize;
+    let taken = samples.len();
     let (rx0, ry0) = (
         tile.x0.saturating_sub(margin),
         tile.y0.saturating_sub(margin),
@@ -399,43 +613,43 @@ fn filtered_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
         (tile.y1 + margin).min(settings.height),
     );
     let region_width = (rx1 - rx0) as usize;
-    let mut samples = Vec::with_capacity(region_width * (ry1 - ry0) as usize * spp);
+    let mut traced = Vec::with_capacity(region_width * (ry1 - ry0) as usize * taken);
     for y in ry0..ry1 {
         for x in rx0..rx1 {
-            for index in 0..settings.spp {
-                samples.push(tracer.stratified_sample(x, y, index));
+            for index in samples.clone() {
+                traced.push(tracer.stratified_sample(x, y, index));
             }
         }
     }
-    let count = ((tile.x1 - tile.x0) * (tile.y1 - tile.y0)) as usize;
-    let mut pixels = Vec::with_capacity(count);
-    let mut alpha = Vec::with_capacity(count);
+    let mut sums = Vec::with_capacity(tile.pixels());
+    let mut per_index = vec![(Vec3::ZERO, 0.0f32, 0.0f32); taken];
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
             let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            let (mut color, mut coverage, mut total) = (Vec3::ZERO, 0.0f32, 0.0f32);
+            // Per sample index, its sum over the neighbourhood (a fixed order, the same in
+            // every part), then one exact fixed-point addition per index.
+            per_index.fill((Vec3::ZERO, 0.0, 0.0));
             for ny in y.saturating_sub(margin).max(ry0)..(y + margin + 1).min(ry1) {
                 for nx in x.saturating_sub(margin).max(rx0)..(x + margin + 1).min(rx1) {
-                    let first = ((ny - ry0) as usize * region_width + (nx - rx0) as usize) * spp;
-                    for &(position, radiance, hit) in &samples[first..first + spp] {
+                    let first = ((ny - ry0) as usize * region_width + (nx - rx0) as usize) * taken;
+                    let neighbour = &traced[first..first + taken];
+                    for (sum, &(position, radiance, hit)) in per_index.iter_mut().zip(neighbour) {
                         let offset = position - centre;
                         let weight = filter.weight(offset.x) * filter.weight(offset.y);
-                        color += radiance * weight;
-                        coverage += hit * weight;
-                        total += weight;
+                        sum.0 += radiance * weight;
+                        sum.1 += hit * weight;
+                        sum.2 += weight;
                     }
                 }
             }
-            if total.abs() > 1e-12 {
-                pixels.push(color / total);
-                alpha.push(coverage / total);
-            } else {
-                pixels.push(Vec3::ZERO);
-                alpha.push(0.0);
+            let mut pixel = PixelSums::default();
+            for &(color, coverage, total) in &per_index {
+                pixel.add(color, coverage, total);
             }
+            sums.push(pixel);
         }
     }
-    (pixels, alpha)
+    sums
 }
 
 /// POV-Ray's adaptive supersampling: a grid of the tile's pixel corners, then each pixel refines
@@ -494,16 +708,34 @@ pub fn build_and_render(
 /// As [`build_and_render`], moving the scene's geometry into the BVH instead of copying it.
 /// The BVH is built on the render threads.
 pub fn render_scene(
-    mut scene: Scene,
+    scene: Scene,
     settings: &Settings,
     progress: Option<Progress>,
 ) -> Result<(Film, RenderReport), RenderError> {
+    let job = Job {
+        progress,
+        ..Job::default()
+    };
+    let part = Part::whole(settings);
+    let done = render_scene_part(scene, settings, &part, job)?;
+    Ok((done.film, done.report))
+}
+
+/// As [`render_part`], building the BVH first (on the render threads, moving the scene's
+/// geometry into it).
+pub fn render_scene_part(
+    mut scene: Scene,
+    settings: &Settings,
+    part: &Part,
+    job: Job,
+) -> Result<PartRender, RenderError> {
     check(settings)?;
+    check_part(&scene, settings, part)?;
     let pool = thread_pool(settings.threads)?;
     let start = Instant::now();
     let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
     let build_seconds = start.elapsed().as_secs_f64();
-    let (film, mut report) = render_in(&pool, &scene, &accel, settings, progress)?;
-    report.build_seconds = build_seconds;
-    Ok((film, report))
+    let mut done = render_in(&pool, &scene, &accel, settings, part, job)?;
+    done.report.build_seconds = build_seconds;
+    Ok(done)
 }
