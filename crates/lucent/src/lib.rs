@@ -11,6 +11,7 @@
 pub mod accel;
 pub mod background;
 pub mod camera;
+pub mod checkpoint;
 pub mod expr;
 pub mod film;
 pub mod format;
@@ -20,6 +21,7 @@ pub mod integrator;
 pub mod light;
 pub mod limits;
 pub mod material;
+pub mod partial;
 pub mod render;
 pub mod rng;
 pub mod sampling;
