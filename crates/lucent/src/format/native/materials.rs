@@ -176,7 +176,7 @@ impl Loader {
         file: usize,
         at: &Located<T>,
     ) -> Result<Affine3A, LoadError> {
-        inverse_transform(&spec.transform)
+        inverse_transform(&spec.transform, self.time)
             .ok_or_else(|| self.texture_error(file, at, "the texture's transform is degenerate"))
     }
 
@@ -385,9 +385,10 @@ impl Loader {
     }
 
     fn bump(&mut self, spec: &Located<BumpSpec>, file: usize) -> Result<Bump, LoadError> {
-        let pattern_from_object = inverse_transform(&spec.value.transform).ok_or_else(|| {
-            self.texture_error(file, spec, "the bump map's transform is degenerate")
-        })?;
+        let pattern_from_object =
+            inverse_transform(&spec.value.transform, self.time).ok_or_else(|| {
+                self.texture_error(file, spec, "the bump map's transform is degenerate")
+            })?;
         let kind = match &spec.value.pattern {
             BumpPatternSpec::Bumps(s) => BumpKind::Bumps {
                 offset: seed_offset(s.seed),
@@ -415,8 +416,9 @@ impl Loader {
 }
 
 /// The inverse of a texture's transform (pattern_from_object), None when degenerate.
-fn inverse_transform(steps: &[super::spec::TransformStep]) -> Option<Affine3A> {
-    let object_from_pattern = compose(steps);
+/// An interpolated degenerate step counts as degenerate too.
+fn inverse_transform(steps: &[super::spec::TransformStep], time: f32) -> Option<Affine3A> {
+    let object_from_pattern = compose(steps, time).ok()?;
     if !(object_from_pattern.matrix3.determinant().abs() > 1e-30)
         || !object_from_pattern.is_finite()
     {

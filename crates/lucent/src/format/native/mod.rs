@@ -7,6 +7,7 @@
 //! keys (with a "did you mean"), values out of range (checked as they are read, see [`values`]),
 //! unknown material or definition names, missing files and include or instancing cycles.
 
+pub mod animation;
 mod lights;
 mod materials;
 pub mod spec;
@@ -29,6 +30,7 @@ use crate::shape::{
     Cuboid, Disc, Group, HeightField, InfiniteCone, InfiniteCylinder, Isosurface, Plane, Quadric,
     Shape, Sphere, Torus, Transformed, TriangleMesh,
 };
+use animation::{Animated, AnimationError, Keyable};
 use glam::{Affine3A, Mat3, Mat4, Quat, Vec2, Vec3, Vec4};
 use spec::{
     BackgroundSpec, ClipSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, MaterialRef,
@@ -37,7 +39,7 @@ use spec::{
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use values::Located;
+use values::{Located, Vector};
 
 /// An error at `key` when it is given but not `allowed`.
 fn forbid<T>(
@@ -63,6 +65,70 @@ pub fn load_text(text: &str, path: &Path) -> Result<Loaded, LoadError> {
     let mut loader = Loader::default();
     let root = loader.parse(text.to_string(), path.to_path_buf(), &mut Vec::new())?;
     loader.resolve(root)
+}
+
+/// Loads a native scene from text with its keyframed values at `time` (seconds).
+pub fn load_text_at(text: &str, path: &Path, time: f32) -> Result<Loaded, LoadError> {
+    parse_text(text, path)?.at_time(time)
+}
+
+/// Parses a native scene file and its includes once, to resolve at any time or frame.
+pub fn parse(path: &Path) -> Result<Parsed, LoadError> {
+    let text = read_text(path, None)?;
+    parse_text(&text, path)
+}
+
+/// Parses a native scene from text once; `path` names it in messages and anchors relative paths.
+pub fn parse_text(text: &str, path: &Path) -> Result<Parsed, LoadError> {
+    let mut loader = Loader::default();
+    let root = loader.parse(text.to_string(), path.to_path_buf(), &mut Vec::new())?;
+    Ok(Parsed {
+        sources: loader.sources,
+        files: loader.files,
+        root,
+    })
+}
+
+/// A parsed native scene (all its files), resolved into a [`Scene`] per time: an animation
+/// parses once and builds each frame's scene (and BVH) from the same parse, so frame n of a run
+/// is the scene `load_text_at` gives for frame n's time.
+pub struct Parsed {
+    sources: Arc<Vec<Source>>,
+    files: Vec<(usize, SceneFile)>,
+    root: usize,
+}
+
+impl Parsed {
+    /// Frames per second of `animation` (the root file's, else the first included file's that
+    /// has one; default 24).
+    pub fn fps(&self) -> f32 {
+        self.files
+            .iter()
+            .rev()
+            .find_map(|(_, f)| f.animation.as_ref().map(|a| a.value.fps.0))
+            .unwrap_or(24.0)
+    }
+
+    /// The time (seconds) of frame `frame`: frame / fps.
+    pub fn time_of_frame(&self, frame: u64) -> f32 {
+        animation::time_of_frame(frame, self.fps())
+    }
+
+    /// The scene at `time` seconds.
+    pub fn at_time(&self, time: f32) -> Result<Loaded, LoadError> {
+        let loader = Loader {
+            sources: self.sources.clone(),
+            files: self.files.clone(),
+            time,
+            ..Loader::default()
+        };
+        loader.resolve(self.root)
+    }
+
+    /// The scene of frame `frame`.
+    pub fn frame(&self, frame: u64) -> Result<Loaded, LoadError> {
+        self.at_time(self.time_of_frame(frame))
+    }
 }
 
 /// The JSON Schema of the format, for editors.
@@ -127,6 +193,7 @@ fn read_text(path: &Path, from: Option<(&Source, usize, usize)>) -> Result<Strin
 }
 
 /// A parsed file's text, kept to quote lines in messages.
+#[derive(Clone)]
 struct Source {
     path: PathBuf,
     text: String,
@@ -236,7 +303,8 @@ struct Definition {
 
 #[derive(Default)]
 struct Loader {
-    sources: Vec<Source>,
+    /// Shared by the frames of an animation, which resolve one parse.
+    sources: Arc<Vec<Source>>,
     /// (file index, parsed file), included files before the files that include them.
     files: Vec<(usize, SceneFile)>,
     materials: Vec<Material>,
@@ -253,6 +321,8 @@ struct Loader {
     >,
     /// Copies of textured materials per (material, placement transform bits).
     placed_materials: HashMap<(u32, [u32; 12]), u32>,
+    /// The time (seconds) keyframed values are resolved at.
+    time: f32,
 }
 
 /// The default material (white, diffuse) is material 0.
@@ -267,7 +337,7 @@ impl Loader {
         stack: &mut Vec<PathBuf>,
     ) -> Result<usize, LoadError> {
         let index = self.sources.len();
-        self.sources.push(Source { path, text });
+        Arc::make_mut(&mut self.sources).push(Source { path, text });
         let source = &self.sources[index];
         // Scenes are data, not configuration: converted SPD scenes hold millions of nodes. The
         // file is already in memory, so only nesting (which recursion follows) stays limited.
@@ -387,15 +457,18 @@ impl Loader {
             });
         };
         let c = &camera_spec.value;
-        let (position, look_at, up) = (c.position.vec3(), c.look_at.vec3(), c.up.vec3());
+        let at = |value: &Animated<Vector>| self.at(camera_file, value).map(|v| v.vec3());
+        let (position, look_at) = (at(&c.position)?, at(&c.look_at)?);
+        let up = self.at(camera_file, &c.up)?.vec3();
+        let fov = self.at(camera_file, &c.fov)?.0;
         let camera = match c.fov_spans {
-            FovSpans::Edges => Camera::look_at(position, look_at, up, c.fov.0),
-            FovSpans::PixelCentres => Camera::look_at_nff(position, look_at, up, c.fov.0),
+            FovSpans::Edges => Camera::look_at(position, look_at, up, fov),
+            FovSpans::PixelCentres => Camera::look_at_nff(position, look_at, up, fov),
         }
         .map_err(|e| {
             self.sources[camera_file].error_at(camera_spec, format!("invalid camera: {e}"))
         })?;
-        let camera = self.projection(camera, c, camera_file, camera_spec)?;
+        let camera = self.projection(camera, c, (position, look_at), camera_file, camera_spec)?;
         let image_at = files
             .iter()
             .rev()
@@ -423,10 +496,15 @@ impl Loader {
         }
         for (file, scene_file) in &files {
             for entry in &scene_file.lights {
-                match lights::lighting(entry) {
+                match lights::lighting(entry, self.time) {
                     Ok(lights::Lighting::Light(light)) => scene.lights.push(light),
                     Ok(lights::Lighting::Ambient(color)) => scene.ambient += color,
-                    Err(message) => return Err(self.sources[*file].error_at(entry, message)),
+                    Err(lights::LightError::At(message)) => {
+                        return Err(self.sources[*file].error_at(entry, message))
+                    }
+                    Err(lights::LightError::Animation(e)) => {
+                        return Err(self.animation_error(*file, e))
+                    }
                 }
             }
         }
@@ -452,6 +530,18 @@ impl Loader {
             scene,
             warnings: self.warnings,
         })
+    }
+
+    /// An animatable value at the loader's time; an interpolated value that fails its checks
+    /// is reported at its track.
+    fn at<T: Keyable>(&self, file: usize, value: &Animated<T>) -> Result<T, LoadError> {
+        value
+            .at(self.time)
+            .map_err(|e| self.animation_error(file, e))
+    }
+
+    fn animation_error(&self, file: usize, e: AnimationError) -> LoadError {
+        self.sources[file].error(e.line, e.column, e.message)
     }
 
     fn warn(&mut self, file: usize, line: usize, message: String) {
@@ -505,7 +595,8 @@ impl Loader {
         top: bool,
     ) -> Result<(), LoadError> {
         let spec = &object.value;
-        let local = compose(&spec.transform);
+        let local =
+            compose(&spec.transform, self.time).map_err(|e| self.animation_error(file, e))?;
         let world_from_object = parent_from_object * local;
         if world_from_object.matrix3.determinant().abs() < 1e-30 || !world_from_object.is_finite() {
             return Err(self.sources[file].error_at(
@@ -648,7 +739,8 @@ impl Loader {
         leaves: &mut Vec<(&'static str, usize, usize)>,
     ) -> Result<CsgNode, LoadError> {
         let spec = &object.value;
-        let world_from_object = parent_from_object * compose(&spec.transform);
+        let world_from_object = parent_from_object
+            * compose(&spec.transform, self.time).map_err(|e| self.animation_error(file, e))?;
         let material = match &spec.material {
             Some(reference) => Some(self.material(reference, file)?),
             None => inherited_material,
@@ -1062,13 +1154,25 @@ impl Loader {
         &self,
         camera: Camera,
         c: &spec::CameraSpec,
+        (position, look_at): (Vec3, Vec3),
         file: usize,
         at: &Located<spec::CameraSpec>,
     ) -> Result<Camera, LoadError> {
         let source = &self.sources[file];
-        let distance = (c.look_at.vec3() - c.position.vec3()).length();
+        let distance = (look_at - position).length();
         let perspective = c.projection == ProjectionSpec::Perspective;
-        let aperture = c.aperture.as_ref().map_or(0.0, |a| a.value.0);
+        let value =
+            |v: &Option<Located<Animated<values::Positive>>>| -> Result<Option<f32>, LoadError> {
+                v.as_ref()
+                    .map(|v| self.at(file, &v.value).map(|x| x.0))
+                    .transpose()
+            };
+        let aperture = match &c.aperture {
+            Some(a) => self.at(file, &a.value)?.0,
+            None => 0.0,
+        };
+        let focus_distance = value(&c.focus_distance)?;
+        let view_width = value(&c.view_width)?;
         forbid(
             source,
             &c.aperture,
@@ -1090,14 +1194,11 @@ impl Loader {
         let projection = match c.projection {
             ProjectionSpec::Perspective if aperture > 0.0 => Projection::ThinLens {
                 aperture_radius: aperture,
-                focus_distance: c.focus_distance.as_ref().map_or(distance, |f| f.value.0),
+                focus_distance: focus_distance.unwrap_or(distance),
             },
             ProjectionSpec::Perspective => return Ok(camera),
             ProjectionSpec::Orthographic => Projection::Orthographic {
-                half_width: c
-                    .view_width
-                    .as_ref()
-                    .map_or(camera.half_width * distance, |w| w.value.0 * 0.5),
+                half_width: view_width.map_or(camera.half_width * distance, |w| w * 0.5),
             },
             ProjectionSpec::Panorama => Projection::Panorama,
         };
@@ -1386,20 +1487,27 @@ fn shape_key(spec: &ShapeSpec) -> &'static str {
     }
 }
 
-/// The transform of a list of steps, the first applied first.
-fn compose(steps: &[TransformStep]) -> Affine3A {
-    steps.iter().fold(Affine3A::IDENTITY, |m, step| {
+/// The transform of a list of steps at `time`, the first applied first.
+fn compose(steps: &[TransformStep], time: f32) -> Result<Affine3A, AnimationError> {
+    let mut m = Affine3A::IDENTITY;
+    for step in steps {
         let next = match step {
-            TransformStep::Translate(v) => Affine3A::from_translation(v.vec3()),
-            TransformStep::Rotate(Rotation::Euler([x, y, z])) => Affine3A::from_quat(
-                Quat::from_rotation_z(z.to_radians())
-                    * Quat::from_rotation_y(y.to_radians())
-                    * Quat::from_rotation_x(x.to_radians()),
-            ),
-            TransformStep::Rotate(Rotation::AxisAngle { axis, angle }) => {
-                Affine3A::from_axis_angle(axis.vec3().normalize(), angle.to_radians())
+            TransformStep::Translate(v) => Affine3A::from_translation(v.at(time)?.vec3()),
+            TransformStep::Rotate(Rotation::Euler(angles)) => {
+                let [x, y, z] = angles.at(time)?.0;
+                Affine3A::from_quat(
+                    Quat::from_rotation_z(z.to_radians())
+                        * Quat::from_rotation_y(y.to_radians())
+                        * Quat::from_rotation_x(x.to_radians()),
+                )
             }
-            TransformStep::Scale(s) => Affine3A::from_scale(Vec3::from_array(s.0)),
+            TransformStep::Rotate(Rotation::AxisAngle { axis, angle }) => {
+                Affine3A::from_axis_angle(
+                    axis.at(time)?.vec3().normalize(),
+                    angle.at(time)?.0.to_radians(),
+                )
+            }
+            TransformStep::Scale(s) => Affine3A::from_scale(Vec3::from_array(s.at(time)?.0)),
             TransformStep::Matrix(rows) => {
                 let row = |i: usize| {
                     rows.get(i).map_or(Vec4::new(0.0, 0.0, 0.0, 1.0), |r| {
@@ -1410,8 +1518,9 @@ fn compose(steps: &[TransformStep]) -> Affine3A {
                 Affine3A::from_mat4(matrix)
             }
         };
-        next * m
-    })
+        m = next * m;
+    }
+    Ok(m)
 }
 
 /// The uniform scale of a transform made of rotations, mirrors, uniform scales and

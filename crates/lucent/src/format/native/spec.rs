@@ -2,6 +2,7 @@
 //! describes. Meaning (defaults, how values combine) is documented in docs/scene-format.md; the
 //! loader (`super::load`) turns these into a [`crate::scene::Scene`].
 
+use super::animation::{track_schema, Animated, AnimationSpec, EndTangents, Interpolation, Keys};
 use super::texture_spec::{BumpSpec, ColorValue, ScalarValue};
 use super::values::{
     BitDepth, Color, Depth, Direction, LightSamples, Located, NonNegative, Number, Pixels,
@@ -16,7 +17,7 @@ use std::fmt;
 
 /// A lucent scene: camera, image settings, lights, named materials, reusable definitions and the
 /// objects to render.
-#[derive(Debug, Default, Deserialize, JsonSchema)]
+#[derive(Clone, Debug, Default, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     /// Scene files whose lights, materials, definitions and objects are added to this one; paths
@@ -24,6 +25,10 @@ pub struct SceneFile {
     #[serde(default)]
     pub include: Vec<Located<String>>,
     pub camera: Option<Located<CameraSpec>>,
+    /// How frame numbers map to time for keyframed values (see docs/scene-format.md,
+    /// "Animation"). Like the camera, the root file's wins.
+    #[serde(default)]
+    pub animation: Option<Located<AnimationSpec>>,
     pub image: Option<Located<ImageSpec>>,
     #[serde(default)]
     pub lights: Vec<Located<LightSpec>>,
@@ -42,8 +47,12 @@ fn default_up() -> Direction {
     Direction([0.0, 0.0, 1.0])
 }
 
-fn default_fov() -> Positive {
-    Positive(45.0)
+fn animated_up() -> Animated<Direction> {
+    default_up().into()
+}
+
+fn default_fov() -> Animated<Positive> {
+    Positive(45.0).into()
 }
 
 /// A camera looking from `position` at `look_at`: pinhole, thin lens (depth of field),
@@ -51,14 +60,14 @@ fn default_fov() -> Positive {
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
-    pub position: Vector,
-    pub look_at: Vector,
+    pub position: Animated<Vector>,
+    pub look_at: Animated<Vector>,
     /// Which way is up in the image (need not be perpendicular to the view). Default [0, 0, 1].
-    #[serde(default = "default_up")]
-    pub up: Direction,
+    #[serde(default = "animated_up")]
+    pub up: Animated<Direction>,
     /// Horizontal field of view in degrees, 0 < fov < 180. Default 45.
     #[serde(default = "default_fov")]
-    pub fov: Positive,
+    pub fov: Animated<Positive>,
     /// What the field of view spans: the image edges (default) or the centres of the outermost
     /// pixel columns (NFF's convention).
     #[serde(default)]
@@ -68,13 +77,13 @@ pub struct CameraSpec {
     pub projection: ProjectionSpec,
     /// Perspective only: radius of the lens in world units; > 0 gives depth of field (a thin
     /// lens). Default 0 (a pinhole).
-    pub aperture: Option<Located<NonNegative>>,
+    pub aperture: Option<Located<Animated<NonNegative>>>,
     /// With an aperture: distance of the sharp plane along the view. Default: the distance to
     /// `look_at`.
-    pub focus_distance: Option<Located<Positive>>,
+    pub focus_distance: Option<Located<Animated<Positive>>>,
     /// Orthographic only: the horizontal extent of the view in world units. Default: the width
     /// the fov spans at the distance of `look_at`.
-    pub view_width: Option<Located<Positive>>,
+    pub view_width: Option<Located<Animated<Positive>>>,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
@@ -344,8 +353,16 @@ pub enum ShadowsSpec {
     None,
 }
 
-fn unit_intensity() -> NonNegative {
-    NonNegative(1.0)
+fn animated_white() -> Animated<Color> {
+    white().into()
+}
+
+fn animated_zero() -> Animated<NonNegative> {
+    NonNegative(0.0).into()
+}
+
+fn unit_intensity() -> Animated<NonNegative> {
+    NonNegative(1.0).into()
 }
 
 fn default_strata() -> LightSamples {
@@ -373,20 +390,20 @@ pub enum LightSpec {
     AmbientOcclusion(AmbientOcclusionSpec),
     /// Light reaching every surface from everywhere, without shadows: it multiplies each
     /// surface's colour and diffuse weight. Several ambient entries add up.
-    Ambient { color: Color },
+    Ambient { color: Animated<Color> },
 }
 
 /// A point light.
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PointLightSpec {
-    pub position: Vector,
+    pub position: Animated<Vector>,
     /// Intensity per channel. Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// Light falls off as 1 / distance^2 (`color` is then the intensity at distance 1). Default
     /// false: the same at any distance.
     #[serde(default)]
@@ -401,13 +418,13 @@ pub struct PointLightSpec {
 #[serde(deny_unknown_fields)]
 pub struct DirectionalLightSpec {
     /// The direction the light travels in ([0, 0, -1]: straight down, with z up).
-    pub direction: Direction,
+    pub direction: Animated<Direction>,
     /// Intensity per channel. Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// filtered (default), opaque or none.
     #[serde(default)]
     pub shadows: ShadowsSpec,
@@ -417,25 +434,25 @@ pub struct DirectionalLightSpec {
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpotLightSpec {
-    pub position: Vector,
+    pub position: Animated<Vector>,
     /// The cone's axis, away from the light. Give this or `point_at`.
     #[serde(default)]
-    pub direction: Option<Direction>,
+    pub direction: Option<Animated<Direction>>,
     /// A point on the cone's axis. Give this or `direction`.
     #[serde(default)]
-    pub point_at: Option<Vector>,
+    pub point_at: Option<Animated<Vector>>,
     /// Half-angle of the cone in degrees (0 < angle < 180): no light beyond it.
-    pub cone_angle: Positive,
+    pub cone_angle: Animated<Positive>,
     /// Width in degrees of the soft edge inside the cone, over which the light fades smoothly
     /// to 0 (0 <= penumbra <= cone_angle). Default 0: a sharp edge.
-    #[serde(default = "zero_weight")]
-    pub penumbra_angle: NonNegative,
+    #[serde(default = "animated_zero")]
+    pub penumbra_angle: Animated<NonNegative>,
     /// Intensity per channel. Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// Light falls off as 1 / distance^2. Default false.
     #[serde(default)]
     pub inverse_square: bool,
@@ -451,22 +468,22 @@ pub struct SpotLightSpec {
 pub struct RectangleLightSpec {
     /// One corner (with `edge_u` and `edge_v`).
     #[serde(default)]
-    pub corner: Option<Vector>,
+    pub corner: Option<Animated<Vector>>,
     /// The edge from `corner` to the next corner.
     #[serde(default)]
-    pub edge_u: Option<Vector>,
+    pub edge_u: Option<Animated<Vector>>,
     /// The other edge from `corner`.
     #[serde(default)]
-    pub edge_v: Option<Vector>,
+    pub edge_v: Option<Animated<Vector>>,
     /// The centre (with `size`).
     #[serde(default)]
-    pub center: Option<Vector>,
+    pub center: Option<Animated<Vector>>,
     /// [width, height], both > 0.
     #[serde(default)]
     pub size: Option<[Positive; 2]>,
     /// Perpendicular to the rectangle (with `center`). Default [0, 0, 1].
     #[serde(default)]
-    pub normal: Option<Direction>,
+    pub normal: Option<Animated<Direction>>,
     /// Which way the width runs (with `center`; projected onto the rectangle's plane). Default:
     /// x, or y when the normal is along x.
     #[serde(default)]
@@ -475,11 +492,11 @@ pub struct RectangleLightSpec {
     #[serde(default = "default_strata")]
     pub samples: LightSamples,
     /// Intensity per channel (of the whole light). Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// Each sample's light falls off as 1 / distance^2. Default false.
     #[serde(default)]
     pub inverse_square: bool,
@@ -492,20 +509,20 @@ pub struct RectangleLightSpec {
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DiscLightSpec {
-    pub center: Vector,
+    pub center: Animated<Vector>,
     /// Perpendicular to the disc. Default [0, 0, 1].
-    #[serde(default = "default_up")]
-    pub normal: Direction,
-    pub radius: Positive,
+    #[serde(default = "animated_up")]
+    pub normal: Animated<Direction>,
+    pub radius: Animated<Positive>,
     /// Strata per side: samples x samples shadow rays. 1 to 64, default 4.
     #[serde(default = "default_strata")]
     pub samples: LightSamples,
     /// Intensity per channel (of the whole light). Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// Each sample's light falls off as 1 / distance^2. Default false.
     #[serde(default)]
     pub inverse_square: bool,
@@ -518,17 +535,17 @@ pub struct DiscLightSpec {
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SphereLightSpec {
-    pub center: Vector,
-    pub radius: Positive,
+    pub center: Animated<Vector>,
+    pub radius: Animated<Positive>,
     /// Strata per side: samples x samples shadow rays. 1 to 64, default 4.
     #[serde(default = "default_strata")]
     pub samples: LightSamples,
     /// Intensity per channel (of the whole light). Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// Each sample's light falls off as 1 / distance^2. Default false.
     #[serde(default)]
     pub inverse_square: bool,
@@ -543,11 +560,11 @@ pub struct SphereLightSpec {
 pub struct AmbientOcclusionSpec {
     /// The sky's colour: what an unoccluded surface receives (times its diffuse colour).
     /// Default [1, 1, 1].
-    #[serde(default = "white")]
-    pub color: Color,
+    #[serde(default = "animated_white")]
+    pub color: Animated<Color>,
     /// A factor on `color`. Default 1.
     #[serde(default = "unit_intensity")]
-    pub intensity: NonNegative,
+    pub intensity: Animated<NonNegative>,
     /// Strata per side: samples x samples rays per shaded point. 1 to 64, default 4.
     #[serde(default = "default_strata")]
     pub samples: LightSamples,
@@ -723,11 +740,11 @@ impl JsonSchema for MaterialRef {
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub enum TransformStep {
     /// Move by [x, y, z].
-    Translate(Vector),
+    Translate(Animated<Vector>),
     /// Rotate about the x, then y, then z axis by [x, y, z] degrees, or `{axis, angle}`.
     Rotate(Rotation),
     /// Scale uniformly by a number, or per axis by [x, y, z]; factors must not be zero.
-    Scale(ScaleFactors),
+    Scale(Animated<ScaleFactors>),
     /// A raw affine matrix: 3 or 4 rows of 4 numbers (row-major, acting on column vectors; a
     /// fourth row must be [0, 0, 0, 1]). It must be invertible.
     Matrix(Vec<[Number; 4]>),
@@ -735,38 +752,83 @@ pub enum TransformStep {
 
 #[derive(Clone, Debug)]
 pub enum Rotation {
-    Euler([f32; 3]),
-    AxisAngle { axis: Direction, angle: f32 },
+    Euler(Animated<Vector>),
+    AxisAngle {
+        axis: Animated<Direction>,
+        angle: Animated<Number>,
+    },
 }
 
+/// A rotation written as a mapping: `{axis, angle}` or keyframed Euler angles.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct AxisAngle {
-    axis: Direction,
-    angle: Number,
+struct RotationMap {
+    axis: Option<Animated<Direction>>,
+    angle: Option<Animated<Number>>,
+    keyframes: Option<Keys<Vector>>,
+    interpolation: Option<Interpolation>,
+    end_tangents: Option<EndTangents>,
+}
+
+/// A rotation as written, before its place is known.
+enum RotationWritten {
+    Euler([f32; 3]),
+    Map(RotationMap),
+}
+
+impl<'de> Deserialize<'de> for RotationWritten {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = RotationWritten;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("[x, y, z] angles in degrees, {axis: [x, y, z], angle: degrees}, or {keyframes: [[time, [x, y, z]], ...]}")
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                let [x, y, z] = <[Number; 3]>::deserialize(SeqAccessDeserializer::new(seq))?;
+                Ok(RotationWritten::Euler([x.0, y.0, z.0]))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                RotationMap::deserialize(MapAccessDeserializer::new(map)).map(RotationWritten::Map)
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
 }
 
 impl<'de> Deserialize<'de> for Rotation {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Visitor;
-        impl<'de> de::Visitor<'de> for Visitor {
-            type Value = Rotation;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("[x, y, z] angles in degrees, or {axis: [x, y, z], angle: degrees}")
-            }
-            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Rotation, A::Error> {
-                let [x, y, z] = <[Number; 3]>::deserialize(SeqAccessDeserializer::new(seq))?;
-                Ok(Rotation::Euler([x.0, y.0, z.0]))
-            }
-            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Rotation, A::Error> {
-                let a = AxisAngle::deserialize(MapAccessDeserializer::new(map))?;
-                Ok(Rotation::AxisAngle {
-                    axis: a.axis,
-                    angle: a.angle.0,
-                })
-            }
+        let written = serde_saphyr::Spanned::<RotationWritten>::deserialize(deserializer)?;
+        let (line, column) = (
+            written.referenced.line() as usize,
+            written.referenced.column() as usize,
+        );
+        match written.value {
+            RotationWritten::Euler(angles) => Ok(Rotation::Euler(Vector(angles).into())),
+            RotationWritten::Map(RotationMap {
+                axis: Some(axis),
+                angle: Some(angle),
+                keyframes: None,
+                interpolation: None,
+                end_tangents: None,
+            }) => Ok(Rotation::AxisAngle { axis, angle }),
+            RotationWritten::Map(RotationMap {
+                axis: None,
+                angle: None,
+                keyframes: Some(keys),
+                interpolation,
+                end_tangents,
+            }) => Ok(Rotation::Euler(Animated::keyed(
+                keys,
+                interpolation.unwrap_or_default(),
+                end_tangents.unwrap_or_default(),
+                line,
+                column,
+            ))),
+            RotationWritten::Map(_) => Err(de::Error::custom(
+                "a rotation mapping is either {axis, angle} (each may be keyframed) or {keyframes: [[time, [x, y, z]], ...]} of Euler angles",
+            )),
         }
-        deserializer.deserialize_any(Visitor)
     }
 }
 
@@ -776,12 +838,15 @@ impl JsonSchema for Rotation {
     }
     fn json_schema(generator: &mut SchemaGenerator) -> Schema {
         let vector = generator.subschema_for::<Vector>();
-        let direction = generator.subschema_for::<Direction>();
+        let direction = generator.subschema_for::<Animated<Direction>>();
+        let angle = generator.subschema_for::<Animated<Number>>();
+        let keyed = track_schema(generator, vector.clone());
         json_schema!({
             "oneOf": [
                 vector,
                 {"type": "object", "additionalProperties": false, "required": ["axis", "angle"],
-                 "properties": {"axis": direction, "angle": {"type": "number"}}}
+                 "properties": {"axis": direction, "angle": angle}},
+                keyed
             ]
         })
     }
