@@ -49,7 +49,7 @@ struct SchemaArgs {
     output: Option<PathBuf>,
 }
 
-#[derive(clap::Args)]
+#[derive(Clone, clap::Args)]
 struct RenderArgs {
     /// Scene file (.yaml, .yml, .json, .nff or .nff.gz). Omit it to render the built-in demo.
     scene: Option<PathBuf>,
@@ -118,6 +118,94 @@ struct RenderArgs {
     /// No progress bar or statistics (warnings and errors still show).
     #[arg(short, long)]
     quiet: bool,
+    /// Render frames FIRST..LAST (inclusive) of an animation, every STEP-th with FIRST..LAST:STEP;
+    /// the run of #'s in the output's file name becomes the zero-padded frame number
+    /// (`-o frames/frame_####.png`). Frame n is at time n / fps.
+    #[arg(long, value_parser = parse_frames, conflicts_with = "frame")]
+    frames: Option<FrameRange>,
+    /// Render one frame of an animation (at time N / fps); #'s in the output name become N.
+    #[arg(long)]
+    frame: Option<u64>,
+}
+
+/// `--frames FIRST..LAST[:STEP]`.
+#[derive(Clone, Copy)]
+struct FrameRange {
+    first: u64,
+    last: u64,
+    step: u64,
+}
+
+fn parse_frames(s: &str) -> Result<FrameRange, String> {
+    let usage = "expected FIRST..LAST or FIRST..LAST:STEP (frame numbers, LAST included)";
+    let (range, step) = s.split_once(':').unwrap_or((s, "1"));
+    let (first, last) = range.split_once("..").ok_or(usage)?;
+    let number = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("{usage}, found {s}"))
+    };
+    let (first, last, step) = (number(first)?, number(last)?, number(step)?);
+    if step == 0 {
+        return Err("the frame step must be at least 1".into());
+    }
+    if first > last {
+        return Err(format!(
+            "the first frame ({first}) is after the last ({last})"
+        ));
+    }
+    Ok(FrameRange { first, last, step })
+}
+
+/// `pattern` with the (last) run of #'s in its file name replaced by `frame`, zero-padded to the
+/// run's length; None when the name has no #.
+fn frame_path(pattern: &std::path::Path, frame: u64) -> Option<PathBuf> {
+    let name = pattern.file_name()?.to_str()?;
+    let end = name.rfind('#')? + 1;
+    let start = name[..end].trim_end_matches('#').len();
+    let width = end - start;
+    let named = format!("{}{frame:0width$}{}", &name[..start], &name[end..]);
+    Some(pattern.with_file_name(named))
+}
+
+/// Renders the frames asked for with `--frames` or `--frame`: the scene is parsed once and
+/// resolved per frame.
+fn render_frames(args: RenderArgs, frames: Vec<u64>) -> Result<(), Failure> {
+    let outputs: Vec<PathBuf> = match frames.as_slice() {
+        [one] => vec![frame_path(&args.output, *one).unwrap_or_else(|| args.output.clone())],
+        _ => frames
+            .iter()
+            .map(|n| frame_path(&args.output, *n))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                input(anyhow::anyhow!(
+                    "--frames renders {} frames: the output name needs #'s for the frame number (e.g. -o frame_####.png), {} has none",
+                    frames.len(),
+                    args.output.display()
+                ))
+            })?,
+    };
+    lucent::image::Format::from_path(&args.output).map_err(input)?;
+    let Some(path) = args.scene.clone().filter(|p| {
+        let name = p.to_string_lossy().to_ascii_lowercase();
+        [".yaml", ".yml", ".json"].iter().any(|e| name.ends_with(e))
+    }) else {
+        return Err(input(anyhow::anyhow!(
+            "--frames and --frame need a native scene (.yaml, .yml or .json)"
+        )));
+    };
+    let parse_start = Instant::now();
+    let parsed = format::native::parse(&path).map_err(input)?;
+    let parse_seconds = parse_start.elapsed().as_secs_f64();
+    for (frame, output) in frames.into_iter().zip(outputs) {
+        let loaded = parsed.frame(frame).map_err(input)?;
+        let args = RenderArgs {
+            output,
+            ..args.clone()
+        };
+        render_loaded(args, Some((loaded, parse_seconds)))?;
+    }
+    Ok(())
 }
 
 fn parse_aovs(s: &str) -> Result<AovSet, String> {
@@ -306,15 +394,29 @@ fn schema_command(args: SchemaArgs) -> Result<(), Failure> {
 }
 
 fn render_command(args: RenderArgs) -> Result<(), Failure> {
+    match (args.frames, args.frame) {
+        (Some(r), _) => render_frames(args, (r.first..=r.last).step_by(r.step as usize).collect()),
+        (None, Some(frame)) => render_frames(args, vec![frame]),
+        (None, None) => render_loaded(args, None),
+    }
+}
+
+/// Renders a still, or one frame already loaded (with the seconds its parse took).
+fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Result<(), Failure> {
     // Reject a bad output name before any work.
     lucent::image::Format::from_path(&args.output).map_err(input)?;
     let parse_start = Instant::now();
-    let loaded = match &args.scene {
-        Some(path) => format::load(path),
-        None => format::demo(),
-    }
-    .map_err(|e: LoadError| input(e))?;
-    let parse_seconds = parse_start.elapsed().as_secs_f64();
+    let (loaded, parse_seconds) = match frame {
+        Some(frame) => frame,
+        None => (
+            match &args.scene {
+                Some(path) => format::load(path),
+                None => format::demo(),
+            }
+            .map_err(|e: LoadError| input(e))?,
+            parse_start.elapsed().as_secs_f64(),
+        ),
+    };
     show_warnings(&loaded.warnings);
     let mut scene = loaded.scene;
     override_scene(&args, &mut scene)?;

@@ -224,6 +224,13 @@ fn malformed_tracks_are_reported() {
         assert_eq!(line, 3, "{track}: {message}");
         assert!(message.contains(expect), "{track}: {message}");
     }
+    // A rotation is keyframed Euler angles or {axis, angle}, not both.
+    let text = format!(
+        "{CAMERA}objects:\n  - sphere: {{ radius: 1 }}\n    transform: [{{ rotate: {{ axis: [0, 0, 1], angle: 5, keyframes: [[0, [0, 0, 0]]] }} }}]\n"
+    );
+    let (line, _, message) = error_at(&text, 0.0);
+    assert_eq!(line, 4, "{message}");
+    assert!(message.contains("either"), "{message}");
 }
 
 #[test]

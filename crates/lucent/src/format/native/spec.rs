@@ -773,7 +773,7 @@ struct RotationMap {
 /// A rotation as written, before its place is known.
 enum RotationWritten {
     Euler([f32; 3]),
-    Map(RotationMap),
+    Map(Box<RotationMap>),
 }
 
 impl<'de> Deserialize<'de> for RotationWritten {
@@ -789,7 +789,8 @@ impl<'de> Deserialize<'de> for RotationWritten {
                 Ok(RotationWritten::Euler([x.0, y.0, z.0]))
             }
             fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                RotationMap::deserialize(MapAccessDeserializer::new(map)).map(RotationWritten::Map)
+                RotationMap::deserialize(MapAccessDeserializer::new(map))
+                    .map(|m| RotationWritten::Map(Box::new(m)))
             }
         }
         deserializer.deserialize_any(Visitor)
@@ -804,31 +805,43 @@ impl<'de> Deserialize<'de> for Rotation {
             written.referenced.column() as usize,
         );
         match written.value {
+            RotationWritten::Map(map) => rotation_from_map(*map, line, column),
             RotationWritten::Euler(angles) => Ok(Rotation::Euler(Vector(angles).into())),
-            RotationWritten::Map(RotationMap {
-                axis: Some(axis),
-                angle: Some(angle),
-                keyframes: None,
-                interpolation: None,
-                end_tangents: None,
-            }) => Ok(Rotation::AxisAngle { axis, angle }),
-            RotationWritten::Map(RotationMap {
-                axis: None,
-                angle: None,
-                keyframes: Some(keys),
-                interpolation,
-                end_tangents,
-            }) => Ok(Rotation::Euler(Animated::keyed(
-                keys,
-                interpolation.unwrap_or_default(),
-                end_tangents.unwrap_or_default(),
-                line,
-                column,
-            ))),
-            RotationWritten::Map(_) => Err(de::Error::custom(
-                "a rotation mapping is either {axis, angle} (each may be keyframed) or {keyframes: [[time, [x, y, z]], ...]} of Euler angles",
-            )),
         }
+    }
+}
+
+/// The rotation a mapping gives: `{axis, angle}`, or keyframed Euler angles written at
+/// `line`:`column`.
+fn rotation_from_map<E: de::Error>(
+    map: RotationMap,
+    line: usize,
+    column: usize,
+) -> Result<Rotation, E> {
+    match map {
+        RotationMap {
+            axis: Some(axis),
+            angle: Some(angle),
+            keyframes: None,
+            interpolation: None,
+            end_tangents: None,
+        } => Ok(Rotation::AxisAngle { axis, angle }),
+        RotationMap {
+            axis: None,
+            angle: None,
+            keyframes: Some(keys),
+            interpolation,
+            end_tangents,
+        } => Ok(Rotation::Euler(Animated::keyed(
+            keys,
+            interpolation.unwrap_or_default(),
+            end_tangents.unwrap_or_default(),
+            line,
+            column,
+        ))),
+        _ => Err(E::custom(
+            "a rotation mapping is either {axis, angle} (each may be keyframed) or {keyframes: [[time, [x, y, z]], ...]} of Euler angles",
+        )),
     }
 }
 
