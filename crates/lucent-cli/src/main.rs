@@ -152,6 +152,10 @@ struct RenderArgs {
     /// Seconds between checkpoint saves (default 30).
     #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
     checkpoint_interval: f64,
+    /// Refuse renders whose memory estimate exceeds BYTES (suffix K, M, G or T; default 3/4 of
+    /// physical memory).
+    #[arg(long, value_name = "BYTES", value_parser = lucent::limits::parse_bytes)]
+    max_memory: Option<u64>,
     /// Continue the render saved in FILE (same scene and settings); it goes on saving there
     /// unless --checkpoint names another file.
     #[arg(long, value_name = "FILE")]
@@ -483,6 +487,7 @@ fn render_command(args: RenderArgs) -> Result<(), Failure> {
 
 /// Renders a still, or one frame already loaded (with the seconds its parse took).
 fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Result<(), Failure> {
+    lucent::limits::set_max_memory(args.max_memory);
     // Reject a bad output name before any work.
     lucent::image::Format::from_path(&args.output).map_err(input)?;
     let parse_start = Instant::now();
@@ -619,8 +624,12 @@ fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Resu
         done,
         after_tile: Some(&after_tile),
     };
-    let rendered = render::render_scene_part(scene, &settings, &part, job)
-        .map_err(|e| Failure::Other(e.into()))?;
+    let rendered =
+        render::render_scene_part(scene, &settings, &part, job).map_err(|e| match e {
+            // Work over a named limit is the input's fault: status 2, like a bad scene.
+            render::RenderError::Limit(_) | render::RenderError::Settings(_) => input(e),
+            e => Failure::Other(e.into()),
+        })?;
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }

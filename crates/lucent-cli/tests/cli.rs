@@ -1497,3 +1497,35 @@ fn ctrl_c_without_a_checkpoint_writes_the_partial_image() {
     assert_eq!(png_size(&dir.path().join("out.partial.png")), (160, 100));
     assert!(!dir.path().join("out.png").exists());
 }
+
+#[test]
+fn work_over_max_memory_is_refused_before_rendering() {
+    // The demo at 640 x 400 needs 16 bytes of film per pixel alone (4 MB): a 1 MiB limit refuses it.
+    let dir = TempDir::new("max-memory");
+    let out = lucent(dir.path(), ["render", "--max-memory", "1M", "-o", "x.png"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let message = stderr(&out);
+    assert!(
+        message.contains("--max-memory") && message.contains("1.0 MiB"),
+        "the message names the limit and its value: {message}"
+    );
+    assert!(listing(dir.path()).is_empty(), "nothing written");
+    // A generous limit renders.
+    let out = lucent(
+        dir.path(),
+        [
+            "render",
+            "--max-memory",
+            "8G",
+            "--width",
+            "64",
+            "-o",
+            "x.png",
+        ],
+    );
+    assert_success(&out, "--max-memory 8G");
+    // A bad size is a usage error naming the units.
+    let out = lucent(dir.path(), ["render", "--max-memory", "1Q"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("K, M, G or T"), "{}", stderr(&out));
+}
