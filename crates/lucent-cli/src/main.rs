@@ -717,13 +717,20 @@ fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Resu
 static STOP: AtomicBool = AtomicBool::new(false);
 
 /// The first signal asks the render to stop after its running tiles; a second one exits now.
+/// Installed once per process (an animation renders several frames, each asking for it).
 fn install_stop_handler() -> Result<(), Failure> {
-    ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-    })
-    .map_err(|e| Failure::Other(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))
+    static INSTALLED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    INSTALLED
+        .get_or_init(|| {
+            ctrlc::set_handler(|| {
+                if STOP.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+            })
+            .map_err(|e| e.to_string())
+        })
+        .clone()
+        .map_err(|e| Failure::Other(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))
 }
 
 /// `dir/name.ext` gives `dir/name.partial.ext`.

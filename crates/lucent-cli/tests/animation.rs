@@ -113,3 +113,65 @@ fn bad_frame_ranges_are_usage_errors() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn pieces_of_different_frames_do_not_merge_and_checkpoints_take_one_frame() {
+    let dir = scratch("pieces");
+    // The left half of frame 1 and the right half of frame 2: the scene file is the same, the
+    // pictures are not, so merge must refuse them (and accept the two halves of one frame).
+    for (frame, region, name) in [
+        ("1", "0,0,8,12", "left1.exr"),
+        ("2", "8,0,16,12", "right2.exr"),
+        ("1", "8,0,16,12", "right1.exr"),
+    ] {
+        let run = lucent(&dir, &["--frame", frame, "--region", region, "-o", name]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let merge = |parts: &[&str]| {
+        Command::new(LUCENT)
+            .current_dir(&dir)
+            .arg("merge")
+            .args(parts)
+            .args(["-o", "merged.png"])
+            .output()
+            .unwrap()
+    };
+    let mixed = merge(&["left1.exr", "right2.exr"]);
+    assert_eq!(
+        mixed.status.code(),
+        Some(2),
+        "frames 1 and 2 must not merge"
+    );
+    let same = merge(&["left1.exr", "right1.exr"]);
+    assert!(
+        same.status.success(),
+        "{}",
+        String::from_utf8_lossy(&same.stderr)
+    );
+    let alone = lucent(&dir, &["--frame", "1", "-o", "alone.png"]);
+    assert!(alone.status.success());
+    assert_eq!(
+        std::fs::read(dir.join("merged.png")).unwrap(),
+        std::fs::read(dir.join("alone.png")).unwrap(),
+        "the halves of frame 1 merge to frame 1"
+    );
+    // One checkpoint holds one image: several frames with --checkpoint are refused.
+    let run = lucent(
+        &dir,
+        &[
+            "--frames",
+            "0..2",
+            "--checkpoint",
+            "c.ckpt",
+            "-o",
+            "f_#.png",
+        ],
+    );
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("one frame"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
