@@ -30,14 +30,16 @@ printf '(sqrt(x*x + y*y) - 0.7)^2 + z*z - 0.09' > corpus/expression/torus
 printf 'sin(x*a)*cos(y) + sin(y)*cos(z) + sin(z)*cos(x)' > corpus/expression/gyroid
 printf 'min(max(abs(x), abs(y)), abs(z)) - 0.5 + 0.2*noise3d(2*x, 2*y, 2*z)' > corpus/expression/noise
 printf 'atan2(y, x) + pow(abs(z), 1.5) - mod(floor(x) + ceil(y), 2) + exp(-x) * log(1 + y*y)' > corpus/expression/functions
-cargo +nightly fuzz build -O
+[ "${FUZZ_BUILD:-1}" = 0 ] || cargo +nightly fuzz build -O
+# The built binaries run directly, so editing the library during a long run does not rebuild them.
+bin=target/x86_64-unknown-linux-gnu/release
 for target in "${targets[@]}"; do
   mkdir -p "artifacts/$target"
   log="results/$target.log"
   start=$(date +%s)
-  cargo +nightly fuzz run -O "$target" "corpus/$target" -- \
+  "$bin/$target" "corpus/$target" \
     -runs="$runs" -max_total_time="$seconds" -dict="dict/$target.dict" \
-    -rss_limit_mb=2048 -timeout=20 -max_len=65536 -print_final_stats=1 \
+    -artifact_prefix="artifacts/$target/" -rss_limit_mb=2048 -timeout=20 -max_len=65536 -print_final_stats=1 \
     ${FUZZ_JOBS:+-fork=$FUZZ_JOBS} >"$log" 2>&1 && status=clean || status="FOUND (exit $?)"
   end=$(date +%s)
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)

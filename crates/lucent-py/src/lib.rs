@@ -22,7 +22,7 @@ use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -75,10 +75,141 @@ struct Scene {
     next_id: u32,
     /// Statistics of the last render.
     report: Option<lucent::stats::RenderReport>,
+    /// Where the scene came from and the calls that added to it since, so that it can be built
+    /// again elsewhere (pickling; the farm's workers).
+    source: Source,
+    /// `(method name, keyword arguments)` of each `add_*` call, arguments deep-copied: the
+    /// caller may change its arrays afterwards.
+    calls: Vec<Py<PyAny>>,
+    /// The frame the scene was resolved at (None: a still, which is frame 0's scene).
+    frame: Option<u64>,
+    /// Frames per second of the scene's animation (24 when it has none).
+    fps: f32,
+}
+
+/// What a scene was loaded from.
+#[derive(Clone)]
+enum Source {
+    /// A scene file, by absolute path.
+    File(PathBuf),
+    /// YAML text (from `from_yaml`, or the YAML written for `from_dict`), its relative paths
+    /// taken from `base_dir`, and its name in messages.
+    Text {
+        text: String,
+        base_dir: Option<PathBuf>,
+        name: String,
+    },
+}
+
+impl Source {
+    /// The same source with its paths absolute, for another process to load.
+    fn portable(&self) -> Source {
+        match self {
+            Source::File(path) => Source::File(absolute(path)),
+            Source::Text {
+                text,
+                base_dir,
+                name,
+            } => Source::Text {
+                text: text.clone(),
+                base_dir: Some(absolute(base_dir.as_deref().unwrap_or(Path::new(".")))),
+                name: name.clone(),
+            },
+        }
+    }
+
+    /// As a tuple for pickling: `("file", path)` or `("text", text, base_dir, name)`.
+    fn to_tuple<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        match self {
+            Source::File(path) => ("file", path.clone()).into_pyobject(py),
+            Source::Text {
+                text,
+                base_dir,
+                name,
+            } => ("text", text.as_str(), base_dir.clone(), name.as_str()).into_pyobject(py),
+        }
+    }
+
+    fn from_tuple(tuple: &Bound<'_, PyTuple>) -> PyResult<Source> {
+        let kind: String = tuple.get_item(0)?.extract()?;
+        match (kind.as_str(), tuple.len()) {
+            ("file", 2) => Ok(Source::File(tuple.get_item(1)?.extract()?)),
+            ("text", 4) => Ok(Source::Text {
+                text: tuple.get_item(1)?.extract()?,
+                base_dir: tuple.get_item(2)?.extract()?,
+                name: tuple.get_item(3)?.extract()?,
+            }),
+            _ => Err(PyValueError::new_err(
+                "a scene source is (\"file\", path) or (\"text\", text, base_dir, name)",
+            )),
+        }
+    }
+}
+
+/// `path` made absolute against the current directory, so that another process (a farm worker
+/// started elsewhere) finds the same file.
+fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
+
+/// Loads a scene source at `frame` (None: a still), with its material names and its animation's
+/// frame rate. Runs without the GIL.
+fn load_source(
+    source: &Source,
+    frame: Option<u64>,
+) -> Result<(Loaded, HashMap<String, u32>, f32), LoadError> {
+    let (text, path) = match source {
+        Source::File(path) => {
+            let native = {
+                let name = path
+                    .file_name()
+                    .map(|n| n.to_string_lossy().to_ascii_lowercase())
+                    .unwrap_or_default();
+                name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json")
+            };
+            // NFF (and files that cannot be read, for the loader's own message) go through
+            // format::load; NFF has no animation.
+            match std::fs::read_to_string(path) {
+                Ok(text) if native => (text, path.clone()),
+                _ if frame.is_some_and(|f| f > 0) => {
+                    return Err(LoadError::File {
+                        path: path.clone(),
+                        message: "frames other than 0 need a native scene (.yaml, .yml or .json): NFF has no animation".into(),
+                    })
+                }
+                _ => return format::load(path).map(|loaded| (loaded, HashMap::new(), 24.0)),
+            }
+        }
+        Source::Text {
+            text,
+            base_dir,
+            name,
+        } => (
+            text.clone(),
+            base_dir
+                .as_ref()
+                .map_or_else(|| PathBuf::from(name), |dir| dir.join(name)),
+        ),
+    };
+    let parsed = format::native::parse_text(&text, &path)?;
+    let fps = parsed.fps();
+    let (loaded, names) = parsed.frame_with_material_names(frame.unwrap_or(0))?;
+    Ok((loaded, names, fps))
 }
 
 impl Scene {
-    fn from_loaded(loaded: Loaded, material_names: HashMap<String, u32>) -> Scene {
+    /// Loads `source` at `frame` with the GIL released; errors raise `SceneError`.
+    fn from_source(py: Python<'_>, source: Source, frame: Option<u64>) -> PyResult<Scene> {
+        let (loaded, names, fps) = py
+            .detach(|| load_source(&source, frame))
+            .map_err(|e| scene_error(py, e))?;
+        let mut scene = Scene::from_loaded(loaded, names, source.portable());
+        scene.frame = frame;
+        scene.fps = fps;
+        Ok(scene)
+    }
+
+    fn from_loaded(loaded: Loaded, material_names: HashMap<String, u32>, source: Source) -> Scene {
         let next_id = loaded
             .scene
             .shape_id
@@ -92,7 +223,30 @@ impl Scene {
             warnings: loaded.warnings.iter().map(|w| w.to_string()).collect(),
             next_id,
             report: None,
+            source,
+            calls: Vec::new(),
+            frame: None,
+            fps: 24.0,
         }
+    }
+
+    /// Records a successful `add_*` call with deep copies of its arguments (None ones left out).
+    fn record(
+        &mut self,
+        py: Python<'_>,
+        method: &str,
+        arguments: &[(&str, Option<Bound<'_, PyAny>>)],
+    ) -> PyResult<()> {
+        let deepcopy = py.import("copy")?.getattr("deepcopy")?;
+        let kwargs = PyDict::new(py);
+        for (name, value) in arguments {
+            if let Some(value) = value.as_ref().filter(|v| !v.is_none()) {
+                kwargs.set_item(*name, deepcopy.call1((value,))?)?;
+            }
+        }
+        self.calls
+            .push((method, kwargs).into_pyobject(py)?.into_any().unbind());
+        Ok(())
     }
 
     /// The shapes back in scene order, out of the BVH (adding geometry invalidates it).
@@ -258,12 +412,14 @@ impl Scene {
         Ok(settings)
     }
 
-    /// Renders with the GIL released, polling for Ctrl-C and calling `progress` on this thread.
+    /// Renders `region` (x0, y0, x1, y1; None: the whole image) with the GIL released, polling
+    /// for Ctrl-C and calling `progress` on this thread. The film is the region's size.
     fn render_film(
         &mut self,
         py: Python<'_>,
         settings: &Settings,
         progress: Option<&Bound<'_, PyAny>>,
+        region: Option<(u32, u32, u32, u32)>,
     ) -> PyResult<Film> {
         if settings.width == 0
             || settings.height == 0
@@ -297,6 +453,12 @@ impl Scene {
             Some(accel) => (&self.scene, accel),
             None => return Err(PyRuntimeError::new_err("the BVH was not built")),
         };
+        let mut part = render::Part::whole(settings);
+        if let Some((x0, y0, x1, y1)) = region {
+            part.region = render::Region { x0, y0, x1, y1 };
+        }
+        render::check_part(scene, settings, &part)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let cancel = AtomicBool::new(false);
         let done = AtomicUsize::new(0);
         let total = AtomicUsize::new(0);
@@ -308,13 +470,18 @@ impl Scene {
         let mut failure: Option<PyErr> = None;
         let outcome = std::thread::scope(|s| {
             let worker = s.spawn(|| {
-                let result = render::render_cancellable(
-                    scene,
-                    accel,
-                    settings,
-                    Some(&report_progress),
-                    &cancel,
-                );
+                let job = render::Job {
+                    progress: Some(&report_progress),
+                    stop: Some(&cancel),
+                    ..render::Job::default()
+                };
+                let result =
+                    render::render_part(scene, accel, settings, &part, job).and_then(|done| {
+                        match done.complete {
+                            true => Ok((done.film, done.report)),
+                            false => Err(RenderError::Cancelled),
+                        }
+                    });
                 let (flag, signal) = &finished;
                 *flag.lock().unwrap_or_else(|e| e.into_inner()) = true;
                 signal.notify_all();
@@ -535,35 +702,40 @@ impl Scene {
     /// `materials`, `objects`, ...), validated as a scene file is. Relative paths (meshes,
     /// textures, includes) are taken from `base_dir`, else the current directory. Errors raise
     /// `SceneError`, naming the line of the dict written out as YAML (the file `<dict>`).
+    /// With `frame`, an animated scene's keyframed values are taken at that frame's time
+    /// (frame / fps); without, at time 0.
     #[staticmethod]
-    #[pyo3(signature = (d, base_dir=None))]
+    #[pyo3(signature = (d, base_dir=None, frame=None))]
     fn from_dict(
         py: Python<'_>,
         d: &Bound<'_, PyAny>,
         base_dir: Option<PathBuf>,
+        frame: Option<u64>,
     ) -> PyResult<Scene> {
         if d.cast::<PyDict>().is_err() {
             return Err(PyValueError::new_err("from_dict takes a dict"));
         }
         let text = dict::to_yaml(d)?;
-        Scene::from_yaml(py, &text, base_dir, "<dict>")
+        Scene::from_yaml(py, &text, base_dir, "<dict>", frame)
     }
 
-    /// A scene from YAML (or JSON) text in the native format; `name` names it in messages.
+    /// A scene from YAML (or JSON) text in the native format; `name` names it in messages;
+    /// `frame` as for `from_dict`.
     #[staticmethod]
-    #[pyo3(signature = (text, base_dir=None, name="<string>"))]
+    #[pyo3(signature = (text, base_dir=None, name="<string>", frame=None))]
     fn from_yaml(
         py: Python<'_>,
         text: &str,
         base_dir: Option<PathBuf>,
         name: &str,
+        frame: Option<u64>,
     ) -> PyResult<Scene> {
-        let path = base_dir.map_or_else(|| PathBuf::from(name), |dir| dir.join(name));
-        let text = text.to_string();
-        let (loaded, names) = py
-            .detach(|| format::native::load_text_with_material_names(&text, &path))
-            .map_err(|e| scene_error(py, e))?;
-        Ok(Scene::from_loaded(loaded, names))
+        let source = Source::Text {
+            text: text.to_string(),
+            base_dir,
+            name: name.to_string(),
+        };
+        Scene::from_source(py, source, frame)
     }
 
     /// Image width in pixels (the default of `render`).
@@ -639,6 +811,12 @@ impl Scene {
     ) -> PyResult<u32> {
         let material = Scene::material_from_spec(py, spec)?;
         let index = self.scene.add_material(material);
+        let name_object = name.as_ref().map(|n| PyString::new(py, n).into_any());
+        self.record(
+            py,
+            "add_material",
+            &[("spec", Some(spec.clone())), ("name", name_object)],
+        )?;
         if let Some(name) = name {
             self.material_names.insert(name, index);
         }
@@ -657,6 +835,12 @@ impl Scene {
         colors: Option<&Bound<'_, PyAny>>,
         material: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
+        let arguments = [
+            ("positions", Some(positions.clone())),
+            ("radii", Some(radii.clone())),
+            ("colors", colors.cloned()),
+            ("material", material.cloned()),
+        ];
         let positions = Floats::read(positions, "positions")?;
         let count = positions.points("positions")?;
         let radii = Floats::read(radii, "radii")?;
@@ -673,6 +857,7 @@ impl Scene {
             .transpose()?;
         let base = self.resolve_material(py, material)?;
         let materials = self.per_item_materials(base, colors.as_ref(), count)?;
+        self.record(py, "add_spheres", &arguments)?;
         let first_id = self.next_id;
         let shapes = self.shapes_mut();
         shapes.reserve(count);
@@ -705,6 +890,17 @@ impl Scene {
         material: Option<&Bound<'_, PyAny>>,
         capped: bool,
     ) -> PyResult<usize> {
+        let arguments = [
+            ("start", Some(start.clone())),
+            ("end", Some(end.clone())),
+            ("radii", Some(radii.clone())),
+            ("colors", colors.cloned()),
+            ("material", material.cloned()),
+            (
+                "capped",
+                Some(pyo3::types::PyBool::new(py, capped).to_owned().into_any()),
+            ),
+        ];
         let start = Floats::read(start, "start")?;
         let count = start.points("start")?;
         let end = Floats::read(end, "end")?;
@@ -744,6 +940,7 @@ impl Scene {
             .transpose()?;
         let base = self.resolve_material(py, material)?;
         let materials = self.per_item_materials(base, colors.as_ref(), count)?;
+        self.record(py, "add_cylinders", &arguments)?;
         let first_id = self.next_id;
         self.shapes_mut().extend(cylinders);
         self.scene.shape_material.extend(materials);
@@ -771,6 +968,17 @@ impl Scene {
         material: Option<&Bound<'_, PyAny>>,
         smooth: bool,
     ) -> PyResult<usize> {
+        let arguments = [
+            ("vertices", Some(vertices.clone())),
+            ("faces", Some(faces.clone())),
+            ("normals", normals.cloned()),
+            ("color", color.cloned()),
+            ("material", material.cloned()),
+            (
+                "smooth",
+                Some(pyo3::types::PyBool::new(py, smooth).to_owned().into_any()),
+            ),
+        ];
         let vertices = Floats::read(vertices, "vertices")?;
         vertices.points("vertices")?;
         let positions: Vec<Vec3> = vertices
@@ -827,6 +1035,7 @@ impl Scene {
             .transpose()?;
         let base = self.resolve_material(py, material)?;
         let material = self.per_item_materials(base, colors.as_ref(), 1)?[0];
+        self.record(py, "add_mesh", &arguments)?;
         let id = self.next_id;
         self.next_id += 1;
         let count = built.len();
@@ -844,7 +1053,11 @@ impl Scene {
     /// uses all cores; the image is the same for any thread count. `progress(done, total)` is
     /// called with tiles finished on the calling thread; an exception it raises, or Ctrl-C,
     /// stops the render and propagates. The GIL is released while rendering.
-    #[pyo3(signature = (width=None, height=None, spp=None, max_depth=None, aovs=None, threads=0, seed=0, progress=None))]
+    ///
+    /// `region=(x0, y0, x1, y1)` renders only columns x0..x1 and rows y0..y1 (half-open, from the
+    /// top left) of the width x height image; the arrays are that size and equal that crop of
+    /// the whole render bit for bit (what `lucent.farm` assembles).
+    #[pyo3(signature = (width=None, height=None, spp=None, max_depth=None, aovs=None, threads=0, seed=0, progress=None, region=None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &mut self,
@@ -857,11 +1070,12 @@ impl Scene {
         threads: usize,
         seed: u64,
         progress: Option<&Bound<'py, PyAny>>,
+        region: Option<(u32, u32, u32, u32)>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (aov_set, alpha) = parse_aovs(aovs)?;
         let settings = self.settings(width, height, spp, max_depth, threads, seed, aov_set)?;
         let progress = progress.filter(|p| !p.is_none());
-        let film = self.render_film(py, &settings, progress)?;
+        let film = self.render_film(py, &settings, progress, region)?;
         let image = image_array(py, &film, &film.pixels)?;
         if !aov_set.any() && !alpha {
             return Ok(image);
@@ -906,9 +1120,65 @@ impl Scene {
         let width = self.scene.width.min(320);
         let mut settings = self.settings(Some(width), None, None, None, 0, 0, AovSet::default())?;
         settings.spp = settings.spp.min(4);
-        let film = self.render_film(py, &settings, None)?;
+        let film = self.render_film(py, &settings, None, None)?;
         let bytes = self.png_bytes(&film)?;
         Ok(pyo3::types::PyBytes::new(py, &bytes))
+    }
+
+    /// The frame the scene was loaded at (`frame=` of `load`, `from_dict`, `from_yaml`), or
+    /// None for a still (time 0).
+    #[getter]
+    fn frame(&self) -> Option<u64> {
+        self.frame
+    }
+
+    /// Frames per second of the scene's `animation` (24 when it gives none).
+    #[getter]
+    fn fps(&self) -> f32 {
+        self.fps
+    }
+
+    /// Whether the scene's output has an alpha channel (`image: { alpha: true }`): then
+    /// `write_image` wants the `alpha` AOV to write what `lucent render` writes.
+    #[getter]
+    fn alpha(&self) -> bool {
+        self.scene.output.alpha
+    }
+
+    /// How to build the scene again: `(source, calls)`, the source a tuple ending with the frame
+    /// and the calls `(method, kwargs)` of each `add_*` since, for `_rebuild`. A file source is
+    /// its absolute path: another process must see the same files.
+    fn _recipe<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyList>)> {
+        let source = self.source.to_tuple(py)?;
+        let mut items: Vec<Bound<'py, PyAny>> = source.iter().collect();
+        items.push(self.frame.into_pyobject(py)?.into_any());
+        let calls = PyList::new(py, self.calls.iter().map(|c| c.bind(py)))?;
+        Ok((PyTuple::new(py, items)?, calls))
+    }
+
+    /// Pickling: the scene is rebuilt from its source and its recorded `add_*` calls (the BVH
+    /// is built again on first render).
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let rebuild = py.import("lucent._lucent")?.getattr("_rebuild")?;
+        let (source, calls) = self._recipe(py)?;
+        Ok((rebuild, (source, calls).into_pyobject(py)?))
+    }
+
+    /// The image size `render(width=..., height=...)` gives (one side alone keeps the aspect
+    /// ratio), as (width, height).
+    #[pyo3(signature = (width=None, height=None))]
+    fn render_size(&self, width: Option<u32>, height: Option<u32>) -> PyResult<(u32, u32)> {
+        let settings = self.settings(width, height, None, None, 0, 0, AovSet::default())?;
+        Ok((settings.width, settings.height))
+    }
+
+    /// The output settings (encoding, exposure, tone map, bit depth, EXR type, alpha) as text,
+    /// for `_write_image_output`: a farm's client writes what its workers rendered.
+    fn _output_state(&self) -> String {
+        lucent::partial::output_to_text(&self.scene.output)
     }
 
     fn __repr__(&self) -> String {
@@ -925,25 +1195,38 @@ impl Scene {
 
 /// Loads a scene file: native `.yaml`, `.yml`, `.json`, or NFF `.nff` / `.nff.gz`. Errors raise
 /// `SceneError` with the file, line and column.
+/// `frame` takes an animated scene's keyframed values at that frame's time (frame / fps).
 #[pyfunction]
-fn load(py: Python<'_>, path: PathBuf) -> PyResult<Scene> {
-    let native = {
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().to_ascii_lowercase())
-            .unwrap_or_default();
-        name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json")
-    };
-    let result = py.detach(|| {
-        // Native text is loaded with its material names; any read problem gets the loader's
-        // own message from format::load.
-        match std::fs::read_to_string(&path) {
-            Ok(text) if native => format::native::load_text_with_material_names(&text, &path),
-            _ => format::load(&path).map(|loaded| (loaded, HashMap::new())),
-        }
-    });
-    let (loaded, names) = result.map_err(|e| scene_error(py, e))?;
-    Ok(Scene::from_loaded(loaded, names))
+#[pyo3(signature = (path, frame=None))]
+fn load(py: Python<'_>, path: PathBuf, frame: Option<u64>) -> PyResult<Scene> {
+    Scene::from_source(py, Source::File(path), frame)
+}
+
+/// Builds a scene again from what `Scene._recipe()` gave: its source, then its `add_*` calls in
+/// order (the unpickling side of `Scene.__reduce__`). `frame` overrides the recorded frame.
+#[pyfunction]
+#[pyo3(signature = (source, calls, frame=None))]
+fn _rebuild(
+    py: Python<'_>,
+    source: &Bound<'_, PyTuple>,
+    calls: &Bound<'_, PyList>,
+    frame: Option<u64>,
+) -> PyResult<Py<Scene>> {
+    let (source, recorded_frame): (Source, Option<u64>) = (
+        Source::from_tuple(&source.get_slice(0, source.len().saturating_sub(1)))?,
+        source.get_item(source.len().saturating_sub(1))?.extract()?,
+    );
+    let scene = Py::new(
+        py,
+        Scene::from_source(py, source, frame.or(recorded_frame))?,
+    )?;
+    for call in calls.iter() {
+        let (method, kwargs): (String, Bound<'_, PyDict>) = call.extract()?;
+        scene
+            .bind(py)
+            .call_method(method.as_str(), (), Some(&kwargs))?;
+    }
+    Ok(scene)
 }
 
 fn parse_output(
@@ -1190,6 +1473,20 @@ fn read_image<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>
     Ok(PyArray1::from_vec(py, values).reshape(shape)?.into_any())
 }
 
+/// Writes an image with output settings given as `Scene._output_state()` text.
+#[pyfunction]
+#[pyo3(signature = (path, image, alpha, state))]
+fn _write_image_output(
+    path: PathBuf,
+    image: &Bound<'_, PyAny>,
+    alpha: Option<&Bound<'_, PyAny>>,
+    state: &str,
+) -> PyResult<()> {
+    let output = lucent::partial::output_from_text(state)
+        .ok_or_else(|| PyValueError::new_err(format!("not output settings: {state:?}")))?;
+    write_array(&path, image, alpha, &output)
+}
+
 /// The version of the lucent crate.
 #[pyfunction]
 fn version() -> &'static str {
@@ -1205,5 +1502,7 @@ fn _lucent(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(encode_png, m)?)?;
     m.add_function(wrap_pyfunction!(read_image, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add_function(wrap_pyfunction!(_rebuild, m)?)?;
+    m.add_function(wrap_pyfunction!(_write_image_output, m)?)?;
     Ok(())
 }

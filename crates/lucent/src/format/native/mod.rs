@@ -140,6 +140,21 @@ impl Parsed {
     pub fn frame(&self, frame: u64) -> Result<Loaded, LoadError> {
         self.at_time(self.time_of_frame(frame))
     }
+
+    /// As [`Parsed::frame`], also giving the index in [`Scene::materials`] of each named
+    /// material (as [`load_text_with_material_names`]).
+    pub fn frame_with_material_names(
+        &self,
+        frame: u64,
+    ) -> Result<(Loaded, HashMap<String, u32>), LoadError> {
+        let loader = Loader {
+            sources: self.sources.clone(),
+            files: self.files.clone(),
+            time: self.time_of_frame(frame),
+            ..Loader::default()
+        };
+        loader.resolve_named(self.root)
+    }
 }
 
 /// The JSON Schema of the format, for editors.
