@@ -135,47 +135,85 @@ pub fn estimate_memory(scene: &Scene, settings: &Settings) -> MemoryEstimate {
     }
 }
 
-/// Decoded images the scene holds: the environment map and the image textures of materials'
-/// colours, each shared image once.
+/// Decoded images the scene holds: the environment map and every image a material reads (image
+/// colours, image patterns behind scalar and colour textures, height maps), each shared image
+/// once.
 fn texture_bytes(scene: &Scene) -> u64 {
+    use crate::texture::image::TextureImage;
+    use crate::texture::{BumpKind, Pattern, PlacedPattern, ScalarSource};
     let mut seen = std::collections::HashSet::new();
     let mut total = 0u64;
     if let Backdrop::Environment(map) = &scene.backdrop {
         total += std::mem::size_of_val(map.pixels.as_slice()) as u64;
     }
     let pixel = std::mem::size_of::<Vec3>() as u64;
-    let mut add_color = |source: &ColorSource, total: &mut u64| {
-        let mut stack = vec![source];
-        while let Some(source) = stack.pop() {
-            let ColorSource::Texture(texture) = source else {
-                continue;
-            };
-            match &**texture {
-                ColorTexture::Image { image, .. } => {
-                    if seen.insert(std::sync::Arc::as_ptr(image)) {
-                        let (w, h) = image.size();
-                        *total += w as u64 * h as u64 * pixel;
-                    }
-                }
-                ColorTexture::Pair { first, second, .. } => stack.extend([first, second]),
-                ColorTexture::Layers(layers) => stack.extend(layers.iter().map(|(c, _)| c)),
-                ColorTexture::Mapped { .. } => {}
-            }
+    let mut add_image = |image: &std::sync::Arc<TextureImage>, total: &mut u64| {
+        if seen.insert(std::sync::Arc::as_ptr(image)) {
+            let (w, h) = image.size();
+            *total += w as u64 * h as u64 * pixel;
         }
     };
+    let placed = |p: &PlacedPattern| p.pattern.clone();
     for material in &scene.materials {
         let Some(textures) = &material.textures else {
             continue;
         };
-        for source in [
+        // Patterns and images reachable from the material, walked without recursion.
+        let mut patterns: Vec<Pattern> = Vec::new();
+        let mut images: Vec<std::sync::Arc<TextureImage>> = Vec::new();
+        let mut colors: Vec<&ColorSource> = [
             &textures.color,
             &textures.reflection_color,
             &textures.emission,
         ]
         .into_iter()
         .flatten()
+        .collect();
+        while let Some(source) = colors.pop() {
+            let ColorSource::Texture(texture) = source else {
+                continue;
+            };
+            match &**texture {
+                ColorTexture::Image { image, .. } => images.push(image.clone()),
+                ColorTexture::Pair {
+                    pattern,
+                    first,
+                    second,
+                } => {
+                    patterns.push(placed(pattern));
+                    colors.extend([first, second]);
+                }
+                ColorTexture::Layers(layers) => colors.extend(layers.iter().map(|(c, _)| c)),
+                ColorTexture::Mapped { pattern, .. } => patterns.push(placed(pattern)),
+            }
+        }
+        for source in [
+            &textures.ambient,
+            &textures.diffuse,
+            &textures.specular,
+            &textures.shininess,
+            &textures.reflection,
+            &textures.transmission,
+        ]
+        .into_iter()
+        .flatten()
         {
-            add_color(source, &mut total);
+            if let ScalarSource::Texture(texture) = source {
+                patterns.push(placed(&texture.pattern));
+            }
+        }
+        if let Some(bump) = &textures.bump {
+            if let BumpKind::Image(pattern) = &bump.kind {
+                patterns.push(pattern.clone());
+            }
+        }
+        for pattern in patterns {
+            if let Pattern::Image { image, .. } = pattern {
+                images.push(image);
+            }
+        }
+        for image in &images {
+            add_image(image, &mut total);
         }
     }
     total

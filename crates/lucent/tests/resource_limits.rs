@@ -196,3 +196,41 @@ fn a_set_memory_limit_refuses_a_render_that_fits_the_default() {
     assert!(message.contains("--max-memory"), "{message}");
     assert!(accepted.is_ok());
 }
+
+/// Width and height from a PNG's IHDR chunk (bytes 16..24, big-endian), read independently of
+/// the decoder.
+fn png_size(path: &Path) -> (u64, u64) {
+    let bytes = std::fs::read(path).unwrap();
+    let word = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap()) as u64;
+    (word(16), word(20))
+}
+
+#[test]
+fn the_memory_estimate_counts_every_image_a_material_reads_once() {
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/models");
+    let (qw, qh) = png_size(&models.join("quadrants.png"));
+    let (tw, th) = png_size(&models.join("terrain.png"));
+    // quadrants.png behind a number texture and a colour map, terrain.png as a height map, and
+    // quadrants.png again as a colour (the loader shares one decoded image per file and encoding).
+    let text = format!(
+        "{CAMERA}materials:\n  \
+         a: {{ specular: {{ image: {{ file: quadrants.png }}, range: [0, 1] }}, \
+         color: {{ image: {{ file: quadrants.png }}, color_map: [[0, [0, 0, 0]], [1, [1, 1, 1]]] }} }}\n  \
+         b: {{ bump: {{ image: {{ file: terrain.png, encoding: linear }}, amount: 0.1 }} }}\n  \
+         c: {{ color: {{ image: {{ file: quadrants.png }} }} }}\n\
+         objects:\n  \
+         - sphere: {{ center: [0, 0, 0], radius: 1 }}\n    material: a\n  \
+         - sphere: {{ center: [2, 0, 0], radius: 1 }}\n    material: b\n  \
+         - sphere: {{ center: [4, 0, 0], radius: 1 }}\n    material: c\n"
+    );
+    let scene = load_text(&text, &models.join("s.yaml")).unwrap().scene;
+    let estimate = limits::estimate_memory(&scene, &settings(8, 8, 5));
+    let texel = 12; // an RGB f32 texel
+                    // Each distinct decoded image once: quadrants.png (sRGB, shared by a's two textures and c's
+                    // colour) and terrain.png (linear).
+    assert_eq!(
+        estimate.textures,
+        (qw * qh + tw * th) * texel,
+        "{estimate:?}"
+    );
+}
