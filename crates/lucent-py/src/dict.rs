@@ -10,10 +10,51 @@ use std::fmt::Write as _;
 
 /// YAML text of a dict.
 pub fn to_yaml(value: &Bound<'_, PyAny>) -> PyResult<String> {
+    Ok(to_yaml_with_keys(value)?.0)
+}
+
+/// YAML text of a dict, and the key path (`objects[2].sphere.radius`) of each line that starts
+/// a key or list item, by line number from 1: a message about a line of the text can name the
+/// place in the dict.
+pub fn to_yaml_with_keys(value: &Bound<'_, PyAny>) -> PyResult<(String, Vec<(usize, String)>)> {
     let mut out = String::new();
-    write_value(value, 0, &mut out, "")?;
+    let mut marks = Vec::new();
+    write_value(value, 0, &mut out, "", &mut marks)?;
     out.push('\n');
-    Ok(out)
+    // Byte offsets to line numbers, in one pass (marks are in text order).
+    let mut keys = Vec::with_capacity(marks.len());
+    let (mut line, mut scanned) = (1, 0);
+    for (offset, path) in marks {
+        line += out.as_bytes()[scanned..offset]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        scanned = offset;
+        keys.push((line, path));
+    }
+    Ok((out, keys))
+}
+
+/// The key path of `line` of [`to_yaml_with_keys`]'s text: that of the last key or item that
+/// starts on or before it.
+pub fn key_at(keys: &[(usize, String)], line: usize) -> Option<&str> {
+    keys.iter()
+        .take_while(|(l, _)| *l <= line)
+        .last()
+        .map(|(_, path)| path.as_str())
+        .filter(|path| !path.is_empty())
+}
+
+/// Marks written into `inner` moved to where `inner` lands at the end of `out`.
+fn append(
+    out: &mut String,
+    marks: &mut Vec<(usize, String)>,
+    inner: String,
+    inner_marks: Vec<(usize, String)>,
+) {
+    let base = out.len();
+    marks.extend(inner_marks.into_iter().map(|(o, p)| (o + base, p)));
+    out.push_str(&inner);
 }
 
 /// A numpy array or scalar as plain Python values (`tolist()`), else None.
@@ -99,9 +140,10 @@ fn write_value(
     indent: usize,
     out: &mut String,
     at: &str,
+    marks: &mut Vec<(usize, String)>,
 ) -> PyResult<()> {
     if let Some(list) = plain(value)? {
-        return write_value(&list, indent, out, at);
+        return write_value(&list, indent, out, at, marks);
     }
     if let Some(text) = scalar(value, at)? {
         out.push_str(&text);
@@ -121,14 +163,15 @@ fn write_value(
                 out.push('\n');
                 out.push_str(&pad);
             }
-            out.push_str(&quote(&key));
-            out.push(':');
             let path = if at.is_empty() {
                 key.clone()
             } else {
                 format!("{at}.{key}")
             };
-            write_nested(&item, indent, out, &path)?;
+            marks.push((out.len(), path.clone()));
+            out.push_str(&quote(&key));
+            out.push(':');
+            write_nested(&item, indent, out, &path, marks)?;
         }
         return Ok(());
     }
@@ -157,18 +200,19 @@ fn write_value(
             out.push('\n');
             out.push_str(&pad);
         }
-        out.push_str("- ");
         let path = format!("{at}[{i}]");
+        marks.push((out.len(), path.clone()));
+        out.push_str("- ");
         let item = plain(item)?.unwrap_or_else(|| item.clone());
         if scalar(&item, &path)?.is_some() || is_flat_list(&item)? {
-            write_value(&item, indent + 2, out, &path)?;
+            write_value(&item, indent + 2, out, &path, marks)?;
         } else if item.cast::<PyDict>().is_ok() {
             // The first key on the dash's line, the others under it.
-            let mut inner = String::new();
-            write_value(&item, indent + 2, &mut inner, &path)?;
-            out.push_str(&inner);
+            let (mut inner, mut inner_marks) = (String::new(), Vec::new());
+            write_value(&item, indent + 2, &mut inner, &path, &mut inner_marks)?;
+            append(out, marks, inner, inner_marks);
         } else {
-            write_value(&item, indent + 2, out, &path)?;
+            write_value(&item, indent + 2, out, &path, marks)?;
         }
     }
     Ok(())
@@ -196,6 +240,7 @@ fn write_nested(
     indent: usize,
     out: &mut String,
     at: &str,
+    marks: &mut Vec<(usize, String)>,
 ) -> PyResult<()> {
     let item = plain(item)?.unwrap_or_else(|| item.clone());
     let empty = (item.cast::<PyDict>().is_ok()
@@ -204,12 +249,12 @@ fn write_nested(
         && item.len()? == 0;
     if empty || scalar(&item, at)?.is_some() || is_flat_list(&item)? {
         out.push(' ');
-        return write_value(&item, indent + 2, out, at);
+        return write_value(&item, indent + 2, out, at, marks);
     }
     out.push('\n');
     out.push_str(&" ".repeat(indent + 2));
-    let mut inner = String::new();
-    write_value(&item, indent + 2, &mut inner, at)?;
-    out.push_str(&inner);
+    let (mut inner, mut inner_marks) = (String::new(), Vec::new());
+    write_value(&item, indent + 2, &mut inner, at, &mut inner_marks)?;
+    append(out, marks, inner, inner_marks);
     Ok(())
 }

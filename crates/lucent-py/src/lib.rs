@@ -35,11 +35,25 @@ create_exception!(
     pyo3::exceptions::PyValueError,
     "A problem in a scene (file or dict): the message names file:line:column and quotes the line. \
      Attributes: `file`, `line`, `column` (None where the problem has no place, such as a \
-     missing file) and `message` (the text without the place)."
+     missing file), `message` (the text without the place) and, for `Scene.from_dict`, `key`: \
+     the place in the dict (`objects[2].sphere.radius`), also named in the text."
 );
 
 /// A scene loading error as a `SceneError` carrying its place.
 fn scene_error(py: Python<'_>, error: LoadError) -> PyErr {
+    scene_error_in_dict(py, error, &[])
+}
+
+/// As [`scene_error`]; for an error in the YAML written for a dict (`keys` from
+/// `dict::to_yaml_with_keys`), the message and the `key` attribute also name the place in the
+/// dict (`objects[2].sphere.radius`).
+fn scene_error_in_dict(py: Python<'_>, error: LoadError, keys: &[(usize, String)]) -> PyErr {
+    let key = match &error {
+        LoadError::At { location, .. } if location.path.ends_with("<dict>") => {
+            dict::key_at(keys, location.line).map(str::to_string)
+        }
+        _ => None,
+    };
     let (file, line, column, message) = match &error {
         LoadError::File { path, message } => (path.clone(), None, None, message.clone()),
         LoadError::At { location, message } => (
@@ -49,8 +63,17 @@ fn scene_error(py: Python<'_>, error: LoadError) -> PyErr {
             message.clone(),
         ),
     };
-    let err = SceneError::new_err(error.to_string());
+    let text = match &key {
+        // "<dict>:12:7 (objects[2].sphere.radius): expected ..."
+        Some(key) => match error.to_string().split_once(": ") {
+            Some((place, rest)) => format!("{place} ({key}): {rest}"),
+            None => error.to_string(),
+        },
+        None => error.to_string(),
+    };
+    let err = SceneError::new_err(text);
     let value = err.value(py);
+    let _ = value.setattr("key", key);
     let file = file.display().to_string();
     // Setting attributes on a fresh exception object cannot fail in practice.
     let _ = value.setattr("file", file);
@@ -200,9 +223,19 @@ fn load_source(
 impl Scene {
     /// Loads `source` at `frame` with the GIL released; errors raise `SceneError`.
     fn from_source(py: Python<'_>, source: Source, frame: Option<u64>) -> PyResult<Scene> {
+        Scene::from_source_in_dict(py, source, frame, &[])
+    }
+
+    /// As [`Scene::from_source`] for the YAML of a dict, whose `keys` name the dict's places.
+    fn from_source_in_dict(
+        py: Python<'_>,
+        source: Source,
+        frame: Option<u64>,
+        keys: &[(usize, String)],
+    ) -> PyResult<Scene> {
         let (loaded, names, fps) = py
             .detach(|| load_source(&source, frame))
-            .map_err(|e| scene_error(py, e))?;
+            .map_err(|e| scene_error_in_dict(py, e, keys))?;
         let mut scene = Scene::from_loaded(loaded, names, source.portable());
         scene.frame = frame;
         scene.fps = fps;
@@ -715,8 +748,13 @@ impl Scene {
         if d.cast::<PyDict>().is_err() {
             return Err(PyValueError::new_err("from_dict takes a dict"));
         }
-        let text = dict::to_yaml(d)?;
-        Scene::from_yaml(py, &text, base_dir, "<dict>", frame)
+        let (text, keys) = dict::to_yaml_with_keys(d)?;
+        let source = Source::Text {
+            text,
+            base_dir,
+            name: "<dict>".to_string(),
+        };
+        Scene::from_source_in_dict(py, source, frame, &keys)
     }
 
     /// A scene from YAML (or JSON) text in the native format; `name` names it in messages;

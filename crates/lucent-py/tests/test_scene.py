@@ -95,6 +95,29 @@ def test_unknown_key_names_the_line_and_suggests_the_key():
     assert isinstance(e, ValueError)
 
 
+def test_dict_errors_name_the_place_in_the_dict():
+    # The third object's radius, under a list item inside a list item: the path is written out
+    # by hand here, from the dict's structure.
+    objects = [
+        {"sphere": {"center": [0, 0, 0], "radius": 1}},
+        {"group": [{"sphere": {"center": [1, 0, 0], "radius": 0.5}}]},
+        {"sphere": {"center": [0, 2, 0], "radius": -1}, "material": {"color": [1, 0, 0]}},
+    ]
+    with pytest.raises(lucent.SceneError) as info:
+        lucent.Scene.from_dict(studio(objects=objects))
+    e = info.value
+    assert e.key == "objects[2].sphere.radius", e.key
+    assert "(objects[2].sphere.radius): expected a positive number" in str(e)
+    nested = [{"group": [{"sphere": {"center": [1, 0, 0], "radius": 0.5}}, {"sphere": {"center": [1, 0, 0], "radius": 0}}]}]
+    with pytest.raises(lucent.SceneError) as info:
+        lucent.Scene.from_dict(studio(objects=nested))
+    assert info.value.key == "objects[0].group[1].sphere.radius", str(info.value)
+    # Errors without a line have no key; files have none either.
+    with pytest.raises(lucent.SceneError) as info:
+        lucent.Scene.from_dict({"objects": []})
+    assert info.value.key is None
+
+
 def test_values_out_of_range_are_rejected_like_in_files():
     d = studio(objects=[{"sphere": {"center": [0, 0, 0], "radius": -1}}])
     with pytest.raises(lucent.SceneError, match="positive"):

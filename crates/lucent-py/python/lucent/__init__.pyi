@@ -19,6 +19,7 @@ class SceneError(ValueError):
     line: Optional[int]
     column: Optional[int]
     message: str
+    key: Optional[str]  # for Scene.from_dict: the place in the dict, e.g. "objects[2].sphere.radius"
 
 class Scene:
     """A scene ready to render; see `load`, `Scene.from_dict` and `Scene.from_yaml`."""
