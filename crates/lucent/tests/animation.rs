@@ -303,3 +303,41 @@ fn a_scene_without_keys_is_the_same_at_every_time() {
     let still = render(native::load_text(text, Path::new(PATH)).unwrap());
     assert_eq!(still, render(at(text, 7.0)));
 }
+
+#[test]
+fn the_frames_of_one_parse_share_each_texture_image() {
+    use lucent::texture::{ColorSource, ColorTexture};
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/models");
+    let text = "camera: { position: [0, -5, 1], look_at: [0, 0, 0] }\n\
+        materials:\n  \
+        tex: { color: { image: { file: quadrants.png } } }\n\
+        objects:\n  \
+        - sphere: { center: [0, 0, 0], radius: 1 }\n    \
+        material: tex\n    \
+        transform: [{ translate: { keyframes: [[0, [0, 0, 0]], [1, [1, 0, 0]]] } }]\n";
+    let parsed = native::parse_text(text, &models.join("s.yaml")).unwrap();
+    let image_of = |loaded: &Loaded| {
+        let textures = loaded
+            .scene
+            .materials
+            .iter()
+            .find_map(|m| m.textures.as_ref());
+        match textures.and_then(|t| t.color.as_ref()) {
+            Some(ColorSource::Texture(texture)) => match &**texture {
+                ColorTexture::Image { image, .. } => image.clone(),
+                other => panic!("not an image texture: {other:?}"),
+            },
+            other => panic!("no colour texture: {other:?}"),
+        }
+    };
+    let first = image_of(&parsed.frame(0).unwrap());
+    let later = image_of(&parsed.frame(12).unwrap());
+    // One decoded image for the whole run, not one read per frame.
+    assert!(std::sync::Arc::ptr_eq(&first, &later));
+    // A separate parse reads the file again.
+    let other = native::parse_text(text, &models.join("s.yaml")).unwrap();
+    assert!(!std::sync::Arc::ptr_eq(
+        &first,
+        &image_of(&other.frame(0).unwrap())
+    ));
+}

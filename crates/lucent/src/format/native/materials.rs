@@ -374,13 +374,15 @@ impl Loader {
             path.canonicalize().unwrap_or_else(|_| path.clone()),
             encoding,
         );
-        if let Some(image) = self.images.get(&key) {
+        // A poisoned lock only means another frame's load panicked; the map is still whole.
+        let mut images = self.images.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(image) = images.get(&key) {
             return Ok(image.clone());
         }
         let image = TextureImage::load(&path, encoding)
             .map_err(|e| source.error_at(&spec.file, e.to_string()))?;
         let image = Arc::new(image);
-        self.images.insert(key, image.clone());
+        images.insert(key, image.clone());
         Ok(image)
     }
 

@@ -97,6 +97,7 @@ pub fn parse_text(text: &str, path: &Path) -> Result<Parsed, LoadError> {
         sources: loader.sources,
         files: loader.files,
         root,
+        images: loader.images,
     })
 }
 
@@ -107,6 +108,7 @@ pub struct Parsed {
     sources: Arc<Vec<Source>>,
     files: Vec<(usize, SceneFile)>,
     root: usize,
+    images: Arc<std::sync::Mutex<TextureCache>>,
 }
 
 impl Parsed {
@@ -130,6 +132,7 @@ impl Parsed {
         let loader = Loader {
             sources: self.sources.clone(),
             files: self.files.clone(),
+            images: self.images.clone(),
             time,
             ..Loader::default()
         };
@@ -150,6 +153,7 @@ impl Parsed {
         let loader = Loader {
             sources: self.sources.clone(),
             files: self.files.clone(),
+            images: self.images.clone(),
             time: self.time_of_frame(frame),
             ..Loader::default()
         };
@@ -333,6 +337,10 @@ struct Definition {
     built: Option<Arc<BuiltDefinition>>,
 }
 
+/// Decoded texture images by canonical path and encoding.
+type TextureCache =
+    HashMap<(PathBuf, crate::texture::image::Encoding), Arc<crate::texture::image::TextureImage>>;
+
 #[derive(Default)]
 struct Loader {
     /// Shared by the frames of an animation, which resolve one parse.
@@ -348,11 +356,9 @@ struct Loader {
     placed_instances: u64,
     warnings: Vec<Warning>,
     next_id: u32,
-    /// Texture images by file and encoding, each read once.
-    images: HashMap<
-        (PathBuf, crate::texture::image::Encoding),
-        Arc<crate::texture::image::TextureImage>,
-    >,
+    /// Texture images by file and encoding, each read once, shared by the frames of an
+    /// animation (which resolve one parse) so that a run reads each image once.
+    images: Arc<std::sync::Mutex<TextureCache>>,
     /// Copies of textured materials per (material, placement transform bits).
     placed_materials: HashMap<(u32, [u32; 12]), u32>,
     /// The time (seconds) keyframed values are resolved at.
