@@ -170,6 +170,13 @@ impl Output {
     fn quantised(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<u16> {
         let max = if self.bit_depth == 16 { 65535.0 } else { 255.0 };
         let quantise = |v: f32| (v * max + 0.5) as u16;
+        let plain = alpha.is_none()
+            && self.exposure == 0.0
+            && self.tone_map == ToneMap::Clamp
+            && self.encoding == Encoding::Linear;
+        if plain {
+            return quantise_clamped(pixels, max);
+        }
         let channels = if alpha.is_some() { 4 } else { 3 };
         let mut out = Vec::with_capacity(pixels.len() * channels);
         for (i, &p) in pixels.iter().enumerate() {
@@ -187,6 +194,52 @@ impl Output {
         }
         out
     }
+}
+
+/// `(v.clamp(0, 1) * max + 0.5) as u16` for every channel of `pixels`, RGB: the default look
+/// (every NFF render), the same arithmetic as [`Output::display`] without its per-pixel dispatch,
+/// four channels at a time (the per-pixel path was a sixth of tetra's instructions at 512 x 512).
+fn quantise_clamped(pixels: &[Vec3], max: f32) -> Vec<u16> {
+    let quantise = |v: f32| (v.clamp(0.0, 1.0) * max + 0.5) as u16;
+    let mut out = vec![0u16; pixels.len() * 3];
+    let groups = pixels.chunks_exact(4);
+    let rest = groups.remainder();
+    let (grouped_out, rest_out) = out.split_at_mut(pixels.len() / 4 * 12);
+    for (group, values) in groups.zip(grouped_out.chunks_exact_mut(12)) {
+        let lanes = [
+            group[0].x, group[0].y, group[0].z, group[1].x, group[1].y, group[1].z, //
+            group[2].x, group[2].y, group[2].z, group[3].x, group[3].y, group[3].z,
+        ];
+        for (four, values) in lanes.chunks_exact(4).zip(values.chunks_exact_mut(4)) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: SSE and SSE2 are part of the x86_64 baseline; the load reads four f32s of
+            // `four`, which has exactly four.
+            unsafe {
+                use std::arch::x86_64::*;
+                let v = _mm_loadu_ps(four.as_ptr());
+                // maxps returns its second operand when the first is NaN: NaN -> 0, as `as u16`
+                // turns NaN into 0; -0.0 becomes +0.0, which quantises the same.
+                let clamped = _mm_min_ps(_mm_max_ps(v, _mm_setzero_ps()), _mm_set1_ps(1.0));
+                let scaled = _mm_add_ps(_mm_mul_ps(clamped, _mm_set1_ps(max)), _mm_set1_ps(0.5));
+                // In [0.5, max + 0.5]: truncation is exact, no saturation needed.
+                let mut integers = [0i32; 4];
+                _mm_storeu_si128(integers.as_mut_ptr().cast(), _mm_cvttps_epi32(scaled));
+                for (value, integer) in values.iter_mut().zip(integers) {
+                    *value = integer as u16;
+                }
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            for (value, &v) in values.iter_mut().zip(four) {
+                *value = quantise(v);
+            }
+        }
+    }
+    for (values, p) in rest_out.chunks_exact_mut(3).zip(rest) {
+        values[0] = quantise(p.x);
+        values[1] = quantise(p.y);
+        values[2] = quantise(p.z);
+    }
+    out
 }
 
 /// 8-bit value of a linear channel written as computed (gamma 1, the SPD look), clamped.
@@ -255,7 +308,9 @@ fn write_png(
             },
         ),
     };
-    PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Adaptive)
+    // Every row filtered with Up: a third fewer instructions to write than Adaptive (which tries
+    // every filter on every row), for PNGs 5-30% larger on the SPD (docs/performance.md).
+    PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Up)
         .write_image(&data, width, height, color)
         .map_err(|e| e.to_string())?;
     writer.into_inner().map(drop).map_err(|e| e.to_string())
@@ -516,6 +571,51 @@ mod tests {
         // The default is gamma 1, as before: the same bytes as to_byte.
         let q = Output::default().quantised(&[Vec3::new(0.5, 0.2, 1.5)], None);
         assert_eq!(q, vec![128, 51, 255]);
+    }
+
+    #[test]
+    fn clamped_fast_path_matches_the_general_display_path() {
+        // Rounding boundaries, signed zeros, NaN and infinities, then seeded random values; every
+        // length up to 9 pixels so that the groups of four and the remainder are both exercised.
+        let mut values = vec![
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1.0,
+            -1.0,
+            2.0,
+            0.5,
+            0.5 / 255.0,
+            1.5 / 255.0,
+            254.5 / 255.0,
+            1.0 - f32::EPSILON,
+            f32::MIN_POSITIVE,
+        ];
+        let mut rng = crate::rng::Rng::new(9, 0);
+        values.extend((0..400).map(|_| rng.next_f32() * 2.0 - 0.5));
+        for bit_depth in [8, 16] {
+            let output = Output {
+                bit_depth,
+                ..Output::default()
+            };
+            let max = if bit_depth == 16 { 65535.0 } else { 255.0 };
+            for length in 0..=9 {
+                for start in (0..values.len() - 3 * length).step_by(7) {
+                    let pixels: Vec<Vec3> = values[start..start + 3 * length]
+                        .chunks_exact(3)
+                        .map(Vec3::from_slice)
+                        .collect();
+                    let expected: Vec<u16> = pixels
+                        .iter()
+                        .flat_map(|&p| output.display(p))
+                        .map(|v| (v * max + 0.5) as u16)
+                        .collect();
+                    assert_eq!(output.quantised(&pixels, None), expected, "{pixels:?}");
+                }
+            }
+        }
     }
 
     #[test]
