@@ -308,9 +308,10 @@ fn write_png(
             },
         ),
     };
-    // Every row filtered with Up: a third fewer instructions to write than Adaptive (which tries
-    // every filter on every row), for PNGs 5-30% larger on the SPD (docs/performance.md).
-    PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Up)
+    // Every row filtered with Paeth: a sixth fewer instructions to write than Adaptive (which
+    // tries every filter on every row) for files of the same size; Up is cheaper still but makes
+    // PNGs 5-30% larger on the SPD (docs/performance.md).
+    PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Paeth)
         .write_image(&data, width, height, color)
         .map_err(|e| e.to_string())?;
     writer.into_inner().map(drop).map_err(|e| e.to_string())
