@@ -567,18 +567,23 @@ fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Resu
             "--checkpoint-interval must be a number of seconds >= 0"
         )));
     }
-    let scene_bytes = match &args.scene {
-        Some(path) => {
-            std::fs::read(path).with_context(|| format!("reading {} to hash it", path.display()))?
+    // Only pieces and checkpoints carry the scene's identity. The file is read again to hash it,
+    // so skip that otherwise, and drop the bytes at once (held through the render they were the
+    // whole file's size on top of the peak: 24 MiB for balls6).
+    let scene_hash = if piece || args.checkpoint.is_some() || args.resume.is_some() {
+        let mut scene_bytes = match &args.scene {
+            Some(path) => std::fs::read(path)
+                .with_context(|| format!("reading {} to hash it", path.display()))?,
+            None => format::DEMO.as_bytes().to_vec(),
+        };
+        // Frames of one file differ: pieces and checkpoints of different frames must not mix.
+        if let Some(frame) = args.frame {
+            scene_bytes.extend_from_slice(format!("\nframe {frame}").as_bytes());
         }
-        None => format::DEMO.as_bytes().to_vec(),
+        partial::scene_hash(&scene_bytes, &scene, &settings)
+    } else {
+        0
     };
-    // Frames of one file differ: pieces and checkpoints of different frames must not mix.
-    let mut scene_bytes = scene_bytes;
-    if let Some(frame) = args.frame {
-        scene_bytes.extend_from_slice(format!("\nframe {frame}").as_bytes());
-    }
-    let scene_hash = partial::scene_hash(&scene_bytes, &scene, &settings);
     let identity = checkpoint::identity(scene_hash, &part, settings.aovs);
     let done = match &args.resume {
         Some(path) => checkpoint::load(path, identity, &part).map_err(input)?,

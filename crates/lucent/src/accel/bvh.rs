@@ -1,10 +1,14 @@
 //! Bounding volume hierarchy: binned surface-area-heuristic build, flat 32-byte nodes, ordered
 //! stack traversal. Generic over what it holds: it stores item indices and asks a closure to test
-//! an item, so scene primitives and (later) mesh triangles share it.
+//! an item, so scene primitives and (later) mesh triangles share it. The same planner also builds
+//! the four-wide tree directly ([`build_four_wide`], what scenes use); the binary tree stays as
+//! the reference that build is tested against.
 
+use super::bvh4::Node4;
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
 use glam::{Vec3, Vec3A};
+use std::mem::MaybeUninit;
 
 /// A flat node: an inner node (count 0) has its two children at `first` and `first + 1`; a leaf
 /// holds `count` items starting at `first` in the item order.
@@ -40,12 +44,12 @@ const TRAVERSAL_COST: f32 = 1.0;
 const STACK: usize = 64;
 
 /// Subtrees with more items than this are built in parallel (rayon::join).
-const PARALLEL_ITEMS: usize = 16 * 1024;
+pub(super) const PARALLEL_ITEMS: usize = 16 * 1024;
 
 /// Bytes of one build reference (bounds and item index), for the memory estimate.
 pub const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();
 
-/// An item during the build: its bounds and index, 32 bytes, partitioned in place so the binning
+/// An item during the build: its bounds and index, 28 bytes, partitioned in place so the binning
 /// passes read memory in order.
 #[derive(Clone, Copy)]
 #[repr(C)]
@@ -53,7 +57,6 @@ struct Reference {
     min: Vec3,
     index: u32,
     max: Vec3,
-    _pad: u32,
 }
 
 impl Reference {
@@ -384,20 +387,24 @@ fn build_references(
     bounds_of: impl Fn(usize) -> Aabb,
     parallel: bool,
 ) -> (Vec<Node>, Vec<u32>) {
-    let mut refs: Vec<Reference> = (0..count)
+    let mut refs = references(count, bounds_of);
+    let extent = Extent::of(&refs);
+    let nodes = build_tree(&mut refs, extent, parallel);
+    (nodes, refs.iter().map(|r| r.index).collect())
+}
+
+/// One build reference per item.
+fn references(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Vec<Reference> {
+    (0..count)
         .map(|i| {
             let b = bounds_of(i);
             Reference {
                 min: b.min,
                 index: i as u32,
                 max: b.max,
-                _pad: 0,
             }
         })
-        .collect();
-    let extent = Extent::of(&refs);
-    let nodes = build_tree(&mut refs, extent, parallel);
-    (nodes, refs.iter().map(|r| r.index).collect())
+        .collect()
 }
 
 /// Builds the whole tree into one array of 2n - 1 nodes, root at 0; `parallel` allows forking.
@@ -406,6 +413,306 @@ fn build_tree(refs: &mut [Reference], extent: Extent, parallel: bool) -> Vec<Nod
     let (root, region) = nodes.split_at_mut(1);
     fill(refs, extent, 0, &mut root[0], region, 1, 0, parallel);
     nodes
+}
+
+/// A split from [`plan`]: the left half's length and the two halves' extents.
+type Split = (usize, Extent, Extent);
+
+/// A binary node while a four-wide node is gathered: its items (a range of the four-wide node's
+/// references), extent, depth in the binary tree and split (None: a leaf).
+#[derive(Clone, Copy)]
+struct Part {
+    start: usize,
+    len: usize,
+    extent: Extent,
+    depth: usize,
+    split: Option<Split>,
+}
+
+impl Part {
+    /// Plans the two halves that `split` makes of the binary node over `refs[start..start + len]`
+    /// at depth `depth` (partitioning them), in parallel when they are large.
+    fn halves(
+        refs: &mut [Reference],
+        start: usize,
+        len: usize,
+        split: Split,
+        depth: usize,
+        may_fork: bool,
+    ) -> (Part, Part) {
+        let (mid, left_extent, right_extent) = split;
+        let (left, right) = refs[start..start + len].split_at_mut(mid);
+        let half = |refs: &mut [Reference], start: usize, extent: Extent| Part {
+            start,
+            len: refs.len(),
+            extent,
+            depth: depth + 1,
+            split: plan(refs, extent, depth + 1),
+        };
+        if may_fork && len >= PARALLEL_ITEMS && mid.min(len - mid) >= PARALLEL_ITEMS / 8 {
+            rayon::join(
+                || half(left, start, left_extent),
+                || half(right, start + mid, right_extent),
+            )
+        } else {
+            (
+                half(left, start, left_extent),
+                half(right, start + mid, right_extent),
+            )
+        }
+    }
+}
+
+/// The up to four binary nodes that the four-wide node over `refs` (split by `split` at binary
+/// depth `depth`) gathers, exactly as `Bvh4::from_binary` collapses them: starting from the two
+/// halves, repeatedly open the inner one of largest area (the last of equals, as `max_by` picks),
+/// its place taken by the last one (as `swap_remove` does) and its halves appended.
+fn gather(
+    refs: &mut [Reference],
+    split: Split,
+    depth: usize,
+    may_fork: bool,
+) -> ([Part; 4], usize) {
+    let count = refs.len();
+    let (first, second) = Part::halves(refs, 0, count, split, depth, may_fork);
+    let mut parts = [first, second, first, first];
+    let mut n = 2;
+    while n < 4 {
+        let mut widest: Option<(usize, Split, f32)> = None;
+        for (k, part) in parts[..n].iter().enumerate() {
+            if let Some(split) = part.split {
+                let area = part.extent.bounds.aabb().half_area();
+                if widest.is_none_or(|(_, _, a)| area.total_cmp(&a).is_ge()) {
+                    widest = Some((k, split, area));
+                }
+            }
+        }
+        let Some((k, split, _)) = widest else {
+            break;
+        };
+        let opened = parts[k];
+        parts[k] = parts[n - 1];
+        (parts[n - 1], parts[n]) = Part::halves(
+            refs,
+            opened.start,
+            opened.len,
+            split,
+            opened.depth,
+            may_fork,
+        );
+        n += 1;
+    }
+    (parts, n)
+}
+
+/// Disjoint mutable slices of `refs` for the given parts, in the parts' order.
+fn part_slices<'a>(mut refs: &'a mut [Reference], parts: &[Part]) -> Vec<&'a mut [Reference]> {
+    let mut by_start: Vec<usize> = (0..parts.len()).collect();
+    by_start.sort_by_key(|&k| parts[k].start);
+    let mut slices: Vec<Option<&'a mut [Reference]>> = parts.iter().map(|_| None).collect();
+    let mut consumed = 0;
+    for k in by_start {
+        let rest = std::mem::take(&mut refs);
+        let (_, rest) = rest.split_at_mut(parts[k].start - consumed);
+        let (mine, rest) = rest.split_at_mut(parts[k].len);
+        slices[k] = Some(mine);
+        refs = rest;
+        consumed = parts[k].start + parts[k].len;
+    }
+    slices.into_iter().flatten().collect()
+}
+
+/// Room for the descendants of a four-wide node over `n` items (n >= 2). A node with an inner
+/// child has four children, so with M nodes at least (M - 1) / 4 of them have four, the leaves
+/// hold at least 3 a + b + 1 >= 1.5 M + 0.5 items (a nodes of four children, b of fewer), and
+/// M <= (2n - 1) / 3: at most (2n - 4) / 3 below the root. The children's rooms and the root's
+/// children fit in the parent's (m inner and l leaf children, m + l = 4 when m > 0).
+fn room(n: usize) -> usize {
+    (2 * n).saturating_sub(4) / 3
+}
+
+/// The node array being written: one slot per node, each written once.
+type Slots = [MaybeUninit<Node4>];
+
+/// Gathers the four-wide node over `refs` and writes it to `slot`, its inner children numbered
+/// from `first_child`. Returns the parts and which of them are inner (`inner[..m]`).
+fn write_node(
+    refs: &mut [Reference],
+    offset: usize,
+    split: Split,
+    depth: usize,
+    slot: &mut MaybeUninit<Node4>,
+    first_child: usize,
+    may_fork: bool,
+) -> ([Part; 4], [usize; 4], usize) {
+    let (parts, n) = gather(refs, split, depth, may_fork);
+    let mut node = Node4::BLANK;
+    let mut inner = [0; 4];
+    let mut m = 0;
+    for (i, part) in parts[..n].iter().enumerate() {
+        node.set_box(i, part.extent.bounds.aabb());
+        match part.split {
+            None => node.set_leaf(i, (offset + part.start) as u32, part.len as u32),
+            Some(_) => {
+                node.set_inner(i, (first_child + m) as u32);
+                inner[m] = i;
+                m += 1;
+            }
+        }
+    }
+    slot.write(node);
+    (parts, inner, m)
+}
+
+/// Writes the four-wide node over `refs` (first item at `offset` in the final order, split by
+/// `split` at binary depth `depth`) to `slot`, and its descendants to `region` (whose first slot
+/// is node `start`) depth first: its inner children together, then each child's descendants in
+/// turn, the layout `Bvh4::from_binary` makes. Returns how many slots of `region` it used.
+#[allow(clippy::too_many_arguments)]
+fn emit_sequential(
+    refs: &mut [Reference],
+    offset: usize,
+    split: Split,
+    depth: usize,
+    slot: &mut MaybeUninit<Node4>,
+    region: &mut Slots,
+    start: usize,
+) -> usize {
+    let (parts, inner, m) = write_node(refs, offset, split, depth, slot, start, false);
+    let (children, rest) = region.split_at_mut(m);
+    let mut used = 0;
+    for (child_slot, &i) in children.iter_mut().zip(&inner[..m]) {
+        let part = parts[i];
+        if let Some(split) = part.split {
+            used += emit_sequential(
+                &mut refs[part.start..part.start + part.len],
+                offset + part.start,
+                split,
+                part.depth,
+                child_slot,
+                &mut rest[used..],
+                start + m + used,
+            );
+        }
+    }
+    m + used
+}
+
+/// As [`emit_sequential`], building large children in parallel: each inner child's descendants
+/// get a room of their own in `region` (see [`room`]), so the nodes land with gaps between the
+/// rooms. Returns the used ranges of the node array (first node, count), in order.
+#[allow(clippy::too_many_arguments)]
+fn emit_parallel(
+    refs: &mut [Reference],
+    offset: usize,
+    split: Split,
+    depth: usize,
+    slot: &mut MaybeUninit<Node4>,
+    region: &mut Slots,
+    start: usize,
+) -> Vec<(usize, usize)> {
+    if refs.len() < PARALLEL_ITEMS {
+        let used = emit_sequential(refs, offset, split, depth, slot, region, start);
+        return vec![(start, used)];
+    }
+    let (parts, inner, m) = write_node(refs, offset, split, depth, slot, start, true);
+    let inner_parts: Vec<Part> = inner[..m].iter().map(|&i| parts[i]).collect();
+    let (children, mut rest) = region.split_at_mut(m);
+    let mut room_start = start + m;
+    let mut tasks = Vec::with_capacity(m);
+    for ((refs, part), child_slot) in part_slices(refs, &inner_parts)
+        .into_iter()
+        .zip(&inner_parts)
+        .zip(children.iter_mut())
+    {
+        let (mine, others) = std::mem::take(&mut rest).split_at_mut(room(part.len));
+        rest = others;
+        tasks.push((refs, *part, child_slot, mine, room_start));
+        room_start += room(part.len);
+    }
+    use rayon::prelude::*;
+    let below: Vec<Vec<(usize, usize)>> = tasks
+        .into_par_iter()
+        .map(|(refs, part, child_slot, region, start)| match part.split {
+            Some(split) => emit_parallel(
+                refs,
+                offset + part.start,
+                split,
+                part.depth,
+                child_slot,
+                region,
+                start,
+            ),
+            None => Vec::new(),
+        })
+        .collect();
+    std::iter::once((start, m))
+        .chain(below.into_iter().flatten())
+        .collect()
+}
+
+/// The four-wide tree's nodes, item order and (when the root is one leaf) that leaf, over `count`
+/// items with bounds `bounds_of(i)`; `parallel` allows forking.
+pub(super) fn build_four_wide(
+    count: usize,
+    bounds_of: impl Fn(usize) -> Aabb,
+    parallel: bool,
+) -> (Vec<Node4>, Vec<u32>, Option<(u32, u32)>) {
+    if count == 0 {
+        return (Vec::new(), Vec::new(), None);
+    }
+    let mut refs = references(count, bounds_of);
+    let extent = Extent::of(&refs);
+    let Some(split) = plan(&mut refs, extent, 0) else {
+        // A lone leaf, wrapped in one node so traversal has a single shape.
+        let mut root = Node4::BLANK;
+        root.set_box(0, extent.bounds.aabb());
+        root.set_leaf(0, 0, count as u32);
+        return (
+            vec![root],
+            refs.iter().map(|r| r.index).collect(),
+            Some((0, count as u32)),
+        );
+    };
+    // Written in place into the spare capacity (untouched pages of the gaps between the rooms of
+    // parallel parts cost no memory), then moved together: no second copy of the tree.
+    let capacity = 1 + room(count);
+    let mut nodes: Vec<Node4> = Vec::with_capacity(capacity);
+    let slots = &mut nodes.spare_capacity_mut()[..capacity];
+    let (root, region) = slots.split_at_mut(1);
+    let ranges = if parallel {
+        emit_parallel(&mut refs, 0, split, 0, &mut root[0], region, 1)
+    } else {
+        let used = emit_sequential(&mut refs, 0, split, 0, &mut root[0], region, 1);
+        vec![(1, used)]
+    };
+    let order = refs.iter().map(|r| r.index).collect();
+    drop(refs);
+    // Close the gaps: (old first node, new first node) of each range.
+    let mut moves = Vec::with_capacity(ranges.len() + 1);
+    moves.push((0, 0));
+    let mut end = 1;
+    for (first, len) in ranges {
+        slots.copy_within(first..first + len, end);
+        moves.push((first, end));
+        end += len;
+    }
+    // SAFETY: every range held nodes written by `write_node`, and the moves tiled [0, end) with
+    // them, so the first `end` slots are initialised.
+    unsafe { nodes.set_len(end) };
+    for node in &mut nodes {
+        let mut mask = node.inner;
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let old = node.child[i] as usize;
+            let (first, new_first) = moves[moves.partition_point(|m| m.0 <= old) - 1];
+            node.child[i] = (old - first + new_first) as u32;
+        }
+    }
+    // No shrink_to_fit: for 64-byte-aligned nodes the allocator cannot shrink in place, so it
+    // would copy the whole tree (a transient 35 MiB on balls6); the unused tail was never touched.
+    (nodes, order, None)
 }
 
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:

@@ -1,4 +1,5 @@
-//! Four-wide BVH: the binary SAH tree collapsed so each node holds up to four children, whose
+//! Four-wide BVH: the binary SAH tree collapsed so each node holds up to four children (built
+//! directly by `Bvh4::build_with`, or collapsed from a binary `Bvh`), whose
 //! boxes are tested against a ray at once with SSE (baseline on x86_64; a scalar path elsewhere).
 //! Nodes are flat, 128 bytes (two cache lines), boxes stored axis by axis.
 
@@ -25,7 +26,7 @@ pub const EMPTY: u32 = u32::MAX;
 const STACK: usize = 96;
 
 impl Node4 {
-    const BLANK: Node4 = Node4 {
+    pub(super) const BLANK: Node4 = Node4 {
         min: [[f32::NAN; 4]; 3],
         max: [[f32::NAN; 4]; 3],
         child: [EMPTY; 4],
@@ -34,14 +35,14 @@ impl Node4 {
         leaves: 0,
     };
 
-    fn set_leaf(&mut self, i: usize, first: u32, count: u32) {
+    pub(super) fn set_leaf(&mut self, i: usize, first: u32, count: u32) {
         self.child[i] = first;
         // Leaves hold at most MAX_LEAF items (a lone root leaf too).
         self.count[i] = count as u16;
         self.leaves |= 1 << i;
     }
 
-    fn set_inner(&mut self, i: usize, node: u32) {
+    pub(super) fn set_inner(&mut self, i: usize, node: u32) {
         self.child[i] = node;
         self.inner |= 1 << i;
     }
@@ -49,7 +50,7 @@ impl Node4 {
     /// Stores a child's box, padded by a few ulps: rays lying exactly in the plane of a face that
     /// geometry touches (an edge shared by two floor tiles, seen along the axis) are then strictly
     /// inside the box instead of on its boundary, where the slab test is ambiguous.
-    fn set_box(&mut self, i: usize, b: Aabb) {
+    pub(super) fn set_box(&mut self, i: usize, b: Aabb) {
         let pad = (b.max - b.min).max(Vec3::ZERO) * 1e-6
             + b.min.abs().max(b.max.abs()) * 4.0 * f32::EPSILON
             + Vec3::splat(f32::MIN_POSITIVE);
@@ -104,6 +105,57 @@ struct RayBoxes {
 }
 
 impl Bvh4 {
+    /// Builds over `count` items whose bounds `bounds_of(i)` gives: the binned SAH tree, built
+    /// four-wide directly (no binary tree is kept), node for node the tree `from_binary` would
+    /// collapse from [`Bvh::build_with`]'s.
+    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Bvh4 {
+        let (nodes, order, root_leaf) = super::bvh::build_four_wide(count, bounds_of, true);
+        Bvh4 {
+            nodes,
+            order,
+            root_leaf,
+        }
+    }
+
+    /// SAH cost relative to the root's area, one unit per node visit and per item tested (for
+    /// comparing builders).
+    pub fn sah_cost(&self) -> f32 {
+        let area =
+            |min: [f32; 3], max: [f32; 3]| Aabb::new(Vec3::from(min), Vec3::from(max)).half_area();
+        let Some(root) = self.nodes.first() else {
+            return 0.0;
+        };
+        // The root's box: the union of its children's.
+        let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+        for i in 0..4 {
+            if root.child[i] != EMPTY {
+                for axis in 0..3 {
+                    lo[axis] = lo[axis].min(root.min[axis][i]);
+                    hi[axis] = hi[axis].max(root.max[axis][i]);
+                }
+            }
+        }
+        let root_area = area(lo, hi).max(f32::MIN_POSITIVE);
+        let mut cost = 1.0;
+        for node in &self.nodes {
+            for i in 0..4 {
+                if node.child[i] == EMPTY {
+                    continue;
+                }
+                let a = area(
+                    [node.min[0][i], node.min[1][i], node.min[2][i]],
+                    [node.max[0][i], node.max[1][i], node.max[2][i]],
+                ) / root_area;
+                cost += if node.leaves & (1 << i) != 0 {
+                    a * node.count[i] as f32
+                } else {
+                    a
+                };
+            }
+        }
+        cost
+    }
+
     pub fn from_binary(mut binary: Bvh) -> Bvh4 {
         let order = std::mem::take(&mut binary.order);
         let binary = &binary;
@@ -425,13 +477,143 @@ mod tests {
             .collect()
     }
 
+    /// Node for node, bit for bit.
+    fn assert_same_tree(a: &Bvh4, b: &Bvh4) {
+        assert_eq!(a.order, b.order);
+        assert_eq!(a.root_leaf, b.root_leaf);
+        assert_eq!(a.nodes.len(), b.nodes.len());
+        let bits = |n: &Node4| {
+            let boxes: Vec<u32> = n
+                .min
+                .iter()
+                .chain(&n.max)
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect();
+            (boxes, n.child, n.count, n.inner, n.leaves)
+        };
+        for (k, (x, y)) in a.nodes.iter().zip(&b.nodes).enumerate() {
+            assert_eq!(bits(x), bits(y), "node {k}");
+        }
+    }
+
+    /// Triangles of three meshes: a UV sphere, a wavy grid (terrain-like, many thin boxes) and a
+    /// soup of random small triangles.
+    fn meshes() -> Vec<Vec<Aabb>> {
+        let tri_bounds = |a: Vec3, b: Vec3, c: Vec3| Aabb::new(a.min(b).min(c), a.max(b).max(c));
+        let mut sphere = Vec::new();
+        let (rings, segments) = (120, 240);
+        let point = |i: usize, j: usize| {
+            let theta = std::f32::consts::PI * i as f32 / rings as f32;
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ) * 5.0
+        };
+        for i in 0..rings {
+            for j in 0..segments {
+                sphere.push(tri_bounds(
+                    point(i, j),
+                    point(i + 1, j),
+                    point(i + 1, j + 1),
+                ));
+                sphere.push(tri_bounds(
+                    point(i, j),
+                    point(i + 1, j + 1),
+                    point(i, j + 1),
+                ));
+            }
+        }
+        let mut grid = Vec::new();
+        let height = |x: usize, z: usize| {
+            let (x, z) = (x as f32 * 0.1, z as f32 * 0.1);
+            Vec3::new(x, (x * 1.3).sin() * (z * 0.7).cos() * 2.0, z)
+        };
+        for x in 0..150 {
+            for z in 0..150 {
+                grid.push(tri_bounds(height(x, z), height(x + 1, z), height(x, z + 1)));
+                grid.push(tri_bounds(
+                    height(x + 1, z),
+                    height(x + 1, z + 1),
+                    height(x, z + 1),
+                ));
+            }
+        }
+        let mut rng = Rng::new(5, 5);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        let soup = (0..40_000)
+            .map(|_| {
+                let a = v() * 100.0;
+                tri_bounds(a, a + v(), a + v())
+            })
+            .collect();
+        vec![sphere, grid, soup]
+    }
+
+    #[test]
+    fn direct_build_is_the_collapsed_full_binned_build() {
+        // Above the size where the build forks, sequential and parallel; the pieces built in
+        // parallel must land exactly where the depth-first layout puts them.
+        for (k, bounds) in meshes().iter().enumerate() {
+            assert!(
+                bounds.len() > 2 * super::super::bvh::PARALLEL_ITEMS,
+                "mesh {k}"
+            );
+            let collapsed = Bvh4::from_binary(Bvh::build(bounds));
+            let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
+            assert_same_tree(&wide, &collapsed);
+            let (nodes, order, root_leaf) =
+                super::super::bvh::build_four_wide(bounds.len(), |i| bounds[i], false);
+            let sequential = Bvh4 {
+                nodes,
+                order,
+                root_leaf,
+            };
+            assert_same_tree(&sequential, &collapsed);
+            // Tree quality: the SAH cost of the new tree against the full binned build's (the
+            // same tree, so equal up to rounding in the sum; 1e-5 relative stated).
+            let (new, full) = (wide.sah_cost(), collapsed.sah_cost());
+            assert!(
+                (new - full).abs() <= 1e-5 * full,
+                "mesh {k}: {new} vs {full}"
+            );
+            // And the cost counts what it should: more than one root visit plus one test.
+            assert!(new > 2.0, "mesh {k}: {new}");
+        }
+    }
+
+    #[test]
+    fn sah_cost_of_one_leaf_and_of_two_leaves() {
+        // Analytic: a root leaf of 3 items costs 1 (the root) + 3 (its tests, same area).
+        let unit = Aabb::new(Vec3::ZERO, Vec3::ONE);
+        let one = Bvh4::build_with(3, |_| unit);
+        assert!((one.sah_cost() - 4.0).abs() < 1e-6, "{}", one.sah_cost());
+        // Two far apart unit cubes, one item each: 1 + 2 * (area 3 / root area).
+        let far = |i: usize| {
+            let o = Vec3::new(i as f32 * 9.0, 0.0, 0.0);
+            Aabb::new(o, o + Vec3::ONE)
+        };
+        let two = Bvh4::build_with(2, far);
+        let root = 10.0 * 1.0 + 1.0 * 1.0 + 1.0 * 10.0;
+        let expected = 1.0 + 2.0 * 3.0 / root;
+        assert!(
+            (two.sah_cost() - expected).abs() < 1e-5,
+            "{}",
+            two.sah_cost()
+        );
+    }
+
     #[test]
     fn four_wide_matches_binary_and_brute_force() {
         for n in [1usize, 3, 8, 9, 300, 3000] {
             let shapes = shapes(n, n as u64);
             let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
             let binary = Bvh::build(&bounds);
-            let wide = Bvh4::from_binary(binary);
+            let collapsed = Bvh4::from_binary(binary);
+            let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
+            assert_same_tree(&wide, &collapsed);
             let mut rng = Rng::new(99, n as u64);
             let mut stats = RayStats::default();
             for k in 0..2000 {

@@ -67,11 +67,10 @@ fn permute_in_place<T>(items: &mut [T], source: &[u32]) {
 }
 
 /// Peak bytes the BVH build needs per bounded primitive beyond the shapes themselves: the build
-/// references, the binary tree (2n - 1 nodes), the 4-wide tree it is collapsed into, the leaf
-/// orders and the partition of bounded and unbounded shapes.
+/// references, the 4-wide tree (about one node per two items, and pieces of it built in parallel
+/// before they are appended), the leaf orders and the partition of bounded and unbounded shapes.
 pub const BUILD_BYTES_PER_PRIMITIVE: usize = bvh::BUILD_REFERENCE_BYTES
-    + 2 * std::mem::size_of::<bvh::Node>()
-    + std::mem::size_of::<bvh4::Node4>() / 2
+    + std::mem::size_of::<bvh4::Node4>() * 3 / 4
     + 6 * std::mem::size_of::<u32>();
 
 impl Accel {
@@ -87,10 +86,9 @@ impl Accel {
                 let s = &scene_shapes[i as usize];
                 s.is_bounded() && s.bounds().is_finite()
             });
-        let binary = Bvh::build_with(bounded.len(), |k| {
+        let bvh = Bvh4::build_with(bounded.len(), |k| {
             scene_shapes[bounded[k] as usize].bounds()
         });
-        let bvh = Bvh4::from_binary(binary);
         let mut scene_index: Vec<u32> = bvh.order.iter().map(|&k| bounded[k as usize]).collect();
         scene_index.extend_from_slice(&unbounded);
         let mut shapes = scene_shapes;
