@@ -67,8 +67,8 @@ fn permute_in_place<T>(items: &mut [T], source: &[u32]) {
 }
 
 /// Peak bytes the BVH build needs per bounded primitive beyond the shapes themselves: the build
-/// references, the 4-wide tree (about one node per two items, and pieces of it built in parallel
-/// before they are appended), the leaf orders and the partition of bounded and unbounded shapes.
+/// references, the 4-wide tree (about one node per two items, plus touched pages of the rooms its
+/// parallel parts are built in), the leaf orders and the partition of bounded and unbounded shapes.
 pub const BUILD_BYTES_PER_PRIMITIVE: usize = bvh::BUILD_REFERENCE_BYTES
     + std::mem::size_of::<bvh4::Node4>() * 3 / 4
     + 6 * std::mem::size_of::<u32>();
