@@ -253,38 +253,40 @@ impl Bvh4 {
         let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
         let mut top = 0usize;
         let mut index = 0u32;
+        // Counted in locals and added once: the calls in the leaf loop would otherwise make
+        // every increment a store.
+        let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
         loop {
-            stats.bvh_nodes_visited += 1;
+            visited += 1;
             let node = &self.nodes[index as usize];
             let (mask, distances) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
             // Leaf children first, so the closest hit so far can cull the inner ones.
             let mut leaves = mask & node.leaves;
+            let mut hit_here = false;
             while leaves != 0 {
-                let i = leaves.trailing_zeros() as usize;
+                let i = (leaves.trailing_zeros() & 3) as usize;
                 leaves &= leaves - 1;
                 let first = node.child[i];
-                for slot in first..first + node.count[i] as u32 {
-                    stats.intersection_tests += 1;
+                let count = node.count[i] as u32;
+                tests += count as u64;
+                for slot in first..first + count {
                     if let Some((t, payload)) = test(slot, ray) {
-                        stats.intersection_hits += 1;
+                        hits += 1;
                         ray.t_max = t;
                         best = Some((slot, payload));
+                        hit_here = true;
                     }
                 }
             }
             let mut inner = mask & node.inner;
-            if best.is_some() {
-                // Drop inner children that now start beyond the closest hit.
+            if hit_here {
+                // Drop inner children that now start beyond the closest hit (the box test
+                // already dropped those beyond the range this node was entered with).
                 let mut keep = 0;
-                let mut m = inner;
-                while m != 0 {
-                    let i = m.trailing_zeros();
-                    m &= m - 1;
-                    if distances[i as usize] <= ray.t_max {
-                        keep |= 1 << i;
-                    }
+                for (i, &distance) in distances.iter().enumerate() {
+                    keep |= ((distance <= ray.t_max) as u32) << i;
                 }
-                inner = keep;
+                inner &= keep;
             }
             // Zero, one or several children (count_ones is a library call without POPCNT).
             match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
@@ -292,6 +294,9 @@ impl Bvh4 {
                     // Pop, skipping nodes the shrunken range no longer reaches.
                     loop {
                         if top == 0 {
+                            stats.bvh_nodes_visited += visited;
+                            stats.intersection_tests += tests;
+                            stats.intersection_hits += hits;
                             return best;
                         }
                         top -= 1;
@@ -302,13 +307,25 @@ impl Bvh4 {
                         }
                     }
                 }
-                1 => index = node.child[inner.trailing_zeros() as usize],
+                1 => index = node.child[(inner.trailing_zeros() & 3) as usize],
+                _ if at_most_two_bits(inner) => {
+                    // Two children (the usual case): the nearer now, the other pushed; a tie
+                    // visits the later slot first, as the general case below does.
+                    let a = (inner.trailing_zeros() & 3) as usize;
+                    let b = ((inner & (inner - 1)).trailing_zeros() & 3) as usize;
+                    let (now, later) = if distances[a] < distances[b] { (a, b) } else { (b, a) };
+                    if top < STACK {
+                        stack.set(top, (node.child[later], distances[later]));
+                        top += 1;
+                    }
+                    index = node.child[now];
+                }
                 _ => {
                     // Visit the nearest now; push the others far to near so the nearer pop first.
                     let mut order = [0usize; 4];
                     let mut n = 0;
                     while inner != 0 {
-                        let i = inner.trailing_zeros() as usize;
+                        let i = (inner.trailing_zeros() & 3) as usize;
                         inner &= inner - 1;
                         let mut k = n;
                         while k > 0 && distances[order[k - 1]] < distances[i] {
@@ -355,41 +372,48 @@ impl Bvh4 {
         let mut stack = Stack::<u32>::new(0);
         let mut top = 0usize;
         let mut index = 0u32;
+        // Counted in locals and added once (see `closest`).
+        let (mut visited, mut tests) = (0u64, 0u64);
         loop {
-            stats.bvh_nodes_visited += 1;
+            visited += 1;
             let node = &self.nodes[index as usize];
             let (mask, _) = Self::hit4(node, &boxes, ray.t_min, ray.t_max);
             let mut leaves = mask & node.leaves;
             while leaves != 0 {
-                let i = leaves.trailing_zeros() as usize;
+                let i = (leaves.trailing_zeros() & 3) as usize;
                 leaves &= leaves - 1;
                 let first = node.child[i];
-                for slot in first..first + node.count[i] as u32 {
-                    stats.intersection_tests += 1;
+                let count = node.count[i] as u32;
+                for slot in first..first + count {
                     if test(slot, ray) {
+                        stats.bvh_nodes_visited += visited;
+                        stats.intersection_tests += tests + (slot - first + 1) as u64;
                         stats.intersection_hits += 1;
                         return Some(slot);
                     }
                 }
+                tests += count as u64;
             }
             let mut inner = mask & node.inner;
             // Zero, one or several children (count_ones is a library call without POPCNT).
             match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
                 0 => {
                     if top == 0 {
+                        stats.bvh_nodes_visited += visited;
+                        stats.intersection_tests += tests;
                         return None;
                     }
                     top -= 1;
                     index = stack.get(top);
                 }
-                1 => index = node.child[inner.trailing_zeros() as usize],
+                1 => index = node.child[(inner.trailing_zeros() & 3) as usize],
                 _ => {
                     // Descend into the first; push the others (order does not matter much for
                     // any-hit, and sorting costs more than it saves here).
-                    let first = inner.trailing_zeros() as usize;
+                    let first = (inner.trailing_zeros() & 3) as usize;
                     inner &= inner - 1;
                     while inner != 0 {
-                        let i = inner.trailing_zeros() as usize;
+                        let i = (inner.trailing_zeros() & 3) as usize;
                         inner &= inner - 1;
                         if top < STACK {
                             stack.set(top, node.child[i]);
@@ -401,6 +425,13 @@ impl Bvh4 {
             }
         }
     }
+}
+
+/// At most two bits set (count_ones is a library call without POPCNT).
+#[inline(always)]
+fn at_most_two_bits(mask: u32) -> bool {
+    let rest = mask & mask.wrapping_sub(1);
+    rest & rest.wrapping_sub(1) == 0
 }
 
 /// Fills `nodes[at]` from binary inner node `binary_index`, gathering up to four children by

@@ -8,7 +8,7 @@ pub use bvh::Bvh;
 pub use bvh4::Bvh4;
 
 use crate::geometry::Ray;
-use crate::shape::{LocalHit, Shape};
+use crate::shape::{LocalHit, RayShear, Shape};
 use crate::stats::RayStats;
 
 /// The closest hit: a small `Copy` record (distance, primitive, local coordinates).
@@ -42,6 +42,8 @@ pub struct Accel {
     pub scene_index: Vec<u32>,
     pub bvh: Bvh4,
     bounded: usize,
+    /// Some shape is a triangle, so rays need their shear.
+    has_triangles: bool,
 }
 
 /// Reorders `items` so that `items[k]` becomes the old `items[source[k]]`, following the
@@ -93,11 +95,13 @@ impl Accel {
         scene_index.extend_from_slice(&unbounded);
         let mut shapes = scene_shapes;
         permute_in_place(&mut shapes, &scene_index);
+        let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
         Accel {
             shapes,
             scene_index,
             bvh,
             bounded: bounded.len(),
+            has_triangles,
         }
     }
 
@@ -123,15 +127,28 @@ impl Accel {
         self.shapes.is_empty()
     }
 
+    #[inline(always)]
+    fn shear(&self, ray: &Ray) -> RayShear {
+        if self.has_triangles {
+            RayShear::new(ray.direction)
+        } else {
+            RayShear::IDENTITY
+        }
+    }
+
     /// Closest hit within the ray's range.
     #[inline]
     pub fn intersect(&self, ray: &Ray, stats: &mut RayStats) -> Option<Hit> {
         let mut r = *ray;
         let shapes = &self.shapes;
+        // The shear is per ray, not per triangle: computed once here.
+        let shear = self.shear(ray);
         let mut best = self
             .bvh
             .closest(&mut r, stats, |slot, ray| {
-                shapes[slot as usize].intersect(ray).map(|h| (h.t, h))
+                shapes[slot as usize]
+                    .intersect_sheared(ray, &shear)
+                    .map(|h| (h.t, h))
             })
             .map(|(slot, h)| Hit {
                 t: h.t,
@@ -174,8 +191,10 @@ impl Accel {
             }
         }
         let shapes = &self.shapes;
-        self.bvh
-            .first_accepted(ray, stats, |slot, ray| shapes[slot as usize].occluded(ray))
+        let shear = self.shear(ray);
+        self.bvh.first_accepted(ray, stats, |slot, ray| {
+            shapes[slot as usize].occluded_sheared(ray, &shear)
+        })
     }
 
     /// The reference: test every primitive and keep the nearest hit. Used by tests as the oracle.

@@ -114,10 +114,23 @@ pub enum Shape {
 impl Shape {
     #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
+        self.intersect_with(ray, || RayShear::new(ray.direction))
+    }
+
+    /// [`Self::intersect`] with the ray's triangle shear computed once by the caller (a BVH
+    /// traversal tests many shapes against one ray).
+    #[inline(always)]
+    pub fn intersect_sheared(&self, ray: &Ray, shear: &RayShear) -> Option<LocalHit> {
+        self.intersect_with(ray, || *shear)
+    }
+
+    /// One dispatch for both: `shear` is called only for a triangle.
+    #[inline(always)]
+    fn intersect_with(&self, ray: &Ray, shear: impl FnOnce() -> RayShear) -> Option<LocalHit> {
         match self {
             Shape::Sphere(s) => s.intersect(ray),
             Shape::Plane(s) => s.intersect(ray),
-            Shape::Triangle(s) => s.intersect(ray),
+            Shape::Triangle(s) => s.intersect_sheared(ray, &shear()),
             Shape::Polygon(s) => s.intersect(ray),
             Shape::Cone(s) => s.intersect(ray),
             Shape::Cuboid(s) => s.intersect(ray),
@@ -138,6 +151,17 @@ impl Shape {
     /// Is there any hit inside the ray's range? (Shadow rays.)
     #[inline(always)]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        self.occluded_with(ray, || RayShear::new(ray.direction))
+    }
+
+    /// [`Self::occluded`] with the ray's triangle shear computed once by the caller.
+    #[inline(always)]
+    pub fn occluded_sheared(&self, ray: &Ray, shear: &RayShear) -> bool {
+        self.occluded_with(ray, || *shear)
+    }
+
+    #[inline(always)]
+    fn occluded_with(&self, ray: &Ray, shear: impl FnOnce() -> RayShear) -> bool {
         match self {
             Shape::Sphere(s) => s.occluded(ray),
             Shape::Cone(s) => s.occluded(ray),
@@ -152,7 +176,10 @@ impl Shape {
             Shape::Transformed(s) => s.occluded(ray),
             Shape::Group(s) => s.occluded(ray),
             Shape::Csg(s) => s.occluded(ray),
-            _ => self.intersect(ray).is_some(),
+            Shape::Triangle(s) => s.intersect_sheared(ray, &shear()).is_some(),
+            Shape::Plane(s) => s.intersect(ray).is_some(),
+            Shape::Polygon(s) => s.intersect(ray).is_some(),
+            Shape::Clipped(s) => s.intersect(ray).is_some(),
         }
     }
 

@@ -39,7 +39,7 @@ impl Sphere {
         Some((along, h2.sqrt()))
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
         let (along, half) = self.chord(ray)?;
         let near = along - half;

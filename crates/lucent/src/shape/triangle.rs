@@ -57,6 +57,16 @@ pub struct RayShear {
 }
 
 impl RayShear {
+    /// The shear of a ray along +z; stands in where no triangle will read it.
+    pub const IDENTITY: RayShear = RayShear {
+        kx: 0,
+        ky: 1,
+        kz: 2,
+        shear_x: 0.0,
+        shear_y: 0.0,
+        scale_z: 1.0,
+    };
+
     #[inline(always)]
     pub fn new(direction: Vec3) -> Self {
         let a = direction.abs();
