@@ -467,7 +467,13 @@ impl<'a> Integrator<'a> {
         if kind == RayKind::Eye {
             context.stats.eye_hits += 1;
         }
-        let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
+        // Only textures read the uv.
+        let needs_uv = self.material_of(&hit).textures.is_some();
+        let surface = self.accel.shapes[hit.primitive as usize].surface_for_shading(
+            ray,
+            &hit.local(),
+            needs_uv,
+        );
         let color = self.shade(ray, &hit, &surface, depth, context);
         // Directions are unit, so t is the distance through the fog.
         self.scene.fog.apply(color, hit.t)

@@ -272,29 +272,42 @@ impl Cone {
     /// `orthonormal_basis(axis)`), v = z / h. Caps: normal -axis at the base, +axis at the apex end;
     /// the same u, so textures meet at the rim, and v = distance from the axis / cap radius.
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
+        self.surface_with(ray, hit, true)
+    }
+
+    /// [`Self::surface`], with uv (a basis and an atan2) only when `uv` is set; else zero.
+    #[inline]
+    pub fn surface_with(&self, ray: &Ray, hit: &LocalHit, uv: bool) -> Surface {
         if self.capped && hit.u > 0.5 {
-            return self.cap_surface(ray, hit.t, hit.u > 1.5);
+            return self.cap_surface(ray, hit.t, hit.u > 1.5, uv);
         }
         let point = ray.at(hit.t);
         let local = point - self.base;
         let z = local.dot(self.axis);
         let radial = local - self.axis * z;
-        let (a, b) = orthonormal_basis(self.axis);
-        let e = radial.try_normalize().unwrap_or(a);
+        let e = radial
+            .try_normalize()
+            .unwrap_or_else(|| orthonormal_basis(self.axis).0);
         let mut normal = (e - self.axis * self.slope).normalize();
         if self.inside_only {
             normal = -normal;
         }
-        let angle = radial.dot(b).atan2(radial.dot(a));
+        let uv = if uv {
+            let (a, b) = orthonormal_basis(self.axis);
+            let angle = radial.dot(b).atan2(radial.dot(a));
+            Vec2::new(0.5 + angle / (2.0 * PI), hit.v)
+        } else {
+            Vec2::ZERO
+        };
         Surface {
             point,
             geometric_normal: normal,
             shading_normal: normal,
-            uv: Vec2::new(0.5 + angle / (2.0 * PI), hit.v),
+            uv,
         }
     }
 
-    fn cap_surface(&self, ray: &Ray, t: f32, at_apex: bool) -> Surface {
+    fn cap_surface(&self, ray: &Ray, t: f32, at_apex: bool, uv: bool) -> Surface {
         let (center, radius, normal) = if at_apex {
             (self.apex(), self.apex_radius, self.axis)
         } else {
@@ -307,18 +320,23 @@ impl Cone {
         if distance > radius {
             radial *= radius / distance;
         }
-        let (a, b) = orthonormal_basis(self.axis);
-        let angle = radial.dot(b).atan2(radial.dot(a));
-        let v = if radius > 0.0 {
-            (distance / radius).min(1.0)
+        let uv = if uv {
+            let (a, b) = orthonormal_basis(self.axis);
+            let angle = radial.dot(b).atan2(radial.dot(a));
+            let v = if radius > 0.0 {
+                (distance / radius).min(1.0)
+            } else {
+                0.0
+            };
+            Vec2::new(0.5 + angle / (2.0 * PI), v)
         } else {
-            0.0
+            Vec2::ZERO
         };
         Surface {
             point: center + radial,
             geometric_normal: normal,
             shading_normal: normal,
-            uv: Vec2::new(0.5 + angle / (2.0 * PI), v),
+            uv,
         }
     }
 

@@ -237,6 +237,17 @@ impl Shape {
         }
     }
 
+    /// [`Self::surface`] for shading: `uv` says whether anything will read the uv (a texture);
+    /// without it spheres and cones skip their trigonometry and leave uv zero.
+    #[inline]
+    pub fn surface_for_shading(&self, ray: &Ray, hit: &LocalHit, uv: bool) -> Surface {
+        match self {
+            Shape::Sphere(s) => s.surface_with(ray, hit, uv),
+            Shape::Cone(s) => s.surface_with(ray, hit, uv),
+            _ => self.surface(ray, hit),
+        }
+    }
+
     /// Bounds; not finite for unbounded shapes (kept out of the BVH).
     pub fn bounds(&self) -> Aabb {
         match self {

@@ -99,6 +99,12 @@ impl Sphere {
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
+        self.surface_with(ray, hit, true)
+    }
+
+    /// [`Self::surface`], with uv (an atan2 and an acos) only when `uv` is set; else zero.
+    #[inline]
+    pub fn surface_with(&self, ray: &Ray, hit: &LocalHit, uv: bool) -> Surface {
         let (point, mut normal) = if self.is_huge_for(ray.origin, hit.t) {
             // In f32, centre + radius x normal would carry the rounding of the huge centre.
             let at = ray.origin.as_dvec3() + ray.direction.as_dvec3() * hit.t as f64;
@@ -122,7 +128,7 @@ impl Sphere {
             point,
             geometric_normal: normal,
             shading_normal: normal,
-            uv: Self::uv(outward),
+            uv: if uv { Self::uv(outward) } else { Vec2::ZERO },
         }
     }
 
