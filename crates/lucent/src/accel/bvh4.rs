@@ -313,7 +313,11 @@ impl Bvh4 {
                     // visits the later slot first, as the general case below does.
                     let a = (inner.trailing_zeros() & 3) as usize;
                     let b = ((inner & (inner - 1)).trailing_zeros() & 3) as usize;
-                    let (now, later) = if distances[a] < distances[b] { (a, b) } else { (b, a) };
+                    let (now, later) = if distances[a] < distances[b] {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    };
                     if top < STACK {
                         stack.set(top, (node.child[later], distances[later]));
                         top += 1;
