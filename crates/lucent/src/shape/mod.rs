@@ -77,7 +77,7 @@ impl LocalHit {
 }
 
 /// Surface details at the kept hit.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Surface {
     pub point: Vec3,
     /// Unit normal of the true surface, on the shape's front side (outward for solids).
@@ -445,6 +445,52 @@ mod tests {
         // Linear fallback.
         assert_eq!(solve_quadratic(0.0, 2.0, -4.0), Some((2.0, 2.0)));
         assert!(solve_quadratic(0.0, 0.0, 1.0).is_none());
+    }
+
+    #[test]
+    fn shading_surface_without_uv_is_the_surface_less_its_uv() {
+        use crate::rng::Rng;
+        use glam::Vec3;
+        let shapes = [
+            Shape::Sphere(Sphere::new(Vec3::new(0.2, -0.1, 0.3), 0.9)),
+            Shape::Cone(
+                Cone::capped(
+                    Vec3::new(0.0, -0.5, 0.1),
+                    0.6,
+                    Vec3::new(0.3, 0.7, -0.2),
+                    0.25,
+                )
+                .unwrap(),
+            ),
+            Shape::Cone(Cone::new(Vec3::ZERO, 0.4, Vec3::new(0.0, 0.0, 1.0), 0.4).unwrap()),
+        ];
+        let mut rng = Rng::new(17, 0);
+        // Hits on the sphere, the capped cone's side, its caps, the open cone.
+        let mut hits = [0; 4];
+        for _ in 0..3000 {
+            let origin = rng.unit_vector() * 3.0;
+            let target = rng.in_box(Vec3::splat(-0.6), Vec3::splat(0.6));
+            let ray = Ray::new(origin, (target - origin).normalize());
+            for (k, shape) in shapes.iter().enumerate() {
+                let Some(hit) = shape.intersect(&ray) else {
+                    continue;
+                };
+                let cap = k == 1 && hit.u > 0.5;
+                hits[if k == 2 { 3 } else { k + cap as usize }] += 1;
+                let full = shape.surface(&ray, &hit);
+                assert_eq!(shape.surface_for_shading(&ray, &hit, true), full);
+                let bare = shape.surface_for_shading(&ray, &hit, false);
+                assert_eq!(bare.uv, glam::Vec2::ZERO);
+                assert_eq!(
+                    Surface {
+                        uv: full.uv,
+                        ..bare
+                    },
+                    full
+                );
+            }
+        }
+        assert!(hits.iter().all(|&n| n > 100), "{hits:?}");
     }
 }
 
