@@ -469,15 +469,12 @@ impl Scene {
             let threads = settings.threads;
             let start = std::time::Instant::now();
             let accel = py.detach(move || -> Result<Accel, String> {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| e.to_string())?;
-                Ok(pool.install(|| Accel::from_shapes(shapes)))
+                render::with_thread_pool(threads, |pool| {
+                    pool.install(|| Accel::from_shapes(shapes))
+                })
+                .map_err(|e| e.to_string())
             });
-            self.accel = Some(accel.map_err(|e| {
-                PyRuntimeError::new_err(format!("could not start {threads} threads: {e}"))
-            })?);
+            self.accel = Some(accel.map_err(PyRuntimeError::new_err)?);
             start.elapsed().as_secs_f64()
         } else {
             0.0

@@ -184,12 +184,13 @@ pub fn render(
     progress: Option<Progress>,
 ) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
-    let pool = thread_pool(settings.threads)?;
     let job = Job {
         progress,
         ..Job::default()
     };
-    let done = render_in(&pool, scene, accel, settings, &Part::whole(settings), job)?;
+    let done = with_thread_pool(settings.threads, |pool| {
+        render_in(pool, scene, accel, settings, &Part::whole(settings), job)
+    })??;
     Ok((done.film, done.report))
 }
 
@@ -203,8 +204,9 @@ pub fn render_part(
 ) -> Result<PartRender, RenderError> {
     check(settings)?;
     check_part(scene, settings, part)?;
-    let pool = thread_pool(settings.threads)?;
-    render_in(&pool, scene, accel, settings, part, job)
+    with_thread_pool(settings.threads, |pool| {
+        render_in(pool, scene, accel, settings, part, job)
+    })?
 }
 
 /// As [`render`], stopping early with [`RenderError::Cancelled`] once `cancel` is set: tiles not
@@ -217,13 +219,14 @@ pub fn render_cancellable(
     cancel: &AtomicBool,
 ) -> Result<(Film, RenderReport), RenderError> {
     check(settings)?;
-    let pool = thread_pool(settings.threads)?;
     let job = Job {
         progress,
         stop: Some(cancel),
         ..Job::default()
     };
-    let done = render_in(&pool, scene, accel, settings, &Part::whole(settings), job)?;
+    let done = with_thread_pool(settings.threads, |pool| {
+        render_in(pool, scene, accel, settings, &Part::whole(settings), job)
+    })??;
     if !done.complete {
         return Err(RenderError::Cancelled);
     }
@@ -270,10 +273,16 @@ pub fn check_part(scene: &Scene, settings: &Settings, part: &Part) -> Result<(),
     Ok(())
 }
 
-fn thread_pool(threads: usize) -> Result<rayon::ThreadPool, RenderError> {
+/// Runs `work` on a pool of `threads` threads, all of them joined before this returns. A dropped
+/// rayon pool's threads otherwise exit on their own time, after the render has returned, which
+/// a library user rendering again and again (and a leak checker) sees as threads left behind.
+pub fn with_thread_pool<R>(
+    threads: usize,
+    work: impl FnOnce(&rayon::ThreadPool) -> R,
+) -> Result<R, RenderError> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build()
+        .build_scoped(|thread| thread.run(), work)
         .map_err(|e| RenderError::Threads {
             threads,
             message: e.to_string(),
@@ -761,11 +770,12 @@ pub fn render_scene_part(
     check(settings)?;
     crate::limits::check_render(&scene, settings)?;
     check_part(&scene, settings, part)?;
-    let pool = thread_pool(settings.threads)?;
-    let start = Instant::now();
-    let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
-    let build_seconds = start.elapsed().as_secs_f64();
-    let mut done = render_in(&pool, &scene, &accel, settings, part, job)?;
-    done.report.build_seconds = build_seconds;
-    Ok(done)
+    with_thread_pool(settings.threads, |pool| {
+        let start = Instant::now();
+        let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
+        let build_seconds = start.elapsed().as_secs_f64();
+        let mut done = render_in(pool, &scene, &accel, settings, part, job)?;
+        done.report.build_seconds = build_seconds;
+        Ok(done)
+    })?
 }

@@ -1,0 +1,38 @@
+//! A render's threads are gone when it returns. The nff fuzz target found the opposite: rayon
+//! pools dropped at the end of each render let their threads exit later, and LeakSanitizer,
+//! checking between two inputs, reported the exiting threads' memory as leaked. A library user
+//! rendering frame after frame would see the same threads pile up for a moment after each call.
+//! This file holds one test so that no other test's threads share its process.
+
+use lucent::format::nff;
+use lucent::render::{build_and_render, Settings};
+use std::path::Path;
+
+#[cfg(target_os = "linux")]
+fn thread_count() -> usize {
+    std::fs::read_dir("/proc/self/task")
+        .expect("/proc/self/task lists this process's threads")
+        .count()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn no_render_thread_outlives_its_render() {
+    let text = b"v\nfrom 0 0 -5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 0.01\nresolution 16 16\n\
+b 0.1 0.1 0.1\nl 3 4 -5\nf 0.8 0.6 0.4 0.7 0.3 10 0 0\ns 0 0 0 1\ns 1.5 0 1 0.5\n";
+    let loaded = nff::parse(text, Path::new("threads.nff")).expect("the scene parses");
+    let before = thread_count();
+    for threads in [1, 2, 3, 5] {
+        let mut settings = Settings::for_scene(&loaded.scene);
+        settings.threads = threads;
+        let (film, report) = build_and_render(&loaded.scene, &settings, None).expect("renders");
+        // The render ran on the pool it was given, and its image is real.
+        assert_eq!(report.threads, threads as u64);
+        assert!(film.pixels.iter().any(|p| p.max_element() > 0.0));
+        assert_eq!(
+            thread_count(),
+            before,
+            "threads still alive right after a {threads}-thread render returned"
+        );
+    }
+}
