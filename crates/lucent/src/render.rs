@@ -276,17 +276,39 @@ pub fn check_part(scene: &Scene, settings: &Settings, part: &Part) -> Result<(),
 /// Runs `work` on a pool of `threads` threads, all of them joined before this returns. A dropped
 /// rayon pool's threads otherwise exit on their own time, after the render has returned, which
 /// a library user rendering again and again (and a leak checker) sees as threads left behind.
+/// The OS threads themselves are joined, not only their closures (as `build_scoped` does), so
+/// their thread-local destructors have run too.
 pub fn with_thread_pool<R>(
     threads: usize,
     work: impl FnOnce(&rayon::ThreadPool) -> R,
 ) -> Result<R, RenderError> {
-    rayon::ThreadPoolBuilder::new()
+    let handles = std::sync::Mutex::new(Vec::new());
+    let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
-        .build_scoped(|thread| thread.run(), work)
+        .spawn_handler(|thread| {
+            let handle = std::thread::Builder::new().spawn(move || thread.run())?;
+            handles
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .push(handle);
+            Ok(())
+        })
+        .build()
         .map_err(|e| RenderError::Threads {
             threads,
             message: e.to_string(),
-        })
+        })?;
+    let result = work(&pool);
+    // Dropping the pool tells its threads to stop; joining waits until they have.
+    drop(pool);
+    let handles = handles
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    for handle in handles {
+        // A worker that panicked already had its panic reported through `work`.
+        let _ = handle.join();
+    }
+    Ok(result)
 }
 
 fn render_in(
