@@ -1293,11 +1293,33 @@ fn regions_and_sample_ranges_merge_to_the_full_image() {
             ["merge", "d.exr", "b.exr", "a.exr", "c.exr", "-o", output],
         );
         assert_success(&out, "merge");
-        assert_eq!(
-            std::fs::read(dir.path().join(output)).unwrap(),
-            std::fs::read(dir.path().join(reference)).unwrap(),
-            "{output} differs from {reference}"
-        );
+        if output.ends_with(".png") {
+            assert_eq!(
+                std::fs::read(dir.path().join(output)).unwrap(),
+                std::fs::read(dir.path().join(reference)).unwrap(),
+                "{output} differs from {reference}"
+            );
+        } else {
+            // Decoded, not byte for byte: the exr crate compresses blocks in parallel and may
+            // write them in another order from one run to the next; the pixels must be equal.
+            let (merged, full) = (
+                read_exr(&dir.path().join(output)),
+                read_exr(&dir.path().join(reference)),
+            );
+            assert_eq!((merged.0, merged.1), (full.0, full.1));
+            assert_eq!(
+                merged.2.keys().collect::<Vec<_>>(),
+                full.2.keys().collect::<Vec<_>>()
+            );
+            for (name, values) in &merged.2 {
+                for (i, (a, b)) in values.iter().zip(&full.2[name]).enumerate() {
+                    assert!(
+                        a.to_bits() == b.to_bits(),
+                        "{output} {name}[{i}] = {a}, {reference} has {b}"
+                    );
+                }
+            }
+        }
     }
     // A piece must be an EXR; a region outside the image and an empty range are refused.
     for bad in [
