@@ -72,7 +72,7 @@ def test_progress_reaches_the_total_on_the_calling_thread():
 
 def slow_scene():
     # Many samples per pixel make the render take seconds, so it is surely interrupted midway.
-    return lucent.Scene.from_dict(dict(SCENE, image={"width": 400, "height": 400, "spp": 256}))
+    return lucent.Scene.from_dict(dict(SCENE, image={"width": 400, "height": 400, "spp": 1024}))
 
 
 def test_an_exception_in_progress_stops_the_render():
