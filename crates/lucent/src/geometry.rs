@@ -161,8 +161,14 @@ impl Aabb {
 #[inline(always)]
 pub fn safe_inverse(direction: Vec3) -> Vec3 {
     const HUGE: f32 = 1e32;
-    let pick = |d: f32| if d == 0.0 { HUGE.copysign(d) } else { 1.0 / d };
-    Vec3::new(pick(direction.x), pick(direction.y), pick(direction.z))
+    // All three lanes at once (one division, no branches): this runs once per ray.
+    let d = glam::Vec3A::from(direction);
+    let huge = glam::Vec3A::splat(HUGE).copysign(d);
+    Vec3::from(glam::Vec3A::select(
+        d.cmpeq(glam::Vec3A::ZERO),
+        huge,
+        glam::Vec3A::ONE / d,
+    ))
 }
 
 /// Largest absolute coordinate: the scale of floating-point error at a point.
@@ -204,6 +210,36 @@ pub fn orthonormal_basis(n: Vec3) -> (Vec3, Vec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn safe_inverse_is_the_reciprocal_with_signed_huge_for_zero() {
+        let scalar = |d: f32| {
+            if d == 0.0 {
+                1e32f32.copysign(d)
+            } else {
+                1.0 / d
+            }
+        };
+        for d in [
+            Vec3::new(0.0, -0.0, 1.0),
+            Vec3::new(-3.0, 1e-30, -0.0),
+            Vec3::new(f32::MIN_POSITIVE, -7.25, 0.1),
+            Vec3::new(0.57735026, -0.57735026, 0.57735026),
+        ] {
+            let got = safe_inverse(d);
+            for axis in 0..3 {
+                assert_eq!(
+                    got[axis].to_bits(),
+                    scalar(d[axis]).to_bits(),
+                    "{d:?} axis {axis}"
+                );
+            }
+        }
+        assert_eq!(
+            safe_inverse(Vec3::new(-0.0, 0.0, 2.0)),
+            Vec3::new(-1e32, 1e32, 0.5)
+        );
+    }
 
     #[test]
     fn box_hit_from_outside_and_inside() {

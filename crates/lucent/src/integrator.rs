@@ -206,6 +206,24 @@ impl<'a> Integrator<'a> {
         self.trace(ray, 1, RayKind::Eye, context)
     }
 
+    /// [`Integrator::eye`] for a ray whose closest hit is already known (found with its
+    /// neighbours by [`Integrator::eye_hits`]).
+    pub fn eye_with_hit(&self, ray: &Ray, hit: Option<Hit>, context: &mut Context) -> Vec3 {
+        context.stats.eye_rays += 1;
+        self.shade_hit(ray, hit, 1, RayKind::Eye, context)
+    }
+
+    /// Closest hits of up to four eye rays (the lanes of `active`), traversed together; their
+    /// tests count in the context's statistics.
+    pub fn eye_hits(
+        &self,
+        rays: &[Ray; 4],
+        active: u32,
+        context: &mut Context,
+    ) -> [Option<Hit>; 4] {
+        self.accel.intersect4(rays, active, &mut context.stats)
+    }
+
     /// What light `light`'s shadow ray lets through: None when blocked, else the filter of the
     /// transmitting surfaces it crosses (exactly one when it crosses none).
     #[inline(always)]
@@ -461,7 +479,21 @@ impl<'a> Integrator<'a> {
     }
 
     fn trace(&self, ray: &Ray, depth: u32, kind: RayKind, context: &mut Context) -> Vec3 {
-        let Some(hit) = self.accel.intersect(ray, &mut context.stats) else {
+        let hit = self.accel.intersect(ray, &mut context.stats);
+        self.shade_hit(ray, hit, depth, kind, context)
+    }
+
+    /// The radiance along `ray`, whose closest hit is `hit`.
+    #[inline(always)]
+    fn shade_hit(
+        &self,
+        ray: &Ray,
+        hit: Option<Hit>,
+        depth: u32,
+        kind: RayKind,
+        context: &mut Context,
+    ) -> Vec3 {
+        let Some(hit) = hit else {
             return self.scene.background_in(ray.direction);
         };
         if kind == RayKind::Eye {

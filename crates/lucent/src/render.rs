@@ -442,7 +442,22 @@ impl Tracer<'_, '_> {
     fn sample(&mut self, ray: &crate::geometry::Ray) -> (Vec3, f32) {
         let hits = self.context.stats.eye_hits;
         let radiance = self.integrator.eye(ray, &mut self.context);
-        let hit = self.context.stats.eye_hits > hits;
+        self.coverage(radiance, self.context.stats.eye_hits > hits)
+    }
+
+    /// [`Tracer::sample`] for a ray whose closest hit is known.
+    #[inline]
+    fn sample_with_hit(
+        &mut self,
+        ray: &crate::geometry::Ray,
+        found: Option<crate::accel::Hit>,
+    ) -> (Vec3, f32) {
+        let radiance = self.integrator.eye_with_hit(ray, found, &mut self.context);
+        self.coverage(radiance, found.is_some())
+    }
+
+    #[inline]
+    fn coverage(&self, radiance: Vec3, hit: bool) -> (Vec3, f32) {
         match (hit, self.scene.output.alpha) {
             (false, true) => (Vec3::ZERO, 0.0),
             _ => (radiance, hit as u32 as f32),
@@ -632,17 +647,46 @@ pub fn resolve(sums: &[PixelSums]) -> (Vec<Vec3>, Vec<f32>) {
 fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
     let (width, height) = (tracer.settings.width, tracer.settings.height);
     let count = ((tile.x1 - tile.x0) * (tile.y1 - tile.y0)) as usize;
+    let tile_width = (tile.x1 - tile.x0) as usize;
+    let scene: &Scene = tracer.scene;
+    let camera = &scene.camera;
+    let ray_at = |x: u32, y: u32| camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
+    // The eye rays' hits first, 2 x 2 pixels at a time (neighbouring rays walk the tree
+    // together), then the pixels shaded in order, as one ray at a time would shade them.
+    let mut rays = vec![crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); count];
+    let mut found = vec![None; count];
+    for y in (tile.y0..tile.y1).step_by(2) {
+        for x in (tile.x0..tile.x1).step_by(2) {
+            let mut quad = [crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); 4];
+            let mut slots = [0usize; 4];
+            let mut active = 0;
+            for (lane, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                if x + dx < tile.x1 && y + dy < tile.y1 {
+                    let k = (y + dy - tile.y0) as usize * tile_width + (x + dx - tile.x0) as usize;
+                    quad[lane] = ray_at(x + dx, y + dy);
+                    rays[k] = quad[lane];
+                    slots[lane] = k;
+                    active |= 1 << lane;
+                }
+            }
+            let hits = tracer
+                .integrator
+                .eye_hits(&quad, active, &mut tracer.context);
+            for lane in 0..4 {
+                if active & (1 << lane) != 0 {
+                    found[slots[lane]] = hits[lane];
+                }
+            }
+        }
+    }
     let mut pixels = Vec::with_capacity(count);
     let mut alpha = Vec::with_capacity(count);
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
-            let ray = tracer
-                .scene
-                .camera
-                .ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
             let pixel = y as u64 * width as u64 + x as u64;
             tracer.context.begin_sample(pixel, 0, tracer.settings.seed);
-            let (color, a) = tracer.sample(&ray);
+            let k = (y - tile.y0) as usize * tile_width + (x - tile.x0) as usize;
+            let (color, a) = tracer.sample_with_hit(&rays[k], found[k]);
             pixels.push(color);
             alpha.push(a);
         }

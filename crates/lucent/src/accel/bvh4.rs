@@ -77,13 +77,12 @@ struct Stack<T: Copy> {
 }
 
 impl<T: Copy> Stack<T> {
+    /// Nothing is written: the root is not pushed (traversal starts at it).
     #[inline(always)]
-    fn new(first: T) -> Self {
-        let mut s = Stack {
+    fn new() -> Self {
+        Stack {
             slots: [std::mem::MaybeUninit::uninit(); STACK],
-        };
-        s.slots[0] = std::mem::MaybeUninit::new(first);
-        s
+        }
     }
 
     #[inline(always)]
@@ -250,7 +249,7 @@ impl Bvh4 {
             inverse: crate::geometry::safe_inverse(ray.direction).to_array(),
         };
         let mut best = None;
-        let mut stack = Stack::<(u32, f32)>::new((0, 0.0));
+        let mut stack = Stack::<(u32, f32)>::new();
         let mut top = 0usize;
         let mut index = 0u32;
         // Counted in locals and added once: the calls in the leaf loop would otherwise make
@@ -351,6 +350,194 @@ impl Bvh4 {
         }
     }
 
+    /// Closest hits of up to four rays at once (the lanes of `active`), traversed together: a
+    /// node's four child boxes are tested against all the lanes, so coherent rays (the eye rays
+    /// of a 2 x 2 block of pixels) share one walk through the tree. Each lane's box tests are the
+    /// single-ray test's arithmetic, and each lane tests a leaf's items in order, so a lane finds
+    /// what [`Bvh4::closest`] finds for its ray (of hits at exactly equal distances, the first
+    /// tested wins in both, and the order can differ). `test(slot, lane, ray)` is `closest`'s
+    /// `test` with the lane. Nodes visited count once for each lane that entered them.
+    #[inline]
+    pub fn closest4<T, F>(
+        &self,
+        rays: &mut [Ray; 4],
+        active: u32,
+        stats: &mut RayStats,
+        test: F,
+    ) -> [Option<(u32, T)>; 4]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked just above).
+            return unsafe { self.closest4_avx(rays, active, stats, test) };
+        }
+        self.closest4_in(rays, active, stats, test)
+    }
+
+    /// [`Bvh4::closest4`] compiled for AVX: the same operations (no FMA, so the same results),
+    /// in three-operand form with broadcasts from memory, about half the instructions of SSE2's
+    /// for the sixteen box-lane tests of a node.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn closest4_avx<T, F>(
+        &self,
+        rays: &mut [Ray; 4],
+        active: u32,
+        stats: &mut RayStats,
+        test: F,
+    ) -> [Option<(u32, T)>; 4]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        self.closest4_in(rays, active, stats, test)
+    }
+
+    #[inline(always)]
+    fn closest4_in<T, F>(
+        &self,
+        rays: &mut [Ray; 4],
+        active: u32,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> [Option<(u32, T)>; 4]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        use glam::Vec4;
+        let mut best: [Option<(u32, T)>; 4] = [None; 4];
+        let active = active & 0b1111;
+        if self.nodes.is_empty() || active == 0 {
+            return best;
+        }
+        fn lanes(rays: &[Ray; 4], f: impl Fn(&Ray) -> f32) -> glam::Vec4 {
+            glam::Vec4::new(f(&rays[0]), f(&rays[1]), f(&rays[2]), f(&rays[3]))
+        }
+        let inverse = rays
+            .each_ref()
+            .map(|r| crate::geometry::safe_inverse(r.direction));
+        let origin = [
+            lanes(rays, |r| r.origin.x),
+            lanes(rays, |r| r.origin.y),
+            lanes(rays, |r| r.origin.z),
+        ];
+        let inverse = [
+            Vec4::new(inverse[0].x, inverse[1].x, inverse[2].x, inverse[3].x),
+            Vec4::new(inverse[0].y, inverse[1].y, inverse[2].y, inverse[3].y),
+            Vec4::new(inverse[0].z, inverse[1].z, inverse[2].z, inverse[3].z),
+        ];
+        let t_min = lanes(rays, |r| r.t_min);
+        let mut t_max = lanes(rays, |r| r.t_max);
+        // (node, lanes entering it, their entry distances)
+        let mut stack = Stack::<(u32, u32, Vec4)>::new();
+        let mut top = 0usize;
+        let (mut index, mut mask) = (0u32, active);
+        let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
+        loop {
+            visited += LANE_COUNT[mask as usize] as u64;
+            let node = &self.nodes[index as usize];
+            let present = node.inner | node.leaves;
+            let mut entered = [0u32; 4];
+            let mut near = [Vec4::ZERO; 4];
+            for c in 0..4 {
+                if present & (1 << c) == 0 {
+                    continue;
+                }
+                let mut lo = t_min;
+                let mut hi = t_max;
+                for axis in 0..3 {
+                    let t0 = (Vec4::splat(node.min[axis][c]) - origin[axis]) * inverse[axis];
+                    let t1 = (Vec4::splat(node.max[axis][c]) - origin[axis]) * inverse[axis];
+                    lo = lo.max(t0.min(t1));
+                    hi = hi.min(t0.max(t1));
+                }
+                entered[c] = lo.cmple(hi).bitmask() & mask;
+                near[c] = lo;
+            }
+            // Leaf children first, lane by lane, items in order (as a single ray tests them).
+            let mut hit_here = false;
+            let mut leaves = node.leaves;
+            while leaves != 0 {
+                let c = (leaves.trailing_zeros() & 3) as usize;
+                leaves &= leaves - 1;
+                let first = node.child[c];
+                let count = node.count[c] as u32;
+                let mut lanes_in = entered[c];
+                while lanes_in != 0 {
+                    let lane = (lanes_in.trailing_zeros() & 3) as usize;
+                    lanes_in &= lanes_in - 1;
+                    tests += count as u64;
+                    for slot in first..first + count {
+                        if let Some((t, payload)) = test(slot, lane, &rays[lane]) {
+                            hits += 1;
+                            rays[lane].t_max = t;
+                            best[lane] = Some((slot, payload));
+                            hit_here = true;
+                        }
+                    }
+                }
+            }
+            if hit_here {
+                t_max = lanes(rays, |r| r.t_max);
+            }
+            // Inner children some lane still reaches, nearest first (by the first lane's entry).
+            let mut order = [0usize; 4];
+            let mut n = 0;
+            let mut inner = node.inner;
+            while inner != 0 {
+                let c = (inner.trailing_zeros() & 3) as usize;
+                inner &= inner - 1;
+                if hit_here {
+                    entered[c] &= near[c].cmple(t_max).bitmask();
+                }
+                if entered[c] == 0 {
+                    continue;
+                }
+                let key = |c: usize| near[c].to_array()[(entered[c].trailing_zeros() & 3) as usize];
+                let mut k = n;
+                while k > 0 && key(order[k - 1]) < key(c) {
+                    order[k] = order[k - 1];
+                    k -= 1;
+                }
+                order[k] = c;
+                n += 1;
+            }
+            if n > 0 {
+                for &c in &order[..n - 1] {
+                    if top < STACK {
+                        stack.set(top, (node.child[c], entered[c], near[c]));
+                        top += 1;
+                    }
+                }
+                let c = order[n - 1];
+                index = node.child[c];
+                mask = entered[c];
+                continue;
+            }
+            // Pop, dropping lanes whose closest hit is now nearer than the node's box.
+            loop {
+                if top == 0 {
+                    stats.bvh_nodes_visited += visited;
+                    stats.intersection_tests += tests;
+                    stats.intersection_hits += hits;
+                    return best;
+                }
+                top -= 1;
+                let (candidate, lanes_in, entry) = stack.get(top);
+                let still = lanes_in & entry.cmple(t_max).bitmask();
+                if still != 0 {
+                    index = candidate;
+                    mask = still;
+                    break;
+                }
+            }
+        }
+    }
+
     /// Any hit (shadow rays): stops at the first item `test` accepts.
     #[inline]
     pub fn any<F>(&self, ray: &Ray, stats: &mut RayStats, test: F) -> bool
@@ -373,7 +560,7 @@ impl Bvh4 {
             origin: ray.origin.to_array(),
             inverse: crate::geometry::safe_inverse(ray.direction).to_array(),
         };
-        let mut stack = Stack::<u32>::new(0);
+        let mut stack = Stack::<u32>::new();
         let mut top = 0usize;
         let mut index = 0u32;
         // Counted in locals and added once (see `closest`).
@@ -430,6 +617,9 @@ impl Bvh4 {
         }
     }
 }
+
+/// Set bits of a four-bit lane mask (count_ones is a library call without POPCNT).
+const LANE_COUNT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 /// At most two bits set (count_ones is a library call without POPCNT).
 #[inline(always)]
@@ -676,6 +866,68 @@ mod tests {
                     shapes[wide.order[slot as usize] as usize].occluded(ray)
                 });
                 assert_eq!(any, brute.is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn four_rays_together_find_what_each_finds_alone() {
+        // Coherent quads (a shared origin, nearby directions, as eye rays) and incoherent ones,
+        // every subset of active lanes; each lane must find its own ray's closest hit (distance
+        // and primitive; random scenes have no exact ties) and leave inactive lanes alone.
+        for n in [1usize, 9, 300, 3000] {
+            let shapes = shapes(n, 7 + n as u64);
+            let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
+            let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
+            let mut rng = Rng::new(5, n as u64);
+            let mut stats = RayStats::default();
+            for k in 0..1500 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
+                let d = random_unit(&mut rng);
+                let spread = if k % 2 == 0 { 0.01 } else { 2.0 };
+                let mut rays = [Ray::new(o, d); 4];
+                for ray in rays.iter_mut() {
+                    let jitter = random_unit(&mut rng) * spread;
+                    *ray = Ray::new(o, (d + jitter).normalize());
+                }
+                if k % 5 == 0 {
+                    rays[3].t_max = 4.0;
+                }
+                let active = (k % 15 + 1) as u32;
+                let test = |slot: u32, ray: &Ray| {
+                    shapes[wide.order[slot as usize] as usize]
+                        .intersect(ray)
+                        .map(|h| (h.t, ()))
+                };
+                let mut together = rays;
+                let got = wide.closest4(&mut together, active, &mut stats, |slot, _, ray| {
+                    test(slot, ray)
+                });
+                // The portable body (what closest4 runs without AVX) agrees bit for bit.
+                let mut portable = rays;
+                let plain = wide.closest4_in(&mut portable, active, &mut stats, |slot, _, ray| {
+                    test(slot, ray)
+                });
+                assert_eq!(plain.map(|p| p.map(|p| p.0)), got.map(|g| g.map(|g| g.0)));
+                for lane in 0..4 {
+                    assert_eq!(
+                        portable[lane].t_max.to_bits(),
+                        together[lane].t_max.to_bits()
+                    );
+                    if active & (1 << lane) == 0 {
+                        assert!(got[lane].is_none(), "n {n} quad {k}: inactive lane {lane}");
+                        assert_eq!(together[lane].t_max, rays[lane].t_max);
+                        continue;
+                    }
+                    let mut alone = rays[lane];
+                    let expected = wide.closest(&mut alone, &mut stats, test);
+                    assert_eq!(
+                        got[lane].map(|g| g.0),
+                        expected.map(|e| e.0),
+                        "n {n} quad {k} lane {lane}"
+                    );
+                    assert_eq!(together[lane].t_max.to_bits(), alone.t_max.to_bits());
+                }
             }
         }
     }

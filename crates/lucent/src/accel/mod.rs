@@ -174,6 +174,55 @@ impl Accel {
         best
     }
 
+    /// Closest hits of up to four rays (the lanes of `active`; the others are None), traversed
+    /// together: for coherent rays, the eye rays of neighbouring pixels. Each lane's hit is
+    /// [`Accel::intersect`]'s for its ray, up to the choice between hits at exactly equal
+    /// distances.
+    pub fn intersect4(
+        &self,
+        rays: &[Ray; 4],
+        active: u32,
+        stats: &mut RayStats,
+    ) -> [Option<Hit>; 4] {
+        let mut r = *rays;
+        let shapes = &self.shapes;
+        let shears = rays.each_ref().map(|ray| self.shear(ray));
+        let found = self.bvh.closest4(&mut r, active, stats, |slot, lane, ray| {
+            shapes[slot as usize]
+                .intersect_sheared(ray, &shears[lane])
+                .map(|h| (h.t, h))
+        });
+        let mut best = found.map(|f| {
+            f.map(|(slot, h)| Hit {
+                t: h.t,
+                primitive: slot,
+                part: h.part,
+                u: h.u,
+                v: h.v,
+            })
+        });
+        for (lane, ray) in r.iter_mut().enumerate() {
+            if active & (1 << lane) == 0 {
+                continue;
+            }
+            for slot in self.bounded..self.shapes.len() {
+                stats.intersection_tests += 1;
+                if let Some(h) = self.shapes[slot].intersect(ray) {
+                    stats.intersection_hits += 1;
+                    ray.t_max = h.t;
+                    best[lane] = Some(Hit {
+                        t: h.t,
+                        primitive: slot as u32,
+                        part: h.part,
+                        u: h.u,
+                        v: h.v,
+                    });
+                }
+            }
+        }
+        best
+    }
+
     /// Is anything hit within the ray's range?
     #[inline]
     pub fn occluded(&self, ray: &Ray, stats: &mut RayStats) -> bool {
