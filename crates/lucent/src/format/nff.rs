@@ -140,6 +140,39 @@ impl<'a> Lexer<'a> {
         }
     }
 
+    /// The next token as a number, parsed in place by the fast path (see
+    /// [`super::number::fast_prefix`]); None, consuming nothing, where that does not apply (a
+    /// peeked token, a comment, the end, a token that is not such a number), and the caller
+    /// then takes the token as usual. Skipped blanks and line ends stay skipped: scanning from
+    /// there finds the same token at the same line and column.
+    #[inline(always)]
+    fn fast_number(&mut self) -> Option<f32> {
+        if self.peeked.is_some() {
+            return None;
+        }
+        let bytes = self.text.as_bytes();
+        let mut i = self.position;
+        while let Some(&b) = bytes.get(i) {
+            match CLASS[b as usize] {
+                BLANK => i += 1,
+                NEWLINE => {
+                    i += 1;
+                    self.line += 1;
+                    self.line_start = i;
+                }
+                _ => break,
+            }
+        }
+        self.position = i;
+        let (value, end) = super::number::fast_prefix(bytes, i)?;
+        if bytes.get(end).is_some_and(|&b| CLASS[b as usize] == WORD) {
+            return None;
+        }
+        self.position = end;
+        self.last_line = self.line;
+        Some(value)
+    }
+
     fn peek(&mut self) -> Option<Token<'a>> {
         if self.peeked.is_none() {
             let t = self.scan();
@@ -161,6 +194,17 @@ impl<'a> Lexer<'a> {
 
     /// Is the next token on the line of the last one consumed?
     fn more_on_line(&mut self) -> bool {
+        if self.peeked.is_none() && self.line == self.last_line {
+            // Look without taking a token: a peeked number would miss the in-place fast path.
+            // After blanks, a word starts the next token on this line; a line end or a comment
+            // puts it on a later one.
+            let bytes = self.text.as_bytes();
+            let mut i = self.position;
+            while bytes.get(i).is_some_and(|&b| CLASS[b as usize] == BLANK) {
+                i += 1;
+            }
+            return bytes.get(i).is_some_and(|&b| CLASS[b as usize] == WORD);
+        }
         let line = self.last_line;
         self.peek().is_some_and(|t| t.line == line)
     }
@@ -245,6 +289,10 @@ impl<'a> Parser<'a> {
     /// `what` describes the number for messages; it is only called on an error.
     #[inline]
     fn number_with(&mut self, what: impl Fn() -> String) -> Result<f32, LoadError> {
+        // The fast path's values are finite (under 2^24 * 10^10).
+        if let Some(v) = self.lexer.fast_number() {
+            return Ok(v);
+        }
         let token = self.lexer.next();
         if let Some(t) = token {
             if let Some(v) = super::number::parse_f32(t.text) {
@@ -440,7 +488,12 @@ fn file_error(path: &Path, message: String) -> LoadError {
 
 /// Checks a chunk is text: no NUL bytes, valid UTF-8.
 fn text_of<'a>(data: &'a [u8], path: &Path, offset: usize) -> Result<&'a str, LoadError> {
-    if let Some(position) = data.iter().position(|&b| b == 0) {
+    // `contains` is the library's word-at-a-time search; the position only for the message.
+    if let Some(position) = data
+        .contains(&0)
+        .then(|| data.iter().position(|&b| b == 0))
+        .flatten()
+    {
         return Err(file_error(
             path,
             format!(
@@ -577,6 +630,17 @@ fn starts_entity(line: &[u8]) -> bool {
         )
 }
 
+/// Line ends in `data`, counted 64 bytes at a time in a byte counter (which the compiler
+/// vectorises; a filtered count went byte by byte).
+fn count_newlines(data: &[u8]) -> usize {
+    let mut blocks = data.chunks_exact(64);
+    let mut count = 0;
+    for block in &mut blocks {
+        count += block.iter().fold(0u8, |n, &b| n + (b == b'\n') as u8) as usize;
+    }
+    count + blocks.remainder().iter().filter(|&&b| b == b'\n').count()
+}
+
 fn read_chunks(
     mut reader: impl std::io::Read,
     sender: std::sync::mpsc::SyncSender<Result<Chunk, std::io::Error>>,
@@ -618,7 +682,7 @@ fn read_chunks(
             continue; // no entity line yet: read more before cutting
         };
         let rest = buffer.split_off(cut);
-        let lines = buffer.iter().filter(|&&b| b == b'\n').count();
+        let lines = count_newlines(&buffer);
         let tail = (!rest.is_empty()).then(|| {
             let line_end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
             let line_text = String::from_utf8_lossy(&rest[..line_end])
@@ -635,9 +699,9 @@ fn read_chunks(
                 line_text,
             }
         });
-        let mut data = std::mem::replace(&mut buffer, rest);
+        // Not shrunk: that copied every chunk, for at most two chunks' spare capacity in flight.
+        let data = std::mem::replace(&mut buffer, rest);
         buffer.reserve(chunk_bytes);
-        data.shrink_to_fit();
         let size = data.len();
         if data.is_empty() && finished && offset > 0 {
             break;
@@ -1086,6 +1150,73 @@ mod tests {
         assert!(e.contains("expected a finite number"), "{e}");
         let e = error(&format!("{VIEW}p 2\n0 0 0\n1 0 0\n"));
         assert!(e.contains("at least 3 vertices"), "{e}");
+    }
+
+    #[test]
+    fn numbers_parsed_in_place_equal_the_token_parse() {
+        // Every path: the in-place fast path, forms it leaves to the token parser (more digits,
+        // big exponents), a comment or a carriage return right after a number, and a number
+        // glued to a word, which is an error at the token's column as before.
+        let fields = [
+            "1",
+            "-2.5",
+            "+.5",
+            "5.",
+            "0.998559",
+            "-2.55836e-17",
+            "1e10",
+            "1E+3",
+            "16777217",
+            "3.14159265358979",
+            "1e-30",
+            "123456789012345678901",
+        ];
+        let centres = |text: &str| -> Vec<Vec3> {
+            let loaded = parse_str(text).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+            loaded
+                .scene
+                .shapes
+                .iter()
+                .map(|s| match s {
+                    Shape::Sphere(s) => s.center,
+                    other => panic!("{other:?}"),
+                })
+                .collect()
+        };
+        for field in fields {
+            let expected: f32 = field.parse().unwrap();
+            for end in [" ", "\r", "#c"] {
+                let text =
+                    format!("{VIEW}s {field} 0 0 1\ns 0 {field}\n 0 2\ns 0 0 {field}{end}\n1\n");
+                let got = centres(&text);
+                assert_eq!(got.len(), 3, "{field:?}");
+                assert_eq!(got[0].x.to_bits(), expected.to_bits(), "{field:?}");
+                assert_eq!(got[1].y.to_bits(), expected.to_bits(), "{field:?}");
+                assert_eq!(got[2].z.to_bits(), expected.to_bits(), "{field:?}{end:?}");
+            }
+        }
+        let e = error(&format!("{VIEW}s 0 1.5x 0 1\n"));
+        assert!(
+            e.starts_with("test.nff:8:5: expected a number (sphere centre y), found '1.5x'"),
+            "{e}"
+        );
+        let e = error(&format!("{VIEW}s 0 0 -\n"));
+        assert!(
+            e.contains("test.nff:8:7: expected a number (sphere centre z), found '-'"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn newlines_are_counted_in_blocks_and_the_rest() {
+        for n in [0usize, 1, 63, 64, 65, 200, 1000] {
+            let data: Vec<u8> = (0..n)
+                .map(|i| if i % 3 == 0 { b'\n' } else { b'x' })
+                .collect();
+            let expected = data.iter().filter(|&&b| b == b'\n').count();
+            assert_eq!(count_newlines(&data), expected, "{n}");
+        }
+        assert_eq!(count_newlines(&[b'\n'; 64]), 64);
     }
 
     #[test]

@@ -3,10 +3,18 @@
 //! Most numbers in scene files have at most seven significant digits and a small exponent. Those
 //! are parsed exactly with Clinger's fast path: the digits as an integer m < 2^24 and a power of
 //! ten 10^k with |k| <= 10 are both exact in f32, so one multiplication or division rounds
-//! correctly. Everything else goes to the standard library's (correctly rounded) parser, so the
-//! result always equals `str::parse::<f32>`.
+//! correctly. Numbers with more digits (m < 2^53) or a larger exponent (|k| <= 22, such as the
+//! 7.30595e-17 of a mesh normal) take the same path in f64, where both are exact: the f64
+//! quotient is correctly rounded, and rounding it again to f32 is still correct because f64
+//! carries more than 2 * 24 + 2 bits (Figueroa, "When is double rounding innocuous?", SIGNUM
+//! Newsletter 30(3), 1995). Everything else goes to the standard library's (correctly rounded)
+//! parser, so the result always equals `str::parse::<f32>`.
 
 const POWERS: [f32; 11] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10];
+const POWERS_F64: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
 
 /// Parses a decimal number; None where `str::parse::<f32>` fails.
 #[inline]
@@ -32,10 +40,22 @@ fn digits(bytes: &[u8], mut i: usize, mantissa: &mut u64) -> (usize, usize) {
 
 #[inline]
 fn fast_path(bytes: &[u8]) -> Option<f32> {
-    let (negative, i) = match bytes.first()? {
-        b'-' => (true, 1),
-        b'+' => (false, 1),
-        _ => (false, 0),
+    match fast_prefix(bytes, 0)? {
+        (value, end) if end == bytes.len() => Some(value),
+        _ => None,
+    }
+}
+
+/// The fast path on the number that starts at `bytes[start]`, stopping at the first byte that
+/// cannot continue it: the value and that byte's position. The caller checks that the number
+/// ends its token there (a reader can so parse straight from its buffer, without cutting the
+/// token out first); it is then exactly `fast_path` of the token, and None where that is None.
+#[inline(always)]
+pub fn fast_prefix(bytes: &[u8], start: usize) -> Option<(f32, usize)> {
+    let (negative, i) = match bytes.get(start)? {
+        b'-' => (true, start + 1),
+        b'+' => (false, start + 1),
+        _ => (false, start),
     };
     let mut mantissa = 0u64;
     let (mut i, integer_digits) = digits(bytes, i, &mut mantissa);
@@ -66,16 +86,26 @@ fn fast_path(bytes: &[u8]) -> Option<f32> {
             e as i32
         };
     }
-    if i != bytes.len() || mantissa >= 1 << 24 || !(-10..=10).contains(&exponent) {
-        return None;
-    }
-    let m = mantissa as f32;
-    let value = if exponent >= 0 {
-        m * POWERS[exponent as usize]
+    let value = if mantissa < 1 << 24 && (-10..=10).contains(&exponent) {
+        let m = mantissa as f32;
+        if exponent >= 0 {
+            m * POWERS[exponent as usize]
+        } else {
+            m / POWERS[(-exponent) as usize]
+        }
+    } else if mantissa < 1 << 53 && (-22..=22).contains(&exponent) {
+        // Below 2^53 * 10^22 < f32::MAX and above 10^-22: no overflow, no subnormal.
+        let m = mantissa as f64;
+        let wide = if exponent >= 0 {
+            m * POWERS_F64[exponent as usize]
+        } else {
+            m / POWERS_F64[(-exponent) as usize]
+        };
+        wide as f32
     } else {
-        m / POWERS[(-exponent) as usize]
+        return None;
     };
-    Some(if negative { -value } else { value })
+    Some((if negative { -value } else { value }, i))
 }
 
 #[cfg(test)]
@@ -111,6 +141,15 @@ mod tests {
             "1e-10",
             "16777216",
             "16777217",
+            "7.30595e-17",
+            "2.22045e-16",
+            "1.000000059604645",
+            "1.000000059604644",
+            "9007199254740991e-22",
+            "9007199254740992e-22",
+            "3.4e22",
+            "1e-22",
+            "1e-23",
             "0.1",
             "123456.7",
             "9.999999",
@@ -140,6 +179,21 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 20000, .. ProptestConfig::default() })]
+        #[test]
+        fn long_mantissas_and_wide_exponents_match_the_standard_parser(
+            negative in any::<bool>(), digits in 1u64..(1 << 53), point in 0usize..17,
+            exponent in -30i32..30
+        ) {
+            // Up to 16 digits with the point anywhere and exponents past the f32 range of the
+            // fast path: the f64 path (and its edges, 2^53 and 10^22) against the standard one.
+            let mut text = digits.to_string();
+            let point = point.min(text.len());
+            text.insert(text.len() - point, '.');
+            if negative { text.insert(0, '-'); }
+            text.push_str(&format!("e{exponent}"));
+            same(&text);
+        }
+
         #[test]
         fn random_decimals_match_the_standard_parser(
             negative in any::<bool>(), integer in 0u64..100_000_000, fraction in 0u64..10_000_000,
