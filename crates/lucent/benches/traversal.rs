@@ -6,6 +6,8 @@
 //!
 //! * `primary`: the scene camera's rays through the pixel centres of a 512x512 image, in scanline
 //!   order (coherent), `Accel::intersect`.
+//! * `primary_2x2`: the same rays in 2 x 2 blocks of pixels, four at a time with
+//!   `Accel::intersect4` (what the renderer does for one sample a pixel).
 //! * `random`: origins uniform in the scene's bounds, uniformly random directions (incoherent),
 //!   `Accel::intersect`.
 //! * `shadow`: segments between two random points in the scene's bounds, `Accel::occluded`.
@@ -37,6 +39,8 @@ struct RaySet {
     name: &'static str,
     rays: Vec<Ray>,
     shadow: bool,
+    /// The rays in blocks of four, traced together (empty: one at a time).
+    quads: Vec<[Ray; 4]>,
 }
 
 fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
@@ -69,21 +73,39 @@ fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
         })
         .collect();
 
+    let at = |x: u32, y: u32| primary[(y * SIZE + x) as usize];
+    let quads: Vec<[Ray; 4]> = (0..SIZE / 2)
+        .flat_map(|y| {
+            (0..SIZE / 2).map(move |x| {
+                let (x, y) = (2 * x, 2 * y);
+                [at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1)]
+            })
+        })
+        .collect();
     vec![
         RaySet {
             name: "primary",
+            rays: primary.clone(),
+            shadow: false,
+            quads: Vec::new(),
+        },
+        RaySet {
+            name: "primary_2x2",
             rays: primary,
             shadow: false,
+            quads,
         },
         RaySet {
             name: "random",
             rays: random,
             shadow: false,
+            quads: Vec::new(),
         },
         RaySet {
             name: "shadow",
             rays: shadow,
             shadow: true,
+            quads: Vec::new(),
         },
     ]
 }
@@ -93,7 +115,12 @@ fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
 fn trace(accel: &Accel, set: &RaySet) -> (usize, RayStats) {
     let mut stats = RayStats::default();
     let mut hits = 0usize;
-    if set.shadow {
+    if !set.quads.is_empty() {
+        for quad in &set.quads {
+            let found = accel.intersect4(black_box(quad), 0b1111, &mut stats);
+            hits += found.iter().filter(|h| h.is_some()).count();
+        }
+    } else if set.shadow {
         for ray in &set.rays {
             hits += accel.occluded(black_box(ray), &mut stats) as usize;
         }

@@ -23,7 +23,7 @@ use crate::camera::Camera;
 use crate::light::{spd_intensity, Light, LightKind};
 use crate::material::Material;
 use crate::scene::Scene;
-use crate::shape::{polygon_shapes, Cone, Shape, Sphere};
+use crate::shape::{polygon_shapes_into, Cone, Shape, Sphere};
 use glam::Vec3;
 use std::io::Read;
 use std::path::Path;
@@ -861,8 +861,9 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                     ));
                 }
                 p.finish_line("vertex count");
-                let mut vertices = Vec::with_capacity(count);
-                let mut normals = Vec::with_capacity(if patch { count } else { 0 });
+                // On the stack for triangles and quads (nearly every polygon of a scene).
+                let mut vertices = smallvec::SmallVec::<[Vec3; 4]>::with_capacity(count);
+                let mut normals = smallvec::SmallVec::<[Vec3; 4]>::new();
                 for i in 0..count {
                     vertices.push(p.vector_with(|| format!("vertex {} of {count}", i + 1))?);
                     if patch {
@@ -874,16 +875,16 @@ fn parse_entities(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
                 }
                 if let Some(record) = &mut state.record {
                     record.push(Entity::Polygon {
-                        vertices: vertices.clone(),
-                        normals: normals.clone(),
+                        vertices: vertices.to_vec(),
+                        normals: normals.to_vec(),
                     });
                 }
                 add_polygon(
                     p,
                     &mut state.shapes,
                     token.line,
-                    vertices,
-                    normals,
+                    &vertices,
+                    &normals,
                     state.current_material,
                     state.primitive_number,
                 );
@@ -1043,8 +1044,8 @@ fn add_polygon(
     p: &mut Parser,
     shapes: &mut Shapes,
     line: usize,
-    vertices: Vec<Vec3>,
-    normals: Vec<Vec3>,
+    vertices: &[Vec3],
+    normals: &[Vec3],
     material: u32,
     id: u32,
 ) {
@@ -1053,12 +1054,13 @@ fn add_polygon(
         (_, false) => "degenerate polygonal patch (no area) skipped",
         _ => "degenerate polygon (no area) skipped",
     };
-    let built = polygon_shapes(vertices, normals);
-    if built.is_empty() {
-        p.warn(line, what.into());
-    }
-    for shape in built {
+    let mut built = 0;
+    polygon_shapes_into(vertices, normals, |shape| {
         shapes.push(shape, material, id);
+        built += 1;
+    });
+    if built == 0 {
+        p.warn(line, what.into());
     }
 }
 

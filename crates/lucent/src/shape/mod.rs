@@ -36,7 +36,7 @@ pub use infinite::{InfiniteCone, InfiniteCylinder};
 pub use isosurface::{Container, Isosurface};
 pub use mesh::{MeshError, TriangleMesh};
 pub use plane::Plane;
-pub use polygon::{polygon_shapes, Polygon};
+pub use polygon::{polygon_shapes, polygon_shapes_into, Polygon};
 pub use quadric::Quadric;
 pub use spans::{Boundary, Span, Spans, MAX_SPANS};
 pub use sphere::Sphere;

@@ -226,34 +226,46 @@ impl Polygon {
 /// triangle; with vertex normals (a patch) more than three make a fan of smooth triangles;
 /// otherwise a polygon. Empty when it has no area.
 pub fn polygon_shapes(vertices: Vec<Vec3>, normals: Vec<Vec3>) -> Vec<super::Shape> {
+    let mut shapes = Vec::new();
+    polygon_shapes_into(&vertices, &normals, |shape| shapes.push(shape));
+    shapes
+}
+
+/// [`polygon_shapes`], handing each shape to `emit` (a reader adds them where they go, with no
+/// vector per polygon).
+#[inline]
+pub fn polygon_shapes_into(
+    vertices: &[Vec3],
+    normals: &[Vec3],
+    mut emit: impl FnMut(super::Shape),
+) {
     use super::{Shape, Triangle};
     if vertices.len() == 3 {
-        return Triangle::new(vertices[0], vertices[1], vertices[2])
-            .map(|t| {
-                if normals.len() == 3 {
-                    t.with_normals([normals[0], normals[1], normals[2]])
-                } else {
-                    t
-                }
-            })
-            .map(Shape::Triangle)
-            .into_iter()
-            .collect();
+        if let Some(t) = Triangle::new(vertices[0], vertices[1], vertices[2]) {
+            emit(Shape::Triangle(if normals.len() == 3 {
+                t.with_normals([normals[0], normals[1], normals[2]])
+            } else {
+                t
+            }));
+        }
+        return;
     }
     if !normals.is_empty() {
         // A patch with more than three vertices: a fan of smooth triangles (the SPD has none).
-        return (1..vertices.len().saturating_sub(1))
-            .filter_map(|i| {
-                Triangle::new(vertices[0], vertices[i], vertices[i + 1]).map(|t| {
-                    Shape::Triangle(t.with_normals([normals[0], normals[i], normals[i + 1]]))
-                })
-            })
-            .collect();
+        for i in 1..vertices.len().saturating_sub(1) {
+            if let Some(t) = Triangle::new(vertices[0], vertices[i], vertices[i + 1]) {
+                emit(Shape::Triangle(t.with_normals([
+                    normals[0],
+                    normals[i],
+                    normals[i + 1],
+                ])));
+            }
+        }
+        return;
     }
-    Polygon::new(vertices)
-        .map(|p| Shape::Polygon(Box::new(p)))
-        .into_iter()
-        .collect()
+    if let Some(p) = Polygon::new(vertices.to_vec()) {
+        emit(Shape::Polygon(Box::new(p)));
+    }
 }
 
 impl Polygon {
