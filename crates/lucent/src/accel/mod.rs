@@ -187,11 +187,19 @@ impl Accel {
         let mut r = *rays;
         let shapes = &self.shapes;
         let shears = rays.each_ref().map(|ray| self.shear(ray));
-        let found = self.bvh.closest4(&mut r, active, stats, |slot, lane, ray| {
-            shapes[slot as usize]
-                .intersect_sheared(ray, &shears[lane])
-                .map(|h| (h.t, h))
-        });
+        // Inlined by force: two traversal bodies call it, and as a call it costs every test
+        // (shells, 95 tests a ray, ran 16% slower).
+        let found = self.bvh.closest4(
+            &mut r,
+            active,
+            stats,
+            #[inline(always)]
+            |slot, lane, ray| {
+                shapes[slot as usize]
+                    .intersect_sheared(ray, &shears[lane])
+                    .map(|h| (h.t, h))
+            },
+        );
         let mut best = found.map(|f| {
             f.map(|(slot, h)| Hit {
                 t: h.t,
