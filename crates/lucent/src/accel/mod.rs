@@ -24,6 +24,18 @@ pub struct Hit {
 }
 
 impl Hit {
+    /// The hit `local` on the primitive in slot `primitive`.
+    #[inline(always)]
+    pub fn on(primitive: u32, local: LocalHit) -> Hit {
+        Hit {
+            t: local.t,
+            primitive,
+            part: local.part,
+            u: local.u,
+            v: local.v,
+        }
+    }
+
     pub fn local(&self) -> LocalHit {
         LocalHit {
             t: self.t,
@@ -150,28 +162,23 @@ impl Accel {
                     .intersect_sheared(ray, &shear)
                     .map(|h| (h.t, h))
             })
-            .map(|(slot, h)| Hit {
-                t: h.t,
-                primitive: slot,
-                part: h.part,
-                u: h.u,
-                v: h.v,
-            });
+            .map(|(slot, h)| Hit::on(slot, h));
+        self.closest_unbounded(&mut r, &mut best, stats);
+        best
+    }
+
+    /// The unbounded shapes (outside the BVH) after the traversal: a nearer hit replaces `best`
+    /// and shortens the ray.
+    #[inline(always)]
+    fn closest_unbounded(&self, ray: &mut Ray, best: &mut Option<Hit>, stats: &mut RayStats) {
         for slot in self.bounded..self.shapes.len() {
             stats.intersection_tests += 1;
-            if let Some(h) = self.shapes[slot].intersect(&r) {
+            if let Some(h) = self.shapes[slot].intersect(ray) {
                 stats.intersection_hits += 1;
-                r.t_max = h.t;
-                best = Some(Hit {
-                    t: h.t,
-                    primitive: slot as u32,
-                    part: h.part,
-                    u: h.u,
-                    v: h.v,
-                });
+                ray.t_max = h.t;
+                *best = Some(Hit::on(slot as u32, h));
             }
         }
-        best
     }
 
     /// Closest hits of up to four rays (the lanes of `active`; the others are None), traversed
@@ -200,32 +207,10 @@ impl Accel {
                     .map(|h| (h.t, h))
             },
         );
-        let mut best = found.map(|f| {
-            f.map(|(slot, h)| Hit {
-                t: h.t,
-                primitive: slot,
-                part: h.part,
-                u: h.u,
-                v: h.v,
-            })
-        });
+        let mut best = found.map(|f| f.map(|(slot, h)| Hit::on(slot, h)));
         for (lane, ray) in r.iter_mut().enumerate() {
-            if active & (1 << lane) == 0 {
-                continue;
-            }
-            for slot in self.bounded..self.shapes.len() {
-                stats.intersection_tests += 1;
-                if let Some(h) = self.shapes[slot].intersect(ray) {
-                    stats.intersection_hits += 1;
-                    ray.t_max = h.t;
-                    best[lane] = Some(Hit {
-                        t: h.t,
-                        primitive: slot as u32,
-                        part: h.part,
-                        u: h.u,
-                        v: h.v,
-                    });
-                }
+            if active & (1 << lane) != 0 {
+                self.closest_unbounded(ray, &mut best[lane], stats);
             }
         }
         best

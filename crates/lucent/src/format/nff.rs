@@ -97,22 +97,30 @@ impl<'a> Lexer<'a> {
         }
     }
 
+    /// The position of the first byte from `i` on that is neither a blank nor a line end,
+    /// counting the lines passed.
+    #[inline(always)]
+    fn skip_blanks(&mut self, mut i: usize) -> usize {
+        let bytes = self.text.as_bytes();
+        while let Some(&b) = bytes.get(i) {
+            match CLASS[b as usize] {
+                BLANK => i += 1,
+                NEWLINE => {
+                    i += 1;
+                    self.line += 1;
+                    self.line_start = i;
+                }
+                _ => break,
+            }
+        }
+        i
+    }
+
     fn scan(&mut self) -> Option<Token<'a>> {
         let bytes = self.text.as_bytes();
         let mut i = self.position;
         loop {
-            // Skip blanks and line ends.
-            while let Some(&b) = bytes.get(i) {
-                match CLASS[b as usize] {
-                    BLANK => i += 1,
-                    NEWLINE => {
-                        i += 1;
-                        self.line += 1;
-                        self.line_start = i;
-                    }
-                    _ => break,
-                }
-            }
+            i = self.skip_blanks(i);
             if i >= bytes.len() {
                 self.position = i;
                 return None;
@@ -151,18 +159,7 @@ impl<'a> Lexer<'a> {
             return None;
         }
         let bytes = self.text.as_bytes();
-        let mut i = self.position;
-        while let Some(&b) = bytes.get(i) {
-            match CLASS[b as usize] {
-                BLANK => i += 1,
-                NEWLINE => {
-                    i += 1;
-                    self.line += 1;
-                    self.line_start = i;
-                }
-                _ => break,
-            }
-        }
+        let i = self.skip_blanks(self.position);
         self.position = i;
         let (value, end) = super::number::fast_prefix(bytes, i)?;
         if bytes.get(end).is_some_and(|&b| CLASS[b as usize] == WORD) {
