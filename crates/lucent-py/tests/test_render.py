@@ -87,14 +87,22 @@ def test_an_exception_in_progress_stops_the_render():
 
 def test_ctrl_c_interrupts_the_render_and_the_scene_still_renders():
     scene = slow_scene()
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
     calls = []
+
+    def progress(done, total):
+        calls.append((done, total))
+        # Ctrl-C once the render is surely under way, simulated on the main thread (this one):
+        # a timer thread's interrupt was lost once in a loaded CI run, and the render then ran
+        # to the end.
+        if len(calls) == 2:
+            _thread.interrupt_main()
+
+    start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        scene.render(progress=lambda done, total: calls.append((done, total)))
-    timer.join()
+        scene.render(progress=progress)
+    assert time.monotonic() - start < 30
     # Stopped early: not every tile was done.
-    assert not calls or calls[-1][0] < calls[-1][1]
+    assert len(calls) >= 2 and calls[-1][0] < calls[-1][1]
     assert scene.render(width=20, height=20, spp=1).shape == (20, 20, 3)
 
 
