@@ -627,7 +627,10 @@ fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Resu
         progress: Some(&progress),
         stop: Some(&STOP),
         done,
-        after_tile: Some(&after_tile),
+        // Only checkpoints need the tiles kept beside the film.
+        after_tile: saver
+            .is_some()
+            .then_some(&after_tile as &(dyn Fn(&TileStore) + Sync)),
     };
     let rendered =
         render::render_scene_part(scene, &settings, &part, job).map_err(|e| match e {

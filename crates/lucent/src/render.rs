@@ -144,7 +144,9 @@ pub struct Job<'a> {
     pub stop: Option<&'a AtomicBool>,
     /// Tiles finished earlier, by index in [`Part::tiles`]; empty or one entry per tile.
     pub done: Vec<Option<TileData>>,
-    /// Called from a worker after it stored a finished tile.
+    /// Called from a worker after it stored a finished tile. With a hook, the store (and
+    /// [`PartRender::tiles`]) hold every finished tile's data, for checkpoints; without one,
+    /// finished tiles are empty markers and their pixels are only in the film.
     pub after_tile: Option<&'a (dyn Fn(&TileStore) + Sync)>,
 }
 
@@ -159,6 +161,8 @@ pub struct PartRender {
     pub report: RenderReport,
     /// Every tile finished (false when stopped early).
     pub complete: bool,
+    /// The finished tiles (`Some`), by index in [`Part::tiles`]: their data with a
+    /// [`Job::after_tile`] hook, empty markers without one.
     pub tiles: Vec<Option<TileData>>,
 }
 
@@ -328,6 +332,21 @@ fn render_in(
         done_before = (0..tiles.len()).map(|_| None).collect();
     }
     let already = done_before.iter().filter(|t| t.is_some()).count();
+    // Finished tiles go straight into the film; their own copies are kept only for a hook
+    // (checkpoints read them), so a plain render does not hold its pixels twice.
+    let keep_tiles = job.after_tile.is_some();
+    let region = part.region;
+    let mut film = Film::new(region.width(), region.height(), settings.aovs);
+    let mut sums = keep_sums.then(|| vec![PixelSums::default(); region.pixels()]);
+    for (tile, data) in tiles.iter().zip(done_before.iter_mut()) {
+        if let Some(data) = data {
+            place_tile(&mut film, &mut sums, region, tile, data);
+            if !keep_tiles {
+                *data = TileData::default();
+            }
+        }
+    }
+    let assembled = Mutex::new((film, sums));
     let store = Mutex::new(done_before);
     let done = AtomicUsize::new(already);
     let stopped = || job.stop.is_some_and(|s| s.load(Ordering::Relaxed));
@@ -351,7 +370,17 @@ fn render_in(
                 if !keep_sums {
                     result.data.sums = Vec::new();
                 }
-                store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(result.data);
+                {
+                    let mut assembled = assembled.lock().unwrap_or_else(|e| e.into_inner());
+                    let (film, sums) = &mut *assembled;
+                    place_tile(film, sums, region, &tiles[index], &result.data);
+                }
+                let data = if keep_tiles {
+                    result.data
+                } else {
+                    TileData::default()
+                };
+                store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(data);
                 if let Some(after) = job.after_tile {
                     after(&store);
                 }
@@ -365,29 +394,10 @@ fn render_in(
     });
     let render_seconds = start.elapsed().as_secs_f64();
     let finished = store.into_inner().unwrap_or_else(|e| e.into_inner());
-    let region = part.region;
-    let mut film = Film::new(region.width(), region.height(), settings.aovs);
-    let mut sums = keep_sums.then(|| vec![PixelSums::default(); region.pixels()]);
+    let (film, sums) = assembled.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut rays = RayStats::default();
     for s in stats {
         rays += s;
-    }
-    for (tile, data) in tiles.iter().zip(&finished) {
-        let Some(data) = data else { continue };
-        let tile_width = (tile.x1 - tile.x0) as usize;
-        for (k, &color) in data.pixels.iter().enumerate() {
-            let x = (tile.x0 - region.x0) as usize + k % tile_width;
-            let y = (tile.y0 - region.y0) as usize + k / tile_width;
-            let index = y * region.width() as usize + x;
-            film.pixels[index] = color;
-            film.alpha[index] = data.alpha[k];
-            if settings.aovs.any() {
-                film.set_first_hit(index, &data.first_hits[k]);
-            }
-            if let (Some(sums), Some(s)) = (&mut sums, data.sums.get(k)) {
-                sums[index] = *s;
-            }
-        }
     }
     let complete = finished.iter().all(Option::is_some);
     let report = RenderReport {
@@ -409,6 +419,32 @@ fn render_in(
         complete,
         tiles: finished,
     })
+}
+
+/// Copies a finished tile's pixels (and its filter sums, when the part keeps them) into the
+/// film of `region`.
+fn place_tile(
+    film: &mut Film,
+    sums: &mut Option<Vec<PixelSums>>,
+    region: Region,
+    tile: &Tile,
+    data: &TileData,
+) {
+    let tile_width = (tile.x1 - tile.x0) as usize;
+    let aovs = film.aovs.any();
+    for (k, &color) in data.pixels.iter().enumerate() {
+        let x = (tile.x0 - region.x0) as usize + k % tile_width;
+        let y = (tile.y0 - region.y0) as usize + k / tile_width;
+        let index = y * region.width() as usize + x;
+        film.pixels[index] = color;
+        film.alpha[index] = data.alpha[k];
+        if aovs {
+            film.set_first_hit(index, &data.first_hits[k]);
+        }
+        if let (Some(sums), Some(s)) = (sums.as_mut(), data.sums.get(k)) {
+            sums[index] = *s;
+        }
+    }
 }
 
 /// What one finished tile holds, row-major in the tile: pixels, their alpha, their filter sums

@@ -378,6 +378,8 @@ fn stopped_and_resumed_renders_equal_uninterrupted_ones() {
             };
             let stopped = render::render_scene_part(scene.clone(), &s, &part, job).unwrap();
             assert!(!stopped.complete, "stopping after {stop_after} of {tiles}");
+            // With a hook the finished tiles keep their data (a checkpoint needs it).
+            assert!(stopped.tiles.iter().flatten().all(|t| !t.pixels.is_empty()));
             let bytes = checkpoint::encode(identity, &stopped.tiles);
             let done = checkpoint::decode("c".as_ref(), &bytes, identity, &part).unwrap();
             assert_eq!(done.iter().filter(|t| t.is_some()).count(), stop_after);
@@ -387,6 +389,11 @@ fn stopped_and_resumed_renders_equal_uninterrupted_ones() {
             };
             let resumed = render::render_scene_part(scene.clone(), &s, &part, job).unwrap();
             assert!(resumed.complete);
+            // Without one, every tile is a finished marker whose pixels are only in the film.
+            assert!(resumed
+                .tiles
+                .iter()
+                .all(|t| t.as_ref().is_some_and(|t| t.pixels.is_empty())));
             assert_eq!(bits(&resumed.film), bits(&reference.film));
             assert_eq!(resumed.film.depth, reference.film.depth);
             assert_eq!(resumed.film.id, reference.film.id);

@@ -711,9 +711,46 @@ pub(super) fn build_four_wide(
         }
     }
     // No shrink_to_fit: for 64-byte-aligned nodes the allocator cannot shrink in place, so it
-    // would copy the whole tree (a transient 35 MiB on balls6); the unused tail was never touched.
+    // would copy the whole tree (a transient 35 MiB on balls6). The pages above the tree that
+    // the parallel parts wrote before they moved down are handed back instead.
+    release_spare_pages(&mut nodes);
     (nodes, order, None)
 }
+
+/// Hands the whole pages of `items`' spare capacity back to the system. The rooms of the
+/// parallel parts above the compacted tree were written before their nodes moved down (10.8 MB
+/// of balls6's 46 MB of touched nodes) and would otherwise stay resident for the whole render.
+#[cfg(target_os = "linux")]
+fn release_spare_pages<T>(items: &mut Vec<T>) {
+    // SAFETY: sysconf has no preconditions.
+    let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) };
+    let Ok(page) = usize::try_from(page) else {
+        return;
+    };
+    if page == 0 {
+        return;
+    }
+    let spare = items.spare_capacity_mut();
+    let start = spare.as_mut_ptr() as usize;
+    let end = start + std::mem::size_of_val(spare);
+    let first = start.next_multiple_of(page);
+    let last = end / page * page;
+    if last > first {
+        // SAFETY: [first, last) is whole pages inside the vector's own allocation, in its spare
+        // capacity, which holds no values. The allocator's memory is private and anonymous, so
+        // MADV_DONTNEED only drops these pages; a later write (a push) faults in zeroed ones.
+        unsafe {
+            libc::madvise(
+                first as *mut libc::c_void,
+                last - first,
+                libc::MADV_DONTNEED,
+            );
+        }
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn release_spare_pages<T>(_items: &mut Vec<T>) {}
 
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
 /// binned SAH over the widest centroid axis, a leaf where splitting does not pay and the items
@@ -789,14 +826,23 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
             median(refs)
         };
     }
-    // Partition in place; the halves' extents come from the bins.
+    // Partition in place; the halves' extents come from the bins. The item at i is held in
+    // `current`, not swapped through memory: the slice swap staged the 28-byte items on the
+    // stack with overlapping stores whose reload could not be forwarded (a stall per swap, 12%
+    // of the build's time on mount10). The arrangement is that of `swap(i, j)` on each item
+    // bound right.
     let (mut i, mut j) = (0, count);
+    let mut current = refs[0];
     while i < j {
-        if bin_of(&refs[i]) < best_split {
+        if bin_of(&current) < best_split {
+            refs[i] = current;
             i += 1;
+            if i < j {
+                current = refs[i];
+            }
         } else {
             j -= 1;
-            refs.swap(i, j);
+            std::mem::swap(&mut refs[j], &mut current);
         }
     }
     let merge = |bins: &[Extent]| {
@@ -822,6 +868,24 @@ mod tests {
                 Sphere::new(c, 0.05 + rng.next_f32() * 0.5)
             })
             .collect()
+    }
+
+    #[test]
+    fn released_spare_pages_take_new_items() {
+        // Capacity spanning many pages, length ending mid-page: the items kept are untouched
+        // and the spare capacity can be filled again after its pages are handed back.
+        let mut items: Vec<u64> = Vec::with_capacity(100_000);
+        items.extend(0..1_000u64);
+        for k in 0..50_000u64 {
+            items.push(k * 3);
+        }
+        items.truncate(1_000);
+        let capacity = items.capacity();
+        release_spare_pages(&mut items);
+        assert_eq!(items.capacity(), capacity);
+        assert!(items.iter().enumerate().all(|(i, &v)| v == i as u64));
+        items.extend(1_000..capacity as u64);
+        assert!(items.iter().enumerate().all(|(i, &v)| v == i as u64));
     }
 
     #[test]
