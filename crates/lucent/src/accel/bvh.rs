@@ -67,6 +67,24 @@ impl Reference {
 
     #[inline(always)]
     fn simd(&self) -> (Vec3A, Vec3A) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let p = self as *const Reference as *const f32;
+            // SAFETY: `repr(C)` puts min at bytes 0..12, the index at 12..16 and max at 16..28,
+            // so both 16-byte loads (bytes 0..16 and 12..28) are inside the item; SSE is part
+            // of the x86_64 baseline. Two loads and two shuffles, where building each Vec3A
+            // from a Vec3 took four instructions (the build's binning loops read every item).
+            unsafe {
+                let low = _mm_loadu_ps(p);
+                let high = _mm_loadu_ps(p.add(3));
+                // x y z, and z again in the unused fourth lane.
+                let min = _mm_shuffle_ps::<0b10_10_01_00>(low, low);
+                let max = _mm_shuffle_ps::<0b11_11_10_01>(high, high);
+                (Vec3A::from(min), Vec3A::from(max))
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
         (Vec3A::from(self.min), Vec3A::from(self.max))
     }
 }
@@ -752,6 +770,14 @@ fn release_spare_pages<T>(items: &mut Vec<T>) {
 #[cfg(not(target_os = "linux"))]
 fn release_spare_pages<T>(_items: &mut Vec<T>) {}
 
+/// The bin of a centroid coordinate: `((position - low) * scale) as usize`, at most the last
+/// bin (negative and NaN to 0). Through i32, which converts in one instruction where usize
+/// takes several; the same bin for every value.
+#[inline(always)]
+fn bin_index(position: f32, low: f32, scale: f32) -> usize {
+    (((position - low) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
+}
+
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
 /// binned SAH over the widest centroid axis, a leaf where splitting does not pay and the items
 /// fit, a median split where they do not.
@@ -783,13 +809,14 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
 
     let low = extent.centroids.min[axis];
     let scale = BINS as f32 / size[axis];
-    let bin_of = |r: &Reference| (((r.centroid()[axis] - low) * scale) as usize).min(BINS - 1);
+    let bin = |position: f32| bin_index(position, low, scale);
+    let bin_of = |r: &Reference| bin(r.centroid()[axis]);
     let mut bins = [Extent::EMPTY; BINS];
     let mut bin_counts = [0usize; BINS];
     for r in refs.iter() {
         let (min, max) = r.simd();
         let centroid = (min + max) * 0.5;
-        let b = (((centroid[axis] - low) * scale) as usize).min(BINS - 1);
+        let b = bin(centroid[axis]);
         bin_counts[b] += 1;
         bins[b].bounds = bins[b].bounds.union(BoxA { min, max });
         bins[b].centroids = bins[b].centroids.grow(centroid);
@@ -868,6 +895,37 @@ mod tests {
                 Sphere::new(c, 0.05 + rng.next_f32() * 0.5)
             })
             .collect()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config {
+            cases: 4096,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(6),
+            ..proptest::test_runner::Config::default()
+        })]
+
+        #[test]
+        fn bins_are_those_of_the_usize_conversion(
+            position in proptest::num::f32::ANY,
+            low in -1e3f32..1e3,
+            scale in proptest::num::f32::POSITIVE,
+        ) {
+            let expected = (((position - low) * scale) as usize).min(BINS - 1);
+            proptest::prop_assert_eq!(bin_index(position, low, scale), expected);
+        }
+
+        #[test]
+        fn simd_reference_is_its_bounds(
+            min in proptest::array::uniform3(proptest::num::f32::ANY),
+            max in proptest::array::uniform3(proptest::num::f32::ANY),
+            index: u32,
+        ) {
+            let r = Reference { min: Vec3::from(min), index, max: Vec3::from(max) };
+            let (a, b) = r.simd();
+            let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+            proptest::prop_assert_eq!(bits(Vec3::from(a)), bits(r.min));
+            proptest::prop_assert_eq!(bits(Vec3::from(b)), bits(r.max));
+        }
     }
 
     #[test]

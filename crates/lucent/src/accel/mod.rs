@@ -58,26 +58,72 @@ pub struct Accel {
     has_triangles: bool,
 }
 
-/// Reorders `items` so that `items[k]` becomes the old `items[source[k]]`, following the
-/// permutation's cycles (no second copy of the items).
-fn permute_in_place<T>(items: &mut [T], source: &[u32]) {
-    let mut done = vec![false; items.len()];
-    for start in 0..items.len() {
-        if done[start] {
-            continue;
-        }
-        // Walk the cycle: position k receives the item from source[k].
-        let mut k = start;
-        loop {
-            done[k] = true;
-            let from = source[k] as usize;
-            if from == start {
-                break;
-            }
-            items.swap(k, from);
-            k = from;
+/// Reorders `items` so that `items[k]` becomes the old `items[source[k]]`, in place (no second
+/// copy of the items). Following the permutation's cycles directly chases random indices
+/// through arrays far larger than the cache: 0.26 s for mount10's 2.1 million shapes, one
+/// cache miss after another. Instead each item carries its destination and they are sorted by
+/// it, radix fashion: one in-place pass deals the items into at most 256 buckets of
+/// consecutive destinations (few, sequentially filled places to write, so the caches hold
+/// them), then each bucket, small enough for the cache, is put in order on its own, the
+/// buckets in parallel.
+///
+/// # Panics
+/// If `source` is not a permutation of `0..items.len()`.
+fn permute_in_place<T: Send>(items: &mut [T], source: &[u32]) {
+    use rayon::prelude::*;
+    let n = items.len();
+    assert_eq!(source.len(), n, "the permutation's length");
+    let mut destination = vec![u32::MAX; n];
+    for (k, &from) in source.iter().enumerate() {
+        let slot = destination.get_mut(from as usize);
+        assert!(
+            slot.as_ref().is_some_and(|d| **d == u32::MAX),
+            "source is not a permutation"
+        );
+        if let Some(slot) = slot {
+            *slot = k as u32;
         }
     }
+    // Destinations are exactly 0..n, so bucket b is the range b << shift .. (b + 1) << shift.
+    let bits = usize::BITS - n.saturating_sub(1).leading_zeros();
+    let shift = bits.saturating_sub(8);
+    let bucket_len = 1usize << shift;
+    let buckets = n.div_ceil(bucket_len);
+    // American flag pass: each swap puts one item into its bucket for good.
+    let mut next: Vec<usize> = (0..buckets).map(|b| b * bucket_len).collect();
+    for b in 0..buckets {
+        let end = ((b + 1) * bucket_len).min(n);
+        while next[b] < end {
+            let i = next[b];
+            let c = (destination[i] >> shift) as usize;
+            if c == b {
+                next[b] += 1;
+            } else {
+                let j = next[c];
+                items.swap(i, j);
+                destination.swap(i, j);
+                next[c] += 1;
+            }
+        }
+    }
+    // Within a bucket: swap each item straight to its place.
+    items
+        .par_chunks_mut(bucket_len)
+        .zip(destination.par_chunks_mut(bucket_len))
+        .enumerate()
+        .for_each(|(b, (items, destination))| {
+            let first = b * bucket_len;
+            for i in 0..items.len() {
+                loop {
+                    let d = destination[i] as usize - first;
+                    if d == i {
+                        break;
+                    }
+                    items.swap(i, d);
+                    destination.swap(i, d);
+                }
+            }
+        });
 }
 
 /// Peak bytes the BVH build needs per bounded primitive beyond the shapes themselves: the build
@@ -266,7 +312,8 @@ mod tests {
     #[test]
     fn permutation_in_place_matches_gather() {
         let mut rng = crate::rng::Rng::new(4, 0);
-        for n in [0usize, 1, 2, 7, 100] {
+        // One bucket, several, and a last bucket shorter than the others.
+        for n in [0usize, 1, 2, 7, 100, 256, 257, 1000, 70_001] {
             let mut source: Vec<u32> = (0..n as u32).collect();
             for i in (1..n).rev() {
                 source.swap(i, rng.next_u32() as usize % (i + 1));
@@ -277,5 +324,17 @@ mod tests {
             permute_in_place(&mut items, &source);
             assert_eq!(items, expected);
         }
+    }
+
+    #[test]
+    #[should_panic(expected = "not a permutation")]
+    fn permutation_with_a_repeated_index_is_refused() {
+        permute_in_place(&mut [1, 2, 3], &[0, 2, 2]);
+    }
+
+    #[test]
+    #[should_panic(expected = "not a permutation")]
+    fn permutation_with_an_index_out_of_range_is_refused() {
+        permute_in_place(&mut [1, 2, 3], &[0, 1, 3]);
     }
 }

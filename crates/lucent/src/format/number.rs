@@ -178,7 +178,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 20000, .. ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig {
+            cases: 20000,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(14),
+            .. ProptestConfig::default()
+        })]
         #[test]
         fn long_mantissas_and_wide_exponents_match_the_standard_parser(
             negative in any::<bool>(), digits in 1u64..(1 << 53), point in 0usize..17,
