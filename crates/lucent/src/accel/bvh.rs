@@ -854,10 +854,10 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
         };
     }
     // Partition in place; the halves' extents come from the bins. The item at i is held in
-    // `current`, not swapped through memory: the slice swap staged the 28-byte items on the
-    // stack with overlapping stores whose reload could not be forwarded (a stall per swap, 12%
-    // of the build's time on mount10). The arrangement is that of `swap(i, j)` on each item
-    // bound right.
+    // `current` and swapped with the right end from there: swapping two slice items staged the
+    // 28-byte items on the stack with overlapping stores whose reload could not be forwarded
+    // (the build got 3% faster without it). The arrangement is that of `refs.swap(i, j)` on
+    // each item bound right.
     let (mut i, mut j) = (0, count);
     let mut current = refs[0];
     while i < j {
