@@ -64,7 +64,8 @@ impl Node4 {
 #[derive(Clone, Debug, Default)]
 pub struct Bvh4 {
     pub nodes: Vec<Node4>,
-    /// Item order, as in the binary tree it was collapsed from.
+    /// Item order, as in the binary tree it was collapsed from. [`super::Accel`] takes it (the
+    /// shapes are put in this order) and leaves it empty.
     pub order: Vec<u32>,
     /// A root that is itself one leaf (few items): (first, count).
     root_leaf: Option<(u32, u32)>,

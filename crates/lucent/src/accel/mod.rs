@@ -141,15 +141,30 @@ impl Accel {
 
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
     pub fn from_shapes(scene_shapes: Vec<Shape>) -> Accel {
-        let (bounded, unbounded): (Vec<u32>, Vec<u32>) =
-            (0..scene_shapes.len() as u32).partition(|&i| {
-                let s = &scene_shapes[i as usize];
-                s.is_bounded() && s.bounds().is_finite()
-            });
-        let bvh = Bvh4::build_with(bounded.len(), |k| {
-            scene_shapes[bounded[k] as usize].bounds()
-        });
-        let mut scene_index: Vec<u32> = bvh.order.iter().map(|&k| bounded[k as usize]).collect();
+        let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();
+        // Usually every shape is bounded: the tree's items are then the shapes themselves, and
+        // no index of the bounded ones is built (2.4 MB held through balls6's build).
+        let all_bounded = scene_shapes.iter().all(in_tree);
+        let (bounded, unbounded): (Vec<u32>, Vec<u32>) = if all_bounded {
+            (Vec::new(), Vec::new())
+        } else {
+            (0..scene_shapes.len() as u32).partition(|&i| in_tree(&scene_shapes[i as usize]))
+        };
+        let item = |k: usize| if all_bounded { k } else { bounded[k] as usize };
+        let in_bvh = if all_bounded {
+            scene_shapes.len()
+        } else {
+            bounded.len()
+        };
+        let mut bvh = Bvh4::build_with(in_bvh, |k| scene_shapes[item(k)].bounds());
+        // The leaf order is needed only here, where the shapes are put in it; kept, it would
+        // repeat `scene_index` through the render.
+        let order = std::mem::take(&mut bvh.order);
+        let mut scene_index: Vec<u32> = if all_bounded {
+            order
+        } else {
+            order.iter().map(|&k| bounded[k as usize]).collect()
+        };
         scene_index.extend_from_slice(&unbounded);
         let mut shapes = scene_shapes;
         permute_in_place(&mut shapes, &scene_index);
@@ -158,7 +173,7 @@ impl Accel {
             shapes,
             scene_index,
             bvh,
-            bounded: bounded.len(),
+            bounded: in_bvh,
             has_triangles,
         }
     }
@@ -169,7 +184,6 @@ impl Accel {
         size_of_val(self.shapes.as_slice())
             + size_of_val(self.scene_index.as_slice())
             + size_of_val(self.bvh.nodes.as_slice())
-            + size_of_val(self.bvh.order.as_slice())
             + self
                 .shapes
                 .iter()
