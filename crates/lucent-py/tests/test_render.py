@@ -1,6 +1,7 @@
 """Rendering from Python: AOVs, determinism, progress, cancellation, previews."""
 
 import _thread
+import signal
 import threading
 import time
 
@@ -91,16 +92,21 @@ def test_ctrl_c_interrupts_the_render_and_the_scene_still_renders():
 
     def progress(done, total):
         calls.append((done, total))
-        # Ctrl-C once the render is surely under way, simulated on the main thread (this one):
-        # a timer thread's interrupt was lost once in a loaded CI run, and the render then ran
-        # to the end.
+        # Ctrl-C once the render is surely under way.
         if len(calls) == 2:
             _thread.interrupt_main()
 
-    start = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        scene.render(progress=progress)
-    assert time.monotonic() - start < 30
+    # Python's own Ctrl-C handler, as an interactive session has it. A Python started in the
+    # background by a non-interactive shell (`script &`) inherits SIGINT ignored, keeps it so,
+    # and then interrupt_main does nothing: the render ran to its end in such a CI run.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            scene.render(progress=progress)
+        assert time.monotonic() - start < 30
+    finally:
+        signal.signal(signal.SIGINT, previous)
     # Stopped early: not every tile was done.
     assert len(calls) >= 2 and calls[-1][0] < calls[-1][1]
     assert scene.render(width=20, height=20, spp=1).shape == (20, 20, 3)
