@@ -403,6 +403,7 @@ fn override_scene(args: &RenderArgs, scene: &mut lucent::scene::Scene) -> Result
 struct InputError(anyhow::Error);
 
 fn main() -> ExitCode {
+    lucent::render::release_large_allocations_promptly();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render_command(args),

@@ -87,8 +87,9 @@ const MAX_FILTER_SURFACES: u32 = 64;
 pub struct Integrator<'a> {
     pub scene: &'a Scene,
     pub accel: &'a Accel,
-    /// Material of each accel slot.
-    material: Vec<&'a Material>,
+    /// Material of each accel slot, an index into `scene.materials` (half a pointer's bytes:
+    /// 2.4 MB of balls6's render).
+    material: Vec<u32>,
     max_depth: u32,
     /// Some material transmits, so filtered shadow rays may have to look past a first hit.
     transmitting: bool,
@@ -135,10 +136,10 @@ fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 
 impl<'a> Integrator<'a> {
     pub fn new(scene: &'a Scene, accel: &'a Accel, max_depth: u32) -> Self {
-        let material: Vec<&Material> = accel
+        let material: Vec<u32> = accel
             .scene_index
             .iter()
-            .map(|&i| &scene.materials[scene.shape_material[i as usize] as usize])
+            .map(|&i| scene.shape_material[i as usize])
             .collect();
         let transmitting = scene.materials.iter().any(Material::may_transmit);
         let slot_opaque = if transmitting {
@@ -146,7 +147,9 @@ impl<'a> Integrator<'a> {
                 .shapes
                 .iter()
                 .zip(&material)
-                .map(|(shape, own)| !own.may_transmit() && parts_opaque(shape, scene))
+                .map(|(shape, &own)| {
+                    !scene.materials[own as usize].may_transmit() && parts_opaque(shape, scene)
+                })
                 .collect()
         } else {
             Vec::new()
@@ -186,7 +189,7 @@ impl<'a> Integrator<'a> {
     fn material_of(&self, hit: &Hit) -> &'a Material {
         match self.accel.shapes[hit.primitive as usize].part_material(hit.part) {
             Some(index) => &self.scene.materials[index as usize],
-            None => self.material[hit.primitive as usize],
+            None => &self.scene.materials[self.material[hit.primitive as usize] as usize],
         }
     }
 

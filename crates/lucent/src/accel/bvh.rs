@@ -49,14 +49,15 @@ pub(super) const PARALLEL_ITEMS: usize = 16 * 1024;
 /// Bytes of one build reference (bounds and item index), for the memory estimate.
 pub const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();
 
-/// An item during the build: its bounds and index, 28 bytes, partitioned in place so the binning
-/// passes read memory in order.
+/// An item during the build: its bounds, the cost of testing it and its index, 32 bytes (each
+/// half one aligned SIMD load), partitioned in place so the binning passes read memory in order.
 #[derive(Clone, Copy)]
-#[repr(C)]
+#[repr(C, align(16))]
 struct Reference {
     min: Vec3,
-    index: u32,
+    cost: f32,
     max: Vec3,
+    index: u32,
 }
 
 impl Reference {
@@ -71,16 +72,15 @@ impl Reference {
         {
             use std::arch::x86_64::*;
             let p = self as *const Reference as *const f32;
-            // SAFETY: `repr(C)` puts min at bytes 0..12, the index at 12..16 and max at 16..28,
-            // so both 16-byte loads (bytes 0..16 and 12..28) are inside the item; SSE is part
-            // of the x86_64 baseline. Two loads and two shuffles, where building each Vec3A
-            // from a Vec3 took four instructions (the build's binning loops read every item).
+            // SAFETY: `repr(C, align(16))` puts min and the cost at bytes 0..16 and max and the
+            // index at 16..32 of a 16-byte aligned item, so both aligned loads are inside it; SSE
+            // is part of the x86_64 baseline.
             unsafe {
-                let low = _mm_loadu_ps(p);
-                let high = _mm_loadu_ps(p.add(3));
-                // x y z, and z again in the unused fourth lane.
+                let low = _mm_load_ps(p);
+                let high = _mm_load_ps(p.add(4));
+                // x y z, and z again in the fourth lane (not the cost or the index's bits).
                 let min = _mm_shuffle_ps::<0b10_10_01_00>(low, low);
-                let max = _mm_shuffle_ps::<0b11_11_10_01>(high, high);
+                let max = _mm_shuffle_ps::<0b10_10_01_00>(high, high);
                 (Vec3A::from(min), Vec3A::from(max))
             }
         }
@@ -171,7 +171,7 @@ impl Bvh {
         if count == 0 {
             return Bvh::default();
         }
-        let (nodes, order) = build_references(count, bounds_of, true);
+        let (nodes, order) = build_references(count, |i| (bounds_of(i), 1.0), true);
         Bvh { nodes, order }
     }
 
@@ -399,27 +399,28 @@ fn fill(
     }
 }
 
-/// The tree's nodes and item order over `count` items with bounds `bounds_of(i)`.
+/// The tree's nodes and item order over `count` items with bounds and test cost `item_of(i)`.
 fn build_references(
     count: usize,
-    bounds_of: impl Fn(usize) -> Aabb,
+    item_of: impl Fn(usize) -> (Aabb, f32),
     parallel: bool,
 ) -> (Vec<Node>, Vec<u32>) {
-    let mut refs = references(count, bounds_of);
+    let mut refs = references(count, item_of);
     let extent = Extent::of(&refs);
     let nodes = build_tree(&mut refs, extent, parallel);
     (nodes, refs.iter().map(|r| r.index).collect())
 }
 
 /// One build reference per item.
-fn references(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Vec<Reference> {
+fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32)) -> Vec<Reference> {
     (0..count)
         .map(|i| {
-            let b = bounds_of(i);
+            let (b, cost) = item_of(i);
             Reference {
                 min: b.min,
-                index: i as u32,
+                cost,
                 max: b.max,
+                index: i as u32,
             }
         })
         .collect()
@@ -670,16 +671,16 @@ fn emit_parallel(
 }
 
 /// The four-wide tree's nodes, item order and (when the root is one leaf) that leaf, over `count`
-/// items with bounds `bounds_of(i)`; `parallel` allows forking.
+/// items with bounds and test cost `item_of(i)`; `parallel` allows forking.
 pub(super) fn build_four_wide(
     count: usize,
-    bounds_of: impl Fn(usize) -> Aabb,
+    item_of: impl Fn(usize) -> (Aabb, f32),
     parallel: bool,
 ) -> (Vec<Node4>, Vec<u32>, Option<(u32, u32)>) {
     if count == 0 {
         return (Vec::new(), Vec::new(), None);
     }
-    let mut refs = references(count, bounds_of);
+    let mut refs = references(count, item_of);
     let extent = Extent::of(&refs);
     let Some(split) = plan(&mut refs, extent, 0) else {
         // A lone leaf, wrapped in one node so traversal has a single shape.
@@ -813,40 +814,49 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
     let bin_of = |r: &Reference| bin(r.centroid()[axis]);
     let mut bins = [Extent::EMPTY; BINS];
     let mut bin_counts = [0usize; BINS];
+    let mut bin_costs = [0.0f32; BINS];
     for r in refs.iter() {
         let (min, max) = r.simd();
         let centroid = (min + max) * 0.5;
         let b = bin(centroid[axis]);
         bin_counts[b] += 1;
+        bin_costs[b] += r.cost;
         bins[b].bounds = bins[b].bounds.union(BoxA { min, max });
         bins[b].centroids = bins[b].centroids.grow(centroid);
     }
+    // Each side's cost is its area times the summed test costs of its items (their count when
+    // every item costs 1, as triangles do: sums of ones are exact).
     let mut right_area = [0.0f32; BINS];
     let mut right_count = [0usize; BINS];
-    let (mut acc, mut n) = (BoxA::EMPTY, 0);
+    let mut right_cost = [0.0f32; BINS];
+    let (mut acc, mut n, mut tests) = (BoxA::EMPTY, 0, 0.0f32);
     for b in (1..BINS).rev() {
         acc = acc.union(bins[b].bounds);
         n += bin_counts[b];
+        tests += bin_costs[b];
         right_area[b] = acc.half_area();
         right_count[b] = n;
+        right_cost[b] = tests;
     }
     let (mut best_cost, mut best_split) = (f32::INFINITY, 0);
-    let (mut acc, mut n) = (BoxA::EMPTY, 0);
+    let (mut acc, mut n, mut tests) = (BoxA::EMPTY, 0, 0.0f32);
     for b in 0..BINS - 1 {
         acc = acc.union(bins[b].bounds);
         n += bin_counts[b];
+        tests += bin_costs[b];
         if n == 0 || right_count[b + 1] == 0 {
             continue;
         }
-        let cost = acc.half_area() * n as f32 + right_area[b + 1] * right_count[b + 1] as f32;
+        let cost = acc.half_area() * tests + right_area[b + 1] * right_cost[b + 1];
         if cost < best_cost {
             best_cost = cost;
             best_split = b + 1;
         }
     }
+    let leaf_cost = tests + bin_costs[BINS - 1];
     let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
     let split_cost = TRAVERSAL_COST + best_cost / parent_area;
-    if best_cost.is_infinite() || (split_cost >= count as f32 && count <= MAX_LEAF) {
+    if best_cost.is_infinite() || (split_cost >= leaf_cost && count <= MAX_LEAF) {
         return if count <= MAX_LEAF {
             None
         } else {
@@ -855,7 +865,7 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
     }
     // Partition in place; the halves' extents come from the bins. The item at i is held in
     // `current` and swapped with the right end from there: swapping two slice items staged the
-    // 28-byte items on the stack with overlapping stores whose reload could not be forwarded
+    // items on the stack with overlapping stores whose reload could not be forwarded
     // (the build got 3% faster without it). The arrangement is that of `refs.swap(i, j)` on
     // each item bound right.
     let (mut i, mut j) = (0, count);
@@ -918,9 +928,10 @@ mod tests {
         fn simd_reference_is_its_bounds(
             min in proptest::array::uniform3(proptest::num::f32::ANY),
             max in proptest::array::uniform3(proptest::num::f32::ANY),
+            cost in proptest::num::f32::ANY,
             index: u32,
         ) {
-            let r = Reference { min: Vec3::from(min), index, max: Vec3::from(max) };
+            let r = Reference { min: Vec3::from(min), cost, max: Vec3::from(max), index };
             let (a, b) = r.simd();
             let bits = |v: Vec3| v.to_array().map(f32::to_bits);
             proptest::prop_assert_eq!(bits(Vec3::from(a)), bits(r.min));
@@ -1030,7 +1041,7 @@ mod tests {
         let spheres = random_spheres(3 * PARALLEL_ITEMS, 4);
         let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
         let parallel = Bvh::build(&bounds);
-        let (nodes, order) = build_references(bounds.len(), |i| bounds[i], false);
+        let (nodes, order) = build_references(bounds.len(), |i| (bounds[i], 1.0), false);
         check_tree(&parallel, &bounds);
         assert_eq!(parallel.order, order);
         assert_eq!(parallel.nodes.len(), nodes.len());

@@ -109,7 +109,14 @@ impl Bvh4 {
     /// four-wide directly (no binary tree is kept), node for node the tree `from_binary` would
     /// collapse from [`Bvh::build_with`]'s.
     pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Bvh4 {
-        let (nodes, order, root_leaf) = super::bvh::build_four_wide(count, bounds_of, true);
+        Bvh4::build_with_costs(count, |i| (bounds_of(i), 1.0))
+    }
+
+    /// As [`Bvh4::build_with`] for items whose tests cost differently: `item_of(i)` gives the
+    /// bounds and the cost of one ray test, relative to a triangle's (and to one traversal
+    /// step). Cheap items share leaves where a node per item would cost more than it saves.
+    pub fn build_with_costs(count: usize, item_of: impl Fn(usize) -> (Aabb, f32)) -> Bvh4 {
+        let (nodes, order, root_leaf) = super::bvh::build_four_wide(count, item_of, true);
         Bvh4 {
             nodes,
             order,
@@ -791,7 +798,7 @@ mod tests {
             let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
             assert_same_tree(&wide, &collapsed);
             let (nodes, order, root_leaf) =
-                super::super::bvh::build_four_wide(bounds.len(), |i| bounds[i], false);
+                super::super::bvh::build_four_wide(bounds.len(), |i| (bounds[i], 1.0), false);
             let sequential = Bvh4 {
                 nodes,
                 order,
@@ -867,6 +874,69 @@ mod tests {
                     shapes[wide.order[slot as usize] as usize].occluded(ray)
                 });
                 assert_eq!(any, brute.is_some());
+            }
+        }
+    }
+
+    #[test]
+    fn cheap_items_share_leaves_and_rays_still_find_their_hits() {
+        // The shapes' own test costs (spheres 1/3, triangles 1), against every item at 1 and at
+        // 4: cheaper items make fewer nodes, dearer ones no fewer; every tree
+        // finds the brute-force closest hit and the same any-hit answer.
+        let shapes = shapes(3000, 21);
+        let unit = Bvh4::build_with(shapes.len(), |i| shapes[i].bounds());
+        let own = Bvh4::build_with_costs(shapes.len(), |i| {
+            (shapes[i].bounds(), shapes[i].test_cost())
+        });
+        let dear = Bvh4::build_with_costs(shapes.len(), |i| (shapes[i].bounds(), 4.0));
+        assert!(
+            own.nodes.len() < unit.nodes.len(),
+            "{} nodes against {}",
+            own.nodes.len(),
+            unit.nodes.len()
+        );
+        assert!(dear.nodes.len() >= unit.nodes.len());
+        let leaf_items = |tree: &Bvh4| {
+            let mut seen = vec![0u32; shapes.len()];
+            for node in &tree.nodes {
+                let mut leaves = node.leaves;
+                while leaves != 0 {
+                    let c = leaves.trailing_zeros() as usize;
+                    leaves &= leaves - 1;
+                    for slot in node.child[c]..node.child[c] + node.count[c] as u32 {
+                        seen[tree.order[slot as usize] as usize] += 1;
+                    }
+                }
+            }
+            seen
+        };
+        for tree in [&unit, &own, &dear] {
+            assert!(
+                leaf_items(tree).iter().all(|&n| n == 1),
+                "each item in one leaf"
+            );
+            let mut rng = Rng::new(8, 21);
+            let mut stats = RayStats::default();
+            for k in 0..2000 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
+                let ray = Ray::new(o, random_unit(&mut rng));
+                let brute = shapes
+                    .iter()
+                    .filter_map(|s| s.intersect(&ray).map(|h| h.t))
+                    .min_by(f32::total_cmp);
+                let mut r = ray;
+                let got = tree
+                    .closest(&mut r, &mut stats, |slot, ray| {
+                        shapes[tree.order[slot as usize] as usize]
+                            .intersect(ray)
+                            .map(|h| (h.t, ()))
+                    })
+                    .map(|_| r.t_max);
+                assert_eq!(got, brute, "ray {k}");
+                let any = tree.any(&ray, &mut stats, |slot, ray| {
+                    shapes[tree.order[slot as usize] as usize].occluded(ray)
+                });
+                assert_eq!(any, brute.is_some(), "ray {k}");
             }
         }
     }

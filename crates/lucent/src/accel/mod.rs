@@ -156,7 +156,10 @@ impl Accel {
         } else {
             bounded.len()
         };
-        let mut bvh = Bvh4::build_with(in_bvh, |k| scene_shapes[item(k)].bounds());
+        let mut bvh = Bvh4::build_with_costs(in_bvh, |k| {
+            let shape = &scene_shapes[item(k)];
+            (shape.bounds(), shape.test_cost())
+        });
         // The leaf order is needed only here, where the shapes are put in it; kept, it would
         // repeat `scene_index` through the render.
         let order = std::mem::take(&mut bvh.order);

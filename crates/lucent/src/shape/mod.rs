@@ -273,6 +273,27 @@ impl Shape {
         }
     }
 
+    /// Cost of one ray test against the shape relative to a triangle's, for the BVH build's
+    /// surface area heuristic (a traversal step costs 1 too). Spheres and polygons were tuned on
+    /// the SPD: spheres at 1/3 share leaves (balls6 needs 61k nodes instead of 276k, its render
+    /// 2% faster, balls5's 5%; balls' 3% slower), polygons at 2 split further (gears 5% faster);
+    /// cones moved nothing (1.5 to 3, within 1%). The rest are estimates from the work of one
+    /// test (a root solve, a nested tree); higher costs keep leaves small, the builder's
+    /// behaviour at cost 1.
+    pub fn test_cost(&self) -> f32 {
+        match self {
+            Shape::Sphere(_) => 1.0 / 3.0,
+            Shape::Triangle(_) | Shape::Plane(_) | Shape::Disc(_) | Shape::Cuboid(_) => 1.0,
+            Shape::Polygon(_) | Shape::Cone(_) => 2.0,
+            Shape::InfiniteCylinder(_) | Shape::InfiniteCone(_) | Shape::Quadric(_) => 2.0,
+            Shape::Csg(_) | Shape::Group(_) => 4.0,
+            Shape::Transformed(t) => 1.0 + t.shape.test_cost(),
+            Shape::Clipped(c) => 1.0 + c.shape.test_cost(),
+            Shape::Torus(_) | Shape::HeightField(_) => 8.0,
+            Shape::Isosurface(_) => 16.0,
+        }
+    }
+
     /// Finite bounds: the shape can go into a BVH.
     pub fn is_bounded(&self) -> bool {
         match self {
