@@ -142,6 +142,19 @@ impl Extent {
         centroids: BoxA::EMPTY,
     };
 
+    /// [`Extent::of`] over chunks in parallel, then their union: the same boxes (the union of
+    /// boxes is exact in any order).
+    fn of_parallel(refs: &[Reference]) -> Extent {
+        use rayon::prelude::*;
+        refs.par_chunks(64 * 1024).map(Extent::of).reduce(
+            || Extent::EMPTY,
+            |a, b| Extent {
+                bounds: a.bounds.union(b.bounds),
+                centroids: a.centroids.union(b.centroids),
+            },
+        )
+    }
+
     fn of(refs: &[Reference]) -> Extent {
         let mut e = Extent::EMPTY;
         for r in refs {
@@ -167,7 +180,7 @@ impl Bvh {
     }
 
     /// Builds over `count` items whose bounds `bounds_of(i)` gives, without a bounds array.
-    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Bvh {
+    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb + Sync) -> Bvh {
         if count == 0 {
             return Bvh::default();
         }
@@ -402,7 +415,7 @@ fn fill(
 /// The tree's nodes and item order over `count` items with bounds and test cost `item_of(i)`.
 fn build_references(
     count: usize,
-    item_of: impl Fn(usize) -> (Aabb, f32),
+    item_of: impl Fn(usize) -> (Aabb, f32) + Sync,
     parallel: bool,
 ) -> (Vec<Node>, Vec<u32>) {
     let mut refs = references(count, item_of);
@@ -412,8 +425,12 @@ fn build_references(
 }
 
 /// One build reference per item.
-fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32)) -> Vec<Reference> {
+fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Vec<Reference> {
+    use rayon::prelude::*;
+    // In parallel: a million shapes' bounds are tens of milliseconds of serial work otherwise.
     (0..count)
+        .into_par_iter()
+        .with_min_len(4096)
         .map(|i| {
             let (b, cost) = item_of(i);
             Reference {
@@ -674,14 +691,14 @@ fn emit_parallel(
 /// items with bounds and test cost `item_of(i)`; `parallel` allows forking.
 pub(super) fn build_four_wide(
     count: usize,
-    item_of: impl Fn(usize) -> (Aabb, f32),
+    item_of: impl Fn(usize) -> (Aabb, f32) + Sync,
     parallel: bool,
 ) -> (Vec<Node4>, Vec<u32>, Option<(u32, u32)>) {
     if count == 0 {
         return (Vec::new(), Vec::new(), None);
     }
     let mut refs = references(count, item_of);
-    let extent = Extent::of(&refs);
+    let extent = Extent::of_parallel(&refs);
     let Some(split) = plan(&mut refs, extent, 0) else {
         // A lone leaf, wrapped in one node so traversal has a single shape.
         let mut root = Node4::BLANK;
@@ -811,49 +828,66 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
     let low = extent.centroids.min[axis];
     let scale = BINS as f32 / size[axis];
     let bin = |position: f32| bin_index(position, low, scale);
-    let bin_of = |r: &Reference| bin(r.centroid()[axis]);
     let mut bins = [Extent::EMPTY; BINS];
     let mut bin_counts = [0usize; BINS];
     let mut bin_costs = [0.0f32; BINS];
-    for r in refs.iter() {
+    // Each item's bin, by its position before the partition (which reads them instead of
+    // binning every item again).
+    let mut few = [0u8; 256];
+    let mut many = Vec::new();
+    let item_bins: &mut [u8] = if count <= few.len() {
+        &mut few[..count]
+    } else {
+        many.resize(count, 0u8);
+        &mut many
+    };
+    for (r, item_bin) in refs.iter().zip(item_bins.iter_mut()) {
         let (min, max) = r.simd();
         let centroid = (min + max) * 0.5;
         let b = bin(centroid[axis]);
+        *item_bin = b as u8;
         bin_counts[b] += 1;
         bin_costs[b] += r.cost;
         bins[b].bounds = bins[b].bounds.union(BoxA { min, max });
         bins[b].centroids = bins[b].centroids.grow(centroid);
     }
     // Each side's cost is its area times the summed test costs of its items (their count when
-    // every item costs 1, as triangles do: sums of ones are exact).
+    // every item costs 1, as triangles do: sums of ones are exact). Only the occupied bins are
+    // swept: a split between two of them is first evaluated just after the lower one, as the
+    // sweep over all bins would, with the same sums (an empty bin adds exact zeros and an empty
+    // box), so the same split wins. Most nodes are small, and two sweeps over all 16 bins were
+    // a fixed cost of every node.
+    let mut occupied = [0usize; BINS];
+    let mut k = 0;
+    for (b, &n) in bin_counts.iter().enumerate() {
+        occupied[k] = b;
+        k += (n != 0) as usize;
+    }
+    let occupied = &occupied[..k];
     let mut right_area = [0.0f32; BINS];
-    let mut right_count = [0usize; BINS];
     let mut right_cost = [0.0f32; BINS];
-    let (mut acc, mut n, mut tests) = (BoxA::EMPTY, 0, 0.0f32);
-    for b in (1..BINS).rev() {
+    let (mut acc, mut tests) = (BoxA::EMPTY, 0.0f32);
+    for (i, &b) in occupied.iter().enumerate().skip(1).rev() {
         acc = acc.union(bins[b].bounds);
-        n += bin_counts[b];
         tests += bin_costs[b];
-        right_area[b] = acc.half_area();
-        right_count[b] = n;
-        right_cost[b] = tests;
+        right_area[i] = acc.half_area();
+        right_cost[i] = tests;
     }
     let (mut best_cost, mut best_split) = (f32::INFINITY, 0);
-    let (mut acc, mut n, mut tests) = (BoxA::EMPTY, 0, 0.0f32);
-    for b in 0..BINS - 1 {
+    let (mut acc, mut tests) = (BoxA::EMPTY, 0.0f32);
+    for (i, &b) in occupied.iter().enumerate() {
         acc = acc.union(bins[b].bounds);
-        n += bin_counts[b];
         tests += bin_costs[b];
-        if n == 0 || right_count[b + 1] == 0 {
-            continue;
+        if i + 1 == occupied.len() {
+            break;
         }
-        let cost = acc.half_area() * tests + right_area[b + 1] * right_cost[b + 1];
+        let cost = acc.half_area() * tests + right_area[i + 1] * right_cost[i + 1];
         if cost < best_cost {
             best_cost = cost;
             best_split = b + 1;
         }
     }
-    let leaf_cost = tests + bin_costs[BINS - 1];
+    let leaf_cost = tests;
     let parent_area = bounds.half_area().max(f32::MIN_POSITIVE);
     let split_cost = TRAVERSAL_COST + best_cost / parent_area;
     if best_cost.is_infinite() || (split_cost >= leaf_cost && count <= MAX_LEAF) {
@@ -864,31 +898,36 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
         };
     }
     // Partition in place; the halves' extents come from the bins. The item at i is held in
-    // `current` and swapped with the right end from there: swapping two slice items staged the
-    // items on the stack with overlapping stores whose reload could not be forwarded
-    // (the build got 3% faster without it). The arrangement is that of `refs.swap(i, j)` on
-    // each item bound right.
+    // `current` (read from `position`, not yet overwritten) and swapped with the right end from
+    // there: the arrangement of `refs.swap(i, j)` on each item bound right. Without a branch on
+    // the side, which is a coin toss for most items: both cases store `current` at `target` and
+    // take the next item from `next` (the old `refs[j - 1]` when it goes right).
+    let split = best_split as u8;
     let (mut i, mut j) = (0, count);
     let mut current = refs[0];
+    let mut position = 0;
     while i < j {
-        if bin_of(&current) < best_split {
-            refs[i] = current;
-            i += 1;
-            if i < j {
-                current = refs[i];
-            }
-        } else {
-            j -= 1;
-            std::mem::swap(&mut refs[j], &mut current);
-        }
+        let left = item_bins[position] < split;
+        let target = if left { i } else { j - 1 };
+        i += left as usize;
+        j -= !left as usize;
+        // After the last item this may be one past the end: any item does, it is not used.
+        let next = if left { i } else { j }.min(count - 1);
+        let item = refs[next];
+        refs[target] = current;
+        current = item;
+        position = next;
     }
-    let merge = |bins: &[Extent]| {
-        bins.iter().fold(Extent::EMPTY, |a, b| Extent {
-            bounds: a.bounds.union(b.bounds),
-            centroids: a.centroids.union(b.centroids),
+    // The halves' extents from the occupied bins (an empty bin's union is the identity).
+    let merge = |side: &[usize]| {
+        side.iter().fold(Extent::EMPTY, |a, &b| Extent {
+            bounds: a.bounds.union(bins[b].bounds),
+            centroids: a.centroids.union(bins[b].centroids),
         })
     };
-    Some((i, merge(&bins[..best_split]), merge(&bins[best_split..])))
+    let left_bins = occupied.partition_point(|&b| b < best_split);
+    let (left, right) = occupied.split_at(left_bins);
+    Some((i, merge(left), merge(right)))
 }
 
 #[cfg(test)]

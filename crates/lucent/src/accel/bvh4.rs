@@ -108,14 +108,14 @@ impl Bvh4 {
     /// Builds over `count` items whose bounds `bounds_of(i)` gives: the binned SAH tree, built
     /// four-wide directly (no binary tree is kept), node for node the tree `from_binary` would
     /// collapse from [`Bvh::build_with`]'s.
-    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb) -> Bvh4 {
+    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb + Sync) -> Bvh4 {
         Bvh4::build_with_costs(count, |i| (bounds_of(i), 1.0))
     }
 
     /// As [`Bvh4::build_with`] for items whose tests cost differently: `item_of(i)` gives the
     /// bounds and the cost of one ray test, relative to a triangle's (and to one traversal
     /// step). Cheap items share leaves where a node per item would cost more than it saves.
-    pub fn build_with_costs(count: usize, item_of: impl Fn(usize) -> (Aabb, f32)) -> Bvh4 {
+    pub fn build_with_costs(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Bvh4 {
         let (nodes, order, root_leaf) = super::bvh::build_four_wide(count, item_of, true);
         Bvh4 {
             nodes,

@@ -144,7 +144,12 @@ impl Accel {
         let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();
         // Usually every shape is bounded: the tree's items are then the shapes themselves, and
         // no index of the bounded ones is built (2.4 MB held through balls6's build).
-        let all_bounded = scene_shapes.iter().all(in_tree);
+        // In parallel: each test computes the shape's bounds (a serial pass over a million
+        // shapes was 2% of their build).
+        let all_bounded = {
+            use rayon::prelude::*;
+            scene_shapes.par_iter().with_min_len(4096).all(in_tree)
+        };
         let (bounded, unbounded): (Vec<u32>, Vec<u32>) = if all_bounded {
             (Vec::new(), Vec::new())
         } else {
