@@ -146,13 +146,17 @@ impl Extent {
     /// boxes is exact in any order).
     fn of_parallel(refs: &[Reference]) -> Extent {
         use rayon::prelude::*;
-        refs.par_chunks(64 * 1024).map(Extent::of).reduce(
-            || Extent::EMPTY,
-            |a, b| Extent {
-                bounds: a.bounds.union(b.bounds),
-                centroids: a.centroids.union(b.centroids),
-            },
-        )
+        refs.par_chunks(64 * 1024)
+            .map(Extent::of)
+            .reduce(|| Extent::EMPTY, Extent::union)
+    }
+
+    #[inline(always)]
+    fn union(self, o: Extent) -> Extent {
+        Extent {
+            bounds: self.bounds.union(o.bounds),
+            centroids: self.centroids.union(o.centroids),
+        }
     }
 
     fn of(refs: &[Reference]) -> Extent {
@@ -919,12 +923,7 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
         position = next;
     }
     // The halves' extents from the occupied bins (an empty bin's union is the identity).
-    let merge = |side: &[usize]| {
-        side.iter().fold(Extent::EMPTY, |a, &b| Extent {
-            bounds: a.bounds.union(bins[b].bounds),
-            centroids: a.centroids.union(bins[b].centroids),
-        })
-    };
+    let merge = |side: &[usize]| side.iter().fold(Extent::EMPTY, |a, &b| a.union(bins[b]));
     let left_bins = occupied.partition_point(|&b| b < best_split);
     let (left, right) = occupied.split_at(left_bins);
     Some((i, merge(left), merge(right)))

@@ -710,6 +710,33 @@ mod tests {
             .collect()
     }
 
+    /// The tree's closest hit distance and any-hit answer for `ray` are brute force's.
+    fn assert_agrees_with_brute_force(
+        tree: &Bvh4,
+        shapes: &[Shape],
+        ray: &Ray,
+        stats: &mut RayStats,
+        label: impl std::fmt::Debug,
+    ) {
+        let brute = shapes
+            .iter()
+            .filter_map(|s| s.intersect(ray).map(|h| h.t))
+            .min_by(f32::total_cmp);
+        let mut r = *ray;
+        let got = tree
+            .closest(&mut r, stats, |slot, ray| {
+                shapes[tree.order[slot as usize] as usize]
+                    .intersect(ray)
+                    .map(|h| (h.t, ()))
+            })
+            .map(|_| r.t_max);
+        assert_eq!(got, brute, "{label:?}");
+        let any = tree.any(ray, stats, |slot, ray| {
+            shapes[tree.order[slot as usize] as usize].occluded(ray)
+        });
+        assert_eq!(any, brute.is_some(), "{label:?}");
+    }
+
     /// Node for node, bit for bit.
     fn assert_same_tree(a: &Bvh4, b: &Bvh4) {
         assert_eq!(a.order, b.order);
@@ -856,24 +883,7 @@ mod tests {
                     d = Vec3::new(d.x, d.y, 0.0).normalize(); // parallel to the flat boxes
                 }
                 let ray = Ray::new(o, d);
-                let brute = shapes
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(i, s)| s.intersect(&ray).map(|h| (i, h.t)))
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                let mut r = ray;
-                let got = wide
-                    .closest(&mut r, &mut stats, |slot, ray| {
-                        shapes[wide.order[slot as usize] as usize]
-                            .intersect(ray)
-                            .map(|h| (h.t, ()))
-                    })
-                    .map(|(slot, _)| (wide.order[slot as usize] as usize, r.t_max));
-                assert_eq!(got.map(|g| g.1), brute.map(|b| b.1), "n {n} ray {k}");
-                let any = wide.any(&ray, &mut stats, |slot, ray| {
-                    shapes[wide.order[slot as usize] as usize].occluded(ray)
-                });
-                assert_eq!(any, brute.is_some());
+                assert_agrees_with_brute_force(&wide, &shapes, &ray, &mut stats, (n, k));
             }
         }
     }
@@ -920,23 +930,7 @@ mod tests {
             for k in 0..2000 {
                 let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
                 let ray = Ray::new(o, random_unit(&mut rng));
-                let brute = shapes
-                    .iter()
-                    .filter_map(|s| s.intersect(&ray).map(|h| h.t))
-                    .min_by(f32::total_cmp);
-                let mut r = ray;
-                let got = tree
-                    .closest(&mut r, &mut stats, |slot, ray| {
-                        shapes[tree.order[slot as usize] as usize]
-                            .intersect(ray)
-                            .map(|h| (h.t, ()))
-                    })
-                    .map(|_| r.t_max);
-                assert_eq!(got, brute, "ray {k}");
-                let any = tree.any(&ray, &mut stats, |slot, ray| {
-                    shapes[tree.order[slot as usize] as usize].occluded(ray)
-                });
-                assert_eq!(any, brute.is_some(), "ray {k}");
+                assert_agrees_with_brute_force(tree, &shapes, &ray, &mut stats, k);
             }
         }
     }
