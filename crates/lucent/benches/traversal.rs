@@ -7,7 +7,9 @@
 //! * `primary`: the scene camera's rays through the pixel centres of a 512x512 image, in scanline
 //!   order (coherent), `Accel::intersect`.
 //! * `primary_2x2`: the same rays in 2 x 2 blocks of pixels, four at a time with
-//!   `Accel::intersect4` (what the renderer does for one sample a pixel).
+//!   `Accel::intersect4`.
+//! * `primary_4x2`: the same rays in 4 x 2 blocks of pixels, eight at a time with
+//!   `Accel::intersect8` (what the renderer does for one sample a pixel).
 //! * `random`: origins uniform in the scene's bounds, uniformly random directions (incoherent),
 //!   `Accel::intersect`.
 //! * `shadow`: segments between two random points in the scene's bounds, `Accel::occluded`.
@@ -41,6 +43,8 @@ struct RaySet {
     shadow: bool,
     /// The rays in blocks of four, traced together (empty: one at a time).
     quads: Vec<[Ray; 4]>,
+    /// The rays in blocks of eight, traced together.
+    blocks: Vec<[Ray; 8]>,
 }
 
 fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
@@ -82,31 +86,27 @@ fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
             })
         })
         .collect();
+    let blocks: Vec<[Ray; 8]> = (0..SIZE / 2)
+        .flat_map(|y| {
+            (0..SIZE / 4).map(move |x| {
+                let (x, y) = (4 * x, 2 * y);
+                std::array::from_fn(|lane| at(x + lane as u32 % 4, y + lane as u32 / 4))
+            })
+        })
+        .collect();
+    let set = |name, rays, shadow, quads, blocks| RaySet {
+        name,
+        rays,
+        shadow,
+        quads,
+        blocks,
+    };
     vec![
-        RaySet {
-            name: "primary",
-            rays: primary.clone(),
-            shadow: false,
-            quads: Vec::new(),
-        },
-        RaySet {
-            name: "primary_2x2",
-            rays: primary,
-            shadow: false,
-            quads,
-        },
-        RaySet {
-            name: "random",
-            rays: random,
-            shadow: false,
-            quads: Vec::new(),
-        },
-        RaySet {
-            name: "shadow",
-            rays: shadow,
-            shadow: true,
-            quads: Vec::new(),
-        },
+        set("primary", primary.clone(), false, Vec::new(), Vec::new()),
+        set("primary_2x2", primary.clone(), false, quads, Vec::new()),
+        set("primary_4x2", primary, false, Vec::new(), blocks),
+        set("random", random, false, Vec::new(), Vec::new()),
+        set("shadow", shadow, true, Vec::new(), Vec::new()),
     ]
 }
 
@@ -115,7 +115,12 @@ fn ray_sets(scene: &lucent::scene::Scene) -> Vec<RaySet> {
 fn trace(accel: &Accel, set: &RaySet) -> (usize, RayStats) {
     let mut stats = RayStats::default();
     let mut hits = 0usize;
-    if !set.quads.is_empty() {
+    if !set.blocks.is_empty() {
+        for block in &set.blocks {
+            let found = accel.intersect8(black_box(block), 0xff, &mut stats);
+            hits += found.iter().filter(|h| h.is_some()).count();
+        }
+    } else if !set.quads.is_empty() {
         for quad in &set.quads {
             let found = accel.intersect4(black_box(quad), 0b1111, &mut stats);
             hits += found.iter().filter(|h| h.is_some()).count();

@@ -227,6 +227,16 @@ impl<'a> Integrator<'a> {
         self.accel.intersect4(rays, active, &mut context.stats)
     }
 
+    /// [`Integrator::eye_hits`] for eight eye rays (a 4 x 2 block of pixels).
+    pub fn eye_hits8(
+        &self,
+        rays: &[Ray; 8],
+        active: u32,
+        context: &mut Context,
+    ) -> [Option<Hit>; 8] {
+        self.accel.intersect8(rays, active, &mut context.stats)
+    }
+
     /// What light `light`'s shadow ray lets through: None when blocked, else the filter of the
     /// transmitting surfaces it crosses (exactly one when it crosses none).
     #[inline(always)]

@@ -687,28 +687,29 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
     let scene: &Scene = tracer.scene;
     let camera = &scene.camera;
     let ray_at = |x: u32, y: u32| camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
-    // The eye rays' hits first, 2 x 2 pixels at a time (neighbouring rays walk the tree
+    // The eye rays' hits first, 4 x 2 pixels at a time (neighbouring rays walk the tree
     // together), then the pixels shaded in order, as one ray at a time would shade them.
     let mut rays = vec![crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); count];
     let mut found = vec![None; count];
     for y in (tile.y0..tile.y1).step_by(2) {
-        for x in (tile.x0..tile.x1).step_by(2) {
-            let mut quad = [crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); 4];
-            let mut slots = [0usize; 4];
+        for x in (tile.x0..tile.x1).step_by(4) {
+            let mut block = [crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); 8];
+            let mut slots = [0usize; 8];
             let mut active = 0;
-            for (lane, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+            for lane in 0..8 {
+                let (dx, dy) = (lane as u32 % 4, lane as u32 / 4);
                 if x + dx < tile.x1 && y + dy < tile.y1 {
                     let k = (y + dy - tile.y0) as usize * tile_width + (x + dx - tile.x0) as usize;
-                    quad[lane] = ray_at(x + dx, y + dy);
-                    rays[k] = quad[lane];
+                    block[lane] = ray_at(x + dx, y + dy);
+                    rays[k] = block[lane];
                     slots[lane] = k;
                     active |= 1 << lane;
                 }
             }
             let hits = tracer
                 .integrator
-                .eye_hits(&quad, active, &mut tracer.context);
-            for lane in 0..4 {
+                .eye_hits8(&block, active, &mut tracer.context);
+            for lane in 0..8 {
                 if active & (1 << lane) != 0 {
                     found[slots[lane]] = hits[lane];
                 }

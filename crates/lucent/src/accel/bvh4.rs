@@ -404,53 +404,133 @@ impl Bvh4 {
         self.closest4_in(rays, active, stats, test)
     }
 
+    /// Closest hits of up to eight rays at once (the lanes of `active`): [`Bvh4::closest4`]
+    /// with eight lanes, for the eye rays of a 4 x 2 block of pixels. With AVX the eight lanes'
+    /// box tests are one register wide (the same operations as four lanes', so the same
+    /// results); without it, the two halves go through `closest4`.
+    #[inline]
+    pub fn closest8<T, F>(
+        &self,
+        rays: &mut [Ray; 8],
+        active: u32,
+        stats: &mut RayStats,
+        test: F,
+    ) -> [Option<(u32, T)>; 8]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked just above).
+            return unsafe { self.closest8_avx(rays, active, stats, test) };
+        }
+        self.closest8_in_halves(rays, active, stats, test)
+    }
+
+    /// [`Bvh4::closest8`] without AVX: each half of the lanes through `closest4`.
+    fn closest8_in_halves<T, F>(
+        &self,
+        rays: &mut [Ray; 8],
+        active: u32,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> [Option<(u32, T)>; 8]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        let mut best = [None; 8];
+        for half in 0..2 {
+            let mut quad: [Ray; 4] = std::array::from_fn(|lane| rays[4 * half + lane]);
+            let found = self.closest4(&mut quad, active >> (4 * half), stats, |slot, lane, ray| {
+                test(slot, 4 * half + lane, ray)
+            });
+            for lane in 0..4 {
+                rays[4 * half + lane] = quad[lane];
+                best[4 * half + lane] = found[lane];
+            }
+        }
+        best
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn closest8_avx<T, F>(
+        &self,
+        rays: &mut [Ray; 8],
+        active: u32,
+        stats: &mut RayStats,
+        test: F,
+    ) -> [Option<(u32, T)>; 8]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        self.closest_packet::<super::lanes::Lanes8, 8, T, F>(rays, active, stats, test)
+    }
+
     #[inline(always)]
     fn closest4_in<T, F>(
         &self,
         rays: &mut [Ray; 4],
         active: u32,
         stats: &mut RayStats,
-        mut test: F,
+        test: F,
     ) -> [Option<(u32, T)>; 4]
     where
         T: Copy,
         F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
     {
-        use glam::Vec4;
-        let mut best: [Option<(u32, T)>; 4] = [None; 4];
-        let active = active & 0b1111;
+        self.closest_packet::<glam::Vec4, 4, T, F>(rays, active, stats, test)
+    }
+
+    /// The packet traversal of [`Bvh4::closest4`] and [`Bvh4::closest8`], over N lanes.
+    #[inline(always)]
+    fn closest_packet<L, const N: usize, T, F>(
+        &self,
+        rays: &mut [Ray; N],
+        active: u32,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> [Option<(u32, T)>; N]
+    where
+        L: super::lanes::Lanes<N>,
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        let mut best: [Option<(u32, T)>; N] = [None; N];
+        let active = active & ((1u32 << N) - 1);
         if self.nodes.is_empty() || active == 0 {
             return best;
         }
-        fn lanes(rays: &[Ray; 4], f: impl Fn(&Ray) -> f32) -> glam::Vec4 {
-            glam::Vec4::new(f(&rays[0]), f(&rays[1]), f(&rays[2]), f(&rays[3]))
-        }
-        let inverse = rays
-            .each_ref()
-            .map(|r| crate::geometry::safe_inverse(r.direction));
+        let inverse: [Vec3; N] =
+            std::array::from_fn(|i| crate::geometry::safe_inverse(rays[i].direction));
         let origin = [
-            lanes(rays, |r| r.origin.x),
-            lanes(rays, |r| r.origin.y),
-            lanes(rays, |r| r.origin.z),
+            L::from_fn(|i| rays[i].origin.x),
+            L::from_fn(|i| rays[i].origin.y),
+            L::from_fn(|i| rays[i].origin.z),
         ];
         let inverse = [
-            Vec4::new(inverse[0].x, inverse[1].x, inverse[2].x, inverse[3].x),
-            Vec4::new(inverse[0].y, inverse[1].y, inverse[2].y, inverse[3].y),
-            Vec4::new(inverse[0].z, inverse[1].z, inverse[2].z, inverse[3].z),
+            L::from_fn(|i| inverse[i].x),
+            L::from_fn(|i| inverse[i].y),
+            L::from_fn(|i| inverse[i].z),
         ];
-        let t_min = lanes(rays, |r| r.t_min);
-        let mut t_max = lanes(rays, |r| r.t_max);
+        let t_min = L::from_fn(|i| rays[i].t_min);
+        let mut t_max = L::from_fn(|i| rays[i].t_max);
+        let first_lane = |mask: u32| (mask.trailing_zeros() as usize) & (N - 1);
         // (node, lanes entering it, their entry distances)
-        let mut stack = Stack::<(u32, u32, Vec4)>::new();
+        let mut stack = Stack::<(u32, u32, L)>::new();
         let mut top = 0usize;
         let (mut index, mut mask) = (0u32, active);
         let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
         loop {
-            visited += LANE_COUNT[mask as usize] as u64;
+            visited +=
+                (LANE_COUNT[(mask & 15) as usize] + LANE_COUNT[(mask >> 4 & 15) as usize]) as u64;
             let node = &self.nodes[index as usize];
             let present = node.inner | node.leaves;
             let mut entered = [0u32; 4];
-            let mut near = [Vec4::ZERO; 4];
+            let mut near = [t_min; 4];
             for c in 0..4 {
                 if present & (1 << c) == 0 {
                     continue;
@@ -458,12 +538,16 @@ impl Bvh4 {
                 let mut lo = t_min;
                 let mut hi = t_max;
                 for axis in 0..3 {
-                    let t0 = (Vec4::splat(node.min[axis][c]) - origin[axis]) * inverse[axis];
-                    let t1 = (Vec4::splat(node.max[axis][c]) - origin[axis]) * inverse[axis];
+                    let t0 = L::splat(node.min[axis][c])
+                        .sub(origin[axis])
+                        .mul(inverse[axis]);
+                    let t1 = L::splat(node.max[axis][c])
+                        .sub(origin[axis])
+                        .mul(inverse[axis]);
                     lo = lo.max(t0.min(t1));
                     hi = hi.min(t0.max(t1));
                 }
-                entered[c] = lo.cmple(hi).bitmask() & mask;
+                entered[c] = lo.le_mask(hi) & mask;
                 near[c] = lo;
             }
             // Leaf children first, lane by lane, items in order (as a single ray tests them).
@@ -476,7 +560,7 @@ impl Bvh4 {
                 let count = node.count[c] as u32;
                 let mut lanes_in = entered[c];
                 while lanes_in != 0 {
-                    let lane = (lanes_in.trailing_zeros() & 3) as usize;
+                    let lane = first_lane(lanes_in);
                     lanes_in &= lanes_in - 1;
                     tests += count as u64;
                     for slot in first..first + count {
@@ -490,7 +574,7 @@ impl Bvh4 {
                 }
             }
             if hit_here {
-                t_max = lanes(rays, |r| r.t_max);
+                t_max = L::from_fn(|i| rays[i].t_max);
             }
             // Inner children some lane still reaches, nearest first (by the first lane's entry).
             let mut order = [0usize; 4];
@@ -500,12 +584,12 @@ impl Bvh4 {
                 let c = (inner.trailing_zeros() & 3) as usize;
                 inner &= inner - 1;
                 if hit_here {
-                    entered[c] &= near[c].cmple(t_max).bitmask();
+                    entered[c] &= near[c].le_mask(t_max);
                 }
                 if entered[c] == 0 {
                     continue;
                 }
-                let key = |c: usize| near[c].to_array()[(entered[c].trailing_zeros() & 3) as usize];
+                let key = |c: usize| near[c].lane(first_lane(entered[c]));
                 let mut k = n;
                 while k > 0 && key(order[k - 1]) < key(c) {
                     order[k] = order[k - 1];
@@ -536,7 +620,7 @@ impl Bvh4 {
                 }
                 top -= 1;
                 let (candidate, lanes_in, entry) = stack.get(top);
-                let still = lanes_in & entry.cmple(t_max).bitmask();
+                let still = lanes_in & entry.le_mask(t_max);
                 if still != 0 {
                     index = candidate;
                     mask = still;
@@ -990,6 +1074,65 @@ mod tests {
                         got[lane].map(|g| g.0),
                         expected.map(|e| e.0),
                         "n {n} quad {k} lane {lane}"
+                    );
+                    assert_eq!(together[lane].t_max.to_bits(), alone.t_max.to_bits());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eight_rays_together_find_what_each_finds_alone() {
+        // As for four rays: coherent and incoherent blocks, many subsets of active lanes, with
+        // AVX (when the CPU has it) and through the two halves; each lane finds its own ray's
+        // closest hit and leaves inactive lanes alone.
+        for n in [1usize, 9, 300, 3000] {
+            let shapes = shapes(n, 17 + n as u64);
+            let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
+            let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
+            let mut rng = Rng::new(6, n as u64);
+            let mut stats = RayStats::default();
+            for k in 0..1000u32 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
+                let d = random_unit(&mut rng);
+                let spread = if k % 2 == 0 { 0.01 } else { 2.0 };
+                let rays: [Ray; 8] = std::array::from_fn(|lane| {
+                    let jitter = random_unit(&mut rng) * spread;
+                    let mut ray = Ray::new(o, (d + jitter).normalize());
+                    if k % 5 == 0 && lane % 3 == 1 {
+                        ray.t_max = 4.0;
+                    }
+                    ray
+                });
+                let active = (k * 37 % 255 + 1) & 0xff;
+                let test = |slot: u32, ray: &Ray| {
+                    shapes[wide.order[slot as usize] as usize]
+                        .intersect(ray)
+                        .map(|h| (h.t, ()))
+                };
+                let mut together = rays;
+                let got = wide.closest8(&mut together, active, &mut stats, |slot, _, ray| {
+                    test(slot, ray)
+                });
+                let mut halves = rays;
+                let split =
+                    wide.closest8_in_halves(&mut halves, active, &mut stats, |slot, _, ray| {
+                        test(slot, ray)
+                    });
+                assert_eq!(split.map(|p| p.map(|p| p.0)), got.map(|g| g.map(|g| g.0)));
+                for lane in 0..8 {
+                    assert_eq!(halves[lane].t_max.to_bits(), together[lane].t_max.to_bits());
+                    if active & (1 << lane) == 0 {
+                        assert!(got[lane].is_none(), "n {n} block {k}: inactive lane {lane}");
+                        assert_eq!(together[lane].t_max, rays[lane].t_max);
+                        continue;
+                    }
+                    let mut alone = rays[lane];
+                    let expected = wide.closest(&mut alone, &mut stats, test);
+                    assert_eq!(
+                        got[lane].map(|g| g.0),
+                        expected.map(|e| e.0),
+                        "n {n} block {k} lane {lane}"
                     );
                     assert_eq!(together[lane].t_max.to_bits(), alone.t_max.to_bits());
                 }

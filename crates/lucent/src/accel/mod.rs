@@ -3,6 +3,7 @@
 
 pub mod bvh;
 pub mod bvh4;
+mod lanes;
 
 pub use bvh::Bvh;
 pub use bvh4::Bvh4;
@@ -275,8 +276,44 @@ impl Accel {
                     .map(|h| (h.t, h))
             },
         );
+        self.packet_hits(found, &mut r, active, stats)
+    }
+
+    /// [`Accel::intersect4`] for eight rays (the eye rays of a 4 x 2 block of pixels).
+    pub fn intersect8(
+        &self,
+        rays: &[Ray; 8],
+        active: u32,
+        stats: &mut RayStats,
+    ) -> [Option<Hit>; 8] {
+        let mut r = *rays;
+        let shapes = &self.shapes;
+        let shears = rays.each_ref().map(|ray| self.shear(ray));
+        let found = self.bvh.closest8(
+            &mut r,
+            active,
+            stats,
+            #[inline(always)]
+            |slot, lane, ray| {
+                shapes[slot as usize]
+                    .intersect_sheared(ray, &shears[lane])
+                    .map(|h| (h.t, h))
+            },
+        );
+        self.packet_hits(found, &mut r, active, stats)
+    }
+
+    /// A packet's hits in the BVH, each then against the unbounded shapes.
+    #[inline(always)]
+    fn packet_hits<const N: usize>(
+        &self,
+        found: [Option<(u32, LocalHit)>; N],
+        rays: &mut [Ray; N],
+        active: u32,
+        stats: &mut RayStats,
+    ) -> [Option<Hit>; N] {
         let mut best = found.map(|f| f.map(|(slot, h)| Hit::on(slot, h)));
-        for (lane, ray) in r.iter_mut().enumerate() {
+        for (lane, ray) in rays.iter_mut().enumerate() {
             if active & (1 << lane) != 0 {
                 self.closest_unbounded(ray, &mut best[lane], stats);
             }
