@@ -431,13 +431,28 @@ fn place_tile(
     data: &TileData,
 ) {
     let tile_width = (tile.x1 - tile.x0) as usize;
+    let region_width = region.width() as usize;
+    // The film index of the first pixel of each of the tile's rows.
+    let row_start = |row: usize| {
+        ((tile.y0 - region.y0) as usize + row) * region_width + (tile.x0 - region.x0) as usize
+    };
+    // Row by row (callers hold the film's lock, so this is the render's serial part).
+    for (row, (pixels, alpha)) in data
+        .pixels
+        .chunks(tile_width)
+        .zip(data.alpha.chunks(tile_width))
+        .enumerate()
+    {
+        let start = row_start(row);
+        film.pixels[start..start + pixels.len()].copy_from_slice(pixels);
+        film.alpha[start..start + alpha.len()].copy_from_slice(alpha);
+    }
     let aovs = film.aovs.any();
-    for (k, &color) in data.pixels.iter().enumerate() {
-        let x = (tile.x0 - region.x0) as usize + k % tile_width;
-        let y = (tile.y0 - region.y0) as usize + k / tile_width;
-        let index = y * region.width() as usize + x;
-        film.pixels[index] = color;
-        film.alpha[index] = data.alpha[k];
+    if !aovs && (sums.is_none() || data.sums.is_empty()) {
+        return;
+    }
+    for k in 0..data.pixels.len() {
+        let index = row_start(k / tile_width) + k % tile_width;
         if aovs {
             film.set_first_hit(index, &data.first_hits[k]);
         }
@@ -687,45 +702,34 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
     let scene: &Scene = tracer.scene;
     let camera = &scene.camera;
     let ray_at = |x: u32, y: u32| camera.ray(x as f32 + 0.5, y as f32 + 0.5, width, height);
-    // The eye rays' hits first, 4 x 2 pixels at a time (neighbouring rays walk the tree
-    // together), then the pixels shaded in order, as one ray at a time would shade them.
-    let mut rays = vec![crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); count];
-    let mut found = vec![None; count];
+    // 4 x 2 pixels at a time: the eye rays walk the tree together, then each pixel is shaded
+    // (its sample begun first; only the shadow cache's statistics depend on the order).
+    let mut pixels = vec![Vec3::ZERO; count];
+    let mut alpha = vec![0.0f32; count];
     for y in (tile.y0..tile.y1).step_by(2) {
         for x in (tile.x0..tile.x1).step_by(4) {
             let mut block = [crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); 8];
-            let mut slots = [0usize; 8];
             let mut active = 0;
-            for lane in 0..8 {
+            for (lane, ray) in block.iter_mut().enumerate() {
                 let (dx, dy) = (lane as u32 % 4, lane as u32 / 4);
                 if x + dx < tile.x1 && y + dy < tile.y1 {
-                    let k = (y + dy - tile.y0) as usize * tile_width + (x + dx - tile.x0) as usize;
-                    block[lane] = ray_at(x + dx, y + dy);
-                    rays[k] = block[lane];
-                    slots[lane] = k;
+                    *ray = ray_at(x + dx, y + dy);
                     active |= 1 << lane;
                 }
             }
             let hits = tracer
                 .integrator
                 .eye_hits8(&block, active, &mut tracer.context);
-            for lane in 0..8 {
-                if active & (1 << lane) != 0 {
-                    found[slots[lane]] = hits[lane];
+            for (lane, ray) in block.iter().enumerate() {
+                if active & (1 << lane) == 0 {
+                    continue;
                 }
+                let (px, py) = (x + lane as u32 % 4, y + lane as u32 / 4);
+                let pixel = py as u64 * width as u64 + px as u64;
+                tracer.context.begin_sample(pixel, 0, tracer.settings.seed);
+                let k = (py - tile.y0) as usize * tile_width + (px - tile.x0) as usize;
+                (pixels[k], alpha[k]) = tracer.sample_with_hit(ray, hits[lane]);
             }
-        }
-    }
-    let mut pixels = Vec::with_capacity(count);
-    let mut alpha = Vec::with_capacity(count);
-    for y in tile.y0..tile.y1 {
-        for x in tile.x0..tile.x1 {
-            let pixel = y as u64 * width as u64 + x as u64;
-            tracer.context.begin_sample(pixel, 0, tracer.settings.seed);
-            let k = (y - tile.y0) as usize * tile_width + (x - tile.x0) as usize;
-            let (color, a) = tracer.sample_with_hit(&rays[k], found[k]);
-            pixels.push(color);
-            alpha.push(a);
         }
     }
     (pixels, alpha)
