@@ -216,19 +216,9 @@ impl<'a> Integrator<'a> {
         self.shade_hit(ray, hit, 1, RayKind::Eye, context)
     }
 
-    /// Closest hits of up to four eye rays (the lanes of `active`), traversed together; their
-    /// tests count in the context's statistics.
+    /// Closest hits of up to eight eye rays (the lanes of `active`: a 4 x 2 block of pixels),
+    /// traversed together; their tests count in the context's statistics.
     pub fn eye_hits(
-        &self,
-        rays: &[Ray; 4],
-        active: u32,
-        context: &mut Context,
-    ) -> [Option<Hit>; 4] {
-        self.accel.intersect4(rays, active, &mut context.stats)
-    }
-
-    /// [`Integrator::eye_hits`] for eight eye rays (a 4 x 2 block of pixels).
-    pub fn eye_hits8(
         &self,
         rays: &[Ray; 8],
         active: u32,

@@ -719,7 +719,7 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
             }
             let hits = tracer
                 .integrator
-                .eye_hits8(&block, active, &mut tracer.context);
+                .eye_hits(&block, active, &mut tracer.context);
             for (lane, ray) in block.iter().enumerate() {
                 if active & (1 << lane) == 0 {
                     continue;

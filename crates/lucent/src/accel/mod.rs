@@ -260,23 +260,15 @@ impl Accel {
         active: u32,
         stats: &mut RayStats,
     ) -> [Option<Hit>; 4] {
-        let mut r = *rays;
-        let shapes = &self.shapes;
-        let shears = rays.each_ref().map(|ray| self.shear(ray));
-        // Inlined by force: two traversal bodies call it, and as a call it costs every test
-        // (shells, 95 tests a ray, ran 16% slower).
-        let found = self.bvh.closest4(
-            &mut r,
-            active,
-            stats,
-            #[inline(always)]
-            |slot, lane, ray| {
-                shapes[slot as usize]
-                    .intersect_sheared(ray, &shears[lane])
-                    .map(|h| (h.t, h))
-            },
-        );
-        self.packet_hits(found, &mut r, active, stats)
+        self.intersect_packet(rays, active, stats, |r, stats, shears| {
+            self.bvh.closest4(
+                r,
+                active,
+                stats,
+                #[inline(always)]
+                |slot, lane, ray| self.hit_sheared(slot, ray, &shears[lane]),
+            )
+        })
     }
 
     /// [`Accel::intersect4`] for eight rays (the eye rays of a 4 x 2 block of pixels).
@@ -286,34 +278,41 @@ impl Accel {
         active: u32,
         stats: &mut RayStats,
     ) -> [Option<Hit>; 8] {
-        let mut r = *rays;
-        let shapes = &self.shapes;
-        let shears = rays.each_ref().map(|ray| self.shear(ray));
-        let found = self.bvh.closest8(
-            &mut r,
-            active,
-            stats,
-            #[inline(always)]
-            |slot, lane, ray| {
-                shapes[slot as usize]
-                    .intersect_sheared(ray, &shears[lane])
-                    .map(|h| (h.t, h))
-            },
-        );
-        self.packet_hits(found, &mut r, active, stats)
+        self.intersect_packet(rays, active, stats, |r, stats, shears| {
+            self.bvh.closest8(
+                r,
+                active,
+                stats,
+                #[inline(always)]
+                |slot, lane, ray| self.hit_sheared(slot, ray, &shears[lane]),
+            )
+        })
     }
 
-    /// A packet's hits in the BVH, each then against the unbounded shapes.
+    /// The test of one BVH slot in packet traversal. Inlined by force: two traversal bodies call
+    /// it, and as a call it costs every test (shells, 95 tests a ray, ran 16% slower).
     #[inline(always)]
-    fn packet_hits<const N: usize>(
+    fn hit_sheared(&self, slot: u32, ray: &Ray, shear: &RayShear) -> Option<(f32, LocalHit)> {
+        self.shapes[slot as usize]
+            .intersect_sheared(ray, shear)
+            .map(|h| (h.t, h))
+    }
+
+    /// A packet's closest hits: `walk` traverses the BVH with the lanes' shears, then each hit
+    /// is tried against the unbounded shapes.
+    #[inline(always)]
+    fn intersect_packet<const N: usize>(
         &self,
-        found: [Option<(u32, LocalHit)>; N],
-        rays: &mut [Ray; N],
+        rays: &[Ray; N],
         active: u32,
         stats: &mut RayStats,
+        walk: impl FnOnce(&mut [Ray; N], &mut RayStats, &[RayShear; N]) -> [Option<(u32, LocalHit)>; N],
     ) -> [Option<Hit>; N] {
+        let mut r = *rays;
+        let shears = rays.each_ref().map(|ray| self.shear(ray));
+        let found = walk(&mut r, stats, &shears);
         let mut best = found.map(|f| f.map(|(slot, h)| Hit::on(slot, h)));
-        for (lane, ray) in rays.iter_mut().enumerate() {
+        for (lane, ray) in r.iter_mut().enumerate() {
             if active & (1 << lane) != 0 {
                 self.closest_unbounded(ray, &mut best[lane], stats);
             }
