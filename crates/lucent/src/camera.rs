@@ -17,7 +17,7 @@
 //!   (top row straight up).
 
 use crate::geometry::Ray;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
@@ -212,6 +212,41 @@ impl Camera {
         }
     }
 
+    /// The rays [`Camera::ray`] gives through the centres of the 4 x 2 pixels whose top-left
+    /// pixel is (x, y), row by row; None for projections other than the pinhole. Four rays at a
+    /// time in SIMD lanes with the scalar path's operations in its order (no fused multiply-add),
+    /// so every ray has the same bits as its own call to `ray`.
+    #[inline]
+    pub fn centre_rays_4x2(&self, x: u32, y: u32, width: u32, height: u32) -> Option<[Ray; 8]> {
+        if !matches!(
+            self.projection,
+            Projection::Perspective | Projection::ThinLens { .. }
+        ) {
+            return None;
+        }
+        let half_width = self.edge_half_width(width);
+        let half_height = half_width * height as f32 / width as f32;
+        let columns = Vec4::new(x as f32, (x + 1) as f32, (x + 2) as f32, (x + 3) as f32);
+        let sx = ((columns + 0.5) * 2.0 / width as f32 - 1.0) * half_width;
+        let (f, r, u) = (self.forward, self.right, self.up);
+        let mut rays = [Ray::new(self.position, Vec3::Z); 8];
+        for (row, four) in rays.chunks_exact_mut(4).enumerate() {
+            let py = (y + row as u32) as f32 + 0.5;
+            let sy = (1.0 - 2.0 * py / height as f32) * half_height;
+            let dx = Vec4::splat(f.x) + Vec4::splat(r.x) * sx + Vec4::splat(u.x * sy);
+            let dy = Vec4::splat(f.y) + Vec4::splat(r.y) * sx + Vec4::splat(u.y * sy);
+            let dz = Vec4::splat(f.z) + Vec4::splat(r.z) * sx + Vec4::splat(u.z * sy);
+            // Vec3::normalize: times the reciprocal of the root of (x x + y y) + z z.
+            let length = Vec4::from_array((dx * dx + dy * dy + dz * dz).to_array().map(f32::sqrt));
+            let scale = Vec4::ONE / length;
+            let (dx, dy, dz) = (dx * scale, dy * scale, dz * scale);
+            for (lane, ray) in four.iter_mut().enumerate() {
+                ray.direction = Vec3::new(dx[lane], dy[lane], dz[lane]);
+            }
+        }
+        Some(rays)
+    }
+
     #[inline]
     fn pinhole_direction(&self, x: f32, y: f32, width: u32, height: u32) -> Vec3 {
         let half_width = self.edge_half_width(width);
@@ -253,6 +288,51 @@ mod tests {
             90.0,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn four_by_two_centre_rays_have_the_bits_of_single_rays() {
+        let mut rng = crate::rng::Rng::new(31, 0);
+        let mut unit = || rng.next_f32() * 2.0 - 1.0;
+        for case in 0..200 {
+            let position = Vec3::new(unit(), unit(), unit()) * 10.0;
+            let target = position + Vec3::new(unit(), unit(), unit()) + Vec3::splat(1e-3);
+            let up = Vec3::new(unit(), unit(), unit()) + Vec3::Y;
+            let fov = 5.0 + 170.0 * (unit() * 0.5 + 0.5);
+            let Ok(mut camera) = Camera::look_at(position, target, up, fov) else {
+                continue;
+            };
+            camera.between_pixel_centres = case % 2 == 0;
+            if case % 3 == 0 {
+                camera.projection = Projection::ThinLens {
+                    aperture_radius: 0.1,
+                    focus_distance: 3.0,
+                };
+            }
+            let (width, height) = [(512, 512), (640, 480), (37, 101), (1, 1)][case % 4];
+            for (x, y) in [
+                (0, 0),
+                (4, 2),
+                (width / 2, height / 3),
+                (width - 1, height - 1),
+            ] {
+                let block = camera.centre_rays_4x2(x, y, width, height).unwrap();
+                for (lane, ray) in block.iter().enumerate() {
+                    let (px, py) = ((x + lane as u32 % 4) as f32, (y + lane as u32 / 4) as f32);
+                    let single = camera.ray(px + 0.5, py + 0.5, width, height);
+                    assert_eq!(ray.origin, single.origin);
+                    assert_eq!(
+                        ray.direction.to_array().map(f32::to_bits),
+                        single.direction.to_array().map(f32::to_bits),
+                        "case {case}, pixel ({px}, {py})"
+                    );
+                    assert_eq!((ray.t_min, ray.t_max), (single.t_min, single.t_max));
+                }
+            }
+        }
+        let mut orthographic = camera();
+        orthographic.projection = Projection::Orthographic { half_width: 2.0 };
+        assert!(orthographic.centre_rays_4x2(0, 0, 8, 8).is_none());
     }
 
     #[test]

@@ -53,6 +53,14 @@ pub struct Film {
     pub id: Vec<f32>,
 }
 
+/// `n` zero vectors in zeroed memory from the allocator. `vec![Vec3::ZERO; n]` fills them one
+/// by one, touching every page on this thread before the render starts; fresh zeroed pages are
+/// faulted in by the render threads that write them instead, side by side (a page fault costs
+/// about 2.5 us on the benchmark VM: 1.9 ms for a 512 x 512 film).
+fn zero_vectors(n: usize) -> Vec<Vec3> {
+    bytemuck::zeroed_vec(n)
+}
+
 impl Film {
     pub fn new(width: u32, height: u32, aovs: AovSet) -> Film {
         let n = width as usize * height as usize;
@@ -60,12 +68,12 @@ impl Film {
         Film {
             width,
             height,
-            pixels: vec![Vec3::ZERO; n],
+            pixels: zero_vectors(n),
             alpha: vec![0.0; n],
             aovs,
             depth: vec![f32::INFINITY; sized(aovs.depth)],
-            normal: vec![Vec3::ZERO; sized(aovs.normal)],
-            albedo: vec![Vec3::ZERO; sized(aovs.albedo)],
+            normal: zero_vectors(sized(aovs.normal)),
+            albedo: zero_vectors(sized(aovs.albedo)),
             id: vec![-1.0; sized(aovs.id)],
         }
     }

@@ -166,10 +166,12 @@ impl Output {
         [encode(mapped.x), encode(mapped.y), encode(mapped.z)]
     }
 
-    /// Display values quantised to `bit_depth` bits, RGB or RGBA, one u16 per channel.
-    fn quantised(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<u16> {
+    /// Display values quantised to `bit_depth` bits, RGB or RGBA, one `T` per channel (u8 for
+    /// 8-bit files, so no 16-bit copy of the image is made on the way).
+    fn quantised<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<T> {
         let max = if self.bit_depth == 16 { 65535.0 } else { 255.0 };
-        let quantise = |v: f32| (v * max + 0.5) as u16;
+        // Display values are clamped to [0, 1], so the level fits T (NaN becomes 0).
+        let quantise = |v: f32| T::from_level((v * max + 0.5) as u32);
         let plain = alpha.is_none()
             && self.exposure == 0.0
             && self.tone_map == ToneMap::Clamp
@@ -196,12 +198,32 @@ impl Output {
     }
 }
 
-/// `(v.clamp(0, 1) * max + 0.5) as u16` for every channel of `pixels`, RGB: the default look
+/// An image file's channel type: u8 for 8-bit files, u16 for 16-bit ones.
+trait Level: Copy + Default {
+    /// The channel holding `level`, which the caller keeps within the type's range.
+    fn from_level(level: u32) -> Self;
+}
+
+impl Level for u8 {
+    #[inline]
+    fn from_level(level: u32) -> u8 {
+        level as u8
+    }
+}
+
+impl Level for u16 {
+    #[inline]
+    fn from_level(level: u32) -> u16 {
+        level as u16
+    }
+}
+
+/// `(v.clamp(0, 1) * max + 0.5)` truncated, for every channel of `pixels`, RGB: the default look
 /// (every NFF render), the same arithmetic as [`Output::display`] without its per-pixel dispatch,
 /// four channels at a time (the per-pixel path was a sixth of tetra's instructions at 512 x 512).
-fn quantise_clamped(pixels: &[Vec3], max: f32) -> Vec<u16> {
-    let quantise = |v: f32| (v.clamp(0.0, 1.0) * max + 0.5) as u16;
-    let mut out = vec![0u16; pixels.len() * 3];
+fn quantise_clamped<T: Level>(pixels: &[Vec3], max: f32) -> Vec<T> {
+    let quantise = |v: f32| T::from_level((v.clamp(0.0, 1.0) * max + 0.5) as u32);
+    let mut out = vec![T::default(); pixels.len() * 3];
     let groups = pixels.chunks_exact(4);
     let rest = groups.remainder();
     let (grouped_out, rest_out) = out.split_at_mut(pixels.len() / 4 * 12);
@@ -217,15 +239,15 @@ fn quantise_clamped(pixels: &[Vec3], max: f32) -> Vec<u16> {
             unsafe {
                 use std::arch::x86_64::*;
                 let v = _mm_loadu_ps(four.as_ptr());
-                // maxps returns its second operand when the first is NaN: NaN -> 0, as `as u16`
-                // turns NaN into 0; -0.0 becomes +0.0, which quantises the same.
+                // maxps returns its second operand when the first is NaN: NaN -> 0, as the
+                // scalar cast turns NaN into 0; -0.0 becomes +0.0, which quantises the same.
                 let clamped = _mm_min_ps(_mm_max_ps(v, _mm_setzero_ps()), _mm_set1_ps(1.0));
                 let scaled = _mm_add_ps(_mm_mul_ps(clamped, _mm_set1_ps(max)), _mm_set1_ps(0.5));
                 // In [0.5, max + 0.5]: truncation is exact, no saturation needed.
                 let mut integers = [0i32; 4];
                 _mm_storeu_si128(integers.as_mut_ptr().cast(), _mm_cvttps_epi32(scaled));
                 for (value, integer) in values.iter_mut().zip(integers) {
-                    *value = integer as u16;
+                    *value = T::from_level(integer as u32);
                 }
             }
             #[cfg(not(target_arch = "x86_64"))]
@@ -276,12 +298,12 @@ fn atomically(
 }
 
 /// PNG with fast compression (for renders, writing time matters more than a few percent of file
-/// size); `values` holds 3 or 4 channels per pixel, 8 or 16 bits each.
+/// size); `data` holds 3 or 4 channels per pixel, 8 bits each or 16 bits in native byte order.
 fn write_png(
     path: &Path,
     width: u32,
     height: u32,
-    values: &[u16],
+    data: &[u8],
     alpha: bool,
     sixteen: bool,
 ) -> Result<(), String> {
@@ -289,51 +311,33 @@ fn write_png(
     use ::image::{ExtendedColorType, ImageEncoder};
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
     let mut writer = std::io::BufWriter::new(file);
-    let (data, color): (Vec<u8>, _) = match (sixteen, alpha) {
-        // The encoder takes 16-bit samples in native byte order.
-        (true, a) => (
-            values.iter().flat_map(|v| v.to_ne_bytes()).collect(),
-            if a {
-                ExtendedColorType::Rgba16
-            } else {
-                ExtendedColorType::Rgb16
-            },
-        ),
-        (false, a) => (
-            values.iter().map(|&v| v as u8).collect(),
-            if a {
-                ExtendedColorType::Rgba8
-            } else {
-                ExtendedColorType::Rgb8
-            },
-        ),
+    let color = match (sixteen, alpha) {
+        (true, true) => ExtendedColorType::Rgba16,
+        (true, false) => ExtendedColorType::Rgb16,
+        (false, true) => ExtendedColorType::Rgba8,
+        (false, false) => ExtendedColorType::Rgb8,
     };
     // Every row filtered with Paeth: a sixth fewer instructions to write than Adaptive (which
     // tries every filter on every row) for files of the same size; Up is cheaper still but makes
     // PNGs 5-30% larger on the SPD (docs/performance.md).
     PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Paeth)
-        .write_image(&data, width, height, color)
+        .write_image(data, width, height, color)
         .map_err(|e| e.to_string())?;
     writer.into_inner().map(drop).map_err(|e| e.to_string())
 }
 
-/// Binary PPM: 8 bits, or 16 bits big-endian (maxval 65535); no alpha.
+/// Binary PPM: 8 bits, or 16 bits big-endian (maxval 65535); no alpha. `data` as for PNG.
 fn write_ppm(
     path: &Path,
     width: u32,
     height: u32,
-    values: &[u16],
+    data: &[u8],
     sixteen: bool,
 ) -> Result<(), String> {
     let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| e.to_string())?);
     let max = if sixteen { 65535 } else { 255 };
     write!(file, "P6\n{width} {height}\n{max}\n").map_err(|e| e.to_string())?;
-    let data: Vec<u8> = if sixteen {
-        values.iter().flat_map(|v| v.to_be_bytes()).collect()
-    } else {
-        values.iter().map(|&v| v as u8).collect()
-    };
-    file.write_all(&data).map_err(|e| e.to_string())?;
+    file.write_all(data).map_err(|e| e.to_string())?;
     file.into_inner().map(drop).map_err(|e| e.to_string())
 }
 
@@ -387,12 +391,21 @@ pub fn write_image(
     let format = Format::from_path(path)?;
     let alpha = alpha.filter(|_| output.alpha);
     let sixteen = output.bit_depth == 16;
+    // PNG wants 16-bit samples in native byte order (the encoder swaps them), PPM big-endian.
+    let bytes = |alpha: Option<&[f32]>, to_bytes: fn(u16) -> [u8; 2]| -> Vec<u8> {
+        if sixteen {
+            let values: Vec<u16> = output.quantised(pixels, alpha);
+            values.into_iter().flat_map(to_bytes).collect()
+        } else {
+            output.quantised(pixels, alpha)
+        }
+    };
     atomically(path, |temporary| match format {
         Format::Png => write_png(
             temporary,
             width,
             height,
-            &output.quantised(pixels, alpha),
+            &bytes(alpha, u16::to_ne_bytes),
             alpha.is_some(),
             sixteen,
         ),
@@ -400,7 +413,7 @@ pub fn write_image(
             temporary,
             width,
             height,
-            &output.quantised(pixels, None),
+            &bytes(None, u16::to_be_bytes),
             sixteen,
         ),
         Format::Exr => write_exr(temporary, width, height, pixels, alpha, output),
@@ -570,7 +583,7 @@ mod tests {
         let g = output(ToneMap::Clamp, 0.0, Encoding::Gamma(2.0));
         assert!((g.display(Vec3::splat(0.25))[2] - 0.5).abs() < 1e-6);
         // The default is gamma 1, as before: the same bytes as to_byte.
-        let q = Output::default().quantised(&[Vec3::new(0.5, 0.2, 1.5)], None);
+        let q: Vec<u8> = Output::default().quantised(&[Vec3::new(0.5, 0.2, 1.5)], None);
         assert_eq!(q, vec![128, 51, 255]);
     }
 
@@ -613,7 +626,14 @@ mod tests {
                         .flat_map(|&p| output.display(p))
                         .map(|v| (v * max + 0.5) as u16)
                         .collect();
-                    assert_eq!(output.quantised(&pixels, None), expected, "{pixels:?}");
+                    let sixteen: Vec<u16> = output.quantised(&pixels, None);
+                    assert_eq!(sixteen, expected, "{pixels:?}");
+                    if bit_depth == 8 {
+                        // The 8-bit files' own type: the same levels.
+                        let eight: Vec<u8> = output.quantised(&pixels, None);
+                        let widened: Vec<u16> = eight.into_iter().map(u16::from).collect();
+                        assert_eq!(widened, expected, "{pixels:?}");
+                    }
                 }
             }
         }
@@ -626,7 +646,7 @@ mod tests {
             ..Output::default()
         };
         // Half covered by a colour 0.8: the film holds 0.4, PNG the straight 0.8 and alpha 0.5.
-        let q = o.quantised(&[Vec3::splat(0.4), Vec3::ZERO], Some(&[0.5, 0.0]));
+        let q: Vec<u8> = o.quantised(&[Vec3::splat(0.4), Vec3::ZERO], Some(&[0.5, 0.0]));
         assert_eq!(q, vec![204, 204, 204, 128, 0, 0, 0, 0]);
     }
 

@@ -708,12 +708,15 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
     let mut alpha = vec![0.0f32; count];
     for y in (tile.y0..tile.y1).step_by(2) {
         for x in (tile.x0..tile.x1).step_by(4) {
-            let mut block = [crate::geometry::Ray::new(Vec3::ZERO, Vec3::Z); 8];
+            let block = camera
+                .centre_rays_4x2(x, y, width, height)
+                .unwrap_or_else(|| {
+                    std::array::from_fn(|lane| ray_at(x + lane as u32 % 4, y + lane as u32 / 4))
+                });
+            // Lanes past the tile's edge hold rays too, but are not traced.
             let mut active = 0;
-            for (lane, ray) in block.iter_mut().enumerate() {
-                let (dx, dy) = (lane as u32 % 4, lane as u32 / 4);
-                if x + dx < tile.x1 && y + dy < tile.y1 {
-                    *ray = ray_at(x + dx, y + dy);
+            for lane in 0..8 {
+                if x + lane % 4 < tile.x1 && y + lane / 4 < tile.y1 {
                     active |= 1 << lane;
                 }
             }
