@@ -632,6 +632,8 @@ fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Resu
         after_tile: saver
             .is_some()
             .then_some(&after_tile as &(dyn Fn(&TileStore) + Sync)),
+        // The image is written next and the process ends: the frees need not come first.
+        free_in_background: true,
     };
     let rendered =
         render::render_scene_part(scene, &settings, &part, job).map_err(|e| match e {

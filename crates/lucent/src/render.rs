@@ -148,6 +148,10 @@ pub struct Job<'a> {
     /// [`PartRender::tiles`]) hold every finished tile's data, for checkpoints; without one,
     /// finished tiles are empty markers and their pixels are only in the film.
     pub after_tile: Option<&'a (dyn Fn(&TileStore) + Sync)>,
+    /// [`render_scene_part`] frees the scene and its BVH on a thread of their own (not joined)
+    /// instead of before it returns: a process that writes the image and exits (the command
+    /// line) then need not wait for thousands of frees first (2 ms on teapot).
+    pub free_in_background: bool,
 }
 
 /// The finished tiles of a running render, by index in [`Part::tiles`].
@@ -911,13 +915,19 @@ pub fn render_scene_part(
     check(settings)?;
     crate::limits::check_render(&scene, settings)?;
     check_part(&scene, settings, part)?;
-    with_thread_pool(settings.threads, |pool| {
+    let free_in_background = job.free_in_background;
+    let (done, accel) = with_thread_pool(settings.threads, |pool| {
         let start = Instant::now();
         let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
         let build_seconds = start.elapsed().as_secs_f64();
         return_freed_memory();
         let mut done = render_in(pool, &scene, &accel, settings, part, job)?;
         done.report.build_seconds = build_seconds;
-        Ok(done)
-    })?
+        Ok::<_, RenderError>((done, accel))
+    })??;
+    if free_in_background {
+        // Where no thread can be started the closure, and so the scene, is dropped right here.
+        let _ = std::thread::Builder::new().spawn(move || drop((scene, accel)));
+    }
+    Ok(done)
 }
