@@ -169,6 +169,14 @@ impl Output {
     /// Display values quantised to `bit_depth` bits, RGB or RGBA, one `T` per channel (u8 for
     /// 8-bit files, so no 16-bit copy of the image is made on the way).
     fn quantised<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<T> {
+        let channels = if alpha.is_some() { 4 } else { 3 };
+        let mut out = vec![T::default(); pixels.len() * channels];
+        self.quantise_into(pixels, alpha, &mut out);
+        out
+    }
+
+    /// As [`Output::quantised`], into `out` (3 or 4 values per pixel).
+    fn quantise_into<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>, out: &mut [T]) {
         let max = if self.bit_depth == 16 { 65535.0 } else { 255.0 };
         // Display values are clamped to [0, 1], so the level fits T (NaN becomes 0).
         let quantise = |v: f32| T::from_level((v * max + 0.5) as u32);
@@ -177,11 +185,14 @@ impl Output {
             && self.tone_map == ToneMap::Clamp
             && self.encoding == Encoding::Linear;
         if plain {
-            return quantise_clamped(pixels, max);
+            return quantise_clamped(pixels, max, out);
         }
         let channels = if alpha.is_some() { 4 } else { 3 };
-        let mut out = Vec::with_capacity(pixels.len() * channels);
-        for (i, &p) in pixels.iter().enumerate() {
+        for (i, (&p, values)) in pixels
+            .iter()
+            .zip(out.chunks_exact_mut(channels))
+            .enumerate()
+        {
             let a = alpha.map(|a| a[i]);
             // The film is premultiplied: PNG wants the straight colour.
             let straight = match a {
@@ -189,12 +200,11 @@ impl Output {
                 _ => p,
             };
             let [r, g, b] = self.display(straight);
-            out.extend([quantise(r), quantise(g), quantise(b)]);
+            values[..3].copy_from_slice(&[quantise(r), quantise(g), quantise(b)]);
             if let Some(a) = a {
-                out.push(quantise(a.clamp(0.0, 1.0)));
+                values[3] = quantise(a.clamp(0.0, 1.0));
             }
         }
-        out
     }
 }
 
@@ -221,9 +231,8 @@ impl Level for u16 {
 /// `(v.clamp(0, 1) * max + 0.5)` truncated, for every channel of `pixels`, RGB: the default look
 /// (every NFF render), the same arithmetic as [`Output::display`] without its per-pixel dispatch,
 /// four channels at a time (the per-pixel path was a sixth of tetra's instructions at 512 x 512).
-fn quantise_clamped<T: Level>(pixels: &[Vec3], max: f32) -> Vec<T> {
+fn quantise_clamped<T: Level>(pixels: &[Vec3], max: f32, out: &mut [T]) {
     let quantise = |v: f32| T::from_level((v.clamp(0.0, 1.0) * max + 0.5) as u32);
-    let mut out = vec![T::default(); pixels.len() * 3];
     let groups = pixels.chunks_exact(4);
     let rest = groups.remainder();
     let (grouped_out, rest_out) = out.split_at_mut(pixels.len() / 4 * 12);
@@ -261,7 +270,6 @@ fn quantise_clamped<T: Level>(pixels: &[Vec3], max: f32) -> Vec<T> {
         values[1] = quantise(p.y);
         values[2] = quantise(p.z);
     }
-    out
 }
 
 /// 8-bit value of a linear channel written as computed (gamma 1, the SPD look), clamped.
@@ -295,6 +303,129 @@ fn atomically(
         });
     }
     Ok(())
+}
+
+/// An 8-bit RGB or RGBA PNG of `pixels` (premultiplied by `alpha` where given) with the output
+/// settings, written by hand around fdeflate (the PNG crate's fast mode): the rows are quantised
+/// and Paeth-filtered in bands side by side, one thread per core, before the one deflate pass.
+/// The PNG encoder does all three on one thread, and they were the serial tail of every render
+/// (tetra: 2.4 ms of 26). Each filtered row depends only on its own and the previous row's
+/// values, which a band quantises again for its first row.
+fn write_png8(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[Vec3],
+    alpha: Option<&[f32]>,
+    output: &Output,
+) -> Result<(), String> {
+    let (width_px, rows) = (width as usize, height as usize);
+    let channels = if alpha.is_some() { 4 } else { 3 };
+    let row_bytes = width_px * channels;
+    // Each row: its filter type, then the filtered values.
+    let stride = row_bytes + 1;
+    let mut filtered: Vec<u8> = bytemuck::zeroed_vec(stride * rows);
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let band_rows = rows.div_ceil(threads.min(rows / 64).max(1)).max(1);
+    let filter_band = |first_row: usize, band: &mut [u8]| {
+        let mut previous = vec![0u8; row_bytes];
+        let mut current = vec![0u8; row_bytes];
+        let row_values = |y: usize, into: &mut [u8]| {
+            let span = y * width_px..(y + 1) * width_px;
+            output.quantise_into(&pixels[span.clone()], alpha.map(|a| &a[span]), into);
+        };
+        if first_row > 0 {
+            row_values(first_row - 1, &mut previous);
+        }
+        for (k, out) in band.chunks_exact_mut(stride).enumerate() {
+            row_values(first_row + k, &mut current);
+            out[0] = PAETH;
+            paeth_filter(&current, &previous, channels, &mut out[1..]);
+            std::mem::swap(&mut previous, &mut current);
+        }
+    };
+    std::thread::scope(|scope| {
+        let mut bands = filtered.chunks_mut(band_rows * stride).enumerate();
+        let first = bands.next();
+        for (k, band) in bands {
+            scope.spawn(move || filter_band(k * band_rows, band));
+        }
+        if let Some((_, band)) = first {
+            filter_band(0, band);
+        }
+    });
+    let io = |e: std::io::Error| e.to_string();
+    let mut compressor = fdeflate::Compressor::new(Vec::new()).map_err(io)?;
+    compressor.write_data(&filtered).map_err(io)?;
+    let mut compressed = compressor.finish().map_err(io)?;
+    if compressed.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size(filtered.len()) {
+        // Noise: fdeflate's fixed codes would make the file larger than the data itself.
+        let mut stored =
+            fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new())).map_err(io)?;
+        stored.write_data(&filtered).map_err(io)?;
+        compressed = stored.finish().map_err(io)?.into_inner();
+    }
+    drop(filtered);
+    let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
+    file.write_all(b"\x89PNG\r\n\x1a\n").map_err(io)?;
+    let mut header = [0u8; 13];
+    header[..4].copy_from_slice(&width.to_be_bytes());
+    header[4..8].copy_from_slice(&height.to_be_bytes());
+    // 8 bits, colour type 2 (RGB) or 6 (RGBA); deflate, adaptive filtering, no interlace.
+    header[8..].copy_from_slice(&[8, if alpha.is_some() { 6 } else { 2 }, 0, 0, 0]);
+    write_png_chunk(&mut file, b"IHDR", &header).map_err(io)?;
+    // IDAT chunks of at most 1 MiB (a chunk's length is limited to 2^31 - 1).
+    for part in compressed.chunks(1 << 20) {
+        write_png_chunk(&mut file, b"IDAT", part).map_err(io)?;
+    }
+    if compressed.is_empty() {
+        write_png_chunk(&mut file, b"IDAT", &[]).map_err(io)?;
+    }
+    write_png_chunk(&mut file, b"IEND", &[]).map_err(io)?;
+    file.into_inner().map(drop).map_err(|e| e.to_string())
+}
+
+/// PNG's filter type 4: each byte predicted from its left, upper and upper-left neighbours.
+const PAETH: u8 = 4;
+
+/// `row` Paeth-filtered against the row above it (`above`, zeros for the first row) into `out`;
+/// `bytes_per_pixel` apart are the left neighbours (PNG spec, section 9.4).
+fn paeth_filter(row: &[u8], above: &[u8], bytes_per_pixel: usize, out: &mut [u8]) {
+    let predict = |a: u8, b: u8, c: u8| {
+        let (ia, ib, ic) = (a as i16, b as i16, c as i16);
+        let p = ia + ib - ic;
+        let (pa, pb, pc) = ((p - ia).abs(), (p - ib).abs(), (p - ic).abs());
+        if pa <= pb && pa <= pc {
+            a
+        } else if pb <= pc {
+            b
+        } else {
+            c
+        }
+    };
+    let first = bytes_per_pixel.min(row.len());
+    for i in 0..first {
+        out[i] = row[i].wrapping_sub(predict(0, above[i], 0));
+    }
+    for i in first..row.len() {
+        let prediction = predict(
+            row[i - bytes_per_pixel],
+            above[i],
+            above[i - bytes_per_pixel],
+        );
+        out[i] = row[i].wrapping_sub(prediction);
+    }
+}
+
+/// One PNG chunk: length, type, data, and the CRC of type and data.
+fn write_png_chunk(file: &mut impl Write, kind: &[u8; 4], data: &[u8]) -> std::io::Result<()> {
+    file.write_all(&(data.len() as u32).to_be_bytes())?;
+    file.write_all(kind)?;
+    file.write_all(data)?;
+    let mut crc = crc32fast::Hasher::new();
+    crc.update(kind);
+    crc.update(data);
+    file.write_all(&crc.finalize().to_be_bytes())
 }
 
 /// PNG with fast compression (for renders, writing time matters more than a few percent of file
@@ -401,6 +532,7 @@ pub fn write_image(
         }
     };
     atomically(path, |temporary| match format {
+        Format::Png if !sixteen => write_png8(temporary, width, height, pixels, alpha, output),
         Format::Png => write_png(
             temporary,
             width,
@@ -659,6 +791,54 @@ mod tests {
             aov_path(Path::new("out/x.png"), "depth"),
             PathBuf::from("out/x.depth.exr")
         );
+    }
+
+    #[test]
+    fn png8_files_decode_to_the_quantised_values() {
+        // The PNG decoder of the image crate reads what write_png8 wrote: smooth images (which
+        // compress), noise (stored without compression), RGB and RGBA, sizes that leave one band
+        // or several of unequal height, with and without the tone curve.
+        let dir = std::env::temp_dir().join(format!("lucent-png8-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut rng = crate::rng::Rng::new(5, 1);
+        for (case, &(width, height)) in [(1, 1), (3, 7), (64, 130), (257, 129), (512, 300)]
+            .iter()
+            .enumerate()
+        {
+            let count = (width * height) as usize;
+            let noise = case % 2 == 1;
+            let pixels: Vec<Vec3> = (0..count)
+                .map(|i| {
+                    if noise {
+                        Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 1.2
+                    } else {
+                        let (x, y) = ((i as u32 % width) as f32, (i as u32 / width) as f32);
+                        Vec3::new(x / width as f32, y / height as f32, 0.5)
+                    }
+                })
+                .collect();
+            let alpha: Vec<f32> = (0..count).map(|i| (i % 5) as f32 / 4.0).collect();
+            for (with_alpha, encoding) in [(false, Encoding::Linear), (true, Encoding::Srgb)] {
+                let output = Output {
+                    alpha: with_alpha,
+                    encoding,
+                    ..Output::default()
+                };
+                let path = dir.join(format!("t{case}{with_alpha}.png"));
+                let given_alpha = with_alpha.then_some(&alpha[..]);
+                write_image(&path, width, height, &pixels, given_alpha, &output).unwrap();
+                let decoded = ::image::open(&path).unwrap();
+                assert_eq!((decoded.width(), decoded.height()), (width, height));
+                let expected: Vec<u8> = output.quantised(&pixels, given_alpha);
+                let values = if with_alpha {
+                    decoded.to_rgba8().into_raw()
+                } else {
+                    decoded.to_rgb8().into_raw()
+                };
+                assert_eq!(values, expected, "{width} x {height}, alpha {with_alpha}");
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
