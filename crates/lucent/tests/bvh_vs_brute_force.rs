@@ -179,8 +179,15 @@ impl Checker<'_> {
             let origin = offset_origin(surface.point, surface.geometric_normal, direction, scale);
             let shadow = Ray::with_range(origin, direction, 0.0, distance * (1.0 - 1e-5));
             self.tally.shadow_rays += 1;
-            if self.check("shadow", &shadow).is_some() {
+            let brute = self.check("shadow", &shadow);
+            if brute.is_some() {
                 self.tally.shadow_occluded += 1;
+            }
+            // The renderer's any-hit query (the eight-wide tree where there is one) too.
+            let occluded = self.accel.occluded(&shadow, &mut RayStats::default());
+            if occluded != brute.is_some() && !self.outside_own_bounds(&shadow, &brute) {
+                let message = format!("any hit {occluded}, brute force {}", self.describe(&brute));
+                self.fail("shadow any-hit", &shadow, message);
             }
         }
     }

@@ -105,6 +105,11 @@ struct RayBoxes {
 }
 
 impl Bvh4 {
+    /// A root that is itself one leaf: (first, count).
+    pub fn root_leaf(&self) -> Option<(u32, u32)> {
+        self.root_leaf
+    }
+
     /// Builds over `count` items whose bounds `bounds_of(i)` gives: the binned SAH tree, built
     /// four-wide directly (no binary tree is kept), node for node the tree `from_binary` would
     /// collapse from [`Bvh::build_with`]'s.

@@ -3,6 +3,7 @@
 
 pub mod bvh;
 pub mod bvh4;
+pub mod bvh8;
 mod lanes;
 
 pub use bvh::Bvh;
@@ -54,6 +55,8 @@ pub struct Accel {
     /// For each entry of `shapes`, its index in the scene (file order).
     pub scene_index: Vec<u32>,
     pub bvh: Bvh4,
+    /// The same leaves eight-wide, for shadow rays (where the CPU has AVX).
+    pub shadow_bvh: Option<bvh8::Bvh8>,
     bounded: usize,
     /// Some shape is a triangle, so rays need their shear.
     has_triangles: bool,
@@ -178,10 +181,12 @@ impl Accel {
         let mut shapes = scene_shapes;
         permute_in_place(&mut shapes, &scene_index);
         let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
+        let shadow_bvh = bvh8::Bvh8::from_bvh4(&bvh);
         Accel {
             shapes,
             scene_index,
             bvh,
+            shadow_bvh,
             bounded: in_bvh,
             has_triangles,
         }
@@ -193,6 +198,10 @@ impl Accel {
         size_of_val(self.shapes.as_slice())
             + size_of_val(self.scene_index.as_slice())
             + size_of_val(self.bvh.nodes.as_slice())
+            + self
+                .shadow_bvh
+                .as_ref()
+                .map_or(0, |b| size_of_val(b.nodes.as_slice()))
             + self
                 .shapes
                 .iter()
@@ -338,9 +347,11 @@ impl Accel {
         }
         let shapes = &self.shapes;
         let shear = self.shear(ray);
-        self.bvh.first_accepted(ray, stats, |slot, ray| {
-            shapes[slot as usize].occluded_sheared(ray, &shear)
-        })
+        let test = |slot: u32, ray: &Ray| shapes[slot as usize].occluded_sheared(ray, &shear);
+        match &self.shadow_bvh {
+            Some(eight) => eight.first_accepted(ray, stats, test),
+            None => self.bvh.first_accepted(ray, stats, test),
+        }
     }
 
     /// The reference: test every primitive and keep the nearest hit. Used by tests as the oracle.

@@ -1,0 +1,392 @@
+//! An eight-wide copy of a [`Bvh4`] for shadow rays: each node holds up to eight children,
+//! gathered by opening the four-wide nodes' inner children (largest box first), and its eight
+//! boxes are tested against the ray in one AVX register. The leaves, and so the item order, are
+//! the four-wide tree's. A shadow ray then visits about half as many nodes, at the same cost per
+//! node; closest hits and packets keep the four-wide tree (their ordered traversal and per-lane
+//! boxes are built on it).
+//!
+//! Built only where the CPU has AVX ([`Bvh8::from_bvh4`] gives None elsewhere, and for a tree
+//! that is one leaf), so its traversal never runs without it.
+
+use super::bvh4::{Bvh4, EMPTY};
+use crate::geometry::Ray;
+use crate::stats::RayStats;
+
+/// Up to eight children: boxes by axis and child (NaN for an unused slot, never hit), and as in
+/// [`super::bvh4::Node4`] a node index (`count` 0) or a leaf's first item and item count.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct Node8 {
+    pub min: [[f32; 8]; 3],
+    pub max: [[f32; 8]; 3],
+    pub child: [u32; 8],
+    pub count: [u16; 8],
+    pub inner: u32,
+    pub leaves: u32,
+}
+
+impl Node8 {
+    const BLANK: Node8 = Node8 {
+        min: [[f32::NAN; 8]; 3],
+        max: [[f32::NAN; 8]; 3],
+        child: [EMPTY; 8],
+        count: [0; 8],
+        inner: 0,
+        leaves: 0,
+    };
+}
+
+/// The largest four-wide tree given an eight-wide copy (16 MiB of copy at most). The copy takes
+/// as much memory again as the tree: for a mesh of millions of triangles (mount10, 565k nodes)
+/// that was 64 MiB more peak and 0.3 s more build, for shadow rays a few percent faster.
+pub const MAX_FOUR_WIDE_NODES: usize = 1 << 17;
+
+/// Deep enough for any tree: at most seven pushes a level, and a four-wide tree's depth.
+const STACK: usize = 512;
+
+#[derive(Clone, Debug, Default)]
+pub struct Bvh8 {
+    pub nodes: Vec<Node8>,
+}
+
+/// A child of a four-wide node while an eight-wide one is gathered: its box (padded, as
+/// stored) and what it is.
+#[derive(Clone, Copy)]
+struct Entry {
+    min: [f32; 3],
+    max: [f32; 3],
+    child: u32,
+    count: u16,
+}
+
+impl Entry {
+    fn is_inner(&self) -> bool {
+        self.count == 0
+    }
+
+    fn half_area(&self) -> f32 {
+        let d = [0, 1, 2].map(|axis| self.max[axis] - self.min[axis]);
+        d[0] * d[1] + d[1] * d[2] + d[2] * d[0]
+    }
+}
+
+/// The used children of four-wide node `index`.
+fn entries_of(bvh4: &Bvh4, index: u32) -> impl Iterator<Item = Entry> + '_ {
+    let node = &bvh4.nodes[index as usize];
+    (0..4)
+        .filter(|&i| node.child[i] != EMPTY)
+        .map(move |i| Entry {
+            min: [0, 1, 2].map(|axis| node.min[axis][i]),
+            max: [0, 1, 2].map(|axis| node.max[axis][i]),
+            child: node.child[i],
+            count: node.count[i],
+        })
+}
+
+impl Bvh8 {
+    /// The eight-wide tree over `bvh4`'s leaves; None without AVX, for an empty tree, one that
+    /// is a single leaf, and one of more than [`MAX_FOUR_WIDE_NODES`] nodes.
+    pub fn from_bvh4(bvh4: &Bvh4) -> Option<Bvh8> {
+        if !has_avx()
+            || bvh4.nodes.is_empty()
+            || bvh4.root_leaf().is_some()
+            || bvh4.nodes.len() > MAX_FOUR_WIDE_NODES
+        {
+            return None;
+        }
+        // About one eight-wide node per two four-wide ones.
+        let mut nodes = Vec::with_capacity(bvh4.nodes.len() / 2 + 1);
+        nodes.push(Node8::BLANK);
+        let used = |index: u32| {
+            let node = &bvh4.nodes[index as usize];
+            (node.inner | node.leaves).count_ones() as usize
+        };
+        // (four-wide node, the eight-wide node gathered from it)
+        let mut pending = vec![(0u32, 0usize)];
+        let mut entries: Vec<Entry> = Vec::with_capacity(8);
+        while let Some((from, at)) = pending.pop() {
+            entries.clear();
+            entries.extend(entries_of(bvh4, from));
+            // Open the inner child of largest area whose children still fit, until none does.
+            loop {
+                let mut open: Option<(usize, f32)> = None;
+                for (k, e) in entries.iter().enumerate() {
+                    if e.is_inner() && entries.len() - 1 + used(e.child) <= 8 {
+                        let area = e.half_area();
+                        if open.is_none_or(|(_, best)| area > best) {
+                            open = Some((k, area));
+                        }
+                    }
+                }
+                let Some((k, _)) = open else { break };
+                let opened = entries.swap_remove(k);
+                entries.extend(entries_of(bvh4, opened.child));
+            }
+            let mut node = Node8::BLANK;
+            for (i, e) in entries.iter().enumerate() {
+                for axis in 0..3 {
+                    node.min[axis][i] = e.min[axis];
+                    node.max[axis][i] = e.max[axis];
+                }
+                if e.is_inner() {
+                    node.child[i] = nodes.len() as u32;
+                    node.inner |= 1 << i;
+                    pending.push((e.child, nodes.len()));
+                    nodes.push(Node8::BLANK);
+                } else {
+                    node.child[i] = e.child;
+                    node.count[i] = e.count;
+                    node.leaves |= 1 << i;
+                }
+            }
+            nodes[at] = node;
+        }
+        Some(Bvh8 { nodes })
+    }
+
+    /// Some item `test` accepts among those whose leaves the ray reaches (any hit, for
+    /// shadow rays), as [`Bvh4::first_accepted`].
+    #[inline]
+    pub fn first_accepted<F>(&self, ray: &Ray, stats: &mut RayStats, test: F) -> Option<u32>
+    where
+        F: FnMut(u32, &Ray) -> bool,
+    {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
+            unsafe { self.first_accepted_avx(ray, stats, test) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (ray, stats, test);
+            unreachable!("a Bvh8 is built only with AVX")
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn first_accepted_avx<F>(
+        &self,
+        ray: &Ray,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> Option<u32>
+    where
+        F: FnMut(u32, &Ray) -> bool,
+    {
+        use std::arch::x86_64::*;
+        let inverse = crate::geometry::safe_inverse(ray.direction);
+        let origin = [ray.origin.x, ray.origin.y, ray.origin.z].map(|v| _mm256_set1_ps(v));
+        let inverse = [inverse.x, inverse.y, inverse.z].map(|v| _mm256_set1_ps(v));
+        let (t_min, t_max) = (_mm256_set1_ps(ray.t_min), _mm256_set1_ps(ray.t_max));
+        // Uninitialised (zeroing 2 KiB per ray costs): only slots below `top` are read.
+        let mut stack = [std::mem::MaybeUninit::<u32>::uninit(); STACK];
+        let mut top = 0usize;
+        let mut index = 0u32;
+        let (mut visited, mut tests) = (0u64, 0u64);
+        loop {
+            visited += 1;
+            let node = &self.nodes[index as usize];
+            // The four-wide test's operations, eight boxes at a time (see Bvh4::hit4).
+            let mut near = t_min;
+            let mut far = t_max;
+            for axis in 0..3 {
+                // SAFETY: each row is eight f32, 32-byte aligned in a 64-byte-aligned node.
+                let (low, high) = unsafe {
+                    (
+                        _mm256_load_ps(node.min[axis].as_ptr()),
+                        _mm256_load_ps(node.max[axis].as_ptr()),
+                    )
+                };
+                let t0 = _mm256_mul_ps(_mm256_sub_ps(low, origin[axis]), inverse[axis]);
+                let t1 = _mm256_mul_ps(_mm256_sub_ps(high, origin[axis]), inverse[axis]);
+                // The NaN of an empty slot is the second operand, so it reaches the compare.
+                near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
+                far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
+            }
+            let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32;
+            let mut leaves = mask & node.leaves;
+            while leaves != 0 {
+                let i = (leaves.trailing_zeros() & 7) as usize;
+                leaves &= leaves - 1;
+                let first = node.child[i];
+                let count = node.count[i] as u32;
+                for slot in first..first + count {
+                    if test(slot, ray) {
+                        stats.bvh_nodes_visited += visited;
+                        stats.intersection_tests += tests + (slot - first + 1) as u64;
+                        stats.intersection_hits += 1;
+                        return Some(slot);
+                    }
+                }
+                tests += count as u64;
+            }
+            let mut inner = mask & node.inner;
+            if inner == 0 {
+                if top == 0 {
+                    stats.bvh_nodes_visited += visited;
+                    stats.intersection_tests += tests;
+                    return None;
+                }
+                top -= 1;
+                // SAFETY: slot `top` was written by the push that raised `top` above it.
+                index = unsafe { stack[top].assume_init() };
+                continue;
+            }
+            // Descend into the first; push the others (any hit: the order matters little).
+            index = node.child[(inner.trailing_zeros() & 7) as usize];
+            inner &= inner - 1;
+            while inner != 0 {
+                let i = (inner.trailing_zeros() & 7) as usize;
+                inner &= inner - 1;
+                // Never full: a level pushes at most seven, and the tree is far shallower.
+                if top < STACK {
+                    stack[top] = std::mem::MaybeUninit::new(node.child[i]);
+                    top += 1;
+                }
+            }
+        }
+    }
+}
+
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::shape::{Shape, Sphere, Triangle};
+    use glam::Vec3;
+
+    /// Spheres and flat, axis-aligned triangles (boxes of zero thickness) in a 20-unit cube.
+    fn shapes(n: usize, seed: u64) -> Vec<Shape> {
+        let mut rng = Rng::new(seed, 3);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0 - 10.0;
+        (0..n)
+            .filter_map(|i| {
+                let c = v();
+                if i % 2 == 0 {
+                    Some(Shape::Sphere(Sphere::new(c, 0.4)))
+                } else {
+                    let d = v() * 0.05;
+                    Triangle::new(
+                        c,
+                        c + Vec3::new(d.x, 0.0, 0.0),
+                        c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0),
+                    )
+                    .map(Shape::Triangle)
+                }
+            })
+            .collect()
+    }
+
+    /// Each leaf range of the four-wide tree, as (first, count), sorted.
+    fn leaf_ranges4(tree: &Bvh4) -> Vec<(u32, u16)> {
+        let mut ranges = Vec::new();
+        for node in &tree.nodes {
+            for i in 0..4 {
+                if node.leaves & (1 << i) != 0 {
+                    ranges.push((node.child[i], node.count[i]));
+                }
+            }
+        }
+        ranges.sort();
+        ranges
+    }
+
+    #[test]
+    fn eight_wide_shadow_rays_agree_with_brute_force_and_keep_every_leaf() {
+        if !has_avx() {
+            let shapes = shapes(3000, 1);
+            let four = Bvh4::build_with(shapes.len(), |i| shapes[i].bounds());
+            assert!(Bvh8::from_bvh4(&four).is_none());
+            eprintln!("no AVX: the eight-wide tree is never built");
+            return;
+        }
+        for (n, seed) in [
+            (2usize, 1u64),
+            (9, 2),
+            (40, 3),
+            (300, 4),
+            (3000, 5),
+            (20_000, 6),
+        ] {
+            let shapes = shapes(n, seed);
+            let four = Bvh4::build_with_costs(shapes.len(), |i| {
+                (shapes[i].bounds(), shapes[i].test_cost())
+            });
+            let Some(eight) = Bvh8::from_bvh4(&four) else {
+                // Only a tree that is one leaf has no eight-wide copy.
+                assert!(four.root_leaf().is_some(), "{n} items");
+                continue;
+            };
+            // The same leaves, each once, and every node reached once from the root.
+            let mut ranges = Vec::new();
+            let mut reached = vec![0u32; eight.nodes.len()];
+            reached[0] = 1;
+            for node in &eight.nodes {
+                assert_eq!(node.inner & node.leaves, 0);
+                for i in 0..8 {
+                    let used = node.child[i] != EMPTY;
+                    assert_eq!(used, (node.inner | node.leaves) & (1 << i) != 0, "slot {i}");
+                    if node.leaves & (1 << i) != 0 {
+                        ranges.push((node.child[i], node.count[i]));
+                    } else if node.inner & (1 << i) != 0 {
+                        reached[node.child[i] as usize] += 1;
+                    } else {
+                        assert!(node.min[0][i].is_nan(), "an unused slot is never hit");
+                    }
+                }
+            }
+            ranges.sort();
+            assert_eq!(ranges, leaf_ranges4(&four), "{n} items");
+            assert!(reached.iter().all(|&k| k == 1), "{n} items");
+            if n >= 3000 {
+                // Wider nodes: about half as many (each gathers up to eight children).
+                assert!(eight.nodes.len() * 3 < four.nodes.len() * 2, "{n} items");
+            }
+            // Any hit, with every item and with only some accepted, rays of full and short
+            // range, some parallel to the flat boxes: an answer exactly when brute force has one.
+            let mut rng = Rng::new(77, seed);
+            let mut stats = RayStats::default();
+            for k in 0..3000 {
+                let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
+                let mut d =
+                    Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
+                if k % 5 == 0 {
+                    d.z = 0.0;
+                }
+                let Some(d) = d.try_normalize() else { continue };
+                let range = if k % 2 == 0 { f32::INFINITY } else { 8.0 };
+                let ray = Ray::with_range(o, d, 0.0, range);
+                for every in [1u32, 3] {
+                    let accepted = |slot: u32| four.order[slot as usize] % every == 0;
+                    let hits = |slot: u32, ray: &Ray| {
+                        accepted(slot) && shapes[four.order[slot as usize] as usize].occluded(ray)
+                    };
+                    let brute = (0..shapes.len() as u32).any(|slot| hits(slot, &ray));
+                    let found = eight.first_accepted(&ray, &mut stats, hits);
+                    assert_eq!(found.is_some(), brute, "{n} items, ray {k}, every {every}");
+                    if let Some(slot) = found {
+                        assert!(hits(slot, &ray), "the slot returned is one accepted");
+                    }
+                    let four_found = four.first_accepted(&ray, &mut stats, hits);
+                    assert_eq!(four_found.is_some(), brute, "{n} items, ray {k}");
+                }
+            }
+            assert!(
+                stats.bvh_nodes_visited >= 3000,
+                "{n} items: every ray visits the root"
+            );
+        }
+    }
+}
