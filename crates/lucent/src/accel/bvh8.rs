@@ -369,7 +369,7 @@ mod tests {
                 let range = if k % 2 == 0 { f32::INFINITY } else { 8.0 };
                 let ray = Ray::with_range(o, d, 0.0, range);
                 for every in [1u32, 3] {
-                    let accepted = |slot: u32| four.order[slot as usize] % every == 0;
+                    let accepted = |slot: u32| four.order[slot as usize].is_multiple_of(every);
                     let hits = |slot: u32, ray: &Ray| {
                         accepted(slot) && shapes[four.order[slot as usize] as usize].occluded(ray)
                     };
