@@ -774,29 +774,11 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
     use crate::shape::testing::random_unit;
-    use crate::shape::{Shape, Sphere, Triangle};
+    use crate::shape::Shape;
     use glam::Vec3;
 
     fn shapes(n: usize, seed: u64) -> Vec<Shape> {
-        let mut rng = Rng::new(seed, 0);
-        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0 - 10.0;
-        (0..n)
-            .filter_map(|i| {
-                let c = v();
-                if i % 2 == 0 {
-                    Some(Shape::Sphere(Sphere::new(c, 0.3)))
-                } else {
-                    // Flat, axis-aligned triangles: their boxes have zero thickness.
-                    let d = v() * 0.05;
-                    Triangle::new(
-                        c,
-                        c + Vec3::new(d.x, 0.0, 0.0),
-                        c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0),
-                    )
-                    .map(Shape::Triangle)
-                }
-            })
-            .collect()
+        crate::shape::testing::spheres_and_flat_triangles(n, seed)
     }
 
     /// The tree's closest hit distance and any-hit answer for `ray` are brute force's.

@@ -264,30 +264,9 @@ fn has_avx() -> bool {
 mod tests {
     use super::*;
     use crate::rng::Rng;
-    use crate::shape::{Shape, Sphere, Triangle};
     use glam::Vec3;
 
-    /// Spheres and flat, axis-aligned triangles (boxes of zero thickness) in a 20-unit cube.
-    fn shapes(n: usize, seed: u64) -> Vec<Shape> {
-        let mut rng = Rng::new(seed, 3);
-        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0 - 10.0;
-        (0..n)
-            .filter_map(|i| {
-                let c = v();
-                if i % 2 == 0 {
-                    Some(Shape::Sphere(Sphere::new(c, 0.4)))
-                } else {
-                    let d = v() * 0.05;
-                    Triangle::new(
-                        c,
-                        c + Vec3::new(d.x, 0.0, 0.0),
-                        c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0),
-                    )
-                    .map(Shape::Triangle)
-                }
-            })
-            .collect()
-    }
+    use crate::shape::testing::spheres_and_flat_triangles as shapes;
 
     /// Each leaf range of the four-wide tree, as (first, count), sorted.
     fn leaf_ranges4(tree: &Bvh4) -> Vec<(u32, u16)> {

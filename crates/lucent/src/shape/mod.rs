@@ -416,6 +416,30 @@ pub(crate) mod testing {
         rng.unit_vector()
     }
 
+    /// `n` seeded shapes in a 20-unit cube for the trees' tests: spheres of radius 0.3 and flat,
+    /// axis-aligned triangles (their boxes have zero thickness), alternately.
+    pub fn spheres_and_flat_triangles(n: usize, seed: u64) -> Vec<super::Shape> {
+        use super::{Shape, Sphere, Triangle};
+        let mut rng = Rng::new(seed, 0);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0 - 10.0;
+        (0..n)
+            .filter_map(|i| {
+                let c = v();
+                if i % 2 == 0 {
+                    Some(Shape::Sphere(Sphere::new(c, 0.3)))
+                } else {
+                    let d = v() * 0.05;
+                    Triangle::new(
+                        c,
+                        c + Vec3::new(d.x, 0.0, 0.0),
+                        c + Vec3::new(0.0, d.y.abs() + 0.1, 0.0),
+                    )
+                    .map(Shape::Triangle)
+                }
+            })
+            .collect()
+    }
+
     pub fn random_in_box(rng: &mut Rng, min: Vec3, max: Vec3) -> Vec3 {
         rng.in_box(min, max)
     }
