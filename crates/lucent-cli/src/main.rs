@@ -15,6 +15,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 use std::time::Instant;
 
+/// Blocks of 2 MiB and more in huge pages: a 512 x 512 film faults in 2 pages, not 1,000.
+#[global_allocator]
+static ALLOCATOR: lucent::memory::LargePages = lucent::memory::LargePages;
+
 #[derive(Parser)]
 #[command(
     name = "lucent",
@@ -403,7 +407,7 @@ fn override_scene(args: &RenderArgs, scene: &mut lucent::scene::Scene) -> Result
 struct InputError(anyhow::Error);
 
 fn main() -> ExitCode {
-    lucent::render::release_large_allocations_promptly();
+    lucent::memory::release_large_allocations_promptly();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render_command(args),

@@ -53,12 +53,15 @@ pub struct Film {
     pub id: Vec<f32>,
 }
 
-/// `n` zero vectors in zeroed memory from the allocator. `vec![Vec3::ZERO; n]` fills them one
-/// by one, touching every page on this thread before the render starts; fresh zeroed pages are
-/// faulted in by the render threads that write them instead, side by side (a page fault costs
-/// about 2.5 us on the benchmark VM: 1.9 ms for a 512 x 512 film).
+/// `n` zero vectors in zeroed memory from the allocator, in 2 MiB pages where it can. `vec![Vec3::ZERO; n]`
+/// fills them one by one, touching every page before the render starts; fresh zeroed pages are
+/// faulted in as tiles are copied in instead, and a film is written whole, so huge pages cost
+/// it no memory (a small page's fault costs about 2.5 us on the benchmark VM: 512 x 512 x 12
+/// bytes are 768 of them, 1.9 ms; with 2 MiB pages 256).
 fn zero_vectors(n: usize) -> Vec<Vec3> {
-    bytemuck::zeroed_vec(n)
+    let mut vectors = bytemuck::zeroed_vec(n);
+    crate::memory::prefer_large_pages(&mut vectors);
+    vectors
 }
 
 impl Film {

@@ -21,6 +21,7 @@ pub mod integrator;
 pub mod light;
 pub mod limits;
 pub mod material;
+pub mod memory;
 pub mod partial;
 pub mod render;
 pub mod rng;

@@ -848,37 +848,6 @@ fn adaptive_pixels(
     (pixels, alpha)
 }
 
-/// Hands the memory that reading and building freed back to the system before the render. The
-/// allocator keeps freed heap pages resident (the file's chunks, the build references): 2 to 3
-/// MiB of balls5's peak of 18 MiB, held through the whole render.
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-fn return_freed_memory() {
-    // SAFETY: malloc_trim only releases free memory of glibc's allocator, which Rust's global
-    // allocator is here; it has no preconditions.
-    unsafe {
-        libc::malloc_trim(0);
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-fn return_freed_memory() {}
-
-/// For a process that renders once (the command line): allocations of 128 KiB and more get
-/// their own pages, returned to the system when freed. glibc otherwise raises that threshold
-/// after the first large free (a chunk of the scene file), and later large blocks (the build's
-/// references) stay resident once freed: 3 MiB of balls5's peak. A process-wide setting, so the
-/// binary decides it; the library never calls it.
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-pub fn release_large_allocations_promptly() {
-    // SAFETY: mallopt only changes glibc's allocator policy; M_MMAP_THRESHOLD takes a size.
-    unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, 128 * 1024);
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-pub fn release_large_allocations_promptly() {}
-
 /// Builds the acceleration structure and renders; fills in the build and render timings.
 pub fn build_and_render(
     scene: &Scene,
@@ -920,7 +889,7 @@ pub fn render_scene_part(
         let start = Instant::now();
         let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
         let build_seconds = start.elapsed().as_secs_f64();
-        return_freed_memory();
+        crate::memory::return_freed_memory();
         let mut done = render_in(pool, &scene, &accel, settings, part, job)?;
         done.report.build_seconds = build_seconds;
         Ok::<_, RenderError>((done, accel))

@@ -719,6 +719,8 @@ pub(super) fn build_four_wide(
     let capacity = 1 + room(count);
     let mut nodes: Vec<Node4> = Vec::with_capacity(capacity);
     let slots = &mut nodes.spare_capacity_mut()[..capacity];
+    // Only small pages, so the gaps stay untouched: a huge page would make them resident.
+    crate::memory::keep_small_pages(slots);
     let (root, region) = slots.split_at_mut(1);
     let ranges = if parallel {
         emit_parallel(&mut refs, 0, split, 0, &mut root[0], region, 1)
@@ -753,44 +755,9 @@ pub(super) fn build_four_wide(
     // No shrink_to_fit: for 64-byte-aligned nodes the allocator cannot shrink in place, so it
     // would copy the whole tree (a transient 35 MiB on balls6). The pages above the tree that
     // the parallel parts wrote before they moved down are handed back instead.
-    release_spare_pages(&mut nodes);
+    crate::memory::release_spare_pages(&mut nodes);
     (nodes, order, None)
 }
-
-/// Hands the whole pages of `items`' spare capacity back to the system. The rooms of the
-/// parallel parts above the compacted tree were written before their nodes moved down (10.8 MB
-/// of balls6's 46 MB of touched nodes) and would otherwise stay resident for the whole render.
-#[cfg(target_os = "linux")]
-fn release_spare_pages<T>(items: &mut Vec<T>) {
-    // SAFETY: sysconf has no preconditions.
-    let page = unsafe { libc::sysconf(libc::_SC_PAGESIZE) };
-    let Ok(page) = usize::try_from(page) else {
-        return;
-    };
-    if page == 0 {
-        return;
-    }
-    let spare = items.spare_capacity_mut();
-    let start = spare.as_mut_ptr() as usize;
-    let end = start + std::mem::size_of_val(spare);
-    let first = start.next_multiple_of(page);
-    let last = end / page * page;
-    if last > first {
-        // SAFETY: [first, last) is whole pages inside the vector's own allocation, in its spare
-        // capacity, which holds no values. The allocator's memory is private and anonymous, so
-        // MADV_DONTNEED only drops these pages; a later write (a push) faults in zeroed ones.
-        unsafe {
-            libc::madvise(
-                first as *mut libc::c_void,
-                last - first,
-                libc::MADV_DONTNEED,
-            );
-        }
-    }
-}
-
-#[cfg(not(target_os = "linux"))]
-fn release_spare_pages<T>(_items: &mut Vec<T>) {}
 
 /// The bin of a centroid coordinate: `((position - low) * scale) as usize`, at most the last
 /// bin (negative and NaN to 0). Through i32, which converts in one instruction where usize
@@ -975,24 +942,6 @@ mod tests {
             proptest::prop_assert_eq!(bits(Vec3::from(a)), bits(r.min));
             proptest::prop_assert_eq!(bits(Vec3::from(b)), bits(r.max));
         }
-    }
-
-    #[test]
-    fn released_spare_pages_take_new_items() {
-        // Capacity spanning many pages, length ending mid-page: the items kept are untouched
-        // and the spare capacity can be filled again after its pages are handed back.
-        let mut items: Vec<u64> = Vec::with_capacity(100_000);
-        items.extend(0..1_000u64);
-        for k in 0..50_000u64 {
-            items.push(k * 3);
-        }
-        items.truncate(1_000);
-        let capacity = items.capacity();
-        release_spare_pages(&mut items);
-        assert_eq!(items.capacity(), capacity);
-        assert!(items.iter().enumerate().all(|(i, &v)| v == i as u64));
-        items.extend(1_000..capacity as u64);
-        assert!(items.iter().enumerate().all(|(i, &v)| v == i as u64));
     }
 
     #[test]
