@@ -1,9 +1,9 @@
-//! An eight-wide copy of a [`Bvh4`] for shadow rays: each node holds up to eight children,
-//! gathered by opening the four-wide nodes' inner children (largest box first), and its eight
-//! boxes are tested against the ray in one AVX register. The leaves, and so the item order, are
-//! the four-wide tree's. A shadow ray then visits about half as many nodes, at the same cost per
-//! node; closest hits and packets keep the four-wide tree (their ordered traversal and per-lane
-//! boxes are built on it).
+//! An eight-wide copy of a [`Bvh4`] for single rays (shadow rays' any hit, reflected and
+//! refracted rays' closest hit): each node holds up to eight children, gathered by opening the
+//! four-wide nodes' inner children (largest box first), and its eight boxes are tested against
+//! the ray in one AVX register. The leaves, and so the item order, are the four-wide tree's. A
+//! ray then visits about half as many nodes, at about the same cost per node; packets of eye
+//! rays keep the four-wide tree (their per-lane boxes are built on it).
 //!
 //! Built only where the CPU has AVX ([`Bvh8::from_bvh4`] gives None elsewhere, and for a tree
 //! that is one leaf), so its traversal never runs without it.
@@ -175,9 +175,7 @@ impl Bvh8 {
         F: FnMut(u32, &Ray) -> bool,
     {
         use std::arch::x86_64::*;
-        let inverse = crate::geometry::safe_inverse(ray.direction);
-        let origin = [ray.origin.x, ray.origin.y, ray.origin.z].map(|v| _mm256_set1_ps(v));
-        let inverse = [inverse.x, inverse.y, inverse.z].map(|v| _mm256_set1_ps(v));
+        let boxes = RayBoxes8::new(ray);
         let (t_min, t_max) = (_mm256_set1_ps(ray.t_min), _mm256_set1_ps(ray.t_max));
         // Uninitialised (zeroing 2 KiB per ray costs): only slots below `top` are read.
         let mut stack = [std::mem::MaybeUninit::<u32>::uninit(); STACK];
@@ -187,24 +185,7 @@ impl Bvh8 {
         loop {
             visited += 1;
             let node = &self.nodes[index as usize];
-            // The four-wide test's operations, eight boxes at a time (see Bvh4::hit4).
-            let mut near = t_min;
-            let mut far = t_max;
-            for axis in 0..3 {
-                // SAFETY: each row is eight f32, 32-byte aligned in a 64-byte-aligned node.
-                let (low, high) = unsafe {
-                    (
-                        _mm256_load_ps(node.min[axis].as_ptr()),
-                        _mm256_load_ps(node.max[axis].as_ptr()),
-                    )
-                };
-                let t0 = _mm256_mul_ps(_mm256_sub_ps(low, origin[axis]), inverse[axis]);
-                let t1 = _mm256_mul_ps(_mm256_sub_ps(high, origin[axis]), inverse[axis]);
-                // The NaN of an empty slot is the second operand, so it reaches the compare.
-                near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
-                far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
-            }
-            let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32;
+            let (mask, _) = hit8(node, &boxes, t_min, t_max);
             let mut leaves = mask & node.leaves;
             while leaves != 0 {
                 let i = (leaves.trailing_zeros() & 7) as usize;
@@ -247,6 +228,176 @@ impl Bvh8 {
             }
         }
     }
+    /// The closest hit among the items whose leaves the ray reaches, as [`Bvh4::closest`]:
+    /// `test` gives an item's hit distance (and what to keep of it), and the ray's `t_max`
+    /// shrinks to each closer hit. Children are visited nearest first, leaves before inner
+    /// nodes; the same hit as the four-wide tree's (the items are tested in another order, so
+    /// of two hits at exactly the same distance it may keep the other).
+    #[inline]
+    pub fn closest<T, F>(&self, ray: &mut Ray, stats: &mut RayStats, test: F) -> Option<(u32, T)>
+    where
+        F: FnMut(u32, &Ray) -> Option<(f32, T)>,
+    {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
+            unsafe { self.closest_avx(ray, stats, test) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (ray, stats, test);
+            unreachable!("a Bvh8 is built only with AVX")
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn closest_avx<T, F>(
+        &self,
+        ray: &mut Ray,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> Option<(u32, T)>
+    where
+        F: FnMut(u32, &Ray) -> Option<(f32, T)>,
+    {
+        use std::arch::x86_64::*;
+        let boxes = RayBoxes8::new(ray);
+        let t_min = _mm256_set1_ps(ray.t_min);
+        let mut best = None;
+        // (node, entry distance); uninitialised as in `first_accepted_avx`.
+        let mut stack = [std::mem::MaybeUninit::<(u32, f32)>::uninit(); STACK];
+        let mut top = 0usize;
+        let mut index = 0u32;
+        let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
+        loop {
+            visited += 1;
+            let node = &self.nodes[index as usize];
+            let (mask, near) = hit8(node, &boxes, t_min, _mm256_set1_ps(ray.t_max));
+            // Leaf children first, so the closest hit so far can cull the inner ones.
+            let mut leaves = mask & node.leaves;
+            while leaves != 0 {
+                let i = (leaves.trailing_zeros() & 7) as usize;
+                leaves &= leaves - 1;
+                let first = node.child[i];
+                let count = node.count[i] as u32;
+                tests += count as u64;
+                for slot in first..first + count {
+                    if let Some((t, payload)) = test(slot, ray) {
+                        hits += 1;
+                        ray.t_max = t;
+                        best = Some((slot, payload));
+                    }
+                }
+            }
+            // Inner children entered before the closest hit so far (the box test used the
+            // range this node was entered with), nearest first.
+            let reached = _mm256_cmp_ps::<_CMP_LE_OQ>(near, _mm256_set1_ps(ray.t_max));
+            let mut inner = mask & node.inner & _mm256_movemask_ps(reached) as u32;
+            if inner == 0 {
+                // Pop, skipping nodes the shrunken range no longer reaches.
+                loop {
+                    if top == 0 {
+                        stats.bvh_nodes_visited += visited;
+                        stats.intersection_tests += tests;
+                        stats.intersection_hits += hits;
+                        return best;
+                    }
+                    top -= 1;
+                    // SAFETY: slot `top` was written by the push that raised `top` above it.
+                    let (candidate, entry) = unsafe { stack[top].assume_init() };
+                    if entry <= ray.t_max {
+                        index = candidate;
+                        break;
+                    }
+                }
+                continue;
+            }
+            if inner & (inner - 1) == 0 {
+                index = node.child[(inner.trailing_zeros() & 7) as usize];
+                continue;
+            }
+            let mut distances = [0.0f32; 8];
+            // SAFETY: eight f32 into an array of eight.
+            unsafe { _mm256_storeu_ps(distances.as_mut_ptr(), near) };
+            // Sorted far to near (insertion: at most eight); the nearest is visited now and
+            // the others pushed so that the nearer pop first.
+            let mut order = [0usize; 8];
+            let mut n = 0;
+            while inner != 0 {
+                let i = (inner.trailing_zeros() & 7) as usize;
+                inner &= inner - 1;
+                let mut k = n;
+                while k > 0 && distances[order[k - 1]] < distances[i] {
+                    order[k] = order[k - 1];
+                    k -= 1;
+                }
+                order[k] = i;
+                n += 1;
+            }
+            for &i in &order[..n - 1] {
+                // Never full: a level pushes at most seven, and the tree is far shallower.
+                if top < STACK {
+                    stack[top] = std::mem::MaybeUninit::new((node.child[i], distances[i]));
+                    top += 1;
+                }
+            }
+            index = node.child[order[n - 1]];
+        }
+    }
+}
+
+/// A ray's origin and inverse direction, each coordinate in all eight lanes.
+#[cfg(target_arch = "x86_64")]
+struct RayBoxes8 {
+    origin: [std::arch::x86_64::__m256; 3],
+    inverse: [std::arch::x86_64::__m256; 3],
+}
+
+#[cfg(target_arch = "x86_64")]
+impl RayBoxes8 {
+    #[inline]
+    #[target_feature(enable = "avx")]
+    fn new(ray: &Ray) -> RayBoxes8 {
+        use std::arch::x86_64::_mm256_set1_ps;
+        let inverse = crate::geometry::safe_inverse(ray.direction);
+        RayBoxes8 {
+            origin: [ray.origin.x, ray.origin.y, ray.origin.z].map(|v| _mm256_set1_ps(v)),
+            inverse: [inverse.x, inverse.y, inverse.z].map(|v| _mm256_set1_ps(v)),
+        }
+    }
+}
+
+/// The four-wide test's operations (see `Bvh4::hit4`), eight boxes at a time: the mask of
+/// children whose box meets the range [t_min, t_max], and the distances at which it enters them.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx")]
+fn hit8(
+    node: &Node8,
+    ray: &RayBoxes8,
+    t_min: std::arch::x86_64::__m256,
+    t_max: std::arch::x86_64::__m256,
+) -> (u32, std::arch::x86_64::__m256) {
+    use std::arch::x86_64::*;
+    let mut near = t_min;
+    let mut far = t_max;
+    for axis in 0..3 {
+        // SAFETY: each row is eight f32, 32-byte aligned in a 64-byte-aligned node.
+        let (low, high) = unsafe {
+            (
+                _mm256_load_ps(node.min[axis].as_ptr()),
+                _mm256_load_ps(node.max[axis].as_ptr()),
+            )
+        };
+        let t0 = _mm256_mul_ps(_mm256_sub_ps(low, ray.origin[axis]), ray.inverse[axis]);
+        let t1 = _mm256_mul_ps(_mm256_sub_ps(high, ray.origin[axis]), ray.inverse[axis]);
+        // The NaN of an empty slot is the second operand, so it reaches the compare.
+        near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
+        far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
+    }
+    let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32;
+    (mask, near)
 }
 
 fn has_avx() -> bool {
@@ -283,7 +434,7 @@ mod tests {
     }
 
     #[test]
-    fn eight_wide_shadow_rays_agree_with_brute_force_and_keep_every_leaf() {
+    fn eight_wide_rays_agree_with_brute_force_and_keep_every_leaf() {
         if !has_avx() {
             let shapes = shapes(3000, 1);
             let four = Bvh4::build_with(shapes.len(), |i| shapes[i].bounds());
@@ -361,6 +512,26 @@ mod tests {
                     let four_found = four.first_accepted(&ray, &mut stats, hits);
                     assert_eq!(four_found.is_some(), brute, "{n} items, ray {k}");
                 }
+                // Closest hit: the distance brute force finds, on an item hit there.
+                let distance = |slot: u32, ray: &Ray| {
+                    shapes[four.order[slot as usize] as usize]
+                        .intersect(ray)
+                        .map(|h| (h.t, h.t))
+                };
+                let brute = (0..shapes.len() as u32)
+                    .filter_map(|slot| distance(slot, &ray))
+                    .map(|(t, _)| t)
+                    .reduce(f32::min);
+                let mut shrinking = ray;
+                let found = eight.closest(&mut shrinking, &mut stats, distance);
+                assert_eq!(found.map(|(_, t)| t), brute, "{n} items, ray {k}: closest");
+                if let Some((slot, t)) = found {
+                    assert_eq!(distance(slot, &ray).map(|(t, _)| t), Some(t));
+                    assert_eq!(shrinking.t_max, t, "the range ends at the hit");
+                }
+                let mut shrinking = ray;
+                let four_found = four.closest(&mut shrinking, &mut stats, distance);
+                assert_eq!(four_found.map(|(_, t)| t), brute, "{n} items, ray {k}");
             }
             assert!(
                 stats.bvh_nodes_visited >= 3000,

@@ -55,8 +55,9 @@ pub struct Accel {
     /// For each entry of `shapes`, its index in the scene (file order).
     pub scene_index: Vec<u32>,
     pub bvh: Bvh4,
-    /// The same leaves eight-wide, for shadow rays (where the CPU has AVX).
-    pub shadow_bvh: Option<bvh8::Bvh8>,
+    /// The same leaves eight-wide, for single rays: shadow rays and closest hits (where the
+    /// CPU has AVX); packets of eye rays walk the four-wide tree.
+    pub bvh8: Option<bvh8::Bvh8>,
     bounded: usize,
     /// Some shape is a triangle, so rays need their shear.
     has_triangles: bool,
@@ -181,12 +182,12 @@ impl Accel {
         let mut shapes = scene_shapes;
         permute_in_place(&mut shapes, &scene_index);
         let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
-        let shadow_bvh = bvh8::Bvh8::from_bvh4(&bvh);
+        let bvh8 = bvh8::Bvh8::from_bvh4(&bvh);
         Accel {
             shapes,
             scene_index,
             bvh,
-            shadow_bvh,
+            bvh8,
             bounded: in_bvh,
             has_triangles,
         }
@@ -199,7 +200,7 @@ impl Accel {
             + size_of_val(self.scene_index.as_slice())
             + size_of_val(self.bvh.nodes.as_slice())
             + self
-                .shadow_bvh
+                .bvh8
                 .as_ref()
                 .map_or(0, |b| size_of_val(b.nodes.as_slice()))
             + self
@@ -233,14 +234,16 @@ impl Accel {
         let shapes = &self.shapes;
         // The shear is per ray, not per triangle: computed once here.
         let shear = self.shear(ray);
-        let mut best = self
-            .bvh
-            .closest(&mut r, stats, |slot, ray| {
-                shapes[slot as usize]
-                    .intersect_sheared(ray, &shear)
-                    .map(|h| (h.t, h))
-            })
-            .map(|(slot, h)| Hit::on(slot, h));
+        let test = |slot: u32, ray: &Ray| {
+            shapes[slot as usize]
+                .intersect_sheared(ray, &shear)
+                .map(|h| (h.t, h))
+        };
+        let found = match &self.bvh8 {
+            Some(eight) => eight.closest(&mut r, stats, test),
+            None => self.bvh.closest(&mut r, stats, test),
+        };
+        let mut best = found.map(|(slot, h)| Hit::on(slot, h));
         self.closest_unbounded(&mut r, &mut best, stats);
         best
     }
@@ -348,7 +351,7 @@ impl Accel {
         let shapes = &self.shapes;
         let shear = self.shear(ray);
         let test = |slot: u32, ray: &Ray| shapes[slot as usize].occluded_sheared(ray, &shear);
-        match &self.shadow_bvh {
+        match &self.bvh8 {
             Some(eight) => eight.first_accepted(ray, stats, test),
             None => self.bvh.first_accepted(ray, stats, test),
         }
