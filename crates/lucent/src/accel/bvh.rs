@@ -41,6 +41,15 @@ const MAX_LEAF: usize = 16;
 const MIN_LEAF: usize = 1;
 /// Cost of one node visit relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
+/// Trees of at most this many items (every SPD scene) are built for speed alone: their items'
+/// test costs count [`SMALL_TREE_COST_SCALE`] times over, which is the SAH of a node visit
+/// costing a quarter of a triangle test, about what a wide node's share per binary level is.
+/// Leaves get smaller and the tree three to four times larger (balls: 750 nodes to 3,467, 16%
+/// fewer instructions; rings 7%, mount 11%). Larger trees keep the plain SAH: at that scale the
+/// nodes' memory counts too (balls6 would hold 280k nodes instead of 62k, 27 MiB more).
+pub(super) const SMALL_TREE_ITEMS: usize = 16 * 1024;
+/// A power of two, so sums of triangles' costs stay exact.
+const SMALL_TREE_COST_SCALE: f32 = 4.0;
 const STACK: usize = 64;
 
 /// Subtrees with more items than this are built in parallel (rayon::join).
@@ -431,6 +440,11 @@ fn build_references(
 /// One build reference per item.
 fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Vec<Reference> {
     use rayon::prelude::*;
+    let scale = if count <= SMALL_TREE_ITEMS {
+        SMALL_TREE_COST_SCALE
+    } else {
+        1.0
+    };
     // In parallel: a million shapes' bounds are tens of milliseconds of serial work otherwise.
     (0..count)
         .into_par_iter()
@@ -439,7 +453,7 @@ fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Ve
             let (b, cost) = item_of(i);
             Reference {
                 min: b.min,
-                cost,
+                cost: cost * scale,
                 max: b.max,
                 index: i as u32,
             }
