@@ -211,9 +211,14 @@ impl<'a> Integrator<'a> {
 
     /// [`Integrator::eye`] for a ray whose closest hit is already known (found with its
     /// neighbours by [`Integrator::eye_hits`]).
+    #[inline]
     pub fn eye_with_hit(&self, ray: &Ray, hit: Option<Hit>, context: &mut Context) -> Vec3 {
         context.stats.eye_rays += 1;
-        self.shade_hit(ray, hit, 1, RayKind::Eye, context)
+        match hit {
+            // Inline: sparse scenes' eye rays mostly miss (tetra's four in five).
+            None => self.scene.background_in(ray.direction),
+            Some(_) => self.shade_hit(ray, hit, 1, RayKind::Eye, context),
+        }
     }
 
     /// Closest hits of up to eight eye rays (the lanes of `active`: a 4 x 2 block of pixels),

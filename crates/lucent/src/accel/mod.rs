@@ -48,6 +48,29 @@ impl Hit {
     }
 }
 
+/// The shears of a packet's rays, each made when a triangle test of its lane first needs it:
+/// most packets of a sparse scene miss every leaf (tetra's eye rays miss four times in five),
+/// and eight shears are a division and a permutation each.
+struct LaneShears<const N: usize> {
+    shears: [Option<RayShear>; N],
+    has_triangles: bool,
+}
+
+impl<const N: usize> LaneShears<N> {
+    /// Lane `lane`'s shear (its ray `ray`: the direction is the lane's, only the range shrinks).
+    #[inline(always)]
+    fn of(&mut self, lane: usize, ray: &Ray) -> &RayShear {
+        let has_triangles = self.has_triangles;
+        self.shears[lane].get_or_insert_with(|| {
+            if has_triangles {
+                RayShear::new(ray.direction)
+            } else {
+                RayShear::IDENTITY
+            }
+        })
+    }
+}
+
 #[derive(Debug)]
 pub struct Accel {
     /// Bounded shapes in BVH leaf order, then unbounded ones.
@@ -278,7 +301,7 @@ impl Accel {
                 active,
                 stats,
                 #[inline(always)]
-                |slot, lane, ray| self.hit_sheared(slot, ray, &shears[lane]),
+                |slot, lane, ray| self.hit_sheared(slot, ray, shears.of(lane, ray)),
             )
         })
     }
@@ -296,7 +319,7 @@ impl Accel {
                 active,
                 stats,
                 #[inline(always)]
-                |slot, lane, ray| self.hit_sheared(slot, ray, &shears[lane]),
+                |slot, lane, ray| self.hit_sheared(slot, ray, shears.of(lane, ray)),
             )
         })
     }
@@ -318,11 +341,18 @@ impl Accel {
         rays: &[Ray; N],
         active: u32,
         stats: &mut RayStats,
-        walk: impl FnOnce(&mut [Ray; N], &mut RayStats, &[RayShear; N]) -> [Option<(u32, LocalHit)>; N],
+        walk: impl FnOnce(
+            &mut [Ray; N],
+            &mut RayStats,
+            &mut LaneShears<N>,
+        ) -> [Option<(u32, LocalHit)>; N],
     ) -> [Option<Hit>; N] {
         let mut r = *rays;
-        let shears = rays.each_ref().map(|ray| self.shear(ray));
-        let found = walk(&mut r, stats, &shears);
+        let mut shears = LaneShears {
+            shears: [None; N],
+            has_triangles: self.has_triangles,
+        };
+        let found = walk(&mut r, stats, &mut shears);
         let mut best = found.map(|f| f.map(|(slot, h)| Hit::on(slot, h)));
         for (lane, ray) in r.iter_mut().enumerate() {
             if active & (1 << lane) != 0 {

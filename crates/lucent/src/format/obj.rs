@@ -382,7 +382,10 @@ mod tests {
         let (triangles, skipped) = mesh.triangles(&Affine3A::IDENTITY, false);
         assert_eq!((triangles.len(), skipped), (12, 0));
         for t in &triangles {
-            assert!(t.face_normal().dot(t.v0 + t.v1 + t.v2) > 0.0, "inward face");
+            assert!(
+                t.face_normal().dot(t.v0() + t.v1() + t.v2()) > 0.0,
+                "inward face"
+            );
         }
         std::fs::remove_dir_all(dir).ok();
     }

@@ -86,8 +86,8 @@ impl Group {
             .any(&line, &mut RayStats::default(), |slot, _| {
                 if let Shape::Triangle(triangle) = &shapes[slot as usize] {
                     if let Some(hit) = triangle.intersect_sheared(&line, &shear) {
-                        let facing = (triangle.v1 - triangle.v0)
-                            .cross(triangle.v2 - triangle.v0)
+                        let facing = (triangle.v1() - triangle.v0())
+                            .cross(triangle.v2() - triangle.v0())
                             .dot(ray.direction);
                         let winding = if facing < 0.0 { 1 } else { -1 };
                         crossings.insert(Crossing {

@@ -347,7 +347,7 @@ mod tests {
             assert_eq!(t.vertices(), corners.map(|i| mesh.positions[i as usize]));
             assert!(t.attributes.is_none(), "flat and no uvs");
             // Outward: the face normal points away from the centre.
-            assert!(t.face_normal().dot(t.v0 + t.v1 + t.v2) > 0.0);
+            assert!(t.face_normal().dot(t.v0() + t.v1() + t.v2()) > 0.0);
         }
         let uvs = vec![
             Vec2::new(0.0, 0.0),
@@ -412,7 +412,7 @@ mod tests {
         );
         let normal = t.normals().unwrap()[0];
         assert!((normal.length() - 1.0).abs() < 1e-5);
-        for edge in [t.v1 - t.v0, t.v2 - t.v0] {
+        for edge in [t.v1() - t.v0(), t.v2() - t.v0()] {
             assert!(
                 normal.dot(edge.normalize()).abs() < 1e-5,
                 "{}",
@@ -431,7 +431,10 @@ mod tests {
         for smooth in [false, true] {
             let (triangles, _) = mesh.triangles(&mirror, smooth);
             for (t, corners) in triangles.iter().zip(&mesh.indices) {
-                assert!(t.face_normal().dot(t.v0 + t.v1 + t.v2) > 0.0, "inward face");
+                assert!(
+                    t.face_normal().dot(t.v0() + t.v1() + t.v2()) > 0.0,
+                    "inward face"
+                );
                 // Vertices 1 and 2 swapped, each with its own uv.
                 let expected = [corners[0], corners[2], corners[1]];
                 assert_eq!(
@@ -505,7 +508,7 @@ mod tests {
                 transform.transform_point3(rng.in_box(Vec3::splat(-0.9), Vec3::splat(0.9)));
             let mut targets = corners.clone();
             for t in &triangles {
-                for (a, b) in [(t.v0, t.v1), (t.v1, t.v2), (t.v2, t.v0)] {
+                for (a, b) in [(t.v0(), t.v1()), (t.v1(), t.v2()), (t.v2(), t.v0())] {
                     targets.push(a.lerp(b, rng.next_f32()));
                 }
             }

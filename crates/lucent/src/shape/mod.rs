@@ -162,6 +162,21 @@ impl Shape {
 
     #[inline(always)]
     fn occluded_with(&self, ray: &Ray, shear: impl FnOnce() -> RayShear) -> bool {
+        // The SPD's shapes inline, the rest in a call of its own: inlined, their bodies made
+        // every shadow test's frame 760 bytes and six saved registers (tetra's triangle tests
+        // cost 118 instructions each).
+        match self {
+            Shape::Sphere(s) => s.occluded(ray),
+            Shape::Cone(s) => s.occluded(ray),
+            Shape::Triangle(s) => s.intersect_sheared(ray, &shear()).is_some(),
+            Shape::Polygon(s) => s.intersect(ray).is_some(),
+            _ => self.occluded_elsewhere(ray),
+        }
+    }
+
+    /// [`Self::occluded`] for the shapes `occluded_with` does not inline.
+    #[inline(never)]
+    fn occluded_elsewhere(&self, ray: &Ray) -> bool {
         match self {
             Shape::Sphere(s) => s.occluded(ray),
             Shape::Cone(s) => s.occluded(ray),
@@ -176,7 +191,7 @@ impl Shape {
             Shape::Transformed(s) => s.occluded(ray),
             Shape::Group(s) => s.occluded(ray),
             Shape::Csg(s) => s.occluded(ray),
-            Shape::Triangle(s) => s.intersect_sheared(ray, &shear()).is_some(),
+            Shape::Triangle(s) => s.intersect(ray).is_some(),
             Shape::Plane(s) => s.intersect(ray).is_some(),
             Shape::Polygon(s) => s.intersect(ray).is_some(),
             Shape::Clipped(s) => s.intersect(ray).is_some(),

@@ -18,15 +18,15 @@
 
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
-use glam::{Vec2, Vec3, Vec3A, Vec3Swizzles};
+use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
 #[derive(Clone, Debug)]
 pub struct Triangle {
     /// The vertices themselves, not edge vectors: watertightness needs the bitwise-equal shared
-    /// vertices of a mesh, which v0 + (v1 - v0) need not reproduce.
-    pub v0: Vec3,
-    pub v1: Vec3,
-    pub v2: Vec3,
+    /// vertices of a mesh, which v0 + (v1 - v0) need not reproduce. Stored by coordinate (the
+    /// three x, the three y, the three z, then a zero), so the test loads each coordinate of
+    /// the three vertices in one four-lane load; the tenth float fills what was padding.
+    columns: [f32; 10],
     /// Boxed: only the kept hit reads them, so they stay out of the hot data.
     pub attributes: Option<Box<TriangleAttributes>>,
 }
@@ -102,9 +102,7 @@ impl Triangle {
             return None;
         }
         Some(Triangle {
-            v0,
-            v1,
-            v2,
+            columns: [v0.x, v1.x, v2.x, v0.y, v1.y, v2.y, v0.z, v1.z, v2.z, 0.0],
             attributes: None,
         })
     }
@@ -136,12 +134,44 @@ impl Triangle {
     }
 
     pub fn vertices(&self) -> [Vec3; 3] {
-        [self.v0, self.v1, self.v2]
+        [self.v0(), self.v1(), self.v2()]
+    }
+
+    /// Vertex `i` (0, 1 or 2).
+    #[inline(always)]
+    fn vertex(&self, i: usize) -> Vec3 {
+        let c = &self.columns;
+        Vec3::new(c[i], c[3 + i], c[6 + i])
+    }
+
+    #[inline(always)]
+    pub fn v0(&self) -> Vec3 {
+        self.vertex(0)
+    }
+
+    #[inline(always)]
+    pub fn v1(&self) -> Vec3 {
+        self.vertex(1)
+    }
+
+    #[inline(always)]
+    pub fn v2(&self) -> Vec3 {
+        self.vertex(2)
+    }
+
+    /// Coordinate `axis` of the three vertices in lanes 0 to 2 (lane 3 is not theirs).
+    #[inline(always)]
+    fn column(&self, axis: usize) -> Vec4 {
+        // At most 3 * 2 + 4 = 10: one unaligned load, and no bounds check (axis is below 3).
+        let start = 3 * axis.min(2);
+        Vec4::from_slice(&self.columns[start..start + 4])
     }
 
     /// Unit normal, (p1 - p0) x (p2 - p0) normalised: counter-clockwise vertices face the viewer.
     pub fn face_normal(&self) -> Vec3 {
-        (self.v1 - self.v0).cross(self.v2 - self.v0).normalize()
+        (self.v1() - self.v0())
+            .cross(self.v2() - self.v0())
+            .normalize()
     }
 
     /// The nearest hit in the ray's range, from either side; u, v are the barycentric weights of
@@ -155,23 +185,21 @@ impl Triangle {
     /// `RayShear::new(ray.direction)`.
     #[inline(always)]
     pub fn intersect_sheared(&self, ray: &Ray, shear: &RayShear) -> Option<LocalHit> {
-        // One SIMD lane per vertex: the vertices' x, y and z coordinates relative to the origin.
-        let o = ray.origin;
-        let xs = Vec3A::new(self.v0.x, self.v1.x, self.v2.x) - Vec3A::splat(o.x);
-        let ys = Vec3A::new(self.v0.y, self.v1.y, self.v2.y) - Vec3A::splat(o.y);
-        let zs = Vec3A::new(self.v0.z, self.v1.z, self.v2.z) - Vec3A::splat(o.z);
-        let columns = [xs, ys, zs];
-        // Sheared into ray space (the ray is the z axis): lane i holds vertex i's (x, y, z).
-        let z = columns[shear.kz];
-        let x = columns[shear.kx] - shear.shear_x * z;
-        let y = columns[shear.ky] - shear.shear_y * z;
+        // One SIMD lane per vertex (lane 3 is ignored): each coordinate relative to the origin,
+        // taken in the ray's axis order, sheared so the ray is the z axis.
+        let o = ray.origin.to_array();
+        let along = |axis: usize| self.column(axis) - Vec4::splat(o[axis.min(2)]);
+        let z = along(shear.kz);
+        let x = along(shear.kx) - shear.shear_x * z;
+        let y = along(shear.ky) - shear.shear_y * z;
         // Edge functions, lane i opposite vertex i (its barycentric weight, scaled):
         // (cx by - cy bx, ax cy - ay cx, bx ay - by ax) for vertices a, b, c.
-        let mut edges = x.zxy() * y.yzx() - y.zxy() * x.yzx();
+        let edges4 = x.zxyw() * y.yzxw() - y.zxyw() * x.yzxw();
+        let mut edges = Vec3A::from(edges4.truncate());
         // Two-sided: inside when no two edge functions have opposite signs. A nonzero f32 edge
         // function has the exact sign, so mixed signs are a sure miss before any fallback.
-        let negative = edges.cmplt(Vec3A::ZERO).bitmask();
-        let positive = edges.cmpgt(Vec3A::ZERO).bitmask();
+        let negative = edges4.cmplt(Vec4::ZERO).bitmask() & 0b111;
+        let positive = edges4.cmpgt(Vec4::ZERO).bitmask() & 0b111;
         if negative != 0 && positive != 0 {
             return None;
         }
@@ -188,7 +216,7 @@ impl Triangle {
             return None;
         }
         let inverse = 1.0 / determinant;
-        let depths = edges * z;
+        let depths = edges * Vec3A::from(z.truncate());
         let t = shear.scale_z * (depths.x + depths.y + depths.z) * inverse;
         (t > ray.t_min && t < ray.t_max)
             .then(|| LocalHit::new(t, edges.y * inverse, edges.z * inverse))
@@ -199,9 +227,10 @@ impl Triangle {
     }
 
     pub fn surface(&self, _ray: &Ray, hit: &LocalHit) -> Surface {
-        let (edge1, edge2) = (self.v1 - self.v0, self.v2 - self.v0);
+        let [v0, v1, v2] = self.vertices();
+        let (edge1, edge2) = (v1 - v0, v2 - v0);
         // Interpolating the vertices keeps the point's error relative to the triangle.
-        let point = self.v0 + edge1 * hit.u + edge2 * hit.v;
+        let point = v0 + edge1 * hit.u + edge2 * hit.v;
         let geometric_normal = edge1.cross(edge2).normalize();
         let w = 1.0 - hit.u - hit.v;
         let shading_normal = match self.normals() {
@@ -452,7 +481,7 @@ mod tests {
                 hits += 1;
                 let s = t.surface(&ray, &hit);
                 assert!((s.point - ray.at(hit.t)).length() < 1e-4);
-                assert!((s.point - t.v0).dot(n).abs() < 1e-4);
+                assert!((s.point - t.v0()).dot(n).abs() < 1e-4);
                 assert!(hit.u >= 0.0 && hit.v >= 0.0 && hit.u + hit.v <= 1.0 + 1e-6);
             }
         }
@@ -604,14 +633,14 @@ mod tests {
 
     /// The original f32 Möller-Trumbore with precomputed edges: leaks through shared edges.
     fn moller_trumbore_hits(t: &Triangle, ray: &Ray) -> bool {
-        let (edge1, edge2) = (t.v1 - t.v0, t.v2 - t.v0);
+        let (edge1, edge2) = (t.v1() - t.v0(), t.v2() - t.v0());
         let p = ray.direction.cross(edge2);
         let determinant = edge1.dot(p);
         if determinant == 0.0 {
             return false;
         }
         let inverse = 1.0 / determinant;
-        let s = ray.origin - t.v0;
+        let s = ray.origin - t.v0();
         let u = s.dot(p) * inverse;
         let q = s.cross(edge1);
         let v = ray.direction.dot(q) * inverse;
@@ -673,7 +702,7 @@ mod tests {
                         assert!((s.point - ray.at(hit.t)).length() < 1e-5 * radius);
                         assert!(hit.u >= -1e-6 && hit.v >= -1e-6 && hit.u + hit.v <= 1.0 + 1e-6);
                         let distance = (s.point - origin).dot(s.geometric_normal);
-                        let plane = (triangles[i].v0 - origin).dot(s.geometric_normal);
+                        let plane = (triangles[i].v0() - origin).dot(s.geometric_normal);
                         assert!(
                             (distance - plane).abs() < 1e-5 * radius,
                             "{distance} {plane}"
