@@ -65,6 +65,23 @@ fn zero_vectors(n: usize) -> Vec<Vec3> {
 }
 
 impl Film {
+    /// Writes the zeros of a new film's colour and coverage again, in parallel chunks on the
+    /// calling thread pool: their fresh pages are then faulted in side by side before the
+    /// render, not one tile at a time while the film's lock is held (a fault costs about 2.5 us
+    /// on the benchmark VM, and a 512 x 512 film is 512 of them beside its huge page).
+    pub fn fault_in(&mut self) {
+        use rayon::prelude::*;
+        const CHUNK: usize = 1 << 14;
+        rayon::join(
+            || {
+                self.pixels
+                    .par_chunks_mut(CHUNK)
+                    .for_each(|c| c.fill(Vec3::ZERO))
+            },
+            || self.alpha.par_chunks_mut(CHUNK).for_each(|c| c.fill(0.0)),
+        );
+    }
+
     pub fn new(width: u32, height: u32, aovs: AovSet) -> Film {
         let n = width as usize * height as usize;
         let sized = |on: bool| if on { n } else { 0 };

@@ -340,7 +340,10 @@ fn render_in(
     // (checkpoints read them), so a plain render does not hold its pixels twice.
     let keep_tiles = job.after_tile.is_some();
     let region = part.region;
+    // The render's time includes making its film.
+    let start = Instant::now();
     let mut film = Film::new(region.width(), region.height(), settings.aovs);
+    pool.install(|| film.fault_in());
     let mut sums = keep_sums.then(|| vec![PixelSums::default(); region.pixels()]);
     for (tile, data) in tiles.iter().zip(done_before.iter_mut()) {
         if let Some(data) = data {
@@ -354,7 +357,6 @@ fn render_in(
     let store = Mutex::new(done_before);
     let done = AtomicUsize::new(already);
     let stopped = || job.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-    let start = Instant::now();
     let todo: Vec<usize> = {
         let finished = store.lock().unwrap_or_else(|e| e.into_inner());
         (0..tiles.len())
