@@ -254,17 +254,23 @@ impl Accel {
     #[inline]
     pub fn intersect(&self, ray: &Ray, stats: &mut RayStats) -> Option<Hit> {
         let mut r = *ray;
-        let shapes = &self.shapes;
         // The shear is per ray, not per triangle: computed once here.
         let shear = self.shear(ray);
-        let test = |slot: u32, ray: &Ray| {
-            shapes[slot as usize]
-                .intersect_sheared(ray, &shear)
-                .map(|h| (h.t, h))
-        };
+        // Inlined by force in each walk: one closure shared by both became a call per test
+        // (shells' reflected rays, 95 tests each: 6% more instructions).
         let found = match &self.bvh8 {
-            Some(eight) => eight.closest(&mut r, stats, test),
-            None => self.bvh.closest(&mut r, stats, test),
+            Some(eight) => eight.closest(
+                &mut r,
+                stats,
+                #[inline(always)]
+                |slot, ray| self.hit_sheared(slot, ray, &shear),
+            ),
+            None => self.bvh.closest(
+                &mut r,
+                stats,
+                #[inline(always)]
+                |slot, ray| self.hit_sheared(slot, ray, &shear),
+            ),
         };
         let mut best = found.map(|(slot, h)| Hit::on(slot, h));
         self.closest_unbounded(&mut r, &mut best, stats);
@@ -380,10 +386,20 @@ impl Accel {
         }
         let shapes = &self.shapes;
         let shear = self.shear(ray);
-        let test = |slot: u32, ray: &Ray| shapes[slot as usize].occluded_sheared(ray, &shear);
+        // Inlined by force in each walk, as in `intersect`.
         match &self.bvh8 {
-            Some(eight) => eight.first_accepted(ray, stats, test),
-            None => self.bvh.first_accepted(ray, stats, test),
+            Some(eight) => eight.first_accepted(
+                ray,
+                stats,
+                #[inline(always)]
+                |slot, ray| shapes[slot as usize].occluded_sheared(ray, &shear),
+            ),
+            None => self.bvh.first_accepted(
+                ray,
+                stats,
+                #[inline(always)]
+                |slot, ray| shapes[slot as usize].occluded_sheared(ray, &shear),
+            ),
         }
     }
 
