@@ -53,11 +53,11 @@ pub struct Film {
     pub id: Vec<f32>,
 }
 
-/// `n` zero vectors in zeroed memory from the allocator, in 2 MiB pages where it can. `vec![Vec3::ZERO; n]`
-/// fills them one by one, touching every page before the render starts; fresh zeroed pages are
-/// faulted in as tiles are copied in instead, and a film is written whole, so huge pages cost
-/// it no memory (a small page's fault costs about 2.5 us on the benchmark VM: 512 x 512 x 12
-/// bytes are 768 of them, 1.9 ms; with 2 MiB pages 256).
+/// `n` zero vectors in zeroed memory from the allocator, in 2 MiB pages where it can (a film
+/// is written whole, so huge pages cost it no memory). `vec![Vec3::ZERO; n]` would fill them on
+/// this thread; [`Film::fault_in`] touches them on the render's threads instead. A small page's
+/// fault costs about 2.5 us on the benchmark VM: a 512 x 512 film's colour is 768 of them, or
+/// one 2 MiB page and 256.
 fn zero_vectors(n: usize) -> Vec<Vec3> {
     let mut vectors = bytemuck::zeroed_vec(n);
     crate::memory::prefer_large_pages(&mut vectors);
