@@ -7,7 +7,7 @@ use lucent::checkpoint::{self, Saver};
 use lucent::film::AovSet;
 use lucent::format::{self, LoadError};
 use lucent::partial;
-use lucent::render::{self, Job, Part, Region, Settings, TileStore};
+use lucent::render::{self, Job, Part, Region, Release, Settings, TileStore};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -251,14 +251,20 @@ fn render_frames(args: RenderArgs, frames: Vec<u64>) -> Result<(), Failure> {
     let parse_start = Instant::now();
     let parsed = format::native::parse(&path).map_err(input)?;
     let parse_seconds = parse_start.elapsed().as_secs_f64();
-    for (frame, output) in frames.into_iter().zip(outputs) {
+    let count = frames.len();
+    for (k, (frame, output)) in frames.into_iter().zip(outputs).enumerate() {
         let loaded = parsed.frame(frame).map_err(input)?;
         let args = RenderArgs {
             output,
             frame: Some(frame),
             ..args.clone()
         };
-        render_loaded(args, Some((loaded, parse_seconds)))?;
+        let release = if k + 1 == count {
+            Release::AtExit
+        } else {
+            Release::InBackground
+        };
+        render_loaded(args, Some((loaded, parse_seconds)), release)?;
     }
     Ok(())
 }
@@ -482,16 +488,26 @@ fn schema_command(args: SchemaArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The whole job (parse, build, render, write) runs on one thread pool: each library step that
+/// works side by side finds it and starts no threads of its own.
 fn render_command(args: RenderArgs) -> Result<(), Failure> {
-    match (args.frames, args.frame) {
+    let threads = args.threads.unwrap_or(0) as usize;
+    render::with_thread_pool(threads, || match (args.frames, args.frame) {
         (Some(r), _) => render_frames(args, (r.first..=r.last).step_by(r.step as usize).collect()),
         (None, Some(frame)) => render_frames(args, vec![frame]),
-        (None, None) => render_loaded(args, None),
-    }
+        (None, None) => render_loaded(args, None, Release::AtExit),
+    })
+    .map_err(|e| Failure::Other(e.into()))?
 }
 
 /// Renders a still, or one frame already loaded (with the seconds its parse took).
-fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Result<(), Failure> {
+/// `release`: when the scene and its BVH are freed (the last render of the process leaves
+/// them to the exit).
+fn render_loaded(
+    args: RenderArgs,
+    frame: Option<(format::Loaded, f64)>,
+    release: Release,
+) -> Result<(), Failure> {
     lucent::limits::set_max_memory(args.max_memory);
     // Reject a bad output name before any work.
     lucent::image::Format::from_path(&args.output).map_err(input)?;
@@ -636,8 +652,10 @@ fn render_loaded(args: RenderArgs, frame: Option<(format::Loaded, f64)>) -> Resu
         after_tile: saver
             .is_some()
             .then_some(&after_tile as &(dyn Fn(&TileStore) + Sync)),
-        // The image is written next and the process ends: the frees need not come first.
-        free_in_background: true,
+        // The image is written next: the frees need not come first.
+        release,
+        // Only an alpha channel or a piece (which always has one) reads the film's coverage.
+        without_coverage: !output.alpha && !piece,
     };
     let rendered =
         render::render_scene_part(scene, &settings, &part, job).map_err(|e| match e {
@@ -736,16 +754,46 @@ static STOP: AtomicBool = AtomicBool::new(false);
 fn install_stop_handler() -> Result<(), Failure> {
     static INSTALLED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     INSTALLED
-        .get_or_init(|| {
-            ctrlc::set_handler(|| {
-                if STOP.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-            })
-            .map_err(|e| e.to_string())
-        })
+        .get_or_init(set_stop_handler)
         .clone()
         .map_err(|e| Failure::Other(anyhow::anyhow!("installing the Ctrl-C handler: {e}")))
+}
+
+/// Ctrl-C, SIGTERM and SIGHUP set [`STOP`] in the signal handler itself (an atomic swap and
+/// `_exit` are async-signal-safe), with no thread to wait for them: a thread start costs about
+/// 0.1 ms on the benchmark VM, the ctrlc crate's way.
+#[cfg(unix)]
+fn set_stop_handler() -> Result<(), String> {
+    extern "C" fn on_signal(_: libc::c_int) {
+        if STOP.swap(true, Ordering::SeqCst) {
+            // SAFETY: _exit is async-signal-safe.
+            unsafe { libc::_exit(130) };
+        }
+    }
+    for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+        // SAFETY: a zeroed sigaction is valid; the handler only touches an atomic.
+        let status = unsafe {
+            let mut action: libc::sigaction = std::mem::zeroed();
+            action.sa_sigaction = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+            action.sa_flags = libc::SA_RESTART;
+            libc::sigemptyset(&mut action.sa_mask);
+            libc::sigaction(signal, &action, std::ptr::null_mut())
+        };
+        if status != 0 {
+            return Err(std::io::Error::last_os_error().to_string());
+        }
+    }
+    Ok(())
+}
+
+#[cfg(not(unix))]
+fn set_stop_handler() -> Result<(), String> {
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    })
+    .map_err(|e| e.to_string())
 }
 
 /// `dir/name.ext` gives `dir/name.partial.ext`.

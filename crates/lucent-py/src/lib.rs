@@ -469,10 +469,8 @@ impl Scene {
             let threads = settings.threads;
             let start = std::time::Instant::now();
             let accel = py.detach(move || -> Result<Accel, String> {
-                render::with_thread_pool(threads, |pool| {
-                    pool.install(|| Accel::from_shapes(shapes))
-                })
-                .map_err(|e| e.to_string())
+                render::with_thread_pool(threads, || Accel::from_shapes(shapes))
+                    .map_err(|e| e.to_string())
             });
             self.accel = Some(accel.map_err(PyRuntimeError::new_err)?);
             start.elapsed().as_secs_f64()

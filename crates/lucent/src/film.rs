@@ -44,7 +44,8 @@ pub struct Film {
     pub height: u32,
     pub pixels: Vec<Vec3>,
     /// Filtered fraction of eye samples that hit something, per pixel. When the output has an
-    /// alpha channel, `pixels` are premultiplied by it (eye rays that miss add nothing).
+    /// alpha channel, `pixels` are premultiplied by it (eye rays that miss add nothing). Empty
+    /// in a film made [`Film::without_coverage`].
     pub alpha: Vec<f32>,
     pub aovs: AovSet,
     pub depth: Vec<f32>,
@@ -83,13 +84,21 @@ impl Film {
     }
 
     pub fn new(width: u32, height: u32, aovs: AovSet) -> Film {
+        let mut film = Film::without_coverage(width, height, aovs);
+        film.alpha = vec![0.0; film.pixels.len()];
+        film
+    }
+
+    /// A film that keeps no coverage (`alpha` empty), for an image written without an alpha
+    /// channel: a float per pixel less, 1 MiB of fresh pages at 512 x 512 (256 page faults).
+    pub fn without_coverage(width: u32, height: u32, aovs: AovSet) -> Film {
         let n = width as usize * height as usize;
         let sized = |on: bool| if on { n } else { 0 };
         Film {
             width,
             height,
             pixels: zero_vectors(n),
-            alpha: vec![0.0; n],
+            alpha: Vec::new(),
             aovs,
             depth: vec![f32::INFINITY; sized(aovs.depth)],
             normal: zero_vectors(sized(aovs.normal)),

@@ -325,7 +325,7 @@ fn write_png8(
     // Each row: its filter type, then the filtered values.
     let stride = row_bytes + 1;
     let mut filtered: Vec<u8> = bytemuck::zeroed_vec(stride * rows);
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = crate::render::available_threads();
     let band_rows = rows.div_ceil(threads.min(rows / 64).max(1)).max(1);
     let filter_band = |first_row: usize, band: &mut [u8]| {
         let mut previous = vec![0u8; row_bytes];
@@ -344,16 +344,25 @@ fn write_png8(
             std::mem::swap(&mut previous, &mut current);
         }
     };
-    std::thread::scope(|scope| {
-        let mut bands = filtered.chunks_mut(band_rows * stride).enumerate();
-        let first = bands.next();
-        for (k, band) in bands {
-            scope.spawn(move || filter_band(k * band_rows, band));
-        }
-        if let Some((_, band)) = first {
-            filter_band(0, band);
-        }
-    });
+    if rayon::current_thread_index().is_some() {
+        // On a thread pool (the command line's): its workers, not threads of their own.
+        use rayon::prelude::*;
+        filtered
+            .par_chunks_mut(band_rows * stride)
+            .enumerate()
+            .for_each(|(k, band)| filter_band(k * band_rows, band));
+    } else {
+        std::thread::scope(|scope| {
+            let mut bands = filtered.chunks_mut(band_rows * stride).enumerate();
+            let first = bands.next();
+            for (k, band) in bands {
+                scope.spawn(move || filter_band(k * band_rows, band));
+            }
+            if let Some((_, band)) = first {
+                filter_band(0, band);
+            }
+        });
+    }
     let io = |e: std::io::Error| e.to_string();
     let mut compressor = fdeflate::Compressor::new(Vec::new()).map_err(io)?;
     compressor.write_data(&filtered).map_err(io)?;
@@ -642,7 +651,9 @@ pub fn write_film(out: &Path, film: &Film, output: &Output) -> Result<Vec<PathBu
     let mut written = Vec::new();
     // Check every name first so nothing is written when one is bad.
     Format::from_path(out)?;
-    write_image(out, w, h, &film.pixels, Some(&film.alpha), output)?;
+    // A film without coverage is written opaque.
+    let alpha = (!film.alpha.is_empty()).then_some(&film.alpha[..]);
+    write_image(out, w, h, &film.pixels, alpha, output)?;
     written.push(out.to_path_buf());
     if film.aovs.depth {
         let p = aov_path(out, "depth");

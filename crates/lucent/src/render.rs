@@ -148,10 +148,26 @@ pub struct Job<'a> {
     /// [`PartRender::tiles`]) hold every finished tile's data, for checkpoints; without one,
     /// finished tiles are empty markers and their pixels are only in the film.
     pub after_tile: Option<&'a (dyn Fn(&TileStore) + Sync)>,
-    /// [`render_scene_part`] frees the scene and its BVH on a thread of their own (not joined)
-    /// instead of before it returns: a process that writes the image and exits (the command
-    /// line) then need not wait for thousands of frees first (2 ms on teapot).
-    pub free_in_background: bool,
+    /// When [`render_scene_part`] frees the scene and its BVH.
+    pub release: Release,
+    /// The film keeps no coverage ([`Film::without_coverage`]): for a caller that writes no
+    /// alpha channel (the tiles still compute it; only the film's copy is skipped).
+    pub without_coverage: bool,
+}
+
+/// When [`render_scene_part`] frees the scene and its BVH (thousands of frees: 2 ms on teapot).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Release {
+    /// Before it returns.
+    #[default]
+    Now,
+    /// On a thread of their own (not joined): a process that writes the image and goes on
+    /// (the next frame of an animation) need not wait for the frees first.
+    InBackground,
+    /// At the exit: for a process that writes the image and exits, whose exit returns the
+    /// memory without a free or a thread (a thread start costs about 0.1 ms on the benchmark
+    /// VM). Only a large BVH is freed first, to make room for the image's buffers.
+    AtExit,
 }
 
 /// The finished tiles of a running render, by index in [`Part::tiles`].
@@ -196,8 +212,8 @@ pub fn render(
         progress,
         ..Job::default()
     };
-    let done = with_thread_pool(settings.threads, |pool| {
-        render_in(pool, scene, accel, settings, &Part::whole(settings), job)
+    let done = with_thread_pool(settings.threads, || {
+        render_in(scene, accel, settings, &Part::whole(settings), job, None)
     })??;
     Ok((done.film, done.report))
 }
@@ -212,8 +228,8 @@ pub fn render_part(
 ) -> Result<PartRender, RenderError> {
     check(settings)?;
     check_part(scene, settings, part)?;
-    with_thread_pool(settings.threads, |pool| {
-        render_in(pool, scene, accel, settings, part, job)
+    with_thread_pool(settings.threads, || {
+        render_in(scene, accel, settings, part, job, None)
     })?
 }
 
@@ -232,8 +248,8 @@ pub fn render_cancellable(
         stop: Some(cancel),
         ..Job::default()
     };
-    let done = with_thread_pool(settings.threads, |pool| {
-        render_in(pool, scene, accel, settings, &Part::whole(settings), job)
+    let done = with_thread_pool(settings.threads, || {
+        render_in(scene, accel, settings, &Part::whole(settings), job, None)
     })??;
     if !done.complete {
         return Err(RenderError::Cancelled);
@@ -281,15 +297,31 @@ pub fn check_part(scene: &Scene, settings: &Settings, part: &Part) -> Result<(),
     Ok(())
 }
 
-/// Runs `work` on a pool of `threads` threads, all of them joined before this returns. A dropped
-/// rayon pool's threads otherwise exit on their own time, after the render has returned, which
-/// a library user rendering again and again (and a leak checker) sees as threads left behind.
-/// The OS threads themselves are joined, not only their closures (as `build_scoped` does), so
-/// their thread-local destructors have run too.
-pub fn with_thread_pool<R>(
+/// The threads the machine offers this process (at least 1), asked once: the standard
+/// library reads the cgroup's CPU quota files on every call (three file opens).
+pub fn available_threads() -> usize {
+    static AVAILABLE: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *AVAILABLE.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Runs `work` on a pool of `threads` threads (0: one per core), all of them joined before
+/// this returns. A dropped rayon pool's threads otherwise exit on their own time, after the
+/// render has returned, which a library user rendering again and again (and a leak checker)
+/// sees as threads left behind. The OS threads themselves are joined, not only their closures
+/// (as `build_scoped` does), so their thread-local destructors have run too.
+///
+/// Called on a worker of a pool of that size (0: of any size), `work` runs right there: the
+/// command line runs its whole job (parse, build, render, write) on one pool, and a pool
+/// costs a thread start per thread (about 0.1 ms each on the benchmark VM).
+pub fn with_thread_pool<R: Send>(
     threads: usize,
-    work: impl FnOnce(&rayon::ThreadPool) -> R,
+    work: impl FnOnce() -> R + Send,
 ) -> Result<R, RenderError> {
+    if rayon::current_thread_index().is_some()
+        && (threads == 0 || rayon::current_num_threads() == threads)
+    {
+        return Ok(work());
+    }
     let handles = std::sync::Mutex::new(Vec::new());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -306,7 +338,7 @@ pub fn with_thread_pool<R>(
             threads,
             message: e.to_string(),
         })?;
-    let result = work(&pool);
+    let result = pool.install(work);
     // Dropping the pool tells its threads to stop; joining waits until they have.
     drop(pool);
     let handles = handles
@@ -319,15 +351,29 @@ pub fn with_thread_pool<R>(
     Ok(result)
 }
 
+/// The film a render of `part` fills, its fresh pages faulted in on the current thread pool.
+fn new_film(settings: &Settings, part: &Part, without_coverage: bool) -> Film {
+    let region = part.region;
+    let mut film = if without_coverage {
+        Film::without_coverage(region.width(), region.height(), settings.aovs)
+    } else {
+        Film::new(region.width(), region.height(), settings.aovs)
+    };
+    film.fault_in();
+    film
+}
+
+/// Renders on the current thread pool (callers run it inside [`with_thread_pool`]), into
+/// `film` if one was made beforehand ([`new_film`]).
 fn render_in(
-    pool: &rayon::ThreadPool,
     scene: &Scene,
     accel: &Accel,
     settings: &Settings,
     part: &Part,
     job: Job,
+    film: Option<Film>,
 ) -> Result<PartRender, RenderError> {
-    let threads = pool.current_num_threads();
+    let threads = rayon::current_num_threads();
     let integrator = Integrator::new(scene, accel, settings.max_depth);
     let tiles = part.tiles();
     let keep_sums = part.partial_samples(settings);
@@ -340,10 +386,9 @@ fn render_in(
     // (checkpoints read them), so a plain render does not hold its pixels twice.
     let keep_tiles = job.after_tile.is_some();
     let region = part.region;
-    // The render's time includes making its film.
+    // The render's time includes making its film, where it was not made beforehand.
     let start = Instant::now();
-    let mut film = Film::new(region.width(), region.height(), settings.aovs);
-    pool.install(|| film.fault_in());
+    let mut film = film.unwrap_or_else(|| new_film(settings, part, job.without_coverage));
     let mut sums = keep_sums.then(|| vec![PixelSums::default(); region.pixels()]);
     for (tile, data) in tiles.iter().zip(done_before.iter_mut()) {
         if let Some(data) = data {
@@ -363,41 +408,40 @@ fn render_in(
             .filter(|&i| finished[i].is_none())
             .collect()
     };
-    let stats: Vec<RayStats> = pool.install(|| {
-        todo.par_iter()
-            // One tile per job: tiles differ widely in cost (glass, deep reflections), and
-            // rayon's default splitting left a thread idle for a third of mount's render.
-            .with_max_len(1)
-            .map(|&index| {
-                if stopped() {
-                    return RayStats::default();
-                }
-                let mut result = render_tile(&integrator, scene, settings, part, &tiles[index]);
-                if !keep_sums {
-                    result.data.sums = Vec::new();
-                }
-                {
-                    let mut assembled = assembled.lock().unwrap_or_else(|e| e.into_inner());
-                    let (film, sums) = &mut *assembled;
-                    place_tile(film, sums, region, &tiles[index], &result.data);
-                }
-                let data = if keep_tiles {
-                    result.data
-                } else {
-                    TileData::default()
-                };
-                store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(data);
-                if let Some(after) = job.after_tile {
-                    after(&store);
-                }
-                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = job.progress {
-                    p(n, tiles.len());
-                }
-                result.stats
-            })
-            .collect()
-    });
+    let stats: Vec<RayStats> = todo
+        .par_iter()
+        // One tile per job: tiles differ widely in cost (glass, deep reflections), and
+        // rayon's default splitting left a thread idle for a third of mount's render.
+        .with_max_len(1)
+        .map(|&index| {
+            if stopped() {
+                return RayStats::default();
+            }
+            let mut result = render_tile(&integrator, scene, settings, part, &tiles[index]);
+            if !keep_sums {
+                result.data.sums = Vec::new();
+            }
+            {
+                let mut assembled = assembled.lock().unwrap_or_else(|e| e.into_inner());
+                let (film, sums) = &mut *assembled;
+                place_tile(film, sums, region, &tiles[index], &result.data);
+            }
+            let data = if keep_tiles {
+                result.data
+            } else {
+                TileData::default()
+            };
+            store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(data);
+            if let Some(after) = job.after_tile {
+                after(&store);
+            }
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = job.progress {
+                p(n, tiles.len());
+            }
+            result.stats
+        })
+        .collect();
     let render_seconds = start.elapsed().as_secs_f64();
     let finished = store.into_inner().unwrap_or_else(|e| e.into_inner());
     let (film, sums) = assembled.into_inner().unwrap_or_else(|e| e.into_inner());
@@ -451,7 +495,9 @@ fn place_tile(
     {
         let start = row_start(row);
         film.pixels[start..start + pixels.len()].copy_from_slice(pixels);
-        film.alpha[start..start + alpha.len()].copy_from_slice(alpha);
+        if let Some(into) = film.alpha.get_mut(start..start + alpha.len()) {
+            into.copy_from_slice(alpha);
+        }
     }
     let aovs = film.aovs.any();
     if !aovs && (sums.is_none() || data.sums.is_empty()) {
@@ -886,19 +932,45 @@ pub fn render_scene_part(
     check(settings)?;
     crate::limits::check_render(&scene, settings)?;
     check_part(&scene, settings, part)?;
-    let free_in_background = job.free_in_background;
-    let (done, accel) = with_thread_pool(settings.threads, |pool| {
+    let release = job.release;
+    let (done, accel) = with_thread_pool(settings.threads, || {
         let start = Instant::now();
-        let accel = pool.install(|| Accel::from_shapes(std::mem::take(&mut scene.shapes)));
+        let shapes = std::mem::take(&mut scene.shapes);
+        // A small scene's build runs on one thread and holds little memory: the film is made
+        // beside it (its page faults were 1 to 2 ms of tetra's 20). A large build takes every
+        // thread, and its peak memory would add the film's.
+        let (accel, film) = if Accel::builds_on_one_thread(shapes.len()) {
+            let (accel, film) = rayon::join(
+                || Accel::from_shapes(shapes),
+                || new_film(settings, part, job.without_coverage),
+            );
+            (accel, Some(film))
+        } else {
+            (Accel::from_shapes(shapes), None)
+        };
         let build_seconds = start.elapsed().as_secs_f64();
         crate::memory::return_freed_memory();
-        let mut done = render_in(pool, &scene, &accel, settings, part, job)?;
+        let mut done = render_in(&scene, &accel, settings, part, job, film)?;
         done.report.build_seconds = build_seconds;
         Ok::<_, RenderError>((done, accel))
     })??;
-    if free_in_background {
+    match release {
+        Release::Now => drop((scene, accel)),
         // Where no thread can be started the closure, and so the scene, is dropped right here.
-        let _ = std::thread::Builder::new().spawn(move || drop((scene, accel)));
+        Release::InBackground => {
+            let _ = std::thread::Builder::new().spawn(move || drop((scene, accel)));
+        }
+        // A large BVH is freed (a few large blocks, returned at once): the image's buffers then
+        // reuse its memory instead of raising the peak (1 MiB of balls5's 17). The rest is
+        // left to the exit.
+        Release::AtExit => {
+            if !Accel::builds_on_one_thread(accel.len()) {
+                drop(accel);
+            } else {
+                std::mem::forget(accel);
+            }
+            std::mem::forget(scene);
+        }
     }
     Ok(done)
 }

@@ -167,6 +167,12 @@ impl Accel {
         Accel::from_shapes(scene_shapes.to_vec())
     }
 
+    /// Whether [`Accel::from_shapes`] builds the tree of `shapes` shapes on one thread (smaller
+    /// subtrees are not worth a fork).
+    pub fn builds_on_one_thread(shapes: usize) -> bool {
+        shapes < bvh::PARALLEL_ITEMS
+    }
+
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
     pub fn from_shapes(scene_shapes: Vec<Shape>) -> Accel {
         let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();

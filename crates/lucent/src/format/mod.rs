@@ -131,6 +131,18 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     Ok(raw)
 }
 
+/// A plain (not gzipped) file of at most one stream chunk, read whole: streaming it would
+/// only add a reader thread (about 0.1 ms to start) and a copy, with no reading to overlap.
+/// `None` for anything else, errors included (the stream reports them).
+fn read_small_plain(path: &Path) -> Option<Vec<u8>> {
+    let meta = std::fs::metadata(path).ok()?;
+    if !meta.is_file() || meta.len() > nff::CHUNK_BYTES as u64 {
+        return None;
+    }
+    let data = std::fs::read(path).ok()?;
+    (!data.starts_with(&[0x1f, 0x8b])).then_some(data)
+}
+
 pub(crate) fn io_message(e: &std::io::Error) -> String {
     match e.kind() {
         std::io::ErrorKind::NotFound => "no such file".into(),
@@ -146,6 +158,9 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
         .map(|n| n.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
     if name.ends_with(".nff") || name.ends_with(".nff.gz") {
+        if let Some(data) = read_small_plain(path) {
+            return nff::parse_in_memory(&data, path);
+        }
         return nff::parse_stream(open(path)?, path);
     }
     if name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json") {

@@ -600,8 +600,23 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
     finish(state, path)
 }
 
+/// Parses NFF held whole in memory, in pieces side by side (one per core, as a chunk of the
+/// stream is): for a file small enough to read at once, which then needs no reader thread.
+pub fn parse_in_memory(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
+    let pieces = crate::render::available_threads().min(data.len() / PIECE_BYTES);
+    parse_pieces(data, path, pieces.max(1))
+}
+
+fn parse_pieces(data: &[u8], path: &Path, pieces: usize) -> Result<Loaded, LoadError> {
+    let data = data.strip_prefix(BYTE_ORDER_MARK).unwrap_or(data);
+    let mut state = State::new();
+    parse_chunk_in_pieces(data, 0, 1, None, path, pieces, &mut state)?;
+    finish(state, path)
+}
+
 /// Bytes read from the input at a time; each chunk is cut before the last entity line in it.
-const CHUNK_BYTES: usize = 4 << 20;
+/// A plain file of at most this size is read whole instead ([`parse_in_memory`]).
+pub const CHUNK_BYTES: usize = 4 << 20;
 
 /// One piece of the input that ends just before an entity line (or at the end of the input).
 struct Chunk {
@@ -684,7 +699,7 @@ fn read_state(
             let threads = if record {
                 1
             } else {
-                std::thread::available_parallelism().map_or(1, |n| n.get())
+                crate::render::available_threads()
             };
             parse_chunk_in_pieces(
                 data,
@@ -769,7 +784,9 @@ fn read_chunks(
         let tail = (!rest.is_empty()).then(|| tail_of(&rest, first_line + lines));
         // Not shrunk: that copied every chunk, for at most two chunks' spare capacity in flight.
         let data = std::mem::replace(&mut buffer, rest);
-        buffer.reserve(chunk_bytes);
+        if !finished {
+            buffer.reserve(chunk_bytes);
+        }
         let size = data.len();
         if data.is_empty() && finished && offset > 0 {
             break;
@@ -894,27 +911,35 @@ fn parse_chunk_in_pieces(
                 into,
             ))
         };
-    let (first, rest) = std::thread::scope(|scope| {
-        let others: Vec<_> = pieces[1..]
-            .iter()
-            .map(|piece| {
-                scope.spawn(move || {
-                    let mut own = State::piece();
-                    parse_piece(piece, &mut own).map(|parsed| parsed.map(|()| own))
+    let parse_own = |piece: &Piece| {
+        let mut own = State::piece();
+        parse_piece(piece, &mut own).map(|parsed| parsed.map(|()| own))
+    };
+    let (first, rest) = if rayon::current_thread_index().is_some() {
+        // On a thread pool (the command line's): its workers, not threads of their own.
+        use rayon::prelude::*;
+        rayon::join(
+            || parse_piece(&pieces[0], state),
+            || pieces[1..].par_iter().map(parse_own).collect::<Vec<_>>(),
+        )
+    } else {
+        std::thread::scope(|scope| {
+            let others: Vec<_> = pieces[1..]
+                .iter()
+                .map(|piece| scope.spawn(move || parse_own(piece)))
+                .collect();
+            let first = parse_piece(&pieces[0], state);
+            let rest: Vec<_> = others
+                .into_iter()
+                .map(|other| {
+                    other
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
                 })
-            })
-            .collect();
-        let first = parse_piece(&pieces[0], state);
-        let rest: Vec<_> = others
-            .into_iter()
-            .map(|other| {
-                other
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-            })
-            .collect();
-        (first, rest)
-    });
+                .collect();
+            (first, rest)
+        })
+    };
     // A UTF-8 error anywhere comes next, as the whole chunk's text is checked before parsing.
     let first = first?;
     let mut parsed = Vec::with_capacity(rest.len());
@@ -1502,10 +1527,7 @@ mod tests {
 
     /// The text parsed whole, and cut into `pieces` pieces parsed on their own and appended.
     fn parse_in_pieces(text: &[u8], pieces: usize) -> Result<Loaded, LoadError> {
-        let path = Path::new("test.nff");
-        let mut state = State::new();
-        parse_chunk_in_pieces(text, 0, 1, None, path, pieces, &mut state)?;
-        finish(state, path)
+        parse_pieces(text, Path::new("test.nff"), pieces)
     }
 
     #[test]
@@ -1553,6 +1575,28 @@ mod tests {
                 assert_eq!(e, whole, "{pieces} pieces");
             }
         }
+    }
+
+    #[test]
+    fn a_small_file_read_whole_loads_as_its_stream_does() {
+        // Over two pieces' worth, so the whole-file path parses side by side.
+        let body = "s 1 2 3 0.5\np 3\n0 0 0\n1 0 0\n0 1 0\nf 0.5 0.5 0.5 1 0 0 0 0\n";
+        let text = format!(
+            "{VIEW}l 1 2 3\n{}",
+            body.repeat(2 * PIECE_BYTES / body.len() + 1)
+        );
+        let file = std::env::temp_dir().join(format!("lucent-small-{}.nff", std::process::id()));
+        std::fs::write(&file, &text).unwrap();
+        let loaded = crate::format::load(&file);
+        let streamed = parse_stream(crate::format::open(&file).unwrap(), &file);
+        std::fs::remove_file(&file).unwrap();
+        let (loaded, streamed) = (loaded.unwrap(), streamed.unwrap());
+        assert_eq!(summary(&loaded), summary(&streamed));
+        assert!(piece_starts(text.as_bytes(), 2).len() == 2);
+        assert_eq!(
+            loaded.scene.shapes.len(),
+            2 * (2 * PIECE_BYTES / body.len() + 1)
+        );
     }
 
     #[test]
