@@ -45,7 +45,9 @@ pub struct RenderReport {
     pub spp: u32,
     pub max_depth: u32,
     pub parse_seconds: f64,
+    /// The BVH build, and the film where it is made beside a small scene's build.
     pub build_seconds: f64,
+    /// The tiles, and making the film where the build did not.
     pub render_seconds: f64,
     pub write_seconds: f64,
 }
