@@ -175,6 +175,30 @@ fn build_and_render_equals_render_with_a_prebuilt_hierarchy() {
     assert_eq!(report_a.rays, report_b.rays);
 }
 
+#[test]
+fn a_film_without_coverage_has_the_same_pixels_and_statistics() {
+    use lucent::render::{render_scene_part, Job, Part, Release};
+    let scene = lucent::format::demo().unwrap().scene;
+    // The demo has a miss (the sky) and hits, so its coverage is neither all 0 nor all 1.
+    let s = settings(64, 48, 2, 2, 0);
+    let part = Part::whole(&s);
+    let with = render_scene_part(scene.clone(), &s, &part, Job::default()).unwrap();
+    let job = Job {
+        without_coverage: true,
+        release: Release::InBackground,
+        ..Job::default()
+    };
+    let without = render_scene_part(scene, &s, &part, job).unwrap();
+    assert_eq!(
+        common::pixel_bits(&with.film.pixels),
+        common::pixel_bits(&without.film.pixels)
+    );
+    assert_eq!(with.report.rays, without.report.rays);
+    assert_eq!(with.film.alpha.len(), with.film.pixels.len());
+    assert!(with.film.alpha.iter().any(|&a| a == 0.0) && with.film.alpha.iter().any(|&a| a > 0.0));
+    assert!(without.film.alpha.is_empty());
+}
+
 fn example_scene(name: &str) -> Scene {
     let path =
         std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes")).join(name);

@@ -35,4 +35,19 @@ b 0.1 0.1 0.1\nl 3 4 -5\nf 0.8 0.6 0.4 0.7 0.3 10 0 0\ns 0 0 0 1\ns 1.5 0 1 0.5\
             "threads still alive right after a {threads}-thread render returned"
         );
     }
+    // Inside a pool of the size asked (the command line's), the render runs on it: no second
+    // pool's threads start.
+    let mut settings = Settings::for_scene(&loaded.scene);
+    settings.threads = 3;
+    let inside = lucent::render::with_thread_pool(3, || {
+        let (_, report) = build_and_render(&loaded.scene, &settings, None).expect("renders");
+        (report.threads, thread_count())
+    })
+    .expect("a pool starts");
+    assert_eq!(
+        inside,
+        (3, before + 3),
+        "one pool of 3, and the render on it"
+    );
+    assert_eq!(thread_count(), before, "the pool's threads are joined");
 }
