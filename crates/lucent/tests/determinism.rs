@@ -195,7 +195,8 @@ fn a_film_without_coverage_has_the_same_pixels_and_statistics() {
     );
     assert_eq!(with.report.rays, without.report.rays);
     assert_eq!(with.film.alpha.len(), with.film.pixels.len());
-    assert!(with.film.alpha.iter().any(|&a| a == 0.0) && with.film.alpha.iter().any(|&a| a > 0.0));
+    assert!(with.film.alpha.contains(&0.0));
+    assert!(with.film.alpha.iter().any(|&a| a > 0.0));
     assert!(without.film.alpha.is_empty());
 }
 
