@@ -285,10 +285,7 @@ impl Scene {
     /// The shapes back in scene order, out of the BVH (adding geometry invalidates it).
     fn shapes_mut(&mut self) -> &mut Vec<Shape> {
         if let Some(accel) = self.accel.take() {
-            let mut indexed: Vec<(u32, Shape)> =
-                accel.scene_index.into_iter().zip(accel.shapes).collect();
-            indexed.sort_unstable_by_key(|(index, _)| *index);
-            self.scene.shapes = indexed.into_iter().map(|(_, shape)| shape).collect();
+            self.scene.shapes = accel.into_scene_shapes();
         }
         &mut self.scene.shapes
     }
@@ -296,7 +293,7 @@ impl Scene {
     fn shape_count(&self) -> usize {
         self.accel
             .as_ref()
-            .map_or(self.scene.shapes.len(), |a| a.shapes.len())
+            .map_or(self.scene.shapes.len(), |a| a.len())
     }
 
     fn push_shape(&mut self, shape: Shape, material: u32, id: u32) {

@@ -126,7 +126,18 @@ pub fn estimate_memory(scene: &Scene, settings: &Settings) -> MemoryEstimate {
             .map(|s| s.heap_bytes(&mut seen) as u64)
             .sum::<u64>()
         + 8 * shapes; // material and id per shape
-    let bvh = shapes * crate::accel::BUILD_BYTES_PER_PRIMITIVE as u64;
+                      // A thin cone may be bounded by several boxes, each a reference with its own slot (a
+                      // copy of the shape, its index and material): at most one extra per shape in all.
+    let cones = scene
+        .shapes
+        .iter()
+        .filter(|s| matches!(s, crate::shape::Shape::Cone(_)))
+        .count() as u64;
+    let extra = (cones * (crate::shape::MAX_CONE_PIECES as u64 - 1)).min(shapes);
+    let per_reference = crate::accel::BUILD_BYTES_PER_PRIMITIVE as u64
+        + std::mem::size_of::<crate::shape::Shape>() as u64
+        + 8;
+    let bvh = shapes * crate::accel::BUILD_BYTES_PER_PRIMITIVE as u64 + extra * per_reference;
     MemoryEstimate {
         image: image_bytes(settings),
         geometry,

@@ -73,7 +73,8 @@ impl<const N: usize> LaneShears<N> {
 
 #[derive(Debug)]
 pub struct Accel {
-    /// Bounded shapes in BVH leaf order, then unbounded ones.
+    /// Bounded shapes in BVH leaf order, then unbounded ones: one slot per reference, so a
+    /// cone the tree bounds by several boxes ([`Shape::bvh_pieces`]) has a copy in each.
     pub shapes: Vec<Shape>,
     /// For each entry of `shapes`, its index in the scene (file order).
     pub scene_index: Vec<u32>,
@@ -82,6 +83,8 @@ pub struct Accel {
     /// CPU has AVX); packets of eye rays walk the four-wide tree.
     pub bvh8: Option<bvh8::Bvh8>,
     bounded: usize,
+    /// The scene's shapes, each counted once.
+    primitives: usize,
     /// Some shape is a triangle, so rays need their shear.
     has_triangles: bool,
 }
@@ -161,6 +164,10 @@ pub const BUILD_BYTES_PER_PRIMITIVE: usize = bvh::BUILD_REFERENCE_BYTES
     + std::mem::size_of::<bvh4::Node4>() * 3 / 4
     + 6 * std::mem::size_of::<u32>();
 
+/// The least share of the items' total box area (half) that splitting cones must save
+/// ([`Accel::from_shapes`]); less is not worth the build time of the extra references.
+const SPLIT_SAVING: f64 = 0.1;
+
 impl Accel {
     /// Builds over a copy of the scene's shapes.
     pub fn build(scene_shapes: &[Shape]) -> Accel {
@@ -195,31 +202,119 @@ impl Accel {
         } else {
             bounded.len()
         };
-        let mut bvh = Bvh4::build_with_costs(in_bvh, |k| {
-            let shape = &scene_shapes[item(k)];
-            (shape.bounds(), shape.test_cost())
-        });
-        // The leaf order is needed only here, where the shapes are put in it; kept, it would
-        // repeat `scene_index` through the render.
-        let order = std::mem::take(&mut bvh.order);
-        let mut scene_index: Vec<u32> = if all_bounded {
-            order
+        let pieces = Self::pieces(&scene_shapes, in_bvh, item);
+        let (bvh, scene_index, shapes) = if pieces.is_empty() {
+            let mut bvh = Bvh4::build_with_costs(in_bvh, |k| {
+                let shape = &scene_shapes[item(k)];
+                (shape.bounds(), shape.test_cost())
+            });
+            // The leaf order is needed only here, where the shapes are put in it; kept, it would
+            // repeat `scene_index` through the render.
+            let order = std::mem::take(&mut bvh.order);
+            let mut scene_index: Vec<u32> = if all_bounded {
+                order
+            } else {
+                order.iter().map(|&k| bounded[k as usize]).collect()
+            };
+            scene_index.extend_from_slice(&unbounded);
+            let mut shapes = scene_shapes;
+            permute_in_place(&mut shapes, &scene_index);
+            (bvh, scene_index, shapes)
         } else {
-            order.iter().map(|&k| bounded[k as usize]).collect()
+            // One reference (item, piece, of pieces) per box the tree holds.
+            let references: Vec<(u32, u8, u8)> = pieces
+                .iter()
+                .enumerate()
+                .flat_map(|(k, &count)| (0..count).map(move |piece| (k as u32, piece, count)))
+                .collect();
+            let mut bvh = Bvh4::build_with_costs(references.len(), |r| {
+                let (k, piece, count) = references[r];
+                let shape = &scene_shapes[item(k as usize)];
+                (
+                    shape.piece_bounds(count as usize, piece as usize),
+                    shape.test_cost(),
+                )
+            });
+            let order = std::mem::take(&mut bvh.order);
+            let mut scene_index: Vec<u32> = order
+                .iter()
+                .map(|&r| item(references[r as usize].0 as usize) as u32)
+                .collect();
+            scene_index.extend_from_slice(&unbounded);
+            // A slot per reference: cones (no heap) are copied for each of their pieces, the
+            // other shapes moved to their one slot.
+            let mut source: Vec<Option<Shape>> = scene_shapes.into_iter().map(Some).collect();
+            let shapes = scene_index
+                .iter()
+                .map(|&i| {
+                    let shape = &mut source[i as usize];
+                    let placed = if let Some(Shape::Cone(cone)) = shape {
+                        Some(Shape::Cone(cone.clone()))
+                    } else {
+                        shape.take()
+                    };
+                    placed.expect("a shape that is not split has one slot")
+                })
+                .collect();
+            (bvh, scene_index, shapes)
         };
-        scene_index.extend_from_slice(&unbounded);
-        let mut shapes = scene_shapes;
-        permute_in_place(&mut shapes, &scene_index);
         let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
         let bvh8 = bvh8::Bvh8::from_bvh4(&bvh);
         Accel {
+            bounded: shapes.len() - unbounded.len(),
+            primitives: in_bvh + unbounded.len(),
             shapes,
             scene_index,
             bvh,
             bvh8,
-            bounded: in_bvh,
             has_triangles,
         }
+    }
+
+    /// How many boxes the tree bounds each of its `in_bvh` items by ([`Shape::bvh_pieces`]),
+    /// or nothing when every item is one box (the usual case, which builds as before). Split
+    /// only when the pieces cut the items' total box area by [`SPLIT_SAVING`] at least: the
+    /// area a random ray line meets is what its tests cost, and each extra reference costs
+    /// build time. The extra references come to at most one per item.
+    fn pieces(scene_shapes: &[Shape], in_bvh: usize, item: impl Fn(usize) -> usize) -> Vec<u8> {
+        use rayon::prelude::*;
+        let has_cones = scene_shapes
+            .par_iter()
+            .with_min_len(4096)
+            .any(|s| matches!(s, Shape::Cone(_)));
+        if !has_cones {
+            return Vec::new();
+        }
+        let mut extra = 0usize;
+        let (mut total, mut saved) = (0.0f64, 0.0f64);
+        let pieces: Vec<u8> = (0..in_bvh)
+            .map(|k| {
+                let shape = &scene_shapes[item(k)];
+                total += shape.bounds().half_area() as f64;
+                let (wanted, saves) = shape.bvh_pieces();
+                let count = wanted
+                    .clamp(1, u8::MAX as usize)
+                    .min(1 + in_bvh.saturating_sub(extra));
+                if count > 1 {
+                    saved += saves as f64;
+                }
+                extra += count - 1;
+                count as u8
+            })
+            .collect();
+        if extra == 0 || !(saved >= SPLIT_SAVING * total) {
+            return Vec::new();
+        }
+        pieces
+    }
+
+    /// The scene's shapes back in scene order, each once (a split shape has several slots).
+    pub fn into_scene_shapes(self) -> Vec<Shape> {
+        let mut indexed: Vec<(u32, Shape)> =
+            self.scene_index.into_iter().zip(self.shapes).collect();
+        indexed.sort_by_key(|(index, _)| *index);
+        indexed.dedup_by_key(|(index, _)| *index);
+        indexed.into_iter().map(|(_, shape)| shape).collect()
     }
 
     /// Bytes held by the structure and its shapes (theirs included), for the memory estimate.
@@ -240,11 +335,11 @@ impl Accel {
     }
 
     pub fn len(&self) -> usize {
-        self.shapes.len()
+        self.primitives
     }
 
     pub fn is_empty(&self) -> bool {
-        self.shapes.is_empty()
+        self.primitives == 0
     }
 
     #[inline(always)]
@@ -460,5 +555,79 @@ mod tests {
     #[should_panic(expected = "not a permutation")]
     fn permutation_with_an_index_out_of_range_is_refused() {
         permute_in_place(&mut [1, 2, 3], &[0, 1, 3]);
+    }
+
+    /// Thin bars across the axes (split into pieces) among spheres and upright bars (not split).
+    fn bars_and_spheres(n: usize, seed: u64) -> Vec<Shape> {
+        use crate::shape::{Cone, Sphere};
+        let mut rng = crate::rng::Rng::new(seed, 0);
+        (0..n)
+            .map(|i| {
+                let at = rng.in_box(glam::Vec3::splat(-10.0), glam::Vec3::splat(10.0));
+                match i % 3 {
+                    0 => Shape::Sphere(Sphere::new(at, 0.2)),
+                    1 => {
+                        let along = rng.unit_vector() * 3.0;
+                        Shape::Cone(Cone::new(at, 0.08, at + along, 0.05).unwrap())
+                    }
+                    _ => Shape::Cone(Cone::new(at, 0.1, at + glam::Vec3::Y * 2.0, 0.1).unwrap()),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn split_cones_have_a_slot_per_piece_and_the_hits_of_testing_every_shape() {
+        let scene = bars_and_spheres(3000, 8);
+        let accel = Accel::build(&scene);
+        assert_eq!(accel.len(), scene.len(), "each scene shape counts once");
+        assert!(
+            accel.shapes.len() > scene.len() * 5 / 4,
+            "{}",
+            accel.shapes.len()
+        );
+        assert!(accel.shapes.len() <= 2 * scene.len());
+        // Every slot holds its scene shape; a shape has as many slots as pieces.
+        let mut slots = vec![0usize; scene.len()];
+        for (slot, &index) in accel.scene_index.iter().enumerate() {
+            let index = index as usize;
+            slots[index] += 1;
+            assert_eq!(accel.shapes[slot].bounds(), scene[index].bounds());
+        }
+        for (index, shape) in scene.iter().enumerate() {
+            assert_eq!(slots[index], shape.bvh_pieces().0, "shape {index}");
+        }
+        // Hits: the distance and shape that testing every scene shape finds.
+        let mut rng = crate::rng::Rng::new(9, 0);
+        let mut stats = RayStats::default();
+        let mut hits = 0;
+        for k in 0..4000 {
+            let origin = rng.in_box(glam::Vec3::splat(-12.0), glam::Vec3::splat(12.0));
+            let range = if k % 2 == 0 { f32::INFINITY } else { 6.0 };
+            let ray = Ray::with_range(origin, rng.unit_vector(), 0.0, range);
+            let brute = scene
+                .iter()
+                .enumerate()
+                .filter_map(|(i, s)| s.intersect(&ray).map(|h| (h.t, i)))
+                .reduce(|a, b| if b.0 < a.0 { b } else { a });
+            let found = accel.intersect(&ray, &mut stats);
+            assert_eq!(found.map(|h| h.t), brute.map(|b| b.0), "ray {k}");
+            if let (Some(h), Some((_, i))) = (found, brute) {
+                hits += 1;
+                assert_eq!(
+                    accel.scene_index[h.primitive as usize] as usize, i,
+                    "ray {k}"
+                );
+            }
+            assert_eq!(accel.occluded(&ray, &mut stats), brute.is_some(), "ray {k}");
+        }
+        assert!(hits > 400, "{hits}");
+        // Back to scene order, each shape once.
+        let back = accel.into_scene_shapes();
+        assert_eq!(back.len(), scene.len());
+        assert!(back
+            .iter()
+            .zip(&scene)
+            .all(|(a, b)| a.bounds() == b.bounds()));
     }
 }

@@ -40,6 +40,16 @@ struct ClosedInterval {
     ends: [(f32, f32); 2],
 }
 
+/// The most pieces [`Cone::bvh_pieces`] splits a cone's BVH box into.
+pub const MAX_PIECES: usize = 4;
+
+/// The pieces' boxes must come to at most this share of the one box's area: a smaller saving
+/// is not worth the references.
+const PIECES_AREA: f32 = 0.75;
+
+/// How far pieces' boxes reach past a cut, as a share of the cone's length split by the pieces.
+const PIECES_OVERLAP: f32 = 1e-3;
+
 /// Values of [`LocalHit::u`]: which part of the cone was hit.
 const SIDE: f32 = 0.0;
 const BASE_CAP: f32 = 1.0;
@@ -355,19 +365,69 @@ impl Cone {
     }
 
     pub fn bounds(&self) -> Aabb {
-        // Each end is a disc; its extent along axis i is r * sqrt(1 - w_i^2).
+        let spread = self.disc_spread();
+        let disc = |center: Vec3, radius: f32| {
+            Aabb::new(center - spread * radius, center + spread * radius)
+        };
+        disc(self.base, self.base_radius).union(disc(self.apex(), self.apex_radius))
+    }
+
+    /// A disc across the axis, of radius 1, extends sqrt(1 - w_i^2) along world axis i.
+    fn disc_spread(&self) -> Vec3 {
         let w = self.axis;
         let spread = (Vec3::ONE - w * w).max(Vec3::ZERO);
-        let spread = Vec3::new(spread.x.sqrt(), spread.y.sqrt(), spread.z.sqrt());
-        let apex = self.apex();
-        let base = Aabb::new(
-            self.base - spread * self.base_radius,
-            self.base + spread * self.base_radius,
-        );
-        base.union(Aabb::new(
-            apex - spread * self.apex_radius,
-            apex + spread * self.apex_radius,
-        ))
+        Vec3::new(spread.x.sqrt(), spread.y.sqrt(), spread.z.sqrt())
+    }
+
+    /// How many pieces of equal length along the axis a BVH should bound the cone by, and the
+    /// surface area (half, as [`Aabb::half_area`]) their boxes save against the one box: the
+    /// count up to [`MAX_PIECES`] of least total area. A thin cone across the axes (a ring's
+    /// bar, a molecule's bond) fills little of its box, and a ray through the box's empty
+    /// corners costs a full quadratic; against tighter pieces most such rays miss at the box
+    /// test. Estimated as a cylinder of the larger radius: a piece of length l then spans
+    /// |w_i| l + 2 r sqrt(1 - w_i^2) along axis i.
+    pub fn bvh_pieces(&self) -> (usize, f32) {
+        let spread = self.disc_spread();
+        let along = self.axis.abs() * self.height;
+        let across = spread * (2.0 * self.base_radius.max(self.apex_radius));
+        let half_area = |e: Vec3| e.x * e.y + e.y * e.z + e.z * e.x;
+        let area = |pieces: usize| pieces as f32 * half_area(along / pieces as f32 + across);
+        let whole = area(1);
+        let (best, least) =
+            (2..=MAX_PIECES)
+                .map(|pieces| (pieces, area(pieces)))
+                .fold(
+                    (1, whole),
+                    |best, next| if next.1 < best.1 { next } else { best },
+                );
+        if least > PIECES_AREA * whole {
+            return (1, 0.0);
+        }
+        (best, whole - least)
+    }
+
+    /// The box of piece `piece` of `pieces` along the axis (see [`Cone::bvh_pieces`]). Pieces
+    /// overlap a little at the cuts, so that rounding cannot leave a point of the surface
+    /// between two boxes; the first and last end where [`Cone::bounds`] does.
+    pub fn piece_bounds(&self, pieces: usize, piece: usize) -> Aabb {
+        let spread = self.disc_spread();
+        let overlap = PIECES_OVERLAP / pieces as f32;
+        let end = |fraction: f32| -> (Vec3, f32) {
+            if fraction <= 0.0 {
+                (self.base, self.base_radius)
+            } else if fraction >= 1.0 {
+                (self.apex(), self.apex_radius)
+            } else {
+                let z = self.height * fraction;
+                (self.base + self.axis * z, self.base_radius + self.slope * z)
+            }
+        };
+        let disc = |(center, radius): (Vec3, f32)| {
+            Aabb::new(center - spread * radius, center + spread * radius)
+        };
+        let from = piece as f32 / pieces as f32 - overlap;
+        let to = (piece + 1) as f32 / pieces as f32 + overlap;
+        disc(end(from)).union(disc(end(to)))
     }
 }
 
@@ -925,5 +985,85 @@ mod tests {
             "{}",
             std::mem::size_of::<Cone>()
         );
+    }
+
+    /// A point of the side (or, capped, a cap) at height fraction `z` and angle `angle`, at
+    /// `reach` of the radius from the axis (1 on the side).
+    fn point_on(c: &Cone, z: f32, angle: f32, reach: f32) -> Vec3 {
+        let (u, v) = orthonormal_basis(c.axis);
+        let radius = c.base_radius + (c.apex_radius - c.base_radius) * z;
+        c.base + c.axis * (z * c.height) + (u * angle.cos() + v * angle.sin()) * (radius * reach)
+    }
+
+    #[test]
+    fn pieces_cover_the_cone_inside_its_box() {
+        let mut rng = Rng::new(41, 0);
+        for case in 0..200 {
+            let base = random_in_box(&mut rng, Vec3::splat(-50.0), Vec3::splat(50.0));
+            let apex = base + random_unit(&mut rng) * (0.1 + 20.0 * rng.next_f32());
+            let (rb, ra) = (0.01 + rng.next_f32(), 0.01 + rng.next_f32());
+            let c = if case % 2 == 0 {
+                Cone::new(base, rb, apex, ra)
+            } else {
+                Cone::capped(base, rb, apex, ra)
+            }
+            .unwrap();
+            let whole = c.bounds();
+            for pieces in 2..=MAX_PIECES {
+                let boxes: Vec<Aabb> = (0..pieces).map(|i| c.piece_bounds(pieces, i)).collect();
+                // Rounding of the points and boxes: what the BVH pads a box by.
+                let slack = |b: &Aabb| b.min.abs().max(b.max.abs()) * (4.0 * f32::EPSILON);
+                let within = |b: &Aabb, p: Vec3| {
+                    let pad = slack(b);
+                    p.cmpge(b.min - pad).all() && p.cmple(b.max + pad).all()
+                };
+                for b in &boxes {
+                    assert!(
+                        within(&whole, b.min) && within(&whole, b.max),
+                        "case {case}"
+                    );
+                }
+                for _ in 0..200 {
+                    // Cuts included: the fractions of the piece boundaries, exactly.
+                    let z = if rng.next_f32() < 0.3 {
+                        (rng.next_u32() % (pieces as u32 + 1)) as f32 / pieces as f32
+                    } else {
+                        rng.next_f32()
+                    };
+                    let angle = rng.next_f32() * 2.0 * PI;
+                    let p = point_on(&c, z, angle, 1.0);
+                    assert!(
+                        boxes.iter().any(|b| within(b, p)),
+                        "case {case}: side at {z}"
+                    );
+                    if c.is_capped() {
+                        let end = (rng.next_u32() % 2) as f32;
+                        let p = point_on(&c, end, angle, rng.next_f32());
+                        assert!(boxes.iter().any(|b| within(b, p)), "case {case}: cap");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn only_thin_cones_across_the_axes_are_split() {
+        let diagonal = Vec3::new(1.0, 1.0, 0.3).normalize();
+        // A ring's bar: length 15 diameters, across two axes.
+        let bar = Cone::new(Vec3::ZERO, 0.07, diagonal * 2.0, 0.07).unwrap();
+        let (pieces, saved) = bar.bvh_pieces();
+        assert!((2..=MAX_PIECES).contains(&pieces), "{pieces}");
+        let whole = bar.bounds().half_area();
+        let split: f32 = (0..pieces)
+            .map(|i| bar.piece_bounds(pieces, i).half_area())
+            .sum();
+        // The exact pieces save about what the cylinder estimate says (here a third or more).
+        assert!(split < 0.75 * whole, "{split} of {whole}");
+        assert!(saved > 0.25 * whole && (saved - (whole - split)).abs() < 0.1 * whole);
+        // Along an axis the box is already tight; a short, fat cone fills its box well.
+        let upright = Cone::new(Vec3::ZERO, 0.07, Vec3::Z * 5.0, 0.07).unwrap();
+        assert_eq!(upright.bvh_pieces(), (1, 0.0));
+        let stubby = Cone::new(Vec3::ZERO, 1.0, diagonal * 1.5, 0.8).unwrap();
+        assert_eq!(stubby.bvh_pieces(), (1, 0.0));
     }
 }

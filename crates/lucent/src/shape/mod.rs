@@ -26,7 +26,7 @@ mod transformed;
 mod triangle;
 
 pub use clipped::{ClipRegion, Clipped};
-pub use cone::Cone;
+pub use cone::{Cone, MAX_PIECES as MAX_CONE_PIECES};
 pub use csg::{Csg, CsgError, CsgLeaf, CsgNode, CsgOperation};
 pub use cuboid::Cuboid;
 pub use disc::Disc;
@@ -306,6 +306,25 @@ impl Shape {
             Shape::Clipped(c) => 1.0 + c.shape.test_cost(),
             Shape::Torus(_) | Shape::HeightField(_) => 8.0,
             Shape::Isosurface(_) => 16.0,
+        }
+    }
+
+    /// How many boxes a BVH could bound the shape by, each a reference to the same shape, and
+    /// the box area (half) that saves: more than one only for a cone that fills little of its
+    /// one box ([`Cone::bvh_pieces`]).
+    pub fn bvh_pieces(&self) -> (usize, f32) {
+        match self {
+            Shape::Cone(cone) => cone.bvh_pieces(),
+            _ => (1, 0.0),
+        }
+    }
+
+    /// The box of piece `piece` of `pieces` (from [`Shape::bvh_pieces`]); the shape's bounds
+    /// when it is one piece.
+    pub fn piece_bounds(&self, pieces: usize, piece: usize) -> Aabb {
+        match self {
+            Shape::Cone(cone) if pieces > 1 => cone.piece_bounds(pieces, piece),
+            _ => self.bounds(),
         }
     }
 
