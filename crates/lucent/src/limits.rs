@@ -126,8 +126,9 @@ pub fn estimate_memory(scene: &Scene, settings: &Settings) -> MemoryEstimate {
             .map(|s| s.heap_bytes(&mut seen) as u64)
             .sum::<u64>()
         + 8 * shapes; // material and id per shape
-                      // A thin cone may be bounded by several boxes, each a reference with its own slot (a
-                      // copy of the shape, its index and material): at most one extra per shape in all.
+
+    // A thin cone may be bounded by several boxes, each a reference with its own slot (a copy
+    // of the shape, its index and material): at most one extra per shape in all.
     let cones = scene
         .shapes
         .iter()

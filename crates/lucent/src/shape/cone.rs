@@ -393,14 +393,12 @@ impl Cone {
         let half_area = |e: Vec3| e.x * e.y + e.y * e.z + e.z * e.x;
         let area = |pieces: usize| pieces as f32 * half_area(along / pieces as f32 + across);
         let whole = area(1);
-        let (best, least) =
-            (2..=MAX_PIECES)
-                .map(|pieces| (pieces, area(pieces)))
-                .fold(
-                    (1, whole),
-                    |best, next| if next.1 < best.1 { next } else { best },
-                );
-        if least > PIECES_AREA * whole {
+        // Of equal areas the fewest pieces.
+        let (best, least) = (1..=MAX_PIECES)
+            .map(|pieces| (pieces, area(pieces)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((1, whole));
+        if !(least <= PIECES_AREA * whole) {
             return (1, 0.0);
         }
         (best, whole - least)
