@@ -366,10 +366,11 @@ impl Cone {
 
     pub fn bounds(&self) -> Aabb {
         let spread = self.disc_spread();
-        let disc = |center: Vec3, radius: f32| {
-            Aabb::new(center - spread * radius, center + spread * radius)
-        };
-        disc(self.base, self.base_radius).union(disc(self.apex(), self.apex_radius))
+        disc_bounds(spread, self.base, self.base_radius).union(disc_bounds(
+            spread,
+            self.apex(),
+            self.apex_radius,
+        ))
     }
 
     /// A disc across the axis, of radius 1, extends sqrt(1 - w_i^2) along world axis i.
@@ -420,13 +421,17 @@ impl Cone {
                 (self.base + self.axis * z, self.base_radius + self.slope * z)
             }
         };
-        let disc = |(center, radius): (Vec3, f32)| {
-            Aabb::new(center - spread * radius, center + spread * radius)
-        };
         let from = piece as f32 / pieces as f32 - overlap;
         let to = (piece + 1) as f32 / pieces as f32 + overlap;
-        disc(end(from)).union(disc(end(to)))
+        let ((from_center, from_radius), (to_center, to_radius)) = (end(from), end(to));
+        disc_bounds(spread, from_center, from_radius)
+            .union(disc_bounds(spread, to_center, to_radius))
     }
+}
+
+/// The box of a disc across the axis: `spread` from [`Cone::disc_spread`] times its radius.
+fn disc_bounds(spread: Vec3, center: Vec3, radius: f32) -> Aabb {
+    Aabb::new(center - spread * radius, center + spread * radius)
 }
 
 #[cfg(test)]
