@@ -548,7 +548,7 @@ fn render_loaded(
         }
         (None, None) => {}
     }
-    if settings.width as u64 * settings.height as u64 > lucent::format::nff::MAX_PIXELS {
+    if settings.width as u64 * settings.height as u64 > lucent::limits::MAX_PIXELS {
         return Err(input(anyhow::anyhow!(
             "{} x {} is too many pixels",
             settings.width,

@@ -428,7 +428,7 @@ impl Scene {
             (None, Some(h)) => (follow(h, scene.height, scene.width), h),
             (None, None) => (scene.width, scene.height),
         };
-        if settings.width as u64 * settings.height as u64 > format::nff::MAX_PIXELS {
+        if settings.width as u64 * settings.height as u64 > lucent::limits::MAX_PIXELS {
             return Err(PyValueError::new_err(format!(
                 "{} x {} is too many pixels",
                 settings.width, settings.height

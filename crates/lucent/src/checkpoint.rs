@@ -12,7 +12,7 @@
 //! `lucent render --resume FILE` with the same scene and settings.
 
 use crate::film::{AovSet, PixelSums};
-use crate::integrator::FirstHit;
+use crate::film::FirstHit;
 use crate::partial::Fnv;
 use crate::render::{Part, TileData, TileStore};
 use glam::Vec3;

@@ -46,7 +46,7 @@ use std::fmt;
 pub const MAX_STACK: usize = 32;
 
 /// Deepest nesting of parentheses, calls and unary operators the parser follows.
-pub const MAX_NESTING: usize = 200;
+pub use crate::limits::MAX_EXPRESSION_NESTING as MAX_NESTING;
 
 /// Deepest syntax tree (long sums are left-deep chains); keeps the recursive passes bounded.
 const MAX_TREE_DEPTH: usize = 2000;

@@ -1,8 +1,25 @@
 //! The film: linear RGB pixels, their coverage (alpha) and the optional AOV buffers (what the
 //! pixel-centre ray saw first).
 
-use crate::integrator::FirstHit;
 use glam::Vec3;
+
+/// What the pixel-centre eye ray saw first (for the AOVs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirstHit {
+    pub depth: f32,
+    pub normal: Vec3,
+    pub albedo: Vec3,
+    pub id: f32,
+}
+
+impl FirstHit {
+    pub const BACKGROUND: FirstHit = FirstHit {
+        depth: f32::INFINITY,
+        normal: Vec3::ZERO,
+        albedo: Vec3::ZERO,
+        id: -1.0,
+    };
+}
 
 /// Which arbitrary output variables to record.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

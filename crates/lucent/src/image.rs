@@ -325,7 +325,7 @@ fn write_png8(
     // Each row: its filter type, then the filtered values.
     let stride = row_bytes + 1;
     let mut filtered: Vec<u8> = bytemuck::zeroed_vec(stride * rows);
-    let threads = crate::render::available_threads();
+    let threads = crate::threads::available_threads();
     let band_rows = rows.div_ceil(threads.min(rows / 64).max(1)).max(1);
     let filter_band = |first_row: usize, band: &mut [u8]| {
         let mut previous = vec![0u8; row_bytes];

@@ -23,24 +23,7 @@ use crate::shape::{Shape, Surface};
 use crate::stats::RayStats;
 use crate::texture::{uv_derivatives, TexturePoint};
 use glam::{Mat3A, Vec3};
-
-/// What the pixel-centre eye ray saw first (for the AOVs).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FirstHit {
-    pub depth: f32,
-    pub normal: Vec3,
-    pub albedo: Vec3,
-    pub id: f32,
-}
-
-impl FirstHit {
-    pub const BACKGROUND: FirstHit = FirstHit {
-        depth: f32::INFINITY,
-        normal: Vec3::ZERO,
-        albedo: Vec3::ZERO,
-        id: -1.0,
-    };
-}
+pub use crate::film::FirstHit;
 
 /// Per-tile tracing state: the statistics, the shadow cache and the current sample's random
 /// stream. The cache holds, for each light and for eye-ray hits versus deeper hits, the (opaque)

@@ -18,6 +18,7 @@ pub mod format;
 pub mod geometry;
 pub mod image;
 pub mod integrator;
+pub mod io;
 pub mod light;
 pub mod limits;
 pub mod material;
@@ -30,5 +31,6 @@ pub mod scene;
 pub mod shape;
 pub mod stats;
 pub mod texture;
+pub mod threads;
 
 pub use glam::Vec3;

@@ -8,7 +8,7 @@
 //! that cannot be read).
 
 use crate::background::Backdrop;
-use crate::integrator::FirstHit;
+use crate::film::FirstHit;
 use crate::render::Settings;
 use crate::scene::Scene;
 use crate::shape::SeenGroups;
@@ -29,9 +29,10 @@ pub const MAX_PLACED_INSTANCES: u64 = 1 << 24;
 /// Deepest ray tree (the eye ray is depth 1): the integrator recurses once per level.
 pub const MAX_RAY_DEPTH: u32 = 1000;
 /// Deepest nesting of parentheses, calls and unary operators in an isosurface expression.
-pub const MAX_EXPRESSION_NESTING: usize = crate::expr::MAX_NESTING;
-/// Most pixels an image may have (also the NFF and native loaders' bound).
-pub const MAX_PIXELS: u64 = crate::format::nff::MAX_PIXELS;
+pub const MAX_EXPRESSION_NESTING: usize = 200;
+/// Most pixels an image may have, in every reader and front end (a 32k x 32k image is about
+/// 12 GiB of float RGB).
+pub const MAX_PIXELS: u64 = 1 << 30;
 /// Share of physical memory a render may plan to use by default: numerator, denominator.
 pub const MEMORY_FRACTION: (u64, u64) = (3, 4);
 /// The default memory limit where the physical memory cannot be read.

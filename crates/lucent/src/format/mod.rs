@@ -6,6 +6,7 @@ pub mod nff;
 pub mod number;
 pub mod obj;
 
+use crate::io::io_message;
 use crate::scene::Scene;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -141,14 +142,6 @@ fn read_small_plain(path: &Path) -> Option<Vec<u8>> {
     }
     let data = std::fs::read(path).ok()?;
     (!data.starts_with(&[0x1f, 0x8b])).then_some(data)
-}
-
-pub(crate) fn io_message(e: &std::io::Error) -> String {
-    match e.kind() {
-        std::io::ErrorKind::NotFound => "no such file".into(),
-        std::io::ErrorKind::PermissionDenied => "permission denied".into(),
-        _ => e.to_string(),
-    }
 }
 
 /// Loads a scene file of any supported format.

@@ -30,8 +30,7 @@ use std::path::Path;
 
 /// Larger images than this many pixels on a side are refused as absurd.
 pub const MAX_RESOLUTION: u32 = 65_536;
-/// And more pixels than this in all (a 32k x 32k image is about 12 GiB of float RGB).
-pub const MAX_PIXELS: u64 = 1 << 30;
+use crate::limits::MAX_PIXELS;
 const MAX_POLYGON_VERTICES: usize = 1 << 20;
 
 const WORD: u8 = 0;
@@ -603,7 +602,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
 /// Parses NFF held whole in memory, in pieces side by side (one per core, as a chunk of the
 /// stream is): for a file small enough to read at once, which then needs no reader thread.
 pub fn parse_in_memory(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
-    let pieces = crate::render::available_threads().min(data.len() / PIECE_BYTES);
+    let pieces = crate::threads::available_threads().min(data.len() / PIECE_BYTES);
     parse_pieces(data, path, pieces.max(1))
 }
 
@@ -699,7 +698,7 @@ fn read_state(
             let threads = if record {
                 1
             } else {
-                crate::render::available_threads()
+                crate::threads::available_threads()
             };
             parse_chunk_in_pieces(
                 data,

@@ -385,7 +385,7 @@ pub(crate) type SeenGroups = std::collections::HashSet<*const Group>;
 impl Shape {
     /// Bytes the shape holds on the heap beyond its slot in a shape array (boxed variants, mesh
     /// attributes, height-field grids, CSG trees, the shapes and BVH of a group), for the memory
-    /// estimate in [`crate::limits`]. A group shared by several instances is counted once.
+    /// memory estimate (`limits::estimate_memory`). A group shared by several instances is counted once.
     pub(crate) fn heap_bytes(&self, seen: &mut SeenGroups) -> usize {
         use std::mem::size_of_val;
         match self {

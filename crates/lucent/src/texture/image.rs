@@ -144,7 +144,7 @@ fn read_8_or_16_bit(
         .and_then(|reader| reader.with_guessed_format())
         .map_err(|e| TextureImageError::Open {
             path: path.to_owned(),
-            message: crate::format::io_message(&e),
+            message: crate::io::io_message(&e),
         })?
         .decode()
         .map_err(|e| TextureImageError::Decode {
@@ -181,7 +181,7 @@ fn read_exr(path: &Path) -> Result<(usize, usize, Vec<Vec3>), TextureImageError>
     .map_err(|e| match e {
         exr::error::Error::Io(io) => TextureImageError::Open {
             path: path.to_owned(),
-            message: crate::format::io_message(&io),
+            message: crate::io::io_message(&io),
         },
         other => TextureImageError::Decode {
             path: path.to_owned(),

@@ -8,7 +8,7 @@
 //! follows Perlin's reference implementation exactly (same table, same gradients, same order of
 //! operations): `noise3_f64([3.14, 42.0, 7.0])` is the reference's 0.13691995878400012.
 //!
-//! Bounds used by interval arithmetic (see `crate::expr` and the isosurface):
+//! Bounds used by interval arithmetic (the expressions' enclosures and the isosurface):
 //! - |noise| <= [`NOISE_BOUND`] = 1.0364, not 1: in a cell the noise is Σ_c w_c(p) g_c · (p - c)
 //!   with blend weights w_c >= 0 summing to 1, and the largest g · d over the gradient set is the
 //!   sum of the two largest |d| components, so the worst case over every possible permutation

@@ -207,7 +207,7 @@ fn read_text(path: &Path, from: Option<(&Source, usize, usize)>) -> Result<Strin
             Ok(text) => return Ok(text),
             Err(_) => "is not UTF-8 text, expected a YAML or JSON scene".to_string(),
         },
-        Err(e) => super::io_message(&e),
+        Err(e) => crate::io::io_message(&e),
     };
     Err(match from {
         Some((source, line, column)) => source.error(
@@ -529,14 +529,14 @@ impl Loader {
             .find_map(|(i, f)| f.image.clone().map(|image| (*i, image)));
         if let Some((file, image)) = &image_at {
             let pixels = image.value.width.0 as u64 * image.value.height.0 as u64;
-            if pixels > super::nff::MAX_PIXELS {
+            if pixels > crate::limits::MAX_PIXELS {
                 return Err(self.sources[*file].error_at(
                     image,
                     format!(
                         "{} x {} is too many pixels (at most {})",
                         image.value.width.0,
                         image.value.height.0,
-                        super::nff::MAX_PIXELS
+                        crate::limits::MAX_PIXELS
                     ),
                 ));
             }

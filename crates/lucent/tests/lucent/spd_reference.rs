@@ -7,7 +7,7 @@
 //! To regenerate the references after an intended change of the picture, run
 //!
 //! ```sh
-//! LUCENT_UPDATE_REFERENCES=1 cargo test --release -p lucent --test spd_reference
+//! LUCENT_UPDATE_REFERENCES=1 cargo test --release -p lucent --test lucent spd_reference
 //! ```
 //!
 //! which writes the PNGs instead of comparing, then look at them and commit them.
@@ -26,7 +26,7 @@
 //!   better than its mirror image or its upside-down image does, by at least 0.05 (catches a
 //!   mirrored handedness even where no background shows, as in balls and rings).
 
-mod common;
+use crate::common;
 
 use lucent::render::{build_and_render, Settings};
 use lucent::Vec3;
@@ -85,7 +85,7 @@ fn matches_committed_reference(name: &str) {
         eprintln!("wrote {}", path.display());
         return;
     }
-    assert!(path.exists(), "{} is missing: run `{UPDATE_VARIABLE}=1 cargo test --release -p lucent --test spd_reference` to create it", path.display());
+    assert!(path.exists(), "{} is missing: run `{UPDATE_VARIABLE}=1 cargo test --release -p lucent --test lucent spd_reference` to create it", path.display());
     let (w, h, reference) = read_png(&path);
     assert_eq!((w, h), (SIZE, SIZE), "{}", path.display());
     let rendered = common::to_bytes(&pixels);

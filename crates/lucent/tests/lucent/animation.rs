@@ -2,7 +2,7 @@
 //! tracks are reported at file:line:column, and frame n of a run renders the same bits as frame
 //! n loaded alone.
 
-mod common;
+use crate::common;
 
 use lucent::format::{native, LoadError, Loaded};
 use lucent::light::LightKind;

@@ -18,7 +18,7 @@
 //! Rays lying exactly in the plane of a bounding-box face (an axis-parallel ray whose origin
 //! coordinate equals a face coordinate) are tested separately: see `rays_in_box_face_planes`.
 
-mod common;
+use crate::common;
 
 use lucent::accel::{Accel, Hit};
 use lucent::geometry::{offset_origin, offset_scale, Aabb, Ray};

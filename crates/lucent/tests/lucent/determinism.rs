@@ -2,7 +2,7 @@
 //! pixels and identical ray statistics for any thread count, and the sample jitter depends only on
 //! (pixel, sample, seed).
 
-mod common;
+use crate::common;
 
 use lucent::accel::Accel;
 use lucent::film::{AovSet, Film};

@@ -1,7 +1,7 @@
 //! Cameras, sampling, backdrops and output end to end: scenes are read from native text, rendered
 //! and (for the output formats) written and read back.
 
-mod common;
+use crate::common;
 
 use lucent::film::Film;
 use lucent::format::{self, Loaded};

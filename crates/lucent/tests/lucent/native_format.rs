@@ -2,7 +2,7 @@
 //! resolve, transforms place shapes where the algebra says, and NFF converts to the native format
 //! without changing a pixel or a ray count.
 
-mod common;
+use crate::common;
 
 use lucent::format::{self, native, LoadError};
 use lucent::render::{build_and_render, Settings};

@@ -6,7 +6,7 @@
 //! lengths and stay. It has a diffuse floor polygon, a diffuse sphere, a cone, a glass sphere, a
 //! mirror sphere and a mirror polygon, lit by two coloured point lights.
 
-mod common;
+use crate::common;
 
 use lucent::format::Loaded;
 use lucent::render::{build_and_render, Settings};

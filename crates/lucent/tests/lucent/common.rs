@@ -1,4 +1,4 @@
-//! Helpers shared by the integration tests (each test file includes this with `mod common;`).
+//! Helpers shared by the integration tests (each test module uses it as `crate::common`).
 #![allow(dead_code)]
 
 use lucent::format::{self, Loaded};

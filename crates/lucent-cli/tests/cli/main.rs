@@ -1,0 +1,4 @@
+//! The command line's integration tests: one binary, a module per topic; each runs the built `lucent`.
+
+mod animation;
+mod commands;

@@ -1,0 +1,17 @@
+//! The library's integration tests: one binary (a link per test binary was most of the test build), a module per topic.
+
+mod animation;
+mod bvh_vs_brute_force;
+mod common;
+mod determinism;
+mod lights;
+mod materials;
+mod mutation_fuzz;
+mod native_format;
+mod numerical_stress;
+mod partial_render;
+mod render_threads;
+mod resource_limits;
+mod sampling_and_output;
+mod scale_invariance;
+mod spd_reference;
