@@ -55,6 +55,14 @@ impl AovSet {
     }
 }
 
+impl std::str::FromStr for AovSet {
+    type Err = String;
+
+    fn from_str(list: &str) -> Result<AovSet, String> {
+        AovSet::parse(list)
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Film {
     pub width: u32,

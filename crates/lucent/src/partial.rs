@@ -16,7 +16,7 @@
 //! `lucent merge part*.exr -o image.png`.
 
 use crate::film::{AovSet, Film, PixelSums};
-use crate::image::{Encoding, ExrPrecision, Output, ToneMap};
+use crate::image::{Encoding, ExrPrecision, ImageError, Output, ToneMap};
 use crate::render::{Region, Settings};
 use crate::scene::Scene;
 use glam::Vec3;
@@ -238,13 +238,20 @@ pub fn write_part(
         ("lucent.version", text(&info.version)),
         ("lucent.output", text(&output_to_text(&info.output))),
     ];
-    crate::image::write_exr_with_attributes(
-        path,
+    let bytes = crate::image::encode_exr_with_attributes(
         info.region.width(),
         info.region.height(),
         channels,
         attributes,
     )
+    .map_err(|message| ImageError::Write {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    crate::io::write_atomically(path, &bytes).map_err(|e| ImageError::Write {
+        path: path.to_path_buf(),
+        message: crate::io::io_message(&e),
+    })
 }
 
 /// A piece read back.

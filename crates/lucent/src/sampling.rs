@@ -37,6 +37,23 @@ pub enum FilterKind {
     Mitchell,
 }
 
+impl std::str::FromStr for FilterKind {
+    type Err = String;
+
+    /// `box`, `tent`, `gaussian` or `mitchell`.
+    fn from_str(text: &str) -> Result<FilterKind, String> {
+        match text {
+            "box" => Ok(FilterKind::Box),
+            "tent" => Ok(FilterKind::Tent),
+            "gaussian" => Ok(FilterKind::Gaussian),
+            "mitchell" => Ok(FilterKind::Mitchell),
+            _ => Err(format!(
+                "unknown filter '{text}': expected box, tent, gaussian or mitchell"
+            )),
+        }
+    }
+}
+
 impl FilterKind {
     /// The radius a filter gets when the scene names none.
     pub fn default_radius(self) -> f32 {

@@ -6,7 +6,8 @@ use crate::common;
 
 use lucent::format::{native, LoadError, Loaded};
 use lucent::light::LightKind;
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use lucent::Vec3;
 use std::path::Path;
 

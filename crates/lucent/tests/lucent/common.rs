@@ -71,3 +71,19 @@ pub fn pixel_bits(pixels: &[Vec3]) -> Vec<[u32; 3]> {
         .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
         .collect()
 }
+
+/// Renders the whole of a copy of `scene` through the library's one-shot front door
+/// (`render::render_scene`), as most tests want: the film and the report.
+pub fn build_and_render(
+    scene: &lucent::scene::Scene,
+    settings: &lucent::render::Settings,
+    progress: Option<lucent::render::Progress>,
+) -> Result<(lucent::film::Film, lucent::stats::RenderReport), lucent::render::RenderError> {
+    use lucent::render::{render_scene, Job, Part};
+    let job = Job {
+        progress,
+        ..Job::default()
+    };
+    let done = render_scene(scene.clone(), settings, &Part::whole(settings), job)?;
+    Ok((done.film, done.report))
+}

@@ -4,9 +4,9 @@
 
 use crate::common;
 
-use lucent::accel::Accel;
 use lucent::film::{AovSet, Film};
-use lucent::render::{build_and_render, render, Settings};
+use crate::common::build_and_render;
+use lucent::render::{Job, Part, Prepared, RenderError, Settings};
 use lucent::scene::Scene;
 use lucent::stats::RenderReport;
 
@@ -22,16 +22,22 @@ fn settings(width: u32, height: u32, spp: u32, threads: usize, seed: u64) -> Set
     }
 }
 
+/// Renders the whole image of a scene prepared beforehand through the front door.
+fn render(prepared: &Prepared, s: &Settings) -> Result<(Film, RenderReport), RenderError> {
+    let done = lucent::render::render(prepared, s, &Part::whole(s), Job::default())?;
+    Ok((done.film, done.report))
+}
+
 fn run(scene: &Scene, s: &Settings) -> (Film, RenderReport) {
     build_and_render(scene, s, None).unwrap_or_else(|e| panic!("render failed: {e}"))
 }
 
 /// Renders at threads 1, 2 and 3 for spp 1 and 4 and compares each with the single-thread render.
 fn same_for_every_thread_count(name: &str, scene: &Scene, width: u32, height: u32) {
-    let accel = Accel::build(&scene.shapes);
+    let prepared = Prepared::build(scene.clone());
     for spp in [1, 4] {
         let (reference, reference_report) =
-            render(scene, &accel, &settings(width, height, spp, 1, 0), None).unwrap();
+            render(&prepared, &settings(width, height, spp, 1, 0)).unwrap();
         assert_eq!(reference_report.threads, 1);
         let rays = reference_report.rays;
         assert_eq!(
@@ -47,13 +53,8 @@ fn same_for_every_thread_count(name: &str, scene: &Scene, width: u32, height: u3
         let bits = common::pixel_bits(&reference.pixels);
         assert_eq!(bits.len(), (width * height) as usize);
         for threads in [2, 3] {
-            let (film, report) = render(
-                scene,
-                &accel,
-                &settings(width, height, spp, threads, 0),
-                None,
-            )
-            .unwrap();
+            let (film, report) =
+                render(&prepared, &settings(width, height, spp, threads, 0)).unwrap();
             assert_eq!(
                 report.threads, threads as u64,
                 "{name}: the requested thread count is used"
@@ -165,11 +166,11 @@ fn aovs_do_not_change_the_image_or_the_statistics() {
 }
 
 #[test]
-fn build_and_render_equals_render_with_a_prebuilt_hierarchy() {
+fn the_one_shot_render_equals_a_render_of_the_prepared_scene() {
     let scene = lucent::format::demo().unwrap().scene;
     let s = settings(64, 48, 1, 2, 0);
-    let accel = Accel::build(&scene.shapes);
-    let (a, report_a) = render(&scene, &accel, &s, None).unwrap();
+    let prepared = Prepared::build(scene.clone());
+    let (a, report_a) = render(&prepared, &s).unwrap();
     let (b, report_b) = build_and_render(&scene, &s, None).unwrap();
     assert_eq!(common::pixel_bits(&a.pixels), common::pixel_bits(&b.pixels));
     assert_eq!(report_a.rays, report_b.rays);
@@ -177,18 +178,18 @@ fn build_and_render_equals_render_with_a_prebuilt_hierarchy() {
 
 #[test]
 fn a_film_without_coverage_has_the_same_pixels_and_statistics() {
-    use lucent::render::{render_scene_part, Job, Part, Release};
+    use lucent::render::{render_scene, Job, Part, Release};
     let scene = lucent::format::demo().unwrap().scene;
     // The demo has a miss (the sky) and hits, so its coverage is neither all 0 nor all 1.
     let s = settings(64, 48, 2, 2, 0);
     let part = Part::whole(&s);
-    let with = render_scene_part(scene.clone(), &s, &part, Job::default()).unwrap();
+    let with = render_scene(scene.clone(), &s, &part, Job::default()).unwrap();
     let job = Job {
         without_coverage: true,
         release: Release::InBackground,
         ..Job::default()
     };
-    let without = render_scene_part(scene, &s, &part, job).unwrap();
+    let without = render_scene(scene, &s, &part, job).unwrap();
     assert_eq!(
         common::pixel_bits(&with.film.pixels),
         common::pixel_bits(&without.film.pixels)

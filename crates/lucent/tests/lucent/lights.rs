@@ -155,7 +155,7 @@ fn filtered_shadow_colours_the_rendered_floor() {
     )
     .unwrap();
     let settings = lucent::render::Settings::for_scene(&s);
-    let (film, _) = lucent::render::build_and_render(&s, &settings, None).unwrap();
+    let (film, _) = crate::common::build_and_render(&s, &settings, None).unwrap();
     let expected = Vec3::new(1.0, 0.5, 0.25) * 0.8;
     for p in &film.pixels {
         assert!(close(*p, expected, 1e-6), "{p:?}");

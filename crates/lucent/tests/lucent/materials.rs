@@ -5,7 +5,8 @@
 
 use lucent::film::AovSet;
 use lucent::format::native::load_text;
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use lucent::scene::Scene;
 use lucent::Vec3;
 use std::path::Path;

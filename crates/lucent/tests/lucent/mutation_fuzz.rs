@@ -10,7 +10,8 @@
 
 use lucent::expr::Expression;
 use lucent::format::{native, nff, obj};
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use lucent::scene::Scene;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};

@@ -5,7 +5,8 @@
 use crate::common;
 
 use lucent::format::{self, native, LoadError};
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use lucent::shape::Shape;
 use lucent::Vec3;
 use std::path::{Path, PathBuf};

@@ -64,7 +64,7 @@ fn settings(scene: &Scene, threads: usize) -> Settings {
 }
 
 fn render_part(scene: &Scene, settings: &Settings, part: &Part) -> render::PartRender {
-    render::render_scene_part(scene.clone(), settings, part, Job::default())
+    render::render_scene(scene.clone(), settings, part, Job::default())
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -131,7 +131,7 @@ fn regions_equal_the_crop_of_the_full_render() {
     for (name, header) in VARIANTS {
         let scene = scene(header);
         let s = settings(&scene, 2);
-        let full = render::render_scene(scene.clone(), &settings(&scene, 1), None)
+        let full = crate::common::build_and_render(&scene, &settings(&scene, 1), None)
             .unwrap()
             .0;
         for region in REGIONS {
@@ -160,7 +160,7 @@ fn sample_ranges_merge_to_the_full_render() {
     for (name, header) in &VARIANTS[..3] {
         let scene = scene(header);
         let s = settings(&scene, 2);
-        let full = render::render_scene(scene.clone(), &s, None).unwrap().0;
+        let full = crate::common::build_and_render(&scene, &s, None).unwrap().0;
         // In memory: the whole image in three sample ranges.
         let mut sums = vec![PixelSums::default(); full.pixels.len()];
         for samples in [0..1, 1..4, 4..6] {
@@ -376,7 +376,7 @@ fn stopped_and_resumed_renders_equal_uninterrupted_ones() {
                 after_tile: Some(&hook),
                 ..Job::default()
             };
-            let stopped = render::render_scene_part(scene.clone(), &s, &part, job).unwrap();
+            let stopped = render::render_scene(scene.clone(), &s, &part, job).unwrap();
             assert!(!stopped.complete, "stopping after {stop_after} of {tiles}");
             // With a hook the finished tiles keep their data (a checkpoint needs it).
             assert!(stopped.tiles.iter().flatten().all(|t| !t.pixels.is_empty()));
@@ -387,7 +387,7 @@ fn stopped_and_resumed_renders_equal_uninterrupted_ones() {
                 done,
                 ..Job::default()
             };
-            let resumed = render::render_scene_part(scene.clone(), &s, &part, job).unwrap();
+            let resumed = render::render_scene(scene.clone(), &s, &part, job).unwrap();
             assert!(resumed.complete);
             // Without one, every tile is a finished marker whose pixels are only in the film.
             assert!(resumed

@@ -5,7 +5,8 @@
 //! This file holds one test so that no other test's threads share its process.
 
 use lucent::format::nff;
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use std::path::Path;
 
 #[cfg(target_os = "linux")]
@@ -39,7 +40,7 @@ b 0.1 0.1 0.1\nl 3 4 -5\nf 0.8 0.6 0.4 0.7 0.3 10 0 0\ns 0 0 0 1\ns 1.5 0 1 0.5\
     // pool's threads start.
     let mut settings = Settings::for_scene(&loaded.scene);
     settings.threads = 3;
-    let inside = lucent::render::with_thread_pool(3, || {
+    let inside = lucent::threads::with_thread_pool(3, || {
         let (_, report) = build_and_render(&loaded.scene, &settings, None).expect("renders");
         (report.threads, thread_count())
     })

@@ -3,7 +3,8 @@
 
 use lucent::format::native::load_text;
 use lucent::limits;
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use std::path::{Path, PathBuf};
 
 const CAMERA: &str =
@@ -167,9 +168,9 @@ fn renders_over_the_limits_are_refused_before_allocating() {
     let error = build_and_render(&scene, &settings(100_000, 100_000, 5), None).unwrap_err();
     assert!(error.to_string().contains("MAX_PIXELS"), "{error}");
     // Under the pixel limit, over the memory limit: 30000^2 pixels need well over 16 GiB.
-    let estimate = limits::estimate_memory(&scene, &settings(30_000, 30_000, 5));
+    let estimate = lucent::render::estimate_memory(&scene, &settings(30_000, 30_000, 5));
     assert!(estimate.image > 16 << 30, "{estimate:?}");
-    let error = limits::check_estimate(&estimate, 1 << 30).unwrap_err();
+    let error = lucent::render::check_estimate(&estimate, 1 << 30).unwrap_err();
     assert!(error.to_string().contains("memory limit"), "{error}");
     // An absurd ray depth is refused with its limit.
     let error = build_and_render(&scene, &settings(4, 4, 1_000_000_000), None).unwrap_err();
@@ -186,7 +187,7 @@ fn a_set_memory_limit_refuses_a_render_that_fits_the_default() {
     // This test alone in the file sets the global limit, and puts it back.
     let text = format!("{CAMERA}objects:\n  - sphere: {{ center: [0, 0, 0], radius: 1 }}\n");
     let scene = load_text(&text, Path::new("s.yaml")).unwrap().scene;
-    let needed = limits::estimate_memory(&scene, &settings(64, 64, 5)).total();
+    let needed = lucent::render::estimate_memory(&scene, &settings(64, 64, 5)).total();
     limits::set_max_memory(Some(needed - 1));
     let refused = build_and_render(&scene, &settings(64, 64, 5), None);
     limits::set_max_memory(Some(needed));
@@ -224,7 +225,7 @@ fn the_memory_estimate_counts_every_image_a_material_reads_once() {
          - sphere: {{ center: [4, 0, 0], radius: 1 }}\n    material: c\n"
     );
     let scene = load_text(&text, &models.join("s.yaml")).unwrap().scene;
-    let estimate = limits::estimate_memory(&scene, &settings(8, 8, 5));
+    let estimate = lucent::render::estimate_memory(&scene, &settings(8, 8, 5));
     let texel = 12; // an RGB f32 texel
                     // Each distinct decoded image once: quadrants.png (sRGB, shared by a's two textures and c's
                     // colour) and terrain.png (linear).

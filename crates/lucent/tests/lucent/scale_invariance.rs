@@ -9,7 +9,8 @@
 use crate::common;
 
 use lucent::format::Loaded;
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use lucent::stats::RenderReport;
 use lucent::Vec3;
 

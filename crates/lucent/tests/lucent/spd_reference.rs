@@ -28,7 +28,8 @@
 
 use crate::common;
 
-use lucent::render::{build_and_render, Settings};
+use crate::common::build_and_render;
+use lucent::render::Settings;
 use lucent::Vec3;
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,8 @@
 //! Image output: PNG (8 or 16 bits), binary PPM (8 or 16 bits) and OpenEXR (half or 32-bit float,
-//! linear), chosen by the file extension. Writing is atomic: the data goes to a temporary file
-//! beside the target, which is renamed over it only once complete, so a failed render never leaves
-//! a partial file.
+//! linear), chosen by the file extension. Images are encoded into memory ([`encode`],
+//! [`encode_png`]; the encoders are in [`png`] and [`exr`]) and written atomically
+//! ([`crate::io::write_atomically`]: a temporary file beside the target, renamed over it only
+//! once complete), so a failed render never leaves a partial file.
 //!
 //! Pixels are linear radiance all through the renderer; only here do they become display values.
 //! For PNG and PPM: multiply by 2^exposure, tone-map (clamp, Reinhard or ACES-fitted), encode
@@ -10,9 +11,13 @@
 //! premultiplied RGBA; the film is premultiplied (eye rays that miss add nothing). Scene syntax:
 //! `image: { encoding: srgb, exposure: 0.5, tonemap: aces, bit_depth: 16, exr: half, alpha: true }`.
 
+mod exr;
+mod png;
+
+pub use exr::encode_exr_with_attributes;
+
 use crate::film::Film;
 use glam::Vec3;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -21,6 +26,8 @@ pub enum ImageError {
     Format { path: PathBuf, extension: String },
     #[error("{path}: {message}")]
     Write { path: PathBuf, message: String },
+    #[error("{path}: cannot be written: {message}")]
+    Unwritable { path: PathBuf, message: String },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -104,6 +111,75 @@ impl Default for Output {
     }
 }
 
+/// Parses one of `names` (each with its value), or says what was expected, naming `what`.
+fn one_of<T: Copy>(what: &str, text: &str, names: &[(&str, T)]) -> Result<T, String> {
+    names
+        .iter()
+        .find(|(name, _)| *name == text)
+        .map(|&(_, value)| value)
+        .ok_or_else(|| {
+            let list: Vec<&str> = names.iter().map(|(name, _)| *name).collect();
+            let expected = match list.split_last() {
+                Some((last, [])) => last.to_string(),
+                Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+                None => String::new(),
+            };
+            format!("unknown {what} '{text}': expected {expected}")
+        })
+}
+
+impl std::str::FromStr for Encoding {
+    type Err = String;
+
+    /// `linear` or `srgb` (a gamma is a number of its own: [`Encoding::Gamma`]).
+    fn from_str(text: &str) -> Result<Encoding, String> {
+        one_of(
+            "encoding",
+            text,
+            &[("linear", Encoding::Linear), ("srgb", Encoding::Srgb)],
+        )
+    }
+}
+
+impl std::str::FromStr for ToneMap {
+    type Err = String;
+
+    /// `clamp`, `reinhard` or `aces`.
+    fn from_str(text: &str) -> Result<ToneMap, String> {
+        one_of(
+            "tone map",
+            text,
+            &[
+                ("clamp", ToneMap::Clamp),
+                ("reinhard", ToneMap::Reinhard),
+                ("aces", ToneMap::Aces),
+            ],
+        )
+    }
+}
+
+impl std::str::FromStr for ExrPrecision {
+    type Err = String;
+
+    /// `half` or `float`.
+    fn from_str(text: &str) -> Result<ExrPrecision, String> {
+        one_of(
+            "EXR type",
+            text,
+            &[("half", ExrPrecision::Half), ("float", ExrPrecision::Float)],
+        )
+    }
+}
+
+/// Bits per channel of PNG and PPM files: `8` or `16`.
+pub fn parse_bit_depth(text: &str) -> Result<u8, String> {
+    match text {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!("expected 8 or 16, found {text}")),
+    }
+}
+
 /// sRGB encoding of a linear value in [0, 1].
 #[inline]
 pub fn srgb_encode(linear: f32) -> f32 {
@@ -168,7 +244,7 @@ impl Output {
 
     /// Display values quantised to `bit_depth` bits, RGB or RGBA, one `T` per channel (u8 for
     /// 8-bit files, so no 16-bit copy of the image is made on the way).
-    fn quantised<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<T> {
+    pub(crate) fn quantised<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>) -> Vec<T> {
         let channels = if alpha.is_some() { 4 } else { 3 };
         let mut out = vec![T::default(); pixels.len() * channels];
         self.quantise_into(pixels, alpha, &mut out);
@@ -176,7 +252,7 @@ impl Output {
     }
 
     /// As [`Output::quantised`], into `out` (3 or 4 values per pixel).
-    fn quantise_into<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>, out: &mut [T]) {
+    pub(crate) fn quantise_into<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>, out: &mut [T]) {
         let max = if self.bit_depth == 16 { 65535.0 } else { 255.0 };
         // Display values are clamped to [0, 1], so the level fits T (NaN becomes 0).
         let quantise = |v: f32| T::from_level((v * max + 0.5) as u32);
@@ -209,7 +285,7 @@ impl Output {
 }
 
 /// An image file's channel type: u8 for 8-bit files, u16 for 16-bit ones.
-trait Level: Copy + Default {
+pub(crate) trait Level: Copy + Default {
     /// The channel holding `level`, which the caller keeps within the type's range.
     fn from_level(level: u32) -> Self;
 }
@@ -278,246 +354,6 @@ pub fn to_byte(value: f32) -> u8 {
     (value.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
-fn temporary_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
-/// Writes with `write` to a temporary file, then renames it to `path` (atomic: a reader or a
-/// crash never sees a partial file; no fsync, since durability across power loss is not the goal).
-fn atomically(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), ImageError> {
-    let temporary = temporary_path(path);
-    let result = write(&temporary)
-        .and_then(|()| std::fs::rename(&temporary, path).map_err(|e| e.to_string()));
-    if let Err(message) = result {
-        let _ = std::fs::remove_file(&temporary);
-        return Err(ImageError::Write {
-            path: path.to_path_buf(),
-            message,
-        });
-    }
-    Ok(())
-}
-
-/// An 8-bit RGB or RGBA PNG of `pixels` (premultiplied by `alpha` where given) with the output
-/// settings, written by hand around fdeflate (the PNG crate's fast mode): the rows are quantised
-/// and Paeth-filtered in bands side by side, one thread per core, before the one deflate pass.
-/// The PNG encoder does all three on one thread, and they were the serial tail of every render
-/// (tetra: 2.4 ms of 26). Each filtered row depends only on its own and the previous row's
-/// values, which a band quantises again for its first row.
-fn write_png8(
-    path: &Path,
-    width: u32,
-    height: u32,
-    pixels: &[Vec3],
-    alpha: Option<&[f32]>,
-    output: &Output,
-) -> Result<(), String> {
-    let (width_px, rows) = (width as usize, height as usize);
-    let channels = if alpha.is_some() { 4 } else { 3 };
-    let row_bytes = width_px * channels;
-    // Each row: its filter type, then the filtered values.
-    let stride = row_bytes + 1;
-    let mut filtered: Vec<u8> = bytemuck::zeroed_vec(stride * rows);
-    let threads = crate::threads::available_threads();
-    let band_rows = rows.div_ceil(threads.min(rows / 64).max(1)).max(1);
-    let filter_band = |first_row: usize, band: &mut [u8]| {
-        let mut previous = vec![0u8; row_bytes];
-        let mut current = vec![0u8; row_bytes];
-        let row_values = |y: usize, into: &mut [u8]| {
-            let span = y * width_px..(y + 1) * width_px;
-            output.quantise_into(&pixels[span.clone()], alpha.map(|a| &a[span]), into);
-        };
-        if first_row > 0 {
-            row_values(first_row - 1, &mut previous);
-        }
-        for (k, out) in band.chunks_exact_mut(stride).enumerate() {
-            row_values(first_row + k, &mut current);
-            out[0] = PAETH;
-            paeth_filter(&current, &previous, channels, &mut out[1..]);
-            std::mem::swap(&mut previous, &mut current);
-        }
-    };
-    if rayon::current_thread_index().is_some() {
-        // On a thread pool (the command line's): its workers, not threads of their own.
-        use rayon::prelude::*;
-        filtered
-            .par_chunks_mut(band_rows * stride)
-            .enumerate()
-            .for_each(|(k, band)| filter_band(k * band_rows, band));
-    } else {
-        std::thread::scope(|scope| {
-            let mut bands = filtered.chunks_mut(band_rows * stride).enumerate();
-            let first = bands.next();
-            for (k, band) in bands {
-                scope.spawn(move || filter_band(k * band_rows, band));
-            }
-            if let Some((_, band)) = first {
-                filter_band(0, band);
-            }
-        });
-    }
-    let io = |e: std::io::Error| e.to_string();
-    let mut compressor = fdeflate::Compressor::new(Vec::new()).map_err(io)?;
-    compressor.write_data(&filtered).map_err(io)?;
-    let mut compressed = compressor.finish().map_err(io)?;
-    if compressed.len() > fdeflate::StoredOnlyCompressor::<()>::compressed_size(filtered.len()) {
-        // Noise: fdeflate's fixed codes would make the file larger than the data itself.
-        let mut stored =
-            fdeflate::StoredOnlyCompressor::new(std::io::Cursor::new(Vec::new())).map_err(io)?;
-        stored.write_data(&filtered).map_err(io)?;
-        compressed = stored.finish().map_err(io)?.into_inner();
-    }
-    drop(filtered);
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(io)?);
-    file.write_all(b"\x89PNG\r\n\x1a\n").map_err(io)?;
-    let mut header = [0u8; 13];
-    header[..4].copy_from_slice(&width.to_be_bytes());
-    header[4..8].copy_from_slice(&height.to_be_bytes());
-    // 8 bits, colour type 2 (RGB) or 6 (RGBA); deflate, adaptive filtering, no interlace.
-    header[8..].copy_from_slice(&[8, if alpha.is_some() { 6 } else { 2 }, 0, 0, 0]);
-    write_png_chunk(&mut file, b"IHDR", &header).map_err(io)?;
-    // IDAT chunks of at most 1 MiB (a chunk's length is limited to 2^31 - 1).
-    for part in compressed.chunks(1 << 20) {
-        write_png_chunk(&mut file, b"IDAT", part).map_err(io)?;
-    }
-    if compressed.is_empty() {
-        write_png_chunk(&mut file, b"IDAT", &[]).map_err(io)?;
-    }
-    write_png_chunk(&mut file, b"IEND", &[]).map_err(io)?;
-    file.into_inner().map(drop).map_err(|e| e.to_string())
-}
-
-/// PNG's filter type 4: each byte predicted from its left, upper and upper-left neighbours.
-const PAETH: u8 = 4;
-
-/// `row` Paeth-filtered against the row above it (`above`, zeros for the first row) into `out`;
-/// `bytes_per_pixel` apart are the left neighbours (PNG spec, section 9.4). Every prediction
-/// reads only unfiltered bytes, so the loop has no carried dependency: written with selects
-/// rather than branches, it is vectorised (16 bytes a step instead of one).
-fn paeth_filter(row: &[u8], above: &[u8], bytes_per_pixel: usize, out: &mut [u8]) {
-    let n = row.len().min(above.len()).min(out.len());
-    let first = bytes_per_pixel.min(n);
-    // Left and upper-left are 0 in the first pixel: the prediction is the byte above.
-    for i in 0..first {
-        out[i] = row[i].wrapping_sub(above[i]);
-    }
-    let lefts = &row[..n - first];
-    let upper_lefts = &above[..n - first];
-    for (((out, &x), &b), (&a, &c)) in out[first..n]
-        .iter_mut()
-        .zip(&row[first..n])
-        .zip(&above[first..n])
-        .zip(lefts.iter().zip(upper_lefts))
-    {
-        let (ia, ib, ic) = (a as i16, b as i16, c as i16);
-        // |p - a|, |p - b|, |p - c| for the estimate p = a + b - c.
-        let pa = (ib - ic).abs();
-        let pb = (ia - ic).abs();
-        let pc = (ia + ib - 2 * ic).abs();
-        let prediction = if pa <= pb && pa <= pc {
-            a
-        } else if pb <= pc {
-            b
-        } else {
-            c
-        };
-        *out = x.wrapping_sub(prediction);
-    }
-}
-
-/// One PNG chunk: length, type, data, and the CRC of type and data.
-fn write_png_chunk(file: &mut impl Write, kind: &[u8; 4], data: &[u8]) -> std::io::Result<()> {
-    file.write_all(&(data.len() as u32).to_be_bytes())?;
-    file.write_all(kind)?;
-    file.write_all(data)?;
-    let mut crc = crc32fast::Hasher::new();
-    crc.update(kind);
-    crc.update(data);
-    file.write_all(&crc.finalize().to_be_bytes())
-}
-
-/// PNG with fast compression (for renders, writing time matters more than a few percent of file
-/// size); `data` holds 3 or 4 channels per pixel, 8 bits each or 16 bits in native byte order.
-fn write_png(
-    path: &Path,
-    width: u32,
-    height: u32,
-    data: &[u8],
-    alpha: bool,
-    sixteen: bool,
-) -> Result<(), String> {
-    use ::image::codecs::png::{CompressionType, FilterType, PngEncoder};
-    use ::image::{ExtendedColorType, ImageEncoder};
-    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
-    let mut writer = std::io::BufWriter::new(file);
-    let color = match (sixteen, alpha) {
-        (true, true) => ExtendedColorType::Rgba16,
-        (true, false) => ExtendedColorType::Rgb16,
-        (false, true) => ExtendedColorType::Rgba8,
-        (false, false) => ExtendedColorType::Rgb8,
-    };
-    // Every row filtered with Paeth: a sixth fewer instructions to write than Adaptive (which
-    // tries every filter on every row) for files of the same size; Up is cheaper still but makes
-    // PNGs 5-30% larger on the SPD (docs/performance.md).
-    PngEncoder::new_with_quality(&mut writer, CompressionType::Fast, FilterType::Paeth)
-        .write_image(data, width, height, color)
-        .map_err(|e| e.to_string())?;
-    writer.into_inner().map(drop).map_err(|e| e.to_string())
-}
-
-/// Binary PPM: 8 bits, or 16 bits big-endian (maxval 65535); no alpha. `data` as for PNG.
-fn write_ppm(
-    path: &Path,
-    width: u32,
-    height: u32,
-    data: &[u8],
-    sixteen: bool,
-) -> Result<(), String> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| e.to_string())?);
-    let max = if sixteen { 65535 } else { 255 };
-    write!(file, "P6\n{width} {height}\n{max}\n").map_err(|e| e.to_string())?;
-    file.write_all(data).map_err(|e| e.to_string())?;
-    file.into_inner().map(drop).map_err(|e| e.to_string())
-}
-
-/// Linear EXR, half or float, RGB or premultiplied RGBA, after the exposure.
-fn write_exr(
-    path: &Path,
-    width: u32,
-    height: u32,
-    pixels: &[Vec3],
-    alpha: Option<&[f32]>,
-    output: &Output,
-) -> Result<(), String> {
-    use exr::prelude::*;
-    let scale = output.exposure.exp2();
-    let channel = |name: &str, value: &dyn Fn(usize) -> f32| {
-        let values = (0..pixels.len()).map(value);
-        let samples = match output.exr {
-            ExrPrecision::Float => FlatSamples::F32(values.collect()),
-            ExrPrecision::Half => FlatSamples::F16(values.map(f16::from_f32).collect()),
-        };
-        AnyChannel::new(name, samples)
-    };
-    let mut list = smallvec::smallvec![
-        channel("R", &|i| pixels[i].x * scale),
-        channel("G", &|i| pixels[i].y * scale),
-        channel("B", &|i| pixels[i].z * scale),
-    ];
-    if let Some(alpha) = alpha {
-        list.push(channel("A", &|i| alpha[i]));
-    }
-    let image = Image::from_channels((width as usize, height as usize), AnyChannels::sort(list));
-    image.write().to_file(path).map_err(|e| e.to_string())
-}
-
 /// Writes RGB pixels in the format the extension names, linear and clamped (gamma 1): for the
 /// AOVs and callers without output settings.
 pub fn write_rgb(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<(), ImageError> {
@@ -535,6 +371,26 @@ pub fn write_image(
     output: &Output,
 ) -> Result<(), ImageError> {
     let format = Format::from_path(path)?;
+    let bytes = encode(format, width, height, pixels, alpha, output).map_err(|message| {
+        ImageError::Write {
+            path: path.to_path_buf(),
+            message,
+        }
+    })?;
+    write_atomically(path, &bytes)
+}
+
+/// The file of `format` holding pixels (premultiplied by `alpha` where given) with the output
+/// settings, in memory; the alpha channel is written when `output.alpha` is set and `alpha`
+/// given (PPM has none).
+pub fn encode(
+    format: Format,
+    width: u32,
+    height: u32,
+    pixels: &[Vec3],
+    alpha: Option<&[f32]>,
+    output: &Output,
+) -> Result<Vec<u8>, String> {
     let alpha = alpha.filter(|_| output.alpha);
     let sixteen = output.bit_depth == 16;
     // PNG wants 16-bit samples in native byte order (the encoder swaps them), PPM big-endian.
@@ -546,24 +402,37 @@ pub fn write_image(
             output.quantised(pixels, alpha)
         }
     };
-    atomically(path, |temporary| match format {
-        Format::Png if !sixteen => write_png8(temporary, width, height, pixels, alpha, output),
-        Format::Png => write_png(
-            temporary,
+    match format {
+        Format::Png if !sixteen => png::encode_png8(width, height, pixels, alpha, output),
+        Format::Png => png::encode_png(
             width,
             height,
             &bytes(alpha, u16::to_ne_bytes),
             alpha.is_some(),
             sixteen,
         ),
-        Format::Ppm => write_ppm(
-            temporary,
+        Format::Ppm => Ok(encode_ppm(
             width,
             height,
             &bytes(None, u16::to_be_bytes),
             sixteen,
-        ),
-        Format::Exr => write_exr(temporary, width, height, pixels, alpha, output),
+        )),
+        Format::Exr => exr::encode_exr(width, height, pixels, alpha, output),
+    }
+}
+
+/// An 8-bit PNG of the film's pixels with the output settings (alpha when the film has
+/// coverage and the settings ask for it), in memory: the Python module's and the preview's.
+pub fn encode_png(film: &Film, output: &Output) -> Result<Vec<u8>, String> {
+    let alpha = (!film.alpha.is_empty()).then_some(&film.alpha[..]);
+    encode(Format::Png, film.width, film.height, &film.pixels, alpha, output)
+}
+
+/// Writes `bytes` to `path` atomically, naming the path in the error.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ImageError> {
+    crate::io::write_atomically(path, bytes).map_err(|e| ImageError::Write {
+        path: path.to_path_buf(),
+        message: crate::io::io_message(&e),
     })
 }
 
@@ -575,65 +444,62 @@ pub fn write_exr_channel(
     channel: &str,
     values: &[f32],
 ) -> Result<(), ImageError> {
-    use exr::prelude::*;
-    atomically(path, |temporary| {
-        let channels = AnyChannels::sort(smallvec::smallvec![AnyChannel::new(
-            channel,
-            FlatSamples::F32(values.to_vec())
-        )]);
-        let image = Image::from_channels((width as usize, height as usize), channels);
-        image.write().to_file(temporary).map_err(|e| e.to_string())
-    })
-}
-
-/// Writes an EXR of the given channels (sorted by name, as EXR wants) with extra header
-/// attributes (metadata such as a partial render's place in the image).
-pub fn write_exr_with_attributes(
-    path: &Path,
-    width: u32,
-    height: u32,
-    channels: Vec<exr::prelude::AnyChannel<exr::prelude::FlatSamples>>,
-    attributes: Vec<(&str, exr::prelude::AttributeValue)>,
-) -> Result<(), ImageError> {
-    use exr::prelude::*;
-    atomically(path, |temporary| {
-        let list = AnyChannels::sort(channels.into_iter().collect());
-        let mut layer = Layer::new(
-            (width as usize, height as usize),
-            LayerAttributes::default(),
-            exr::prelude::Encoding::FAST_LOSSLESS,
-            list,
-        );
-        for (name, value) in attributes {
-            layer
-                .attributes
-                .other
-                .insert(Text::from_slice_unchecked(name.as_bytes()), value);
+    let bytes = exr::encode_exr_channel(width, height, channel, values).map_err(|message| {
+        ImageError::Write {
+            path: path.to_path_buf(),
+            message,
         }
-        Image::from_layer(layer)
-            .write()
-            .to_file(temporary)
-            .map_err(|e| e.to_string())
+    })?;
+    write_atomically(path, &bytes)
+}
+
+/// Writes `data` so that a crash or power loss leaves either the old file or the new one
+/// ([`crate::io::write_durably`]), naming the path in the error.
+pub fn write_durably(path: &Path, data: &[u8]) -> Result<(), ImageError> {
+    crate::io::write_durably(path, data).map_err(|e| ImageError::Write {
+        path: path.to_path_buf(),
+        message: crate::io::io_message(&e),
     })
 }
 
-/// Writes `data` so that a crash or power loss leaves either the old file or the new one:
-/// a temporary file beside it, flushed to disk, renamed over it, and the directory flushed.
-pub fn write_durably(path: &Path, data: &[u8]) -> Result<(), ImageError> {
-    atomically(path, |temporary| {
-        let mut file = std::fs::File::create(temporary).map_err(|e| e.to_string())?;
-        file.write_all(data).map_err(|e| e.to_string())?;
-        file.sync_all().map_err(|e| e.to_string())
+/// Checks an image output before any long work: its format is known from the extension and the
+/// file can be written there ([`crate::io::check_writable`]).
+pub fn check_output(path: &Path) -> Result<Format, ImageError> {
+    let format = Format::from_path(path)?;
+    crate::io::check_writable(path).map_err(|message| ImageError::Unwritable {
+        path: path.to_path_buf(),
+        message,
     })?;
-    // The rename itself is durable once the directory is flushed (not possible everywhere).
-    let directory = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    if let Ok(dir) = std::fs::File::open(directory) {
-        let _ = dir.sync_all();
+    Ok(format)
+}
+
+/// The files [`write_film`] writes for `out` with `aovs`: the image, then each AOV's.
+pub fn film_paths(out: &Path, aovs: crate::film::AovSet) -> Vec<PathBuf> {
+    let mut paths = vec![out.to_path_buf()];
+    for (on, name) in [
+        (aovs.depth, "depth"),
+        (aovs.normal, "normal"),
+        (aovs.albedo, "albedo"),
+        (aovs.id, "id"),
+    ] {
+        if on {
+            paths.push(aov_path(out, name));
+        }
     }
-    Ok(())
+    paths
+}
+
+/// `dir/name.ext` gives `dir/name.partial.ext`: where an interrupted render's finished tiles go.
+pub fn partial_path(out: &Path) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "lucent".into());
+    let extension = out
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!("{stem}.partial.{extension}"))
 }
 
 /// `OUT` = `dir/stem.ext` gives `dir/stem.<aov>.exr`.
@@ -678,10 +544,31 @@ pub fn write_film(out: &Path, film: &Film, output: &Output) -> Result<Vec<PathBu
     Ok(written)
 }
 
+/// Binary PPM: 8 bits, or 16 bits big-endian (maxval 65535); no alpha. `data` as for PNG.
+fn encode_ppm(width: u32, height: u32, data: &[u8], sixteen: bool) -> Vec<u8> {
+    let max = if sixteen { 65535 } else { 255 };
+    let mut bytes = format!("P6\n{width} {height}\n{max}\n").into_bytes();
+    bytes.extend_from_slice(data);
+    bytes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    #[test]
+    fn output_options_parse_from_their_names() {
+        assert_eq!("srgb".parse::<Encoding>(), Ok(Encoding::Srgb));
+        assert_eq!("aces".parse::<ToneMap>(), Ok(ToneMap::Aces));
+        assert_eq!("half".parse::<ExrPrecision>(), Ok(ExrPrecision::Half));
+        assert_eq!(parse_bit_depth("16"), Ok(16));
+        assert_eq!(
+            "filmic".parse::<ToneMap>(),
+            Err("unknown tone map 'filmic': expected clamp, reinhard or aces".to_string())
+        );
+        assert!("Linear".parse::<Encoding>().unwrap_err().contains("linear or srgb"));
+        assert!(parse_bit_depth("12").is_err());
+    }
     #[test]
     fn byte_conversion_rounds_and_clamps() {
         assert_eq!(to_byte(0.0), 0);
@@ -808,104 +695,26 @@ mod tests {
             aov_path(Path::new("out/x.png"), "depth"),
             PathBuf::from("out/x.depth.exr")
         );
+        assert_eq!(
+            partial_path(Path::new("out/x.png")),
+            PathBuf::from("out/x.partial.png")
+        );
+        let aovs = crate::film::AovSet::parse("normal,id").unwrap();
+        assert_eq!(
+            film_paths(Path::new("x.png"), aovs),
+            [PathBuf::from("x.png"), "x.normal.exr".into(), "x.id.exr".into()]
+        );
     }
 
     #[test]
-    fn paeth_filter_matches_the_specification() {
-        // PNG spec 9.4 as written there, one byte at a time, branches and all.
-        fn reference(row: &[u8], above: &[u8], bpp: usize) -> Vec<u8> {
-            (0..row.len())
-                .map(|i| {
-                    let a = if i >= bpp { row[i - bpp] as i32 } else { 0 };
-                    let b = above[i] as i32;
-                    let c = if i >= bpp { above[i - bpp] as i32 } else { 0 };
-                    let p = a + b - c;
-                    let (pa, pb, pc) = ((p - a).abs(), (p - b).abs(), (p - c).abs());
-                    let predicted = if pa <= pb && pa <= pc {
-                        a
-                    } else if pb <= pc {
-                        b
-                    } else {
-                        c
-                    };
-                    row[i].wrapping_sub(predicted as u8)
-                })
-                .collect()
-        }
-        let mut rng = crate::rng::Rng::new(5, 9);
-        for (len, bpp) in [
-            (0usize, 3usize),
-            (2, 3),
-            (3, 3),
-            (31, 3),
-            (300, 3),
-            (64, 4),
-            (257, 4),
-        ] {
-            // Random bytes, and runs of equal and extreme values where the ties fall.
-            let byte = |rng: &mut crate::rng::Rng, k: usize| match k % 3 {
-                0 => (rng.next_f32() * 256.0) as u8,
-                1 => [0u8, 255, 128][(rng.next_f32() * 3.0) as usize % 3],
-                _ => 7,
-            };
-            let row: Vec<u8> = (0..len).map(|k| byte(&mut rng, k / 5)).collect();
-            let above: Vec<u8> = (0..len).map(|k| byte(&mut rng, k / 7 + 1)).collect();
-            let mut out = vec![0u8; len];
-            paeth_filter(&row, &above, bpp, &mut out);
-            assert_eq!(
-                out,
-                reference(&row, &above, bpp),
-                "{len} bytes, {bpp} a pixel"
-            );
-        }
-    }
-
-    #[test]
-    fn png8_files_decode_to_the_quantised_values() {
-        // The PNG decoder of the image crate reads what write_png8 wrote: smooth images (which
-        // compress), noise (stored without compression), RGB and RGBA, sizes that leave one band
-        // or several of unequal height, with and without the tone curve.
-        let dir = std::env::temp_dir().join(format!("lucent-png8-test-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let mut rng = crate::rng::Rng::new(5, 1);
-        for (case, &(width, height)) in [(1, 1), (3, 7), (64, 130), (257, 129), (512, 300)]
-            .iter()
-            .enumerate()
-        {
-            let count = (width * height) as usize;
-            let noise = case % 2 == 1;
-            let pixels: Vec<Vec3> = (0..count)
-                .map(|i| {
-                    if noise {
-                        Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 1.2
-                    } else {
-                        let (x, y) = ((i as u32 % width) as f32, (i as u32 / width) as f32);
-                        Vec3::new(x / width as f32, y / height as f32, 0.5)
-                    }
-                })
-                .collect();
-            let alpha: Vec<f32> = (0..count).map(|i| (i % 5) as f32 / 4.0).collect();
-            for (with_alpha, encoding) in [(false, Encoding::Linear), (true, Encoding::Srgb)] {
-                let output = Output {
-                    alpha: with_alpha,
-                    encoding,
-                    ..Output::default()
-                };
-                let path = dir.join(format!("t{case}{with_alpha}.png"));
-                let given_alpha = with_alpha.then_some(&alpha[..]);
-                write_image(&path, width, height, &pixels, given_alpha, &output).unwrap();
-                let decoded = ::image::open(&path).unwrap();
-                assert_eq!((decoded.width(), decoded.height()), (width, height));
-                let expected: Vec<u8> = output.quantised(&pixels, given_alpha);
-                let values = if with_alpha {
-                    decoded.to_rgba8().into_raw()
-                } else {
-                    decoded.to_rgb8().into_raw()
-                };
-                assert_eq!(values, expected, "{width} x {height}, alpha {with_alpha}");
-            }
-        }
-        std::fs::remove_dir_all(&dir).unwrap();
+    fn an_output_is_checked_before_the_render() {
+        let missing = Path::new("/nonexistent-lucent-dir/x.png");
+        let message = check_output(missing).unwrap_err().to_string();
+        assert!(message.contains("cannot be written") && message.contains("no such file"), "{message}");
+        let unknown = check_output(Path::new("x.jpg")).unwrap_err().to_string();
+        assert!(unknown.contains("unsupported output format"), "{unknown}");
+        let dir = std::env::temp_dir();
+        assert_eq!(check_output(&dir.join("lucent-check.exr")).unwrap(), Format::Exr);
     }
 
     #[test]

@@ -1,0 +1,146 @@
+//! Rendering, the library's front door: every caller (the command line, the Python module, the
+//! farm's workers) renders through [`render`] on a [`Prepared`] scene, or through the one-shot
+//! [`render_scene`], with [`Settings`] made and checked once ([`Settings::sized`],
+//! [`Settings::validate`]), the [`Part`] to compute (the whole image, a region, a range of
+//! samples) and the [`Job`] that drives it (progress, cancel, checkpoints).
+//!
+//! The image is cut into 16-pixel tiles ([`tiles`]) that the thread pool's workers take in any
+//! order; each pixel's samples are seeded from (pixel, sample, seed) ([`pixels`]), so the image
+//! is bit-identical for any thread count, region split and sample split.
+
+mod frames;
+mod job;
+pub mod memory_estimate;
+mod options;
+mod pixels;
+mod settings;
+mod tiles;
+
+pub use frames::{frame_outputs, frame_path, FrameRange};
+pub use job::{Job, PartRender, Progress, Release, TileData, TileStore};
+pub use memory_estimate::{check_estimate, check_render, estimate_memory, MemoryEstimate};
+pub use options::Overrides;
+pub use pixels::resolve;
+pub use settings::{check_part, parse_sample_range, Part, Region, RenderError, Settings, Tile, TILE};
+
+use crate::accel::Accel;
+use crate::scene::Scene;
+use crate::threads::with_thread_pool;
+use std::time::Instant;
+
+/// A scene made ready to render: its shapes moved into the BVH, which it owns with the rest of
+/// the scene (camera, lights, materials, settings). Built once, rendered any number of times
+/// (the Python module's scene, a farm worker's parts, the preview's frames).
+pub struct Prepared {
+    /// The scene without its shapes: they are in `accel`.
+    scene: Scene,
+    accel: Accel,
+    build_seconds: f64,
+}
+
+impl Prepared {
+    /// Moves the scene's shapes into a BVH built on the current thread pool (run it inside
+    /// [`with_thread_pool`] to choose the threads).
+    pub fn build(mut scene: Scene) -> Prepared {
+        let start = Instant::now();
+        let accel = Accel::from_shapes(std::mem::take(&mut scene.shapes));
+        Prepared {
+            scene,
+            accel,
+            build_seconds: start.elapsed().as_secs_f64(),
+        }
+    }
+
+    /// The scene (its `shapes` are empty: they are in [`Prepared::accel`]).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    pub fn accel(&self) -> &Accel {
+        &self.accel
+    }
+
+    /// Seconds the BVH build took.
+    pub fn build_seconds(&self) -> f64 {
+        self.build_seconds
+    }
+
+    /// The scene whole again, its shapes back in file order (to edit it, then build again).
+    pub fn into_scene(self) -> Scene {
+        let mut scene = self.scene;
+        scene.shapes = self.accel.into_scene_shapes();
+        scene
+    }
+}
+
+/// Renders `part` of a prepared scene on a pool of `settings.threads` threads, driven by `job`.
+/// The report has the ray statistics, sizes and render time (its build time is 0: the build was
+/// [`Prepared::build`]'s).
+pub fn render(
+    prepared: &Prepared,
+    settings: &Settings,
+    part: &Part,
+    job: Job,
+) -> Result<PartRender, RenderError> {
+    settings.validate()?;
+    part.validate(&prepared.scene, settings)?;
+    with_thread_pool(settings.threads, || {
+        tiles::render_in(&prepared.scene, &prepared.accel, settings, part, job, None)
+    })?
+}
+
+/// Builds and renders in one go, for a process that renders a scene once (the command line):
+/// the memory estimate is checked first, the BVH is built on the render threads (moving the
+/// scene's geometry into it), a small scene's film is made beside its build, and the scene is
+/// freed as [`Job::release`] says.
+pub fn render_scene(
+    mut scene: Scene,
+    settings: &Settings,
+    part: &Part,
+    job: Job,
+) -> Result<PartRender, RenderError> {
+    settings.validate()?;
+    check_render(&scene, settings)?;
+    part.validate(&scene, settings)?;
+    let release = job.release;
+    let (done, accel) = with_thread_pool(settings.threads, || {
+        let start = Instant::now();
+        let shapes = std::mem::take(&mut scene.shapes);
+        // A small scene's build runs on one thread and holds little memory: the film is made
+        // beside it (its page faults were 1 to 2 ms of tetra's 20). A large build takes every
+        // thread, and its peak memory would add the film's.
+        let (accel, film) = if Accel::builds_on_one_thread(shapes.len()) {
+            let (accel, film) = rayon::join(
+                || Accel::from_shapes(shapes),
+                || tiles::new_film(settings, part, job.without_coverage),
+            );
+            (accel, Some(film))
+        } else {
+            (Accel::from_shapes(shapes), None)
+        };
+        let build_seconds = start.elapsed().as_secs_f64();
+        crate::memory::return_freed_memory();
+        let mut done = tiles::render_in(&scene, &accel, settings, part, job, film)?;
+        done.report.build_seconds = build_seconds;
+        Ok::<_, RenderError>((done, accel))
+    })??;
+    match release {
+        Release::Now => drop((scene, accel)),
+        // Where no thread can be started the closure, and so the scene, is dropped right here.
+        Release::InBackground => {
+            let _ = std::thread::Builder::new().spawn(move || drop((scene, accel)));
+        }
+        // A large BVH is freed (a few large blocks, returned at once): the image's buffers then
+        // reuse its memory instead of raising the peak (1 MiB of balls5's 17). The rest is
+        // left to the exit.
+        Release::AtExit => {
+            if !Accel::builds_on_one_thread(accel.len()) {
+                drop(accel);
+            } else {
+                std::mem::forget(accel);
+            }
+            std::mem::forget(scene);
+        }
+    }
+    Ok(done)
+}
