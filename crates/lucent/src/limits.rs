@@ -1,5 +1,5 @@
 //! Resource limits: named bounds on everything in the input that nests or grows, and the memory
-//! limit a render's estimate ([`crate::render::memory_estimate`]) is checked against before
+//! limit a render's estimate (`render::memory_estimate`) is checked against before
 //! anything large is allocated. The bottom layer: every reader and the renderer import it.
 //!
 //! Nothing here has scene syntax of its own: the limits bound what scene files and render settings

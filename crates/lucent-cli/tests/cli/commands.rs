@@ -387,6 +387,29 @@ fn missing_files_bad_names_and_bad_options_exit_2() {
         None,
         "unsupported output format",
     );
+    // Outputs that cannot be written are refused before the scene is read (status 2 at once,
+    // not after a render): a missing directory for the image, for the statistics, for the
+    // checkpoint.
+    let missing_dir = dir.path().join("out-missing-dir").join("no such dir").join("x.png");
+    check_rejected(
+        "missing-dir",
+        &dir,
+        &good,
+        &["-o", missing_dir.to_str().unwrap()],
+        "no such dir",
+        None,
+        "cannot be written",
+    );
+    let missing_checkpoint = dir.path().join("nowhere").join("run.ckpt");
+    check_rejected(
+        "missing-checkpoint-dir",
+        &dir,
+        &good,
+        &["--checkpoint", missing_checkpoint.to_str().unwrap()],
+        "checkpoint",
+        None,
+        "cannot be written",
+    );
     check_rejected(
         "width-zero",
         &dir,
@@ -426,19 +449,38 @@ fn missing_files_bad_names_and_bad_options_exit_2() {
 }
 
 #[test]
+fn an_unwritable_statistics_file_is_refused_before_the_render() {
+    let dir = TempDir::new("stats-unwritable");
+    let stats = dir.path().join("nowhere").join("stats.json");
+    let image = dir.path().join("image.png");
+    let out = lucent(
+        dir.path(),
+        [
+            "render".as_ref(),
+            "-o".as_ref(),
+            image.as_os_str(),
+            "--stats-json".as_ref(),
+            stats.as_os_str(),
+        ],
+    );
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--stats-json") && err.contains("cannot be written"), "{err}");
+    assert!(!image.exists(), "the image was rendered before the check");
+}
+
+#[test]
 fn a_failed_write_leaves_no_temporary_file() {
-    // The output name is taken by a directory: rendering succeeds, writing fails, and the
-    // temporary file the image went to first is removed.
+    // The output name is taken by a directory: refused before the render (status 2), and no
+    // file is left behind. (A write that fails after the render removes its temporary file:
+    // `io::write_atomically`'s own test.)
     let dir = TempDir::new("write-fails");
     let out_dir = dir.sub("out");
     std::fs::create_dir_all(out_dir.join("taken.png")).unwrap();
     let out = lucent(&out_dir, ["render", "--width", "32", "-o", "taken.png"]);
     let err = stderr(&out);
-    assert!(
-        !out.status.success(),
-        "writing over a directory succeeded
-{err}"
-    );
+    assert_eq!(out.status.code(), Some(2), "writing over a directory\n{err}");
+    assert!(err.contains("is a directory"), "{err}");
     assert_eq!(
         err.lines().filter(|l| l.starts_with("error")).count(),
         1,

@@ -5,7 +5,7 @@
 //! index stay bitwise equal through the transform, so the watertight triangle test lets no ray
 //! slip through a closed mesh.
 //!
-//! Scene syntax, from a file (Wavefront OBJ, read by [`crate::format::obj::load_obj`]; a relative
+//! Scene syntax, from a file (Wavefront OBJ, read by the OBJ reader, `format::obj`; a relative
 //! path is relative to the scene file):
 //!
 //! ```yaml

@@ -1,6 +1,7 @@
 //! The library's integration tests: one binary (a link per test binary was most of the test build), a module per topic.
 
 mod animation;
+mod architecture;
 mod bvh_vs_brute_force;
 mod common;
 mod determinism;
