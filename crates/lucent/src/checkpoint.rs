@@ -11,8 +11,8 @@
 //! FNV-1a checksum (u64) of all before it. Command line: `lucent render --checkpoint FILE`, then
 //! `lucent render --resume FILE` with the same scene and settings.
 
-use crate::film::{AovSet, PixelSums};
 use crate::film::FirstHit;
+use crate::film::{AovSet, PixelSums};
 use crate::partial::Fnv;
 use crate::render::{Part, TileData, TileStore};
 use glam::Vec3;

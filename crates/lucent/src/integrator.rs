@@ -14,6 +14,7 @@
 //! outward side.
 
 use crate::accel::{Accel, Hit};
+pub use crate::film::FirstHit;
 use crate::geometry::{offset_origin, offset_scale, Ray};
 use crate::light::{cosine_direction, stratum, Light, LightKind, LightSample, Shadows};
 use crate::material::{Highlight, Material, SurfaceValues};
@@ -23,7 +24,6 @@ use crate::shape::{Shape, Surface};
 use crate::stats::RayStats;
 use crate::texture::{uv_derivatives, TexturePoint};
 use glam::{Mat3A, Vec3};
-pub use crate::film::FirstHit;
 
 /// Per-tile tracing state: the statistics, the shadow cache and the current sample's random
 /// stream. The cache holds, for each light and for eye-ray hits versus deeper hits, the (opaque)
@@ -120,14 +120,14 @@ fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 impl<'a> Integrator<'a> {
     pub fn new(scene: &'a Scene, accel: &'a Accel, max_depth: u32) -> Self {
         let material: Vec<u32> = accel
-            .scene_index
+            .scene_indices()
             .iter()
             .map(|&i| scene.shape_material[i as usize])
             .collect();
         let transmitting = scene.materials.iter().any(Material::may_transmit);
         let slot_opaque = if transmitting {
             accel
-                .shapes
+                .shapes()
                 .iter()
                 .zip(&material)
                 .map(|(shape, &own)| {
@@ -170,7 +170,7 @@ impl<'a> Integrator<'a> {
     /// when it has one.
     #[inline]
     fn material_of(&self, hit: &Hit) -> &'a Material {
-        match self.accel.shapes[hit.primitive as usize].part_material(hit.part) {
+        match self.accel.shapes()[hit.primitive as usize].part_material(hit.part) {
             Some(index) => &self.scene.materials[index as usize],
             None => &self.scene.materials[self.material[hit.primitive as usize] as usize],
         }
@@ -251,7 +251,7 @@ impl<'a> Integrator<'a> {
             return false;
         }
         context.stats.intersection_tests += 1;
-        let blocks = self.accel.shapes[cached as usize].occluded(shadow);
+        let blocks = self.accel.shapes()[cached as usize].occluded(shadow);
         context.stats.intersection_hits += blocks as u64;
         blocks
     }
@@ -329,7 +329,7 @@ impl<'a> Integrator<'a> {
         if material.textures.is_none() {
             return material.color * material.transmission;
         }
-        let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
+        let surface = self.accel.shapes()[hit.primitive as usize].surface(ray, &hit.local());
         let (at, _) = self.texture_point(hit, &surface, material);
         let values = material.values_at(&at);
         values.color * values.transmission
@@ -450,14 +450,14 @@ impl<'a> Integrator<'a> {
         match self.accel.intersect(ray, &mut scratch) {
             None => FirstHit::BACKGROUND,
             Some(hit) => {
-                let shape = &self.accel.shapes[hit.primitive as usize];
+                let shape = &self.accel.shapes()[hit.primitive as usize];
                 let surface = shape.surface(ray, &hit.local());
                 let facing = if surface.shading_normal.dot(ray.direction) > 0.0 {
                     -surface.shading_normal
                 } else {
                     surface.shading_normal
                 };
-                let scene_index = self.accel.scene_index[hit.primitive as usize] as usize;
+                let scene_index = self.accel.scene_indices()[hit.primitive as usize] as usize;
                 let material = self.material_of(&hit);
                 FirstHit {
                     depth: hit.t,
@@ -492,7 +492,7 @@ impl<'a> Integrator<'a> {
         }
         // Only textures read the uv.
         let needs_uv = self.material_of(&hit).textures.is_some();
-        let surface = self.accel.shapes[hit.primitive as usize].surface_for_shading(
+        let surface = self.accel.shapes()[hit.primitive as usize].surface_for_shading(
             ray,
             &hit.local(),
             needs_uv,
@@ -512,7 +512,7 @@ impl<'a> Integrator<'a> {
         surface: &Surface,
         material: &Material,
     ) -> (TexturePoint, Mat3A) {
-        let shape = &self.accel.shapes[hit.primitive as usize];
+        let shape = &self.accel.shapes()[hit.primitive as usize];
         let mut point = surface.point;
         let mut object_from_world = material.object_from_world.matrix3;
         if let Shape::Transformed(placed) = shape {
@@ -544,7 +544,7 @@ impl<'a> Integrator<'a> {
         let normal = match &textures.bump {
             Some(bump) => {
                 let frame = if bump.uses_uv() {
-                    uv_frame(&self.accel.shapes[hit.primitive as usize], hit.part)
+                    uv_frame(&self.accel.shapes()[hit.primitive as usize], hit.part)
                 } else {
                     None
                 };
@@ -719,7 +719,7 @@ fn highlight(kind: Highlight, to_light: Vec3, normal: Vec3, d: Vec3, shininess: 
 fn uv_frame(shape: &Shape, part: u32) -> Option<[Vec3; 2]> {
     match shape {
         Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), *triangle.uvs()?),
-        Shape::Group(group) => match group.accel.shapes.get(part as usize)? {
+        Shape::Group(group) => match group.accel.shapes().get(part as usize)? {
             Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), *triangle.uvs()?),
             _ => None,
         },
@@ -824,7 +824,7 @@ mod tests {
             // Away from the diagonal and the uv edges, where the differences are one-sided.
             let ray = Ray::new(Vec3::new(0.3, -0.2, 3.0), -Vec3::Z);
             let hit = accel.intersect(&ray, &mut RayStats::default()).unwrap();
-            let surface = accel.shapes[hit.primitive as usize].surface(&ray, &hit.local());
+            let surface = accel.shapes()[hit.primitive as usize].surface(&ray, &hit.local());
             let material = integrator.material_of(&hit);
             let (_, normal) = integrator.surface_values(&hit, &surface, material);
             let expected = expected.normalize();

@@ -400,7 +400,7 @@ fn render_in(
     let report = RenderReport {
         rays,
         primitives: accel.len() as u64,
-        bvh_nodes: accel.bvh.nodes.len() as u64,
+        bvh_nodes: accel.node_count() as u64,
         threads: threads as u64,
         width: region.width(),
         height: region.height(),

@@ -1,9 +1,8 @@
-//! Four-wide BVH: the binary SAH tree collapsed so each node holds up to four children (built
-//! directly by `Bvh4::build_with`, or collapsed from a binary `Bvh`), whose
-//! boxes are tested against a ray at once with SSE (baseline on x86_64; a scalar path elsewhere).
-//! Nodes are flat, 128 bytes (two cache lines), boxes stored axis by axis.
+//! Four-wide BVH and its traversals: a binned SAH tree whose nodes hold up to four children (built
+//! in `build.rs`, [`Bvh4::build_with`]), whose boxes are tested against a ray at once with SSE
+//! (baseline on x86_64; a scalar path elsewhere). Nodes are flat, 128 bytes (two cache lines),
+//! boxes stored axis by axis.
 
-use super::bvh::Bvh;
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
 use glam::Vec3;
@@ -64,11 +63,11 @@ impl Node4 {
 #[derive(Clone, Debug, Default)]
 pub struct Bvh4 {
     pub nodes: Vec<Node4>,
-    /// Item order, as in the binary tree it was collapsed from. [`super::Accel`] takes it (the
-    /// shapes are put in this order) and leaves it empty.
+    /// Item order: leaf ranges index this. [`super::Accel`] takes it (the shapes are put in this
+    /// order) and leaves it empty.
     pub order: Vec<u32>,
     /// A root that is itself one leaf (few items): (first, count).
-    root_leaf: Option<(u32, u32)>,
+    pub(super) root_leaf: Option<(u32, u32)>,
 }
 
 /// A traversal stack left uninitialised (zeroing it cost a memset per ray); only slots below
@@ -110,25 +109,6 @@ impl Bvh4 {
         self.root_leaf
     }
 
-    /// Builds over `count` items whose bounds `bounds_of(i)` gives: the binned SAH tree, built
-    /// four-wide directly (no binary tree is kept), node for node the tree `from_binary` would
-    /// collapse from [`Bvh::build_with`]'s.
-    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb + Sync) -> Bvh4 {
-        Bvh4::build_with_costs(count, |i| (bounds_of(i), 1.0))
-    }
-
-    /// As [`Bvh4::build_with`] for items whose tests cost differently: `item_of(i)` gives the
-    /// bounds and the cost of one ray test, relative to a triangle's (and to one traversal
-    /// step). Cheap items share leaves where a node per item would cost more than it saves.
-    pub fn build_with_costs(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Bvh4 {
-        let (nodes, order, root_leaf) = super::bvh::build_four_wide(count, item_of, true);
-        Bvh4 {
-            nodes,
-            order,
-            root_leaf,
-        }
-    }
-
     /// SAH cost relative to the root's area, one unit per node visit and per item tested (for
     /// comparing builders).
     pub fn sah_cost(&self) -> f32 {
@@ -166,32 +146,6 @@ impl Bvh4 {
             }
         }
         cost
-    }
-
-    pub fn from_binary(mut binary: Bvh) -> Bvh4 {
-        let order = std::mem::take(&mut binary.order);
-        let binary = &binary;
-        let mut out = Bvh4 {
-            nodes: Vec::with_capacity(binary.nodes.len() / 2 + 1),
-            order,
-            root_leaf: None,
-        };
-        if binary.nodes.is_empty() {
-            return out;
-        }
-        let root = &binary.nodes[0];
-        if root.count > 0 {
-            // Wrap a lone leaf in one node so traversal has a single shape.
-            let mut node = Node4::BLANK;
-            node.set_box(0, Aabb::new(root.min, root.max));
-            node.set_leaf(0, root.first, root.count);
-            out.nodes.push(node);
-            out.root_leaf = Some((root.first, root.count));
-            return out;
-        }
-        out.nodes.push(Node4::BLANK);
-        collapse(binary, 0, 0, &mut out.nodes);
-        out
     }
 
     pub fn is_empty(&self) -> bool {
@@ -243,7 +197,9 @@ impl Bvh4 {
         }
     }
 
-    /// Closest hit; see [`Bvh::closest`] for the contract of `test`.
+    /// Closest hit: `test(item, ray)` returns the item's hit distance within the ray's range and a
+    /// payload; the range shrinks as hits are found. Returns the item (a position in `order`) and
+    /// its payload.
     #[inline]
     pub fn closest<T, F>(
         &self,
@@ -725,52 +681,9 @@ fn at_most_two_bits(mask: u32) -> bool {
     rest & rest.wrapping_sub(1) == 0
 }
 
-/// Fills `nodes[at]` from binary inner node `binary_index`, gathering up to four children by
-/// repeatedly opening the inner child of largest surface area.
-fn collapse(binary: &Bvh, binary_index: u32, at: usize, nodes: &mut Vec<Node4>) {
-    let b = &binary.nodes[binary_index as usize];
-    let mut children: Vec<u32> = vec![b.first, b.first + 1];
-    while children.len() < 4 {
-        let candidate = children
-            .iter()
-            .enumerate()
-            .filter(|(_, &c)| binary.nodes[c as usize].count == 0)
-            .max_by(|(_, &x), (_, &y)| {
-                let area = |c: u32| {
-                    Aabb::new(binary.nodes[c as usize].min, binary.nodes[c as usize].max)
-                        .half_area()
-                };
-                area(x).total_cmp(&area(y))
-            })
-            .map(|(k, _)| k);
-        let Some(k) = candidate else { break };
-        let c = children.swap_remove(k);
-        let n = &binary.nodes[c as usize];
-        children.push(n.first);
-        children.push(n.first + 1);
-    }
-    let mut node = Node4::BLANK;
-    let mut inner = Vec::new();
-    for (i, &c) in children.iter().enumerate() {
-        let n = &binary.nodes[c as usize];
-        node.set_box(i, Aabb::new(n.min, n.max));
-        if n.count > 0 {
-            node.set_leaf(i, n.first, n.count);
-        } else {
-            let index = nodes.len();
-            nodes.push(Node4::BLANK);
-            node.set_inner(i, index as u32);
-            inner.push((c, index));
-        }
-    }
-    nodes[at] = node;
-    for (c, index) in inner {
-        collapse(binary, c, index, nodes);
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::reference::assert_same_tree;
     use super::*;
     use crate::rng::Rng;
     use crate::shape::testing::random_unit;
@@ -808,113 +721,6 @@ mod tests {
         assert_eq!(any, brute.is_some(), "{label:?}");
     }
 
-    /// Node for node, bit for bit.
-    fn assert_same_tree(a: &Bvh4, b: &Bvh4) {
-        assert_eq!(a.order, b.order);
-        assert_eq!(a.root_leaf, b.root_leaf);
-        assert_eq!(a.nodes.len(), b.nodes.len());
-        let bits = |n: &Node4| {
-            let boxes: Vec<u32> = n
-                .min
-                .iter()
-                .chain(&n.max)
-                .flatten()
-                .map(|x| x.to_bits())
-                .collect();
-            (boxes, n.child, n.count, n.inner, n.leaves)
-        };
-        for (k, (x, y)) in a.nodes.iter().zip(&b.nodes).enumerate() {
-            assert_eq!(bits(x), bits(y), "node {k}");
-        }
-    }
-
-    /// Triangles of three meshes: a UV sphere, a wavy grid (terrain-like, many thin boxes) and a
-    /// soup of random small triangles.
-    fn meshes() -> Vec<Vec<Aabb>> {
-        let tri_bounds = |a: Vec3, b: Vec3, c: Vec3| Aabb::new(a.min(b).min(c), a.max(b).max(c));
-        let mut sphere = Vec::new();
-        let (rings, segments) = (120, 240);
-        let point = |i: usize, j: usize| {
-            let theta = std::f32::consts::PI * i as f32 / rings as f32;
-            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
-            Vec3::new(
-                theta.sin() * phi.cos(),
-                theta.cos(),
-                theta.sin() * phi.sin(),
-            ) * 5.0
-        };
-        for i in 0..rings {
-            for j in 0..segments {
-                sphere.push(tri_bounds(
-                    point(i, j),
-                    point(i + 1, j),
-                    point(i + 1, j + 1),
-                ));
-                sphere.push(tri_bounds(
-                    point(i, j),
-                    point(i + 1, j + 1),
-                    point(i, j + 1),
-                ));
-            }
-        }
-        let mut grid = Vec::new();
-        let height = |x: usize, z: usize| {
-            let (x, z) = (x as f32 * 0.1, z as f32 * 0.1);
-            Vec3::new(x, (x * 1.3).sin() * (z * 0.7).cos() * 2.0, z)
-        };
-        for x in 0..150 {
-            for z in 0..150 {
-                grid.push(tri_bounds(height(x, z), height(x + 1, z), height(x, z + 1)));
-                grid.push(tri_bounds(
-                    height(x + 1, z),
-                    height(x + 1, z + 1),
-                    height(x, z + 1),
-                ));
-            }
-        }
-        let mut rng = Rng::new(5, 5);
-        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
-        let soup = (0..40_000)
-            .map(|_| {
-                let a = v() * 100.0;
-                tri_bounds(a, a + v(), a + v())
-            })
-            .collect();
-        vec![sphere, grid, soup]
-    }
-
-    #[test]
-    fn direct_build_is_the_collapsed_full_binned_build() {
-        // Above the size where the build forks, sequential and parallel; the pieces built in
-        // parallel must land exactly where the depth-first layout puts them.
-        for (k, bounds) in meshes().iter().enumerate() {
-            assert!(
-                bounds.len() > 2 * super::super::bvh::PARALLEL_ITEMS,
-                "mesh {k}"
-            );
-            let collapsed = Bvh4::from_binary(Bvh::build(bounds));
-            let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
-            assert_same_tree(&wide, &collapsed);
-            let (nodes, order, root_leaf) =
-                super::super::bvh::build_four_wide(bounds.len(), |i| (bounds[i], 1.0), false);
-            let sequential = Bvh4 {
-                nodes,
-                order,
-                root_leaf,
-            };
-            assert_same_tree(&sequential, &collapsed);
-            // Tree quality: the SAH cost of the new tree against the full binned build's (the
-            // same tree, so equal up to rounding in the sum; 1e-5 relative stated).
-            let (new, full) = (wide.sah_cost(), collapsed.sah_cost());
-            assert!(
-                (new - full).abs() <= 1e-5 * full,
-                "mesh {k}: {new} vs {full}"
-            );
-            // And the cost counts what it should: more than one root visit plus one test.
-            assert!(new > 2.0, "mesh {k}: {new}");
-        }
-    }
-
     #[test]
     fn sah_cost_of_one_leaf_and_of_two_leaves() {
         // Analytic: a root leaf of 3 items costs 1 (the root) + 3 (its tests, same area).
@@ -941,7 +747,7 @@ mod tests {
         for n in [1usize, 3, 8, 9, 300, 3000] {
             let shapes = shapes(n, n as u64);
             let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
-            let binary = Bvh::build(&bounds);
+            let binary = super::super::reference::Bvh::build(&bounds);
             let collapsed = Bvh4::from_binary(binary);
             let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
             assert_same_tree(&wide, &collapsed);

@@ -1,12 +1,13 @@
 //! Acceleration: the scene's primitives reordered for a BVH over the bounded ones, with unbounded
 //! primitives (infinite planes) tested separately so they cannot ruin the hierarchy.
 
-pub mod bvh;
+mod build;
 pub mod bvh4;
 pub mod bvh8;
 mod lanes;
+#[cfg(test)]
+mod reference;
 
-pub use bvh::Bvh;
 pub use bvh4::Bvh4;
 
 use crate::geometry::Ray;
@@ -17,7 +18,7 @@ use crate::stats::RayStats;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub t: f32,
-    /// Position in [`Accel::shapes`].
+    /// The slot in [`Accel::shapes`].
     pub primitive: u32,
     /// The part of a compound primitive (the shape inside an instance); 0 otherwise.
     pub part: u32,
@@ -75,13 +76,13 @@ impl<const N: usize> LaneShears<N> {
 pub struct Accel {
     /// Bounded shapes in BVH leaf order, then unbounded ones: one slot per reference, so a
     /// cone the tree bounds by several boxes ([`Shape::bvh_pieces`]) has a copy in each.
-    pub shapes: Vec<Shape>,
+    shapes: Vec<Shape>,
     /// For each entry of `shapes`, its index in the scene (file order).
-    pub scene_index: Vec<u32>,
-    pub bvh: Bvh4,
+    scene_index: Vec<u32>,
+    bvh: Bvh4,
     /// The same leaves eight-wide, for single rays: shadow rays and closest hits (where the
     /// CPU has AVX); packets of eye rays walk the four-wide tree.
-    pub bvh8: Option<bvh8::Bvh8>,
+    bvh8: Option<bvh8::Bvh8>,
     bounded: usize,
     /// The scene's shapes, each counted once.
     primitives: usize,
@@ -160,7 +161,7 @@ fn permute_in_place<T: Send>(items: &mut [T], source: &[u32]) {
 /// Peak bytes the BVH build needs per bounded primitive beyond the shapes themselves: the build
 /// references, the 4-wide tree (about one node per two items, plus touched pages of the rooms its
 /// parallel parts are built in), the leaf orders and the partition of bounded and unbounded shapes.
-pub const BUILD_BYTES_PER_PRIMITIVE: usize = bvh::BUILD_REFERENCE_BYTES
+pub const BUILD_BYTES_PER_PRIMITIVE: usize = build::BUILD_REFERENCE_BYTES
     + std::mem::size_of::<bvh4::Node4>() * 3 / 4
     + 6 * std::mem::size_of::<u32>();
 
@@ -177,7 +178,7 @@ impl Accel {
     /// Whether [`Accel::from_shapes`] builds the tree of `shapes` shapes on one thread (smaller
     /// subtrees are not worth a fork).
     pub fn builds_on_one_thread(shapes: usize) -> bool {
-        shapes < bvh::PARALLEL_ITEMS
+        shapes < build::PARALLEL_ITEMS
     }
 
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
@@ -336,6 +337,35 @@ impl Accel {
 
     pub fn len(&self) -> usize {
         self.primitives
+    }
+
+    /// The shapes by slot (a [`Hit`]'s `primitive`): bounded ones in BVH leaf order, then the
+    /// unbounded; a shape split into several boxes has a slot for each.
+    #[inline(always)]
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+
+    /// For each slot of [`Accel::shapes`], its shape's index in the scene (file order).
+    #[inline(always)]
+    pub fn scene_indices(&self) -> &[u32] {
+        &self.scene_index
+    }
+
+    /// Nodes of the four-wide tree (the size the render statistics report).
+    pub fn node_count(&self) -> usize {
+        self.bvh.nodes.len()
+    }
+
+    /// Calls `visit(slot, shape)` for every bounded shape in a leaf whose box the ray's range
+    /// meets, in traversal order: for callers that want every crossing, not the closest (a
+    /// mesh's spans for CSG). Unbounded shapes are not visited.
+    #[inline]
+    pub fn visit_candidates(&self, ray: &Ray, mut visit: impl FnMut(u32, &Shape)) {
+        self.bvh.any(ray, &mut RayStats::default(), |slot, _| {
+            visit(slot, &self.shapes[slot as usize]);
+            false
+        });
     }
 
     pub fn is_empty(&self) -> bool {

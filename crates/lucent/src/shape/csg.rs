@@ -579,7 +579,7 @@ mod tests {
                 let ray = Ray::new(p, direction);
                 let crossings = g
                     .accel
-                    .shapes
+                    .shapes()
                     .iter()
                     .filter(|s| s.intersect(&ray).is_some())
                     .count();

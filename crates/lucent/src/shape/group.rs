@@ -27,7 +27,7 @@ impl Group {
             !shapes.is_empty() && shapes.iter().all(|s| matches!(s, Shape::Triangle(_)));
         let accel = Accel::from_shapes(shapes);
         let materials = accel
-            .scene_index
+            .scene_indices()
             .iter()
             .map(|&i| materials.get(i as usize).copied().flatten())
             .collect();
@@ -57,7 +57,7 @@ impl Group {
     }
 
     pub fn surface(&self, ray: &Ray, hit: &LocalHit) -> Surface {
-        let shape = &self.accel.shapes[hit.part as usize];
+        let shape = &self.accel.shapes()[hit.part as usize];
         shape.surface(ray, &LocalHit { part: 0, ..*hit })
     }
 
@@ -80,27 +80,23 @@ impl Group {
         let line = Ray::with_range(ray.origin, ray.direction, f32::NEG_INFINITY, ray.t_max);
         let shear = RayShear::new(ray.direction);
         let mut crossings = Crossings::default();
-        let shapes = &self.accel.shapes;
-        self.accel
-            .bvh
-            .any(&line, &mut RayStats::default(), |slot, _| {
-                if let Shape::Triangle(triangle) = &shapes[slot as usize] {
-                    if let Some(hit) = triangle.intersect_sheared(&line, &shear) {
-                        let facing = (triangle.v1() - triangle.v0())
-                            .cross(triangle.v2() - triangle.v0())
-                            .dot(ray.direction);
-                        let winding = if facing < 0.0 { 1 } else { -1 };
-                        crossings.insert(Crossing {
-                            t: hit.t,
-                            u: hit.u,
-                            v: hit.v,
-                            slot,
-                            winding,
-                        });
-                    }
+        self.accel.visit_candidates(&line, |slot, shape| {
+            if let Shape::Triangle(triangle) = shape {
+                if let Some(hit) = triangle.intersect_sheared(&line, &shear) {
+                    let facing = (triangle.v1() - triangle.v0())
+                        .cross(triangle.v2() - triangle.v0())
+                        .dot(ray.direction);
+                    let winding = if facing < 0.0 { 1 } else { -1 };
+                    crossings.insert(Crossing {
+                        t: hit.t,
+                        u: hit.u,
+                        v: hit.v,
+                        slot,
+                        winding,
+                    });
                 }
-                false
-            });
+            }
+        });
         let crossings = crossings.as_slice();
         let tolerance = 1e-6
             * (max_abs(ray.origin)

@@ -81,9 +81,9 @@ impl Checker<'_> {
             None => "no hit".into(),
             Some(h) => format!(
                 "{} slot {} (scene index {}) t {:e} u {:e} v {:e}",
-                self.accel.shapes[h.primitive as usize].kind(),
+                self.accel.shapes()[h.primitive as usize].kind(),
                 h.primitive,
-                self.accel.scene_index[h.primitive as usize],
+                self.accel.scene_indices()[h.primitive as usize],
                 h.t,
                 h.u,
                 h.v
@@ -94,7 +94,7 @@ impl Checker<'_> {
     /// Is the brute-force hit point outside its primitive's bounds (beyond rounding)?
     fn outside_own_bounds(&self, ray: &Ray, hit: &Option<Hit>) -> bool {
         let Some(h) = hit else { return false };
-        let b = self.accel.shapes[h.primitive as usize].bounds();
+        let b = self.accel.shapes()[h.primitive as usize].bounds();
         let p = ray.at(h.t);
         let slack = Vec3::splat(1e-5 * (b.extent().max_element() + p.abs().max_element()));
         !Aabb::new(b.min - slack, b.max + slack).contains(p)
@@ -164,7 +164,7 @@ impl Checker<'_> {
 
     /// Shadow rays from the hit of `ray` toward every light, offset like the integrator's.
     fn shadow_rays(&mut self, scene: &Scene, ray: &Ray, hit: &Hit) {
-        let surface = self.accel.shapes[hit.primitive as usize].surface(ray, &hit.local());
+        let surface = self.accel.shapes()[hit.primitive as usize].surface(ray, &hit.local());
         let scale = offset_scale(surface.point, ray, hit.t);
         for light in &scene.lights {
             let LightKind::Point { position, .. } = light.kind else {

@@ -1,46 +1,20 @@
-//! Bounding volume hierarchy: binned surface-area-heuristic build, flat 32-byte nodes, ordered
-//! stack traversal. Generic over what it holds: it stores item indices and asks a closure to test
-//! an item, so scene primitives and (later) mesh triangles share it. The same planner also builds
-//! the four-wide tree directly ([`build_four_wide`], what scenes use); the binary tree stays as
-//! the reference that build is tested against.
+//! How the four-wide BVH is built: binned surface-area heuristic (SAH) over the items' boxes and
+//! test costs, planned as a binary tree whose nodes are gathered four at a time (the inner child
+//! of largest area opened first) and written straight into [`Bvh4`] nodes, large subtrees in
+//! parallel. No binary tree is kept; the test support's binary `Bvh`, collapsed, is the
+//! reference this build matches node for node.
 
-use super::bvh4::Node4;
-use crate::geometry::{Aabb, Ray};
-use crate::stats::RayStats;
+use super::bvh4::{Bvh4, Node4};
+use crate::geometry::Aabb;
 use glam::{Vec3, Vec3A};
 use std::mem::MaybeUninit;
 
-/// A flat node: an inner node (count 0) has its two children at `first` and `first + 1`; a leaf
-/// holds `count` items starting at `first` in the item order.
-#[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
-pub struct Node {
-    pub min: Vec3,
-    pub first: u32,
-    pub max: Vec3,
-    pub count: u32,
-}
-
-impl Node {
-    #[inline(always)]
-    fn bounds(&self) -> Aabb {
-        Aabb::new(self.min, self.max)
-    }
-}
-
-#[derive(Clone, Debug, Default)]
-pub struct Bvh {
-    pub nodes: Vec<Node>,
-    /// Items in leaf order: leaf ranges index this.
-    pub order: Vec<u32>,
-}
-
 const BINS: usize = 16;
-const MAX_LEAF: usize = 16;
+pub(super) const MAX_LEAF: usize = 16;
 /// Ranges this small always become leaves.
 const MIN_LEAF: usize = 1;
 /// Cost of one node visit relative to one primitive test.
-const TRAVERSAL_COST: f32 = 1.0;
+pub(super) const TRAVERSAL_COST: f32 = 1.0;
 /// Trees of at most this many items (every SPD scene) are built for speed alone: their items'
 /// test costs count [`SMALL_TREE_COST_SCALE`] times over, which is the SAH of a node visit
 /// costing a quarter of a triangle test, about what a wide node's share per binary level is.
@@ -50,23 +24,25 @@ const TRAVERSAL_COST: f32 = 1.0;
 pub(super) const SMALL_TREE_ITEMS: usize = 16 * 1024;
 /// A power of two, so sums of triangles' costs stay exact.
 const SMALL_TREE_COST_SCALE: f32 = 4.0;
-const STACK: usize = 64;
+/// The binary tree's depth bound: the planner makes a leaf 4 levels short of it (a binary
+/// traversal stack of this size always has room).
+pub(super) const STACK: usize = 64;
 
 /// Subtrees with more items than this are built in parallel (rayon::join).
 pub(super) const PARALLEL_ITEMS: usize = 16 * 1024;
 
 /// Bytes of one build reference (bounds and item index), for the memory estimate.
-pub const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();
+pub(super) const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();
 
 /// An item during the build: its bounds, the cost of testing it and its index, 32 bytes (each
 /// half one aligned SIMD load), partitioned in place so the binning passes read memory in order.
 #[derive(Clone, Copy)]
 #[repr(C, align(16))]
-struct Reference {
+pub(super) struct Reference {
     min: Vec3,
     cost: f32,
     max: Vec3,
-    index: u32,
+    pub(super) index: u32,
 }
 
 impl Reference {
@@ -100,7 +76,7 @@ impl Reference {
 
 /// A box in SIMD registers, for the binning loops.
 #[derive(Clone, Copy)]
-struct BoxA {
+pub(super) struct BoxA {
     min: Vec3A,
     max: Vec3A,
 }
@@ -127,7 +103,7 @@ impl BoxA {
         }
     }
 
-    fn aabb(self) -> Aabb {
+    pub(super) fn aabb(self) -> Aabb {
         Aabb::new(self.min.into(), self.max.into())
     }
 
@@ -140,8 +116,8 @@ impl BoxA {
 
 /// The bounds of a range of references and of their centroids.
 #[derive(Clone, Copy)]
-struct Extent {
-    bounds: BoxA,
+pub(super) struct Extent {
+    pub(super) bounds: BoxA,
     centroids: BoxA,
 }
 
@@ -168,7 +144,7 @@ impl Extent {
         }
     }
 
-    fn of(refs: &[Reference]) -> Extent {
+    pub(super) fn of(refs: &[Reference]) -> Extent {
         let mut e = Extent::EMPTY;
         for r in refs {
             let (min, max) = r.simd();
@@ -179,266 +155,11 @@ impl Extent {
     }
 }
 
-const BLANK: Node = Node {
-    min: Vec3::ZERO,
-    first: 0,
-    max: Vec3::ZERO,
-    count: 0,
-};
-
-impl Bvh {
-    /// Builds over items with the given (finite) bounds.
-    pub fn build(bounds: &[Aabb]) -> Bvh {
-        Bvh::build_with(bounds.len(), |i| bounds[i])
-    }
-
-    /// Builds over `count` items whose bounds `bounds_of(i)` gives, without a bounds array.
-    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb + Sync) -> Bvh {
-        if count == 0 {
-            return Bvh::default();
-        }
-        let (nodes, order) = build_references(count, |i| (bounds_of(i), 1.0), true);
-        Bvh { nodes, order }
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
-
-    pub fn bounds(&self) -> Aabb {
-        self.nodes
-            .first()
-            .map(|n| n.bounds())
-            .unwrap_or(Aabb::EMPTY)
-    }
-
-    /// SAH cost of the tree relative to the root's area (for comparing builders).
-    pub fn sah_cost(&self) -> f32 {
-        let root = self.bounds().half_area().max(f32::MIN_POSITIVE);
-        self.nodes
-            .iter()
-            .map(|n| {
-                let a = n.bounds().half_area() / root;
-                if n.count == 0 {
-                    a * TRAVERSAL_COST
-                } else {
-                    a * n.count as f32
-                }
-            })
-            .sum()
-    }
-
-    /// Closest hit: `test(item, ray)` returns the item's hit distance within the ray's range; the
-    /// range shrinks as hits are found. Returns the item (a position in `order`) and its payload.
-    #[inline]
-    pub fn closest<T, F>(
-        &self,
-        ray: &mut Ray,
-        stats: &mut RayStats,
-        mut test: F,
-    ) -> Option<(u32, T)>
-    where
-        F: FnMut(u32, &Ray) -> Option<(f32, T)>,
-    {
-        if self.nodes.is_empty() {
-            return None;
-        }
-        let inverse = crate::geometry::safe_inverse(ray.direction);
-        let mut best = None;
-        let mut stack = [0u32; STACK];
-        let mut top = 0usize;
-        let mut index = 0u32;
-        if self.nodes[0]
-            .bounds()
-            .hit(ray.origin, inverse, ray.t_min, ray.t_max)
-            .is_none()
-        {
-            stats.bvh_nodes_visited += 1;
-            return None;
-        }
-        loop {
-            stats.bvh_nodes_visited += 1;
-            let node = &self.nodes[index as usize];
-            if node.count > 0 {
-                for slot in node.first..node.first + node.count {
-                    stats.intersection_tests += 1;
-                    if let Some((t, payload)) = test(slot, ray) {
-                        stats.intersection_hits += 1;
-                        ray.t_max = t;
-                        best = Some((slot, payload));
-                    }
-                }
-            } else {
-                let (a, b) = (node.first, node.first + 1);
-                let hit_a = self.nodes[a as usize]
-                    .bounds()
-                    .hit(ray.origin, inverse, ray.t_min, ray.t_max);
-                let hit_b = self.nodes[b as usize]
-                    .bounds()
-                    .hit(ray.origin, inverse, ray.t_min, ray.t_max);
-                match (hit_a, hit_b) {
-                    (Some(ta), Some(tb)) => {
-                        let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
-                        if top < STACK {
-                            stack[top] = far;
-                            top += 1;
-                        }
-                        index = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        index = a;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        index = b;
-                        continue;
-                    }
-                    (None, None) => {}
-                }
-            }
-            // Pop, skipping nodes the shrunken range no longer reaches.
-            loop {
-                if top == 0 {
-                    return best;
-                }
-                top -= 1;
-                let candidate = stack[top];
-                if self.nodes[candidate as usize]
-                    .bounds()
-                    .hit(ray.origin, inverse, ray.t_min, ray.t_max)
-                    .is_some()
-                {
-                    index = candidate;
-                    break;
-                }
-            }
-        }
-    }
-
-    /// Any hit (shadow rays): stops at the first item `test` accepts.
-    #[inline]
-    pub fn any<F>(&self, ray: &Ray, stats: &mut RayStats, mut test: F) -> bool
-    where
-        F: FnMut(u32, &Ray) -> bool,
-    {
-        if self.nodes.is_empty() {
-            return false;
-        }
-        let inverse = crate::geometry::safe_inverse(ray.direction);
-        let mut stack = [0u32; STACK];
-        let mut top = 1usize;
-        stack[0] = 0;
-        while top > 0 {
-            top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            stats.bvh_nodes_visited += 1;
-            if node
-                .bounds()
-                .hit(ray.origin, inverse, ray.t_min, ray.t_max)
-                .is_none()
-            {
-                continue;
-            }
-            if node.count > 0 {
-                for slot in node.first..node.first + node.count {
-                    stats.intersection_tests += 1;
-                    if test(slot, ray) {
-                        stats.intersection_hits += 1;
-                        return true;
-                    }
-                }
-            } else if top + 2 <= STACK {
-                stack[top] = node.first + 1;
-                stack[top + 1] = node.first;
-                top += 2;
-            }
-        }
-        false
-    }
-}
-
-/// Builds the subtree over `refs` (whose first item sits at `offset` in the final order) with its
-/// root in `slot`. Its descendants go to `region`, which starts at node index `start` and has room
-/// for the most a subtree of n items can need below its root, 2n - 2 nodes: the two children of
-/// the root first, then the left child's descendants (2 n_left - 2), then the right child's. The
-/// two halves' regions are disjoint, so large halves are built in parallel into the one final
-/// array, with no copying (slots a subtree does not need stay unused).
-#[allow(clippy::too_many_arguments)]
-fn fill(
-    refs: &mut [Reference],
-    extent: Extent,
-    offset: usize,
-    slot: &mut Node,
-    region: &mut [Node],
-    start: usize,
-    depth: usize,
-    may_fork: bool,
-) {
-    let bounds = extent.bounds.aabb();
-    slot.min = bounds.min;
-    slot.max = bounds.max;
-    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth) else {
-        slot.first = offset as u32;
-        slot.count = refs.len() as u32;
-        return;
-    };
-    slot.first = start as u32;
-    slot.count = 0;
-    let (pair, rest) = region.split_at_mut(2);
-    let (left_slot, right_slot) = pair.split_at_mut(1);
-    let left_room = 2 * mid - 2;
-    let (left_region, right_region) = rest.split_at_mut(left_room);
-    let parallel =
-        may_fork && refs.len() >= PARALLEL_ITEMS && mid.min(refs.len() - mid) >= PARALLEL_ITEMS / 8;
-    let (left, right) = refs.split_at_mut(mid);
-    let (left_start, right_start) = (start + 2, start + 2 + left_room);
-    let mut build_left = move || {
-        fill(
-            left,
-            left_extent,
-            offset,
-            &mut left_slot[0],
-            left_region,
-            left_start,
-            depth + 1,
-            may_fork,
-        )
-    };
-    let mut build_right = move || {
-        fill(
-            right,
-            right_extent,
-            offset + mid,
-            &mut right_slot[0],
-            right_region,
-            right_start,
-            depth + 1,
-            may_fork,
-        )
-    };
-    if parallel {
-        rayon::join(build_left, build_right);
-    } else {
-        build_left();
-        build_right();
-    }
-}
-
-/// The tree's nodes and item order over `count` items with bounds and test cost `item_of(i)`.
-fn build_references(
+/// One build reference per item.
+pub(super) fn references(
     count: usize,
     item_of: impl Fn(usize) -> (Aabb, f32) + Sync,
-    parallel: bool,
-) -> (Vec<Node>, Vec<u32>) {
-    let mut refs = references(count, item_of);
-    let extent = Extent::of(&refs);
-    let nodes = build_tree(&mut refs, extent, parallel);
-    (nodes, refs.iter().map(|r| r.index).collect())
-}
-
-/// One build reference per item.
-fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Vec<Reference> {
+) -> Vec<Reference> {
     use rayon::prelude::*;
     let scale = if count <= SMALL_TREE_ITEMS {
         SMALL_TREE_COST_SCALE
@@ -459,14 +180,6 @@ fn references(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Ve
             }
         })
         .collect()
-}
-
-/// Builds the whole tree into one array of 2n - 1 nodes, root at 0; `parallel` allows forking.
-fn build_tree(refs: &mut [Reference], extent: Extent, parallel: bool) -> Vec<Node> {
-    let mut nodes = vec![BLANK; 2 * refs.len() - 1];
-    let (root, region) = nodes.split_at_mut(1);
-    fill(refs, extent, 0, &mut root[0], region, 1, 0, parallel);
-    nodes
 }
 
 /// A split from [`plan`]: the left half's length and the two halves' extents.
@@ -707,7 +420,7 @@ fn emit_parallel(
 
 /// The four-wide tree's nodes, item order and (when the root is one leaf) that leaf, over `count`
 /// items with bounds and test cost `item_of(i)`; `parallel` allows forking.
-pub(super) fn build_four_wide(
+fn build_four_wide(
     count: usize,
     item_of: impl Fn(usize) -> (Aabb, f32) + Sync,
     parallel: bool,
@@ -784,7 +497,11 @@ fn bin_index(position: f32, low: f32, scale: f32) -> usize {
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
 /// binned SAH over the widest centroid axis, a leaf where splitting does not pay and the items
 /// fit, a median split where they do not.
-fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, Extent, Extent)> {
+pub(super) fn plan(
+    refs: &mut [Reference],
+    extent: Extent,
+    depth: usize,
+) -> Option<(usize, Extent, Extent)> {
     let count = refs.len();
     if count <= MIN_LEAF || depth >= STACK - 4 {
         return None;
@@ -910,21 +627,32 @@ fn plan(refs: &mut [Reference], extent: Extent, depth: usize) -> Option<(usize, 
     Some((i, merge(left), merge(right)))
 }
 
+impl Bvh4 {
+    /// Builds over `count` items whose bounds `bounds_of(i)` gives: the binned SAH tree, built
+    /// four-wide directly (no binary tree is kept), node for node the tree the binary reference
+    /// build collapses to.
+    pub fn build_with(count: usize, bounds_of: impl Fn(usize) -> Aabb + Sync) -> Bvh4 {
+        Bvh4::build_with_costs(count, |i| (bounds_of(i), 1.0))
+    }
+
+    /// As [`Bvh4::build_with`] for items whose tests cost differently: `item_of(i)` gives the
+    /// bounds and the cost of one ray test, relative to a triangle's (and to one traversal
+    /// step). Cheap items share leaves where a node per item would cost more than it saves.
+    pub fn build_with_costs(count: usize, item_of: impl Fn(usize) -> (Aabb, f32) + Sync) -> Bvh4 {
+        let (nodes, order, root_leaf) = build_four_wide(count, item_of, true);
+        Bvh4 {
+            nodes,
+            order,
+            root_leaf,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::super::reference::{assert_same_tree, Bvh};
     use super::*;
     use crate::rng::Rng;
-    use crate::shape::{Shape, Sphere};
-
-    fn random_spheres(n: usize, seed: u64) -> Vec<Sphere> {
-        let mut rng = Rng::new(seed, 0);
-        (0..n)
-            .map(|_| {
-                let c = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 20.0 - 10.0;
-                Sphere::new(c, 0.05 + rng.next_f32() * 0.5)
-            })
-            .collect()
-    }
 
     proptest::proptest! {
         #![proptest_config(proptest::test_runner::Config {
@@ -958,103 +686,87 @@ mod tests {
         }
     }
 
-    #[test]
-    fn every_item_is_in_exactly_one_leaf_and_inside_its_bounds() {
-        let spheres = random_spheres(1000, 1);
-        let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
-        check_tree(&Bvh::build(&bounds), &bounds);
-    }
-
-    fn check_tree(bvh: &Bvh, bounds: &[Aabb]) {
-        // Walk from the root: every node is reached at most once, every item is in exactly one
-        // leaf, and every box contains what is below it. (Slots no subtree needed stay blank.)
-        let mut seen = vec![0; bounds.len()];
-        let mut reached = vec![0; bvh.nodes.len()];
-        let mut stack = vec![0usize];
-        while let Some(i) = stack.pop() {
-            reached[i] += 1;
-            let node = &bvh.nodes[i];
-            if node.count > 0 {
-                assert!(node.count as usize <= MAX_LEAF);
-                for slot in node.first..node.first + node.count {
-                    let item = bvh.order[slot as usize] as usize;
-                    seen[item] += 1;
-                    assert!(node.bounds().union(bounds[item]) == node.bounds());
-                }
-            } else {
-                for child in [node.first as usize, node.first as usize + 1] {
-                    assert!(child > i, "children come after their parent");
-                    let c = bvh.nodes[child].bounds();
-                    assert!(node.bounds().union(c) == node.bounds());
-                    stack.push(child);
-                }
+    /// Triangles of three meshes: a UV sphere, a wavy grid (terrain-like, many thin boxes) and a
+    /// soup of random small triangles.
+    fn meshes() -> Vec<Vec<Aabb>> {
+        let tri_bounds = |a: Vec3, b: Vec3, c: Vec3| Aabb::new(a.min(b).min(c), a.max(b).max(c));
+        let mut sphere = Vec::new();
+        let (rings, segments) = (120, 240);
+        let point = |i: usize, j: usize| {
+            let theta = std::f32::consts::PI * i as f32 / rings as f32;
+            let phi = std::f32::consts::TAU * j as f32 / segments as f32;
+            Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                theta.sin() * phi.sin(),
+            ) * 5.0
+        };
+        for i in 0..rings {
+            for j in 0..segments {
+                sphere.push(tri_bounds(
+                    point(i, j),
+                    point(i + 1, j),
+                    point(i + 1, j + 1),
+                ));
+                sphere.push(tri_bounds(
+                    point(i, j),
+                    point(i + 1, j + 1),
+                    point(i, j + 1),
+                ));
             }
         }
-        assert!(seen.iter().all(|&n| n == 1));
-        assert!(reached.iter().all(|&n| n <= 1));
-        assert!(bvh.nodes.len() < 2 * bounds.len());
-    }
-
-    #[test]
-    fn closest_hit_matches_brute_force() {
-        let spheres = random_spheres(2000, 2);
-        let shapes: Vec<Shape> = spheres.into_iter().map(Shape::Sphere).collect();
-        let bounds: Vec<_> = shapes.iter().map(|s| s.bounds()).collect();
-        let bvh = Bvh::build(&bounds);
-        let mut rng = Rng::new(9, 0);
-        let mut stats = RayStats::default();
-        let mut hits = 0;
-        for _ in 0..2000 {
-            let o = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 30.0 - 15.0;
-            let d = crate::shape::testing::random_unit(&mut rng);
-            let ray = Ray::new(o, d);
-            let mut brute: Option<(usize, f32)> = None;
-            for (i, s) in shapes.iter().enumerate() {
-                if let Some(h) = s.intersect(&ray) {
-                    if brute.is_none_or(|(_, t)| h.t < t) {
-                        brute = Some((i, h.t));
-                    }
-                }
-            }
-            let mut r = ray;
-            let fast = bvh.closest(&mut r, &mut stats, |slot, ray| {
-                shapes[bvh.order[slot as usize] as usize]
-                    .intersect(ray)
-                    .map(|h| (h.t, ()))
-            });
-            let fast = fast.map(|(slot, _)| (bvh.order[slot as usize] as usize, r.t_max));
-            assert_eq!(fast.map(|f| f.0), brute.map(|b| b.0));
-            if let (Some(f), Some(b)) = (fast, brute) {
-                assert_eq!(f.1, b.1);
-                hits += 1;
-                let any = bvh.any(&ray, &mut stats, |slot, ray| {
-                    shapes[bvh.order[slot as usize] as usize].occluded(ray)
-                });
-                assert!(any);
+        let mut grid = Vec::new();
+        let height = |x: usize, z: usize| {
+            let (x, z) = (x as f32 * 0.1, z as f32 * 0.1);
+            Vec3::new(x, (x * 1.3).sin() * (z * 0.7).cos() * 2.0, z)
+        };
+        for x in 0..150 {
+            for z in 0..150 {
+                grid.push(tri_bounds(height(x, z), height(x + 1, z), height(x, z + 1)));
+                grid.push(tri_bounds(
+                    height(x + 1, z),
+                    height(x + 1, z + 1),
+                    height(x, z + 1),
+                ));
             }
         }
-        assert!(hits > 100);
-        assert!(stats.intersection_tests < 2000 * 2000 / 10, "the BVH culls");
+        let mut rng = Rng::new(5, 5);
+        let mut v = || Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+        let soup = (0..40_000)
+            .map(|_| {
+                let a = v() * 100.0;
+                tri_bounds(a, a + v(), a + v())
+            })
+            .collect();
+        vec![sphere, grid, soup]
     }
 
     #[test]
-    fn parallel_build_equals_sequential_build() {
-        let spheres = random_spheres(3 * PARALLEL_ITEMS, 4);
-        let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
-        let parallel = Bvh::build(&bounds);
-        let (nodes, order) = build_references(bounds.len(), |i| (bounds[i], 1.0), false);
-        check_tree(&parallel, &bounds);
-        assert_eq!(parallel.order, order);
-        assert_eq!(parallel.nodes.len(), nodes.len());
-        assert!((parallel.sah_cost() - Bvh { nodes, order }.sah_cost()).abs() < 1e-3);
-    }
-
-    #[test]
-    fn sah_is_better_than_a_median_split_tree() {
-        let spheres = random_spheres(5000, 3);
-        let bounds: Vec<_> = spheres.iter().map(|s| s.bounds()).collect();
-        let bvh = Bvh::build(&bounds);
-        // A single-leaf-per-item worst case is n; a decent tree over uniform spheres is far below.
-        assert!(bvh.sah_cost() < 100.0, "{}", bvh.sah_cost());
+    fn direct_build_is_the_collapsed_full_binned_build() {
+        // Above the size where the build forks, sequential and parallel; the pieces built in
+        // parallel must land exactly where the depth-first layout puts them.
+        for (k, bounds) in meshes().iter().enumerate() {
+            assert!(bounds.len() > 2 * PARALLEL_ITEMS, "mesh {k}");
+            let collapsed = Bvh4::from_binary(Bvh::build(bounds));
+            let wide = Bvh4::build_with(bounds.len(), |i| bounds[i]);
+            assert_same_tree(&wide, &collapsed);
+            let (nodes, order, root_leaf) =
+                build_four_wide(bounds.len(), |i| (bounds[i], 1.0), false);
+            let sequential = Bvh4 {
+                nodes,
+                order,
+                root_leaf,
+            };
+            assert_same_tree(&sequential, &collapsed);
+            // Tree quality: the SAH cost of the new tree against the full binned build's (the
+            // same tree, so equal up to rounding in the sum; 1e-5 relative stated).
+            let (new, full) = (wide.sah_cost(), collapsed.sah_cost());
+            assert!(
+                (new - full).abs() <= 1e-5 * full,
+                "mesh {k}: {new} vs {full}"
+            );
+            // And the cost counts what it should: more than one root visit plus one test.
+            assert!(new > 2.0, "mesh {k}: {new}");
+        }
     }
 }
