@@ -48,35 +48,7 @@ impl Overrides {
     /// render settings (sized by [`Settings::sized`]). Nothing is changed when an option is
     /// refused; the message names the option.
     pub fn apply(&self, scene: &mut Scene) -> Result<Settings, RenderError> {
-        let bad = |message: &str| Err(RenderError::Settings(message.to_string()));
-        if self.exposure.is_some_and(|e| !e.is_finite()) {
-            return bad("exposure must be a finite number");
-        }
-        if self.gamma.is_some_and(|g| !(g > 0.0 && g.is_finite())) {
-            return bad("gamma must be a positive number");
-        }
-        if self.bit_depth.is_some_and(|b| b != 8 && b != 16) {
-            return bad("bit depth must be 8 or 16");
-        }
-        if self
-            .filter_radius
-            .is_some_and(|r| !(0.5..=16.0).contains(&r))
-        {
-            return bad("the filter radius must be from 0.5 to 16 pixels");
-        }
-        if self
-            .adaptive
-            .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
-        {
-            return bad("the adaptive threshold must be a number >= 0");
-        }
-        let mut settings = Settings::sized(scene, self.width, self.height)?;
-        settings.spp = self.spp.unwrap_or(settings.spp);
-        settings.max_depth = self.max_depth.unwrap_or(settings.max_depth);
-        settings.threads = self.threads;
-        settings.seed = self.seed;
-        settings.aovs = self.aovs;
-
+        let settings = self.settings(scene)?;
         let output = &mut scene.output;
         if let Some(exposure) = self.exposure {
             output.exposure = exposure;
@@ -114,6 +86,41 @@ impl Overrides {
                 .unwrap_or(3);
             sampling.adaptive = Some(Adaptive { threshold, depth });
         }
+        Ok(settings)
+    }
+
+    /// Checks every option and returns the render settings (sized by [`Settings::sized`])
+    /// without writing anything into the scene: for a scene already prepared (the Python
+    /// module's), whose output and sampling options are its own.
+    pub fn settings(&self, scene: &Scene) -> Result<Settings, RenderError> {
+        let bad = |message: &str| Err(RenderError::Settings(message.to_string()));
+        if self.exposure.is_some_and(|e| !e.is_finite()) {
+            return bad("exposure must be a finite number");
+        }
+        if self.gamma.is_some_and(|g| !(g > 0.0 && g.is_finite())) {
+            return bad("gamma must be a positive number");
+        }
+        if self.bit_depth.is_some_and(|b| b != 8 && b != 16) {
+            return bad("bit depth must be 8 or 16");
+        }
+        if self
+            .filter_radius
+            .is_some_and(|r| !(0.5..=16.0).contains(&r))
+        {
+            return bad("the filter radius must be from 0.5 to 16 pixels");
+        }
+        if self
+            .adaptive
+            .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
+        {
+            return bad("the adaptive threshold must be a number >= 0");
+        }
+        let mut settings = Settings::sized(scene, self.width, self.height)?;
+        settings.spp = self.spp.unwrap_or(settings.spp);
+        settings.max_depth = self.max_depth.unwrap_or(settings.max_depth);
+        settings.threads = self.threads;
+        settings.seed = self.seed;
+        settings.aovs = self.aovs;
         Ok(settings)
     }
 }
