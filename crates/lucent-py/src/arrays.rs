@@ -107,18 +107,25 @@ impl Floats {
 }
 
 /// A film buffer of colours as an (H, W, 3) float32 array.
-pub fn image_array<'py>(py: Python<'py>, film: &Film, pixels: &[Vec3]) -> PyResult<Bound<'py, PyAny>> {
+pub fn image_array<'py>(
+    py: Python<'py>,
+    film: &Film,
+    pixels: &[Vec3],
+) -> PyResult<Bound<'py, PyAny>> {
     let flat: Vec<f32> = pixels.iter().flat_map(|p| p.to_array()).collect();
     let shape = [film.height as usize, film.width as usize, 3];
     Ok(PyArray1::from_vec(py, flat).reshape(shape)?.into_any())
 }
 
 /// A film buffer of one value per pixel as an (H, W) float32 array.
-pub fn plane_array<'py>(py: Python<'py>, film: &Film, values: Vec<f32>) -> PyResult<Bound<'py, PyAny>> {
+pub fn plane_array<'py>(
+    py: Python<'py>,
+    film: &Film,
+    values: Vec<f32>,
+) -> PyResult<Bound<'py, PyAny>> {
     let shape = [film.height as usize, film.width as usize];
     Ok(PyArray1::from_vec(py, values).reshape(shape)?.into_any())
 }
-
 
 /// An (H, W) int32 array of the film's object ids (-1 on the background).
 pub fn id_array<'py>(py: Python<'py>, film: &Film) -> PyResult<Bound<'py, PyAny>> {
@@ -176,7 +183,10 @@ pub struct ImageArray {
 }
 
 impl ImageArray {
-    pub fn read(image: &Bound<'_, PyAny>, alpha: Option<&Bound<'_, PyAny>>) -> PyResult<ImageArray> {
+    pub fn read(
+        image: &Bound<'_, PyAny>,
+        alpha: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<ImageArray> {
         let image = Floats::read(image, "image")?;
         let (height, width, channels) = match image.shape.as_slice() {
             [h, w] => (*h, *w, 1),

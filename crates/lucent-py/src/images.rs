@@ -97,8 +97,7 @@ pub fn encode_png<'py>(
 /// float32 array: (H, W, C), or (H, W) for a single channel. For checking what was written.
 #[pyfunction]
 pub fn read_image<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
-    let format = Format::from_path(&path)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let format = Format::from_path(&path).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let fail = |e: String| PyValueError::new_err(format!("{}: {e}", path.display()));
     let (values, shape) = match format {
         Format::Exr => {
@@ -181,4 +180,3 @@ pub fn _write_image_output(
         .ok_or_else(|| PyValueError::new_err(format!("not output settings: {state:?}")))?;
     write_array(&path, image, alpha, &output)
 }
-

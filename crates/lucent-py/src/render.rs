@@ -40,11 +40,11 @@ pub fn render_film(
                 stop: Some(&cancel),
                 ..render::Job::default()
             };
-            let result = render::render(prepared, settings, part, job).and_then(|done| {
-                match done.complete {
-                    true => Ok((done.film, done.report)),
-                    false => Err(RenderError::Cancelled),
-                }
+            let result = render::render(prepared, settings, part, job).and_then(|done| match done
+                .complete
+            {
+                true => Ok((done.film, done.report)),
+                false => Err(RenderError::Cancelled),
             });
             let (flag, signal) = &finished;
             *flag.lock().unwrap_or_else(|e| e.into_inner()) = true;

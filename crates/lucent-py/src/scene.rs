@@ -2,13 +2,13 @@
 //! from numpy arrays, rendered to numpy arrays through the library's front door, and rebuilt
 //! elsewhere from where it came from and the `add_*` calls since (pickling, the farm).
 
+use crate::arrays::Floats;
 use crate::errors::{render_error, scene_error_in_dict};
 use crate::geometry::Geometry;
 use crate::images::write_array;
 use crate::render::{film_arrays, render_film};
 use crate::settings::parse_aovs;
 use crate::source::{load_source, Source};
-use crate::arrays::Floats;
 use crate::{dict, materials, shapes};
 use lucent::film::Film;
 use lucent::format::Loaded;
@@ -349,7 +349,10 @@ impl Scene {
             ("radii", Some(radii.clone())),
             ("colors", colors.cloned()),
             ("material", material.cloned()),
-            ("capped", Some(PyBool::new(py, capped).to_owned().into_any())),
+            (
+                "capped",
+                Some(PyBool::new(py, capped).to_owned().into_any()),
+            ),
         ];
         let cylinders = shapes::cylinders(start, end, radii, capped)?;
         let count = cylinders.len();
@@ -382,7 +385,10 @@ impl Scene {
             ("normals", normals.cloned()),
             ("color", color.cloned()),
             ("material", material.cloned()),
-            ("smooth", Some(PyBool::new(py, smooth).to_owned().into_any())),
+            (
+                "smooth",
+                Some(PyBool::new(py, smooth).to_owned().into_any()),
+            ),
         ];
         let triangles = shapes::mesh(vertices, faces, normals, smooth)?;
         let material = self.item_materials(py, material, color, "color", 1)?[0];
@@ -393,7 +399,9 @@ impl Scene {
         let count = triangles.len();
         let scene = self.geometry.editable();
         scene.shapes.extend(triangles);
-        scene.shape_material.extend(std::iter::repeat_n(material, count));
+        scene
+            .shape_material
+            .extend(std::iter::repeat_n(material, count));
         scene.shape_id.extend(std::iter::repeat_n(id, count));
         Ok(count)
     }

@@ -24,7 +24,9 @@ pub fn parse_output(
             return Err(PyValueError::new_err("gamma must be a positive number"))
         }
         Some(g) => Encoding::Gamma(g),
-        None => encoding.parse::<Encoding>().map_err(PyValueError::new_err)?,
+        None => encoding
+            .parse::<Encoding>()
+            .map_err(PyValueError::new_err)?,
     };
     let tone_map = tonemap.parse::<ToneMap>().map_err(PyValueError::new_err)?;
     let exr = exr.parse::<ExrPrecision>().map_err(PyValueError::new_err)?;
@@ -64,6 +66,6 @@ pub fn parse_aovs(aovs: Option<&Bound<'_, PyAny>>) -> PyResult<(AovSet, bool)> {
     let set = rest
         .join(",")
         .parse::<AovSet>()
-        .map_err(|e| PyValueError::new_err(e.replace("or id", "id or alpha")))?;
+        .map_err(|e| PyValueError::new_err(e.replace("albedo or id", "albedo, id or alpha")))?;
     Ok((set, !alpha.is_empty()))
 }

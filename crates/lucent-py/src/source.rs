@@ -117,4 +117,3 @@ pub fn load_source(
     let (loaded, names) = parsed.frame_with_material_names(frame.unwrap_or(0))?;
     Ok((loaded, names, fps))
 }
-
