@@ -6,7 +6,7 @@ pub mod bvh4;
 pub mod bvh8;
 mod lanes;
 #[cfg(test)]
-mod reference;
+pub(crate) mod reference;
 
 pub use bvh4::Bvh4;
 

@@ -42,13 +42,15 @@ fn module_of(src: &Path, file: &Path) -> Vec<String> {
     parts
 }
 
-/// The text before the file's `#[cfg(test)] mod ...` (tests sit at the bottom).
+/// The text before the file's `#[cfg(test)] mod name {` (tests sit at the bottom). A test-only
+/// module in a file of its own (`#[cfg(test)] mod name;`) does not end the code.
 fn without_tests(text: &str) -> &str {
     let mut offset = 0;
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
     for (i, line) in lines.iter().enumerate() {
         let next = lines.get(i + 1).map_or("", |l| l.trim_start());
-        if line.trim() == "#[cfg(test)]" && next.starts_with("mod ") {
+        let inline_module = next.starts_with("mod ") && next.trim_end().ends_with('{');
+        if line.trim() == "#[cfg(test)]" && inline_module {
             return &text[..offset];
         }
         offset += line.len();
