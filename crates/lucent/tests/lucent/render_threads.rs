@@ -2,7 +2,9 @@
 //! pools dropped at the end of each render let their threads exit later, and LeakSanitizer,
 //! checking between two inputs, reported the exiting threads' memory as leaked. A library user
 //! rendering frame after frame would see the same threads pile up for a moment after each call.
-//! This file holds one test so that no other test's threads share its process.
+//! Threads are counted per process, so the test runs in a process of its own: the test binary
+//! runs itself again with only this test (the other tests of the one test binary would start
+//! and end threads of their own meanwhile).
 
 use lucent::format::nff;
 use crate::common::build_and_render;
@@ -16,9 +18,30 @@ fn thread_count() -> usize {
         .count()
 }
 
+/// Set in the process that runs the check.
+#[cfg(target_os = "linux")]
+const CHILD: &str = "LUCENT_THREAD_COUNT_CHILD";
+
 #[cfg(target_os = "linux")]
 #[test]
 fn no_render_thread_outlives_its_render() {
+    if std::env::var_os(CHILD).is_some() {
+        return threads_end_with_their_render();
+    }
+    let name = "render_threads::no_render_thread_outlives_its_render";
+    let run = std::process::Command::new(std::env::current_exe().expect("the test binary"))
+        .args(["--exact", name, "--test-threads=1", "--nocapture"])
+        .env(CHILD, "1")
+        .output()
+        .expect("the test binary runs again");
+    let output = String::from_utf8_lossy(&run.stdout).into_owned()
+        + &String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "the check failed in its own process:\n{output}");
+    assert!(output.contains("1 passed"), "the check did not run:\n{output}");
+}
+
+#[cfg(target_os = "linux")]
+fn threads_end_with_their_render() {
     let text = b"v\nfrom 0 0 -5\nat 0 0 0\nup 0 1 0\nangle 40\nhither 0.01\nresolution 16 16\n\
 b 0.1 0.1 0.1\nl 3 4 -5\nf 0.8 0.6 0.4 0.7 0.3 10 0 0\ns 0 0 0 1\ns 1.5 0 1 0.5\n";
     let loaded = nff::parse(text, Path::new("threads.nff")).expect("the scene parses");
