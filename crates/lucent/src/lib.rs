@@ -30,6 +30,7 @@ pub mod sampling;
 pub mod scene;
 pub mod shape;
 pub mod stats;
+pub mod suggest;
 pub mod texture;
 pub mod threads;
 

@@ -12,8 +12,7 @@
 //! interpolated per component. Key times must increase; the checks that hold for a constant
 //! hold for every interpolated value too (a direction must not pass through zero).
 
-use super::spec::ScaleFactors;
-use super::values::{Color, Direction, NonNegative, Number, Positive, Vector};
+use super::values::{Color, Direction, NonNegative, Number, Positive, ScaleFactors, Vector};
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{
     self, value::MapAccessDeserializer, value::SeqAccessDeserializer, DeserializeSeed,

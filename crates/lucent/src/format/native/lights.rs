@@ -5,8 +5,10 @@
 //! Keyframed keys (see [`super::animation`]) are read at the loader's time.
 
 use super::animation::{Animated, AnimationError, Keyable};
-use super::spec::{LightSpec, RectangleLightSpec, ShadowsSpec, SpotLightSpec};
-use super::values::{Color, Direction, Located, NonNegative, Vector};
+use super::spec::lights::{
+    Emission, Emits, LightSpec, RectangleLightSpec, ShadowsSpec, SpotLightSpec,
+};
+use super::values::{Direction, Located, Vector};
 use crate::geometry::orthonormal_basis;
 use crate::light::{Light, LightKind, Shadows, Spot};
 use glam::Vec3;
@@ -58,15 +60,11 @@ fn at<T: Keyable>(value: &Animated<T>, time: f32) -> Result<T, LightError> {
 
 /// The light an entry describes at `time`.
 pub fn lighting(entry: &Located<LightSpec>, time: f32) -> Result<Lighting, LightError> {
-    let light = |kind,
-                 color: &Animated<Color>,
-                 intensity: &Animated<NonNegative>,
-                 mode|
-     -> Result<Lighting, LightError> {
+    let light = |kind, emission: Emission| -> Result<Lighting, LightError> {
         Ok(Lighting::Light(Light {
             kind,
-            color: at(color, time)?.vec3() * at(intensity, time)?.0,
-            shadows: shadows(mode),
+            color: at(emission.color, time)?.vec3() * at(emission.intensity, time)?.0,
+            shadows: shadows(emission.shadows),
         }))
     };
     let vector = |v: &Animated<Vector>| at(v, time).map(|v| v.vec3());
@@ -78,24 +76,15 @@ pub fn lighting(entry: &Located<LightSpec>, time: f32) -> Result<Lighting, Light
                 position: vector(&p.position)?,
                 inverse_square: p.inverse_square,
             },
-            &p.color,
-            &p.intensity,
-            p.shadows,
+            p.emission(),
         ),
         LightSpec::Directional(d) => light(
             LightKind::Directional {
                 to_light: -direction(&d.direction)?.normalize(),
             },
-            &d.color,
-            &d.intensity,
-            d.shadows,
+            d.emission(),
         ),
-        LightSpec::Spot(s) => light(
-            LightKind::Spot(spot(s, time)?),
-            &s.color,
-            &s.intensity,
-            s.shadows,
-        ),
+        LightSpec::Spot(s) => light(LightKind::Spot(spot(s, time)?), s.emission()),
         LightSpec::Rectangle(r) => {
             let (corner, edge_u, edge_v) = rectangle(r, time)?;
             light(
@@ -106,9 +95,7 @@ pub fn lighting(entry: &Located<LightSpec>, time: f32) -> Result<Lighting, Light
                     strata: r.samples.0,
                     inverse_square: r.inverse_square,
                 },
-                &r.color,
-                &r.intensity,
-                r.shadows,
+                r.emission(),
             )
         }
         LightSpec::Disc(d) => {
@@ -122,9 +109,7 @@ pub fn lighting(entry: &Located<LightSpec>, time: f32) -> Result<Lighting, Light
                     strata: d.samples.0,
                     inverse_square: d.inverse_square,
                 },
-                &d.color,
-                &d.intensity,
-                d.shadows,
+                d.emission(),
             )
         }
         LightSpec::Sphere(s) => light(
@@ -134,18 +119,14 @@ pub fn lighting(entry: &Located<LightSpec>, time: f32) -> Result<Lighting, Light
                 strata: s.samples.0,
                 inverse_square: s.inverse_square,
             },
-            &s.color,
-            &s.intensity,
-            s.shadows,
+            s.emission(),
         ),
         LightSpec::AmbientOcclusion(a) => light(
             LightKind::AmbientOcclusion {
                 strata: a.samples.0,
                 max_distance: a.max_distance.map_or(f32::INFINITY, |d| d.0),
             },
-            &a.color,
-            &a.intensity,
-            a.shadows,
+            a.emission(),
         ),
     }
 }

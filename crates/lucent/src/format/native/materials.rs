@@ -1,16 +1,20 @@
-//! The loader's material part: a [`MaterialSpec`] with its textures and bump map into a
-//! [`Material`], image files read once each, and per-object copies of textured materials that
+//! The loader's material part: a material reference (a name from `materials` or written in
+//! place), a [`MaterialSpec`] with its textures and bump map into a [`Material`], image files
+//! read once each, and per-object copies of textured materials that
 //! carry the object's object_from_world (shapes are baked into world space, so the material is
 //! where solid textures learn the object's own frame).
 
-use super::spec::{FresnelSpec, HighlightSpec, MaterialSpec};
-use super::texture_spec::{
+use super::loader::Loader;
+use super::spec::textures::{
     BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, PatternSpec, ProjectionSpec,
     ScalarValue, TextureSpec, WrapSpec,
 };
+use super::spec::{FresnelSpec, HighlightSpec, MaterialRef, MaterialSpec, TransformStep};
+use super::transforms::compose;
 use super::values::Located;
-use super::{compose, LoadError, Loader};
+use crate::format::LoadError;
 use crate::material::{Fresnel, Highlight, Material};
+use crate::suggest::did_you_mean;
 use crate::texture::image::{Encoding, TextureImage, Wrap};
 use crate::texture::pattern::{seed_offset, Fractal};
 use crate::texture::{
@@ -37,6 +41,38 @@ fn wrap(w: WrapSpec) -> Wrap {
 }
 
 impl Loader {
+    /// The index of the material `reference` names or writes in place (added to the scene's).
+    pub(super) fn material(
+        &mut self,
+        reference: &Located<MaterialRef>,
+        file: usize,
+    ) -> Result<u32, LoadError> {
+        match &reference.value {
+            MaterialRef::Inline(spec) => {
+                let material = self.material_from(spec, file)?;
+                self.materials.push(material);
+                Ok(self.materials.len() as u32 - 1)
+            }
+            MaterialRef::Name(name) => match self.material_names.get(name) {
+                Some((index, ..)) => Ok(*index),
+                None => {
+                    let names: Vec<&str> = self.material_names.keys().map(|s| s.as_str()).collect();
+                    Err(self.sources[file].error_at(
+                        reference,
+                        format!(
+                            "unknown material `{name}`{}",
+                            if names.is_empty() {
+                                " (the scene defines no materials)".to_string()
+                            } else {
+                                did_you_mean(name, &names)
+                            }
+                        ),
+                    ))
+                }
+            },
+        }
+    }
+
     /// The material a spec describes. Constant reflection and transmission summing above 1 are
     /// scaled to 1, as for NFF (a little slack keeps already-normalised values, e.g. from
     /// `lucent convert`, exactly as written); textured ones are scaled where evaluated.
@@ -419,7 +455,7 @@ impl Loader {
 
 /// The inverse of a texture's transform (pattern_from_object), None when degenerate.
 /// An interpolated degenerate step counts as degenerate too.
-fn inverse_transform(steps: &[super::spec::TransformStep], time: f32) -> Option<Affine3A> {
+fn inverse_transform(steps: &[TransformStep], time: f32) -> Option<Affine3A> {
     let object_from_pattern = compose(steps, time).ok()?;
     if !(object_from_pattern.matrix3.determinant().abs() > 1e-30)
         || !object_from_pattern.is_finite()

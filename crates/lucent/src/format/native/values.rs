@@ -2,9 +2,10 @@
 //! bad value is reported at its own line and column (a radius of -1, a zero-length axis, `.nan`).
 
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
-use serde::de::{self, Deserializer};
+use serde::de::{self, value::SeqAccessDeserializer, Deserializer};
 use serde::Deserialize;
 use std::borrow::Cow;
+use std::fmt;
 
 /// Declares an f32 newtype that accepts only values passing `valid`, with its schema bounds.
 macro_rules! scalar {
@@ -286,3 +287,50 @@ impl JsonSchema for BitDepth {
 bounded_integer!(
     /// Strata per side of an area light or ambient occlusion (samples x samples rays).
     LightSamples, 1u64, 64u64);
+#[derive(Clone, Debug)]
+pub struct ScaleFactors(pub [f32; 3]);
+
+impl<'de> Deserialize<'de> for ScaleFactors {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        fn check<E: de::Error>(factors: [f32; 3]) -> Result<ScaleFactors, E> {
+            if factors.iter().all(|f| *f != 0.0 && f.is_finite()) {
+                Ok(ScaleFactors(factors))
+            } else {
+                Err(E::custom(
+                    "a scale factor is zero: the transform would flatten the object (degenerate)",
+                ))
+            }
+        }
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = ScaleFactors;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a scale factor or [x, y, z] factors")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<ScaleFactors, E> {
+                check([v as f32; 3])
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<ScaleFactors, E> {
+                check([v as f32; 3])
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<ScaleFactors, E> {
+                check([v as f32; 3])
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<ScaleFactors, A::Error> {
+                let [x, y, z] = <[Number; 3]>::deserialize(SeqAccessDeserializer::new(seq))?;
+                check([x.0, y.0, z.0])
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for ScaleFactors {
+    fn schema_name() -> Cow<'static, str> {
+        "ScaleFactors".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let vector = generator.subschema_for::<Vector>();
+        json_schema!({"oneOf": [{"type": "number"}, vector]})
+    }
+}

@@ -35,7 +35,7 @@ fn material(m: &Material) -> String {
 
 /// Converts an NFF file (optionally gzipped) to native YAML text. Entities the NFF reader skips
 /// (zero radius, no area) are left out with the same warnings.
-pub fn nff_to_native(path: &Path) -> Result<(String, Vec<super::Warning>), LoadError> {
+pub fn nff_to_native(path: &Path) -> Result<(String, Vec<crate::format::Warning>), LoadError> {
     let recording = crate::format::nff::record(crate::format::open(path)?, path)?;
     Ok((
         write_recording(&recording, path),
