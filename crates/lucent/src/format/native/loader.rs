@@ -26,6 +26,7 @@ pub(super) struct Sink {
     pub(super) instances: Vec<NestedInstance>,
 }
 
+/// An instance of a definition: where it is written, its placement and its material.
 #[derive(Clone)]
 pub(super) struct NestedInstance {
     pub(super) name: String,
@@ -36,11 +37,13 @@ pub(super) struct NestedInstance {
     pub(super) material: Option<u32>,
 }
 
+/// A definition's geometry, built once and shared by its instances.
 pub(super) struct BuiltDefinition {
     pub(super) group: Option<Arc<Group>>,
     pub(super) instances: Vec<NestedInstance>,
 }
 
+/// A registered definition: where it is written, its objects and, once built, its geometry.
 pub(super) struct Definition {
     pub(super) file: usize,
     pub(super) line: usize,
@@ -53,6 +56,7 @@ pub(super) struct Definition {
 pub(super) type TextureCache =
     HashMap<(PathBuf, crate::texture::image::Encoding), Arc<crate::texture::image::TextureImage>>;
 
+/// The loader's state (see the module docs).
 #[derive(Default)]
 pub(super) struct Loader {
     /// Shared by the frames of an animation, which resolve one parse.

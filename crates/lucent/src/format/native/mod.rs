@@ -1,21 +1,23 @@
 //! lucent's native scene format: YAML (or JSON, which is YAML too) read through serde into the
-//! types of [`spec`], then resolved into a [`Scene`](crate::scene::Scene): includes, named materials, definitions and
-//! their instances, transforms and clipping. The complete reference is docs/scene-format.md;
-//! `lucent schema` prints the JSON Schema derived from the same types.
+//! types of [`spec`], then resolved into a [`Scene`](crate::scene::Scene): includes, named
+//! materials, definitions and their instances, transforms and clipping. The complete reference
+//! is docs/scene-format.md; `lucent schema` prints the JSON Schema derived from the same types.
 //!
 //! Every error names file:line:column and shows the offending line: syntax, wrong types, unknown
 //! keys (with a "did you mean"), values out of range (checked as they are read, see [`values`]),
 //! unknown material or definition names, missing files and include or instancing cycles.
 //!
-//! The reader in layers, each file using only those above it in this list:
+//! The reader in layers, each file using only files before it in this list:
 //! - syntax: [`values`] (checked numbers and vectors), [`animation`] (keyframed values),
 //!   [`spec`] (the scene file's types, the shape registry and the schema);
 //! - reading: `source` (a file's text, errors pointing into it), `includes` (a file and the
-//!   files it includes), `transforms`;
-//! - resolving, over the `loader`'s state: `camera` (camera and image settings), `lights`,
-//!   `materials`, `shapes` and `meshes` (primitives), `objects` (placing them), `csg` and
-//!   `definitions` (instances), and `resolve`, which runs them in order. Objects, CSG trees and
-//!   definitions contain one another, so those three call one another (as `Loader` methods).
+//!   files it includes), `transforms`, `lights` (a light entry into a light);
+//! - resolving, each an `impl Loader` over the state in `loader`: `camera` (camera and image
+//!   settings), `materials`, `meshes` (meshes and height fields), `shapes` (the other
+//!   primitives), `objects` (placing objects), `csg`, `definitions` (and instances) and
+//!   `resolve`, which runs them in order. Objects, CSG trees and definitions contain one
+//!   another, so those three files call one another's methods (they import nothing from one
+//!   another).
 //!
 //! This file holds the entry points: load, parse once and resolve per frame ([`Parsed`]), and
 //! the schema.
@@ -63,8 +65,9 @@ pub fn load_text(text: &str, path: &Path) -> Result<Loaded, LoadError> {
     loader.resolve(root)
 }
 
-/// As [`load_text`], also giving the index in [`Scene::materials`](crate::scene::Scene::materials) of each named material (the
-/// Python module adds objects by material name after loading).
+/// As [`load_text`], also giving the index in
+/// [`Scene::materials`](crate::scene::Scene::materials) of each named material (the Python
+/// module adds objects by material name after loading).
 pub fn load_text_with_material_names(
     text: &str,
     path: &Path,
@@ -97,9 +100,9 @@ pub fn parse_text(text: &str, path: &Path) -> Result<Parsed, LoadError> {
     })
 }
 
-/// A parsed native scene (all its files), resolved into a [`Scene`](crate::scene::Scene) per time: an animation
-/// parses once and builds each frame's scene (and BVH) from the same parse, so frame n of a run
-/// is the scene `load_text_at` gives for frame n's time.
+/// A parsed native scene (all its files), resolved into a [`Scene`](crate::scene::Scene) per
+/// time: an animation parses once and builds each frame's scene (and BVH) from the same parse,
+/// so frame n of a run is the scene `load_text_at` gives for frame n's time.
 pub struct Parsed {
     sources: Arc<Vec<Source>>,
     files: Vec<(usize, SceneFile)>,
@@ -140,8 +143,9 @@ impl Parsed {
         self.at_time(self.time_of_frame(frame))
     }
 
-    /// As [`Parsed::frame`], also giving the index in [`Scene::materials`](crate::scene::Scene::materials) of each named
-    /// material (as [`load_text_with_material_names`]).
+    /// As [`Parsed::frame`], also giving the index in
+    /// [`Scene::materials`](crate::scene::Scene::materials) of each named material (as
+    /// [`load_text_with_material_names`]).
     pub fn frame_with_material_names(
         &self,
         frame: u64,

@@ -287,6 +287,8 @@ impl JsonSchema for BitDepth {
 bounded_integer!(
     /// Strata per side of an area light or ambient occlusion (samples x samples rays).
     LightSamples, 1u64, 64u64);
+
+/// The factors of a `scale` step, [x, y, z] (one number is all three); none may be zero.
 #[derive(Clone, Debug)]
 pub struct ScaleFactors(pub [f32; 3]);
 

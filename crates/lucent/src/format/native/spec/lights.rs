@@ -173,8 +173,8 @@ light_spec! {
         /// Perpendicular to the rectangle (with `center`). Default [0, 0, 1].
         #[serde(default)]
         pub normal: Option<Animated<Direction>>,
-        /// Which way the width runs (with `center`; projected onto the rectangle's plane).
-        /// Default: x, or y when the normal is along x.
+        /// Which way the width runs (with `center`; projected onto the rectangle's plane). Default:
+        /// x, or y when the normal is along x.
         #[serde(default)]
         pub width_axis: Option<Direction>,
         /// Strata per side: samples x samples shadow rays. 1 to 64, default 4.

@@ -301,3 +301,48 @@ impl JsonSchema for ClipList {
         json_schema!({"oneOf": [one, {"type": "array", "items": one}]})
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn object_error(text: &str) -> String {
+        match serde_saphyr::from_str::<ObjectSpec>(text) {
+            Ok(object) => panic!("{text} read as {object:?}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn the_registry_has_each_key_once_and_messages_list_every_key() {
+        let kinds = shape_kinds::<NoMap>();
+        for (i, kind) in kinds.iter().enumerate() {
+            assert!(kinds[..i].iter().all(|k| k.key != kind.key), "{}", kind.key);
+            assert!(!COMMON_KEYS.contains(&kind.key), "{}", kind.key);
+        }
+        let missing = object_error("material: red");
+        let unknown = object_error("sphre: { radius: 1 }");
+        assert!(unknown.contains("did you mean `sphere`?"), "{unknown}");
+        for kind in &kinds {
+            assert!(missing.contains(kind.key), "{missing}");
+            assert!(unknown.contains(kind.key), "{unknown}");
+        }
+    }
+
+    #[test]
+    fn an_object_reads_its_shape_name_and_common_keys() {
+        let object: ObjectSpec = serde_saphyr::from_str(
+            "height_field: { function: x }\nmaterial: red\ntransform: [ { translate: [1, 2, 3] } ]\nclip: { sphere: { radius: 1 } }",
+        )
+        .unwrap();
+        assert!(matches!(object.shape, ShapeSpec::HeightField(_)));
+        assert_eq!(object.shape_name, "height field");
+        assert!(object.material.is_some());
+        assert_eq!((object.transform.len(), object.clip.len()), (1, 1));
+        let two = object_error("sphere: { radius: 1 }\nbox: { min: [0, 0, 0], max: [1, 1, 1] }");
+        assert!(
+            two.contains("an object has one shape, this one has `sphere` and `box`"),
+            "{two}"
+        );
+    }
+}
