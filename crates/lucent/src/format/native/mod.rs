@@ -41,6 +41,7 @@ pub mod values;
 mod write;
 
 pub use crate::suggest::did_you_mean;
+// The texture syntax's path before it moved into `spec`.
 pub use spec::textures as texture_spec;
 pub use write::nff_to_native;
 

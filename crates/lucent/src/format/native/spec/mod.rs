@@ -5,9 +5,9 @@
 //! One file per part of a scene file: [`camera`], [`image`] settings, [`lights`], [`materials`]
 //! and their [`textures`], [`objects`] (the shape registry, clipping) with their [`shapes`]'
 //! parameters and [`transform`]s. [`one_kind`] reads the mappings that have exactly one kind key
-//! (objects, textures, bump maps). Files lower in this list never import higher ones:
-//! defaults, one_kind < transform < textures < materials < shapes < objects; camera, image and
-//! lights stand alone.
+//! (objects, textures, bump maps). Imports point one way, from later to earlier in: defaults,
+//! one_kind, transform, textures, materials, shapes, objects (camera, image and lights use only
+//! defaults); all of them use `values` and `animation` beside this folder, which use none of it.
 
 pub mod camera;
 mod defaults;
