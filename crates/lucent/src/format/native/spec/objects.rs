@@ -4,7 +4,7 @@
 
 use super::super::values::{Direction, Located, Number, Positive, Vector};
 use super::materials::MaterialRef;
-use super::one_kind::{self, schema_of, Kind, Mapping, NoMap};
+use super::one_kind::{self, schema_of, Kind, MapKind, Mapping, NoMap};
 use super::shapes::{
     BoxSpec, ConeSpec, CylinderSpec, DiscSpec, HeightFieldSpec, InfiniteConeSpec,
     InfiniteCylinderSpec, IsosurfaceSpec, MeshSpec, PlaneSpec, PolygonSpec, QuadricSpec,
@@ -54,7 +54,7 @@ impl ShapeSpec {
 }
 
 /// The shape registry: one row per shape key, in the order the schema and messages list them.
-pub fn shape_kinds<'de, A: de::MapAccess<'de>>() -> [Kind<ShapeSpec, A, A::Error>; 20] {
+pub fn shape_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, ShapeSpec, A>; 20] {
     [
         Kind::new("sphere", "A sphere.", schema_of::<SphereSpec>, |m| {
             Ok(ShapeSpec::Sphere(m.next_value()?))

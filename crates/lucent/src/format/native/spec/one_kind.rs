@@ -57,6 +57,9 @@ impl<T, A, E> Kind<T, A, E> {
     }
 }
 
+/// A row of a table read from the serde map `A` (its errors are the map's).
+pub type MapKind<'de, T, A> = Kind<T, A, <A as MapAccess<'de>>::Error>;
+
 /// How messages speak of one sort of mapping.
 pub struct Mapping {
     /// The mapping with its article, as messages start: "an object".
@@ -119,11 +122,11 @@ impl Mapping {
 /// and what it read.
 pub fn read<'de, 'k, T, A: MapAccess<'de>>(
     map: &mut A,
-    kinds: &'k [Kind<T, A, A::Error>],
+    kinds: &'k [MapKind<'de, T, A>],
     mapping: &Mapping,
     mut common: impl FnMut(&str, &mut A) -> Result<(), A::Error>,
-) -> Result<(&'k Kind<T, A, A::Error>, T), A::Error> {
-    let mut found: Option<(&Kind<T, A, A::Error>, T)> = None;
+) -> Result<(&'k MapKind<'de, T, A>, T), A::Error> {
+    let mut found: Option<(&MapKind<'de, T, A>, T)> = None;
     // Common keys seen, by their index in `mapping.common`.
     let mut seen = 0u64;
     while let Some(key) = map.next_key::<String>()? {

@@ -6,7 +6,7 @@
 //! docs/scene-format.md, "Textures".
 
 use super::super::values::{Color, Direction, Located, NonNegative, Number, Positive};
-use super::one_kind::{self, schema_of, Kind, Mapping, NoMap};
+use super::one_kind::{self, schema_of, Kind, MapKind, Mapping, NoMap};
 use super::transform::TransformStep;
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, value::MapAccessDeserializer, value::SeqAccessDeserializer, Deserializer};
@@ -332,7 +332,7 @@ fn parameters<'de, T: Deserialize<'de> + Default, A: de::MapAccess<'de>>(
 }
 
 /// The pattern keys, each with its description, schema and reader.
-pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [Kind<PatternSpec, A, A::Error>; 16] {
+pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 16] {
     [
         Kind::new(
             "checker",
@@ -548,7 +548,7 @@ pub enum BumpPatternSpec {
 }
 
 /// The bump keys, each with its description, schema and reader.
-pub fn bump_kinds<'de, A: de::MapAccess<'de>>() -> [Kind<BumpPatternSpec, A, A::Error>; 6] {
+pub fn bump_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, BumpPatternSpec, A>; 6] {
     [
         Kind::new(
             "bumps",
