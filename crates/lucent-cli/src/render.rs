@@ -84,12 +84,18 @@ fn check_outputs(args: &RenderArgs) -> Result<(), Failure> {
     }
     let others = [
         (args.stats_json.as_ref(), "--stats-json"),
-        (args.checkpoint.as_ref().or(args.resume.as_ref()), "the checkpoint"),
+        (
+            args.checkpoint.as_ref().or(args.resume.as_ref()),
+            "the checkpoint",
+        ),
     ];
     for (path, what) in others {
         if let Some(path) = path {
             lucent::io::check_writable(path).map_err(|e| {
-                input(anyhow::anyhow!("{what} {}: cannot be written: {e}", path.display()))
+                input(anyhow::anyhow!(
+                    "{what} {}: cannot be written: {e}",
+                    path.display()
+                ))
             })?;
         }
     }
@@ -237,8 +243,9 @@ fn scene_hash(
         return Ok(0);
     }
     let mut scene_bytes = match &args.scene {
-        Some(path) => std::fs::read(path)
-            .with_context(|| format!("reading {} to hash it", path.display()))?,
+        Some(path) => {
+            std::fs::read(path).with_context(|| format!("reading {} to hash it", path.display()))?
+        }
         None => format::DEMO.as_bytes().to_vec(),
     };
     // Frames of one file differ: pieces and checkpoints of different frames must not mix.
@@ -347,4 +354,3 @@ fn finish(args: &RenderArgs, report: &RenderReport, written: &[PathBuf]) -> Resu
     }
     Ok(())
 }
-

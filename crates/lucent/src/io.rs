@@ -83,9 +83,7 @@ pub fn check_writable(path: &Path) -> Result<(), String> {
                 io_message(&e)
             ))
         }
-        Ok(m) if !m.is_dir() => {
-            return Err(format!("{} is not a directory", directory.display()))
-        }
+        Ok(m) if !m.is_dir() => return Err(format!("{} is not a directory", directory.display())),
         Ok(_) => {}
     }
     if path.is_dir() {
@@ -124,7 +122,10 @@ mod tests {
         write_atomically(&path, b"first").unwrap();
         write_durably(&path, b"second").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"second");
-        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1, "{names:?}");
         // A missing directory fails, and leaves nothing behind.
         assert!(write_atomically(&dir.join("missing/out.bin"), b"x").is_err());
@@ -141,10 +142,15 @@ mod tests {
         assert!(check_writable(&dir).unwrap_err().contains("directory"));
         let file = dir.join("plain");
         std::fs::write(&file, b"").unwrap();
-        assert!(check_writable(&file.join("image.png")).unwrap_err().contains("not a directory"));
+        assert!(check_writable(&file.join("image.png"))
+            .unwrap_err()
+            .contains("not a directory"));
         assert!(check_writable(Path::new("")).is_err());
         // Nothing was left behind by the probes.
-        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 1, "{names:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -390,7 +390,11 @@ fn missing_files_bad_names_and_bad_options_exit_2() {
     // Outputs that cannot be written are refused before the scene is read (status 2 at once,
     // not after a render): a missing directory for the image, for the statistics, for the
     // checkpoint.
-    let missing_dir = dir.path().join("out-missing-dir").join("no such dir").join("x.png");
+    let missing_dir = dir
+        .path()
+        .join("out-missing-dir")
+        .join("no such dir")
+        .join("x.png");
     check_rejected(
         "missing-dir",
         &dir,
@@ -465,7 +469,10 @@ fn an_unwritable_statistics_file_is_refused_before_the_render() {
     );
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("--stats-json") && err.contains("cannot be written"), "{err}");
+    assert!(
+        err.contains("--stats-json") && err.contains("cannot be written"),
+        "{err}"
+    );
     assert!(!image.exists(), "the image was rendered before the check");
 }
 
@@ -479,7 +486,11 @@ fn a_failed_write_leaves_no_temporary_file() {
     std::fs::create_dir_all(out_dir.join("taken.png")).unwrap();
     let out = lucent(&out_dir, ["render", "--width", "32", "-o", "taken.png"]);
     let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(2), "writing over a directory\n{err}");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "writing over a directory\n{err}"
+    );
     assert!(err.contains("is a directory"), "{err}");
     assert_eq!(
         err.lines().filter(|l| l.starts_with("error")).count(),

@@ -6,6 +6,7 @@
 use super::program::Op;
 use super::tree::Node;
 use super::{ExpressionError, MAX_NESTING};
+use crate::suggest::suggestion;
 use std::f64::consts::{E, PI};
 
 /// Deepest syntax tree (long sums are left-deep chains); keeps the recursive passes bounded.
@@ -89,41 +90,6 @@ fn function(name: &str) -> Option<(usize, Op, &'static str)> {
         .iter()
         .find(|(n, ..)| *n == name)
         .map(|&(_, arity, op, arguments)| (arity, op, arguments))
-}
-
-/// The closest candidate to a misspelt name, if close enough to be a plausible typo.
-fn suggestion<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = if name.chars().count() <= 3 { 1 } else { 2 };
-    candidates
-        .into_iter()
-        .map(|candidate| (edit_distance(name, candidate), candidate))
-        .filter(|&(distance, _)| distance <= limit)
-        .min_by_key(|&(distance, _)| distance)
-        .map(|(_, candidate)| candidate)
-}
-
-/// Levenshtein distance, counting a swap of neighbours as one edit (sni -> sin).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut rows = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in rows.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in rows[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let substitution = rows[i - 1][j - 1] + usize::from(a[i - 1] != b[j - 1]);
-            let mut best = substitution.min(rows[i - 1][j] + 1).min(rows[i][j - 1] + 1);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(rows[i - 2][j - 2] + 1);
-            }
-            rows[i][j] = best;
-        }
-    }
-    rows[a.len()][b.len()]
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -33,7 +33,10 @@ pub(super) fn encode_exr(
     }
     let image = Image::from_channels((width as usize, height as usize), AnyChannels::sort(list));
     let mut bytes = std::io::Cursor::new(Vec::new());
-    image.write().to_buffered(&mut bytes).map_err(|e| e.to_string())?;
+    image
+        .write()
+        .to_buffered(&mut bytes)
+        .map_err(|e| e.to_string())?;
     Ok(bytes.into_inner())
 }
 
@@ -51,7 +54,10 @@ pub fn encode_exr_channel(
     )]);
     let image = Image::from_channels((width as usize, height as usize), channels);
     let mut bytes = std::io::Cursor::new(Vec::new());
-    image.write().to_buffered(&mut bytes).map_err(|e| e.to_string())?;
+    image
+        .write()
+        .to_buffered(&mut bytes)
+        .map_err(|e| e.to_string())?;
     Ok(bytes.into_inner())
 }
 

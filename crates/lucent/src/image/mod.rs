@@ -252,7 +252,12 @@ impl Output {
     }
 
     /// As [`Output::quantised`], into `out` (3 or 4 values per pixel).
-    pub(crate) fn quantise_into<T: Level>(&self, pixels: &[Vec3], alpha: Option<&[f32]>, out: &mut [T]) {
+    pub(crate) fn quantise_into<T: Level>(
+        &self,
+        pixels: &[Vec3],
+        alpha: Option<&[f32]>,
+        out: &mut [T],
+    ) {
         let max = if self.bit_depth == 16 { 65535.0 } else { 255.0 };
         // Display values are clamped to [0, 1], so the level fits T (NaN becomes 0).
         let quantise = |v: f32| T::from_level((v * max + 0.5) as u32);
@@ -425,7 +430,14 @@ pub fn encode(
 /// coverage and the settings ask for it), in memory: the Python module's and the preview's.
 pub fn encode_png(film: &Film, output: &Output) -> Result<Vec<u8>, String> {
     let alpha = (!film.alpha.is_empty()).then_some(&film.alpha[..]);
-    encode(Format::Png, film.width, film.height, &film.pixels, alpha, output)
+    encode(
+        Format::Png,
+        film.width,
+        film.height,
+        &film.pixels,
+        alpha,
+        output,
+    )
 }
 
 /// Writes `bytes` to `path` atomically, naming the path in the error.
@@ -566,7 +578,10 @@ mod tests {
             "filmic".parse::<ToneMap>(),
             Err("unknown tone map 'filmic': expected clamp, reinhard or aces".to_string())
         );
-        assert!("Linear".parse::<Encoding>().unwrap_err().contains("linear or srgb"));
+        assert!("Linear"
+            .parse::<Encoding>()
+            .unwrap_err()
+            .contains("linear or srgb"));
         assert!(parse_bit_depth("12").is_err());
     }
     #[test]
@@ -702,7 +717,11 @@ mod tests {
         let aovs = crate::film::AovSet::parse("normal,id").unwrap();
         assert_eq!(
             film_paths(Path::new("x.png"), aovs),
-            [PathBuf::from("x.png"), "x.normal.exr".into(), "x.id.exr".into()]
+            [
+                PathBuf::from("x.png"),
+                "x.normal.exr".into(),
+                "x.id.exr".into()
+            ]
         );
     }
 
@@ -710,11 +729,17 @@ mod tests {
     fn an_output_is_checked_before_the_render() {
         let missing = Path::new("/nonexistent-lucent-dir/x.png");
         let message = check_output(missing).unwrap_err().to_string();
-        assert!(message.contains("cannot be written") && message.contains("no such file"), "{message}");
+        assert!(
+            message.contains("cannot be written") && message.contains("no such file"),
+            "{message}"
+        );
         let unknown = check_output(Path::new("x.jpg")).unwrap_err().to_string();
         assert!(unknown.contains("unsupported output format"), "{unknown}");
         let dir = std::env::temp_dir();
-        assert_eq!(check_output(&dir.join("lucent-check.exr")).unwrap(), Format::Exr);
+        assert_eq!(
+            check_output(&dir.join("lucent-check.exr")).unwrap(),
+            Format::Exr
+        );
     }
 
     #[test]

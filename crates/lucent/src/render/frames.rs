@@ -14,7 +14,9 @@ pub struct FrameRange {
 impl FrameRange {
     /// The frame numbers, in order.
     pub fn frames(&self) -> Vec<u64> {
-        (self.first..=self.last).step_by(self.step as usize).collect()
+        (self.first..=self.last)
+            .step_by(self.step as usize)
+            .collect()
     }
 }
 
@@ -93,9 +95,15 @@ mod tests {
     fn hashes_become_the_zero_padded_frame_number() {
         let p = Path::new("out/frame_####.png");
         assert_eq!(frame_path(p, 7), Some(PathBuf::from("out/frame_0007.png")));
-        assert_eq!(frame_path(p, 123456), Some(PathBuf::from("out/frame_123456.png")));
+        assert_eq!(
+            frame_path(p, 123456),
+            Some(PathBuf::from("out/frame_123456.png"))
+        );
         assert_eq!(frame_path(Path::new("still.png"), 1), None);
-        assert_eq!(frame_outputs(Path::new("still.png"), &[4]).unwrap(), [PathBuf::from("still.png")]);
+        assert_eq!(
+            frame_outputs(Path::new("still.png"), &[4]).unwrap(),
+            [PathBuf::from("still.png")]
+        );
         let many = frame_outputs(Path::new("still.png"), &[1, 2]).unwrap_err();
         assert!(many.contains("2 frames") && many.contains("#'s"), "{many}");
     }

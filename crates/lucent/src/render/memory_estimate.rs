@@ -227,7 +227,6 @@ pub fn check_estimate(estimate: &MemoryEstimate, limit: u64) -> Result<(), Limit
     Ok(())
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,7 +21,9 @@ pub use job::{Job, PartRender, Progress, Release, TileData, TileStore};
 pub use memory_estimate::{check_estimate, check_render, estimate_memory, MemoryEstimate};
 pub use options::Overrides;
 pub use pixels::resolve;
-pub use settings::{check_part, parse_sample_range, Part, Region, RenderError, Settings, Tile, TILE};
+pub use settings::{
+    check_part, parse_sample_range, Part, Region, RenderError, Settings, Tile, TILE,
+};
 
 use crate::accel::Accel;
 use crate::scene::Scene;

@@ -109,10 +109,7 @@ impl Overrides {
         {
             return bad("the filter radius must be from 0.5 to 16 pixels");
         }
-        if self
-            .adaptive
-            .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
-        {
+        if self.adaptive.is_some_and(|t| !(t >= 0.0 && t.is_finite())) {
             return bad("the adaptive threshold must be a number >= 0");
         }
         let mut settings = Settings::sized(scene, self.width, self.height)?;
@@ -153,7 +150,10 @@ mod tests {
         // 100 * 640 / 480 = 133.3, rounded.
         assert_eq!((settings.width, settings.height), (133, 100));
         let none = Overrides::default().apply(&mut s).unwrap();
-        assert_eq!((none.width, none.height, none.spp), (640, 480, s.samples_per_pixel));
+        assert_eq!(
+            (none.width, none.height, none.spp),
+            (640, 480, s.samples_per_pixel)
+        );
     }
 
     #[test]
@@ -161,13 +161,56 @@ mod tests {
         let mut s = scene(64, 64);
         let before = (s.output, s.sampling);
         for (o, word) in [
-            (Overrides { exposure: Some(f32::INFINITY), ..Default::default() }, "exposure"),
-            (Overrides { gamma: Some(0.0), ..Default::default() }, "gamma"),
-            (Overrides { bit_depth: Some(12), ..Default::default() }, "bit depth"),
-            (Overrides { filter_radius: Some(0.1), ..Default::default() }, "filter radius"),
-            (Overrides { adaptive: Some(-1.0), ..Default::default() }, "adaptive"),
-            (Overrides { width: Some(100_000), height: Some(100_000), ..Default::default() }, "MAX_PIXELS"),
-            (Overrides { width: Some(0), ..Default::default() }, "at least 1"),
+            (
+                Overrides {
+                    exposure: Some(f32::INFINITY),
+                    ..Default::default()
+                },
+                "exposure",
+            ),
+            (
+                Overrides {
+                    gamma: Some(0.0),
+                    ..Default::default()
+                },
+                "gamma",
+            ),
+            (
+                Overrides {
+                    bit_depth: Some(12),
+                    ..Default::default()
+                },
+                "bit depth",
+            ),
+            (
+                Overrides {
+                    filter_radius: Some(0.1),
+                    ..Default::default()
+                },
+                "filter radius",
+            ),
+            (
+                Overrides {
+                    adaptive: Some(-1.0),
+                    ..Default::default()
+                },
+                "adaptive",
+            ),
+            (
+                Overrides {
+                    width: Some(100_000),
+                    height: Some(100_000),
+                    ..Default::default()
+                },
+                "MAX_PIXELS",
+            ),
+            (
+                Overrides {
+                    width: Some(0),
+                    ..Default::default()
+                },
+                "at least 1",
+            ),
         ] {
             let message = o.apply(&mut s).unwrap_err().to_string();
             assert!(message.contains(word), "{message}");
@@ -196,12 +239,28 @@ mod tests {
         assert_eq!(s.output.exposure, 1.5);
         assert_eq!(s.output.tone_map, ToneMap::Aces);
         assert_eq!(s.output.encoding, Encoding::Srgb);
-        assert_eq!((s.output.bit_depth, s.output.exr, s.output.alpha), (16, ExrPrecision::Half, true));
+        assert_eq!(
+            (s.output.bit_depth, s.output.exr, s.output.alpha),
+            (16, ExrPrecision::Half, true)
+        );
         assert_eq!(s.sampling.filter.kind, FilterKind::Mitchell);
-        assert_eq!(s.sampling.filter.radius, FilterKind::Mitchell.default_radius());
-        assert_eq!(s.sampling.adaptive, Some(Adaptive { threshold: 0.1, depth: 2 }));
+        assert_eq!(
+            s.sampling.filter.radius,
+            FilterKind::Mitchell.default_radius()
+        );
+        assert_eq!(
+            s.sampling.adaptive,
+            Some(Adaptive {
+                threshold: 0.1,
+                depth: 2
+            })
+        );
         // A gamma wins over the named encoding.
-        let o = Overrides { gamma: Some(2.2), encoding: Some(Encoding::Linear), ..Default::default() };
+        let o = Overrides {
+            gamma: Some(2.2),
+            encoding: Some(Encoding::Linear),
+            ..Default::default()
+        };
         o.apply(&mut s).unwrap();
         assert_eq!(s.output.encoding, Encoding::Gamma(2.2));
     }

@@ -185,30 +185,30 @@ impl Part {
     /// A part must lie in the image and take a non-empty range of its samples; adaptive and
     /// single-sample pixels have no sample indices to split.
     pub fn validate(&self, scene: &Scene, settings: &Settings) -> Result<(), RenderError> {
-    let part = self;
-    let r = part.region;
-    if !(r.x0 < r.x1 && r.y0 < r.y1 && r.x1 <= settings.width && r.y1 <= settings.height) {
-        return Err(RenderError::Settings(format!(
-            "region {},{},{},{} is not a non-empty rectangle inside the {} x {} image \
+        let part = self;
+        let r = part.region;
+        if !(r.x0 < r.x1 && r.y0 < r.y1 && r.x1 <= settings.width && r.y1 <= settings.height) {
+            return Err(RenderError::Settings(format!(
+                "region {},{},{},{} is not a non-empty rectangle inside the {} x {} image \
              (x0,y0,x1,y1 with x0 < x1 <= width and y0 < y1 <= height)",
-            r.x0, r.y0, r.x1, r.y1, settings.width, settings.height
-        )));
+                r.x0, r.y0, r.x1, r.y1, settings.width, settings.height
+            )));
+        }
+        let s = &part.samples;
+        if !(s.start < s.end && s.end <= settings.spp) {
+            return Err(RenderError::Settings(format!(
+                "sample range {}..{} is not a non-empty range of 0..{} (the samples per pixel)",
+                s.start, s.end, settings.spp
+            )));
+        }
+        if part.partial_samples(settings) && scene.sampling.adaptive.is_some() {
+            return Err(RenderError::Settings(
+                "a sample range needs stratified sampling: adaptive sampling has no sample indices"
+                    .into(),
+            ));
+        }
+        Ok(())
     }
-    let s = &part.samples;
-    if !(s.start < s.end && s.end <= settings.spp) {
-        return Err(RenderError::Settings(format!(
-            "sample range {}..{} is not a non-empty range of 0..{} (the samples per pixel)",
-            s.start, s.end, settings.spp
-        )));
-    }
-    if part.partial_samples(settings) && scene.sampling.adaptive.is_some() {
-        return Err(RenderError::Settings(
-            "a sample range needs stratified sampling: adaptive sampling has no sample indices"
-                .into(),
-        ));
-    }
-    Ok(())
-}
 }
 
 impl std::str::FromStr for Region {
@@ -223,7 +223,9 @@ impl std::str::FromStr for Region {
             .map_err(|_| format!("expected X0,Y0,X1,Y1 (four whole numbers), found {text}"))?;
         match values[..] {
             [x0, y0, x1, y1] if x0 < x1 && y0 < y1 => Ok(Region { x0, y0, x1, y1 }),
-            [_, _, _, _] => Err(format!("{text}: X0 < X1 and Y0 < Y1 are needed (half-open)")),
+            [_, _, _, _] => Err(format!(
+                "{text}: X0 < X1 and Y0 < Y1 are needed (half-open)"
+            )),
             _ => Err(format!(
                 "expected X0,Y0,X1,Y1 (four whole numbers), found {text}"
             )),

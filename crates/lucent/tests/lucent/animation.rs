@@ -4,9 +4,9 @@
 
 use crate::common;
 
+use crate::common::build_and_render;
 use lucent::format::{native, LoadError, Loaded};
 use lucent::light::LightKind;
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use lucent::Vec3;
 use std::path::Path;

@@ -180,7 +180,8 @@ fn library() -> Library {
     let files = paths
         .into_iter()
         .map(|p| {
-            let text = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let text =
+                std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
             (module_of(&src, &p).join("::"), (p, text))
         })
         .collect();
@@ -239,7 +240,10 @@ fn no_import_circle_between_folders() {
         }
     }
     let found = circles(&edges);
-    assert!(found.is_empty(), "import circles between folders: {found:?}");
+    assert!(
+        found.is_empty(),
+        "import circles between folders: {found:?}"
+    );
 }
 
 #[test]

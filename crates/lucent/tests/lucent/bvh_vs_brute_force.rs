@@ -20,10 +20,10 @@
 
 use crate::common;
 
+use crate::common::build_and_render;
 use lucent::accel::{Accel, Hit};
 use lucent::geometry::{offset_origin, offset_scale, Aabb, Ray};
 use lucent::light::LightKind;
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use lucent::rng::Rng;
 use lucent::scene::Scene;

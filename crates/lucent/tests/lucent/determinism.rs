@@ -4,8 +4,8 @@
 
 use crate::common;
 
-use lucent::film::{AovSet, Film};
 use crate::common::build_and_render;
+use lucent::film::{AovSet, Film};
 use lucent::render::{Job, Part, Prepared, RenderError, Settings};
 use lucent::scene::Scene;
 use lucent::stats::RenderReport;

@@ -3,9 +3,9 @@
 //! slab, energy conservation of a Fresnel dielectric, emission, one-sided surfaces), plus solid
 //! textures following their object, and loader messages for bad textures.
 
+use crate::common::build_and_render;
 use lucent::film::AovSet;
 use lucent::format::native::load_text;
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use lucent::scene::Scene;
 use lucent::Vec3;

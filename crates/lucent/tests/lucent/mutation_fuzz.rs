@@ -8,9 +8,9 @@
 //! `LUCENT_FUZZ_CASES` raises the number of cases per target for longer runs (see
 //! docs/robustness.md).
 
+use crate::common::build_and_render;
 use lucent::expr::Expression;
 use lucent::format::{native, nff, obj};
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use lucent::scene::Scene;
 use std::panic::{catch_unwind, AssertUnwindSafe};

@@ -4,8 +4,8 @@
 
 use crate::common;
 
-use lucent::format::{self, native, LoadError};
 use crate::common::build_and_render;
+use lucent::format::{self, native, LoadError};
 use lucent::render::Settings;
 use lucent::shape::Shape;
 use lucent::Vec3;

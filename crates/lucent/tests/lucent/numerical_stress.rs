@@ -6,12 +6,12 @@
 //! The scenes under `scenes/stress/` are rendered here at their own settings; the scale cases
 //! (1e-6 to 1e6) are in `scale_invariance.rs`.
 
+use crate::common::build_and_render;
 use glam::{Affine3A, Vec3};
 use lucent::accel::Accel;
 use lucent::film::Film;
 use lucent::format;
 use lucent::geometry::Ray;
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use lucent::rng::Rng;
 use lucent::scene::Scene;

@@ -6,8 +6,8 @@
 //! runs itself again with only this test (the other tests of the one test binary would start
 //! and end threads of their own meanwhile).
 
-use lucent::format::nff;
 use crate::common::build_and_render;
+use lucent::format::nff;
 use lucent::render::Settings;
 use std::path::Path;
 
@@ -34,10 +34,16 @@ fn no_render_thread_outlives_its_render() {
         .env(CHILD, "1")
         .output()
         .expect("the test binary runs again");
-    let output = String::from_utf8_lossy(&run.stdout).into_owned()
-        + &String::from_utf8_lossy(&run.stderr);
-    assert!(run.status.success(), "the check failed in its own process:\n{output}");
-    assert!(output.contains("1 passed"), "the check did not run:\n{output}");
+    let output =
+        String::from_utf8_lossy(&run.stdout).into_owned() + &String::from_utf8_lossy(&run.stderr);
+    assert!(
+        run.status.success(),
+        "the check failed in its own process:\n{output}"
+    );
+    assert!(
+        output.contains("1 passed"),
+        "the check did not run:\n{output}"
+    );
 }
 
 #[cfg(target_os = "linux")]

@@ -1,9 +1,9 @@
 //! Resource limits: input that nests or multiplies without bound is refused with a message naming
 //! the limit, and renders too large for memory are refused before their buffers are allocated.
 
+use crate::common::build_and_render;
 use lucent::format::native::load_text;
 use lucent::limits;
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use std::path::{Path, PathBuf};
 

@@ -3,10 +3,10 @@
 
 use crate::common;
 
+use crate::common::build_and_render;
 use lucent::film::Film;
 use lucent::format::{self, Loaded};
 use lucent::image::{write_image, ExrPrecision, Output};
-use crate::common::build_and_render;
 use lucent::render::Settings;
 use lucent::scene::Scene;
 use lucent::stats::RenderReport;

@@ -8,8 +8,8 @@
 
 use crate::common;
 
-use lucent::format::Loaded;
 use crate::common::build_and_render;
+use lucent::format::Loaded;
 use lucent::render::Settings;
 use lucent::stats::RenderReport;
 use lucent::Vec3;
