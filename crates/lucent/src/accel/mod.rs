@@ -5,8 +5,6 @@ mod build;
 pub mod bvh4;
 pub mod bvh8;
 mod lanes;
-#[cfg(test)]
-mod reference;
 
 pub use bvh4::Bvh4;
 
@@ -553,6 +551,10 @@ impl Accel {
         best
     }
 }
+
+/// Test support: the binary reference tree the four-wide build is checked against.
+#[cfg(test)]
+mod reference;
 
 #[cfg(test)]
 mod tests {
