@@ -13,6 +13,13 @@ const MAX_CODE_LINES: usize = 800;
 /// The phrase a longer file's `//!` header uses to say why.
 const REASON: &str = "Longer than 800 code lines:";
 
+/// Folder edges allowed against the order, each with its reason (docs/design.md, Layers). The
+/// data is recursive here: a `shape::Group` (an instanced definition) holds an `Accel` over its
+/// own shapes, and the scene's `Accel` holds `Shape`s. Cutting it takes a generic
+/// `Accel<P: Primitive>` whose only `P` is `Shape`; measured, that cost up to 1.1% more
+/// instructions (tetra). One file makes the edge: `shape/group.rs`.
+const ALLOWED_FOLDER_EDGES: &[(&str, &str, &str)] = &[("shape", "accel", "shape::group")];
+
 fn source_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
@@ -231,10 +238,15 @@ fn no_import_circle_between_folders() {
     // between two files of one folder stays inside it.
     let mut edges: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     let top = |m: &str| m.split("::").next().unwrap_or("").to_string();
+    let allowed = |from: &str, to: &str| {
+        ALLOWED_FOLDER_EDGES
+            .iter()
+            .any(|&(a, b, file)| top(from) == a && top(to) == b && from == file)
+    };
     for (from, targets) in file_edges(&library()) {
         let entry = edges.entry(top(&from)).or_default();
         for to in targets {
-            if top(&to) != top(&from) {
+            if top(&to) != top(&from) && !allowed(&from, &to) {
                 entry.insert(top(&to));
             }
         }
