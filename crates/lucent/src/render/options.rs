@@ -109,10 +109,7 @@ impl Overrides {
         {
             return bad("the filter radius must be from 0.5 to 16 pixels");
         }
-        if self
-            .adaptive
-            .is_some_and(|t| !(t >= 0.0 && t.is_finite()))
-        {
+        if self.adaptive.is_some_and(|t| !(t >= 0.0 && t.is_finite())) {
             return bad("the adaptive threshold must be a number >= 0");
         }
         let mut settings = Settings::sized(scene, self.width, self.height)?;
