@@ -311,7 +311,7 @@ impl Level for u16 {
 
 /// `(v.clamp(0, 1) * max + 0.5)` truncated, for every channel of `pixels`, RGB: the default look
 /// (every NFF render), the same arithmetic as [`Output::display`] without its per-pixel dispatch,
-/// four channels at a time (the per-pixel path was a sixth of tetra's instructions at 512 x 512).
+/// four channels at a time (the per-pixel path was much of a small render's instructions).
 fn quantise_clamped<T: Level>(pixels: &[Vec3], max: f32, out: &mut [T]) {
     let quantise = |v: f32| T::from_level((v.clamp(0.0, 1.0) * max + 0.5) as u32);
     let groups = pixels.chunks_exact(4);

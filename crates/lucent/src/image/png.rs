@@ -8,8 +8,8 @@ use std::io::Write;
 /// An 8-bit RGB or RGBA PNG of `pixels` (premultiplied by `alpha` where given) with the output
 /// settings, written by hand around fdeflate (the PNG crate's fast mode): the rows are quantised
 /// and Paeth-filtered in bands side by side, one thread per core, before the one deflate pass.
-/// The PNG encoder does all three on one thread, and they were the serial tail of every render
-/// (tetra: 2.4 ms of 26). Each filtered row depends only on its own and the previous row's
+/// The PNG encoder does all three on one thread, the serial tail of every render (figures in
+/// docs/performance.md). Each filtered row depends only on its own and the previous row's
 /// values, which a band quantises again for its first row.
 pub(super) fn encode_png8(
     width: u32,

@@ -31,7 +31,7 @@ pub struct Job<'a> {
     pub without_coverage: bool,
 }
 
-/// When [`render_scene`] frees the scene and its BVH (thousands of frees: 2 ms on teapot).
+/// When [`render_scene`] frees the scene and its BVH (a large scene is thousands of frees).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Release {
     /// Before it returns.

@@ -21,9 +21,7 @@ pub use job::{Job, PartRender, Progress, Release, TileData, TileStore};
 pub use memory_estimate::{check_estimate, check_render, estimate_memory, MemoryEstimate};
 pub use options::Overrides;
 pub use pixels::resolve;
-pub use settings::{
-    check_part, parse_sample_range, Part, Region, RenderError, Settings, Tile, TILE,
-};
+pub use settings::{parse_sample_range, Part, Region, RenderError, Settings, Tile, TILE};
 
 use crate::accel::Accel;
 use crate::scene::Scene;
@@ -109,7 +107,7 @@ pub fn render_scene(
         let start = Instant::now();
         let shapes = std::mem::take(&mut scene.shapes);
         // A small scene's build runs on one thread and holds little memory: the film is made
-        // beside it (its page faults were 1 to 2 ms of tetra's 20). A large build takes every
+        // beside it, so its page faults overlap the build. A large build takes every
         // thread, and its peak memory would add the film's.
         let (accel, film) = if Accel::builds_on_one_thread(shapes.len()) {
             let (accel, film) = rayon::join(

@@ -175,18 +175,11 @@ impl Tile {
     }
 }
 
-/// A part must lie in the image and take a non-empty range of its samples; adaptive and
-/// single-sample pixels have no sample indices to split.
-pub fn check_part(scene: &Scene, settings: &Settings, part: &Part) -> Result<(), RenderError> {
-    part.validate(scene, settings)
-}
-
 impl Part {
     /// A part must lie in the image and take a non-empty range of its samples; adaptive and
     /// single-sample pixels have no sample indices to split.
     pub fn validate(&self, scene: &Scene, settings: &Settings) -> Result<(), RenderError> {
-        let part = self;
-        let r = part.region;
+        let r = self.region;
         if !(r.x0 < r.x1 && r.y0 < r.y1 && r.x1 <= settings.width && r.y1 <= settings.height) {
             return Err(RenderError::Settings(format!(
                 "region {},{},{},{} is not a non-empty rectangle inside the {} x {} image \
@@ -194,14 +187,14 @@ impl Part {
                 r.x0, r.y0, r.x1, r.y1, settings.width, settings.height
             )));
         }
-        let s = &part.samples;
+        let s = &self.samples;
         if !(s.start < s.end && s.end <= settings.spp) {
             return Err(RenderError::Settings(format!(
                 "sample range {}..{} is not a non-empty range of 0..{} (the samples per pixel)",
                 s.start, s.end, settings.spp
             )));
         }
-        if part.partial_samples(settings) && scene.sampling.adaptive.is_some() {
+        if self.partial_samples(settings) && scene.sampling.adaptive.is_some() {
             return Err(RenderError::Settings(
                 "a sample range needs stratified sampling: adaptive sampling has no sample indices"
                     .into(),

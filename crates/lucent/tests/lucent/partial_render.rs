@@ -435,7 +435,7 @@ fn parts_outside_the_image_or_its_samples_are_refused() {
         },
     ];
     for part in bad {
-        assert!(render::check_part(&scene, &s, &part).is_err(), "{part:?}");
+        assert!(part.validate(&scene, &s).is_err(), "{part:?}");
     }
     // Adaptive sampling has no sample indices to split.
     let adaptive = self::scene(VARIANTS[3].1);
@@ -447,5 +447,5 @@ fn parts_outside_the_image_or_its_samples_are_refused() {
         region: Region::full(45, 37),
         samples: 0..2,
     };
-    assert!(render::check_part(&adaptive, &s, &part).is_err());
+    assert!(part.validate(&adaptive, &s).is_err());
 }
