@@ -257,7 +257,7 @@ impl<'a> Integrator<'a> {
     }
 
     /// Is the shadow ray toward light `light` blocked by anything? Tries the cached occluder
-    /// first. Always inlined: a call here costs the SPD scenes about 1% of their instructions.
+    /// first. Always inlined: it is on every shadow ray's path.
     #[inline(always)]
     fn shadowed(&self, shadow: &Ray, light: usize, depth: u32, context: &mut Context) -> bool {
         let key = Self::shadow_key(light, depth);

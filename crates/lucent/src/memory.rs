@@ -5,7 +5,7 @@
 //! library only offers it, and its advice is harmless under any other allocator.
 //!
 //! Why: on the benchmark VM a fresh 4 KiB page costs about 2.5 us to fault in, and a 512 x 512
-//! render's film is 4 MiB, a thousand faults (2.5 ms of tetra's 26 ms) taken while tiles are
+//! render's film is 4 MiB, a thousand faults (a tenth of a small render) taken while tiles are
 //! copied in; 4 MiB in 2 MiB pages fault in 0.4 ms. Huge pages are not the default for every
 //! large block: a block with spare capacity (a growing vector, a read buffer) would hold up to
 //! 2 MiB more resident each, 3 MiB on balls5's peak of 17 MiB.

@@ -18,9 +18,9 @@ pub(super) const TRAVERSAL_COST: f32 = 1.0;
 /// Trees of at most this many items (every SPD scene) are built for speed alone: their items'
 /// test costs count [`SMALL_TREE_COST_SCALE`] times over, which is the SAH of a node visit
 /// costing a quarter of a triangle test, about what a wide node's share per binary level is.
-/// Leaves get smaller and the tree three to four times larger (balls: 750 nodes to 3,467, 16%
-/// fewer instructions; rings 7%, mount 11%). Larger trees keep the plain SAH: at that scale the
-/// nodes' memory counts too (balls6 would hold 280k nodes instead of 62k, 27 MiB more).
+/// Leaves get smaller and the tree three to four times larger, for fewer instructions on every
+/// SPD scene (docs/performance.md). Larger trees keep the plain SAH: at that scale the nodes'
+/// memory counts too (balls6 would hold four and a half times the nodes).
 pub(super) const SMALL_TREE_ITEMS: usize = 16 * 1024;
 /// A power of two, so sums of triangles' costs stay exact.
 const SMALL_TREE_COST_SCALE: f32 = 4.0;

@@ -37,8 +37,8 @@ impl Node8 {
 }
 
 /// The largest four-wide tree given an eight-wide copy (16 MiB of copy at most). The copy takes
-/// as much memory again as the tree: for a mesh of millions of triangles (mount10, 565k nodes)
-/// that was 64 MiB more peak and 0.3 s more build, for shadow rays a few percent faster.
+/// as much memory again as the tree, which for a mesh of millions of triangles costs more peak
+/// memory and build time than its faster shadow rays save (docs/performance.md).
 pub const MAX_FOUR_WIDE_NODES: usize = 1 << 17;
 
 /// Deep enough for any tree: at most seven pushes a level, and a four-wide tree's depth.

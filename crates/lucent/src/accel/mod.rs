@@ -184,8 +184,7 @@ impl Accel {
         let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();
         // Usually every shape is bounded: the tree's items are then the shapes themselves, and
         // no index of the bounded ones is built (2.4 MB held through balls6's build).
-        // In parallel: each test computes the shape's bounds (a serial pass over a million
-        // shapes was 2% of their build).
+        // In parallel: each test computes the shape's bounds, a pass over every shape.
         let all_bounded = {
             use rayon::prelude::*;
             scene_shapes.par_iter().with_min_len(4096).all(in_tree)
@@ -385,8 +384,7 @@ impl Accel {
         let mut r = *ray;
         // The shear is per ray, not per triangle: computed once here.
         let shear = self.shear(ray);
-        // Inlined by force in each walk: one closure shared by both became a call per test
-        // (shells' reflected rays, 95 tests each: 6% more instructions).
+        // Inlined by force in each walk: one closure shared by both became a call per test.
         let found = match &self.bvh8 {
             Some(eight) => eight.closest(
                 &mut r,
@@ -460,7 +458,7 @@ impl Accel {
     }
 
     /// The test of one BVH slot in packet traversal. Inlined by force: two traversal bodies call
-    /// it, and as a call it costs every test (shells, 95 tests a ray, ran 16% slower).
+    /// it, and as a call it costs every test.
     #[inline(always)]
     fn hit_sheared(&self, slot: u32, ray: &Ray, shear: &RayShear) -> Option<(f32, LocalHit)> {
         self.shapes[slot as usize]

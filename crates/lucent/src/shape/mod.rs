@@ -163,8 +163,7 @@ impl Shape {
     #[inline(always)]
     fn occluded_with(&self, ray: &Ray, shear: impl FnOnce() -> RayShear) -> bool {
         // The SPD's shapes inline, the rest in a call of its own: inlined, their bodies made
-        // every shadow test's frame 760 bytes and six saved registers (tetra's triangle tests
-        // cost 118 instructions each).
+        // every shadow test's frame large (hundreds of bytes and six saved registers).
         match self {
             Shape::Sphere(s) => s.occluded(ray),
             Shape::Cone(s) => s.occluded(ray),
@@ -290,11 +289,9 @@ impl Shape {
 
     /// Cost of one ray test against the shape relative to a triangle's, for the BVH build's
     /// surface area heuristic (a traversal step costs 1 too). Spheres and polygons were tuned on
-    /// the SPD: spheres at 1/3 share leaves (balls6 needs 61k nodes instead of 276k, its render
-    /// 2% faster, balls5's 5%; balls' 3% slower), polygons at 2 split further (gears 5% faster);
-    /// cones moved nothing (1.5 to 3, within 1%). The rest are estimates from the work of one
-    /// test (a root solve, a nested tree); higher costs keep leaves small, the builder's
-    /// behaviour at cost 1.
+    /// the SPD (docs/performance.md): spheres at 1/3 share leaves, polygons at 2 split further;
+    /// cones did not matter. The rest are estimates from the work of one test (a root solve, a
+    /// nested tree); higher costs keep leaves small, the builder's behaviour at cost 1.
     pub fn test_cost(&self) -> f32 {
         match self {
             Shape::Sphere(_) => 1.0 / 3.0,
