@@ -32,11 +32,15 @@ pub(super) fn encode_exr(
         list.push(channel("A", &|i| alpha[i]));
     }
     let image = Image::from_channels((width as usize, height as usize), AnyChannels::sort(list));
+    in_memory(|out| image.write().to_buffered(out))
+}
+
+/// The file `write` writes, in memory.
+fn in_memory(
+    write: impl FnOnce(&mut std::io::Cursor<Vec<u8>>) -> exr::error::UnitResult,
+) -> Result<Vec<u8>, String> {
     let mut bytes = std::io::Cursor::new(Vec::new());
-    image
-        .write()
-        .to_buffered(&mut bytes)
-        .map_err(|e| e.to_string())?;
+    write(&mut bytes).map_err(|e| e.to_string())?;
     Ok(bytes.into_inner())
 }
 
@@ -53,12 +57,7 @@ pub fn encode_exr_channel(
         FlatSamples::F32(values.to_vec())
     )]);
     let image = Image::from_channels((width as usize, height as usize), channels);
-    let mut bytes = std::io::Cursor::new(Vec::new());
-    image
-        .write()
-        .to_buffered(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    Ok(bytes.into_inner())
+    in_memory(|out| image.write().to_buffered(out))
 }
 
 /// An EXR file of the given channels (sorted by name, as EXR wants) with extra header
@@ -70,25 +69,18 @@ pub fn encode_exr_with_attributes(
     attributes: Vec<(&str, exr::prelude::AttributeValue)>,
 ) -> Result<Vec<u8>, String> {
     use exr::prelude::*;
-    {
-        let list = AnyChannels::sort(channels.into_iter().collect());
-        let mut layer = Layer::new(
-            (width as usize, height as usize),
-            LayerAttributes::default(),
-            exr::prelude::Encoding::FAST_LOSSLESS,
-            list,
-        );
-        for (name, value) in attributes {
-            layer
-                .attributes
-                .other
-                .insert(Text::from_slice_unchecked(name.as_bytes()), value);
-        }
-        let mut bytes = std::io::Cursor::new(Vec::new());
-        Image::from_layer(layer)
-            .write()
-            .to_buffered(&mut bytes)
-            .map_err(|e| e.to_string())?;
-        Ok(bytes.into_inner())
+    let list = AnyChannels::sort(channels.into_iter().collect());
+    let mut layer = Layer::new(
+        (width as usize, height as usize),
+        LayerAttributes::default(),
+        exr::prelude::Encoding::FAST_LOSSLESS,
+        list,
+    );
+    for (name, value) in attributes {
+        layer
+            .attributes
+            .other
+            .insert(Text::from_slice_unchecked(name.as_bytes()), value);
     }
+    in_memory(|out| Image::from_layer(layer).write().to_buffered(out))
 }
