@@ -7,7 +7,7 @@
 
 use lucent::expr::Expression;
 use lucent::format::{native, nff, obj};
-use lucent::render::{build_and_render, Settings};
+use lucent::render::{render_scene, Job, Part, Settings};
 use lucent::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -19,7 +19,9 @@ fn render_few_pixels(scene: &Scene) {
     settings.spp = 1;
     settings.max_depth = settings.max_depth.min(3);
     settings.threads = 1;
-    if let Ok((film, _)) = build_and_render(scene, &settings, None) {
+    let part = Part::whole(&settings);
+    if let Ok(done) = render_scene(scene.clone(), &settings, &part, Job::default()) {
+        let film = done.film;
         if let Some(i) = film.pixels.iter().position(|p| !p.is_finite()) {
             panic!("pixel {i} is {:?}", film.pixels[i]);
         }
