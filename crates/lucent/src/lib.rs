@@ -10,6 +10,7 @@
 
 pub mod accel;
 pub mod background;
+pub mod bsdf;
 pub mod camera;
 pub mod checkpoint;
 pub mod expr;
@@ -33,5 +34,6 @@ pub mod stats;
 pub mod suggest;
 pub mod texture;
 pub mod threads;
+pub mod transport;
 
 pub use glam::Vec3;

@@ -25,6 +25,7 @@
 //! Scene syntax: the `materials` mapping and an object's `material` (docs/scene-format.md,
 //! "Materials").
 
+use crate::bsdf::BsdfModel;
 use crate::texture::{MaterialTextures, TexturePoint};
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
@@ -106,6 +107,9 @@ pub struct Material {
     /// Light the surface gives off by itself.
     pub emission: Vec3,
     pub two_sided: bool,
+    /// The path tracer's BSDF (`bsdf:`); None reads the Whitted keys as one
+    /// ([`Material::whitted_bsdf`]).
+    pub bsdf: Option<Arc<BsdfModel>>,
     /// Textured parameters; None is the constant fast path.
     pub textures: Option<Arc<MaterialTextures>>,
     /// Object space of the object this copy of the material is placed on, for solid textures.
@@ -129,6 +133,7 @@ impl Default for Material {
             absorption: Vec3::ZERO,
             emission: Vec3::ZERO,
             two_sided: true,
+            bsdf: None,
             textures: None,
             object_from_world: Affine3A::IDENTITY,
         }

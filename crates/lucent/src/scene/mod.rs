@@ -8,6 +8,7 @@ use crate::light::Light;
 use crate::material::Material;
 use crate::sampling::Sampling;
 use crate::shape::Shape;
+use crate::transport::{IntegratorKind, PathOptions};
 use glam::Vec3;
 
 #[derive(Clone, Debug)]
@@ -37,6 +38,9 @@ pub struct Scene {
     pub max_depth: u32,
     /// Samples per pixel the scene asks for (the command line may override it).
     pub samples_per_pixel: u32,
+    /// Whitted (the default) or path tracing.
+    pub integrator: IntegratorKind,
+    pub path: PathOptions,
 }
 
 impl Scene {
@@ -58,6 +62,8 @@ impl Scene {
             shape_id: Vec::new(),
             max_depth: 5,
             samples_per_pixel: 1,
+            integrator: IntegratorKind::Whitted,
+            path: PathOptions::default(),
         }
     }
 

@@ -137,6 +137,7 @@ impl Loader {
             absorption: spec.absorption.map_or(Vec3::ZERO, |c| c.vec3()),
             emission,
             two_sided: spec.two_sided,
+            bsdf: None,
             textures: textured.then(|| Arc::new(textures)),
             object_from_world: Affine3A::IDENTITY,
         })
