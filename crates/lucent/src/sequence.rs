@@ -1,0 +1,175 @@
+//! The path tracer's sample values: a padded, shuffled, Owen-scrambled Sobol' sequence (Burley
+//! 2020, "Practical Hash-based Owen Scrambling"). Every value is a pure function of (pixel,
+//! sample index, dimension, seed): images do not depend on threads, tiles, sample ranges or the
+//! farm. Dimensions come in pairs; each pair is the first two Sobol' dimensions (a (0, 2)-
+//! sequence: any 2^m consecutive-from-zero samples put exactly one point in every elementary
+//! interval of area 2^-m), with the sample index shuffled and the values Owen-scrambled by a
+//! hash of (pixel, pair, seed), so pairs are decorrelated from each other and from other pixels
+//! while each keeps its stratification.
+
+use crate::rng::hash;
+use glam::Vec2;
+
+/// Laine and Karras' hash-based approximation of an Owen scramble of a bit-reversed value: each
+/// bit flips as a function of the bits below it only.
+#[inline]
+fn laine_karras(mut x: u32, seed: u32) -> u32 {
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6c50_b47c);
+    x ^= x.wrapping_mul(0xb82f_1e52);
+    x ^= x.wrapping_mul(0xc7af_e638);
+    x ^= x.wrapping_mul(0x8d22_f6e6);
+    x
+}
+
+/// An Owen scramble (nested uniform, base 2) of a 32-bit fraction.
+#[inline]
+fn owen_scramble(x: u32, seed: u32) -> u32 {
+    laine_karras(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// The second Sobol' dimension of `index` as a 32-bit fraction (direction numbers
+/// v_i = v_{i-1} ^ (v_{i-1} >> 1), v_0 = 2^31); the first is `index.reverse_bits()`.
+#[inline]
+fn sobol_second(mut index: u32) -> u32 {
+    let mut v = 1u32 << 31;
+    let mut result = 0;
+    while index != 0 {
+        if index & 1 != 0 {
+            result ^= v;
+        }
+        index >>= 1;
+        v ^= v >> 1;
+    }
+    result
+}
+
+#[inline]
+fn to_unit(x: u32) -> f32 {
+    // 24 bits: every value is exactly representable and below 1.
+    (x >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// The values of one sample of one pixel: dimension pairs are drawn in order.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleStream {
+    /// Hash of (pixel, seed).
+    key: u32,
+    index: u32,
+    /// The next dimension pair.
+    pair: u32,
+}
+
+impl SampleStream {
+    pub fn new(pixel: u64, index: u32, seed: u64) -> SampleStream {
+        let seed = seed ^ (seed >> 32);
+        let key = hash(pixel as u32 ^ hash((pixel >> 32) as u32 ^ hash(seed as u32)));
+        SampleStream {
+            key,
+            index,
+            pair: 0,
+        }
+    }
+
+    /// The point of dimension pair `pair`, in [0, 1)².
+    #[inline]
+    pub fn pair_at(&self, pair: u32) -> Vec2 {
+        let seed = hash(self.key ^ hash(pair.wrapping_mul(0x9E37_79B9)));
+        let shuffled = owen_scramble(self.index, seed);
+        let x = owen_scramble(shuffled.reverse_bits(), hash(seed ^ 0x68bc_21eb));
+        let y = owen_scramble(sobol_second(shuffled), hash(seed ^ 0x02e5_be93));
+        Vec2::new(to_unit(x), to_unit(y))
+    }
+
+    /// The next two dimensions.
+    #[inline]
+    pub fn next_2d(&mut self) -> Vec2 {
+        let value = self.pair_at(self.pair);
+        self.pair += 1;
+        value
+    }
+
+    /// The next dimension (a pair's first; its second is not used).
+    #[inline]
+    pub fn next_1d(&mut self) -> f32 {
+        self.next_2d().x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The unscrambled second dimension's first values, from Joe and Kuo's direction numbers
+    /// for it (m = 1, 3, 5: v = 1/2, 3/4, 5/8) xor-ed by the index's bits by hand.
+    #[test]
+    fn second_sobol_dimension_known_values() {
+        let expected = [0.0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875];
+        for (i, &e) in expected.iter().enumerate() {
+            assert_eq!(sobol_second(i as u32) as f64 / 2f64.powi(32), e, "index {i}");
+        }
+    }
+
+    /// A (0, m, 2)-net: the first 2^m samples of any pixel and pair put exactly one point in
+    /// every elementary interval of area 2^-m (here 256 samples, every split 2^a x 2^(8-a)).
+    #[test]
+    fn every_pair_is_a_zero_two_net() {
+        for (pixel, pair) in [(0u64, 0u32), (12345, 3), (987_654_321, 17)] {
+            let points: Vec<Vec2> = (0..256)
+                .map(|i| SampleStream::new(pixel, i, 7).pair_at(pair))
+                .collect();
+            for a in 0..=8 {
+                let (columns, rows) = (1u32 << a, 1u32 << (8 - a));
+                let mut seen = vec![false; 256];
+                for p in &points {
+                    let cell = (p.y * rows as f32) as u32 * columns + (p.x * columns as f32) as u32;
+                    assert!(!seen[cell as usize], "pixel {pixel} pair {pair}: {columns}x{rows}");
+                    seen[cell as usize] = true;
+                }
+            }
+        }
+    }
+
+    /// Pairs, pixels and seeds are decorrelated: the same sample index gives different points,
+    /// and the values of one pair over many pixels are uniform (a 16-bin chi-square, 15 degrees
+    /// of freedom, below its 0.001 critical value 37.7).
+    #[test]
+    fn pixels_pairs_and_seeds_differ_and_are_uniform() {
+        let a = SampleStream::new(5, 0, 0);
+        assert_ne!(a.pair_at(0), a.pair_at(1));
+        assert_ne!(a.pair_at(0), SampleStream::new(6, 0, 0).pair_at(0));
+        assert_ne!(a.pair_at(0), SampleStream::new(5, 0, 1).pair_at(0));
+        let n = 16_000;
+        let mut bins = [0u32; 16];
+        for pixel in 0..n {
+            let p = SampleStream::new(pixel, 3, 11).pair_at(2);
+            bins[(p.x * 4.0) as usize * 4 + (p.y * 4.0) as usize] += 1;
+        }
+        let expected = n as f64 / 16.0;
+        let chi2: f64 = bins
+            .iter()
+            .map(|&b| (b as f64 - expected).powi(2) / expected)
+            .sum();
+        assert!(chi2 < 37.7, "chi-square {chi2}");
+    }
+
+    /// Integrating a smooth function converges faster than independent random numbers: with 256
+    /// samples the error of the mean of x·y over the square (exactly 1/4) averaged over pixels
+    /// is far below Monte Carlo's standard error sqrt(7/144/256) = 0.0138.
+    #[test]
+    fn converges_faster_than_random() {
+        let mut total = 0.0f64;
+        for pixel in 0..64 {
+            let mean: f64 = (0..256)
+                .map(|i| {
+                    let p = SampleStream::new(pixel, i, 0).pair_at(1);
+                    (p.x * p.y) as f64
+                })
+                .sum::<f64>()
+                / 256.0;
+            total += (mean - 0.25).abs();
+        }
+        let error = total / 64.0;
+        assert!(error < 0.002, "mean error {error}");
+    }
+}
