@@ -118,7 +118,11 @@ impl Distribution2D {
             .collect::<Option<_>>()?;
         let totals: Vec<f32> = weights
             .chunks(width)
-            .map(|row| row.iter().map(|&w| if w > 0.0 && w.is_finite() { w } else { 0.0 }).sum())
+            .map(|row| {
+                row.iter()
+                    .map(|&w| if w > 0.0 && w.is_finite() { w } else { 0.0 })
+                    .sum()
+            })
             .collect();
         let marginal = Distribution1D::new(&totals)?;
         Some(Distribution2D { rows, marginal })
@@ -155,7 +159,11 @@ mod tests {
         assert_eq!(d.probability(1), 0.0);
         assert_eq!(d.probability(2), 0.75);
         assert_eq!(d.sample_discrete(0.1), (0, 0.4));
-        assert_eq!(d.sample_discrete(0.25).0, 2, "an empty cell is never chosen");
+        assert_eq!(
+            d.sample_discrete(0.25).0,
+            2,
+            "an empty cell is never chosen"
+        );
         let (index, within) = d.sample_discrete(0.625);
         assert_eq!(index, 2);
         assert!((within - 0.5).abs() < 1e-6);

@@ -104,8 +104,11 @@ pub struct Material {
     pub fresnel: Fresnel,
     /// Beer-Lambert absorption per unit distance inside the solid, per channel.
     pub absorption: Vec3,
-    /// Light the surface gives off by itself.
+    /// Light the surface gives off by itself (in path mode its radiance).
     pub emission: Vec3,
+    /// In path mode, emit only on the front side (Mitsuba's area emitters); Whitted emission
+    /// and, by default, path-mode emission show on both sides.
+    pub one_sided_emission: bool,
     pub two_sided: bool,
     /// The path tracer's BSDF (`bsdf:`); None reads the Whitted keys as one
     /// ([`Material::whitted_bsdf`]).
@@ -132,6 +135,7 @@ impl Default for Material {
             fresnel: Fresnel::None,
             absorption: Vec3::ZERO,
             emission: Vec3::ZERO,
+            one_sided_emission: false,
             two_sided: true,
             bsdf: None,
             textures: None,

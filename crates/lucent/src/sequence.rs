@@ -106,7 +106,11 @@ mod tests {
     fn second_sobol_dimension_known_values() {
         let expected = [0.0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875];
         for (i, &e) in expected.iter().enumerate() {
-            assert_eq!(sobol_second(i as u32) as f64 / 2f64.powi(32), e, "index {i}");
+            assert_eq!(
+                sobol_second(i as u32) as f64 / 2f64.powi(32),
+                e,
+                "index {i}"
+            );
         }
     }
 
@@ -123,7 +127,10 @@ mod tests {
                 let mut seen = vec![false; 256];
                 for p in &points {
                     let cell = (p.y * rows as f32) as u32 * columns + (p.x * columns as f32) as u32;
-                    assert!(!seen[cell as usize], "pixel {pixel} pair {pair}: {columns}x{rows}");
+                    assert!(
+                        !seen[cell as usize],
+                        "pixel {pixel} pair {pair}: {columns}x{rows}"
+                    );
                     seen[cell as usize] = true;
                 }
             }

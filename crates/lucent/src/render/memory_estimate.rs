@@ -243,6 +243,7 @@ mod tests {
             threads: 1,
             seed: 0,
             aovs: AovSet::default(),
+            integrator: Default::default(),
         }
     }
 

@@ -8,6 +8,7 @@ use crate::film::AovSet;
 use crate::image::{Encoding, ExrPrecision, ToneMap};
 use crate::sampling::{Adaptive, Filter, FilterKind};
 use crate::scene::Scene;
+use crate::transport::IntegratorKind;
 
 /// Options over the scene's own settings; `None` (or the default) keeps the scene's.
 #[derive(Clone, Debug, Default)]
@@ -41,6 +42,10 @@ pub struct Overrides {
     /// Subdivision levels of adaptive sampling (the scene's, else 3, when only the threshold is
     /// given).
     pub adaptive_depth: Option<u32>,
+    /// Whitted or path tracing (the scene's `image: { integrator }` otherwise).
+    pub integrator: Option<IntegratorKind>,
+    /// The path tracer's firefly clamp (> 0).
+    pub clamp: Option<f32>,
 }
 
 impl Overrides {
@@ -68,6 +73,12 @@ impl Overrides {
             output.exr = exr;
         }
         output.alpha |= self.alpha;
+        if let Some(kind) = self.integrator {
+            scene.integrator = kind;
+        }
+        if let Some(clamp) = self.clamp {
+            scene.path.clamp = Some(clamp);
+        }
         let sampling = &mut scene.sampling;
         if let Some(kind) = self.filter {
             sampling.filter = Filter {
@@ -112,7 +123,11 @@ impl Overrides {
         if self.adaptive.is_some_and(|t| !(t >= 0.0 && t.is_finite())) {
             return bad("the adaptive threshold must be a number >= 0");
         }
+        if self.clamp.is_some_and(|c| !(c > 0.0 && c.is_finite())) {
+            return bad("the clamp must be a positive number");
+        }
         let mut settings = Settings::sized(scene, self.width, self.height)?;
+        settings.integrator = self.integrator.unwrap_or(settings.integrator);
         settings.spp = self.spp.unwrap_or(settings.spp);
         settings.max_depth = self.max_depth.unwrap_or(settings.max_depth);
         settings.threads = self.threads;

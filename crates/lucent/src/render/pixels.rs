@@ -7,10 +7,11 @@
 use super::job::TileData;
 use super::settings::{Part, Settings, Tile};
 use crate::film::PixelSums;
-use crate::integrator::Integrator;
+use crate::integrator::{Integrator, PathTracer};
 use crate::rng::Rng;
 use crate::sampling;
 use crate::scene::Scene;
+use crate::sequence::SampleStream;
 use crate::stats::RayStats;
 use glam::{Vec2, Vec3};
 
@@ -23,6 +24,8 @@ pub(super) struct TileResult {
 /// Traces eye rays for one tile.
 struct Tracer<'a, 'b> {
     integrator: &'a Integrator<'b>,
+    /// Set in path mode: samples are path-traced, their dimensions from a [`SampleStream`].
+    path: Option<&'a PathTracer<'a, 'b>>,
     scene: &'a Scene,
     settings: &'a Settings,
     context: crate::integrator::Context,
@@ -66,9 +69,33 @@ impl Tracer<'_, '_> {
             .ray_through_lens(x, y, width, height, lens)
     }
 
+    /// Sample `index` of pixel (x, y) path-traced: the image position and lens point are the
+    /// stream's first two pairs (stratified over the pixel's samples by the sequence itself).
+    #[inline]
+    fn path_sample(&mut self, path: &PathTracer, x: u32, y: u32, index: u32) -> (Vec2, Vec3, f32) {
+        let settings = self.settings;
+        let pixel = y as u64 * settings.width as u64 + x as u64;
+        let mut stream = SampleStream::new(pixel, index, settings.seed);
+        let position = Vec2::new(x as f32, y as f32) + stream.next_2d();
+        let lens = stream.next_2d();
+        let lens = if self.scene.camera.has_lens() {
+            lens
+        } else {
+            Vec2::splat(0.5)
+        };
+        let ray = self.ray(position.x, position.y, lens);
+        let hits = self.context.stats.eye_hits;
+        let radiance = path.radiance(&ray, &mut stream, &mut self.context);
+        let (radiance, coverage) = self.coverage(radiance, self.context.stats.eye_hits > hits);
+        (position, radiance, coverage)
+    }
+
     /// Sample `index` of pixel (x, y): its image position, radiance and coverage.
     #[inline]
     fn stratified_sample(&mut self, x: u32, y: u32, index: u32) -> (Vec2, Vec3, f32) {
+        if let Some(path) = self.path {
+            return self.path_sample(path, x, y, index);
+        }
         let settings = self.settings;
         let pixel = y as u64 * settings.width as u64 + x as u64;
         let grid = sampling::strata(settings.spp);
@@ -175,6 +202,7 @@ impl Tracer<'_, '_> {
 
 pub(super) fn render_tile(
     integrator: &Integrator,
+    path: Option<&PathTracer>,
     scene: &Scene,
     settings: &Settings,
     part: &Part,
@@ -184,12 +212,19 @@ pub(super) fn render_tile(
     let count = tile.pixels();
     let mut tracer = Tracer {
         integrator,
+        path,
         scene,
         settings,
         context: integrator.context(),
     };
     let mut sums = Vec::new();
     let (mut pixels, mut alpha) = match scene.sampling.adaptive {
+        // Path tracing samples every pixel through its filter, whatever spp (adaptive
+        // subdivision is a Whitted device: noise would subdivide everywhere).
+        _ if path.is_some() => {
+            sums = filtered_sums(&mut tracer, tile, part.samples.clone());
+            resolve(&sums)
+        }
         Some(adaptive) => adaptive_pixels(&mut tracer, tile, adaptive),
         None if settings.spp == 1 => centre_pixels(&mut tracer, tile),
         None => {

@@ -5,6 +5,7 @@
 use crate::film::AovSet;
 use crate::limits::{LimitError, MAX_PIXELS};
 use crate::scene::Scene;
+use crate::transport::IntegratorKind;
 
 /// Tiles are squares of this many pixels on a side (clipped at the image's edges).
 pub const TILE: u32 = 16;
@@ -22,6 +23,8 @@ pub struct Settings {
     pub threads: usize,
     pub seed: u64,
     pub aovs: AovSet,
+    /// Whitted (the scene's default) or path tracing.
+    pub integrator: IntegratorKind,
 }
 
 impl Settings {
@@ -35,6 +38,7 @@ impl Settings {
             threads: 0,
             seed: 0,
             aovs: AovSet::default(),
+            integrator: scene.integrator,
         }
     }
 

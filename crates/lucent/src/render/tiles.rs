@@ -8,9 +8,10 @@ use super::settings::{Part, Region, Settings, Tile};
 use super::RenderError;
 use crate::accel::Accel;
 use crate::film::{Film, PixelSums};
-use crate::integrator::Integrator;
+use crate::integrator::{Integrator, PathTracer};
 use crate::scene::Scene;
 use crate::stats::{RayStats, RenderReport};
+use crate::transport::IntegratorKind;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -40,6 +41,8 @@ pub(super) fn render_in(
 ) -> Result<PartRender, RenderError> {
     let threads = rayon::current_num_threads();
     let integrator = Integrator::new(scene, accel, settings.max_depth);
+    let path = (settings.integrator == IntegratorKind::Path)
+        .then(|| PathTracer::new(&integrator, settings.max_depth));
     let tiles = part.tiles();
     let keep_sums = part.partial_samples(settings);
     let mut done_before = job.done;
@@ -82,7 +85,14 @@ pub(super) fn render_in(
             if stopped() {
                 return RayStats::default();
             }
-            let mut result = render_tile(&integrator, scene, settings, part, &tiles[index]);
+            let mut result = render_tile(
+                &integrator,
+                path.as_ref(),
+                scene,
+                settings,
+                part,
+                &tiles[index],
+            );
             if !keep_sums {
                 result.data.sums = Vec::new();
             }

@@ -19,6 +19,7 @@ fn settings(width: u32, height: u32, spp: u32, threads: usize, seed: u64) -> Set
         threads,
         seed,
         aovs: AovSet::default(),
+        integrator: Default::default(),
     }
 }
 

@@ -157,6 +157,7 @@ fn settings(width: u32, height: u32, max_depth: u32) -> Settings {
         threads: 1,
         seed: 0,
         aovs: Default::default(),
+        integrator: Default::default(),
     }
 }
 

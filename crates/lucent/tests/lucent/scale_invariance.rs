@@ -99,6 +99,7 @@ fn render_at(scale: f64) -> (Loaded, Vec<[u8; 3]>, RenderReport) {
         threads: 0,
         seed: 0,
         aovs: Default::default(),
+        integrator: Default::default(),
     };
     let (film, report) = build_and_render(&loaded.scene, &settings, None).unwrap();
     assert_eq!(report.rays.nonfinite_pixels, 0, "scale {scale}");

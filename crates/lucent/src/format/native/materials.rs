@@ -136,6 +136,7 @@ impl Loader {
             },
             absorption: spec.absorption.map_or(Vec3::ZERO, |c| c.vec3()),
             emission,
+            one_sided_emission: false,
             two_sided: spec.two_sided,
             bsdf: None,
             textures: textured.then(|| Arc::new(textures)),

@@ -1,4 +1,4 @@
-//! Whitted shading: emission + ambient + Lambert diffuse + Phong or Blinn highlights for each
+//! Whitted's integrator: emission + ambient + Lambert diffuse + Phong or Blinn highlights for each
 //! visible light sample, shadows (opaque, or filtered through transmitting surfaces; soft from
 //! area lights), ambient occlusion, recursive mirror reflection and refraction (Snell's law; total
 //! internal reflection sends the transmitted weight into the reflection ray; optional Fresnel
@@ -169,7 +169,7 @@ impl<'a> Integrator<'a> {
     /// The material at a hit: the primitive's, or for a shape inside an instance the shape's own
     /// when it has one.
     #[inline]
-    fn material_of(&self, hit: &Hit) -> &'a Material {
+    pub(super) fn material_of(&self, hit: &Hit) -> &'a Material {
         match self.accel.shapes()[hit.primitive as usize].part_material(hit.part) {
             Some(index) => &self.scene.materials[index as usize],
             None => &self.scene.materials[self.material[hit.primitive as usize] as usize],
@@ -506,7 +506,7 @@ impl<'a> Integrator<'a> {
     /// (the material copy placed on the object carries object_from_world; a shape inside an
     /// instance is first taken into its definition's space), with the map's linear part for
     /// bump gradients.
-    fn texture_point(
+    pub(super) fn texture_point(
         &self,
         hit: &Hit,
         surface: &Surface,
@@ -531,7 +531,7 @@ impl<'a> Integrator<'a> {
     /// The material's values at a hit, and the shading normal (bump mapped when the material says
     /// so; on the shape's front side like the surface's).
     #[inline]
-    fn surface_values(
+    pub(super) fn surface_values(
         &self,
         hit: &Hit,
         surface: &Surface,

@@ -1,0 +1,307 @@
+//! Unidirectional path tracing (`image: { integrator: path }`): from the camera, at every hit
+//! the surface's emission (weighted by multiple importance sampling), one light sample (next-
+//! event estimation: an emitter picked by power, a point on it, a shadow ray), and one BSDF
+//! sample that continues the path; Russian roulette after `rr_depth` bounces, at most
+//! `max_depth` vertices (1: emitters seen directly; 2: direct light; as Mitsuba 3 counts).
+//!
+//! The estimator: radiance L = Σ over vertices of β · (emission · w_bsdf + f · Le / p_light ·
+//! w_light) with β the product of BSDF sample weights f |cos| / p. The MIS weights are the
+//! power heuristic between the light sample's density and the BSDF's density of the same
+//! direction, so each emitter is counted once whichever strategy found it. Delta lights and
+//! delta BSDF lobes weigh 1 for the only strategy that can reach them. With `mis: false` light
+//! sampling alone counts emitters it can sample (a check of the estimator, not faster).
+//!
+//! Every random number is a dimension of the (pixel, sample) [`SampleStream`]: four pairs per
+//! bounce after the camera's two, so the image is the same for any thread count or split.
+//! What Whitted mode has and path mode does not: the ambient term, ambient-occlusion lights,
+//! fog, and filtered shadows (every surface blocks a shadow ray; light reaches through glass
+//! by BSDF sampling).
+
+use super::whitted::{Context, Integrator};
+use crate::accel::Hit;
+use crate::bsdf::{Bsdf, WhittedMix};
+use crate::emitters::{power_heuristic, Emitters};
+use crate::geometry::{offset_origin, offset_scale, orthonormal_basis, Ray};
+use crate::light::Shadows;
+use crate::sequence::SampleStream;
+use crate::transport::PathOptions;
+use glam::Vec3;
+
+/// A local shading frame: z along the normal.
+#[derive(Clone, Copy)]
+struct Frame {
+    tangent: Vec3,
+    bitangent: Vec3,
+    normal: Vec3,
+}
+
+impl Frame {
+    #[inline]
+    fn new(normal: Vec3) -> Frame {
+        let (tangent, bitangent) = orthonormal_basis(normal);
+        Frame {
+            tangent,
+            bitangent,
+            normal,
+        }
+    }
+
+    #[inline]
+    fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(
+            v.dot(self.tangent),
+            v.dot(self.bitangent),
+            v.dot(self.normal),
+        )
+    }
+
+    #[inline]
+    fn to_world(&self, v: Vec3) -> Vec3 {
+        self.tangent * v.x + self.bitangent * v.y + self.normal * v.z
+    }
+}
+
+/// How the previous vertex chose the current ray: where it started and the BSDF density of its
+/// direction (None for the camera ray and delta lobes, whose emitters always count).
+#[derive(Clone, Copy)]
+struct Previous {
+    origin: Vec3,
+    bsdf_pdf: Option<f32>,
+}
+
+pub struct PathTracer<'a, 'b> {
+    base: &'a Integrator<'b>,
+    emitters: Emitters,
+    max_depth: u32,
+    options: PathOptions,
+}
+
+impl<'a, 'b> PathTracer<'a, 'b> {
+    /// The path tracer over the Whitted integrator's scene, BVH and material lookups.
+    pub fn new(base: &'a Integrator<'b>, max_depth: u32) -> Self {
+        PathTracer {
+            emitters: Emitters::new(base.scene, base.accel),
+            base,
+            max_depth,
+            options: base.scene.path,
+        }
+    }
+
+    /// The pairs of a sample's stream the camera uses (image position, lens) before the path's.
+    pub const CAMERA_PAIRS: u32 = 2;
+
+    /// The weight of emission found by a BSDF-sampled ray, against light sampling's density
+    /// `light_pdf` of the same direction (None: light sampling cannot find this emitter).
+    #[inline]
+    fn emission_weight(
+        &self,
+        previous: &Previous,
+        light_pdf: impl FnOnce(Vec3) -> Option<f32>,
+    ) -> f32 {
+        let Some(bsdf_pdf) = previous.bsdf_pdf else {
+            return 1.0;
+        };
+        match light_pdf(previous.origin) {
+            None => 1.0,
+            Some(_) if !self.options.mis => 0.0,
+            Some(p) => power_heuristic(bsdf_pdf, p),
+        }
+    }
+
+    /// Radiance along a camera ray; `stream` is positioned after the camera's pairs. Sets
+    /// whether the ray hit a surface (for coverage) through the statistics' eye hits.
+    pub fn radiance(
+        &self,
+        camera_ray: &Ray,
+        stream: &mut SampleStream,
+        context: &mut Context,
+    ) -> Vec3 {
+        context.stats.eye_rays += 1;
+        let scene = self.base.scene;
+        let accel = self.base.accel;
+        let emitters = &self.emitters;
+        let mut radiance = Vec3::ZERO;
+        let mut beta = Vec3::ONE;
+        let mut ray = *camera_ray;
+        let mut previous = Previous {
+            origin: ray.origin,
+            bsdf_pdf: None,
+        };
+        let mut depth = 1u32;
+        loop {
+            let hit = accel.intersect(&ray, &mut context.stats);
+            let t_max = hit.map_or(f32::INFINITY, |h| h.t);
+            if let Some(light) = emitters.hit_area_light(&ray, t_max) {
+                let point = ray.at(light.t);
+                let normal = emitters.surface_normal(light.emitter, point);
+                let weight = self.emission_weight(&previous, |origin| {
+                    Some(emitters.pdf_surface(light.emitter, origin, point, normal))
+                });
+                radiance += beta * light.radiance * weight;
+                break;
+            }
+            let Some(hit) = hit else {
+                let direction = ray.direction;
+                let weight = self.emission_weight(&previous, |_| {
+                    emitters
+                        .has_backdrop()
+                        .then(|| emitters.pdf_backdrop(scene, direction))
+                });
+                radiance += beta * scene.background_in(direction) * weight;
+                break;
+            };
+            if depth == 1 {
+                context.stats.eye_hits += 1;
+            }
+            let Some(next) = self.scatter(
+                &ray,
+                &hit,
+                depth,
+                &mut beta,
+                &mut radiance,
+                &previous,
+                stream,
+                context,
+            ) else {
+                break;
+            };
+            (ray, previous) = next;
+            if depth >= self.options.rr_depth {
+                let survive = beta.max_element().min(0.95);
+                if !(stream.next_1d() < survive) {
+                    break;
+                }
+                beta /= survive;
+            } else {
+                stream.next_1d();
+            }
+            depth += 1;
+        }
+        match self.options.clamp {
+            Some(limit) if radiance.max_element() > limit => {
+                radiance * (limit / radiance.max_element())
+            }
+            _ => radiance,
+        }
+    }
+
+    /// The emission at a hit, the light sample there and the BSDF sample that continues the
+    /// path: the next ray, or None where the path ends.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn scatter(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        depth: u32,
+        beta: &mut Vec3,
+        radiance: &mut Vec3,
+        previous: &Previous,
+        stream: &mut SampleStream,
+        context: &mut Context,
+    ) -> Option<(Ray, Previous)> {
+        let scene = self.base.scene;
+        let accel = self.base.accel;
+        let emitters = &self.emitters;
+        let material = self.base.material_of(hit);
+        let shape = &accel.shapes()[hit.primitive as usize];
+        let needs_uv = material.textures.is_some() || material.bsdf.is_some();
+        let surface = shape.surface_for_shading(ray, &hit.local(), needs_uv);
+        let (values, front_shading) = self.base.surface_values(hit, &surface, material);
+        let point = surface.point;
+        let entering = surface.geometric_normal.dot(ray.direction) < 0.0;
+        if values.emission != Vec3::ZERO && (entering || !material.one_sided_emission) {
+            let normal = surface.geometric_normal;
+            let weight = self.emission_weight(previous, |origin| {
+                emitters
+                    .of_slot(hit.primitive)
+                    .map(|e| emitters.pdf_surface(e, origin, point, normal))
+            });
+            *radiance += *beta * values.emission * weight;
+        }
+        if depth >= self.max_depth {
+            return None;
+        }
+        let bsdf = match &material.bsdf {
+            Some(model) => model.at(&self.base.texture_point(hit, &surface, material).0),
+            None => Bsdf::Whitted(WhittedMix::from_whitted(&values, material)),
+        };
+        let (mut shading, mut geometric) = (front_shading, surface.geometric_normal);
+        if !bsdf.transmits() && !entering {
+            if !material.two_sided {
+                return None; // a one-sided surface is black from behind
+            }
+            shading = -shading;
+            geometric = -geometric;
+        }
+        let frame = Frame::new(shading);
+        let wo = frame.to_local(-ray.direction);
+        let scale = offset_scale(point, ray, hit.t);
+        let (u_pick, u_lobe) = stream.next_2d().into();
+        let u_light = stream.next_2d();
+        let u_bsdf = stream.next_2d();
+
+        if !bsdf.is_delta() {
+            if let Some(light) = emitters.sample(scene, point, u_pick, u_light) {
+                let wi = frame.to_local(light.direction);
+                let f = bsdf.eval(wo, wi);
+                if f != Vec3::ZERO && self.unoccluded(point, geometric, scale, &light, context) {
+                    let weight = if light.delta || !self.options.mis {
+                        1.0
+                    } else {
+                        power_heuristic(light.pdf, bsdf.pdf(wo, wi))
+                    };
+                    *radiance += *beta * f * light.radiance * (weight / light.pdf);
+                }
+            }
+        }
+
+        let sample = bsdf.sample(wo, u_lobe, u_bsdf)?;
+        if sample.weight == Vec3::ZERO || !(sample.pdf > 0.0) {
+            return None;
+        }
+        *beta *= sample.weight;
+        let direction = frame.to_world(sample.wi).normalize();
+        if sample.wi.z * wo.z < 0.0 {
+            context.stats.refraction_rays += 1;
+        } else {
+            context.stats.reflection_rays += 1;
+        }
+        let origin = offset_origin(point, geometric, direction, scale);
+        let next = Ray::new(origin, direction);
+        Some((
+            next,
+            Previous {
+                origin: point,
+                bsdf_pdf: (!sample.delta).then_some(sample.pdf),
+            },
+        ))
+    }
+
+    /// Does the light sample's shadow ray reach the light? Any surface blocks it.
+    #[inline]
+    fn unoccluded(
+        &self,
+        point: Vec3,
+        geometric: Vec3,
+        scale: f32,
+        light: &crate::emitters::EmitterSample,
+        context: &mut Context,
+    ) -> bool {
+        if light.shadows == Shadows::None {
+            return true;
+        }
+        context.stats.shadow_rays += 1;
+        let origin = offset_origin(point, geometric, light.direction, scale);
+        let distance = if light.distance.is_finite() {
+            light.distance * (1.0 - 1e-4)
+        } else {
+            f32::INFINITY
+        };
+        let shadow = Ray::with_range(origin, light.direction, 0.0, distance);
+        self.base
+            .accel
+            .occluder(&shadow, &mut context.stats)
+            .is_none()
+    }
+}
