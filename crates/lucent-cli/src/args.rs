@@ -6,13 +6,14 @@ use lucent::film::AovSet;
 use lucent::image::{Encoding, ExrPrecision, ToneMap};
 use lucent::render::{FrameRange, Overrides, Region};
 use lucent::sampling::FilterKind;
+use lucent::transport::IntegratorKind;
 use std::path::PathBuf;
 
 #[derive(Parser)]
 #[command(
     name = "lucent",
     version,
-    about = "lucent: a fast, correct classic ray tracer"
+    about = "lucent: a fast, correct ray tracer: classic (Whitted) and path tracing"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -85,6 +86,14 @@ pub struct RenderArgs {
     /// Maximum ray tree depth, the eye ray being depth 1 (overrides the scene's; default 5).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub max_depth: Option<u32>,
+    /// The integrator: whitted (recursive ray tracing, the default) or path (path tracing with
+    /// next-event estimation and MIS) (overrides the scene's).
+    #[arg(long, value_name = "whitted|path")]
+    pub integrator: Option<IntegratorKind>,
+    /// Path tracing: scale down any sample brighter than this (fireflies; biased, off by
+    /// default).
+    #[arg(long, value_name = "RADIANCE")]
+    pub clamp: Option<f32>,
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub threads: Option<u32>,
@@ -189,6 +198,8 @@ impl RenderArgs {
             filter_radius: self.filter_radius,
             adaptive: self.adaptive,
             adaptive_depth: self.adaptive_depth,
+            integrator: self.integrator,
+            clamp: self.clamp,
         }
     }
 

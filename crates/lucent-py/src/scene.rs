@@ -418,7 +418,7 @@ impl Scene {
     /// `region=(x0, y0, x1, y1)` renders only columns x0..x1 and rows y0..y1 (half-open, from the
     /// top left) of the width x height image; the arrays are that size and equal that crop of
     /// the whole render bit for bit (what `lucent.farm` assembles).
-    #[pyo3(signature = (width=None, height=None, spp=None, max_depth=None, aovs=None, threads=0, seed=0, progress=None, region=None))]
+    #[pyo3(signature = (width=None, height=None, spp=None, max_depth=None, aovs=None, threads=0, seed=0, progress=None, region=None, integrator=None, clamp=None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &mut self,
@@ -432,8 +432,14 @@ impl Scene {
         seed: u64,
         progress: Option<&Bound<'py, PyAny>>,
         region: Option<(u32, u32, u32, u32)>,
+        integrator: Option<&str>,
+        clamp: Option<f32>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (aov_set, alpha) = parse_aovs(aovs)?;
+        let integrator = integrator
+            .map(str::parse::<lucent::transport::IntegratorKind>)
+            .transpose()
+            .map_err(pyo3::exceptions::PyValueError::new_err)?;
         let settings = self.settings(&Overrides {
             width,
             height,
@@ -442,6 +448,8 @@ impl Scene {
             threads,
             seed,
             aovs: aov_set,
+            integrator,
+            clamp,
             ..Overrides::default()
         })?;
         let progress = progress.filter(|p| !p.is_none());

@@ -50,6 +50,22 @@ def test_the_image_is_the_same_for_any_thread_count():
     assert scene.stats["threads"] == 2 and scene.stats["width"] == 64 and scene.stats["height"] == 48
 
 
+def test_path_tracing_from_python():
+    scene = lucent.Scene.from_dict(SCENE)
+    whitted = scene.render(spp=4, width=41)
+    path = scene.render(spp=4, width=41, integrator="path", max_depth=4)
+    assert path.shape == whitted.shape and np.isfinite(path).all()
+    # The point light at the camera lights the sphere's centre in both modes (grey, albedo 0.5).
+    assert path[15, 20].mean() > 0.05
+    assert not np.array_equal(path, whitted)
+    # Deterministic for any thread count, as Whitted renders are.
+    assert np.array_equal(path, scene.render(spp=4, width=41, integrator="path", max_depth=4, threads=1))
+    with pytest.raises(ValueError, match="expected whitted or path"):
+        scene.render(integrator="radiosity")
+    with pytest.raises(ValueError, match="clamp"):
+        scene.render(integrator="path", clamp=-1.0)
+
+
 def test_invalid_settings_are_value_errors():
     scene = lucent.Scene.from_dict(SCENE)
     with pytest.raises(ValueError, match="at least 1"):

@@ -102,6 +102,8 @@ class Scene:
         seed: int = 0,
         progress: Optional[Callable[[int, int], object]] = None,
         region: Optional[tuple[int, int, int, int]] = None,
+        integrator: Optional[str] = None,
+        clamp: Optional[float] = None,
     ) -> npt.NDArray[numpy.float32]: ...
     @overload
     def render(
@@ -115,6 +117,8 @@ class Scene:
         seed: int = 0,
         progress: Optional[Callable[[int, int], object]] = None,
         region: Optional[tuple[int, int, int, int]] = None,
+        integrator: Optional[str] = None,
+        clamp: Optional[float] = None,
     ) -> tuple[npt.NDArray[numpy.float32], dict[str, npt.NDArray[Any]]]: ...
     def write_image(self, path: _Path, image: _Array, alpha: Optional[_Array] = None) -> None: ...
     def _repr_png_(self) -> bytes: ...

@@ -208,6 +208,8 @@ def render(
     max_depth=None,
     seed=0,
     threads=None,
+    integrator=None,
+    clamp=None,
     output=None,
     retries=3,
     progress=None,
@@ -220,7 +222,8 @@ def render(
     - `tiles`: pieces per image, an int N or (columns, rows); `frames`: frame numbers of an
       animation (an iterable such as ``range(0, 48)``), None for a still. Every frame is cut
       into the same tiles; each (frame, tile) is one task.
-    - `width`, `height`, `spp`, `max_depth`, `seed`: as for ``Scene.render``. `threads`: render
+    - `width`, `height`, `spp`, `max_depth`, `seed`, `integrator` ("whitted" or "path"),
+      `clamp`: as for ``Scene.render``. `threads`: render
       threads per task (default: the host's cores shared among its workers' task slots).
     - `output`: a path to write the image to, with the scene's output settings (for `frames`, a
       pattern whose run of #'s becomes the frame number: ``frame_####.png``). Files are written
@@ -258,6 +261,8 @@ def render(
                 max_depth=max_depth,
                 seed=seed,
                 threads=threads,
+                integrator=integrator,
+                clamp=clamp,
                 output=output,
                 retries=retries,
                 progress=progress,
@@ -292,6 +297,7 @@ def render(
     for address, info in client.scheduler_info()["workers"].items():
         host_threads[_host(address)] += info.get("nthreads", 1)
     options = {"spp": spp, "max_depth": max_depth, "seed": seed, "threads": threads}
+    options["integrator"], options["clamp"] = integrator, clamp
     options["width"], options["height"] = width, height
 
     # The size and output settings, from a worker (which keeps the scene for its first piece).
@@ -406,6 +412,8 @@ def main(argv=None):
     parser.add_argument("--height", type=int)
     parser.add_argument("--spp", type=int, help="samples per pixel")
     parser.add_argument("--max-depth", type=int)
+    parser.add_argument("--integrator", choices=["whitted", "path"])
+    parser.add_argument("--clamp", type=float)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, help="render threads per task")
     parser.add_argument("--retries", type=int, default=3)
@@ -452,6 +460,8 @@ def main(argv=None):
             height=args.height,
             spp=args.spp,
             max_depth=args.max_depth,
+            integrator=args.integrator,
+            clamp=args.clamp,
             seed=args.seed,
             threads=args.threads,
             output=args.output,

@@ -78,12 +78,12 @@ pub struct PathTracer<'a, 'b> {
 
 impl<'a, 'b> PathTracer<'a, 'b> {
     /// The path tracer over the Whitted integrator's scene, BVH and material lookups.
-    pub fn new(base: &'a Integrator<'b>, max_depth: u32) -> Self {
+    pub fn new(base: &'a Integrator<'b>, max_depth: u32, options: PathOptions) -> Self {
         PathTracer {
             emitters: Emitters::new(base.scene, base.accel),
             base,
             max_depth,
-            options: base.scene.path,
+            options,
         }
     }
 

@@ -244,6 +244,7 @@ mod tests {
             seed: 0,
             aovs: AovSet::default(),
             integrator: Default::default(),
+            path: Default::default(),
         }
     }
 

@@ -76,8 +76,8 @@ impl Overrides {
         if let Some(kind) = self.integrator {
             scene.integrator = kind;
         }
-        if let Some(clamp) = self.clamp {
-            scene.path.clamp = Some(clamp);
+        if self.clamp.is_some() {
+            scene.path.clamp = self.clamp;
         }
         let sampling = &mut scene.sampling;
         if let Some(kind) = self.filter {
@@ -128,6 +128,9 @@ impl Overrides {
         }
         let mut settings = Settings::sized(scene, self.width, self.height)?;
         settings.integrator = self.integrator.unwrap_or(settings.integrator);
+        if self.clamp.is_some() {
+            settings.path.clamp = self.clamp;
+        }
         settings.spp = self.spp.unwrap_or(settings.spp);
         settings.max_depth = self.max_depth.unwrap_or(settings.max_depth);
         settings.threads = self.threads;

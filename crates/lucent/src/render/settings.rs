@@ -5,7 +5,7 @@
 use crate::film::AovSet;
 use crate::limits::{LimitError, MAX_PIXELS};
 use crate::scene::Scene;
-use crate::transport::IntegratorKind;
+use crate::transport::{IntegratorKind, PathOptions};
 
 /// Tiles are squares of this many pixels on a side (clipped at the image's edges).
 pub const TILE: u32 = 16;
@@ -25,6 +25,8 @@ pub struct Settings {
     pub aovs: AovSet,
     /// Whitted (the scene's default) or path tracing.
     pub integrator: IntegratorKind,
+    /// The path tracer's options (clamp, Russian roulette, MIS).
+    pub path: PathOptions,
 }
 
 impl Settings {
@@ -39,6 +41,7 @@ impl Settings {
             seed: 0,
             aovs: AovSet::default(),
             integrator: scene.integrator,
+            path: scene.path,
         }
     }
 

@@ -42,7 +42,7 @@ pub(super) fn render_in(
     let threads = rayon::current_num_threads();
     let integrator = Integrator::new(scene, accel, settings.max_depth);
     let path = (settings.integrator == IntegratorKind::Path)
-        .then(|| PathTracer::new(&integrator, settings.max_depth));
+        .then(|| PathTracer::new(&integrator, settings.max_depth, settings.path));
     let tiles = part.tiles();
     let keep_sums = part.partial_samples(settings);
     let mut done_before = job.done;

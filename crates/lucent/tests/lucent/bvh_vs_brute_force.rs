@@ -546,6 +546,7 @@ fn demo_at_an_odd_width_has_no_hole_in_the_floor() {
         seed: 0,
         aovs: Default::default(),
         integrator: Default::default(),
+        path: Default::default(),
     };
     let (film, _) = build_and_render(&scene, &settings, None).unwrap();
     let background = common::to_bytes(&[scene.background])[0];

@@ -20,6 +20,7 @@ fn settings(width: u32, height: u32, spp: u32, threads: usize, seed: u64) -> Set
         seed,
         aovs: AovSet::default(),
         integrator: Default::default(),
+        path: Default::default(),
     }
 }
 

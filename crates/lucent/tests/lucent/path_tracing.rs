@@ -142,8 +142,9 @@ fn mis_on_and_off_converge_to_the_same_image() {
     .unwrap();
     scene.add_shape(Shape::Triangle(t), light, 1);
     let with = render(&scene, &settings(&scene, 256, 0));
-    scene.path.mis = false;
-    let without = render(&scene, &settings(&scene, 256, 0));
+    let mut light_sampling_only = settings(&scene, 256, 0);
+    light_sampling_only.path.mis = false;
+    let without = render(&scene, &light_sampling_only);
     let mut lit = 0;
     for by in 0..4 {
         for bx in 0..4 {

@@ -158,6 +158,7 @@ fn settings(width: u32, height: u32, max_depth: u32) -> Settings {
         seed: 0,
         aovs: Default::default(),
         integrator: Default::default(),
+        path: Default::default(),
     }
 }
 

@@ -100,6 +100,7 @@ fn render_at(scale: f64) -> (Loaded, Vec<[u8; 3]>, RenderReport) {
         seed: 0,
         aovs: Default::default(),
         integrator: Default::default(),
+        path: Default::default(),
     };
     let (film, report) = build_and_render(&loaded.scene, &settings, None).unwrap();
     assert_eq!(report.rays.nonfinite_pixels, 0, "scale {scale}");

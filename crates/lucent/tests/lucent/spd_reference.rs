@@ -59,6 +59,7 @@ fn render(dir: &Path, name: &str) -> (Vec<Vec3>, Vec3) {
         seed: 0,
         aovs: Default::default(),
         integrator: Default::default(),
+        path: Default::default(),
     };
     let (film, report) = build_and_render(&scene, &settings, None).unwrap();
     assert_eq!(report.rays.nonfinite_pixels, 0, "{name}");
