@@ -94,6 +94,10 @@ pub struct RenderArgs {
     /// default).
     #[arg(long, value_name = "RADIANCE")]
     pub clamp: Option<f32>,
+    /// Stop after the last whole sample pass that fits in SECONDS (passes of 1, 2, 4, ...
+    /// samples per pixel, up to --spp); the statistics say how many were taken.
+    #[arg(long, value_name = "SECONDS")]
+    pub time_limit: Option<f64>,
     /// Render threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub threads: Option<u32>,

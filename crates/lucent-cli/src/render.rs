@@ -156,6 +156,22 @@ fn render_loaded(
             Duration::from_secs_f64(args.checkpoint_interval),
         )
     });
+    let time_limit = match args.time_limit {
+        None => None,
+        Some(_) if saver.is_some() => {
+            return Err(input(anyhow::anyhow!(
+                "--time-limit cannot be combined with --checkpoint or --resume"
+            )))
+        }
+        Some(seconds) if seconds > 0.0 && seconds.is_finite() => {
+            Some(Duration::from_secs_f64(seconds))
+        }
+        Some(_) => {
+            return Err(input(anyhow::anyhow!(
+                "--time-limit must be a number of seconds above 0"
+            )))
+        }
+    };
     install_stop_handler().map_err(|e| Failure::Other(anyhow::anyhow!(e)))?;
 
     let bar = progress_bar(&args)?;
@@ -182,6 +198,7 @@ fn render_loaded(
         release,
         // Only an alpha channel or a piece (which always has one) reads the film's coverage.
         without_coverage: !output.alpha && !args.is_piece(),
+        time_limit,
     };
     let rendered = render::render_scene(scene, &settings, &part, job).map_err(|e| match e {
         // Work over a named limit is the input's fault: status 2, like a bad scene.

@@ -26,6 +26,9 @@ pub struct Job<'a> {
     pub after_tile: Option<&'a (dyn Fn(&TileStore) + Sync)>,
     /// When [`render_scene`] frees the scene and its BVH.
     pub release: Release,
+    /// Take the samples in passes and stop after the last whole pass that fits this time
+    /// ([`super::progressive`]); None: every sample, however long.
+    pub time_limit: Option<std::time::Duration>,
     /// The film keeps no coverage ([`Film::without_coverage`]): for a caller that writes no
     /// alpha channel (the tiles still compute it; only the film's copy is skipped).
     pub without_coverage: bool,

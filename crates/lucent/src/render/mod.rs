@@ -13,6 +13,7 @@ mod job;
 pub mod memory_estimate;
 mod options;
 mod pixels;
+mod progressive;
 mod settings;
 mod tiles;
 
@@ -84,8 +85,11 @@ pub fn render(
 ) -> Result<PartRender, RenderError> {
     settings.validate()?;
     part.validate(&prepared.scene, settings)?;
-    with_thread_pool(settings.threads, || {
-        tiles::render_in(&prepared.scene, &prepared.accel, settings, part, job, None)
+    with_thread_pool(settings.threads, || match job.time_limit {
+        Some(limit) => {
+            progressive::render_for(&prepared.scene, &prepared.accel, settings, part, job, limit)
+        }
+        None => tiles::render_in(&prepared.scene, &prepared.accel, settings, part, job, None),
     })?
 }
 
@@ -120,7 +124,10 @@ pub fn render_scene(
         };
         let build_seconds = start.elapsed().as_secs_f64();
         crate::memory::return_freed_memory();
-        let mut done = tiles::render_in(&scene, &accel, settings, part, job, film)?;
+        let mut done = match job.time_limit {
+            Some(limit) => progressive::render_for(&scene, &accel, settings, part, job, limit)?,
+            None => tiles::render_in(&scene, &accel, settings, part, job, film)?,
+        };
         done.report.build_seconds = build_seconds;
         Ok::<_, RenderError>((done, accel))
     })??;

@@ -187,3 +187,38 @@ fn path_tracing_is_deterministic() {
     );
     let _ = AovSet::default();
 }
+
+/// A time-limited render takes whole passes: with time to spare it is the bits of the full
+/// render; with no time at all it stops after its first pass, one sample per pixel, and that
+/// image is the bits of an spp 1 render (the sample values do not depend on spp).
+#[test]
+fn time_limited_renders_stop_at_a_whole_pass() {
+    use lucent::render::{render, Job, Part, Prepared};
+    use std::time::Duration;
+    let scene = sphere_scene(diffuse(Vec3::new(0.7, 0.5, 0.3)), Vec3::new(0.8, 0.9, 1.0));
+    let prepared = Prepared::build(scene.clone());
+    let s = settings(&scene, 8, 2);
+    let limited = |limit: Duration| {
+        let job = Job {
+            time_limit: Some(limit),
+            ..Job::default()
+        };
+        render(&prepared, &s, &Part::whole(&s), job).unwrap()
+    };
+    let full = render(&prepared, &s, &Part::whole(&s), Job::default()).unwrap();
+    let spared = limited(Duration::from_secs(3600));
+    assert_eq!(spared.report.spp, 8);
+    assert_eq!(
+        crate::common::pixel_bits(&spared.film.pixels),
+        crate::common::pixel_bits(&full.film.pixels)
+    );
+    assert_eq!(spared.report.rays.eye_rays, full.report.rays.eye_rays);
+    let hurried = limited(Duration::from_nanos(1));
+    assert_eq!(hurried.report.spp, 1);
+    let one = Settings { spp: 1, ..s.clone() };
+    let single = render(&prepared, &one, &Part::whole(&one), Job::default()).unwrap();
+    assert_eq!(
+        crate::common::pixel_bits(&hurried.film.pixels),
+        crate::common::pixel_bits(&single.film.pixels)
+    );
+}
