@@ -45,3 +45,31 @@ impl Diffuse {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_support::{albedo, check_reciprocity, check_weights, sphere_dir};
+    use super::super::{chi_square, Bsdf};
+    use super::*;
+
+    #[test]
+    fn white_lambert_keeps_all_light_and_is_reciprocal() {
+        let b = Bsdf::Diffuse(Diffuse {
+            reflectance: Vec3::ONE,
+        });
+        for theta in [0.0f32, 0.7, 1.5] {
+            let a = albedo(&b, sphere_dir(theta, 0.0), 1000, 1);
+            assert!((a - Vec3::ONE).abs().max_element() < 1e-5, "{a}");
+            check_weights(&b, sphere_dir(theta, 0.0));
+        }
+        check_reciprocity(&b);
+    }
+
+    #[test]
+    fn sampling_fits_the_pdf() {
+        let b = Bsdf::Diffuse(Diffuse {
+            reflectance: Vec3::splat(0.5),
+        });
+        chi_square::check(&b, sphere_dir(0.6, 0.0), 200_000, 1, "diffuse");
+    }
+}

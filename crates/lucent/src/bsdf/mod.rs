@@ -17,6 +17,8 @@
 pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;
+pub mod fresnel;
+pub mod microfacet;
 pub mod model;
 pub mod plastic;
 pub mod thin_dielectric;
@@ -132,3 +134,8 @@ pub fn cos_theta(w: Vec3) -> f32 {
 pub fn same_hemisphere(a: Vec3, b: Vec3) -> bool {
     a.z * b.z > 0.0
 }
+
+#[cfg(test)]
+mod chi_square;
+#[cfg(test)]
+mod test_support;
