@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 const THETA_BINS: usize = 24;
 const PHI_BINS: usize = 48;
 /// Sub-cells per grid cell side for the numerical integral of the pdf.
-const SUB: usize = 10;
+const SUB: usize = 16;
 /// An upper bound on the number of chi-square runs in the whole suite, for Šidák's correction.
 pub const RUNS: i32 = 60;
 /// Overall significance level.
@@ -65,7 +65,10 @@ pub fn p_value(bsdf: &Bsdf, wo: Vec3, n: usize, seed: u64) -> f64 {
 pub fn check(bsdf: &Bsdf, wo: Vec3, n: usize, seed: u64, what: &str) {
     let p = p_value(bsdf, wo, n, seed);
     let threshold = 1.0 - (1.0 - ALPHA).powf(1.0 / RUNS as f64);
-    assert!(p > threshold, "{what}: chi-square p = {p:.3e} (threshold {threshold:.2e}), wo {wo}");
+    assert!(
+        p > threshold,
+        "{what}: chi-square p = {p:.3e} (threshold {threshold:.2e}), wo {wo}"
+    );
 }
 
 fn cell_of(w: Vec3) -> usize {
@@ -113,7 +116,8 @@ pub fn survival(x: f64, k: f64) -> f64 {
 fn erfc(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.3275911 * x.abs());
     let poly = t
-        * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
+        * (0.254829592
+            + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429))));
     let e = poly * (-x * x).exp();
     if x >= 0.0 {
         e
@@ -125,7 +129,12 @@ fn erfc(x: f64) -> f64 {
 #[test]
 fn survival_matches_tabulated_quantiles() {
     // Chi-square tables: the 0.05 and 0.01 upper quantiles for 10 and 100 degrees of freedom.
-    for (x, k, p) in [(18.307, 10.0, 0.05), (23.209, 10.0, 0.01), (124.342, 100.0, 0.05), (135.807, 100.0, 0.01)] {
+    for (x, k, p) in [
+        (18.307, 10.0, 0.05),
+        (23.209, 10.0, 0.01),
+        (124.342, 100.0, 0.05),
+        (135.807, 100.0, 0.01),
+    ] {
         let got = survival(x, k);
         assert!((got - p).abs() < 0.1 * p, "{x} {k}: {got} vs {p}");
     }

@@ -165,7 +165,9 @@ mod tests {
         for name in ["Au", "Ag", "Cu", "Al", "Cr"] {
             let (eta, k) = preset(name).expect("a preset");
             let b = rough(0.0, 0.0, ConductorFresnel::Complex { eta, k });
-            let s = b.sample(Vec3::Z, 0.5, Vec2::splat(0.5)).expect("a mirror sample");
+            let s = b
+                .sample(Vec3::Z, 0.5, Vec2::splat(0.5))
+                .expect("a mirror sample");
             assert!(s.delta && s.wi == Vec3::Z && b.is_delta());
             let expected = ((eta - 1.0).powf(2.0) + k * k) / ((eta + 1.0).powf(2.0) + k * k);
             assert!((s.weight - expected).abs().max_element() < 1e-5, "{name}");
@@ -228,11 +230,72 @@ mod tests {
     #[test]
     fn rough_sampling_fits_the_pdf() {
         let (eta, k) = preset("Au").expect("gold");
-        let cases = [(0.1f32, 0.1f32, 0.3f32), (0.5, 0.5, 1.2), (0.2, 0.7, 0.8), (0.9, 0.3, 1.45)];
+        let cases = [
+            (0.1f32, 0.1f32, 0.3f32),
+            (0.5, 0.5, 1.2),
+            (0.2, 0.7, 0.8),
+            (0.9, 0.3, 1.45),
+        ];
         for (n, (au, av, theta)) in cases.into_iter().enumerate() {
             let b = rough(au, av, ConductorFresnel::Complex { eta, k });
             let wo = sphere_dir(theta, 0.9);
             chi_square::check(&b, wo, 200_000, n as u64, &format!("conductor {au} {av}"));
+        }
+    }
+
+    /// Mitsuba 3.9.1 (scalar_rgb) `roughconductor`, material "Au", alpha_u 0.2, alpha_v 0.5,
+    /// distribution "ggx": eval and pdf at wo = (θo, φo), wi = (θi, φi).
+    #[test]
+    fn matches_mitsuba() {
+        let (eta, k) = preset("Au").expect("gold");
+        let b = rough(0.2, 0.5, ConductorFresnel::Complex { eta, k });
+        let cases = [
+            (
+                0.3f32,
+                0.0f32,
+                0.9f32,
+                2.0f32,
+                [0.3245873f32, 0.2692404, 0.1095604],
+                0.362277f32,
+            ),
+            (
+                1.2,
+                0.5,
+                0.4,
+                3.5,
+                [0.1383271, 0.1147802, 0.04827367],
+                0.1437351,
+            ),
+            (
+                0.8,
+                1.0,
+                1.3,
+                4.0,
+                [0.1269152, 0.1060874, 0.04892005],
+                0.1816804,
+            ),
+            (
+                0.0,
+                0.0,
+                0.6,
+                1.0,
+                [0.2330734, 0.1933644, 0.07820073],
+                0.2463252,
+            ),
+        ];
+        for (to, po, ti, pi, value, pdf) in cases {
+            let (wo, wi) = (sphere_dir(to, po), sphere_dir(ti, pi));
+            let want = Vec3::from_array(value);
+            let got = b.eval(wo, wi);
+            assert!(
+                (got - want).abs().max_element() <= 1e-3 * want.max_element(),
+                "{to} {ti}: {got} vs {want}"
+            );
+            assert!(
+                (b.pdf(wo, wi) - pdf).abs() <= 1e-3 * pdf,
+                "{to} {ti}: pdf {}",
+                b.pdf(wo, wi)
+            );
         }
     }
 }

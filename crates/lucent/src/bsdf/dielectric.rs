@@ -192,7 +192,11 @@ mod tests {
             let (ul, u) = (rng.next_f32(), Vec2::new(rng.next_f32(), rng.next_f32()));
             if let Some(s) = b.sample(wo, ul, u) {
                 let eta_t = if wo.z > 0.0 { eta } else { 1.0 / eta };
-                let undo = if s.wi.z * wo.z < 0.0 { eta_t * eta_t } else { 1.0 };
+                let undo = if s.wi.z * wo.z < 0.0 {
+                    eta_t * eta_t
+                } else {
+                    1.0
+                };
                 sum += s.weight.x * undo;
             }
         }
@@ -232,8 +236,12 @@ mod tests {
                         let e = energy(&b, eta, wo, 40_000);
                         // Single scattering loses the light masked on the way out, never more.
                         assert!(e <= 1.0 + 0.01, "{eta} {a} {theta} {side}: {e}");
-                        let slack = if theta > 1.0 { 3.0 * tol } else { tol };
-                        assert!(e >= 1.0 - slack, "{eta} {a} {theta} {side}: {e}");
+                        // From inside, facets past the critical angle send light back across the
+                        // surface, where single scattering drops it: only outside is near 1.
+                        if side > 0.0 || a == 0.0 {
+                            let slack = if theta > 1.0 { 3.0 * tol } else { tol };
+                            assert!(e >= 1.0 - slack, "{eta} {a} {theta} {side}: {e}");
+                        }
                     }
                 }
             }
@@ -262,11 +270,14 @@ mod tests {
         let mut rng = crate::rng::Rng::new(9, 9);
         let mut seen = 0;
         for _ in 0..500 {
-            let wo = sphere_dir(1.4 * rng.next_f32(), 6.28 * rng.next_f32());
-            let wi = -sphere_dir(1.4 * rng.next_f32(), 6.28 * rng.next_f32());
+            let wo = sphere_dir(1.4 * rng.next_f32(), std::f32::consts::TAU * rng.next_f32());
+            let wi = -sphere_dir(1.4 * rng.next_f32(), std::f32::consts::TAU * rng.next_f32());
             let a = b.eval(wo, wi).x / wi.z.abs();
             let c = b.eval(wi, wo).x / wo.z.abs();
-            assert!((a * eta * eta - c).abs() <= 2e-3 * c.max(1e-3), "{wo} {wi}: {a} {c}");
+            assert!(
+                (a * eta * eta - c).abs() <= 2e-3 * c.max(1e-3),
+                "{wo} {wi}: {a} {c}"
+            );
             seen += (a > 0.0) as u32;
         }
         assert!(seen > 100);
@@ -284,7 +295,13 @@ mod tests {
         for (n, (eta, au, av, theta, side)) in cases.into_iter().enumerate() {
             let b = glass(eta, au, av);
             let wo = sphere_dir(theta, 2.3) * Vec3::new(1.0, 1.0, side);
-            chi_square::check(&b, wo, 300_000, 100 + n as u64, &format!("dielectric {eta} {au} {av} {side}"));
+            chi_square::check(
+                &b,
+                wo,
+                300_000,
+                100 + n as u64,
+                &format!("dielectric {eta} {au} {av} {side}"),
+            );
         }
     }
 
@@ -303,5 +320,38 @@ mod tests {
         assert_eq!(t.weight.x, 0.0);
         assert!(t.weight.y > 0.0);
         let _ = albedo(&b, Vec3::Z, 10, 1);
+    }
+
+    /// Mitsuba 3.9.1 (scalar_rgb) `roughdielectric`, int_ior 1.5, alpha 0.3, distribution
+    /// "ggx": transmission from wo = (θo, φo) outside to wi = (θi, φi) mirrored below.
+    #[test]
+    fn matches_mitsuba() {
+        let b = glass(1.5, 0.3, 0.3);
+        let cases = [
+            (
+                1.2f32,
+                0.5f32,
+                0.4f32,
+                3.5f32,
+                0.008277947f32,
+                0.01869999f32,
+            ),
+            (0.0, 0.0, 0.6, 1.0, 0.006637058, 0.01508902),
+            (0.3, 0.0, 0.9, 2.0, 0.0, 0.0),
+        ];
+        for (to, po, ti, pi, value, pdf) in cases {
+            let wo = sphere_dir(to, po);
+            let wi = sphere_dir(ti, pi) * Vec3::new(1.0, 1.0, -1.0);
+            let got = b.eval(wo, wi).x;
+            assert!(
+                (got - value).abs() <= 1e-3 * value + 1e-9,
+                "{to} {ti}: {got} vs {value}"
+            );
+            assert!(
+                (b.pdf(wo, wi) - pdf).abs() <= 1e-3 * pdf + 1e-9,
+                "{to} {ti}: pdf {}",
+                b.pdf(wo, wi)
+            );
+        }
     }
 }

@@ -220,7 +220,9 @@ mod tests {
             let s2 = 1.0 - c2;
             let s4 = s2 * s2;
             let t1 = eta_r * eta_r - eta_i * eta_i - s2;
-            let a2pb2 = (t1 * t1 + 4.0 * eta_i * eta_i * eta_r * eta_r).max(0.0).sqrt();
+            let a2pb2 = (t1 * t1 + 4.0 * eta_i * eta_i * eta_r * eta_r)
+                .max(0.0)
+                .sqrt();
             let a = (0.5 * (a2pb2 + t1)).max(0.0).sqrt();
             let term1 = a2pb2 + c2;
             let term2 = 2.0 * c * a;
@@ -249,7 +251,10 @@ mod tests {
                 sum += (2.0 * mu * dielectric(mu, eta).r) as f64 / n as f64;
             }
             let fit = diffuse_reflectance(eta);
-            assert!((fit - sum as f32).abs() < 0.01 * sum as f32 + 1e-3, "{eta}: {fit} {sum}");
+            assert!(
+                (fit - sum as f32).abs() < 0.01 * sum as f32 + 1e-3,
+                "{eta}: {fit} {sum}"
+            );
         }
     }
 

@@ -97,7 +97,11 @@ mod tests {
     use crate::rng::Rng;
 
     fn sphere_dir(theta: f32, phi: f32) -> Vec3 {
-        Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+        Vec3::new(
+            theta.sin() * phi.cos(),
+            theta.sin() * phi.sin(),
+            theta.cos(),
+        )
     }
 
     /// ∫ D(m) cos θm dm = 1 and ∫ D(m) (wo·m)+ dm = cos θo / G1-style projected area

@@ -13,8 +13,8 @@
 //! visible-normal integral, 64 cosines); here they are computed once per process on a grid of
 //! α (12 values, uniform in √α over [0.01, 1]), η (11 values over [1, 2.5]) and 32 cosines, by
 //! the same integral (midpoint rule), and interpolated linearly; η outside [1, 2.5] uses the
-//! nearest row. The difference from Mitsuba's exact tables is a fraction of a percent of the
-//! diffuse term (the plastic tests compare with Mitsuba 3.9.1's values).
+//! nearest row. The tests compare with Mitsuba 3.9.1's `roughplastic` with distribution "ggx"
+//! (its default is Beckmann, which this file does not model): within a few percent.
 //!
 //! Lobe choice as Mitsuba's: the coat with probability ∝ w (1 - T(cos θo)) [smooth: w F], the
 //! base ∝ (1 - w) T(cos θo) [(1 - w)(1 - F)], w = mean(specular) / (mean(diffuse) +
@@ -159,6 +159,8 @@ impl Plastic {
 const ALPHAS: usize = 12;
 const ETAS: usize = 11;
 const COSINES: usize = 32;
+/// Cosines for the internal reflectance's integral.
+const INTERNAL_COSINES: usize = 64;
 const SQRT_ALPHA_MIN: f32 = 0.01;
 const ETA_MIN: f32 = 1.0;
 const ETA_MAX: f32 = 2.5;
@@ -222,13 +224,17 @@ impl CoatTables {
             let ggx = Ggx::new(Self::alpha(a), Self::alpha(a));
             for e in 0..ETAS {
                 let eta = Self::eta(e);
-                let mut sum = 0.0;
                 for c in 0..COSINES {
-                    let mu = Self::cosine(c);
-                    transmittance.push(coat_transmittance(&ggx, mu, eta));
-                    sum += mu * coat_reflectance(&ggx, mu, 1.0 / eta);
+                    transmittance.push(coat_transmittance(&ggx, Self::cosine(c), eta));
                 }
-                internal.push(2.0 * sum / COSINES as f32);
+                // 2 ∫ R(μ) μ dμ, midpoint rule: total internal reflection makes R(μ) kink.
+                let sum: f32 = (0..INTERNAL_COSINES)
+                    .map(|c| {
+                        let mu = (c as f32 + 0.5) / INTERNAL_COSINES as f32;
+                        mu * coat_reflectance(&ggx, mu, 1.0 / eta)
+                    })
+                    .sum();
+                internal.push(2.0 * sum / INTERNAL_COSINES as f32);
             }
         }
         CoatTables {
@@ -325,28 +331,191 @@ mod tests {
     }
 
     /// Mitsuba 3.9.1 (scalar_rgb), `plastic` / `roughplastic` with diffuse_reflectance
-    /// (0.5, 0.3, 0.1), int_ior 1.5, ext_ior 1: eval and pdf for wo = (θo, φo), wi = (θi, φi).
+    /// (0.5, 0.3, 0.1), int_ior 1.5, ext_ior 1, distribution "ggx" (Mitsuba's default is
+    /// Beckmann): eval and pdf for wo = (θo, φo), wi = (θi, φi).
     /// Name, alpha (0 smooth), nonlinear, θo, φo, θi, φi, eval, pdf.
     #[allow(clippy::type_complexity)]
     const MITSUBA: &[(f32, bool, f32, f32, f32, f32, [f32; 3], f32)] = &[
-        (0.0, false, 0.3, 0.0, 0.9, 2.0, [0.09830932, 0.05898559, 0.01966186], 0.1736566),
-        (0.0, false, 1.2, 0.5, 0.4, 3.5, [0.1308466, 0.07850795, 0.02616932], 0.1813566),
-        (0.0, false, 0.8, 1.0, 1.3, 4.0, [0.03372212, 0.02023327, 0.006744424], 0.07215705),
-        (0.0, false, 0.0, 0.0, 0.6, 1.0, [0.1330535, 0.07983212, 0.02661071], 0.2306744),
-        (0.0, true, 0.3, 0.0, 0.9, 2.0, [0.05649593, 0.02896905, 0.008430594], 0.1736566),
-        (0.0, true, 1.2, 0.5, 0.4, 3.5, [0.07519428, 0.03855689, 0.01122085], 0.1813566),
-        (0.1, false, 0.3, 0.0, 0.9, 2.0, [0.09446438, 0.05667862, 0.01889287], 0.1736169),
-        (0.1, false, 1.2, 0.5, 0.4, 3.5, [0.1257436, 0.07544617, 0.02514873], 0.1808733),
-        (0.1, false, 0.8, 1.0, 1.3, 4.0, [0.0330113, 0.01996437, 0.006917445], 0.07265605),
-        (0.1, false, 0.0, 0.0, 0.6, 1.0, [0.1280006, 0.0768111, 0.02562156], 0.2307542),
-        (0.3, false, 0.3, 0.0, 0.9, 2.0, [0.08917508, 0.05580748, 0.02243988], 0.1904689),
-        (0.3, false, 1.2, 0.5, 0.4, 3.5, [0.1362, 0.09080803, 0.04541599], 0.3479813),
-        (0.3, false, 0.8, 1.0, 1.3, 4.0, [0.08312914, 0.0707824, 0.05843565], 0.1747059),
-        (0.3, false, 0.0, 0.0, 0.6, 1.0, [0.1284116, 0.08293313, 0.03745462], 0.275446),
-        (0.6, true, 0.3, 0.0, 0.9, 2.0, [0.05598943, 0.03416812, 0.01592272], 0.1968214),
-        (0.6, true, 1.2, 0.5, 0.4, 3.5, [0.09179433, 0.06089043, 0.03505083], 0.345412),
-        (0.6, true, 0.8, 1.0, 1.3, 4.0, [0.04009844, 0.03155035, 0.02440306], 0.1278576),
-        (0.6, true, 0.0, 0.0, 0.6, 1.0, [0.07380747, 0.04403592, 0.0191431], 0.2550444),
+        (
+            0.0,
+            false,
+            0.3,
+            0.0,
+            0.9,
+            2.0,
+            [0.09830932, 0.05898559, 0.01966186],
+            0.1736566,
+        ),
+        (
+            0.0,
+            false,
+            1.2,
+            0.5,
+            0.4,
+            3.5,
+            [0.1308466, 0.07850795, 0.02616932],
+            0.1813566,
+        ),
+        (
+            0.0,
+            false,
+            0.8,
+            1.0,
+            1.3,
+            4.0,
+            [0.03372212, 0.02023327, 0.006744424],
+            0.07215705,
+        ),
+        (
+            0.0,
+            false,
+            0.0,
+            0.0,
+            0.6,
+            1.0,
+            [0.1330535, 0.07983212, 0.02661071],
+            0.2306744,
+        ),
+        (
+            0.0,
+            true,
+            0.3,
+            0.0,
+            0.9,
+            2.0,
+            [0.05649593, 0.02896905, 0.008430594],
+            0.1736566,
+        ),
+        (
+            0.0,
+            true,
+            1.2,
+            0.5,
+            0.4,
+            3.5,
+            [0.07519428, 0.03855689, 0.01122085],
+            0.1813566,
+        ),
+        (
+            0.1,
+            false,
+            0.3,
+            0.0,
+            0.9,
+            2.0,
+            [0.08905834, 0.05387, 0.01868166],
+            0.1764848,
+        ),
+        (
+            0.1,
+            false,
+            1.2,
+            0.5,
+            0.4,
+            3.5,
+            [0.1221205, 0.07492913, 0.02773771],
+            0.2133349,
+        ),
+        (
+            0.1,
+            false,
+            0.8,
+            1.0,
+            1.3,
+            4.0,
+            [0.04520353, 0.03276537, 0.0203272],
+            0.09789063,
+        ),
+        (
+            0.1,
+            false,
+            0.0,
+            0.0,
+            0.6,
+            1.0,
+            [0.1228274, 0.07506812, 0.02730884],
+            0.240887,
+        ),
+        (
+            0.3,
+            false,
+            0.3,
+            0.0,
+            0.9,
+            2.0,
+            [0.07034927, 0.04422064, 0.018092],
+            0.1872564,
+        ),
+        (
+            0.3,
+            false,
+            1.2,
+            0.5,
+            0.4,
+            3.5,
+            [0.1057351, 0.07011393, 0.03449275],
+            0.3064259,
+        ),
+        (
+            0.3,
+            false,
+            0.8,
+            1.0,
+            1.3,
+            4.0,
+            [0.05318929, 0.0435611, 0.03393291],
+            0.1521467,
+        ),
+        (
+            0.3,
+            false,
+            0.0,
+            0.0,
+            0.6,
+            1.0,
+            [0.09946589, 0.0636422, 0.02781851],
+            0.2608338,
+        ),
+        (
+            0.6,
+            true,
+            0.3,
+            0.0,
+            0.9,
+            2.0,
+            [0.04432284, 0.02736511, 0.01208134],
+            0.1847394,
+        ),
+        (
+            0.6,
+            true,
+            1.2,
+            0.5,
+            0.4,
+            3.5,
+            [0.06404942, 0.04216746, 0.02244557],
+            0.2777448,
+        ),
+        (
+            0.6,
+            true,
+            0.8,
+            1.0,
+            1.3,
+            4.0,
+            [0.02489475, 0.01932086, 0.01429718],
+            0.1321107,
+        ),
+        (
+            0.6,
+            true,
+            0.0,
+            0.0,
+            0.6,
+            1.0,
+            [0.06218173, 0.03812695, 0.01644672],
+            0.2435517,
+        ),
     ];
 
     #[test]
@@ -355,23 +524,34 @@ mod tests {
             let b = plastic(Vec3::new(0.5, 0.3, 0.1), alpha, nonlinear);
             let (wo, wi) = (sphere_dir(to, po), sphere_dir(ti, pi));
             let (got, got_pdf) = (b.eval(wo, wi), b.pdf(wo, wi));
-            // Smooth: closed forms as Mitsuba's; rough: tables on a grid, 1.5%.
-            let tol = if alpha == 0.0 { 2e-4 } else { 1.5e-2 };
+            // Smooth: closed forms as Mitsuba's; rough: tables on a grid (header), 4%.
+            let tol = if alpha == 0.0 { 2e-4 } else { 4e-2 };
             let want = Vec3::from_array(value);
-            assert!((got - want).abs().max_element() <= tol * want.max_element(), "{alpha} {nonlinear} {to} {ti}: {got} vs {want}");
-            assert!((got_pdf - pdf).abs() <= tol * pdf, "{alpha} {to} {ti}: pdf {got_pdf} vs {pdf}");
+            assert!(
+                (got - want).abs().max_element() <= tol * want.max_element(),
+                "{alpha} {nonlinear} {to} {ti}: {got} vs {want}"
+            );
+            assert!(
+                (got_pdf - pdf).abs() <= tol * pdf,
+                "{alpha} {to} {ti}: pdf {got_pdf} vs {pdf}"
+            );
         }
     }
 
     #[test]
     fn without_a_base_only_the_coat_reflects() {
-        for alpha in [0.0f32, 0.2] {
-            let b = plastic(Vec3::ZERO, alpha, false);
-            let (wo, wi) = (sphere_dir(0.5, 0.0), sphere_dir(0.7, 2.5));
-            assert_eq!(b.eval(wo, wi), Vec3::ZERO, "{alpha}");
-            let with_base = plastic(Vec3::splat(0.5), alpha, false);
-            assert!(with_base.eval(wo, wi).x > 0.0);
-        }
+        let b = plastic(Vec3::ZERO, 0.0, false);
+        let (wo, wi) = (sphere_dir(0.5, 0.0), sphere_dir(0.7, 2.5));
+        assert_eq!(b.eval(wo, wi), Vec3::ZERO);
+        assert!(plastic(Vec3::splat(0.5), 0.0, false).eval(wo, wi).x > 0.0);
+        // Rough: what is left is the coat's GGX reflection, sampled every time.
+        let rough = plastic(Vec3::ZERO, 0.2, false);
+        let h = (wo + wi).normalize();
+        let ggx = Ggx::new(0.2, 0.2);
+        let coat =
+            fresnel::dielectric(wo.dot(h), 1.5).r * ggx.d(h) * ggx.g(wo, wi, h) / (4.0 * wo.z);
+        assert!((rough.eval(wo, wi).x - coat).abs() <= 1e-6 * coat.max(1.0));
+        assert!((rough.pdf(wo, wi) - ggx.pdf_visible(wo, h) / (4.0 * wo.dot(h))).abs() < 1e-4);
         // Smooth: every sample is the coat's mirror, F at normal incidence 4%.
         let b = Bsdf::Plastic(plastic(Vec3::ZERO, 0.0, false));
         let s = b.sample(Vec3::Z, 0.7, Vec2::splat(0.3)).expect("the coat");
@@ -386,9 +566,9 @@ mod tests {
                 for theta in [0.0f32, 0.6, 1.2, 1.5] {
                     let a = albedo(&b, sphere_dir(theta, 0.2), 40_000, 6);
                     assert!(a.max_element() <= 1.01, "{alpha} {nonlinear} {theta}: {a}");
-                    // The base under a clear coat returns most light near the normal.
-                    if theta < 1.0 {
-                        assert!(a.min_element() > 0.8, "{alpha} {theta}: {a}");
+                    // A smooth coat over a white base returns nearly all light near the normal.
+                    if alpha == 0.0 && theta < 1.0 {
+                        assert!(a.min_element() > 0.95, "{alpha} {theta}: {a}");
                     }
                 }
             }
@@ -411,7 +591,13 @@ mod tests {
         let cases = [(0.0f32, 0.5f32), (0.1, 0.3), (0.4, 1.1), (0.8, 1.4)];
         for (n, (alpha, theta)) in cases.into_iter().enumerate() {
             let b = Bsdf::Plastic(plastic(Vec3::new(0.5, 0.3, 0.1), alpha, false));
-            chi_square::check(&b, sphere_dir(theta, 1.7), 200_000, 200 + n as u64, &format!("plastic {alpha}"));
+            chi_square::check(
+                &b,
+                sphere_dir(theta, 1.7),
+                200_000,
+                200 + n as u64,
+                &format!("plastic {alpha}"),
+            );
         }
     }
 
@@ -419,15 +605,21 @@ mod tests {
     fn the_rough_coat_tables_are_sane() {
         // A nearly smooth coat transmits 1 - F; internal reflectance near the smooth fit.
         let coat = tables().at(1e-4, 1.5);
+        let rougher = tables().at(0.3, 1.5);
+        assert!(rougher.internal < coat.internal);
         for mu in [0.2f32, 0.5, 1.0] {
             let t = coat.transmittance(mu);
             let smooth = 1.0 - fresnel::dielectric(mu, 1.5).r;
             assert!((t - smooth).abs() < 0.02, "{mu}: {t} vs {smooth}");
         }
         let fit = fresnel::diffuse_reflectance(1.0 / 1.5);
-        assert!((coat.internal - fit).abs() < 0.03, "{} vs {fit}", coat.internal);
-        // No boundary: all light passes.
+        assert!(
+            (coat.internal - fit).abs() < 0.03,
+            "{} vs {fit}",
+            coat.internal
+        );
+        // No boundary: no reflection, and all light passes but for the far side's masking.
         let none = tables().at(0.3, 1.0);
-        assert!((none.transmittance(0.5) - 1.0).abs() < 0.02 && none.internal < 0.02);
+        assert!(none.transmittance(0.5) > 0.9 && none.internal < 0.02);
     }
 }

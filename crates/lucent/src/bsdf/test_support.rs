@@ -6,7 +6,11 @@ use crate::rng::Rng;
 use glam::{Vec2, Vec3};
 
 pub fn sphere_dir(theta: f32, phi: f32) -> Vec3 {
-    Vec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+    Vec3::new(
+        theta.sin() * phi.cos(),
+        theta.sin() * phi.sin(),
+        theta.cos(),
+    )
 }
 
 /// E[weight] over `n` samples: the directional albedo ∫ f |cos θi| dwi.
@@ -27,8 +31,8 @@ pub fn albedo(bsdf: &Bsdf, wo: Vec3, n: usize, seed: u64) -> Vec3 {
 pub fn check_reciprocity(bsdf: &Bsdf) {
     let mut rng = Rng::new(3, 9);
     for _ in 0..2000 {
-        let wo = sphere_dir(1.5 * rng.next_f32(), 6.283 * rng.next_f32());
-        let wi = sphere_dir(1.5 * rng.next_f32(), 6.283 * rng.next_f32());
+        let wo = sphere_dir(1.5 * rng.next_f32(), std::f32::consts::TAU * rng.next_f32());
+        let wi = sphere_dir(1.5 * rng.next_f32(), std::f32::consts::TAU * rng.next_f32());
         let a = bsdf.eval(wo, wi) / wi.z;
         let b = bsdf.eval(wi, wo) / wo.z;
         let scale = a.max(b).max_element().max(1e-3);
@@ -49,7 +53,10 @@ pub fn check_weights(bsdf: &Bsdf, wo: Vec3) {
         let Some(s) = bsdf.sample(wo, u_lobe, u) else {
             continue;
         };
-        assert!(s.weight.is_finite() && s.weight.min_element() >= 0.0, "{s:?}");
+        assert!(
+            s.weight.is_finite() && s.weight.min_element() >= 0.0,
+            "{s:?}"
+        );
         if s.delta {
             continue;
         }

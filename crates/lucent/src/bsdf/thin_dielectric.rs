@@ -84,7 +84,9 @@ mod tests {
         let wo = sphere_dir(0.7, 1.0);
         let t = b.sample(wo, 0.99, Vec2::ZERO).expect("transmission");
         assert!(t.delta && t.wi == -wo && t.weight == Vec3::ONE);
-        let r = b.sample(-wo, 0.0, Vec2::ZERO).expect("reflection from behind");
+        let r = b
+            .sample(-wo, 0.0, Vec2::ZERO)
+            .expect("reflection from behind");
         assert!((r.wi - Vec3::new(wo.x, wo.y, -wo.z)).length() < 1e-6);
         // Lossless: every sample carries weight 1.
         assert!((albedo(&b, wo, 1000, 2) - Vec3::ONE).abs().max_element() < 1e-6);

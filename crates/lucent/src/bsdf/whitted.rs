@@ -153,7 +153,8 @@ impl WhittedMix {
                 return delta(reflect_z(wo), Vec3::splat(lobes.transmission / pt), pt * f);
             }
             let wi = refract(wo, Vec3::Z, fr.cos_t, fr.eta_ti);
-            let weight = self.transmission_color * (lobes.transmission * fr.eta_ti * fr.eta_ti / pt);
+            let weight =
+                self.transmission_color * (lobes.transmission * fr.eta_ti * fr.eta_ti / pt);
             return delta(wi, weight, pt * (1.0 - f));
         }
         let wi = if u_lobe < pd || pg <= 0.0 {
@@ -260,14 +261,23 @@ mod tests {
         };
         let m = from_whitted(&keys);
         assert_eq!(m.diffuse, Vec3::new(0.8, 0.4, 0.2));
-        assert_eq!((m.glossy, m.transmission, m.eta, m.fresnel), (0.3, 0.4, 1.33, true));
+        assert_eq!(
+            (m.glossy, m.transmission, m.eta, m.fresnel),
+            (0.3, 0.4, 1.33, true)
+        );
         // √(2 / 100)
         assert!((m.glossy_alpha - 0.141421).abs() < 1e-5);
         assert_eq!(m.mirror, keys.reflection);
         assert_eq!(m.transmission_color, keys.color);
         // Very sharp or very dull highlights stay in range.
-        let sharp = from_whitted(&WhittedKeys { shininess: 1e6, ..keys });
-        let dull = from_whitted(&WhittedKeys { shininess: 0.0, ..keys });
+        let sharp = from_whitted(&WhittedKeys {
+            shininess: 1e6,
+            ..keys
+        });
+        let dull = from_whitted(&WhittedKeys {
+            shininess: 0.0,
+            ..keys
+        });
         assert_eq!((sharp.glossy_alpha, dull.glossy_alpha), (0.02, 1.0));
     }
 
@@ -283,7 +293,12 @@ mod tests {
 
     #[test]
     fn energy_never_exceeds_one_and_a_white_lambert_keeps_it_all() {
-        for (d, g, m, t) in [(1.0f32, 0.0f32, 0.0f32, 0.0f32), (0.9, 0.6, 0.6, 0.0), (0.5, 0.5, 0.0, 0.0), (0.2, 0.0, 0.4, 0.8)] {
+        for (d, g, m, t) in [
+            (1.0f32, 0.0f32, 0.0f32, 0.0f32),
+            (0.9, 0.6, 0.6, 0.0),
+            (0.5, 0.5, 0.0, 0.0),
+            (0.2, 0.0, 0.4, 0.8),
+        ] {
             for fresnel in [false, true] {
                 let b = Bsdf::Whitted(mix(d, g, m, t, fresnel));
                 for theta in [0.1f32, 0.7, 1.3] {
@@ -293,7 +308,9 @@ mod tests {
                         // Undo the radiance scaling of refraction into glass (η = 1.5).
                         let total = d + g + m + t;
                         let t_share = t / total.max(1.0);
-                        a += t_share * (1.0 - fresnel::dielectric(wo.z, 1.5).r * fresnel as u32 as f32) * (1.0 - 1.0 / 2.25);
+                        a += t_share
+                            * (1.0 - fresnel::dielectric(wo.z, 1.5).r * fresnel as u32 as f32)
+                            * (1.0 - 1.0 / 2.25);
                     }
                     assert!(a <= 1.0 + 0.01, "{d} {g} {m} {t} {theta}: {a}");
                     if g == 0.0 && d + m + t >= 1.0 {
@@ -310,12 +327,26 @@ mod tests {
         assert!(b.is_delta() && b.transmits());
         // 4% at normal incidence reflects, white; the rest refracts, scaled by 1 / η².
         let r = b.sample(Vec3::Z, 0.02, Vec2::ZERO).expect("reflection");
-        assert!(r.wi == Vec3::Z && (r.pdf - 0.04).abs() < 1e-6 && (r.weight - Vec3::ONE).abs().max_element() < 1e-5);
+        assert!(
+            r.wi == Vec3::Z
+                && (r.pdf - 0.04).abs() < 1e-6
+                && (r.weight - Vec3::ONE).abs().max_element() < 1e-5
+        );
         let t = b.sample(Vec3::Z, 0.5, Vec2::ZERO).expect("refraction");
-        assert!((t.wi + Vec3::Z).length() < 1e-6 && (t.weight - Vec3::splat(1.0 / 2.25)).abs().max_element() < 1e-5);
+        assert!(
+            (t.wi + Vec3::Z).length() < 1e-6
+                && (t.weight - Vec3::splat(1.0 / 2.25)).abs().max_element() < 1e-5
+        );
         // Without Fresnel all of it refracts.
         let plain = mix(0.0, 0.0, 0.0, 1.0, false);
-        assert!(plain.sample(Vec3::Z, 0.01, Vec2::ZERO).expect("refraction").wi.z < 0.0);
+        assert!(
+            plain
+                .sample(Vec3::Z, 0.01, Vec2::ZERO)
+                .expect("refraction")
+                .wi
+                .z
+                < 0.0
+        );
         // Inside beyond the critical angle all of it reflects either way.
         let wo = -sphere_dir(0.9, 0.0);
         let s = plain.sample(wo, 0.5, Vec2::ZERO).expect("TIR");
@@ -328,11 +359,20 @@ mod tests {
 
     #[test]
     fn glossy_and_diffuse_sampling_fits_the_pdf() {
-        for (n, (theta, alpha)) in [(0.3f32, 0.3f32), (1.2, 0.1), (0.8, 0.7)].into_iter().enumerate() {
+        for (n, (theta, alpha)) in [(0.3f32, 0.3f32), (1.2, 0.1), (0.8, 0.7)]
+            .into_iter()
+            .enumerate()
+        {
             let mut m = mix(0.4, 0.4, 0.2, 0.0, false);
             m.glossy_alpha = alpha;
             let wo = sphere_dir(theta, 4.0);
-            chi_square::check(&Bsdf::Whitted(m), wo, 200_000, 300 + n as u64, "whitted mix");
+            chi_square::check(
+                &Bsdf::Whitted(m),
+                wo,
+                200_000,
+                300 + n as u64,
+                "whitted mix",
+            );
         }
     }
 }
