@@ -139,7 +139,15 @@ pub struct Emitters {
     backdrop: Option<u32>,
     environment: Option<Distribution2D>,
     scene_radius: f32,
+    /// Delta lights (indices in `scene.lights`) sampled at every vertex, outside the pick:
+    /// picking a point light by a power estimate is a poor bet (one without falloff lights
+    /// everything equally), and a few shadow rays cost less than the noise.
+    always: Vec<usize>,
 }
+
+/// Scenes with at most this many point, spot and directional lights sample each of them at
+/// every vertex; more go into the pick by power.
+const ALWAYS_SAMPLED_DELTA_LIGHTS: usize = 8;
 
 /// Power heuristic (β = 2) weight of a strategy with density `a` against one with `b`.
 #[inline]
@@ -178,10 +186,26 @@ impl Emitters {
         let mut emitters = Vec::new();
         let mut power = Vec::new();
         let mut area_lights = Vec::new();
+        let mut always = Vec::new();
+        let delta_lights = scene
+            .lights
+            .iter()
+            .filter(|l| {
+                matches!(
+                    l.kind,
+                    LightKind::Point { .. } | LightKind::Spot(_) | LightKind::Directional { .. }
+                )
+            })
+            .count();
         for (index, light) in scene.lights.iter().enumerate() {
             let Some((emitter, watts)) = light_emitter(index, light, scene_radius) else {
                 continue;
             };
+            if matches!(emitter.kind, Kind::Delta(_)) && delta_lights <= ALWAYS_SAMPLED_DELTA_LIGHTS
+            {
+                always.push(index);
+                continue;
+            }
             if matches!(emitter.kind, Kind::Surface { .. }) {
                 area_lights.push(emitters.len() as u32);
             }
@@ -239,7 +263,21 @@ impl Emitters {
             backdrop,
             environment,
             scene_radius,
+            always,
         }
+    }
+
+    /// The delta lights sampled at every vertex ([`Emitters::sample_always`]).
+    #[inline]
+    pub fn always_count(&self) -> usize {
+        self.always.len()
+    }
+
+    /// Delta light `i` of those sampled at every vertex, seen from `point` (pdf 1).
+    #[inline]
+    pub fn sample_always(&self, scene: &Scene, point: Vec3, i: usize) -> Option<EmitterSample> {
+        let light = &scene.lights[*self.always.get(i)?];
+        delta_sample(light, point)
     }
 
     pub fn is_empty(&self) -> bool {
@@ -276,21 +314,7 @@ impl Emitters {
             return None;
         }
         let mut sample = match &self.emitters[index].kind {
-            Kind::Delta(light) => {
-                let light = &scene.lights[*light];
-                // The light's own sampler needs a stream only for area lights, which are not
-                // delta lights: this one is never read.
-                let mut unused = Rng::new(0, 0);
-                let s = light.sample(point, 0, &mut unused)?;
-                EmitterSample {
-                    direction: s.direction,
-                    distance: s.distance,
-                    radiance: s.intensity,
-                    pdf: 1.0,
-                    delta: true,
-                    shadows: light.shadows,
-                }
-            }
+            Kind::Delta(light) => delta_sample(&scene.lights[*light], point)?,
             Kind::Surface {
                 surface,
                 radiance,
@@ -408,6 +432,23 @@ impl Emitters {
     pub fn scene_radius(&self) -> f32 {
         self.scene_radius
     }
+}
+
+/// A point, spot or directional light seen from `point`.
+#[inline]
+fn delta_sample(light: &Light, point: Vec3) -> Option<EmitterSample> {
+    // The light's own sampler needs a stream only for area lights, which are not delta
+    // lights: this one is never read.
+    let mut unused = Rng::new(0, 0);
+    let s = light.sample(point, 0, &mut unused)?;
+    Some(EmitterSample {
+        direction: s.direction,
+        distance: s.distance,
+        radiance: s.intensity,
+        pdf: 1.0,
+        delta: true,
+        shadows: light.shadows,
+    })
 }
 
 /// A uniform direction on the sphere.

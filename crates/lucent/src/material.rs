@@ -25,7 +25,8 @@
 //! Scene syntax: the `materials` mapping and an object's `material` (docs/scene-format.md,
 //! "Materials").
 
-use crate::bsdf::BsdfModel;
+use crate::bsdf::whitted::{from_whitted, WhittedKeys};
+use crate::bsdf::{Bsdf, BsdfModel};
 use crate::texture::{MaterialTextures, TexturePoint};
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
@@ -255,6 +256,21 @@ impl Material {
             values.emission = c.at(at);
         }
         values
+    }
+
+    /// The path tracer's BSDF for a material without `bsdf:`: its Whitted keys at a hit read as
+    /// a mix of Lambert, glossy, mirror and refraction lobes ([`crate::bsdf::whitted`]).
+    pub fn whitted_bsdf(&self, values: &SurfaceValues) -> Bsdf {
+        Bsdf::Whitted(from_whitted(&WhittedKeys {
+            color: values.color,
+            diffuse: values.diffuse,
+            specular: values.specular,
+            shininess: values.shininess,
+            reflection: values.reflection,
+            transmission: values.transmission,
+            ior: self.ior,
+            fresnel: self.fresnel != Fresnel::None,
+        }))
     }
 
     /// The Fresnel reflectance for a ray meeting the surface at cos_i, entering or leaving.

@@ -1,6 +1,6 @@
 //! Which light-transport algorithm renders a scene: Whitted's recursive ray tracing (the
 //! default, the classic and SPD images) or unidirectional path tracing with next-event
-//! estimation and multiple importance sampling ([`crate::integrator::path`]), and the path
+//! estimation and multiple importance sampling (`integrator/path.rs`), and the path
 //! tracer's options. Scene syntax: `image: { integrator: path, clamp: 20, rr_depth: 5 }`.
 
 /// The integrator a render uses.

@@ -85,23 +85,6 @@ struct Lobes {
 }
 
 impl WhittedMix {
-    /// TEMPORARY until the bsdf branch lands: the mapping is its.
-    pub fn from_whitted(
-        values: &crate::material::SurfaceValues,
-        material: &crate::material::Material,
-    ) -> WhittedMix {
-        WhittedMix {
-            diffuse: values.color * values.diffuse,
-            glossy: values.specular,
-            glossy_alpha: (2.0 / (values.shininess + 2.0)).sqrt().clamp(0.02, 1.0),
-            mirror: values.reflection,
-            transmission: values.transmission,
-            transmission_color: values.color,
-            eta: material.ior,
-            fresnel: material.fresnel != crate::material::Fresnel::None,
-        }
-    }
-
     #[inline]
     pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         let Some((wo, wi, _)) = self.oriented(wo, wi) else {

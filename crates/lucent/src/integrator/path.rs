@@ -19,7 +19,6 @@
 
 use super::whitted::{Context, Integrator};
 use crate::accel::Hit;
-use crate::bsdf::{Bsdf, WhittedMix};
 use crate::emitters::{power_heuristic, Emitters};
 use crate::geometry::{offset_origin, offset_scale, orthonormal_basis, Ray};
 use crate::light::Shadows;
@@ -224,7 +223,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         }
         let bsdf = match &material.bsdf {
             Some(model) => model.at(&self.base.texture_point(hit, &surface, material).0),
-            None => Bsdf::Whitted(WhittedMix::from_whitted(&values, material)),
+            None => material.whitted_bsdf(&values),
         };
         let (mut shading, mut geometric) = (front_shading, surface.geometric_normal);
         if !bsdf.transmits() && !entering {
@@ -242,6 +241,16 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         let u_bsdf = stream.next_2d();
 
         if !bsdf.is_delta() {
+            for i in 0..emitters.always_count() {
+                let Some(light) = emitters.sample_always(scene, point, i) else {
+                    continue;
+                };
+                let wi = frame.to_local(light.direction);
+                let f = bsdf.eval(wo, wi);
+                if f != Vec3::ZERO && self.unoccluded(point, geometric, scale, &light, context) {
+                    *radiance += *beta * f * light.radiance;
+                }
+            }
             if let Some(light) = emitters.sample(scene, point, u_pick, u_light) {
                 let wi = frame.to_local(light.direction);
                 let f = bsdf.eval(wo, wi);

@@ -74,7 +74,9 @@ pub(super) fn render_for(
         batch = batch.saturating_mul(2).min(fits);
     }
     let Some(mut rendered) = result else {
-        return Err(RenderError::Settings("a time-limited render needs samples".into()));
+        return Err(RenderError::Settings(
+            "a time-limited render needs samples".into(),
+        ));
     };
     if !sums.is_empty() {
         let (mut pixels, alpha) = resolve(&sums);

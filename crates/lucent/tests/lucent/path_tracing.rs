@@ -215,7 +215,10 @@ fn time_limited_renders_stop_at_a_whole_pass() {
     assert_eq!(spared.report.rays.eye_rays, full.report.rays.eye_rays);
     let hurried = limited(Duration::from_nanos(1));
     assert_eq!(hurried.report.spp, 1);
-    let one = Settings { spp: 1, ..s.clone() };
+    let one = Settings {
+        spp: 1,
+        ..s.clone()
+    };
     let single = render(&prepared, &one, &Part::whole(&one), Job::default()).unwrap();
     assert_eq!(
         crate::common::pixel_bits(&hurried.film.pixels),
