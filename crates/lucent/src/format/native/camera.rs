@@ -1,13 +1,14 @@
 //! The camera and the image settings: the root file's `camera` and `image` win, otherwise the
 //! first included file's; the camera's projection keys (aperture, view width, panorama) and the
-//! image's backdrop, fog, filter, sampling and output settings are checked and applied.
+//! image's backdrop, fog, filter, sampling, integrator and output settings are checked and
+//! applied.
 
 use super::animation::Animated;
 use super::loader::Loader;
 use super::source::Source;
 use super::spec::{
-    self, BackgroundSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, ProjectionSpec,
-    SceneFile, ToneMapSpec,
+    self, BackgroundSpec, EncodingSpec, ExrSpec, FilterKindSpec, FovSpans, IntegratorSpec,
+    ProjectionSpec, SceneFile, ToneMapSpec,
 };
 use super::values::{self, Located, Vector};
 use crate::background::{Backdrop, EnvironmentError, EnvironmentMap, Fog, Sky};
@@ -16,6 +17,7 @@ use crate::format::LoadError;
 use crate::image::{Encoding, ExrPrecision, ToneMap};
 use crate::sampling::{Adaptive, Filter, FilterKind};
 use crate::scene::Scene;
+use crate::transport::{IntegratorKind, PathOptions};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -163,6 +165,16 @@ impl Loader {
         let source = &self.sources[file];
         scene.samples_per_pixel = image.spp.0;
         scene.max_depth = image.max_depth.0;
+        scene.integrator = match image.integrator {
+            None | Some(IntegratorSpec::Whitted) => IntegratorKind::Whitted,
+            Some(IntegratorSpec::Path) => IntegratorKind::Path,
+        };
+        let defaults = PathOptions::default();
+        scene.path = PathOptions {
+            clamp: image.clamp.map(|c| c.0),
+            rr_depth: image.rr_depth.map_or(defaults.rr_depth, |d| d.0),
+            mis: image.mis.unwrap_or(defaults.mis),
+        };
         match image.background.as_ref().map(|b| (&b.value, b)) {
             None => {}
             Some((BackgroundSpec::Color(c), _)) => scene.background = c.vec3(),

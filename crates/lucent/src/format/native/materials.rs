@@ -1,9 +1,11 @@
 //! The loader's material part: a material reference (a name from `materials` or written in
-//! place), a [`MaterialSpec`] with its textures and bump map into a [`Material`], image files
+//! place), a [`MaterialSpec`] with its textures, bump map and BSDF (whose Whitted look fills the
+//! Whitted keys not written) into a [`Material`], image files
 //! read once each, and per-object copies of textured materials that
 //! carry the object's object_from_world (shapes are baked into world space, so the material is
 //! where solid textures learn the object's own frame).
 
+use super::bsdf::model_is_textured;
 use super::loader::Loader;
 use super::spec::textures::{
     BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, PatternSpec, ProjectionSpec,
@@ -12,6 +14,7 @@ use super::spec::textures::{
 use super::spec::{FresnelSpec, HighlightSpec, MaterialRef, MaterialSpec, TransformStep};
 use super::transforms::compose;
 use super::values::Located;
+use super::whitted_fallback::whitted_fallback;
 use crate::format::LoadError;
 use crate::material::{Fresnel, Highlight, Material};
 use crate::suggest::did_you_mean;
@@ -23,6 +26,17 @@ use crate::texture::{
 };
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
+
+/// A resolved colour as the material's constant (black when textured) and texture.
+fn split_color(source: &ColorSource, texture: &mut Option<ColorSource>) -> Vec3 {
+    match source {
+        ColorSource::Constant(c) => *c,
+        source => {
+            *texture = Some(source.clone());
+            Vec3::ZERO
+        }
+    }
+}
 
 fn projection(p: ProjectionSpec) -> Projection {
     match p {
@@ -75,15 +89,27 @@ impl Loader {
 
     /// The material a spec describes. Constant reflection and transmission summing above 1 are
     /// scaled to 1, as for NFF (a little slack keeps already-normalised values, e.g. from
-    /// `lucent convert`, exactly as written); textured ones are scaled where evaluated.
+    /// `lucent convert`, exactly as written); textured ones are scaled where evaluated. With
+    /// `bsdf`, the Whitted keys not written take the BSDF's Whitted look.
     pub(super) fn material_from(
         &mut self,
         spec: &MaterialSpec,
         file: usize,
     ) -> Result<Material, LoadError> {
+        let bsdf = match &spec.bsdf {
+            Some(b) => Some(self.bsdf_model(b, file)?),
+            None => None,
+        };
+        let look = bsdf.as_ref().map(whitted_fallback).unwrap_or_default();
         let mut textures = MaterialTextures::default();
-        let color = self.color_value(&spec.color, file, &mut textures.color)?;
-        let diffuse = self.scalar_value(&spec.diffuse, file, &mut textures.diffuse)?;
+        let color = match &spec.color {
+            Some(c) => self.color_value(c, file, &mut textures.color)?,
+            None => split_color(&look.color, &mut textures.color),
+        };
+        let diffuse = match &spec.diffuse {
+            Some(d) => self.scalar_value(d, file, &mut textures.diffuse)?,
+            None => look.diffuse,
+        };
         let ambient = match &spec.ambient {
             Some(a) => self.scalar_value(a, file, &mut textures.ambient)?,
             None => {
@@ -91,19 +117,35 @@ impl Loader {
                 diffuse
             }
         };
-        let specular = self.scalar_value(&spec.specular, file, &mut textures.specular)?;
-        let shininess = self.scalar_value(&spec.shininess, file, &mut textures.shininess)?;
-        if textures.shininess.is_none() && !(shininess > 0.0) {
-            return Err(self.sources[file].error_at(
-                &spec.shininess,
-                "the shininess (highlight exponent) must be above 0".into(),
-            ));
-        }
-        let mut reflection = self.scalar_value(&spec.reflection, file, &mut textures.reflection)?;
-        let reflection_color =
-            self.color_value(&spec.reflection_color, file, &mut textures.reflection_color)?;
-        let mut transmission =
-            self.scalar_value(&spec.transmission, file, &mut textures.transmission)?;
+        let specular = match &spec.specular {
+            Some(s) => self.scalar_value(s, file, &mut textures.specular)?,
+            None => look.specular,
+        };
+        let shininess = match &spec.shininess {
+            Some(s) => {
+                let shininess = self.scalar_value(s, file, &mut textures.shininess)?;
+                if textures.shininess.is_none() && !(shininess > 0.0) {
+                    return Err(self.sources[file].error_at(
+                        s,
+                        "the shininess (highlight exponent) must be above 0".into(),
+                    ));
+                }
+                shininess
+            }
+            None => look.shininess,
+        };
+        let mut reflection = match &spec.reflection {
+            Some(r) => self.scalar_value(r, file, &mut textures.reflection)?,
+            None => look.reflection,
+        };
+        let reflection_color = match &spec.reflection_color {
+            Some(c) => self.color_value(c, file, &mut textures.reflection_color)?,
+            None => split_color(&look.reflection_color, &mut textures.reflection_color),
+        };
+        let mut transmission = match &spec.transmission {
+            Some(t) => self.scalar_value(t, file, &mut textures.transmission)?,
+            None => look.transmission,
+        };
         let emission = self.color_value(&spec.emission, file, &mut textures.emission)?;
         if let Some(bump) = &spec.bump {
             textures.bump = Some(self.bump(bump, file)?);
@@ -122,35 +164,39 @@ impl Loader {
             specular,
             shininess,
             highlight: match spec.highlight {
-                HighlightSpec::Phong => Highlight::Phong,
-                HighlightSpec::Blinn => Highlight::Blinn,
+                None => look.highlight,
+                Some(HighlightSpec::Phong) => Highlight::Phong,
+                Some(HighlightSpec::Blinn) => Highlight::Blinn,
             },
             reflection,
             reflection_color,
             transmission,
-            ior: spec.ior.0,
+            ior: spec.ior.map_or(look.ior, |ior| ior.0),
             fresnel: match spec.fresnel {
-                FresnelSpec::None => Fresnel::None,
-                FresnelSpec::Exact => Fresnel::Exact,
-                FresnelSpec::Schlick => Fresnel::Schlick,
+                None => look.fresnel,
+                Some(FresnelSpec::None) => Fresnel::None,
+                Some(FresnelSpec::Exact) => Fresnel::Exact,
+                Some(FresnelSpec::Schlick) => Fresnel::Schlick,
             },
             absorption: spec.absorption.map_or(Vec3::ZERO, |c| c.vec3()),
             emission,
             two_sided: spec.two_sided,
-            bsdf: None,
+            bsdf: bsdf.map(Arc::new),
             textures: textured.then(|| Arc::new(textures)),
             object_from_world: Affine3A::IDENTITY,
         })
     }
 
     /// The material to use for an object placed by `world_from_object`: the material itself
-    /// when it has no textures (or the object is not moved), else a copy that knows the
+    /// when it has no textures, in its Whitted keys or its BSDF (or the object is not moved), else a copy that knows the
     /// object's frame (one per material and placement).
     pub(super) fn placed_material(&mut self, index: u32, world_from_object: Affine3A) -> u32 {
         let Some(material) = self.materials.get(index as usize) else {
             return index;
         };
-        if material.textures.is_none() || world_from_object == Affine3A::IDENTITY {
+        let bsdf_textured = material.bsdf.as_deref().is_some_and(model_is_textured);
+        if (material.textures.is_none() && !bsdf_textured) || world_from_object == Affine3A::IDENTITY
+        {
             return index;
         }
         let key = (
@@ -217,7 +263,7 @@ impl Loader {
             .ok_or_else(|| self.texture_error(file, at, "the texture's transform is degenerate"))
     }
 
-    fn color_source(
+    pub(super) fn color_source(
         &mut self,
         value: &Located<ColorValue>,
         file: usize,
@@ -322,7 +368,7 @@ impl Loader {
         Ok(ColorSource::Texture(Box::new(texture)))
     }
 
-    fn scalar_source(
+    pub(super) fn scalar_source(
         &mut self,
         value: &Located<ScalarValue>,
         file: usize,

@@ -13,7 +13,8 @@
 //! - reading: `source` (a file's text, errors pointing into it), `includes` (a file and the
 //!   files it includes), `transforms`, `lights` (a light entry into a light);
 //! - resolving, each an `impl Loader` over the state in `loader`: `camera` (camera and image
-//!   settings), `materials`, `meshes` (meshes and height fields), `shapes` (the other
+//!   settings), `bsdf` (a material's path-tracing BSDF), `materials` (with `whitted_fallback`,
+//!   a BSDF's Whitted look), `meshes` (meshes and height fields), `shapes` (the other
 //!   primitives), `objects` (placing objects), `csg`, `definitions` (and instances) and
 //!   `resolve`, which runs them in order. Objects, CSG trees and definitions contain one
 //!   another, so those three files call one another's methods (they import nothing from one
@@ -23,6 +24,7 @@
 //! the schema.
 
 pub mod animation;
+mod bsdf;
 mod camera;
 mod csg;
 mod definitions;
@@ -38,6 +40,7 @@ mod source;
 pub mod spec;
 mod transforms;
 pub mod values;
+mod whitted_fallback;
 mod write;
 
 pub use crate::suggest::did_you_mean;

@@ -253,6 +253,9 @@ bounded_integer!(
     /// A ray tree depth.
     Depth, 1u64, 1000u64);
 bounded_integer!(
+    /// Path-tracing bounces before Russian roulette.
+    RouletteDepth, 1u64, 1_000_000u64);
+bounded_integer!(
     /// Adaptive supersampling levels.
     Subdivisions, 0u64, 6u64);
 

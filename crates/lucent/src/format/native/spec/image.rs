@@ -2,8 +2,8 @@
 //! pixels are written.
 
 use super::super::values::{
-    BitDepth, Color, Depth, Direction, Located, NonNegative, Number, Pixels, Positive, Samples,
-    Subdivisions,
+    BitDepth, Color, Depth, Direction, Located, NonNegative, Number, Pixels, Positive,
+    RouletteDepth, Samples, Subdivisions,
 };
 use super::defaults::z_axis;
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
@@ -65,6 +65,26 @@ pub struct ImageSpec {
     /// Write an alpha channel (PNG and EXR): background pixels transparent. Default false.
     #[serde(default)]
     pub alpha: bool,
+    /// The light transport: whitted (default) or path (path tracing, materials' `bsdf`).
+    pub integrator: Option<IntegratorSpec>,
+    /// Path tracing: largest radiance a sample may carry per channel, above 0 (fireflies; biased).
+    /// Default: no clamp.
+    pub clamp: Option<Positive>,
+    /// Path tracing: bounces before Russian roulette may end a path, from 1. Default 5.
+    pub rr_depth: Option<RouletteDepth>,
+    /// Path tracing: multiple importance sampling of lights and BSDFs. Default true; false is
+    /// for checking the estimator.
+    pub mis: Option<bool>,
+}
+
+/// How light is carried from the lights to the camera.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorSpec {
+    /// Whitted's recursive ray tracing with the Whitted material keys.
+    Whitted,
+    /// Unidirectional path tracing with the materials' BSDFs.
+    Path,
 }
 
 /// The backdrop: a colour `[r, g, b]`, or a mapping with `sky` or `environment`.

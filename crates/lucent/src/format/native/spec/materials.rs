@@ -1,8 +1,10 @@
 //! Materials: the `materials` entry (named) and an object's `material` (a name or written in
-//! place). Colours and weights may be textures ([`super::textures`]).
+//! place). Colours and weights may be textures ([`super::textures`]); `bsdf` is the path
+//! tracer's description ([`super::bsdf`]).
 
 use super::super::values::{Color, Located, Positive};
 use super::defaults::yes;
+use super::bsdf::BsdfSpec;
 use super::textures::{BumpSpec, ColorValue, ScalarValue};
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, value::MapAccessDeserializer, Deserializer};
@@ -10,36 +12,12 @@ use serde::Deserialize;
 use std::borrow::Cow;
 use std::fmt;
 
-fn unit_ior() -> Positive {
-    Positive(1.0)
-}
-
-fn located<T>(value: T) -> Located<T> {
+fn black_value() -> Located<ColorValue> {
     Located {
-        value,
+        value: ColorValue::Constant(Color([0.0; 3])),
         line: 0,
         column: 0,
     }
-}
-
-fn white_value() -> Located<ColorValue> {
-    located(ColorValue::Constant(Color([1.0; 3])))
-}
-
-fn black_value() -> Located<ColorValue> {
-    located(ColorValue::Constant(Color([0.0; 3])))
-}
-
-fn one_value() -> Located<ScalarValue> {
-    located(ScalarValue::Constant(1.0))
-}
-
-fn zero_value() -> Located<ScalarValue> {
-    located(ScalarValue::Constant(0.0))
-}
-
-fn default_shininess() -> Located<ScalarValue> {
-    located(ScalarValue::Constant(20.0))
 }
 
 /// The shape of highlights.
@@ -68,45 +46,36 @@ pub enum FresnelSpec {
 
 /// The Whitted material: ambient and Lambert diffuse from `color`, Phong or Blinn highlights,
 /// mirror reflection, refraction (optionally with Fresnel weights and absorption inside),
-/// emission. Colours and numbers may be textures.
+/// emission. Colours and numbers may be textures. `bsdf` describes the surface for the path
+/// tracer; the Whitted keys not written then follow from it.
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
-    /// Surface colour. Default [1, 1, 1].
-    #[serde(default = "white_value")]
-    pub color: Located<ColorValue>,
+    /// Surface colour. Default [1, 1, 1] (with `bsdf`: the BSDF's Whitted look).
+    pub color: Option<Located<ColorValue>>,
     /// Weight of ambient light. Default: the diffuse weight.
     #[serde(default)]
     pub ambient: Option<Located<ScalarValue>>,
     /// Weight of diffuse light. Default 1.
-    #[serde(default = "one_value")]
-    pub diffuse: Located<ScalarValue>,
+    pub diffuse: Option<Located<ScalarValue>>,
     /// Weight of the highlight of each light. Default 0.
-    #[serde(default = "zero_value")]
-    pub specular: Located<ScalarValue>,
+    pub specular: Option<Located<ScalarValue>>,
     /// Exponent of the highlight, above 0. Default 20.
-    #[serde(default = "default_shininess")]
-    pub shininess: Located<ScalarValue>,
+    pub shininess: Option<Located<ScalarValue>>,
     /// phong (default) or blinn.
-    #[serde(default)]
-    pub highlight: HighlightSpec,
+    pub highlight: Option<HighlightSpec>,
     /// Weight of mirror reflection. Default 0.
-    #[serde(default = "zero_value")]
-    pub reflection: Located<ScalarValue>,
+    pub reflection: Option<Located<ScalarValue>>,
     /// Tint of the mirror reflection. Default [1, 1, 1].
-    #[serde(default = "white_value")]
-    pub reflection_color: Located<ColorValue>,
+    pub reflection_color: Option<Located<ColorValue>>,
     /// Weight of refracted light. Default 0. When reflection + transmission > 1 both are scaled
     /// to sum to 1.
-    #[serde(default = "zero_value")]
-    pub transmission: Located<ScalarValue>,
+    pub transmission: Option<Located<ScalarValue>>,
     /// Index of refraction of the inside. Default 1.
-    #[serde(default = "unit_ior")]
-    pub ior: Positive,
+    pub ior: Option<Positive>,
     /// none (default), exact or schlick: split the transmitted share into reflected and
     /// refracted light by the dielectric's reflectance.
-    #[serde(default)]
-    pub fresnel: FresnelSpec,
+    pub fresnel: Option<FresnelSpec>,
     /// Light absorbed per unit distance inside, per channel (Beer-Lambert). Default [0, 0, 0].
     #[serde(default)]
     pub absorption: Option<Color>,
@@ -119,6 +88,10 @@ pub struct MaterialSpec {
     /// Perturbs the shading normal.
     #[serde(default)]
     pub bump: Option<Located<BumpSpec>>,
+    /// The path tracer's BSDF (docs/scene-format.md, "BSDFs (path tracing)"). Whitted renders
+    /// read its Whitted look for the Whitted keys not written beside it.
+    #[serde(default)]
+    pub bsdf: Option<Located<BsdfSpec>>,
 }
 
 /// A material by name (from `materials`) or written in place.

@@ -3,12 +3,13 @@
 //! loader (`super::load`) turns these into a [`crate::scene::Scene`].
 //!
 //! One file per part of a scene file: [`camera`], [`image`] settings, [`lights`], [`materials`]
-//! and their [`textures`], [`objects`] (the shape registry, clipping) with their [`shapes`]'
+//! with their [`textures`] and path-tracing [`bsdf`], [`objects`] (the shape registry, clipping) with their [`shapes`]'
 //! parameters and [`transform`]s. [`one_kind`] reads the mappings that have exactly one kind key
 //! (objects, textures, bump maps). Imports point one way, from later to earlier in: defaults,
-//! one_kind, transform, textures, materials, shapes, objects (camera, image and lights use only
+//! one_kind, transform, textures, bsdf, materials, shapes, objects (camera, image and lights use only
 //! defaults); all of them use `values` and `animation` beside this folder, which use none of it.
 
+pub mod bsdf;
 pub mod camera;
 mod defaults;
 pub mod image;
@@ -21,10 +22,14 @@ pub mod textures;
 pub mod transform;
 
 pub use super::values::ScaleFactors;
+pub use bsdf::{
+    AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, DielectricSpec, DiffuseSpec, IorValue,
+    PlasticSpec, ThinDielectricSpec,
+};
 pub use camera::{CameraSpec, FovSpans, ProjectionSpec};
 pub use image::{
     AdaptiveSpec, BackgroundSpec, EncodingSpec, EnvironmentSpec, ExrSpec, FilterKindSpec,
-    FilterSpec, FogSpec, ImageSpec, SkySpec, ToneMapSpec,
+    FilterSpec, FogSpec, ImageSpec, IntegratorSpec, SkySpec, ToneMapSpec,
 };
 pub use lights::{
     AmbientOcclusionSpec, DirectionalLightSpec, DiscLightSpec, LightSpec, PointLightSpec,

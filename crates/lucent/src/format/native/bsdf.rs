@@ -1,0 +1,283 @@
+//! The loader's BSDF part: a material's `bsdf` key ([`BsdfSpec`]) into the [`BsdfModel`] the path
+//! tracer samples. Checks what serde cannot: which of a conductor's preset, index and reflectance
+//! is given, preset names, and the `range` of textured roughness and indices. Indices become the
+//! ratio interior / exterior the BSDFs take.
+
+use super::loader::Loader;
+use super::spec::{AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, IorValue};
+use super::values::Located;
+use crate::bsdf::model::{ConductorModel, Roughness};
+use crate::bsdf::BsdfModel;
+use crate::format::LoadError;
+use crate::suggest::did_you_mean;
+use crate::texture::{ColorSource, ScalarSource};
+use glam::Vec3;
+
+// TODO(merge): use bsdf::conductor::preset
+/// Complex indices of refraction (eta, k) at the red, green and blue primaries, from the
+/// spectral data of pbrt / Tungsten (Bitterli's RGB fit), by name and chemical symbol.
+const PRESETS: [(&[&str], [f32; 3], [f32; 3]); 4] = [
+    (
+        &["gold", "Au"],
+        [0.143_118_96, 0.374_957_04, 1.442_478_6],
+        [3.983_160_4, 2.385_720_7, 1.603_215_3],
+    ),
+    (
+        &["silver", "Ag"],
+        [0.155_264_65, 0.116_723_3, 0.138_380_7],
+        [4.828_343_3, 3.122_246, 2.146_950_4],
+    ),
+    (
+        &["copper", "Cu"],
+        [0.200_437_7, 0.924_033_4, 1.102_212],
+        [3.912_948_6, 2.452_847_7, 2.142_188],
+    ),
+    (
+        &["aluminium", "aluminum", "Al"],
+        [1.657_46, 0.880_369, 0.521_228_7],
+        [9.223_869, 6.269_523_2, 4.837_001],
+    ),
+];
+
+// TODO(merge): use bsdf::conductor::preset
+/// A named metal's (eta, k).
+fn preset(name: &str) -> Option<(Vec3, Vec3)> {
+    PRESETS
+        .iter()
+        .find(|(names, ..)| names.contains(&name))
+        .map(|(_, eta, k)| (Vec3::from_array(*eta), Vec3::from_array(*k)))
+}
+
+// TODO(merge): use bsdf::conductor::PRESET_NAMES
+fn preset_names() -> Vec<&'static str> {
+    PRESETS
+        .iter()
+        .flat_map(|(names, ..)| names.iter().copied())
+        .collect()
+}
+
+/// The model reads a texture somewhere: a material carrying it needs a copy per placed object
+/// (solid textures are read in object space).
+pub(super) fn model_is_textured(model: &BsdfModel) -> bool {
+    fn color(c: &ColorSource) -> bool {
+        matches!(c, ColorSource::Texture(_))
+    }
+    fn scalar(s: &ScalarSource) -> bool {
+        matches!(s, ScalarSource::Texture(_))
+    }
+    fn rough(r: &Option<Roughness>) -> bool {
+        r.as_ref()
+            .is_some_and(|r| scalar(&r.alpha_u) || scalar(&r.alpha_v))
+    }
+    match model {
+        BsdfModel::Diffuse { reflectance } => color(reflectance),
+        BsdfModel::Conductor {
+            fresnel,
+            tint,
+            roughness,
+        } => {
+            let fresnel = match fresnel {
+                ConductorModel::Complex { eta, k } => color(eta) || color(k),
+                ConductorModel::Reflectance(r) => color(r),
+            };
+            fresnel || color(tint) || rough(roughness)
+        }
+        BsdfModel::Dielectric {
+            ior,
+            roughness,
+            reflectance,
+            transmittance,
+        } => scalar(ior) || rough(roughness) || color(reflectance) || color(transmittance),
+        BsdfModel::ThinDielectric {
+            ior,
+            reflectance,
+            transmittance,
+        } => scalar(ior) || color(reflectance) || color(transmittance),
+        BsdfModel::Plastic {
+            diffuse,
+            specular,
+            ior,
+            roughness,
+            ..
+        } => {
+            color(diffuse) || color(specular) || scalar(ior) || roughness.as_ref().is_some_and(scalar)
+        }
+    }
+}
+
+impl Loader {
+    /// The BSDF model a `bsdf` key describes.
+    pub(super) fn bsdf_model(
+        &mut self,
+        spec: &Located<BsdfSpec>,
+        file: usize,
+    ) -> Result<BsdfModel, LoadError> {
+        Ok(match &spec.value {
+            BsdfSpec::Diffuse(d) => BsdfModel::Diffuse {
+                reflectance: self.color_source(&d.reflectance, file, false)?,
+            },
+            BsdfSpec::Conductor(c) => BsdfModel::Conductor {
+                fresnel: self.conductor_fresnel(c, file)?,
+                tint: self.color_source(&c.tint, file, false)?,
+                roughness: self.roughness(&c.alpha, file)?,
+            },
+            BsdfSpec::Dielectric(d) => BsdfModel::Dielectric {
+                ior: self.ior_ratio(&d.ior, d.exterior_ior.0, file)?,
+                roughness: self.roughness(&d.alpha, file)?,
+                reflectance: self.color_source(&d.reflectance, file, false)?,
+                transmittance: self.color_source(&d.transmittance, file, false)?,
+            },
+            BsdfSpec::ThinDielectric(d) => BsdfModel::ThinDielectric {
+                ior: self.ior_ratio(&d.ior, d.exterior_ior.0, file)?,
+                reflectance: self.color_source(&d.reflectance, file, false)?,
+                transmittance: self.color_source(&d.transmittance, file, false)?,
+            },
+            BsdfSpec::Plastic(p) => BsdfModel::Plastic {
+                diffuse: self.color_source(&p.diffuse, file, false)?,
+                specular: self.color_source(&p.specular, file, false)?,
+                ior: self.ior_ratio(&p.ior, p.exterior_ior.0, file)?,
+                roughness: match &p.alpha {
+                    Some(alpha) => Some(self.alpha(alpha, &alpha.value, file)?),
+                    None => None,
+                },
+                nonlinear: p.nonlinear,
+            },
+        })
+    }
+
+    /// Exactly one of `preset`, `eta` with `k`, or `reflectance` (default: a perfect mirror).
+    fn conductor_fresnel(
+        &mut self,
+        spec: &ConductorSpec,
+        file: usize,
+    ) -> Result<ConductorModel, LoadError> {
+        let source = &self.sources[file];
+        let both = |second: &str, first: &str| {
+            format!("a conductor takes one of `preset`, `eta` and `k`, or `reflectance`; this one has `{first}` and `{second}`")
+        };
+        match (&spec.preset, &spec.eta, &spec.k, &spec.reflectance) {
+            (Some(_), Some(key), _, _) | (Some(_), None, Some(key), _) => {
+                let second = if spec.eta.is_some() { "eta" } else { "k" };
+                Err(source.error_at(key, both(second, "preset")))
+            }
+            (Some(_), None, None, Some(key)) => {
+                Err(source.error_at(key, both("reflectance", "preset")))
+            }
+            (None, Some(_), _, Some(key)) | (None, None, Some(_), Some(key)) => {
+                let first = if spec.eta.is_some() { "eta" } else { "k" };
+                Err(source.error_at(key, both("reflectance", first)))
+            }
+            (None, Some(key), None, None) => Err(source.error_at(
+                key,
+                "a conductor's `eta` needs its `k` (the complex index eta + i k)".into(),
+            )),
+            (None, None, Some(key), None) => Err(source.error_at(
+                key,
+                "a conductor's `k` needs its `eta` (the complex index eta + i k)".into(),
+            )),
+            (Some(name), None, None, None) => match preset(&name.value) {
+                Some((eta, k)) => Ok(ConductorModel::Complex {
+                    eta: ColorSource::Constant(eta),
+                    k: ColorSource::Constant(k),
+                }),
+                None => {
+                    let names = preset_names();
+                    Err(source.error_at(
+                        name,
+                        format!(
+                            "unknown conductor preset `{}`{}; presets: {}",
+                            name.value,
+                            did_you_mean(&name.value, &names),
+                            names.join(", ")
+                        ),
+                    ))
+                }
+            },
+            (None, Some(eta), Some(k), None) => Ok(ConductorModel::Complex {
+                eta: self.color_source(eta, file, false)?,
+                k: self.color_source(k, file, false)?,
+            }),
+            (None, None, None, Some(reflectance)) => Ok(ConductorModel::Reflectance(
+                self.color_source(reflectance, file, false)?,
+            )),
+            (None, None, None, None) => {
+                Ok(ConductorModel::Reflectance(ColorSource::Constant(Vec3::ONE)))
+            }
+        }
+    }
+
+    fn roughness(
+        &mut self,
+        alpha: &Option<Located<AlphaSpec>>,
+        file: usize,
+    ) -> Result<Option<Roughness>, LoadError> {
+        let Some(alpha) = alpha else {
+            return Ok(None);
+        };
+        Ok(Some(match &alpha.value {
+            AlphaSpec::Isotropic(a) => Roughness::isotropic(self.alpha(alpha, a, file)?),
+            AlphaSpec::Anisotropic([u, v]) => Roughness {
+                alpha_u: self.alpha(alpha, u, file)?,
+                alpha_v: self.alpha(alpha, v, file)?,
+            },
+        }))
+    }
+
+    /// One roughness value; a texture's `range` must lie in [0, 1] (reported at `at`).
+    fn alpha<T>(
+        &mut self,
+        at: &Located<T>,
+        alpha: &AlphaValue,
+        file: usize,
+    ) -> Result<ScalarSource, LoadError> {
+        let value = Located {
+            value: alpha.0.clone(),
+            line: at.line,
+            column: at.column,
+        };
+        let source = self.scalar_source(&value, file)?;
+        if let ScalarSource::Texture(t) = &source {
+            if ![t.low, t.high].iter().all(|v| (0.0..=1.0).contains(v)) {
+                return Err(self.sources[file].error_at(
+                    at,
+                    format!(
+                        "a roughness texture's range must lie in [0, 1], this one is [{}, {}]",
+                        t.low, t.high
+                    ),
+                ));
+            }
+        }
+        Ok(source)
+    }
+
+    /// interior / exterior; a texture's `range` must be above 0 and is divided through.
+    fn ior_ratio(
+        &mut self,
+        ior: &Located<IorValue>,
+        exterior: f32,
+        file: usize,
+    ) -> Result<ScalarSource, LoadError> {
+        let value = Located {
+            value: ior.value.0.clone(),
+            line: ior.line,
+            column: ior.column,
+        };
+        Ok(match self.scalar_source(&value, file)? {
+            ScalarSource::Constant(v) => ScalarSource::Constant(v / exterior),
+            ScalarSource::Texture(mut t) => {
+                if !(t.low > 0.0 && t.high > 0.0) {
+                    return Err(self.sources[file].error_at(
+                        ior,
+                        format!(
+                            "an index-of-refraction texture needs a range above 0 (`range: [1.3, 1.6]`), this one is [{}, {}]",
+                            t.low, t.high
+                        ),
+                    ));
+                }
+                t.low /= exterior;
+                t.high /= exterior;
+                ScalarSource::Texture(t)
+            }
+        })
+    }
+}
