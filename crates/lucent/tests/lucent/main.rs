@@ -11,6 +11,7 @@ mod mutation_fuzz;
 mod native_format;
 mod numerical_stress;
 mod partial_render;
+mod path_materials;
 mod render_threads;
 mod resource_limits;
 mod sampling_and_output;

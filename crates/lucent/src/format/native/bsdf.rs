@@ -35,7 +35,7 @@ const PRESETS: [(&[&str], [f32; 3], [f32; 3]); 4] = [
     (
         &["aluminium", "aluminum", "Al"],
         [1.657_46, 0.880_369, 0.521_228_7],
-        [9.223_869, 6.269_523_2, 4.837_001],
+        [9.223_869, 6.269_523, 4.837_001],
     ),
 ];
 
@@ -100,7 +100,10 @@ pub(super) fn model_is_textured(model: &BsdfModel) -> bool {
             roughness,
             ..
         } => {
-            color(diffuse) || color(specular) || scalar(ior) || roughness.as_ref().is_some_and(scalar)
+            color(diffuse)
+                || color(specular)
+                || scalar(ior)
+                || roughness.as_ref().is_some_and(scalar)
         }
     }
 }
@@ -200,9 +203,9 @@ impl Loader {
             (None, None, None, Some(reflectance)) => Ok(ConductorModel::Reflectance(
                 self.color_source(reflectance, file, false)?,
             )),
-            (None, None, None, None) => {
-                Ok(ConductorModel::Reflectance(ColorSource::Constant(Vec3::ONE)))
-            }
+            (None, None, None, None) => Ok(ConductorModel::Reflectance(ColorSource::Constant(
+                Vec3::ONE,
+            ))),
         }
     }
 

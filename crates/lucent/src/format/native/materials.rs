@@ -195,7 +195,8 @@ impl Loader {
             return index;
         };
         let bsdf_textured = material.bsdf.as_deref().is_some_and(model_is_textured);
-        if (material.textures.is_none() && !bsdf_textured) || world_from_object == Affine3A::IDENTITY
+        if (material.textures.is_none() && !bsdf_textured)
+            || world_from_object == Affine3A::IDENTITY
         {
             return index;
         }

@@ -215,6 +215,9 @@ mod tests {
             ColorSource::Constant(Vec3::new(0.5, 1.0, 1.0)),
             ColorSource::Constant(Vec3::new(1.0, 0.5, 1.0)),
         );
-        assert_eq!((c, w), (ColorSource::Constant(Vec3::new(0.5, 0.5, 1.0)), 1.0));
+        assert_eq!(
+            (c, w),
+            (ColorSource::Constant(Vec3::new(0.5, 0.5, 1.0)), 1.0)
+        );
     }
 }

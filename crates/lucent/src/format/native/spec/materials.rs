@@ -3,8 +3,8 @@
 //! tracer's description ([`super::bsdf`]).
 
 use super::super::values::{Color, Located, Positive};
-use super::defaults::yes;
 use super::bsdf::BsdfSpec;
+use super::defaults::yes;
 use super::textures::{BumpSpec, ColorValue, ScalarValue};
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, value::MapAccessDeserializer, Deserializer};
