@@ -15,7 +15,7 @@ image:
   clamp: 50
   background: [0.05, 0.06, 0.08]
 lights:
-  - point: { position: [-3, -6, 6], color: [0.3, 0.3, 0.3] }
+  - point: { position: [-3, -6, 6], color: [0.6, 0.6, 0.6] }
 materials:
   floor:
     bsdf: { diffuse: { reflectance: { checker: {}, colors: [[0.75, 0.73, 0.7], [0.3, 0.3, 0.3]] } } }
