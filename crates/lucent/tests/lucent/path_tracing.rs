@@ -225,3 +225,37 @@ fn time_limited_renders_stop_at_a_whole_pass() {
         crate::common::pixel_bits(&single.film.pixels)
     );
 }
+
+/// Every example scene renders in path mode: the Whitted keys read as BSDFs, every light kind
+/// lights, and no sample is infinite or NaN (a path-traced image of a scene that Whitted mode
+/// draws lit is not black either).
+#[test]
+fn every_example_scene_renders_in_path_mode() {
+    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let mut rendered = 0;
+    for entry in std::fs::read_dir(&scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if !matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("nff" | "yaml" | "json")
+        ) {
+            continue;
+        }
+        let scene = lucent::format::load(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+            .scene;
+        let s = Settings {
+            spp: 2,
+            max_depth: 4,
+            integrator: IntegratorKind::Path,
+            ..Settings::sized(&scene, Some(40), None).unwrap()
+        };
+        let (film, report) = build_and_render(&scene, &s, None)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(report.rays.nonfinite_pixels, 0, "{}", path.display());
+        let total: f32 = film.pixels.iter().map(|p| p.x + p.y + p.z).sum();
+        assert!(total > 0.0, "{}: black", path.display());
+        rendered += 1;
+    }
+    assert!(rendered >= 30, "only {rendered} example scenes");
+}
