@@ -1,10 +1,13 @@
 //! Scene file readers. [`load`] picks the reader from the file name: the native format
-//! (`.yaml`, `.yml`, `.json`), NFF (`.nff`, `.nff.gz`); OBJ meshes are read for the native format.
+//! (`.yaml`, `.yml`, `.json`), NFF (`.nff`, `.nff.gz`),
+//! Mitsuba 3 XML (`.xml`, [`mitsuba`]); OBJ and PLY meshes are read for the scene formats.
 
+pub mod mitsuba;
 pub mod native;
 pub mod nff;
 pub mod number;
 pub mod obj;
+pub mod ply;
 
 use crate::io::io_message;
 use crate::scene::Scene;
@@ -159,9 +162,12 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     if name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json") {
         return native::load(path);
     }
+    if name.ends_with(".xml") {
+        return mitsuba::load(path);
+    }
     Err(LoadError::File {
         path: path.to_path_buf(),
-        message: "unknown scene format: expected a .yaml, .yml or .json (native) or a .nff or .nff.gz file".into(),
+        message: "unknown scene format: expected a .yaml, .yml or .json (native) a .nff or .nff.gz file, or a Mitsuba 3 .xml scene".into(),
     })
 }
 

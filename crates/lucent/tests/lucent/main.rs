@@ -7,6 +7,7 @@ mod common;
 mod determinism;
 mod lights;
 mod materials;
+mod mitsuba;
 mod mutation_fuzz;
 mod native_format;
 mod numerical_stress;
