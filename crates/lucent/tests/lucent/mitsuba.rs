@@ -442,3 +442,45 @@ fn errors_name_file_line_column_and_what_was_expected() {
         "{e}"
     );
 }
+
+#[test]
+fn convert_writes_each_bsdf_with_the_native_keys() {
+    let dir = TempDir::new("convert");
+    let path = dir.write(
+        "c.xml",
+        format!(
+            r#"<scene version="3.0.0">{SENSOR}
+            <shape type="sphere"><bsdf type="roughconductor"><string name="distribution" value="ggx"/><string name="material" value="Cu"/><float name="alpha" value="0.2"/></bsdf></shape>
+            <shape type="sphere"><bsdf type="roughdielectric"><string name="distribution" value="ggx"/><float name="int_ior" value="1.5"/><float name="alpha" value="0.3"/></bsdf></shape>
+            <shape type="sphere"><bsdf type="thindielectric"/></shape>
+            <shape type="disk"><bsdf type="plastic"><float name="int_ior" value="1.6"/></bsdf></shape>
+            <emitter type="point"><point name="position" x="1" y="2" z="3"/></emitter></scene>"#
+        ),
+    );
+    let (yaml, _) = format::mitsuba::to_native(&path).unwrap();
+    for expected in [
+        "camera: { position: [0, 0, 5], look_at: [0, 0, 4], up: [0, 1, 0], fov: 45 }",
+        "bsdf: { conductor: { eta: [0.200438, 0.924033, 1.10221], k: [3.91295, 2.45285, 2.14219], tint: [1, 1, 1], alpha: 0.2 } }",
+        "bsdf: { dielectric: { ior: 1.5, exterior_ior: 1.000277, alpha: 0.3, reflectance: [1, 1, 1], transmittance: [1, 1, 1] } }",
+        "bsdf: { thin_dielectric: { ior: 1.5046, exterior_ior: 1.000277, reflectance: [1, 1, 1], transmittance: [1, 1, 1] } }",
+        "bsdf: { plastic: { diffuse: [0.5, 0.5, 0.5], specular: [1, 1, 1], ior: 1.6, exterior_ior: 1.000277, alpha: 0, nonlinear: false } }",
+        "two_sided: false",
+        "- point: { position: [1, 2, 3], inverse_square: true, color: [1, 1, 1] }",
+        "- disc: { center: [0, 0, 0], normal: [0, 0, 1], radius: 1 }",
+    ] {
+        assert!(yaml.contains(expected), "no '{expected}' in\n{yaml}");
+    }
+    // Textures are not written yet, and say so.
+    let textured = dir.write(
+        "t.xml",
+        format!("<scene version=\"3.0.0\">{SENSOR}<shape type=\"sphere\"><bsdf type=\"diffuse\"><texture name=\"reflectance\" type=\"checkerboard\"/></bsdf></shape></scene>"),
+    );
+    assert!(format::load(&textured).is_ok());
+    let e = format::mitsuba::to_native(&textured)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("convert does not write Mitsuba textures yet"),
+        "{e}"
+    );
+}

@@ -103,9 +103,11 @@ pub fn read(element: &Element, parent: &Plugin) -> Result<Emitter, LoadError> {
             return Err(plugin
                 .error("an area emitter belongs inside a <shape>, not at the scene's top level"))
         }
-        other => return Err(plugin.error(format!(
+        other => {
+            return Err(plugin.error(format!(
             "unknown emitter type '{other}': expected area, point, directional, constant or envmap"
-        ))),
+        )))
+        }
     };
     plugin.finish()?;
     Ok(emitter)

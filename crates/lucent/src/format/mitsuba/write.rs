@@ -12,6 +12,7 @@ use crate::bsdf::BsdfModel;
 use crate::light::LightKind;
 use crate::texture::{ColorSource, ScalarSource};
 use glam::{Affine3A, Vec2, Vec3};
+use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
@@ -334,27 +335,25 @@ pub fn native(d: &Description, path: &Path) -> Result<String, String> {
         let spec = &d.bsdfs[index];
         let key = (index, shape_spec.emission.to_array().map(f32::to_bits));
         let lit = shape_spec.emission != Vec3::ZERO;
-        if !names.contains_key(&key) {
-            let name = material_name(spec, index, lit, &mut used);
-            let emission = if lit {
-                format!(", emission: {}", vector(shape_spec.emission))
-            } else {
-                String::new()
-            };
-            let _ = writeln!(
-                materials,
-                "  {name}: {{ two_sided: {}{emission}, bsdf: {} }}",
-                spec.two_sided,
-                bsdf(spec)?
-            );
-            names.insert(key, name);
-        }
-        let _ = writeln!(
-            objects,
-            "  - {}\n    material: {}",
-            shape(shape_spec),
-            names[&key]
-        );
+        let name = match names.entry(key) {
+            Entry::Occupied(known) => known.get().clone(),
+            Entry::Vacant(slot) => {
+                let name = material_name(spec, index, lit, &mut used);
+                let emission = if lit {
+                    format!(", emission: {}", vector(shape_spec.emission))
+                } else {
+                    String::new()
+                };
+                let _ = writeln!(
+                    materials,
+                    "  {name}: {{ two_sided: {}{emission}, bsdf: {} }}",
+                    spec.two_sided,
+                    bsdf(spec)?
+                );
+                slot.insert(name).clone()
+            }
+        };
+        let _ = writeln!(objects, "  - {}\n    material: {name}", shape(shape_spec));
     }
     let _ = writeln!(out, "materials:\n{materials}objects:\n{objects}");
     Ok(out)
