@@ -27,7 +27,7 @@ pub enum Command {
     /// Render a scene (native .yaml/.json, or NFF, optionally gzipped) to an image; with no
     /// scene, the built-in demo.
     Render(RenderArgs),
-    /// Convert an NFF scene to the native YAML format (renders the same image).
+    /// Convert an NFF or Mitsuba 3 XML scene to the native YAML format (renders the same image).
     Convert(ConvertArgs),
     /// Print the JSON Schema of the native scene format (for editor validation and completion).
     Schema(SchemaArgs),

@@ -215,29 +215,10 @@ fn conductor_fresnel(plugin: &Plugin) -> Result<ConductorModel, LoadError> {
     }
 }
 
-// TODO(merge): use bsdf::conductor::preset
-/// RGB complex indices (eta, k) of a few metals: the measured spectra integrated against the
-/// sRGB primaries (the values Tungsten and Mitsuba's RGB mode give).
+/// RGB complex indices (eta, k) of Mitsuba's named metals: the values its scalar_rgb variant
+/// uses ([`crate::bsdf::conductor::preset`]).
 fn conductor_preset(name: &str) -> Option<(Vec3, Vec3)> {
-    Some(match name {
-        "Au" => (
-            Vec3::new(0.143119, 0.374957, 1.44248),
-            Vec3::new(3.98316, 2.38572, 1.60322),
-        ),
-        "Ag" => (
-            Vec3::new(0.155265, 0.116723, 0.138342),
-            Vec3::new(4.82835, 3.12225, 2.14696),
-        ),
-        "Cu" => (
-            Vec3::new(0.200438, 0.924033, 1.10221),
-            Vec3::new(3.91295, 2.45285, 2.14219),
-        ),
-        "Al" => (
-            Vec3::new(1.65746, 0.880369, 0.521229),
-            Vec3::new(9.22387, 6.26952, 4.837),
-        ),
-        _ => return None,
-    })
+    crate::bsdf::conductor::preset(name)
 }
 
 /// An index of refraction: a `<float>` or one of Mitsuba's named media (its table).

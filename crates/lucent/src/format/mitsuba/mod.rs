@@ -236,6 +236,8 @@ pub fn build(description: &Description, source: &Source) -> Result<Scene, LoadEr
     scene.samples_per_pixel = sensor.samples_per_pixel;
     scene.sampling.filter = sensor.filter;
     scene.integrator = IntegratorKind::Path;
+    // Mitsuba writes PNGs in sRGB: so does lucent for its scenes (EXR stays linear).
+    scene.output.encoding = crate::image::Encoding::Srgb;
     scene.max_depth = description.max_depth;
     scene.path.rr_depth = description.rr_depth;
     scene.lights = description.lights.clone();
@@ -299,6 +301,8 @@ fn material(bsdf: &BsdfSpec, emission: Vec3) -> Material {
     Material {
         color,
         emission,
+        // Mitsuba's area emitters light only their front side.
+        one_sided_emission: true,
         two_sided: bsdf.two_sided,
         bsdf: Some(Arc::new(bsdf.model.clone())),
         ..Material::default()

@@ -294,7 +294,7 @@ pub fn native(d: &Description, path: &Path) -> Result<String, String> {
     };
     let _ = writeln!(
         out,
-        "image: {{ width: {}, height: {}, spp: {}, max_depth: {}, integrator: path, rr_depth: {}, filter: {{ kind: {}, radius: {} }}{background} }}",
+        "image: {{ width: {}, height: {}, spp: {}, max_depth: {}, integrator: path, rr_depth: {}, encoding: srgb, filter: {{ kind: {}, radius: {} }}{background} }}",
         d.sensor.width,
         d.sensor.height,
         d.sensor.samples_per_pixel,
@@ -340,7 +340,10 @@ pub fn native(d: &Description, path: &Path) -> Result<String, String> {
             Entry::Vacant(slot) => {
                 let name = material_name(spec, index, lit, &mut used);
                 let emission = if lit {
-                    format!(", emission: {}", vector(shape_spec.emission))
+                    format!(
+                        ", emission: {}, one_sided_emission: true",
+                        vector(shape_spec.emission)
+                    )
                 } else {
                     String::new()
                 };

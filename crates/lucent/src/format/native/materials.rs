@@ -180,7 +180,7 @@ impl Loader {
             },
             absorption: spec.absorption.map_or(Vec3::ZERO, |c| c.vec3()),
             emission,
-            one_sided_emission: false,
+            one_sided_emission: spec.one_sided_emission,
             two_sided: spec.two_sided,
             bsdf: bsdf.map(Arc::new),
             textures: textured.then(|| Arc::new(textures)),

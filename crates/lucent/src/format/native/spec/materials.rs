@@ -82,6 +82,10 @@ pub struct MaterialSpec {
     /// Light the surface gives off by itself. Default [0, 0, 0].
     #[serde(default = "black_value")]
     pub emission: Located<ColorValue>,
+    /// Path tracing: emit only on the front side (as Mitsuba's area emitters do). Default
+    /// false: both sides, as Whitted renders show emission.
+    #[serde(default)]
+    pub one_sided_emission: bool,
     /// Lit on both sides (default true); false: lit only on the front.
     #[serde(default = "yes")]
     pub two_sided: bool,
