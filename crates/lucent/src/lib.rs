@@ -1,8 +1,9 @@
-//! lucent: a fast, correct classic (Whitted) ray tracer.
+//! lucent: a fast, correct ray tracer, classic (Whitted) and physically based (path tracing).
 //!
 //! The renderer iterates over pixels: for each pixel it shoots a ray from the [`camera`] through the
 //! pixel, finds the closest hit among the scene's [`shape`]s through a bounding volume hierarchy
-//! ([`accel`]), and shades it ([`integrator`]). Scenes are read by the readers in [`format`] into the
+//! ([`accel`]), and shades it ([`integrator`]: Whitted's recursion, or a path traced over the
+//! [`bsdf`]s with light from [`emitters`]). Scenes are read by the readers in [`format`] into the
 //! scene model ([`scene`]); [`render`] drives tiles over threads and [`image`] writes the result.
 
 // `!(a > b)` is deliberate throughout: it is true for NaN, where `a <= b` is not.
