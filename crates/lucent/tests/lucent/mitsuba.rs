@@ -197,7 +197,9 @@ fn conductor_dielectric_plastic_and_twosided_parameters() {
     else {
         panic!()
     };
-    assert!(matches!(eta, ColorSource::Constant(e) if (e.x - 0.143119).abs() < 1e-6));
+    // The preset's values are Mitsuba 3's own (the bsdf tests check them against it).
+    let (gold, _) = lucent::bsdf::conductor::preset("Au").unwrap();
+    assert!(matches!(eta, ColorSource::Constant(e) if e == gold));
     assert_eq!(
         (r.alpha_u, r.alpha_v),
         (ScalarSource::Constant(0.1), ScalarSource::Constant(0.3))
@@ -460,7 +462,7 @@ fn convert_writes_each_bsdf_with_the_native_keys() {
     let (yaml, _) = format::mitsuba::to_native(&path).unwrap();
     for expected in [
         "camera: { position: [0, 0, 5], look_at: [0, 0, 4], up: [0, 1, 0], fov: 45 }",
-        "bsdf: { conductor: { eta: [0.200438, 0.924033, 1.10221], k: [3.91295, 2.45285, 2.14219], tint: [1, 1, 1], alpha: 0.2 } }",
+        "bsdf: { conductor: { eta: [0.201005, 0.92375, 1.10222], k: [3.91326, 2.45305, 2.14209], tint: [1, 1, 1], alpha: 0.2 } }",
         "bsdf: { dielectric: { ior: 1.5, exterior_ior: 1.000277, alpha: 0.3, reflectance: [1, 1, 1], transmittance: [1, 1, 1] } }",
         "bsdf: { thin_dielectric: { ior: 1.5046, exterior_ior: 1.000277, reflectance: [1, 1, 1], transmittance: [1, 1, 1] } }",
         "bsdf: { plastic: { diffuse: [0.5, 0.5, 0.5], specular: [1, 1, 1], ior: 1.6, exterior_ior: 1.000277, alpha: 0, nonlinear: false } }",
