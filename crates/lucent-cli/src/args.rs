@@ -107,7 +107,7 @@ pub struct RenderArgs {
     /// Write the statistics as one flat JSON object to this file.
     #[arg(long)]
     pub stats_json: Option<PathBuf>,
-    /// Also write AOVs next to the output: any of depth,normal,albedo,id.
+    /// Also write AOVs next to the output: any of depth,normal,albedo,id,variance.
     #[arg(long, value_name = "LIST")]
     pub aov: Option<AovSet>,
     /// Exposure in stops: pixels are multiplied by 2^EXPOSURE before writing (overrides the

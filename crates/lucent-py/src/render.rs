@@ -118,6 +118,9 @@ pub fn film_arrays<'py>(
     if aovs.id {
         dict.set_item("id", id_array(py, film)?)?;
     }
+    if aovs.variance {
+        dict.set_item("variance", plane_array(py, film, film.variance.clone())?)?;
+    }
     if alpha {
         dict.set_item("alpha", plane_array(py, film, film.alpha.clone())?)?;
     }

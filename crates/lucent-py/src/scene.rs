@@ -408,7 +408,7 @@ impl Scene {
 
     /// Renders the scene and returns the linear image as a float32 array (height, width, 3).
     /// `width`/`height` override the scene's (one alone keeps its aspect ratio), as do `spp` and
-    /// `max_depth`. With `aovs` (any of "depth", "normal", "albedo", "id", "alpha"), returns
+    /// `max_depth`. With `aovs` (any of "depth", "normal", "albedo", "id", "variance", "alpha"), returns
     /// (image, dict of arrays): depth and alpha (height, width) float32, normal and albedo
     /// (height, width, 3) float32, id (height, width) int32 (-1 on background). `threads=0`
     /// uses all cores; the image is the same for any thread count. `progress(done, total)` is

@@ -44,7 +44,8 @@ pub fn identity(scene_hash: u64, part: &Part, aovs: AovSet) -> u64 {
     let aov_bits = aovs.depth as u32
         | (aovs.normal as u32) << 1
         | (aovs.albedo as u32) << 2
-        | (aovs.id as u32) << 3;
+        | (aovs.id as u32) << 3
+        | (aovs.variance as u32) << 4;
     for word in [
         scene_hash,
         ((r.x0 as u64) << 32) | r.y0 as u64,
@@ -75,7 +76,8 @@ pub fn encode(identity: u64, tiles: &[Option<TileData>]) -> Vec<u8> {
         out.extend_from_slice(&(tile.pixels.len() as u32).to_le_bytes());
         let has_sums = !tile.sums.is_empty();
         let has_aovs = !tile.first_hits.is_empty();
-        out.push(has_sums as u8 | (has_aovs as u8) << 1);
+        let has_variance = !tile.variance.is_empty();
+        out.push(has_sums as u8 | (has_aovs as u8) << 1 | (has_variance as u8) << 2);
         for (p, a) in tile.pixels.iter().zip(&tile.alpha) {
             floats(&mut out, &[p.x, p.y, p.z, *a]);
         }
@@ -89,6 +91,7 @@ pub fn encode(identity: u64, tiles: &[Option<TileData>]) -> Vec<u8> {
             let (n, c) = (h.normal, h.albedo);
             floats(&mut out, &[h.depth, n.x, n.y, n.z, c.x, c.y, c.z, h.id]);
         }
+        floats(&mut out, &tile.variance);
     }
     let mut checksum = Fnv::default();
     checksum.write(&out);
@@ -174,6 +177,12 @@ pub fn decode(
                     albedo: Vec3::new(v[4], v[5], v[6]),
                     id: v[7],
                 });
+            }
+        }
+        if flags & 4 != 0 {
+            for _ in 0..count {
+                let [v] = reader.f32s::<1>().ok_or_else(truncated)?;
+                tile.variance.push(v);
             }
         }
         tiles[index] = Some(tile);
@@ -315,6 +324,7 @@ mod tests {
             alpha: vec![0.5; n],
             sums: vec![sums; n],
             first_hits: vec![FirstHit::BACKGROUND; n],
+            variance: (0..n).map(|i| i as f32 * 0.25).collect(),
         });
         let id = identity(42, &part, AovSet::default());
         let bytes = encode(id, &tiles);

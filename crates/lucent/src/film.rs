@@ -28,10 +28,17 @@ pub struct AovSet {
     pub normal: bool,
     pub albedo: bool,
     pub id: bool,
+    /// The variance of each pixel's estimate (of its luminance), from its samples' spread.
+    pub variance: bool,
 }
 
 impl AovSet {
     pub fn any(&self) -> bool {
+        self.first_hit() || self.variance
+    }
+
+    /// Any AOV read from the eye ray's first hit (depth, normal, albedo, id).
+    pub fn first_hit(&self) -> bool {
         self.depth || self.normal || self.albedo || self.id
     }
 
@@ -44,9 +51,10 @@ impl AovSet {
                 "normal" => set.normal = true,
                 "albedo" => set.albedo = true,
                 "id" => set.id = true,
+                "variance" => set.variance = true,
                 other => {
                     return Err(format!(
-                        "unknown AOV '{other}': expected depth, normal, albedo or id"
+                        "unknown AOV '{other}': expected depth, normal, albedo, id or variance"
                     ))
                 }
             }
@@ -77,6 +85,9 @@ pub struct Film {
     pub normal: Vec<Vec3>,
     pub albedo: Vec<Vec3>,
     pub id: Vec<f32>,
+    /// Variance of each pixel's luminance estimate: its samples' variance over their count (0
+    /// with fewer than two samples).
+    pub variance: Vec<f32>,
 }
 
 /// `n` zero vectors in zeroed memory from the allocator, in 2 MiB pages where it can (a film
@@ -129,6 +140,7 @@ impl Film {
             normal: zero_vectors(sized(aovs.normal)),
             albedo: zero_vectors(sized(aovs.albedo)),
             id: vec![-1.0; sized(aovs.id)],
+            variance: vec![0.0; sized(aovs.variance)],
         }
     }
 

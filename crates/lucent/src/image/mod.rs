@@ -493,6 +493,7 @@ pub fn film_paths(out: &Path, aovs: crate::film::AovSet) -> Vec<PathBuf> {
         (aovs.normal, "normal"),
         (aovs.albedo, "albedo"),
         (aovs.id, "id"),
+        (aovs.variance, "variance"),
     ] {
         if on {
             paths.push(aov_path(out, name));
@@ -551,6 +552,11 @@ pub fn write_film(out: &Path, film: &Film, output: &Output) -> Result<Vec<PathBu
     if film.aovs.id {
         let p = aov_path(out, "id");
         write_exr_channel(&p, w, h, "Y", &film.id)?;
+        written.push(p);
+    }
+    if film.aovs.variance {
+        let p = aov_path(out, "variance");
+        write_exr_channel(&p, w, h, "Y", &film.variance)?;
         written.push(p);
     }
     Ok(written)

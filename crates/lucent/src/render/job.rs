@@ -73,4 +73,6 @@ pub struct TileData {
     pub alpha: Vec<f32>,
     pub sums: Vec<PixelSums>,
     pub first_hits: Vec<FirstHit>,
+    /// Variance of each pixel's estimate, with the variance AOV.
+    pub variance: Vec<f32>,
 }

@@ -53,10 +53,12 @@ fn image_bytes(settings: &Settings) -> u64 {
         + 4 * aovs.depth as u64
         + 12 * aovs.normal as u64
         + 12 * aovs.albedo as u64
-        + 4 * aovs.id as u64;
+        + 4 * aovs.id as u64
+        + 4 * aovs.variance as u64;
     // Tiles are gathered whole before the film is filled: colour, coverage and first hit again.
     let tiles = (std::mem::size_of::<Vec3>() + std::mem::size_of::<f32>()) as u64
-        + if aovs.any() {
+        + 4 * aovs.variance as u64
+        + if aovs.first_hit() {
             std::mem::size_of::<FirstHit>() as u64
         } else {
             0

@@ -218,17 +218,20 @@ pub(super) fn render_tile(
         context: integrator.context(),
     };
     let mut sums = Vec::new();
+    // Only filtered samples give a spread; a centre ray or adaptive corners give 0.
+    let mut variance = vec![0.0f32; if settings.aovs.variance { count } else { 0 }];
+    let wants_variance = settings.aovs.variance.then_some(&mut variance);
     let (mut pixels, mut alpha) = match scene.sampling.adaptive {
         // Path tracing samples every pixel through its filter, whatever spp (adaptive
         // subdivision is a Whitted device: noise would subdivide everywhere).
         _ if path.is_some() => {
-            sums = filtered_sums(&mut tracer, tile, part.samples.clone());
+            sums = filtered_sums(&mut tracer, tile, part.samples.clone(), wants_variance);
             resolve(&sums)
         }
         Some(adaptive) => adaptive_pixels(&mut tracer, tile, adaptive),
         None if settings.spp == 1 => centre_pixels(&mut tracer, tile),
         None => {
-            sums = filtered_sums(&mut tracer, tile, part.samples.clone());
+            sums = filtered_sums(&mut tracer, tile, part.samples.clone(), wants_variance);
             resolve(&sums)
         }
     };
@@ -241,8 +244,8 @@ pub(super) fn render_tile(
             *a = 0.0;
         }
     }
-    let mut first_hits = Vec::with_capacity(if settings.aovs.any() { count } else { 0 });
-    if settings.aovs.any() {
+    let mut first_hits = Vec::with_capacity(if settings.aovs.first_hit() { count } else { 0 });
+    if settings.aovs.first_hit() {
         for y in tile.y0..tile.y1 {
             for x in tile.x0..tile.x1 {
                 let ray = scene
@@ -258,6 +261,7 @@ pub(super) fn render_tile(
             alpha,
             sums,
             first_hits,
+            variance,
         },
         stats: tracer.context.stats,
     }
@@ -324,6 +328,7 @@ fn filtered_sums(
     tracer: &mut Tracer,
     tile: &Tile,
     samples: std::ops::Range<u32>,
+    mut variance: Option<&mut Vec<f32>>,
 ) -> Vec<PixelSums> {
     let settings = tracer.settings;
     let filter = tracer.scene.sampling.filter;
@@ -371,10 +376,35 @@ fn filtered_sums(
             for &(color, coverage, total) in &per_index {
                 pixel.add(color, coverage, total);
             }
+            if let Some(variance) = variance.as_deref_mut() {
+                variance[sums.len()] = estimate_variance(&per_index);
+            }
             sums.push(pixel);
         }
     }
     sums
+}
+
+/// The variance of a pixel's luminance estimate from its per-sample-index filtered values
+/// (each index's weighted mean over the neighbourhood): their sample variance over their
+/// count; 0 with fewer than two.
+fn estimate_variance(per_index: &[(Vec3, f32, f32)]) -> f32 {
+    let luminance = |c: Vec3| 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+    let values = per_index
+        .iter()
+        .filter(|(_, _, weight)| *weight > 0.0)
+        .map(|&(color, _, weight)| luminance(color) as f64 / weight as f64);
+    let (mut n, mut mean, mut m2) = (0u32, 0.0f64, 0.0f64);
+    for x in values {
+        n += 1;
+        let delta = x - mean;
+        mean += delta / n as f64;
+        m2 += delta * (x - mean);
+    }
+    if n < 2 {
+        return 0.0;
+    }
+    (m2 / (n - 1) as f64 / n as f64) as f32
 }
 
 /// POV-Ray's adaptive supersampling: a grid of the tile's pixel corners, then each pixel refines

@@ -22,6 +22,11 @@ pub(super) fn render_for(
     job: Job,
     limit: Duration,
 ) -> Result<PartRender, RenderError> {
+    if settings.aovs.variance {
+        return Err(RenderError::Settings(
+            "the variance AOV needs every sample in one pass: not with a time limit".into(),
+        ));
+    }
     let start = Instant::now();
     let samples = part.samples.clone();
     let mut next = samples.start;

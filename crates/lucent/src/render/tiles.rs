@@ -180,8 +180,11 @@ fn place_tile(
     }
     for k in 0..data.pixels.len() {
         let index = row_start(k / tile_width) + k % tile_width;
-        if aovs {
-            film.set_first_hit(index, &data.first_hits[k]);
+        if let Some(first) = data.first_hits.get(k) {
+            film.set_first_hit(index, first);
+        }
+        if let (Some(into), Some(&v)) = (film.variance.get_mut(index), data.variance.get(k)) {
+            *into = v;
         }
         if let (Some(sums), Some(s)) = (sums.as_mut(), data.sums.get(k)) {
             sums[index] = *s;

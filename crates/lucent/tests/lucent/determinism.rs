@@ -156,6 +156,7 @@ fn aovs_do_not_change_the_image_or_the_statistics() {
             normal: true,
             albedo: true,
             id: true,
+            variance: true,
         },
         ..plain.clone()
     };

@@ -259,3 +259,48 @@ fn every_example_scene_renders_in_path_mode() {
     }
     assert!(rendered >= 30, "only {rendered} example scenes");
 }
+
+/// The variance AOV estimates the pixels' error: on the albedo-0.5 furnace sphere, whose exact
+/// value is 0.5, the squared error averaged over its pixels is at most the mean estimated
+/// variance (the estimate assumes independent samples, and Owen-scrambled Sobol' points do
+/// better), and more than a tenth of it; four times the samples give about a quarter of the
+/// variance (the estimate of an independent-sample variance over n).
+#[test]
+fn variance_aov_estimates_the_error() {
+    let scene = sphere_scene(diffuse(Vec3::splat(0.5)), Vec3::ONE);
+    let on_sphere = |i: usize| {
+        let (x, y) = ((i % 24) as f32 - 11.5, (i / 24) as f32 - 11.5);
+        (x * x + y * y).sqrt() < 7.0
+    };
+    let mean_variance = |spp: u32| {
+        let s = Settings {
+            aovs: AovSet {
+                variance: true,
+                ..AovSet::default()
+            },
+            ..settings(&scene, spp, 0)
+        };
+        let film = render(&scene, &s);
+        let (mut estimated, mut squared, mut n) = (0.0f64, 0.0f64, 0);
+        for (i, (p, v)) in film.pixels.iter().zip(&film.variance).enumerate() {
+            if on_sphere(i) {
+                let luminance = 0.2126 * p.x + 0.7152 * p.y + 0.0722 * p.z;
+                estimated += *v as f64;
+                squared += (luminance as f64 - 0.5).powi(2);
+                n += 1;
+            }
+        }
+        (estimated / n as f64, squared / n as f64)
+    };
+    let (v16, error16) = mean_variance(16);
+    let (v64, _) = mean_variance(64);
+    assert!(
+        v16 > 0.0 && error16 <= v16 && error16 > 0.1 * v16,
+        "variance {v16}, squared error {error16}"
+    );
+    let ratio = v16 / v64;
+    assert!(
+        (3.0..5.3).contains(&ratio),
+        "16 vs 64 samples: variance ratio {ratio}"
+    );
+}
