@@ -11,7 +11,8 @@ use crate::rng::hash;
 use glam::Vec2;
 
 /// Laine and Karras' hash-based approximation of an Owen scramble of a bit-reversed value: each
-/// bit flips as a function of the bits below it only.
+/// bit flips as a function of the bits below it only. The Owen scramble (nested uniform, base
+/// 2) of a 32-bit fraction x is `laine_karras(x.reverse_bits(), seed).reverse_bits()`.
 #[inline]
 fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x = x.wrapping_add(seed);
@@ -22,26 +23,83 @@ fn laine_karras(mut x: u32, seed: u32) -> u32 {
     x
 }
 
-/// An Owen scramble (nested uniform, base 2) of a 32-bit fraction.
-#[inline]
-fn owen_scramble(x: u32, seed: u32) -> u32 {
-    laine_karras(x.reverse_bits(), seed).reverse_bits()
+/// The second Sobol' dimension's direction numbers: v_0 = 2^31, v_i = v_{i-1} ^ (v_{i-1} >> 1).
+const fn direction_numbers() -> [u32; 32] {
+    let mut v = [0u32; 32];
+    v[0] = 1 << 31;
+    let mut i = 1;
+    while i < 32 {
+        v[i] = v[i - 1] ^ (v[i - 1] >> 1);
+        i += 1;
+    }
+    v
 }
 
-/// The second Sobol' dimension of `index` as a 32-bit fraction (direction numbers
-/// v_i = v_{i-1} ^ (v_{i-1} >> 1), v_0 = 2^31); the first is `index.reverse_bits()`.
-#[inline]
-fn sobol_second(mut index: u32) -> u32 {
-    let mut v = 1u32 << 31;
-    let mut result = 0;
-    while index != 0 {
-        if index & 1 != 0 {
-            result ^= v;
+/// For each byte position of the index and each byte value, the xor of the direction numbers
+/// its bits select: the second dimension of any index in four lookups.
+const fn byte_tables() -> [[u32; 256]; 4] {
+    let v = direction_numbers();
+    let mut tables = [[0u32; 256]; 4];
+    let mut position = 0;
+    while position < 4 {
+        let mut value = 0;
+        while value < 256 {
+            let mut result = 0u32;
+            let mut bit = 0;
+            while bit < 8 {
+                if value & (1 << bit) != 0 {
+                    result ^= v[position * 8 + bit];
+                }
+                bit += 1;
+            }
+            tables[position][value] = result;
+            value += 1;
         }
-        index >>= 1;
-        v ^= v >> 1;
+        position += 1;
     }
-    result
+    tables
+}
+
+#[cfg(test)]
+static SECOND_DIMENSION: [[u32; 256]; 4] = byte_tables();
+
+/// [`SECOND_DIMENSION`] bit-reversed: the scramble works on reversed values, so the value is
+/// looked up reversed and not reversed twice.
+const fn reversed_tables() -> [[u32; 256]; 4] {
+    let mut tables = byte_tables();
+    let mut position = 0;
+    while position < 4 {
+        let mut value = 0;
+        while value < 256 {
+            tables[position][value] = tables[position][value].reverse_bits();
+            value += 1;
+        }
+        position += 1;
+    }
+    tables
+}
+
+static SECOND_DIMENSION_REVERSED: [[u32; 256]; 4] = reversed_tables();
+
+/// `sobol_second(index).reverse_bits()`.
+#[inline]
+fn sobol_second_reversed(index: u32) -> u32 {
+    let [a, b, c, d] = index.to_le_bytes();
+    SECOND_DIMENSION_REVERSED[0][a as usize]
+        ^ SECOND_DIMENSION_REVERSED[1][b as usize]
+        ^ SECOND_DIMENSION_REVERSED[2][c as usize]
+        ^ SECOND_DIMENSION_REVERSED[3][d as usize]
+}
+
+/// The second Sobol' dimension of `index` as a 32-bit fraction; the first is
+/// `index.reverse_bits()` (the tests' reference: the sampler looks values up reversed).
+#[cfg(test)]
+fn sobol_second(index: u32) -> u32 {
+    let [a, b, c, d] = index.to_le_bytes();
+    SECOND_DIMENSION[0][a as usize]
+        ^ SECOND_DIMENSION[1][b as usize]
+        ^ SECOND_DIMENSION[2][c as usize]
+        ^ SECOND_DIMENSION[3][d as usize]
 }
 
 #[inline]
@@ -55,7 +113,8 @@ fn to_unit(x: u32) -> f32 {
 pub struct SampleStream {
     /// Hash of (pixel, seed).
     key: u32,
-    index: u32,
+    /// The sample index, bit-reversed (as the scramble takes it).
+    index_reversed: u32,
     /// The next dimension pair.
     pair: u32,
 }
@@ -66,7 +125,7 @@ impl SampleStream {
         let key = hash(pixel as u32 ^ hash((pixel >> 32) as u32 ^ hash(seed as u32)));
         SampleStream {
             key,
-            index,
+            index_reversed: index.reverse_bits(),
             pair: 0,
         }
     }
@@ -75,9 +134,12 @@ impl SampleStream {
     #[inline]
     pub fn pair_at(&self, pair: u32) -> Vec2 {
         let seed = hash(self.key ^ hash(pair.wrapping_mul(0x9E37_79B9)));
-        let shuffled = owen_scramble(self.index, seed);
-        let x = owen_scramble(shuffled.reverse_bits(), hash(seed ^ 0x68bc_21eb));
-        let y = owen_scramble(sobol_second(shuffled), hash(seed ^ 0x02e5_be93));
+        // owen_scramble(index, seed), its input reversal done once per stream.
+        let shuffled = laine_karras(self.index_reversed, seed).reverse_bits();
+        // owen_scramble(shuffled.reverse_bits(), ..) without the two reversals that cancel.
+        let x = laine_karras(shuffled, hash(seed ^ 0x68bc_21eb)).reverse_bits();
+        // owen_scramble(sobol_second(shuffled), ..) with the value looked up reversed.
+        let y = laine_karras(sobol_second_reversed(shuffled), hash(seed ^ 0x02e5_be93)).reverse_bits();
         Vec2::new(to_unit(x), to_unit(y))
     }
 
@@ -104,6 +166,15 @@ mod tests {
     /// for it (m = 1, 3, 5: v = 1/2, 3/4, 5/8) xor-ed by the index's bits by hand.
     #[test]
     fn second_sobol_dimension_known_values() {
+        // The tables give what the direction numbers give bit by bit.
+        let v = direction_numbers();
+        for index in [0u32, 1, 5, 255, 256, 0x1234_5678, u32::MAX] {
+            let by_bits = (0..32)
+                .filter(|b| index & (1 << b) != 0)
+                .fold(0, |r, b| r ^ v[b]);
+            assert_eq!(sobol_second(index), by_bits, "index {index}");
+            assert_eq!(sobol_second_reversed(index), by_bits.reverse_bits());
+        }
         let expected = [0.0, 0.5, 0.75, 0.25, 0.625, 0.125, 0.375, 0.875];
         for (i, &e) in expected.iter().enumerate() {
             assert_eq!(
