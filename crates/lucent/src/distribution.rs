@@ -109,7 +109,7 @@ pub struct Distribution2D {
 impl Distribution2D {
     /// `weights` row by row, `width` per row; None when empty or not a whole number of rows.
     pub fn new(weights: &[f32], width: usize) -> Option<Distribution2D> {
-        if width == 0 || weights.is_empty() || weights.len() % width != 0 {
+        if width == 0 || weights.is_empty() || !weights.len().is_multiple_of(width) {
             return None;
         }
         let rows: Vec<Distribution1D> = weights

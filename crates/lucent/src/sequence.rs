@@ -139,7 +139,8 @@ impl SampleStream {
         // owen_scramble(shuffled.reverse_bits(), ..) without the two reversals that cancel.
         let x = laine_karras(shuffled, hash(seed ^ 0x68bc_21eb)).reverse_bits();
         // owen_scramble(sobol_second(shuffled), ..) with the value looked up reversed.
-        let y = laine_karras(sobol_second_reversed(shuffled), hash(seed ^ 0x02e5_be93)).reverse_bits();
+        let y =
+            laine_karras(sobol_second_reversed(shuffled), hash(seed ^ 0x02e5_be93)).reverse_bits();
         Vec2::new(to_unit(x), to_unit(y))
     }
 

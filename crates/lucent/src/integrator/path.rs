@@ -46,7 +46,7 @@ impl Frame {
     }
 
     #[inline]
-    fn to_local(&self, v: Vec3) -> Vec3 {
+    fn to_local(self, v: Vec3) -> Vec3 {
         Vec3::new(
             v.dot(self.tangent),
             v.dot(self.bitangent),
@@ -55,7 +55,7 @@ impl Frame {
     }
 
     #[inline]
-    fn to_world(&self, v: Vec3) -> Vec3 {
+    fn to_world(self, v: Vec3) -> Vec3 {
         self.tangent * v.x + self.bitangent * v.y + self.normal * v.z
     }
 }

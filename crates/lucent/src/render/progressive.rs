@@ -67,7 +67,7 @@ pub(super) fn render_for(
             }
         }
         next = pass.samples.end;
-        let total = result.as_ref().map_or(true, |r| r.complete);
+        let total = result.as_ref().is_none_or(|r| r.complete);
         if whole_part || !total {
             break;
         }
