@@ -132,18 +132,6 @@ def test_tile_grids_cover_the_image_once():
 # -- on the cluster -----------------------------------------------------------------------------
 
 
-def test_path_traced_tiles_equal_the_cli_render_byte_for_byte(client, cli, tmp_path):
-    scene_file = tmp_path / "small.yaml"
-    scene_file.write_text(lucent_yaml(SMALL))
-    farm_png = tmp_path / "farm.png"
-    lucent.farm.render(scene_file, client, tiles=4, output=farm_png, integrator="path", spp=8)
-    subprocess.run(
-        [str(cli), "render", str(scene_file), "-o", str(tmp_path / "cli.png"), "-q", "--integrator", "path", "--spp", "8"],
-        check=True,
-    )
-    assert farm_png.read_bytes() == (tmp_path / "cli.png").read_bytes()
-
-
 def test_eight_tiles_equal_the_cli_render_byte_for_byte(client, cli, tmp_path):
     scene_file = tmp_path / "small.yaml"
     scene_file.write_text(lucent_yaml(SMALL))
@@ -241,3 +229,16 @@ def lucent_yaml(d):
     import json
 
     return json.dumps(d, indent=1)
+
+
+# Last in the file: the tests above count each worker's scene builds from the start.
+def test_path_traced_tiles_equal_the_cli_render_byte_for_byte(client, cli, tmp_path):
+    scene_file = tmp_path / "small.yaml"
+    scene_file.write_text(lucent_yaml(SMALL))
+    farm_png = tmp_path / "farm.png"
+    lucent.farm.render(scene_file, client, tiles=4, output=farm_png, integrator="path", spp=8)
+    subprocess.run(
+        [str(cli), "render", str(scene_file), "-o", str(tmp_path / "cli.png"), "-q", "--integrator", "path", "--spp", "8"],
+        check=True,
+    )
+    assert farm_png.read_bytes() == (tmp_path / "cli.png").read_bytes()

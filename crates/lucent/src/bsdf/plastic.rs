@@ -54,7 +54,7 @@ impl Plastic {
             let fdr = fresnel::diffuse_reflectance(1.0 / self.eta);
             return self.base(fdr) * (FRAC_1_PI * wi.z * t_o * t_i / (self.eta * self.eta));
         }
-        let coat = tables().at(self.alpha, self.eta);
+        let coat = CoatTables::at(self.alpha, self.eta);
         let ggx = Ggx::new(self.alpha, self.alpha);
         let h = (wo + wi).normalize();
         let f = fresnel::dielectric(wo.dot(h), self.eta).r;
@@ -73,7 +73,7 @@ impl Plastic {
             let f = fresnel::dielectric(wo.z, self.eta).r;
             return (1.0 - self.specular_probability(f)) * diffuse_pdf;
         }
-        let coat = tables().at(self.alpha, self.eta);
+        let coat = CoatTables::at(self.alpha, self.eta);
         let p_spec = self.specular_probability(1.0 - coat.transmittance(wo.z));
         let ggx = Ggx::new(self.alpha, self.alpha);
         let h = (wo + wi).normalize();
@@ -101,7 +101,9 @@ impl Plastic {
         let p_spec = if self.is_smooth() {
             0.0
         } else {
-            self.specular_probability(1.0 - tables().at(self.alpha, self.eta).transmittance(wo.z))
+            self.specular_probability(
+                1.0 - CoatTables::at(self.alpha, self.eta).transmittance(wo.z),
+            )
         };
         let wi = if u_lobe < p_spec {
             let m = Ggx::new(self.alpha, self.alpha).sample_visible(wo, u);
@@ -165,13 +167,11 @@ const SQRT_ALPHA_MIN: f32 = 0.01;
 const ETA_MIN: f32 = 1.0;
 const ETA_MAX: f32 = 2.5;
 
-/// The rough coat's transmittance per cosine and internal diffuse reflectance, on the (α, η)
-/// grid.
-struct CoatTables {
-    /// [α][η][cos θ].
-    transmittance: Vec<f32>,
-    /// [α][η].
-    internal: Vec<f32>,
+/// The rough coat's transmittance per cosine and internal diffuse reflectance at one (α, η)
+/// of the grid.
+struct CoatRow {
+    transmittance: [f32; COSINES],
+    internal: f32,
 }
 
 /// One (α, η)'s interpolated values.
@@ -190,9 +190,11 @@ impl Coat {
     }
 }
 
-fn tables() -> &'static CoatTables {
-    static TABLES: OnceLock<CoatTables> = OnceLock::new();
-    TABLES.get_or_init(CoatTables::compute)
+/// The grid's rows, each computed on first use: a scene's plastics read a few of the 132 (the
+/// whole grid costs 0.2 s of one thread; a row is a pure function of its (α, η)).
+fn row(a: usize, e: usize) -> &'static CoatRow {
+    static ROWS: [OnceLock<CoatRow>; ALPHAS * ETAS] = [const { OnceLock::new() }; ALPHAS * ETAS];
+    ROWS[a * ETAS + e].get_or_init(|| CoatTables::compute_row(a, e))
 }
 
 /// Position of `x` on a uniform grid of `n` points over [lo, hi]: (index, fraction).
@@ -202,6 +204,9 @@ fn grid(x: f32, lo: f32, hi: f32, n: usize) -> (usize, f32) {
     let i = (p as usize).min(n - 2);
     (i, p - i as f32)
 }
+
+/// The (α, η) grid of the rough coat's tables.
+struct CoatTables;
 
 impl CoatTables {
     fn alpha(i: usize) -> f32 {
@@ -217,34 +222,28 @@ impl CoatTables {
         (i as f32 / (COSINES - 1) as f32).max(1e-6)
     }
 
-    fn compute() -> CoatTables {
-        let mut transmittance = Vec::with_capacity(ALPHAS * ETAS * COSINES);
-        let mut internal = Vec::with_capacity(ALPHAS * ETAS);
-        for a in 0..ALPHAS {
-            let ggx = Ggx::new(Self::alpha(a), Self::alpha(a));
-            for e in 0..ETAS {
-                let eta = Self::eta(e);
-                for c in 0..COSINES {
-                    transmittance.push(coat_transmittance(&ggx, Self::cosine(c), eta));
-                }
-                // 2 ∫ R(μ) μ dμ, midpoint rule: total internal reflection makes R(μ) kink.
-                let sum: f32 = (0..INTERNAL_COSINES)
-                    .map(|c| {
-                        let mu = (c as f32 + 0.5) / INTERNAL_COSINES as f32;
-                        mu * coat_reflectance(&ggx, mu, 1.0 / eta)
-                    })
-                    .sum();
-                internal.push(2.0 * sum / INTERNAL_COSINES as f32);
-            }
+    fn compute_row(a: usize, e: usize) -> CoatRow {
+        let ggx = Ggx::new(Self::alpha(a), Self::alpha(a));
+        let eta = Self::eta(e);
+        let mut transmittance = [0.0; COSINES];
+        for (c, t) in transmittance.iter_mut().enumerate() {
+            *t = coat_transmittance(&ggx, Self::cosine(c), eta);
         }
-        CoatTables {
+        // 2 ∫ R(μ) μ dμ, midpoint rule: total internal reflection makes R(μ) kink.
+        let sum: f32 = (0..INTERNAL_COSINES)
+            .map(|c| {
+                let mu = (c as f32 + 0.5) / INTERNAL_COSINES as f32;
+                mu * coat_reflectance(&ggx, mu, 1.0 / eta)
+            })
+            .sum();
+        CoatRow {
             transmittance,
-            internal,
+            internal: 2.0 * sum / INTERNAL_COSINES as f32,
         }
     }
 
     /// Bilinear in (√α, η), then per cosine.
-    fn at(&self, alpha: f32, eta: f32) -> Coat {
+    fn at(alpha: f32, eta: f32) -> Coat {
         let (a, ta) = grid(alpha.max(0.0).sqrt(), SQRT_ALPHA_MIN, 1.0, ALPHAS);
         let (e, te) = grid(eta, ETA_MIN, ETA_MAX, ETAS);
         let corners = [
@@ -258,10 +257,9 @@ impl CoatTables {
             internal: 0.0,
         };
         for (ai, ei, w) in corners {
-            let row = ai * ETAS + ei;
-            coat.internal += w * self.internal[row];
-            let t = &self.transmittance[row * COSINES..(row + 1) * COSINES];
-            for (out, v) in coat.transmittance.iter_mut().zip(t) {
+            let row = row(ai, ei);
+            coat.internal += w * row.internal;
+            for (out, v) in coat.transmittance.iter_mut().zip(&row.transmittance) {
                 *out += w * v;
             }
         }
@@ -604,8 +602,8 @@ mod tests {
     #[test]
     fn the_rough_coat_tables_are_sane() {
         // A nearly smooth coat transmits 1 - F; internal reflectance near the smooth fit.
-        let coat = tables().at(1e-4, 1.5);
-        let rougher = tables().at(0.3, 1.5);
+        let coat = CoatTables::at(1e-4, 1.5);
+        let rougher = CoatTables::at(0.3, 1.5);
         assert!(rougher.internal < coat.internal);
         for mu in [0.2f32, 0.5, 1.0] {
             let t = coat.transmittance(mu);
@@ -619,7 +617,7 @@ mod tests {
             coat.internal
         );
         // No boundary: no reflection, and all light passes but for the far side's masking.
-        let none = tables().at(0.3, 1.0);
+        let none = CoatTables::at(0.3, 1.0);
         assert!(none.transmittance(0.5) > 0.9 && none.internal < 0.02);
     }
 }
