@@ -78,16 +78,7 @@ fn write_file(path: &std::path::Path, data: &[u8]) -> std::io::Result<()> {
 }
 
 fn convert_command(args: ConvertArgs) -> Result<(), Failure> {
-    let is_mitsuba = args
-        .scene
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-    let (text, warnings) = if is_mitsuba {
-        format::mitsuba::to_native(&args.scene)
-    } else {
-        format::native::nff_to_native(&args.scene)
-    }
-    .map_err(input)?;
+    let (text, warnings) = format::to_native(&args.scene).map_err(input)?;
     show_warnings(&warnings);
     if args.output.as_os_str() == "-" {
         print!("{text}");

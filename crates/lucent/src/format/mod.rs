@@ -1,7 +1,8 @@
-//! Scene file readers. [`load`] picks the reader from the file name: the native format
-//! (`.yaml`, `.yml`, `.json`), NFF (`.nff`, `.nff.gz`),
-//! Mitsuba 3 XML (`.xml`, [`mitsuba`]); OBJ and PLY meshes are read for the scene formats.
+//! Scene file readers. [`Format`] is their registry; [`load`] picks the reader from the file's
+//! magic bytes or its name: the native format, NFF, Mitsuba 3 XML, glTF 2.0, Tachyon and PLY
+//! (docs/formats.md). OBJ and PLY meshes are also read for the scene formats.
 
+pub mod framing;
 pub mod mitsuba;
 pub mod native;
 pub mod nff;
@@ -147,28 +148,161 @@ fn read_small_plain(path: &Path) -> Option<Vec<u8>> {
     (!data.starts_with(&[0x1f, 0x8b])).then_some(data)
 }
 
-/// Loads a scene file of any supported format.
-pub fn load(path: &Path) -> Result<Loaded, LoadError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    if name.ends_with(".nff") || name.ends_with(".nff.gz") {
-        if let Some(data) = read_small_plain(path) {
-            return nff::parse_in_memory(&data, path);
+/// The scene formats lucent reads: the one registry of their names, extensions and magic bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// lucent's own YAML or JSON (docs/scene-format.md).
+    Native,
+    /// Neutral File Format, the SPD's (docs/nff.md), optionally gzipped.
+    Nff,
+    /// Mitsuba 3 XML (docs/mitsuba.md).
+    Mitsuba,
+    /// glTF 2.0, JSON `.gltf` or binary `.glb`.
+    Gltf,
+    /// Tachyon's scene language, as VMD writes it (`.dat`), optionally gzipped.
+    Tachyon,
+    /// A PLY mesh rendered on its own, framed and lit by default.
+    Ply,
+}
+
+impl Format {
+    /// Every format, in the order messages list them.
+    pub const ALL: [Format; 6] = [
+        Format::Native,
+        Format::Nff,
+        Format::Mitsuba,
+        Format::Gltf,
+        Format::Tachyon,
+        Format::Ply,
+    ];
+
+    /// The name messages use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Native => "native YAML/JSON",
+            Format::Nff => "NFF",
+            Format::Mitsuba => "Mitsuba 3 XML",
+            Format::Gltf => "glTF 2.0",
+            Format::Tachyon => "Tachyon",
+            Format::Ply => "PLY",
         }
-        return nff::parse_stream(open(path)?, path);
     }
-    if name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json") {
-        return native::load(path);
+
+    /// File name endings, lower case; a trailing `.gz` is accepted where the reader streams gzip.
+    pub fn extensions(self) -> &'static [&'static str] {
+        match self {
+            Format::Native => &[".yaml", ".yml", ".json"],
+            Format::Nff => &[".nff", ".nff.gz"],
+            Format::Mitsuba => &[".xml"],
+            Format::Gltf => &[".gltf", ".glb"],
+            Format::Tachyon => &[".dat", ".dat.gz", ".tachyon"],
+            Format::Ply => &[".ply", ".ply.gz"],
+        }
     }
-    if name.ends_with(".xml") {
-        return mitsuba::load(path);
+
+    /// The format a file name says, by its ending.
+    pub fn from_name(path: &Path) -> Option<Format> {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        Format::ALL
+            .into_iter()
+            .find(|f| f.extensions().iter().any(|e| name.ends_with(e)))
     }
-    Err(LoadError::File {
-        path: path.to_path_buf(),
-        message: "unknown scene format: expected a .yaml, .yml or .json (native) a .nff or .nff.gz file, or a Mitsuba 3 .xml scene".into(),
-    })
+
+    /// The format the first bytes of a file say, where a format has magic bytes: `glTF` for a
+    /// binary glTF, `ply` for PLY, `<?xml` or `<scene` for Mitsuba.
+    pub fn from_content(head: &[u8]) -> Option<Format> {
+        let text = head.strip_prefix(b"\xef\xbb\xbf").unwrap_or(head);
+        let trimmed = text.trim_ascii_start();
+        if head.starts_with(b"glTF") {
+            Some(Format::Gltf)
+        } else if text.starts_with(b"ply\n") || text.starts_with(b"ply\r\n") {
+            Some(Format::Ply)
+        } else if trimmed.starts_with(b"<?xml") || trimmed.starts_with(b"<scene") {
+            Some(Format::Mitsuba)
+        } else if trimmed.starts_with(b"BEGIN_SCENE") {
+            Some(Format::Tachyon)
+        } else {
+            None
+        }
+    }
+
+    /// The format of a file: its content where that is certain (magic bytes), else its name.
+    pub fn detect(path: &Path) -> Result<Format, LoadError> {
+        use std::io::Read;
+        let mut head = [0u8; 64];
+        let mut length = 0;
+        if let Ok(mut file) = std::fs::File::open(path) {
+            while length < head.len() {
+                match file.read(&mut head[length..]) {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => length += n,
+                }
+            }
+        }
+        Format::from_content(&head[..length])
+            .or_else(|| Format::from_name(path))
+            .ok_or_else(|| LoadError::File {
+                path: path.to_path_buf(),
+                message: format!("unknown scene format: expected {}", Format::expected()),
+            })
+    }
+
+    /// "a .yaml, .yml or .json file (native YAML/JSON), ..." for messages.
+    fn expected() -> String {
+        let each: Vec<String> = Format::ALL
+            .iter()
+            .map(|f| format!("{} ({})", f.extensions().join(", "), f.name()))
+            .collect();
+        format!("a scene file ending in one of {}", each.join("; "))
+    }
+
+    /// Reads a file of this format as a scene.
+    pub fn load(self, path: &Path) -> Result<Loaded, LoadError> {
+        match self {
+            Format::Native => native::load(path),
+            Format::Nff => match read_small_plain(path) {
+                Some(data) => nff::parse_in_memory(&data, path),
+                None => nff::parse_stream(open(path)?, path),
+            },
+            Format::Mitsuba => mitsuba::load(path),
+            Format::Ply => ply::load_scene(path),
+            Format::Gltf | Format::Tachyon => Err(self.not_read(path)),
+        }
+    }
+
+    /// The file as native YAML text (`lucent convert`), with the reader's warnings.
+    pub fn to_native(self, path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
+        match self {
+            Format::Native => Err(LoadError::File {
+                path: path.to_path_buf(),
+                message: "is already a native scene: convert reads the other formats".into(),
+            }),
+            Format::Nff => native::nff_to_native(path),
+            Format::Mitsuba => mitsuba::to_native(path),
+            Format::Ply => ply::scene_to_native(path),
+            Format::Gltf | Format::Tachyon => Err(self.not_read(path)),
+        }
+    }
+
+    fn not_read(self, path: &Path) -> LoadError {
+        LoadError::File {
+            path: path.to_path_buf(),
+            message: format!("{} scenes are not read by this build", self.name()),
+        }
+    }
+}
+
+/// Loads a scene file of any supported format ([`Format::detect`]).
+pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    Format::detect(path)?.load(path)
+}
+
+/// A scene file of any format other than the native one as native YAML text.
+pub fn to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
+    Format::detect(path)?.to_native(path)
 }
 
 /// The built-in demo scene, embedded in the binary so `lucent render` works with no file.

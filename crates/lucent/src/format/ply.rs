@@ -7,9 +7,11 @@
 //! and properties (colours, edges) are ignored. Gzip-compressed files are read transparently.
 //! Used by Mitsuba's `<shape type="ply">`.
 
-use crate::format::LoadError;
-use crate::shape::TriangleMesh;
-use glam::{Vec2, Vec3};
+use crate::format::{framing, LoadError, Loaded, Warning};
+use crate::material::Material;
+use crate::scene::Scene;
+use crate::shape::{Shape, TriangleMesh};
+use glam::{Affine3A, Vec2, Vec3};
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
 use std::path::Path;
@@ -102,6 +104,60 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     }
     TriangleMesh::new(positions, normals, uvs, indices)
         .map_err(|e| fail(format!("element 'vertex': {e}")))
+}
+
+/// A PLY file rendered on its own: the mesh (smooth, Mitsuba's default), a grey diffuse
+/// material, the framing camera and headlight of [`crate::format::framing`], 512 x 512.
+pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
+    let mesh = read_ply(path)?;
+    let (width, height) = (512, 512);
+    let camera = framing::framing_camera(mesh.bounds(), width, height);
+    let mut scene = Scene::new(camera, width, height);
+    scene.lights.push(framing::headlight(&scene.camera));
+    scene.ambient = Vec3::splat(0.1);
+    let material = scene.add_material(Material {
+        color: Vec3::splat(0.8),
+        ..Material::default()
+    });
+    let (triangles, _skipped) = mesh.triangles(&Affine3A::IDENTITY, true);
+    for triangle in triangles {
+        scene.add_shape(Shape::Triangle(triangle), material, 0);
+    }
+    Ok(Loaded {
+        scene,
+        warnings: Vec::new(),
+    })
+}
+
+/// `lucent convert mesh.ply`: a native scene that reads the PLY file by its path (relative to
+/// the converted scene's folder as given on the command line) with the camera, light and
+/// material [`load_scene`] uses.
+pub fn scene_to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
+    let mesh = read_ply(path)?;
+    let camera = framing::framing_camera(mesh.bounds(), 512, 512);
+    let target = camera.position + camera.forward;
+    let number = |x: f32| {
+        let text = format!("{x:?}");
+        text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
+    };
+    let vector = |v: Vec3| format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z));
+    let file = path
+        .to_string_lossy()
+        .replace('\\', "/")
+        .replace('"', "\\\"");
+    let text = format!(
+        "# A PLY mesh framed and lit by lucent convert.\n\
+         image: {{ width: 512, height: 512 }}\n\
+         camera: {{ position: {}, look_at: {}, up: [0, 1, 0], fov: {} }}\n\
+         ambient: 0.1\n\
+         lights:\n  - {{ point: {}, color: 1, inverse_square: false }}\n\
+         objects:\n  - {{ mesh: {{ file: \"{file}\" }}, material: {{ color: 0.8 }} }}\n",
+        vector(camera.position),
+        vector(target),
+        number(framing::FRAMING_FOV_DEGREES),
+        vector(camera.position),
+    );
+    Ok((text, Vec::new()))
 }
 
 fn scalar_value(property: &Property) -> Option<f32> {

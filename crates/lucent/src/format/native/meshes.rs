@@ -88,7 +88,7 @@ impl Loader {
                     ));
                 }
                 let full = source.directory().join(&path.value);
-                crate::format::obj::load_obj(&full)
+                read_mesh_file(&full)
                     .map_err(|e| source.error_at(path, format!("cannot load the mesh: {e}")))?
             }
             (None, Some(vertices), Some(triangles)) => TriangleMesh::new(
@@ -124,5 +124,19 @@ impl Loader {
             );
         }
         Ok(triangles.into_iter().map(Shape::Triangle).collect())
+    }
+}
+
+/// An OBJ or PLY mesh file, told apart by its first bytes (`ply`) or its name.
+fn read_mesh_file(path: &std::path::Path) -> Result<TriangleMesh, String> {
+    let is_ply = crate::format::Format::detect(path).is_ok_and(|f| f == crate::format::Format::Ply);
+    if is_ply {
+        // The PLY reader's message already names the file.
+        crate::format::ply::read_ply(path).map_err(|e| match e {
+            LoadError::File { message, .. } => message,
+            other => other.to_string(),
+        })
+    } else {
+        crate::format::obj::load_obj(path).map_err(|e| e.to_string())
     }
 }
