@@ -391,10 +391,7 @@ mod tests {
             })),
             ..Material::default()
         };
-        let v = m.values_at(&TexturePoint {
-            point: Vec3::ZERO,
-            uv: glam::Vec2::ZERO,
-        });
+        let v = m.values_at(&TexturePoint::new(Vec3::ZERO, glam::Vec2::ZERO));
         assert!((v.reflection.x + v.transmission - 1.0).abs() < 1e-6);
         assert!(m.spawns_reflection());
     }

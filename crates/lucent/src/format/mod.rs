@@ -311,3 +311,71 @@ pub const DEMO: &str = include_str!("../../../../scenes/demo.yaml");
 pub fn demo() -> Result<Loaded, LoadError> {
     native::load_text(DEMO, Path::new("<demo>"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn magic_bytes_name_the_formats_that_have_them() {
+        assert_eq!(Format::from_content(b"glTF\x02\0\0\0"), Some(Format::Gltf));
+        assert_eq!(
+            Format::from_content(b"ply\nformat ascii 1.0\n"),
+            Some(Format::Ply)
+        );
+        assert_eq!(
+            Format::from_content(b"ply\r\nformat binary_little_endian 1.0"),
+            Some(Format::Ply)
+        );
+        assert_eq!(
+            Format::from_content(b"\xef\xbb\xbf<?xml version=\"1.0\"?>"),
+            Some(Format::Mitsuba)
+        );
+        assert_eq!(
+            Format::from_content(b"  \n<scene version=\"3.0.0\">"),
+            Some(Format::Mitsuba)
+        );
+        assert_eq!(
+            Format::from_content(b"\nBEGIN_SCENE\n RESOLUTION 10 10"),
+            Some(Format::Tachyon)
+        );
+        // Text formats without a signature are told by their names.
+        assert_eq!(Format::from_content(b"camera: {}"), None);
+        assert_eq!(Format::from_content(b"v 0 0 0\nb 0 0 0"), None);
+        // "plywood" is not a PLY header.
+        assert_eq!(Format::from_content(b"plywood: 1"), None);
+    }
+
+    #[test]
+    fn names_pick_the_format_case_blind() {
+        let name = |n: &str| Format::from_name(Path::new(n));
+        assert_eq!(name("a/b/Scene.YAML"), Some(Format::Native));
+        assert_eq!(name("x.json"), Some(Format::Native));
+        assert_eq!(name("balls.nff.gz"), Some(Format::Nff));
+        assert_eq!(name("cbox.xml"), Some(Format::Mitsuba));
+        assert_eq!(name("model.glb"), Some(Format::Gltf));
+        assert_eq!(name("mol.dat.gz"), Some(Format::Tachyon));
+        assert_eq!(name("bunny.ply"), Some(Format::Ply));
+        assert_eq!(name("notes.txt"), None);
+        assert_eq!(name("ply"), None);
+    }
+
+    #[test]
+    fn content_wins_over_the_name_and_unknown_files_list_every_format() {
+        let dir = std::env::temp_dir().join(format!("lucent-detect-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // A PLY file saved as .dat is read as PLY.
+        let misnamed = dir.join("mesh.dat");
+        std::fs::write(&misnamed, b"ply\nformat ascii 1.0\n").unwrap();
+        assert_eq!(Format::detect(&misnamed).unwrap(), Format::Ply);
+        let unknown = dir.join("notes.txt");
+        std::fs::write(&unknown, b"hello").unwrap();
+        let message = Format::detect(&unknown).unwrap_err().to_string();
+        for format in Format::ALL {
+            for extension in format.extensions() {
+                assert!(message.contains(extension), "{message}");
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

@@ -3,18 +3,22 @@
 //!
 //! Read: the `vertex` element's `x y z`, optional `nx ny nz` normals and texture coordinates
 //! (`u v`, `s t` or `texture_u texture_v`), each of any numeric type; the `face` element's
-//! `vertex_indices` (or `vertex_index`) lists, polygons split into triangle fans. Other elements
-//! and properties (colours, edges) are ignored. Gzip-compressed files are read transparently.
+//! `vertex_indices` (or `vertex_index`) lists, polygons split into triangle fans; vertex colours
+//! (`red green blue`, `r g b` or `diffuse_red ...`: integers sRGB-decoded, floats linear). Other
+//! elements and properties (alpha, edges) are ignored. Gzip-compressed files are read transparently.
 //! Used by Mitsuba's `<shape type="ply">`.
 
 use crate::format::{framing, LoadError, Loaded, Warning};
 use crate::material::Material;
 use crate::scene::Scene;
 use crate::shape::{Shape, TriangleMesh};
+use crate::texture::image::srgb_to_linear;
+use crate::texture::{ColorSource, ColorTexture, MaterialTextures};
 use glam::{Affine3A, Vec2, Vec3};
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
 use std::path::Path;
+use std::sync::Arc;
 
 /// What [`read_ply`] gives: an indexed triangle mesh.
 pub type MeshData = TriangleMesh;
@@ -47,6 +51,12 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     let mut positions = Vec::with_capacity(vertices.len());
     let mut normals = Vec::new();
     let mut uvs = Vec::new();
+    let mut colors = Vec::new();
+    let color_names = [
+        ("red", "green", "blue"),
+        ("r", "g", "b"),
+        ("diffuse_red", "diffuse_green", "diffuse_blue"),
+    ];
     let uv_names = [("u", "v"), ("s", "t"), ("texture_u", "texture_v")];
     for (index, vertex) in vertices.iter().enumerate() {
         let scalar = |name: &str| vertex.get(name).and_then(scalar_value);
@@ -65,6 +75,13 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
         {
             uvs.push(Vec2::new(u, v));
         }
+        if let Some(rgb) = color_names.iter().find_map(|(r, g, b)| {
+            Some([vertex.get(*r)?, vertex.get(*g)?, vertex.get(*b)?].map(color_value))
+        }) {
+            if let [Some(r), Some(g), Some(b)] = rgb {
+                colors.push(Vec3::new(r, g, b));
+            }
+        }
     }
     // A file either has them on every vertex (the header declares them for all) or not at all.
     if normals.len() != positions.len() {
@@ -72,6 +89,9 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     }
     if uvs.len() != positions.len() {
         uvs.clear();
+    }
+    if colors.len() != positions.len() {
+        colors.clear();
     }
 
     let mut indices = Vec::with_capacity(faces.len());
@@ -103,6 +123,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
         return Err(fail("element 'face': no triangles".into()));
     }
     TriangleMesh::new(positions, normals, uvs, indices)
+        .and_then(|mesh| mesh.with_colors(colors))
         .map_err(|e| fail(format!("element 'vertex': {e}")))
 }
 
@@ -115,10 +136,7 @@ pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
     let mut scene = Scene::new(camera, width, height);
     scene.lights.push(framing::headlight(&scene.camera));
     scene.ambient = Vec3::splat(0.1);
-    let material = scene.add_material(Material {
-        color: Vec3::splat(0.8),
-        ..Material::default()
-    });
+    let material = scene.add_material(mesh_material(&mesh));
     let (triangles, _skipped) = mesh.triangles(&Affine3A::IDENTITY, true);
     for triangle in triangles {
         scene.add_shape(Shape::Triangle(triangle), material, 0);
@@ -129,9 +147,23 @@ pub fn load_scene(path: &Path) -> Result<Loaded, LoadError> {
     })
 }
 
-/// `lucent convert mesh.ply`: a native scene that reads the PLY file by its path (relative to
-/// the converted scene's folder as given on the command line) with the camera, light and
-/// material [`load_scene`] uses.
+/// Grey, or the vertex colours where the file has them.
+fn mesh_material(mesh: &TriangleMesh) -> Material {
+    let textures = (!mesh.colors.is_empty()).then(|| {
+        Arc::new(MaterialTextures {
+            color: Some(ColorSource::Texture(Box::new(ColorTexture::VertexColors))),
+            ..MaterialTextures::default()
+        })
+    });
+    Material {
+        color: Vec3::splat(0.8),
+        textures,
+        ..Material::default()
+    }
+}
+
+/// `lucent convert mesh.ply`: a native scene that reads the PLY file by its absolute path, with
+/// the camera, light and material [`load_scene`] uses.
 pub fn scene_to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
     let mesh = read_ply(path)?;
     let camera = framing::framing_camera(mesh.bounds(), 512, 512);
@@ -141,7 +173,14 @@ pub fn scene_to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError>
         text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
     };
     let vector = |v: Vec3| format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z));
-    let file = path
+    let color = if mesh.colors.is_empty() {
+        "0.8"
+    } else {
+        "{ vertex_colors: {} }"
+    };
+    // Absolute, so the converted scene finds the mesh wherever it is written.
+    let file = std::fs::canonicalize(path)
+        .unwrap_or_else(|_| path.to_path_buf())
         .to_string_lossy()
         .replace('\\', "/")
         .replace('"', "\\\"");
@@ -149,15 +188,30 @@ pub fn scene_to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError>
         "# A PLY mesh framed and lit by lucent convert.\n\
          image: {{ width: 512, height: 512 }}\n\
          camera: {{ position: {}, look_at: {}, up: [0, 1, 0], fov: {} }}\n\
-         ambient: 0.1\n\
-         lights:\n  - {{ point: {}, color: 1, inverse_square: false }}\n\
-         objects:\n  - {{ mesh: {{ file: \"{file}\" }}, material: {{ color: 0.8 }} }}\n",
+         lights:\n\
+         \x20 - ambient: {{ color: [0.1, 0.1, 0.1] }}\n\
+         \x20 - point: {{ position: {}, color: [1, 1, 1] }}\n\
+         objects:\n  - {{ mesh: {{ file: \"{file}\" }}, material: {{ color: {color} }} }}\n",
         vector(camera.position),
         vector(target),
         number(framing::FRAMING_FOV_DEGREES),
         vector(camera.position),
     );
     Ok((text, Vec::new()))
+}
+
+/// A colour channel as linear RGB: integers are 8- or 16-bit sRGB-encoded values (as scanners
+/// and modellers write them), floats linear values already.
+fn color_value(property: &Property) -> Option<f32> {
+    let encoded = match property {
+        Property::UChar(v) => *v as f32 / 255.0,
+        Property::Char(v) => (*v).max(0) as f32 / 127.0,
+        Property::UShort(v) => *v as f32 / 65535.0,
+        Property::Float(v) => return v.is_finite().then_some(v.max(0.0)),
+        Property::Double(v) => return v.is_finite().then_some(v.max(0.0) as f32),
+        _ => return None,
+    };
+    Some(srgb_to_linear(encoded))
 }
 
 fn scalar_value(property: &Property) -> Option<f32> {
@@ -208,5 +262,79 @@ mod tests {
             e.to_string(),
             "q.ply: element 'face' 0: vertex index 9 out of range (4 vertices)"
         );
+    }
+
+    /// A coloured triangle in the given PLY encoding: the same values written three ways.
+    fn triangle_ply(format: &str) -> Vec<u8> {
+        let mut out = format!(
+            "ply\nformat {format} 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+             property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+             element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        )
+        .into_bytes();
+        let vertices = [
+            ([0.0f32, 0.0, 0.0], [255u8, 0, 0]),
+            ([1.0, 0.0, 0.0], [0, 188, 0]),
+            ([0.0, 1.0, 0.5], [0, 0, 0]),
+        ];
+        let big = format.contains("big");
+        for (position, color) in vertices {
+            if format == "ascii" {
+                out.extend(
+                    format!(
+                        "{} {} {} {} {} {}\n",
+                        position[0], position[1], position[2], color[0], color[1], color[2]
+                    )
+                    .bytes(),
+                );
+            } else {
+                for p in position {
+                    out.extend(if big {
+                        p.to_be_bytes()
+                    } else {
+                        p.to_le_bytes()
+                    });
+                }
+                out.extend(color);
+            }
+        }
+        if format == "ascii" {
+            out.extend(b"3 0 1 2\n");
+        } else {
+            out.push(3);
+            for i in [0i32, 1, 2] {
+                out.extend(if big {
+                    i.to_be_bytes()
+                } else {
+                    i.to_le_bytes()
+                });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn all_three_encodings_read_the_same_mesh_and_colours() {
+        for format in ["ascii", "binary_little_endian", "binary_big_endian"] {
+            let mesh = parse_ply(&triangle_ply(format), Path::new("t.ply")).unwrap();
+            assert_eq!(mesh.indices, vec![[0, 1, 2]], "{format}");
+            assert_eq!(mesh.positions[2], Vec3::new(0.0, 1.0, 0.5), "{format}");
+            // 8-bit sRGB decoded: 255 -> 1, 0 -> 0, 188 -> ((188/255 + 0.055) / 1.055)^2.4.
+            let expected = ((188.0f32 / 255.0 + 0.055) / 1.055).powf(2.4);
+            assert_eq!(mesh.colors[0], Vec3::X, "{format}");
+            assert!((mesh.colors[1].y - expected).abs() < 1e-5, "{format}");
+            assert!((expected - 0.5029).abs() < 1e-3);
+            assert_eq!(mesh.colors[2], Vec3::ZERO, "{format}");
+        }
+    }
+
+    #[test]
+    fn a_truncated_binary_file_is_an_error_naming_the_file() {
+        let mut data = triangle_ply("binary_little_endian");
+        data.truncate(data.len() - 5);
+        let e = parse_ply(&data, Path::new("cut.ply"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("cut.ply: "), "{e}");
     }
 }

@@ -524,6 +524,9 @@ impl<'a> Integrator<'a> {
         let at = TexturePoint {
             point: material.object_from_world.transform_point3(point),
             uv: surface.uv,
+            color: shape
+                .vertex_color(hit.part, hit.u, hit.v)
+                .unwrap_or(Vec3::ONE),
         };
         (at, object_from_world)
     }

@@ -152,6 +152,7 @@ fn texture_bytes(scene: &Scene) -> u64 {
                 }
                 ColorTexture::Layers(layers) => colors.extend(layers.iter().map(|(c, _)| c)),
                 ColorTexture::Mapped { pattern, .. } => patterns.push(placed(pattern)),
+                ColorTexture::VertexColors => {}
             }
         }
         for source in [

@@ -31,12 +31,15 @@ use super::Triangle;
 use crate::geometry::Aabb;
 use glam::{Affine3A, Mat3, Vec2, Vec3};
 
-/// Indexed triangles. `normals` and `uvs` are either empty or hold one entry per position.
+/// Indexed triangles. `normals`, `uvs` and `colors` are either empty or hold one entry per
+/// position.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriangleMesh {
     pub positions: Vec<Vec3>,
     pub normals: Vec<Vec3>,
     pub uvs: Vec<Vec2>,
+    /// Linear RGB per vertex, read by a material whose colour is the vertex-colour texture.
+    pub colors: Vec<Vec3>,
     pub indices: Vec<[u32; 3]>,
 }
 
@@ -105,8 +108,23 @@ impl TriangleMesh {
             positions,
             normals,
             uvs,
+            colors: Vec::new(),
             indices,
         })
+    }
+
+    /// This mesh with a colour per vertex (checked like the other attributes).
+    pub fn with_colors(mut self, colors: Vec<Vec3>) -> Result<Self, MeshError> {
+        if !colors.is_empty() && colors.len() != self.positions.len() {
+            return Err(MeshError::LengthMismatch {
+                what: "colours",
+                found: colors.len(),
+                vertices: self.positions.len(),
+            });
+        }
+        non_finite("colour", colors.iter().map(|c| c.is_finite()))?;
+        self.colors = colors;
+        Ok(self)
     }
 
     /// Object-space bounds of the vertices that triangles use (empty for no triangles).
@@ -191,6 +209,11 @@ impl TriangleMesh {
                 uvs.get(corners[2]),
             ) {
                 triangle = triangle.with_uvs([a, b, c]);
+            }
+        }
+        if self.colors.len() == positions.len() {
+            if let Some(colors) = gather(&self.colors) {
+                triangle = triangle.with_colors(colors);
             }
         }
         Some(triangle)

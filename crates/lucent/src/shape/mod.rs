@@ -353,6 +353,20 @@ impl Shape {
         }
     }
 
+    /// The vertex colour at a hit (barycentrics `u`, `v` of part `part`) on a triangle that
+    /// carries colours, directly or inside an instance; None elsewhere.
+    pub fn vertex_color(&self, part: u32, u: f32, v: f32) -> Option<Vec3> {
+        match self {
+            Shape::Triangle(triangle) => triangle.color_at(u, v),
+            Shape::Group(g) => match g.accel.shapes().get(part as usize)? {
+                Shape::Triangle(triangle) => triangle.color_at(u, v),
+                _ => None,
+            },
+            Shape::Transformed(t) => t.shape.vertex_color(part, u, v),
+            _ => None,
+        }
+    }
+
     pub fn kind(&self) -> &'static str {
         match self {
             Shape::Sphere(_) => "sphere",

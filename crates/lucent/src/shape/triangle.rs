@@ -38,6 +38,9 @@ pub struct TriangleAttributes {
     pub normals: Option<[Vec3; 3]>,
     /// Texture coordinates.
     pub uvs: Option<[Vec2; 3]>,
+    /// Linear RGB colours (PLY, Tachyon's VCSTRI, glTF's COLOR_0), read by a vertex-colour
+    /// texture.
+    pub colors: Option<[Vec3; 3]>,
 }
 
 /// The per-ray part of the watertight test, the same for every triangle: the axis permutation
@@ -123,6 +126,23 @@ impl Triangle {
             self.attributes.get_or_insert_with(Default::default).uvs = Some(uvs);
         }
         self
+    }
+
+    /// This triangle with per-vertex colours.
+    pub fn with_colors(mut self, colors: [Vec3; 3]) -> Self {
+        self.attributes.get_or_insert_with(Default::default).colors = Some(colors);
+        self
+    }
+
+    pub fn colors(&self) -> Option<&[Vec3; 3]> {
+        self.attributes.as_ref()?.colors.as_ref()
+    }
+
+    /// The colour interpolated at barycentrics (u, v) of vertices 1 and 2; None without colours.
+    #[inline]
+    pub fn color_at(&self, u: f32, v: f32) -> Option<Vec3> {
+        let c = self.colors()?;
+        Some(c[0] * (1.0 - u - v) + c[1] * u + c[2] * v)
     }
 
     pub fn normals(&self) -> Option<&[Vec3; 3]> {

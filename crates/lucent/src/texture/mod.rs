@@ -136,6 +136,8 @@ pub enum ColorTexture {
     },
     /// Each layer painted over those before it with its opacity (0 leaves what is below).
     Layers(Vec<(ColorSource, ScalarSource)>),
+    /// The surface's interpolated per-vertex colour (white where it has none).
+    VertexColors,
 }
 
 impl ColorTexture {
@@ -174,6 +176,7 @@ impl ColorTexture {
                 };
                 image.sample(uv, *wrap)
             }
+            ColorTexture::VertexColors => at.color,
             ColorTexture::Layers(layers) => {
                 let mut color = Vec3::ZERO;
                 for (layer, opacity) in layers {
@@ -360,10 +363,7 @@ mod tests {
     use glam::Vec2;
 
     fn point(p: Vec3) -> TexturePoint {
-        TexturePoint {
-            point: p,
-            uv: Vec2::ZERO,
-        }
+        TexturePoint::new(p, Vec2::ZERO)
     }
 
     fn placed(pattern: Pattern) -> PlacedPattern {

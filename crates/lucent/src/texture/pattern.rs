@@ -18,6 +18,19 @@ use std::sync::Arc;
 pub struct TexturePoint {
     pub point: Vec3,
     pub uv: Vec2,
+    /// The surface's interpolated vertex colour, white where it has none.
+    pub color: Vec3,
+}
+
+impl TexturePoint {
+    /// A point with no vertex colour.
+    pub fn new(point: Vec3, uv: Vec2) -> TexturePoint {
+        TexturePoint {
+            point,
+            uv,
+            color: Vec3::ONE,
+        }
+    }
 }
 
 /// How a 2-D pattern finds its (u, v).
@@ -518,12 +531,7 @@ mod tests {
             pattern: Pattern::Stripes,
             pattern_from_object: Affine3A::from_scale(Vec3::splat(0.5)),
         };
-        let at = |x: f32| {
-            placed.value(&TexturePoint {
-                point: Vec3::new(x, 0.0, 0.0),
-                uv: Vec2::ZERO,
-            })
-        };
+        let at = |x: f32| placed.value(&TexturePoint::new(Vec3::new(x, 0.0, 0.0), Vec2::ZERO));
         assert_eq!((at(1.5), at(2.5)), (0.0, 1.0));
     }
 }

@@ -14,6 +14,7 @@ mod numerical_stress;
 mod partial_render;
 mod path_materials;
 mod path_tracing;
+mod ply;
 mod render_threads;
 mod resource_limits;
 mod sampling_and_output;

@@ -10,7 +10,7 @@
 
 use crate::common::build_and_render;
 use lucent::expr::Expression;
-use lucent::format::{native, nff, obj};
+use lucent::format::{native, nff, obj, ply};
 use lucent::render::Settings;
 use lucent::scene::Scene;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -212,6 +212,25 @@ const NATIVE_WORDS: &[&str] = &[
     "max_depth: 4000000000",
     "width: 0",
     "fov: 180",
+];
+
+const PLY_WORDS: &[&str] = &[
+    "ply\n",
+    "format ascii 1.0\n",
+    "format binary_little_endian 1.0\n",
+    "format binary_big_endian 1.0\n",
+    "element vertex ",
+    "element face ",
+    "property float ",
+    "property double ",
+    "property uchar ",
+    "property list uchar int vertex_indices\n",
+    "end_header\n",
+    " x",
+    " red",
+    " nx",
+    " u",
+    "\n3 0 1 2\n",
 ];
 
 const OBJ_WORDS: &[&str] = &[
@@ -455,6 +474,34 @@ fn obj_reader_never_panics() {
                 }
             }
             Err(_) => Ok(Outcome::Rejected),
+        }
+    });
+}
+
+#[test]
+fn ply_reader_never_panics() {
+    let mut seeds = files(&repository_dir().join("scenes"), &[".ply"], 200_000);
+    seeds.push((
+        "ascii quad".into(),
+        b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+          property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n\
+          element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+          0 0 0 255 0 0\n1 0 0 0 255 0\n1 1 0 0 0 255\n0 1 0 9 9 9\n4 0 1 2 3\n"
+            .to_vec(),
+    ));
+    fuzz("ply", &seeds, PLY_WORDS, |input| {
+        match ply::parse_ply(input, Path::new("fuzz.ply")) {
+            Ok(mesh) => {
+                let finite = mesh.positions.iter().all(|p| p.is_finite())
+                    && mesh.colors.iter().all(|c| c.is_finite());
+                if finite {
+                    Ok(Outcome::Accepted)
+                } else {
+                    Err("a mesh with a non-finite vertex or colour was accepted".into())
+                }
+            }
+            Err(error) if error.to_string().contains("fuzz.ply") => Ok(Outcome::Rejected),
+            Err(error) => Err(format!("error without the file name: {error}")),
         }
     });
 }

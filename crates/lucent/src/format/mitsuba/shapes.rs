@@ -214,6 +214,7 @@ pub fn rectangle() -> TriangleMesh {
             .iter()
             .map(|&(x, y)| Vec2::new((x + 1.0) / 2.0, (y + 1.0) / 2.0))
             .collect(),
+        colors: Vec::new(),
         indices: vec![[0, 1, 2], [0, 2, 3]],
     }
 }

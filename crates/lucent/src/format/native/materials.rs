@@ -314,6 +314,16 @@ impl Loader {
             }
             return Ok(ColorSource::Texture(Box::new(ColorTexture::Layers(built))));
         }
+        if let PatternSpec::VertexColors = &spec.pattern {
+            if spec.color_map.is_some() || spec.colors.is_some() || !spec.transform.is_empty() {
+                return Err(self.texture_error(
+                    file,
+                    value,
+                    "`vertex_colors` takes no color_map, colors or transform",
+                ));
+            }
+            return Ok(ColorSource::Texture(Box::new(ColorTexture::VertexColors)));
+        }
         let pattern_from_object = self.pattern_transform(spec, file, value)?;
         let texture = match (&spec.pattern, &spec.color_map, &spec.colors) {
             (_, Some(_), Some(_)) => {
@@ -389,6 +399,13 @@ impl Loader {
         if matches!(spec.pattern, PatternSpec::Layers(_)) {
             return Err(self.texture_error(file, value, "`layers` makes colours, not numbers"));
         }
+        if matches!(spec.pattern, PatternSpec::VertexColors) {
+            return Err(self.texture_error(
+                file,
+                value,
+                "`vertex_colors` makes colours, not numbers",
+            ));
+        }
         let pattern_from_object = self.pattern_transform(spec, file, value)?;
         let [low, high] = spec.range.map_or([0.0, 1.0], |[a, b]| [a.0, b.0]);
         Ok(ScalarSource::Texture(Box::new(ScalarTexture {
@@ -443,7 +460,7 @@ impl Loader {
                 wrap: wrap(image.wrap),
             },
             // Rejected by the callers before they get here.
-            PatternSpec::Layers(_) => Pattern::Checker,
+            PatternSpec::Layers(_) | PatternSpec::VertexColors => Pattern::Checker,
         })
     }
 

@@ -81,10 +81,11 @@ impl Loader {
         let source = &self.sources[file];
         let mesh = match (&spec.file, &spec.vertices, &spec.triangles) {
             (Some(path), None, None) => {
-                if spec.normals.is_some() || spec.uvs.is_some() {
+                if spec.normals.is_some() || spec.uvs.is_some() || spec.colors.is_some() {
                     return Err(source.error_at(
                         object,
-                        "a mesh read from a file takes its normals and uvs from the file".into(),
+                        "a mesh read from a file takes its normals, uvs and colours from the file"
+                            .into(),
                     ));
                 }
                 let full = source.directory().join(&path.value);
@@ -107,6 +108,16 @@ impl Loader {
                     .collect(),
                 triangles.clone(),
             )
+            .and_then(|mesh| {
+                mesh.with_colors(
+                    spec.colors
+                        .as_deref()
+                        .unwrap_or(&[])
+                        .iter()
+                        .map(|c| c.vec3())
+                        .collect(),
+                )
+            })
             .map_err(|e| source.error_at(object, format!("invalid mesh: {e}")))?,
             _ => {
                 return Err(source.error_at(

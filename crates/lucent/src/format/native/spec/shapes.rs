@@ -2,7 +2,9 @@
 //! {center, radius}`, `mesh: {file}`, ...). Which keys exist is the shape registry's business
 //! ([`super::objects`]).
 
-use super::super::values::{Direction, Located, NonNegative, Number, Pixels, Positive, Vector};
+use super::super::values::{
+    Color, Direction, Located, NonNegative, Number, Pixels, Positive, Vector,
+};
 use super::defaults::{yes, z_axis};
 use schemars::JsonSchema;
 use serde::Deserialize;
@@ -96,8 +98,8 @@ pub struct PolygonSpec {
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MeshSpec {
-    /// A Wavefront OBJ file (relative to the scene file). Either `file` or `vertices` and
-    /// `triangles`.
+    /// A Wavefront OBJ or PLY file (relative to the scene file; a PLY file's vertex colours are
+    /// read too). Either `file` or `vertices` and `triangles`.
     #[serde(default)]
     pub file: Option<Located<String>>,
     #[serde(default)]
@@ -111,6 +113,9 @@ pub struct MeshSpec {
     /// One [u, v] per vertex.
     #[serde(default)]
     pub uvs: Option<Vec<[Number; 2]>>,
+    /// One linear [r, g, b] per vertex, shown by a material colour `{vertex_colors: {}}`.
+    #[serde(default)]
+    pub colors: Option<Vec<Color>>,
     /// Interpolate vertex normals (computed from the faces when the mesh has none). Default true.
     #[serde(default = "yes")]
     pub smooth: bool,

@@ -322,6 +322,7 @@ pub enum PatternSpec {
     Cells(SeedSpec),
     Image(ImageSpec),
     Layers(Vec<Located<ColorValue>>),
+    VertexColors,
 }
 
 /// Reads a pattern's parameters: `{..}`, or nothing for the defaults.
@@ -332,7 +333,7 @@ fn parameters<'de, T: Deserialize<'de> + Default, A: de::MapAccess<'de>>(
 }
 
 /// The pattern keys, each with its description, schema and reader.
-pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 16] {
+pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 17] {
     [
         Kind::new(
             "checker",
@@ -429,6 +430,12 @@ pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec,
             "Colour textures painted over each other by their opacity.",
             schema_of::<Vec<ColorValue>>,
             |m| Ok(PatternSpec::Layers(m.next_value()?)),
+        ),
+        Kind::new(
+            "vertex_colors",
+            "A mesh's per-vertex colours (white on surfaces without them).",
+            schema_of::<Option<NoParameters>>,
+            |m| parameters::<NoParameters, _>(m).map(|_| PatternSpec::VertexColors),
         ),
     ]
 }
