@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing of lucent's readers with libFuzzer (cargo-fuzz, nightly toolchain).
-#   fuzz/run.sh [TARGET...]      targets: nff native obj expression image (default: all)
+#   fuzz/run.sh [TARGET...]      targets: nff native obj ply expression image (default: all)
 # Each target runs until FUZZ_RUNS executions (default 10,000,000) or FUZZ_SECONDS (default 3600),
 # whichever comes first, on FUZZ_JOBS parallel workers (default 1), seeded from the repository's
 # scenes and the small SPD scenes, with the dictionaries in fuzz/dict/. Crashes, timeouts and
@@ -11,7 +11,7 @@ cd "$(dirname "$0")"
 runs=${FUZZ_RUNS:-10000000}
 seconds=${FUZZ_SECONDS:-3600}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(nff native obj expression image)
+[ ${#targets[@]} -gt 0 ] || targets=(nff native obj ply expression image)
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
 rustup toolchain list | grep -q nightly || rustup toolchain install nightly --profile minimal
 shared=../../shared/scenes/spd
@@ -23,6 +23,7 @@ seed() { # seed DIR FILES...: copy the small seed inputs (missing ones are skipp
 seed corpus/nff ../scenes/*.nff "$shared"/*.nff
 seed corpus/native ../scenes/*.yaml ../scenes/common/*.yaml
 seed corpus/obj ../scenes/models/*.obj
+seed corpus/ply ../scenes/models/*.ply
 seed corpus/image ../scenes/models/*.png "$shared"/pov/*.tga
 mkdir -p corpus/expression
 printf 'x^2 + y^2 + z^2 - 1' > corpus/expression/sphere

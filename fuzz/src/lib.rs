@@ -6,7 +6,7 @@
 //! bounded, seeded version of them in CI.
 
 use lucent::expr::Expression;
-use lucent::format::{native, nff, obj};
+use lucent::format::{native, nff, obj, ply};
 use lucent::render::{render_scene, Job, Part, Settings};
 use lucent::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -62,6 +62,19 @@ pub fn obj(data: &[u8]) {
             mesh.positions.iter().all(|p| p.is_finite()),
             "a mesh with a non-finite vertex was accepted"
         );
+    }
+}
+
+pub fn ply(data: &[u8]) {
+    match ply::parse_ply(data, Path::new("fuzz.ply")) {
+        Ok(mesh) => assert!(
+            mesh.positions.iter().all(|p| p.is_finite()) && mesh.colors.iter().all(|c| c.is_finite()),
+            "a mesh with a non-finite vertex or colour was accepted"
+        ),
+        Err(error) => {
+            let text = error.to_string();
+            assert!(text.contains("fuzz.ply"), "error without the file name: {text}");
+        }
     }
 }
 

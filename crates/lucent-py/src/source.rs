@@ -81,21 +81,15 @@ pub fn load_source(
 ) -> Result<(Loaded, HashMap<String, u32>, f32), LoadError> {
     let (text, path) = match source {
         Source::File(path) => {
-            let native = {
-                let name = path
-                    .file_name()
-                    .map(|n| n.to_string_lossy().to_ascii_lowercase())
-                    .unwrap_or_default();
-                name.ends_with(".yaml") || name.ends_with(".yml") || name.ends_with(".json")
-            };
-            // NFF (and files that cannot be read, for the loader's own message) go through
-            // format::load; NFF has no animation.
+            let native = format::Format::detect(path).is_ok_and(|f| f == format::Format::Native);
+            // The other formats (and files that cannot be read, for the loader's own message)
+            // go through format::load; they have no animation.
             match std::fs::read_to_string(path) {
                 Ok(text) if native => (text, path.clone()),
                 _ if frame.is_some_and(|f| f > 0) => {
                     return Err(LoadError::File {
                         path: path.clone(),
-                        message: "frames other than 0 need a native scene (.yaml, .yml or .json): NFF has no animation".into(),
+                        message: "frames other than 0 need a native scene (.yaml, .yml or .json): the other formats have no animation".into(),
                     })
                 }
                 _ => return format::load(path).map(|loaded| (loaded, HashMap::new(), 24.0)),

@@ -2,12 +2,15 @@
 same pixels as the command line."""
 
 import json
+import pathlib
 import subprocess
 
 import numpy as np
 import pytest
 
 import lucent
+
+REPO = pathlib.Path(__file__).resolve().parents[3]
 
 CAMERA = {"position": [0, -6, 2], "look_at": [0, 0, 0.5], "up": [0, 0, 1], "fov": 40}
 
@@ -165,6 +168,16 @@ def test_loads_nff(tmp_path):
     assert (scene.width, scene.height, scene.primitives) == (16, 12, 1)
     image = scene.render()
     assert image[6, 8, 0] > 0 and image[6, 8, 1] == 0
+
+
+@pytest.mark.parametrize("scene_file", ["models/color-torus.ply", "cornell-box.xml"])
+def test_files_of_other_tools_load_and_render_as_the_cli_does(cli, tmp_path, scene_file):
+    """Every format goes through the one loader: lucent.load gives the CLI's bits."""
+    path = REPO / "scenes" / scene_file
+    expected = cli_render(cli, path, tmp_path / "cli.exr", "--width", "24", "--height", "24", "--spp", "1")
+    image = lucent.load(path).render(width=24, height=24, spp=1)
+    assert np.array_equal(image.view(np.uint32), expected.view(np.uint32))
+    assert image.max() > 0
 
 
 def test_named_materials_are_visible():
