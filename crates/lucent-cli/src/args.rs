@@ -35,6 +35,24 @@ pub enum Command {
     /// regions are stitched, sample ranges added; the pieces must cover every pixel's samples
     /// exactly once and come from the same render.
     Merge(MergeArgs),
+    /// Serve a live preview of a scene in the browser: progressive rendering, reload on save,
+    /// camera controls (docs/preview.md).
+    Preview(PreviewArgs),
+}
+
+#[derive(clap::Args)]
+pub struct PreviewArgs {
+    /// The scene file; it and every file it reads are watched.
+    pub scene: PathBuf,
+    /// The port to listen on; 0 picks a free one.
+    #[arg(long, default_value_t = 0)]
+    pub port: u16,
+    /// The address to listen on: loopback only unless another is asked for.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub host: String,
+    /// Open the system browser on the page.
+    #[arg(long)]
+    pub open: bool,
 }
 
 #[derive(clap::Args)]

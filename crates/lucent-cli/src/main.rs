@@ -2,6 +2,7 @@
 //! exit status) only; loading, checking, rendering, encoding and writing are the library's.
 
 mod args;
+mod preview;
 mod render;
 mod stop;
 
@@ -24,6 +25,7 @@ fn main() -> ExitCode {
         Command::Convert(args) => convert_command(args),
         Command::Schema(args) => schema_command(args),
         Command::Merge(args) => merge_command(args),
+        Command::Preview(args) => preview::preview_command(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
