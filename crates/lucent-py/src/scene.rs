@@ -485,6 +485,50 @@ impl Scene {
         Ok(PyBytes::new(py, &bytes))
     }
 
+    /// PNG bytes of a render at these settings with the scene's output settings: the bytes
+    /// `lucent render -o x.png` writes with the same options (8 or 16 bits, alpha).
+    #[pyo3(signature = (width=None, height=None, spp=None, integrator=None))]
+    fn render_png<'py>(
+        &mut self,
+        py: Python<'py>,
+        width: Option<u32>,
+        height: Option<u32>,
+        spp: Option<u32>,
+        integrator: Option<&str>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let integrator = integrator
+            .map(str::parse::<lucent::transport::IntegratorKind>)
+            .transpose()
+            .map_err(PyValueError::new_err)?;
+        let settings = self.settings(&Overrides {
+            width,
+            height,
+            spp,
+            integrator,
+            ..Overrides::default()
+        })?;
+        let film = self.render_film(py, &settings, None, None)?;
+        let bytes = lucent::image::encode_png(&film, &self.scene().output)
+            .map_err(PyRuntimeError::new_err)?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// Shows the scene rendering progressively in Jupyter (`lucent.preview.preview`): a first
+    /// image at 1/8 resolution, then the full size at 1, 2, 4, ... samples per pixel, in one
+    /// display that is updated; no server needed.
+    #[pyo3(signature = (width=None, height=None, spp=None, integrator=None, display=None))]
+    fn preview<'py>(
+        slf: &Bound<'py, Self>,
+        width: Option<u32>,
+        height: Option<u32>,
+        spp: Option<u32>,
+        integrator: Option<&str>,
+        display: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let preview = slf.py().import("lucent.preview")?.getattr("preview")?;
+        preview.call1((slf, width, height, spp, integrator, display))
+    }
+
     /// The frame the scene was loaded at (`frame=` of `load`, `from_dict`, `from_yaml`), or
     /// None for a still (time 0).
     #[getter]

@@ -22,15 +22,12 @@ function show(frame) {
     if (frame.id !== newest) return; // a newer one is on its way
     canvas.width = image.naturalWidth;
     canvas.height = image.naturalHeight;
-    // Scale the small first pass up to the full size on screen.
-    canvas.style.width = frame.width < lastFullWidth ? lastFullWidth + "px" : "";
     context.drawImage(image, 0, 0);
     window.lucentFrame = frame;
     canvas.dataset.frame = frame.id;
     canvas.dataset.final = frame.final;
   };
   image.src = "/frame.png?id=" + frame.id;
-  if (frame.width >= lastFullWidth || frame.final) lastFullWidth = frame.width;
   errorBox.hidden = true;
   cameraLine.value = frame.camera;
   progress.value = frame.samples / frame.spp;
@@ -42,7 +39,6 @@ function show(frame) {
     .map(([k, v]) => { const row = document.createElement("tr"); row.innerHTML = "<td></td><td></td>";
       row.cells[0].textContent = k.replaceAll("_", " "); row.cells[1].textContent = v; return row; }));
 }
-let lastFullWidth = 0;
 
 const events = new EventSource("/events");
 events.onopen = () => { statusText.textContent = "connected"; };

@@ -121,6 +121,21 @@ class Scene:
         clamp: Optional[float] = None,
     ) -> tuple[npt.NDArray[numpy.float32], dict[str, npt.NDArray[Any]]]: ...
     def write_image(self, path: _Path, image: _Array, alpha: Optional[_Array] = None) -> None: ...
+    def render_png(
+        self,
+        width: Optional[int] = None,
+        height: Optional[int] = None,
+        spp: Optional[int] = None,
+        integrator: Optional[str] = None,
+    ) -> bytes: ...
+    def preview(
+        self,
+        width: Optional[int] = None,
+        height: Optional[int] = None,
+        spp: Optional[int] = None,
+        integrator: Optional[str] = None,
+        display: Optional[Any] = None,
+    ) -> bytes: ...
     def _repr_png_(self) -> bytes: ...
 
 def load(path: _Path, frame: Optional[int] = None) -> Scene: ...

@@ -55,4 +55,32 @@ mod tests {
         let ((), files) = record(|| {});
         assert!(files.is_empty());
     }
+
+    /// The example scenes' own files, named in their text: includes, an OBJ mesh, a texture,
+    /// a height-field image and an environment map.
+    #[test]
+    fn a_load_records_the_scene_and_everything_it_reads() {
+        let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+        for (scene, expected) in [
+            ("mesh.yaml", &["common/studio.yaml", "models/cube.obj"][..]),
+            ("image_texture.yaml", &["models/quadrants.png"]),
+            ("height_field.yaml", &["models/terrain.png"]),
+            ("environment.yaml", &["models/sky.hdr"]),
+        ] {
+            let path = scenes.join(scene);
+            let (loaded, files) = record(|| crate::format::load(&path));
+            assert!(loaded.is_ok(), "{scene}");
+            assert_eq!(files.first(), Some(&path), "{scene}: the scene comes first");
+            for file in expected {
+                assert!(
+                    files.iter().any(|f| f.ends_with(file)),
+                    "{scene}: {file} not in {files:?}"
+                );
+            }
+        }
+        let missing = scenes.join("no-such-scene.yaml");
+        let (loaded, files) = record(|| crate::format::load(&missing));
+        assert!(loaded.is_err());
+        assert_eq!(files, vec![missing], "a missing file is watched for");
+    }
 }
