@@ -145,7 +145,7 @@ impl EnvironmentMap {
 
 /// Reads a linear RGB image (.hdr or .exr), row 0 first.
 pub fn read_linear_image(path: &Path) -> Result<(u32, u32, Vec<Vec3>), EnvironmentError> {
-    crate::format::dependencies::note(path);
+    crate::dependencies::note(path);
     let extension = path
         .extension()
         .and_then(|e| e.to_str())

@@ -14,6 +14,7 @@ pub mod background;
 pub mod bsdf;
 pub mod camera;
 pub mod checkpoint;
+pub mod dependencies;
 pub mod distribution;
 pub mod emitters;
 pub mod expr;

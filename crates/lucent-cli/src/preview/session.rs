@@ -5,7 +5,8 @@
 
 use super::camera::View;
 use lucent::film::{AovSet, PixelSums};
-use lucent::format::{self, dependencies};
+use lucent::dependencies;
+use lucent::format;
 use lucent::geometry::Aabb;
 use lucent::image::{self, Format, Output, ToneMap};
 use lucent::render::{self, Job, Overrides, Part, Prepared, Region, Settings};

@@ -163,7 +163,7 @@ def test_an_edit_rerenders_and_an_error_shows_where_it_is(preview):
     first = wait_final(page)
     before = canvas_rgb(page)
     (directory / "scene.yaml").write_text(scene(1.0))
-    edited = wait_final(page, first, timeout=2.0 + 5.0)
+    edited = wait_final(page, first, timeout=2.0)
     after = canvas_rgb(page)
     assert after != before
     assert after == render(directory)
@@ -218,7 +218,21 @@ def test_dragging_moves_the_camera_and_the_copied_line_renders_that_view(preview
     assert canvas_rgb(page) == render(directory)
 
 
-def test_unknown_and_traversal_paths_are_404(preview):
+def test_unknown_and_traversal_paths_are_404_and_a_closed_tab_harms_nothing(preview):
     _, page, url = preview
     for path in ["nothing", "..%2f..%2fetc%2fpasswd", "%2e%2e/Cargo.toml", "scene.yaml"]:
         assert page.request.get(url + path).status == 404, path
+    first = wait_final(page)
+    other = page.context.new_page()
+    other.goto(url)
+    other.wait_for_function("() => window.lucentFrame !== null", timeout=20000)
+    # Ask for a longer render, then kill the second tab while it streams.
+    page.select_option("#integrator", "path")
+    other.close()
+    page.fill("#spp", "8")
+    page.dispatch_event("#spp", "change")
+    page.wait_for_function(
+        f"() => window.lucentFrame.final && window.lucentFrame.id > {first} && window.lucentFrame.spp === 8",
+        timeout=30000,
+    )
+    assert page.request.get(url).status == 200

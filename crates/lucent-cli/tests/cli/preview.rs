@@ -294,3 +294,21 @@ fn ctrl_c_stops_it_cleanly() {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+#[test]
+fn editing_an_included_file_renders_again() {
+    let dir = scratch("include");
+    let text = scene(0.0).replace("lights:\n  - point: { position: [3, -3, 5] }\n", "include: [lights.yaml]\n");
+    assert!(text.contains("include"));
+    std::fs::write(dir.join("scene.yaml"), text).unwrap();
+    std::fs::write(dir.join("lights.yaml"), "lights: [{ point: { position: [3, -3, 5] } }]\n").unwrap();
+    let preview = start(&dir);
+    let mut events = Events::open(&preview.address);
+    events.until("\"final\":true", Duration::from_secs(30));
+    let (_, before) = get(&preview.address, "/frame.png");
+    std::fs::write(dir.join("lights.yaml"), "lights: [{ point: { position: [-3, -3, 5] } }]\n").unwrap();
+    events.until("\"final\":true", Duration::from_secs(5));
+    let (_, after) = get(&preview.address, "/frame.png");
+    assert!(before != after, "moving the light changed nothing");
+    assert!(after == render(&dir, &[]));
+}

@@ -2,7 +2,6 @@
 //! magic bytes or its name: the native format, NFF, Mitsuba 3 XML, glTF 2.0, Tachyon and PLY
 //! (docs/formats.md). OBJ and PLY meshes are also read for the scene formats.
 
-pub mod dependencies;
 pub mod framing;
 pub mod mitsuba;
 pub mod native;
@@ -80,7 +79,7 @@ pub struct Loaded {
 
 /// Opens a file for reading, decompressing gzip (recognised by its magic bytes) on the fly.
 pub fn open(path: &Path) -> Result<Box<dyn std::io::Read + Send>, LoadError> {
-    dependencies::note(path);
+    crate::dependencies::note(path);
     use std::io::{BufRead, BufReader};
     let file = std::fs::File::open(path).map_err(|e| LoadError::File {
         path: path.to_path_buf(),
@@ -116,7 +115,7 @@ impl<R: std::io::Read> std::io::Read for Gzip<R> {
 
 /// Reads a whole file, decompressing gzip transparently.
 pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
-    dependencies::note(path);
+    crate::dependencies::note(path);
     let raw = std::fs::read(path).map_err(|e| LoadError::File {
         path: path.to_path_buf(),
         message: io_message(&e),
@@ -264,7 +263,7 @@ impl Format {
 
     /// Reads a file of this format as a scene.
     pub fn load(self, path: &Path) -> Result<Loaded, LoadError> {
-        dependencies::note(path);
+        crate::dependencies::note(path);
         match self {
             Format::Native => native::load(path),
             Format::Nff => match read_small_plain(path) {

@@ -279,7 +279,7 @@ impl HeightField {
     /// pixels to heights and of image rows to y). The decoded pixels go straight into the one f32
     /// grid, and the image is dropped before the pyramid is built.
     pub fn from_image(path: &Path) -> Result<Self, HeightFieldError> {
-        crate::format::dependencies::note(path);
+        crate::dependencies::note(path);
         let image = ::image::ImageReader::open(path)
             .and_then(|reader| reader.with_guessed_format())
             .map_err(|source| HeightFieldError::Open {

@@ -69,7 +69,7 @@ impl TextureImage {
 
     /// Reads a PNG, JPEG (by content) or OpenEXR (by the .exr extension) file.
     pub fn load(path: &Path, encoding: Encoding) -> Result<TextureImage, TextureImageError> {
-        crate::format::dependencies::note(path);
+        crate::dependencies::note(path);
         let is_exr = path
             .extension()
             .and_then(|e| e.to_str())

@@ -86,7 +86,7 @@ pub fn to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
 }
 
 fn read_text(path: &Path) -> Result<String, LoadError> {
-    crate::format::dependencies::note(path);
+    crate::dependencies::note(path);
     let bytes = crate::format::read_file(path)?;
     String::from_utf8(bytes).map_err(|_| LoadError::File {
         path: path.to_path_buf(),

@@ -14,7 +14,7 @@ pub(super) fn read_text(
     path: &Path,
     from: Option<(&Source, usize, usize)>,
 ) -> Result<String, LoadError> {
-    crate::format::dependencies::note(path);
+    crate::dependencies::note(path);
     let message = match std::fs::read(path) {
         Ok(bytes) => match String::from_utf8(bytes) {
             Ok(text) => return Ok(text),
