@@ -26,3 +26,37 @@ def test_preview_shows_a_small_first_image_then_the_samples_accumulating(tmp_pat
     assert shown == [((5, 3), 1), ((40, 24), 1), ((40, 24), 2), ((40, 24), 4), ((40, 24), 5)]
     subprocess.run([str(cli), "render", str(path), "-q", "-o", str(tmp_path / "cli.png")], check=True)
     assert last == (tmp_path / "cli.png").read_bytes()
+
+
+def test_preview_updates_one_ipython_display(tmp_path, monkeypatch):
+    """Without `display`, the images go to one IPython display: shown once, then updated."""
+    import sys
+    import types
+
+    calls = []
+
+    class Handle:
+        def update(self, image):
+            calls.append(("update", image.data))
+
+    def display(image, display_id=False):
+        assert display_id is True
+        calls.append(("display", image.data))
+        return Handle()
+
+    class Image:
+        def __init__(self, data):
+            self.data = data
+
+    ipython = types.ModuleType("IPython")
+    ipython_display = types.ModuleType("IPython.display")
+    ipython_display.display, ipython_display.Image = display, Image
+    ipython.display = ipython_display
+    monkeypatch.setitem(sys.modules, "IPython", ipython)
+    monkeypatch.setitem(sys.modules, "IPython.display", ipython_display)
+    path = tmp_path / "scene.yaml"
+    path.write_text(SCENE)
+    last = lucent.load(str(path)).preview(spp=2)
+    assert [kind for kind, _ in calls] == ["display", "update", "update"]
+    assert calls[-1][1] == last
+    assert size(calls[0][1]) == (5, 3)
