@@ -4,6 +4,7 @@
 //! moves the camera with the mouse ([`camera`]).
 
 mod camera;
+mod limits;
 mod server;
 mod session;
 mod watch;
@@ -40,11 +41,19 @@ pub fn preview_command(args: PreviewArgs) -> Result<(), Failure> {
 async fn serve(args: &PreviewArgs, shared: std::sync::Arc<Shared>) -> Result<(), Failure> {
     let listener = tokio::net::TcpListener::bind((args.host.as_str(), args.port))
         .await
-        .map_err(|e| input(anyhow::anyhow!("cannot listen on {}:{}: {e}", args.host, args.port)))?;
+        .map_err(|e| {
+            input(anyhow::anyhow!(
+                "cannot listen on {}:{}: {e}",
+                args.host,
+                args.port
+            ))
+        })?;
     let address = listener.local_addr().context("the server's address")?;
     let url = format!("http://{address}/");
     let mut stdout = std::io::stdout();
-    writeln!(stdout, "{url}").and_then(|()| stdout.flush()).context("printing the URL")?;
+    writeln!(stdout, "{url}")
+        .and_then(|()| stdout.flush())
+        .context("printing the URL")?;
     let worker = shared.clone();
     std::thread::Builder::new()
         .name("preview-render".into())
@@ -54,9 +63,9 @@ async fn serve(args: &PreviewArgs, shared: std::sync::Arc<Shared>) -> Result<(),
     if args.open {
         open_browser(&url);
     }
-    let app = server::router(shared);
+    let app = server::router(shared, address);
     tokio::select! {
-        served = axum::serve(listener, app) => served.context("serving")?,
+        served = axum::serve(limits::Limited::new(listener), app) => served.context("serving")?,
         _ = tokio::signal::ctrl_c() => eprintln!("preview stopped"),
     }
     Ok(())

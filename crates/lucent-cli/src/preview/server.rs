@@ -2,6 +2,7 @@
 //! events), the newest image, saving it, and the page's controls. Nothing else is served: no
 //! part of a request names a file, and every other path is a 404.
 
+use super::limits;
 use super::session::{lock, CameraOp, Controls, Shared};
 use axum::extract::State;
 use axum::http::{header, StatusCode};
@@ -28,17 +29,23 @@ pub const MAX_LISTENERS: usize = 64;
 struct App {
     shared: Arc<Shared>,
     listeners: Arc<AtomicUsize>,
+    /// One save is encoded at a time: each holds a whole file in memory.
+    saving: Arc<tokio::sync::Semaphore>,
 }
 
-/// The routes, over the session `shared`.
-pub fn router(shared: Arc<Shared>) -> Router {
+/// The routes, over the session `shared`, for a server listening on `address`.
+pub fn router(shared: Arc<Shared>, address: std::net::SocketAddr) -> Router {
     let app = App {
         shared,
         listeners: Arc::new(AtomicUsize::new(0)),
+        saving: Arc::new(tokio::sync::Semaphore::new(1)),
     };
     Router::new()
         .route("/", get(page))
-        .route("/page.js", get(|| async { text("text/javascript", PAGE_JS) }))
+        .route(
+            "/page.js",
+            get(|| async { text("text/javascript", PAGE_JS) }),
+        )
         .route("/page.css", get(|| async { text("text/css", PAGE_CSS) }))
         .route("/events", get(events))
         .route("/frame.png", get(frame))
@@ -48,6 +55,10 @@ pub fn router(shared: Arc<Shared>) -> Router {
         .route("/camera", post(camera))
         .fallback(not_found)
         .with_state(app)
+        .layer(axum::middleware::from_fn_with_state(
+            limits::allowed_hosts(address),
+            limits::check_host,
+        ))
 }
 
 fn text(content_type: &'static str, body: &'static str) -> Response {
@@ -85,6 +96,9 @@ async fn save(State(app): State<App>, format: Format) -> Response {
     let (name, content_type) = match format {
         Format::Exr => ("preview.exr", "image/x-exr"),
         _ => ("preview.png", "image/png"),
+    };
+    let Ok(_saving) = app.saving.acquire().await else {
+        return (StatusCode::SERVICE_UNAVAILABLE, "shutting down\n").into_response();
     };
     match tokio::task::spawn_blocking(move || finished.encode(format)).await {
         Ok(Ok(bytes)) => (
@@ -152,12 +166,18 @@ fn stream_of(
     let state = (first.into_iter(), receiver, listener);
     stream::unfold(state, |(mut first, mut receiver, listener)| async move {
         if let Some(event) = first.next() {
-            return Some((Ok(Event::default().data(&*event)), (first, receiver, listener)));
+            return Some((
+                Ok(Event::default().data(&*event)),
+                (first, receiver, listener),
+            ));
         }
         loop {
             match receiver.recv().await {
                 Ok(event) => {
-                    return Some((Ok(Event::default().data(&*event)), (first, receiver, listener)))
+                    return Some((
+                        Ok(Event::default().data(&*event)),
+                        (first, receiver, listener),
+                    ))
                 }
                 Err(broadcast::error::RecvError::Lagged(_)) => continue,
                 Err(broadcast::error::RecvError::Closed) => return None,

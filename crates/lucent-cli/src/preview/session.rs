@@ -4,8 +4,8 @@
 //! request stops the running one at its next tile.
 
 use super::camera::View;
-use lucent::film::{AovSet, PixelSums};
 use lucent::dependencies;
+use lucent::film::{AovSet, PixelSums};
 use lucent::format;
 use lucent::geometry::Aabb;
 use lucent::image::{self, Format, Output, ToneMap};
@@ -101,9 +101,20 @@ pub fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(tag = "op", rename_all = "lowercase", deny_unknown_fields)]
 pub enum CameraOp {
-    Orbit { yaw: f32, pitch: f32, draft: bool },
-    Pan { dx: f32, dy: f32, draft: bool },
-    Zoom { factor: f32, draft: bool },
+    Orbit {
+        yaw: f32,
+        pitch: f32,
+        draft: bool,
+    },
+    Pan {
+        dx: f32,
+        dy: f32,
+        draft: bool,
+    },
+    Zoom {
+        factor: f32,
+        draft: bool,
+    },
     /// The mouse let go: render the current view in full.
     Refine,
     /// Back to the file's camera.
@@ -199,10 +210,7 @@ pub fn run_worker(shared: Arc<Shared>) {
         let request = {
             let mut request = lock(&shared.request);
             while request.generation == seen && !shared.quitting() {
-                request = shared
-                    .wake
-                    .wait(request)
-                    .unwrap_or_else(|e| e.into_inner());
+                request = shared.wake.wait(request).unwrap_or_else(|e| e.into_inner());
             }
             if shared.quitting() {
                 return;
@@ -225,7 +233,11 @@ pub fn run_worker(shared: Arc<Shared>) {
 }
 
 /// The sizes and settings of one request, made by the library from the scene and the controls.
-fn overrides(controls: &Controls, scene_width: u32, scene_height: u32) -> Result<Overrides, String> {
+fn overrides(
+    controls: &Controls,
+    scene_width: u32,
+    scene_height: u32,
+) -> Result<Overrides, String> {
     // Empty or "scene": the scene's own.
     let named = |text: &Option<String>| match text.as_deref() {
         None | Some("") | Some("scene") => None,
@@ -429,7 +441,8 @@ impl Frame<'_> {
             without_coverage: !self.output.alpha,
             ..Job::default()
         };
-        let done = render::render(prepared, settings, &part, job).map_err(|e| format!("error: {e}"))?;
+        let done =
+            render::render(prepared, settings, &part, job).map_err(|e| format!("error: {e}"))?;
         Ok(done.complete.then_some(done))
     }
 

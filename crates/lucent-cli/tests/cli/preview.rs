@@ -24,7 +24,8 @@ fn scene(sphere_x: f32) -> String {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lucent-cli-preview-{}-{name}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("lucent-cli-preview-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("scene.yaml"), scene(0.0)).unwrap();
@@ -67,7 +68,9 @@ fn start(dir: &Path) -> Preview {
 /// Sends one raw request (the path exactly as written) and returns the status and body.
 fn request(address: &str, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
     let mut stream = TcpStream::connect(address).unwrap();
-    stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    stream
+        .set_read_timeout(Some(Duration::from_secs(20)))
+        .unwrap();
     write!(
         stream,
         "{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n\
@@ -99,7 +102,9 @@ struct Events {
 impl Events {
     fn open(address: &str) -> Events {
         let mut stream = TcpStream::connect(address).unwrap();
-        stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_secs(30)))
+            .unwrap();
         write!(stream, "GET /events HTTP/1.1\r\nHost: {address}\r\n\r\n").unwrap();
         let mut reader = BufReader::new(stream);
         let mut line = String::new();
@@ -155,7 +160,11 @@ fn render(dir: &Path, args: &[&str]) -> Vec<u8> {
         .args(args)
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     std::fs::read(dir.join("reference.png")).unwrap()
 }
 
@@ -181,6 +190,16 @@ fn serves_its_page_and_nothing_else() {
     ] {
         assert_eq!(get(&preview.address, path).0, 404, "{path}");
     }
+    // A page elsewhere that names itself by our address (DNS rebinding) is refused.
+    let mut stream = TcpStream::connect(&preview.address).unwrap();
+    write!(
+        stream,
+        "GET / HTTP/1.1\r\nHost: evil.example\r\nConnection: close\r\n\r\n"
+    )
+    .unwrap();
+    let mut response = String::new();
+    stream.read_to_string(&mut response).unwrap();
+    assert!(response.starts_with("HTTP/1.1 403"), "{response}");
 }
 
 #[test]
@@ -194,7 +213,10 @@ fn the_final_image_is_the_bytes_of_lucent_render_and_a_killed_client_harms_nothi
     events.until("\"final\":true", Duration::from_secs(30));
     let (status, png) = get(&preview.address, "/frame.png");
     assert_eq!(status, 200);
-    assert!(png == render(&dir, &[]), "the preview's image differs from lucent render's");
+    assert!(
+        png == render(&dir, &[]),
+        "the preview's image differs from lucent render's"
+    );
     let (status, saved) = get(&preview.address, "/save.png");
     assert_eq!(status, 200);
     assert!(saved == render(&dir, &[]));
@@ -283,14 +305,21 @@ fn ctrl_c_stops_it_cleanly() {
     assert_eq!(get(&preview.address, "/").0, 200);
     let _listening = Events::open(&preview.address);
     let pid = preview.child.id().to_string();
-    assert!(Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+    assert!(Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap()
+        .success());
     let start = Instant::now();
     loop {
         if let Some(status) = preview.child.try_wait().unwrap() {
             assert!(status.success(), "{status}");
             break;
         }
-        assert!(start.elapsed() < Duration::from_secs(5), "still running after Ctrl-C");
+        assert!(
+            start.elapsed() < Duration::from_secs(5),
+            "still running after Ctrl-C"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
 }
@@ -298,15 +327,26 @@ fn ctrl_c_stops_it_cleanly() {
 #[test]
 fn editing_an_included_file_renders_again() {
     let dir = scratch("include");
-    let text = scene(0.0).replace("lights:\n  - point: { position: [3, -3, 5] }\n", "include: [lights.yaml]\n");
+    let text = scene(0.0).replace(
+        "lights:\n  - point: { position: [3, -3, 5] }\n",
+        "include: [lights.yaml]\n",
+    );
     assert!(text.contains("include"));
     std::fs::write(dir.join("scene.yaml"), text).unwrap();
-    std::fs::write(dir.join("lights.yaml"), "lights: [{ point: { position: [3, -3, 5] } }]\n").unwrap();
+    std::fs::write(
+        dir.join("lights.yaml"),
+        "lights: [{ point: { position: [3, -3, 5] } }]\n",
+    )
+    .unwrap();
     let preview = start(&dir);
     let mut events = Events::open(&preview.address);
     events.until("\"final\":true", Duration::from_secs(30));
     let (_, before) = get(&preview.address, "/frame.png");
-    std::fs::write(dir.join("lights.yaml"), "lights: [{ point: { position: [-3, -3, 5] } }]\n").unwrap();
+    std::fs::write(
+        dir.join("lights.yaml"),
+        "lights: [{ point: { position: [-3, -3, 5] } }]\n",
+    )
+    .unwrap();
     events.until("\"final\":true", Duration::from_secs(5));
     let (_, after) = get(&preview.address, "/frame.png");
     assert!(before != after, "moving the light changed nothing");
