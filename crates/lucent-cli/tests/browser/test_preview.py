@@ -223,7 +223,7 @@ def test_unknown_and_traversal_paths_are_404_and_a_closed_tab_harms_nothing(prev
     for path in ["nothing", "..%2f..%2fetc%2fpasswd", "%2e%2e/Cargo.toml", "scene.yaml"]:
         assert page.request.get(url + path).status == 404, path
     first = wait_final(page)
-    other = page.context.new_page()
+    other = page.context.browser.new_page()
     other.goto(url)
     other.wait_for_function("() => window.lucentFrame !== null", timeout=20000)
     # Ask for a longer render, then kill the second tab while it streams.
