@@ -252,8 +252,7 @@ fn overrides(
         Some(t) => Some(t.parse::<ToneMap>().map_err(|e| e.to_string())?),
     };
     let (width, height) = match controls.scale {
-        None => (None, None),
-        Some(s) if s == 1.0 => (None, None),
+        None | Some(1.0) => (None, None),
         Some(s) if (1.0 / 16.0..=4.0).contains(&s) => {
             let side = |n: u32| ((n as f32 * s).round() as u32).max(1);
             (Some(side(scene_width)), Some(side(scene_height)))
