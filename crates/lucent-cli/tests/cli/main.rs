@@ -4,3 +4,4 @@ mod animation;
 mod commands;
 mod formats;
 mod mitsuba;
+mod preview;

@@ -79,6 +79,7 @@ pub struct Loaded {
 
 /// Opens a file for reading, decompressing gzip (recognised by its magic bytes) on the fly.
 pub fn open(path: &Path) -> Result<Box<dyn std::io::Read + Send>, LoadError> {
+    crate::dependencies::note(path);
     use std::io::{BufRead, BufReader};
     let file = std::fs::File::open(path).map_err(|e| LoadError::File {
         path: path.to_path_buf(),
@@ -114,6 +115,7 @@ impl<R: std::io::Read> std::io::Read for Gzip<R> {
 
 /// Reads a whole file, decompressing gzip transparently.
 pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
+    crate::dependencies::note(path);
     let raw = std::fs::read(path).map_err(|e| LoadError::File {
         path: path.to_path_buf(),
         message: io_message(&e),
@@ -261,6 +263,7 @@ impl Format {
 
     /// Reads a file of this format as a scene.
     pub fn load(self, path: &Path) -> Result<Loaded, LoadError> {
+        crate::dependencies::note(path);
         match self {
             Format::Native => native::load(path),
             Format::Nff => match read_small_plain(path) {
