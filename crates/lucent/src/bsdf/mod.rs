@@ -18,6 +18,7 @@ pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;
 pub mod fresnel;
+pub mod metallic_roughness;
 pub mod microfacet;
 pub mod model;
 pub mod plastic;
@@ -27,6 +28,7 @@ pub mod whitted;
 pub use conductor::Conductor;
 pub use dielectric::Dielectric;
 pub use diffuse::Diffuse;
+pub use metallic_roughness::MetallicRoughness;
 pub use model::BsdfModel;
 pub use plastic::Plastic;
 pub use thin_dielectric::ThinDielectric;
@@ -55,6 +57,8 @@ pub enum Bsdf {
     Dielectric(Dielectric),
     ThinDielectric(ThinDielectric),
     Plastic(Plastic),
+    /// glTF 2.0's metallic-roughness material.
+    MetallicRoughness(MetallicRoughness),
     /// The Whitted material's keys as a plausible BSDF (every classic scene renders in path mode).
     Whitted(WhittedMix),
 }
@@ -69,6 +73,7 @@ impl Bsdf {
             Bsdf::Dielectric(b) => b.eval(wo, wi),
             Bsdf::ThinDielectric(b) => b.eval(wo, wi),
             Bsdf::Plastic(b) => b.eval(wo, wi),
+            Bsdf::MetallicRoughness(b) => b.eval(wo, wi),
             Bsdf::Whitted(b) => b.eval(wo, wi),
         }
     }
@@ -82,6 +87,7 @@ impl Bsdf {
             Bsdf::Dielectric(b) => b.pdf(wo, wi),
             Bsdf::ThinDielectric(b) => b.pdf(wo, wi),
             Bsdf::Plastic(b) => b.pdf(wo, wi),
+            Bsdf::MetallicRoughness(b) => b.pdf(wo, wi),
             Bsdf::Whitted(b) => b.pdf(wo, wi),
         }
     }
@@ -95,6 +101,7 @@ impl Bsdf {
             Bsdf::Dielectric(b) => b.sample(wo, u_lobe, u),
             Bsdf::ThinDielectric(b) => b.sample(wo, u_lobe, u),
             Bsdf::Plastic(b) => b.sample(wo, u_lobe, u),
+            Bsdf::MetallicRoughness(b) => b.sample(wo, u_lobe, u),
             Bsdf::Whitted(b) => b.sample(wo, u_lobe, u),
         }
     }
@@ -108,6 +115,7 @@ impl Bsdf {
             Bsdf::Dielectric(b) => b.is_smooth(),
             Bsdf::ThinDielectric(_) => true,
             Bsdf::Plastic(_) => false,
+            Bsdf::MetallicRoughness(b) => b.is_delta(),
             Bsdf::Whitted(b) => b.is_delta(),
         }
     }
@@ -118,6 +126,7 @@ impl Bsdf {
         match self {
             Bsdf::Dielectric(_) | Bsdf::ThinDielectric(_) => true,
             Bsdf::Whitted(b) => b.transmits(),
+            Bsdf::MetallicRoughness(b) => b.transmits(),
             _ => false,
         }
     }

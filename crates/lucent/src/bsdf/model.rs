@@ -4,7 +4,7 @@
 //! (docs/scene-format.md, "BSDFs"); Mitsuba 3's `<bsdf>` elements map one to one.
 
 use super::conductor::ConductorFresnel;
-use super::{Bsdf, Conductor, Dielectric, Diffuse, Plastic, ThinDielectric};
+use super::{Bsdf, Conductor, Dielectric, Diffuse, MetallicRoughness, Plastic, ThinDielectric};
 use crate::texture::{ColorSource, ScalarSource, TexturePoint};
 use glam::Vec3;
 
@@ -83,6 +83,18 @@ pub enum BsdfModel {
         roughness: Option<ScalarSource>,
         nonlinear: bool,
     },
+    /// glTF 2.0's metallic-roughness material ([`MetallicRoughness`]).
+    MetallicRoughness {
+        base_color: ColorSource,
+        metallic: ScalarSource,
+        /// GGX α (glTF's roughness squared).
+        alpha: ScalarSource,
+        transmission: ScalarSource,
+        /// The dielectric index of refraction (KHR_materials_ior; 1.5 by default).
+        ior: f32,
+        /// Alpha coverage; None is opaque.
+        opacity: Option<ScalarSource>,
+    },
 }
 
 impl BsdfModel {
@@ -151,15 +163,38 @@ impl BsdfModel {
                 alpha: roughness.as_ref().map_or(0.0, |r| clamp_alpha(r.at(at))),
                 nonlinear: *nonlinear,
             }),
+            BsdfModel::MetallicRoughness {
+                base_color,
+                metallic,
+                alpha,
+                transmission,
+                ior,
+                opacity,
+            } => {
+                let ior = positive_ior(*ior);
+                Bsdf::MetallicRoughness(MetallicRoughness {
+                    base_color: base_color.at(at).clamp(Vec3::ZERO, Vec3::ONE),
+                    metallic: metallic.at(at).clamp(0.0, 1.0),
+                    alpha: clamp_alpha(alpha.at(at)),
+                    transmission: transmission.at(at).clamp(0.0, 1.0),
+                    f0: ((ior - 1.0) / (ior + 1.0)).powi(2),
+                    opacity: opacity.as_ref().map_or(1.0, |o| o.at(at).clamp(0.0, 1.0)),
+                })
+            }
         }
     }
 
     /// Light passes through this surface (dielectrics): the path tracer never turns its frame.
     pub fn transmits(&self) -> bool {
-        matches!(
-            self,
-            BsdfModel::Dielectric { .. } | BsdfModel::ThinDielectric { .. }
-        )
+        match self {
+            BsdfModel::Dielectric { .. } | BsdfModel::ThinDielectric { .. } => true,
+            BsdfModel::MetallicRoughness {
+                transmission,
+                opacity,
+                ..
+            } => opacity.is_some() || *transmission != ScalarSource::Constant(0.0),
+            _ => false,
+        }
     }
 }
 

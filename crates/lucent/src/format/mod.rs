@@ -3,6 +3,7 @@
 //! (docs/formats.md). OBJ and PLY meshes are also read for the scene formats.
 
 pub mod framing;
+pub mod gltf;
 pub mod mitsuba;
 pub mod native;
 pub mod nff;
@@ -70,6 +71,14 @@ impl fmt::Display for Warning {
             self.message
         )
     }
+}
+
+/// Choices a reader takes besides the file: [`load_with`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The camera to render through, for formats with several (glTF's `cameras[N]`); None is
+    /// the file's first.
+    pub camera: Option<usize>,
 }
 
 pub struct Loaded {
@@ -261,6 +270,21 @@ impl Format {
 
     /// Reads a file of this format as a scene.
     pub fn load(self, path: &Path) -> Result<Loaded, LoadError> {
+        self.load_with(path, &LoadOptions::default())
+    }
+
+    /// Reads a file of this format as a scene with `options`; a camera is chosen only in
+    /// formats that have several (glTF), elsewhere asking for one is an error.
+    pub fn load_with(self, path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
+        if options.camera.is_some() && self != Format::Gltf {
+            return Err(LoadError::File {
+                path: path.to_path_buf(),
+                message: format!(
+                    "a camera number is only chosen in glTF scenes, not in {} files",
+                    self.name()
+                ),
+            });
+        }
         match self {
             Format::Native => native::load(path),
             Format::Nff => match read_small_plain(path) {
@@ -269,7 +293,8 @@ impl Format {
             },
             Format::Mitsuba => mitsuba::load(path),
             Format::Ply => ply::load_scene(path),
-            Format::Gltf | Format::Tachyon => Err(self.not_read(path)),
+            Format::Gltf => gltf::load_with(path, options),
+            Format::Tachyon => Err(self.not_read(path)),
         }
     }
 
@@ -298,6 +323,11 @@ impl Format {
 /// Loads a scene file of any supported format ([`Format::detect`]).
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     Format::detect(path)?.load(path)
+}
+
+/// Loads a scene file of any supported format with `options`.
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    Format::detect(path)?.load_with(path, options)
 }
 
 /// A scene file of any format other than the native one as native YAML text.

@@ -111,6 +111,9 @@ fn bsdf(spec: &BsdfSpec) -> Result<String, String> {
             color(specular)?,
             roughness.as_ref().map_or(Ok("0".to_string()), scalar)?
         ),
+        BsdfModel::MetallicRoughness { .. } => {
+            return Err("glTF's metallic-roughness material is not read from Mitsuba files".into())
+        }
     })
 }
 

@@ -4,7 +4,7 @@
 //! ratio interior / exterior the BSDFs take.
 
 use super::loader::Loader;
-use super::spec::{AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, IorValue};
+use super::spec::{AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, IorValue, UnitValue};
 use super::values::Located;
 use crate::bsdf::model::{ConductorModel, Roughness};
 use crate::bsdf::BsdfModel;
@@ -71,6 +71,20 @@ pub(super) fn model_is_textured(model: &BsdfModel) -> bool {
                 || scalar(ior)
                 || roughness.as_ref().is_some_and(scalar)
         }
+        BsdfModel::MetallicRoughness {
+            base_color,
+            metallic,
+            alpha,
+            transmission,
+            opacity,
+            ..
+        } => {
+            color(base_color)
+                || scalar(metallic)
+                || scalar(alpha)
+                || scalar(transmission)
+                || opacity.as_ref().is_some_and(scalar)
+        }
     }
 }
 
@@ -111,7 +125,40 @@ impl Loader {
                 },
                 nonlinear: p.nonlinear,
             },
+            BsdfSpec::MetallicRoughness(m) => BsdfModel::MetallicRoughness {
+                base_color: self.color_source(&m.base_color, file, false)?,
+                metallic: self.unit(&m.metallic, file)?,
+                alpha: self.alpha(&m.alpha, &m.alpha.value, file)?,
+                transmission: self.unit(&m.transmission, file)?,
+                ior: m.ior.0,
+                opacity: match &m.opacity {
+                    Some(o) => Some(self.unit(o, file)?),
+                    None => None,
+                },
+            },
         })
+    }
+
+    /// A fraction; a texture's `range` must lie in [0, 1].
+    fn unit(&mut self, at: &Located<UnitValue>, file: usize) -> Result<ScalarSource, LoadError> {
+        let value = Located {
+            value: at.value.0.clone(),
+            line: at.line,
+            column: at.column,
+        };
+        let source = self.scalar_source(&value, file)?;
+        if let ScalarSource::Texture(t) = &source {
+            if ![t.low, t.high].iter().all(|v| (0.0..=1.0).contains(v)) {
+                return Err(self.sources[file].error_at(
+                    at,
+                    format!(
+                        "this texture's range must lie in [0, 1], it is [{}, {}]",
+                        t.low, t.high
+                    ),
+                ));
+            }
+        }
+        Ok(source)
     }
 
     /// Exactly one of `preset`, `eta` with `k`, or `reflectance` (default: a perfect mirror).

@@ -40,7 +40,7 @@ mod source;
 pub mod spec;
 mod transforms;
 pub mod values;
-mod whitted_fallback;
+pub mod whitted_fallback;
 mod write;
 
 pub use crate::suggest::did_you_mean;

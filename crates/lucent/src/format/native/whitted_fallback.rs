@@ -180,6 +180,31 @@ pub fn whitted_fallback(model: &BsdfModel) -> WhittedLook {
                 }
             }
         }
+        BsdfModel::MetallicRoughness {
+            base_color,
+            metallic,
+            alpha,
+            transmission,
+            ior,
+            opacity,
+        } => {
+            // glTF's material: the base colour diffuse where dielectric, a mirror tinted by it
+            // where metallic (fading as it roughens), a Blinn highlight of the GGX α weighted
+            // from the dielectric's F0 up to 1 for a metal, thin transmission straight through.
+            let metallic = typical(metallic).clamp(0.0, 1.0);
+            let alpha = typical(alpha).clamp(0.0, 1.0);
+            let transmitted = typical(transmission).clamp(0.0, 1.0) * (1.0 - metallic);
+            let coverage = opacity.as_ref().map_or(1.0, |o| typical(o).clamp(0.0, 1.0));
+            look.color = base_color.clone();
+            look.diffuse = coverage * (1.0 - metallic) * (1.0 - transmitted);
+            look.reflection = coverage * metallic * (1.0 - alpha.sqrt());
+            look.reflection_color = base_color.clone();
+            look.transmission = coverage * transmitted + (1.0 - coverage);
+            look.ior = 1.0;
+            rough_highlight(&mut look, Some(alpha.max(1e-3)));
+            let f0 = dielectric_reflectance(*ior);
+            look.specular *= coverage * (f0 + (1.0 - f0) * metallic).max(0.25);
+        }
     }
     look
 }

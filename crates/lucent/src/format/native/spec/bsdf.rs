@@ -111,6 +111,63 @@ impl JsonSchema for AlphaValue {
     }
 }
 
+/// A fraction from 0 to 1 (metallic, transmission, opacity), or a texture (its `range` within
+/// [0, 1]).
+#[derive(Clone, Debug)]
+pub struct UnitValue(pub ScalarValue);
+
+impl<'de> Deserialize<'de> for UnitValue {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        deserializer
+            .deserialize_any(BoundedScalar {
+                what: "a number from 0 to 1",
+                valid: |v| (0.0..=1.0).contains(&v),
+            })
+            .map(UnitValue)
+    }
+}
+
+impl JsonSchema for UnitValue {
+    fn schema_name() -> Cow<'static, str> {
+        "UnitValue".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let texture = generator.subschema_for::<TextureSpec>();
+        json_schema!({
+            "description": "A number from 0 to 1, or a texture.",
+            "oneOf": [{"type": "number", "minimum": 0, "maximum": 1}, texture]
+        })
+    }
+}
+
+fn unit(value: f32) -> Located<UnitValue> {
+    Located {
+        value: UnitValue(ScalarValue::Constant(value)),
+        line: 0,
+        column: 0,
+    }
+}
+
+fn unit_one() -> Located<UnitValue> {
+    unit(1.0)
+}
+
+fn unit_zero() -> Located<UnitValue> {
+    unit(0.0)
+}
+
+fn alpha_one() -> Located<AlphaValue> {
+    Located {
+        value: AlphaValue(ScalarValue::Constant(1.0)),
+        line: 0,
+        column: 0,
+    }
+}
+
+fn gltf_ior() -> Positive {
+    Positive(1.5)
+}
+
 /// An index of refraction: a number above 0 or a texture (its `range` above 0).
 #[derive(Clone, Debug)]
 pub struct IorValue(pub ScalarValue);
@@ -205,6 +262,9 @@ pub enum BsdfSpec {
     ThinDielectric(ThinDielectricSpec),
     /// A diffuse base under a dielectric coat (plastic, paint).
     Plastic(PlasticSpec),
+    /// glTF 2.0's metallic-roughness material: a diffuse base under a GGX coat, blended with
+    /// a metal of the base colour.
+    MetallicRoughness(MetallicRoughnessSpec),
 }
 
 #[derive(Clone, Debug, Deserialize, JsonSchema)]
@@ -290,4 +350,26 @@ pub struct PlasticSpec {
     /// Default false.
     #[serde(default)]
     pub nonlinear: bool,
+}
+
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MetallicRoughnessSpec {
+    /// Base colour (linear), in [0, 1]. Default [1, 1, 1].
+    #[serde(default = "white")]
+    pub base_color: Located<ColorValue>,
+    /// 0 a dielectric, 1 a metal of the base colour. Default 1 (glTF's).
+    #[serde(default = "unit_one")]
+    pub metallic: Located<UnitValue>,
+    /// GGX roughness α (glTF's roughness squared). Default 1.
+    #[serde(default = "alpha_one")]
+    pub alpha: Located<AlphaValue>,
+    /// Thin-walled transmission of the dielectric part (KHR_materials_transmission). Default 0.
+    #[serde(default = "unit_zero")]
+    pub transmission: Located<UnitValue>,
+    /// Index of refraction of the dielectric part, setting its reflectance. Default 1.5.
+    #[serde(default = "gltf_ior")]
+    pub ior: Positive,
+    /// Alpha coverage: light passes straight through where below 1. Default: opaque.
+    pub opacity: Option<Located<UnitValue>>,
 }

@@ -23,7 +23,7 @@ pub mod transform;
 
 pub use super::values::ScaleFactors;
 pub use bsdf::{
-    AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, DielectricSpec, DiffuseSpec, IorValue,
+    AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, DielectricSpec, DiffuseSpec, IorValue, MetallicRoughnessSpec, UnitValue,
     PlasticSpec, ThinDielectricSpec,
 };
 pub use camera::{CameraSpec, FovSpans, ProjectionSpec};
