@@ -68,7 +68,8 @@ pub struct SchemaArgs {
 
 #[derive(Clone, clap::Args)]
 pub struct RenderArgs {
-    /// Scene file (.yaml, .yml, .json, .nff or .nff.gz). Omit it to render the built-in demo.
+    /// Scene file (.yaml, .yml, .json, .nff, .xml, .gltf, .glb, .ply, ...: docs/formats.md). Omit
+    /// it to render the built-in demo.
     pub scene: Option<PathBuf>,
     /// Output image: .png (8 or 16 bits), .ppm or .exr (half or float, linear).
     #[arg(short, long, default_value = "lucent.png")]
@@ -178,6 +179,9 @@ pub struct RenderArgs {
     /// Render one frame of an animation (at time N / fps); #'s in the output name become N.
     #[arg(long)]
     pub frame: Option<u64>,
+    /// Render through camera N of a glTF file's `cameras` (numbered from 0) instead of the first.
+    #[arg(long, value_name = "N")]
+    pub camera: Option<usize>,
 }
 
 impl RenderArgs {

@@ -117,7 +117,12 @@ fn render_loaded(
         Some(frame) => frame,
         None => (
             match &args.scene {
-                Some(path) => format::load(path),
+                Some(path) => format::load_with(
+                    path,
+                    &format::LoadOptions {
+                        camera: args.camera,
+                    },
+                ),
                 None => format::demo(),
             }
             .map_err(|e: LoadError| input(e))?,
