@@ -2,4 +2,5 @@
 
 mod animation;
 mod commands;
+mod gltf;
 mod mitsuba;

@@ -245,8 +245,14 @@ mod tests {
                 for theta in [0.1f32, 0.7, 1.2] {
                     let wo = sphere_dir(theta, 0.4);
                     let a = albedo(&b, wo, 200_000, 7).x;
-                    assert!(a <= 1.01, "roughness {roughness} t {transmission} θ {theta}: {a}");
-                    assert!(a >= 0.85, "roughness {roughness} t {transmission} θ {theta}: {a}");
+                    assert!(
+                        a <= 1.01,
+                        "roughness {roughness} t {transmission} θ {theta}: {a}"
+                    );
+                    assert!(
+                        a >= 0.85,
+                        "roughness {roughness} t {transmission} θ {theta}: {a}"
+                    );
                 }
             }
         }
@@ -284,7 +290,9 @@ mod tests {
 
     #[test]
     fn reciprocal_and_weights_are_eval_over_pdf() {
-        for (metallic, roughness, transmission) in [(0.0, 0.5, 0.0), (0.4, 0.3, 0.6), (1.0, 0.8, 0.0)] {
+        for (metallic, roughness, transmission) in
+            [(0.0, 0.5, 0.0), (0.4, 0.3, 0.6), (1.0, 0.8, 0.0)]
+        {
             let b = material(Vec3::new(0.8, 0.5, 0.3), metallic, roughness, transmission);
             check_reciprocity(&b);
             for theta in [0.3f32, 1.2] {
@@ -329,7 +337,12 @@ mod tests {
             opacity: 0.5,
         });
         let (wo, wi) = (sphere_dir(0.4, 0.0), sphere_dir(0.9, 2.0));
-        assert!((half.eval(wo, wi) - 0.5 * opaque.eval(wo, wi)).abs().max_element() < 1e-6);
+        assert!(
+            (half.eval(wo, wi) - 0.5 * opaque.eval(wo, wi))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
         let sample = half.sample(wo, 0.25, Vec2::new(0.3, 0.3)).unwrap();
         assert!(sample.delta && sample.wi == -wo && sample.weight == Vec3::ONE);
         assert_eq!(sample.pdf, 0.5);

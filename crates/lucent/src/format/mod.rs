@@ -308,7 +308,8 @@ impl Format {
             Format::Nff => native::nff_to_native(path),
             Format::Mitsuba => mitsuba::to_native(path),
             Format::Ply => ply::scene_to_native(path),
-            Format::Gltf | Format::Tachyon => Err(self.not_read(path)),
+            Format::Gltf => gltf::to_native(path),
+            Format::Tachyon => Err(self.not_read(path)),
         }
     }
 

@@ -5,6 +5,7 @@ mod architecture;
 mod bvh_vs_brute_force;
 mod common;
 mod determinism;
+mod gltf;
 mod lights;
 mod materials;
 mod mitsuba;

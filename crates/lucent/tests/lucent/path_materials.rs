@@ -471,6 +471,7 @@ fn the_path_materials_example_loads_with_every_kind() {
             BsdfModel::Dielectric { .. } => "dielectric",
             BsdfModel::ThinDielectric { .. } => "thin_dielectric",
             BsdfModel::Plastic { .. } => "plastic",
+            BsdfModel::MetallicRoughness { .. } => "metallic_roughness",
         })
         .collect();
     for kind in [

@@ -209,9 +209,6 @@ mod tests {
         assert_eq!(component(&[255], DataType::U8, true), 1.0);
         assert_eq!(component(&[0x00, 0x80], DataType::I16, true), -1.0);
         assert_eq!(component(&[7], DataType::U8, false), 7.0);
-        assert_eq!(
-            component(&1.5f32.to_le_bytes(), DataType::F32, true),
-            1.5
-        );
+        assert_eq!(component(&1.5f32.to_le_bytes(), DataType::F32, true), 1.5);
     }
 }

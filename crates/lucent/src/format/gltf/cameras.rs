@@ -68,7 +68,11 @@ pub fn read(document: &Document, placed: &Placed) -> Result<(Camera, u32, u32), 
                 ));
             }
             // The ray grid's half-width in tangent units is unused by orthographic cameras.
-            (1.0, xmag / ymag, Projection::Orthographic { half_width: xmag })
+            (
+                1.0,
+                xmag / ymag,
+                Projection::Orthographic { half_width: xmag },
+            )
         }
     };
     Ok((
@@ -122,6 +126,9 @@ mod tests {
         };
         let (camera, width, height) = read(&document, &placed).unwrap();
         assert_eq!((width, height), (640, 320));
-        assert_eq!(camera.projection, Projection::Orthographic { half_width: 3.0 });
+        assert_eq!(
+            camera.projection,
+            Projection::Orthographic { half_width: 3.0 }
+        );
     }
 }

@@ -185,7 +185,11 @@ fn uri_bytes(
             ));
         }
         return base64_decode(payload).ok_or_else(|| {
-            error_at(path, json_path, "the data URI's base64 payload is not valid")
+            error_at(
+                path,
+                json_path,
+                "the data URI's base64 payload is not valid",
+            )
         });
     }
     if uri.contains("://") {
@@ -290,7 +294,8 @@ mod tests {
 
     #[test]
     fn a_missing_external_buffer_names_its_json_path() {
-        let json = br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"nowhere.bin","byteLength":4}]}"#;
+        let json =
+            br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"nowhere.bin","byteLength":4}]}"#;
         let error = parse(json, Path::new("/tmp/x/model.gltf")).err().unwrap();
         let text = error.to_string();
         assert!(text.contains("buffers[0].uri"), "{text}");
@@ -311,6 +316,9 @@ mod tests {
     fn index_out_of_range_is_a_validation_error_with_the_path() {
         let json = br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]}"#;
         let text = parse(json, Path::new("m.gltf")).err().unwrap().to_string();
-        assert!(text.contains("meshes[0].primitives[0].attributes"), "{text}");
+        assert!(
+            text.contains("meshes[0].primitives[0].attributes"),
+            "{text}"
+        );
     }
 }

@@ -27,10 +27,7 @@ pub fn read(document: &Document, placed: &Placed) -> Result<(Light, Option<Strin
     let axis = m.transform_vector3(-Vec3::Z).normalize_or_zero();
     let color = Vec3::from(light.color()) * light.intensity();
     if !color.is_finite() || color.min_element() < 0.0 {
-        return Err(document.error(
-            &at,
-            "color times intensity must be finite and not negative",
-        ));
+        return Err(document.error(&at, "color times intensity must be finite and not negative"));
     }
     let needs_axis = !matches!(light.kind(), Kind::Point);
     if needs_axis && axis == Vec3::ZERO {

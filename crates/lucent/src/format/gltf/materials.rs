@@ -13,8 +13,8 @@ use crate::format::LoadError;
 use crate::material::Material;
 use crate::texture::image::{srgb_to_linear, TextureImage, Wrap};
 use crate::texture::{
-    ColorSource, ColorTexture, MaterialTextures, Pattern, PlacedPattern, Projection,
-    ScalarSource, ScalarTexture,
+    ColorSource, ColorTexture, MaterialTextures, Pattern, PlacedPattern, Projection, ScalarSource,
+    ScalarTexture,
 };
 use glam::{Affine3A, Vec3, Vec4};
 use gltf::material::AlphaMode;
@@ -95,8 +95,20 @@ impl Images {
             return Ok(found.clone());
         }
         let rgba = self.decode(document, index)?;
-        let linear = |p: Vec4| Vec3::new(srgb_to_linear(p.x), srgb_to_linear(p.y), srgb_to_linear(p.z));
-        let bits = |b: [u32; 3]| Vec3::new(f32::from_bits(b[0]), f32::from_bits(b[1]), f32::from_bits(b[2]));
+        let linear = |p: Vec4| {
+            Vec3::new(
+                srgb_to_linear(p.x),
+                srgb_to_linear(p.y),
+                srgb_to_linear(p.z),
+            )
+        };
+        let bits = |b: [u32; 3]| {
+            Vec3::new(
+                f32::from_bits(b[0]),
+                f32::from_bits(b[1]),
+                f32::from_bits(b[2]),
+            )
+        };
         let pixels: Vec<Vec3> = rgba
             .pixels
             .iter()
@@ -123,11 +135,7 @@ impl Images {
 }
 
 /// What a material needs of a texture slot; warnings for what is not supported.
-fn texture_ref(
-    info: &gltf::texture::Info,
-    at: &str,
-    warnings: &mut Vec<String>,
-) -> TextureRef {
+fn texture_ref(info: &gltf::texture::Info, at: &str, warnings: &mut Vec<String>) -> TextureRef {
     if info.tex_coord() != 0 {
         warnings.push(format!(
             "{at}.texCoord: {} not supported, TEXCOORD_0 used",
@@ -204,27 +212,47 @@ pub fn read(
     let at = format!("materials[{}]", material.index().unwrap_or(0));
     let pbr = material.pbr_metallic_roughness();
     let factor = Vec4::from(pbr.base_color_factor());
-    let base_ref = pbr
-        .base_color_texture()
-        .map(|t| texture_ref(&t, &format!("{at}.pbrMetallicRoughness.baseColorTexture"), warnings));
+    let base_ref = pbr.base_color_texture().map(|t| {
+        texture_ref(
+            &t,
+            &format!("{at}.pbrMetallicRoughness.baseColorTexture"),
+            warnings,
+        )
+    });
     let base_color = match &base_ref {
         Some(t) => {
-            let image = images.derived(document, t.image, Channel::BaseColor(bits3(factor.truncate())))?;
+            let image = images.derived(
+                document,
+                t.image,
+                Channel::BaseColor(bits3(factor.truncate())),
+            )?;
             color_texture(image, t.wrap)
         }
         None => ColorSource::Constant(factor.truncate()),
     };
     let mr_ref = pbr.metallic_roughness_texture().map(|t| {
-        texture_ref(&t, &format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"), warnings)
+        texture_ref(
+            &t,
+            &format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"),
+            warnings,
+        )
     });
     let (metallic, alpha) = match &mr_ref {
         Some(t) => (
             scalar_texture(
-                images.derived(document, t.image, Channel::Metallic(pbr.metallic_factor().to_bits()))?,
+                images.derived(
+                    document,
+                    t.image,
+                    Channel::Metallic(pbr.metallic_factor().to_bits()),
+                )?,
                 t.wrap,
             ),
             scalar_texture(
-                images.derived(document, t.image, Channel::Alpha(pbr.roughness_factor().to_bits()))?,
+                images.derived(
+                    document,
+                    t.image,
+                    Channel::Alpha(pbr.roughness_factor().to_bits()),
+                )?,
                 t.wrap,
             ),
         ),
@@ -261,9 +289,17 @@ pub fn read(
         None => ScalarSource::Constant(0.0),
         Some(t) => match t.transmission_texture() {
             Some(info) => {
-                let r = texture_ref(&info, &format!("{at}.extensions.KHR_materials_transmission.transmissionTexture"), warnings);
+                let r = texture_ref(
+                    &info,
+                    &format!("{at}.extensions.KHR_materials_transmission.transmissionTexture"),
+                    warnings,
+                );
                 scalar_texture(
-                    images.derived(document, r.image, Channel::Transmission(t.transmission_factor().to_bits()))?,
+                    images.derived(
+                        document,
+                        r.image,
+                        Channel::Transmission(t.transmission_factor().to_bits()),
+                    )?,
                     r.wrap,
                 )
             }
@@ -279,7 +315,9 @@ pub fn read(
         ));
     }
     if material.normal_texture().is_some() {
-        warnings.push(format!("{at}.normalTexture: normal maps are not supported, ignored"));
+        warnings.push(format!(
+            "{at}.normalTexture: normal maps are not supported, ignored"
+        ));
     }
     let strength = material.emissive_strength().unwrap_or(1.0);
     let emissive = Vec3::from(material.emissive_factor()) * strength;

@@ -89,22 +89,23 @@ pub fn read(document: &Document, mesh: &gltf::Mesh) -> Result<MeshParts, LoadErr
                 .map(Vec3::from)
                 .collect();
         let count = positions.len();
-        let attribute = |semantic: Semantic, name: &str| -> Result<Option<gltf::Accessor>, LoadError> {
-            let Some(accessor) = primitive.get(&semantic) else {
-                return Ok(None);
+        let attribute =
+            |semantic: Semantic, name: &str| -> Result<Option<gltf::Accessor>, LoadError> {
+                let Some(accessor) = primitive.get(&semantic) else {
+                    return Ok(None);
+                };
+                if accessor.count() != count {
+                    return Err(document.error(
+                        &format!("{at}.attributes.{name}"),
+                        format!(
+                            "accessors[{}] has {} elements, POSITION has {count}",
+                            accessor.index(),
+                            accessor.count()
+                        ),
+                    ));
+                }
+                Ok(Some(accessor))
             };
-            if accessor.count() != count {
-                return Err(document.error(
-                    &format!("{at}.attributes.{name}"),
-                    format!(
-                        "accessors[{}] has {} elements, POSITION has {count}",
-                        accessor.index(),
-                        accessor.count()
-                    ),
-                ));
-            }
-            Ok(Some(accessor))
-        };
         let normals: Vec<Vec3> = match attribute(Semantic::Normals, "NORMAL")? {
             Some(a) => accessors::floats::<3>(document, &a, &format!("{at}.attributes.NORMAL"))?
                 .into_iter()
@@ -113,10 +114,12 @@ pub fn read(document: &Document, mesh: &gltf::Mesh) -> Result<MeshParts, LoadErr
             None => Vec::new(),
         };
         let uvs: Vec<Vec2> = match attribute(Semantic::TexCoords(0), "TEXCOORD_0")? {
-            Some(a) => accessors::floats::<2>(document, &a, &format!("{at}.attributes.TEXCOORD_0"))?
-                .into_iter()
-                .map(|[u, v]| Vec2::new(u, 1.0 - v))
-                .collect(),
+            Some(a) => {
+                accessors::floats::<2>(document, &a, &format!("{at}.attributes.TEXCOORD_0"))?
+                    .into_iter()
+                    .map(|[u, v]| Vec2::new(u, 1.0 - v))
+                    .collect()
+            }
             None => Vec::new(),
         };
         let sequence: Vec<u32> = match primitive.indices() {

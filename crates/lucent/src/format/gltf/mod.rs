@@ -42,6 +42,17 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError
     build(&document, options)
 }
 
+/// `lucent convert model.gltf`: not written yet. The file is read and checked first, so its
+/// errors are reported as `lucent render` reports them.
+pub fn to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
+    let document = document::read(path)?;
+    build(&document, &LoadOptions::default())?;
+    Err(LoadError::File {
+        path: path.to_path_buf(),
+        message: "converting glTF to a native scene is not supported yet: render the glTF file itself (lucent render model.gltf)".into(),
+    })
+}
+
 /// The lucent scene of a parsed document.
 pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadError> {
     let placements = nodes::walk(document)?;
@@ -72,15 +83,18 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         }
     };
     let camera = chosen.map(|p| cameras::read(document, p)).transpose()?;
-    let (width, height) = camera
-        .as_ref()
-        .map_or((cameras::IMAGE_WIDTH, cameras::height_for(cameras::DEFAULT_ASPECT)), |c| {
-            (c.1, c.2)
-        });
+    let (width, height) = camera.as_ref().map_or(
+        (
+            cameras::IMAGE_WIDTH,
+            cameras::height_for(cameras::DEFAULT_ASPECT),
+        ),
+        |c| (c.1, c.2),
+    );
     let mut scene = Scene::new(
-        camera
-            .as_ref()
-            .map_or_else(|| framing::framing_camera(Aabb::EMPTY, width, height), |c| c.0.clone()),
+        camera.as_ref().map_or_else(
+            || framing::framing_camera(Aabb::EMPTY, width, height),
+            |c| c.0.clone(),
+        ),
         width,
         height,
     );
@@ -117,10 +131,9 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
             Some(parts) => parts.clone(),
             None => {
                 let Some(mesh) = document.gltf.meshes().nth(placed.index) else {
-                    return Err(document.error(
-                        &format!("nodes[{}].mesh", placed.node),
-                        "no such mesh",
-                    ));
+                    return Err(
+                        document.error(&format!("nodes[{}].mesh", placed.node), "no such mesh")
+                    );
                 };
                 let read = meshes::read(document, &mesh)?;
                 notes.extend(read.warnings);
@@ -164,8 +177,7 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         let Some(group) = group else {
             continue;
         };
-        let Some(instance) = Transformed::new(Shape::Group(group), placed.world_from_local)
-        else {
+        let Some(instance) = Transformed::new(Shape::Group(group), placed.world_from_local) else {
             notes.push(format!(
                 "nodes[{}]: skipped, its transform is singular",
                 placed.node

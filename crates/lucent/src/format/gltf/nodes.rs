@@ -65,7 +65,13 @@ pub fn walk(document: &Document) -> Result<Placements, LoadError> {
     let mut placements = Placements::default();
     let mut path = Vec::new();
     for root in roots {
-        visit(document, &root, Affine3A::IDENTITY, &mut path, &mut placements)?;
+        visit(
+            document,
+            &root,
+            Affine3A::IDENTITY,
+            &mut path,
+            &mut placements,
+        )?;
     }
     Ok(placements)
 }
@@ -133,9 +139,13 @@ mod tests {
         let document = parse(json, Path::new("m.gltf")).unwrap();
         let placements = walk(&document).unwrap();
         assert_eq!(placements.meshes.len(), 2);
-        let p = placements.meshes[0].world_from_local.transform_point3(Vec3::ONE);
+        let p = placements.meshes[0]
+            .world_from_local
+            .transform_point3(Vec3::ONE);
         assert_eq!(p, Vec3::new(3.0, 2.0, 2.0));
-        let q = placements.meshes[1].world_from_local.transform_point3(Vec3::ZERO);
+        let q = placements.meshes[1]
+            .world_from_local
+            .transform_point3(Vec3::ZERO);
         assert_eq!(q, Vec3::new(0.0, 0.0, 5.0));
     }
 

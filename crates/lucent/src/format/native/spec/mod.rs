@@ -23,8 +23,8 @@ pub mod transform;
 
 pub use super::values::ScaleFactors;
 pub use bsdf::{
-    AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, DielectricSpec, DiffuseSpec, IorValue, MetallicRoughnessSpec, UnitValue,
-    PlasticSpec, ThinDielectricSpec,
+    AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, DielectricSpec, DiffuseSpec, IorValue,
+    MetallicRoughnessSpec, PlasticSpec, ThinDielectricSpec, UnitValue,
 };
 pub use camera::{CameraSpec, FovSpans, ProjectionSpec};
 pub use image::{

@@ -1,0 +1,81 @@
+//! `lucent render` on glTF 2.0 files: the example scene end to end, `--camera`, and a bad
+//! accessor's exit status 2 with the JSON path in the message.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const LUCENT: &str = env!("CARGO_BIN_EXE_lucent");
+
+fn example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-instancing.gltf")
+}
+
+fn fresh_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lucent-cli-gltf-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// PNG width and height from the IHDR chunk.
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    let word = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    (word(16), word(20))
+}
+
+#[test]
+fn render_writes_the_example_at_its_cameras_shape() {
+    let dir = fresh_dir("render");
+    let out = dir.join("out.png");
+    let o = Command::new(LUCENT)
+        .args(["render", "--quiet", "--spp", "1", "--width", "120"])
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let png = std::fs::read(&out).unwrap();
+    // The camera's aspect ratio is 1.5: 120 wide is 80 high.
+    assert_eq!(png_size(&png), (120, 80));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
+}
+
+#[test]
+fn a_camera_the_file_lacks_and_a_bad_accessor_exit_with_status_2() {
+    let dir = fresh_dir("errors");
+    let o = Command::new(LUCENT)
+        .args(["render", "--quiet", "--camera", "3"])
+        .arg(example())
+        .arg("-o")
+        .arg(dir.join("x.png"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("camera 3 asked for, the file has 1"),
+        "{stderr}"
+    );
+
+    // Point the first primitive's indices at the positions (floats): not indices.
+    let text = std::fs::read_to_string(example()).unwrap();
+    let bad = text.replacen("\"indices\": 3", "\"indices\": 0", 1);
+    assert_ne!(bad, text, "the example changed: update this test");
+    let path = dir.join("bad.gltf");
+    std::fs::write(&path, bad).unwrap();
+    let o = Command::new(LUCENT)
+        .args(["render", "--quiet"])
+        .arg(&path)
+        .arg("-o")
+        .arg(dir.join("y.png"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("bad.gltf"), "{stderr}");
+    assert!(
+        stderr.contains("meshes[0].primitives[0].indices"),
+        "{stderr}"
+    );
+}
