@@ -261,11 +261,11 @@ fn a_glb_reads_as_the_json_with_a_data_uri_does() {
     let json = cube_scene(1, nodes, "", None);
     let (bytes, _, _) = cube_buffer();
     let mut glb_json = cube_scene(1, nodes, "", Some("REMOVE")).replace(r#", "uri": "REMOVE""#, "");
-    while glb_json.len() % 4 != 0 {
+    while !glb_json.len().is_multiple_of(4) {
         glb_json.push(' ');
     }
     let mut bin = bytes.clone();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + glb_json.len() + 8 + bin.len();
