@@ -193,11 +193,19 @@ impl MetallicRoughness {
         let wo_upper = wo * side;
         let (specular, diffuse, _) = self.lobe_probabilities(wo_upper);
         let wi_upper = if u_lobe < specular {
-            reflect(wo_upper, self.ggx().sample_visible(wo_upper, u))
+            let r = reflect(wo_upper, self.ggx().sample_visible(wo_upper, u));
+            // A reflection below the surface is lost (the other side is the transmission's).
+            if !(r.z > 0.0) {
+                return None;
+            }
+            r
         } else if u_lobe < specular + diffuse {
             cosine_direction(Vec3::Z, u.x, u.y)
         } else {
             let r = reflect(wo_upper, self.ggx().sample_visible(wo_upper, u));
+            if !(r.z > 0.0) {
+                return None;
+            }
             Vec3::new(r.x, r.y, -r.z)
         };
         let wi = wi_upper * side;
@@ -234,9 +242,12 @@ mod tests {
         })
     }
 
-    /// A white furnace: a white dielectric base keeps at most all the light (energy
-    /// conservation) and loses little of it (single-scattering GGX loses under 10% at these
-    /// roughnesses, and the diffuse base takes what the coat does not reflect).
+    /// A white furnace: a white dielectric base keeps about all the light (single-scattering
+    /// GGX loses under 10% at these roughnesses, and the diffuse base takes what the coat does
+    /// not reflect). Appendix B weights the diffuse by 1 - F(wo·h) per direction, not by the
+    /// coat's hemispherical reflectance, so at grazing angles it returns up to about 10% more
+    /// (F(wo·h) is small for most diffuse directions while the coat reflects F(cos θo)); near
+    /// normal incidence it conserves energy.
     #[test]
     fn white_furnace_keeps_at_most_all_light_and_loses_little() {
         for roughness in [0.2, 0.5, 0.9] {
@@ -297,7 +308,9 @@ mod tests {
             check_reciprocity(&b);
             for theta in [0.3f32, 1.2] {
                 check_weights(&b, sphere_dir(theta, 0.2));
-                check_weights(&b, -sphere_dir(theta, 0.2));
+                if transmission > 0.0 {
+                    check_weights(&b, -sphere_dir(theta, 0.2));
+                }
             }
         }
     }

@@ -87,21 +87,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
         path: path.to_path_buf(),
         message,
     };
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| match e {
-        gltf::Error::Validation(errors) => {
-            let each: Vec<String> = errors
-                .iter()
-                .take(5)
-                .map(|(json_path, error)| format!("{json_path}: {error}"))
-                .collect();
-            let more = errors.len().saturating_sub(5);
-            let tail = if more > 0 {
-                format!(" (and {more} more)")
-            } else {
-                String::new()
-            };
-            fail(format!("{}{tail}", each.join("; ")))
-        }
+    let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match e {
         gltf::Error::Deserialize(e) => fail(format!(
             "not a glTF 2.0 document: line {}, column {}: {e}",
             e.line(),
@@ -110,7 +96,53 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
         gltf::Error::Binary(e) => fail(format!("not a readable GLB file: {e}")),
         other => fail(format!("not a readable glTF file: {other}")),
     })?;
-    let version = &gltf.document.as_json().asset.version;
+    // The crate's validation indexes the POSITION accessor unchecked: check attributes first.
+    let json = unvalidated.document.as_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive
+                .attributes
+                .values()
+                .find(|i| i.value() >= json.accessors.len())
+            {
+                return Err(error_at(
+                    path,
+                    &format!("meshes[{m}].primitives[{p}].attributes"),
+                    format!(
+                        "accessor {} out of range ({} accessors)",
+                        index.value(),
+                        json.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    let blob = unvalidated.blob;
+    let gltf =
+        gltf::Document::from_json(unvalidated.document.into_json()).map_err(|e| match e {
+            gltf::Error::Validation(errors) => {
+                let each: Vec<String> = errors
+                    .iter()
+                    .take(5)
+                    .map(|(json_path, error)| format!("{json_path}: {error}"))
+                    .collect();
+                let more = errors.len().saturating_sub(5);
+                let tail = if more > 0 {
+                    format!(" (and {more} more)")
+                } else {
+                    String::new()
+                };
+                fail(format!("{}{tail}", each.join("; ")))
+            }
+            gltf::Error::Deserialize(e) => fail(format!(
+                "not a glTF 2.0 document: line {}, column {}: {e}",
+                e.line(),
+                e.column()
+            )),
+            gltf::Error::Binary(e) => fail(format!("not a readable GLB file: {e}")),
+            other => fail(format!("not a readable glTF file: {other}")),
+        })?;
+    let version = &gltf.as_json().asset.version;
     if !version.starts_with("2.") {
         return Err(error_at(
             path,
@@ -118,7 +150,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
             format!("glTF {version}: expected 2.x"),
         ));
     }
-    for (index, name) in gltf.document.extensions_required().enumerate() {
+    for (index, name) in gltf.extensions_required().enumerate() {
         if !SUPPORTED_EXTENSIONS.contains(&name) {
             return Err(error_at(
                 path,
@@ -131,9 +163,9 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
         }
     }
     let directory = path.parent().unwrap_or(Path::new("."));
-    let mut blob = gltf.blob;
+    let mut blob = blob;
     let mut buffers = Vec::new();
-    for buffer in gltf.document.buffers() {
+    for buffer in gltf.buffers() {
         let at = format!("buffers[{}]", buffer.index());
         let data = match buffer.source() {
             gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
@@ -162,7 +194,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
     }
     Ok(Document {
         path: path.to_path_buf(),
-        gltf: gltf.document,
+        gltf,
         buffers,
     })
 }

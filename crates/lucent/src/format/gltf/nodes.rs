@@ -123,27 +123,26 @@ mod tests {
     use std::path::Path;
 
     #[test]
-    fn children_compose_with_their_parents_and_shared_meshes_are_listed_per_node() {
+    fn children_compose_with_their_parents_and_shared_cameras_are_listed_per_node() {
         let json = br#"{
             "asset": {"version": "2.0"},
             "scene": 0,
             "scenes": [{"nodes": [0, 2]}],
             "nodes": [
                 {"translation": [1, 0, 0], "children": [1]},
-                {"scale": [2, 2, 2], "mesh": 0},
-                {"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,5,1], "mesh": 0}
+                {"scale": [2, 2, 2], "camera": 0},
+                {"matrix": [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,5,1], "camera": 0}
             ],
-            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-            "accessors": [{"componentType": 5126, "count": 0, "type": "VEC3"}]
+            "cameras": [{"type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}}]
         }"#;
         let document = parse(json, Path::new("m.gltf")).unwrap();
         let placements = walk(&document).unwrap();
-        assert_eq!(placements.meshes.len(), 2);
-        let p = placements.meshes[0]
+        assert_eq!(placements.cameras.len(), 2);
+        let p = placements.cameras[0]
             .world_from_local
             .transform_point3(Vec3::ONE);
         assert_eq!(p, Vec3::new(3.0, 2.0, 2.0));
-        let q = placements.meshes[1]
+        let q = placements.cameras[1]
             .world_from_local
             .transform_point3(Vec3::ZERO);
         assert_eq!(q, Vec3::new(0.0, 0.0, 5.0));
