@@ -422,7 +422,7 @@ fn errors_name_the_json_path() {
 /// are checked where written.
 #[test]
 fn the_native_metallic_roughness_key_reads_its_values() {
-    let text = "camera: { position: [0, 0, 5], look_at: [0, 0, 0], fov: 40 }\n\
+    let text = "camera: { position: [0, -5, 0], look_at: [0, 0, 0], fov: 40 }\n\
 image: { width: 8, height: 8, integrator: path }\n\
 materials:\n  brass: { bsdf: { metallic_roughness: { base_color: [0.9, 0.7, 0.3], metallic: 0.8, alpha: 0.09, transmission: 0.1, ior: 1.4, opacity: 0.5 } } }\n\
 objects:\n  - sphere: { radius: 1 }\n    material: brass\n";
