@@ -3,5 +3,6 @@
 mod animation;
 mod commands;
 mod formats;
+mod gltf;
 mod mitsuba;
 mod preview;

@@ -24,7 +24,7 @@ pub mod transform;
 pub use super::values::ScaleFactors;
 pub use bsdf::{
     AlphaSpec, AlphaValue, BsdfSpec, ConductorSpec, DielectricSpec, DiffuseSpec, IorValue,
-    PlasticSpec, ThinDielectricSpec,
+    MetallicRoughnessSpec, PlasticSpec, ThinDielectricSpec, UnitValue,
 };
 pub use camera::{CameraSpec, FovSpans, ProjectionSpec};
 pub use image::{
