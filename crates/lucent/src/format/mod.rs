@@ -9,6 +9,7 @@ pub mod nff;
 pub mod number;
 pub mod obj;
 pub mod ply;
+pub mod tachyon;
 
 use crate::io::io_message;
 use crate::scene::Scene;
@@ -269,7 +270,8 @@ impl Format {
             },
             Format::Mitsuba => mitsuba::load(path),
             Format::Ply => ply::load_scene(path),
-            Format::Gltf | Format::Tachyon => Err(self.not_read(path)),
+            Format::Tachyon => tachyon::load(path),
+            Format::Gltf => Err(self.not_read(path)),
         }
     }
 
@@ -283,7 +285,8 @@ impl Format {
             Format::Nff => native::nff_to_native(path),
             Format::Mitsuba => mitsuba::to_native(path),
             Format::Ply => ply::scene_to_native(path),
-            Format::Gltf | Format::Tachyon => Err(self.not_read(path)),
+            Format::Tachyon => tachyon::to_native(path),
+            Format::Gltf => Err(self.not_read(path)),
         }
     }
 

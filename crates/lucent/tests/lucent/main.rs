@@ -19,3 +19,4 @@ mod resource_limits;
 mod sampling_and_output;
 mod scale_invariance;
 mod spd_reference;
+mod tachyon;
