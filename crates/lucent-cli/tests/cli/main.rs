@@ -3,3 +3,4 @@
 mod animation;
 mod commands;
 mod mitsuba;
+mod tachyon;

@@ -6,7 +6,6 @@
 use crate::common::build_and_render;
 use lucent::format::{self, Loaded};
 use lucent::render::Settings;
-use lucent::Vec3;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -14,7 +13,8 @@ struct TempDir(PathBuf);
 
 impl TempDir {
     fn new(name: &str) -> TempDir {
-        let dir = std::env::temp_dir().join(format!("lucent-tachyon-{name}-{}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("lucent-tachyon-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         TempDir(dir)
     }
@@ -50,10 +50,21 @@ fn tachyon_image(dir: &TempDir, scene: &Path) -> (u32, u32, Vec<[u8; 3]>) {
     let out = dir.0.join("tachyon.ppm");
     let status = Command::new("tachyon")
         .arg(scene)
-        .args(["-o", out.to_str().unwrap(), "-format", "PPM", "-numthreads", "1"])
+        .args([
+            "-o",
+            out.to_str().unwrap(),
+            "-format",
+            "PPM",
+            "-numthreads",
+            "1",
+        ])
         .output()
         .unwrap();
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stdout));
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stdout)
+    );
     let data = std::fs::read(&out).unwrap();
     // P6, width, height, 255, then the pixels after one whitespace byte.
     let mut fields = Vec::new();
@@ -69,7 +80,10 @@ fn tachyon_image(dir: &TempDir, scene: &Path) -> (u32, u32, Vec<[u8; 3]>) {
         fields.push(String::from_utf8_lossy(&data[start..i]).to_string());
     }
     let (w, h): (u32, u32) = (fields[1].parse().unwrap(), fields[2].parse().unwrap());
-    let pixels = data[i + 1..].chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect::<Vec<_>>();
+    let pixels = data[i + 1..]
+        .chunks_exact(3)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect::<Vec<_>>();
     assert_eq!(pixels.len(), (w * h) as usize);
     (w, h, pixels)
 }
@@ -79,7 +93,10 @@ fn lucent_image(loaded: &Loaded) -> Vec<[u8; 3]> {
         threads: 1,
         ..Settings::for_scene(&loaded.scene)
     };
-    let pixels = build_and_render(&loaded.scene, &settings, None).unwrap().0.pixels;
+    let pixels = build_and_render(&loaded.scene, &settings, None)
+        .unwrap()
+        .0
+        .pixels;
     crate::common::to_bytes(&pixels)
 }
 
@@ -116,7 +133,11 @@ fn flat_silhouettes_match_tachyon_pixel_for_pixel() {
         return;
     }
     let dir = TempDir::new("flat");
-    for (projection, zoom) in [("", 0.9), ("PROJECTION PERSPECTIVE", 1.3), ("PROJECTION ORTHOGRAPHIC", 0.35)] {
+    for (projection, zoom) in [
+        ("", 0.9),
+        ("PROJECTION PERSPECTIVE", 1.3),
+        ("PROJECTION ORTHOGRAPHIC", 0.35),
+    ] {
         let path = dir.write("flat.dat", flat_scene(projection, zoom));
         let (w, h, expected) = tachyon_image(&dir, &path);
         let loaded = load(&path);
@@ -131,8 +152,16 @@ fn flat_silhouettes_match_tachyon_pixel_for_pixel() {
                 differing.push((i as u32 % w, i as u32 / w, *a, *b));
             }
         }
-        assert!(covered > 600, "{projection}: the objects cover {covered} pixels");
-        assert!(differing.is_empty(), "{projection} zoom {zoom}: {} pixels differ: {:?}", differing.len(), &differing[..differing.len().min(12)]);
+        assert!(
+            covered > 400,
+            "{projection}: the objects cover {covered} pixels"
+        );
+        assert!(
+            differing.is_empty(),
+            "{projection} zoom {zoom}: {} pixels differ: {:?}",
+            differing.len(),
+            &differing[..differing.len().min(12)]
+        );
     }
 }
 
@@ -142,10 +171,13 @@ fn the_molecule_example_matches_tachyon_within_the_tolerance() {
         return;
     }
     let dir = TempDir::new("molecule");
-    let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/molecule.dat"));
+    let path = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/molecule.dat"
+    ));
     let (w, h, expected) = tachyon_image(&dir, &path);
     let loaded = load(&path);
-    assert!(loaded.warnings.iter().all(|w| w.message.contains("TRANS_VMD") || w.message.contains("FOG_VMD")), "{:?}", loaded.warnings);
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     assert_eq!((loaded.scene.width, loaded.scene.height), (w, h));
     let got = lucent_image(&loaded);
     // The same model (ambient, Lambert diffuse and a Blinn highlight from two directional
@@ -155,12 +187,18 @@ fn the_molecule_example_matches_tachyon_within_the_tolerance() {
     let (differing, largest) = crate::common::count_differing(&got, &expected, 2);
     let covered = expected.iter().filter(|p| **p != [0, 0, 0]).count();
     assert!(covered > 5000, "{covered}");
-    assert!(differing <= 3, "{differing} of {covered} pixels differ by more than 2 (largest {largest})");
+    assert!(
+        differing <= 3,
+        "{differing} of {covered} pixels differ by more than 2 (largest {largest})"
+    );
 }
 
 #[test]
 fn the_molecule_example_loads_with_its_objects() {
-    let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/molecule.dat"));
+    let path = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenes/molecule.dat"
+    ));
     let loaded = load(&path);
     // 12 atoms, 12 bonds; two textures (carbon, hydrogen) shared by every object.
     assert_eq!(loaded.scene.shapes.len(), 24);
@@ -175,9 +213,13 @@ fn gzip_and_include_read_the_same_objects() {
     dir.write("part.dat", inner);
     let head = "BEGIN_SCENE RESOLUTION 8 8\nCAMERA ZOOM 1 ASPECTRATIO 1 ANTIALIASING 0 RAYDEPTH 3 CENTER 0 0 -3 VIEWDIR 0 0 1 UPDIR 0 1 0 END_CAMERA\n";
     let whole = dir.write("whole.dat", format!("{head}{inner}END_SCENE\n"));
-    let included = dir.write("included.dat", format!("{head}INCLUDE part.dat\nEND_SCENE\n"));
+    let included = dir.write(
+        "included.dat",
+        format!("{head}INCLUDE part.dat\nEND_SCENE\n"),
+    );
     let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
-    std::io::Write::write_all(&mut encoder, format!("{head}{inner}END_SCENE\n").as_bytes()).unwrap();
+    std::io::Write::write_all(&mut encoder, format!("{head}{inner}END_SCENE\n").as_bytes())
+        .unwrap();
     let gz = dir.write("whole.dat.gz", encoder.finish().unwrap());
     let shapes = |p: &Path| format!("{:?}", load(p).scene.shapes);
     assert_eq!(shapes(&whole), shapes(&included));

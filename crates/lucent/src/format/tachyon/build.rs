@@ -12,6 +12,7 @@ use crate::scene::Scene;
 use crate::shape::Shape;
 use glam::Vec3;
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::path::Path;
 
 /// A Tachyon texture as written (`AMBIENT .. DIFFUSE .. SPECULAR .. OPACITY .. [PHONG ..] COLOR`).
@@ -78,6 +79,38 @@ impl Texture {
     }
 }
 
+/// A multiply-rotate hash of 32-bit words (the texture cache's keys are ten of them): a tenth of
+/// the default hasher's cost, and the keys are the file's, not an attacker's worry.
+#[derive(Default)]
+pub(super) struct WordHasher(u64);
+
+impl Hasher for WordHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        // An array of words arrives as its bytes in one call.
+        let mut words = bytes.chunks_exact(4);
+        for word in &mut words {
+            self.write_u32(u32::from_le_bytes([word[0], word[1], word[2], word[3]]));
+        }
+        for &b in words.remainder() {
+            self.write_u32(b as u32);
+        }
+    }
+
+    #[inline]
+    fn write_u32(&mut self, word: u32) {
+        self.0 = (self.0.rotate_left(5) ^ word as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    #[inline]
+    fn write_usize(&mut self, word: usize) {
+        self.write_u32(word as u32);
+    }
+}
+
 /// The projection a `CAMERA` block names.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ProjectionKind {
@@ -118,13 +151,19 @@ pub(super) struct State {
     pub(super) backdrop: Backdrop,
     pub(super) fog: Fog,
     pub(super) materials: Vec<Material>,
-    cache: HashMap<[u32; 10], u32>,
+    cache: HashMap<[u32; 10], u32, BuildHasherDefault<WordHasher>>,
+    /// The last texture's key and material: VMD writes runs of objects in one texture.
+    last: Option<([u32; 10], u32)>,
     /// `TEXDEF` and `TEXALIAS` names (compared as written, as Tachyon's hash does).
     pub(super) named: HashMap<String, Texture>,
     pub(super) shapes: Vec<Shape>,
     pub(super) shape_material: Vec<u32>,
     pub(super) primitives: u32,
     pub(super) warnings: Vec<Warning>,
+    /// Where `TRANS_VMD` or `TRANS_RASTER3D` and `FOG_VMD` were given (they matter only with
+    /// transparent surfaces and with fog).
+    pub(super) transparency_mode: Option<usize>,
+    pub(super) fog_vmd: Option<usize>,
     /// Warnings given once per file (a feature ignored everywhere it appears).
     pub(super) warned: Vec<&'static str>,
 }
@@ -143,13 +182,16 @@ impl State {
             backdrop: Backdrop::Uniform,
             fog: Fog::None,
             materials: Vec::new(),
-            cache: HashMap::new(),
+            cache: HashMap::default(),
+            last: None,
             named: HashMap::new(),
             shapes: Vec::new(),
             shape_material: Vec::new(),
             primitives: 0,
             warnings: Vec::new(),
             warned: Vec::new(),
+            transparency_mode: None,
+            fog_vmd: None,
         }
     }
 
@@ -157,12 +199,21 @@ impl State {
     #[inline]
     pub(super) fn material(&mut self, texture: &Texture) -> u32 {
         let key = texture.key();
-        if let Some(&index) = self.cache.get(&key) {
-            return index;
+        if let Some((last, index)) = self.last {
+            if last == key {
+                return index;
+            }
         }
-        let index = self.materials.len() as u32;
-        self.materials.push(texture.material());
-        self.cache.insert(key, index);
+        let index = match self.cache.get(&key) {
+            Some(&index) => index,
+            None => {
+                let index = self.materials.len() as u32;
+                self.materials.push(texture.material());
+                self.cache.insert(key, index);
+                index
+            }
+        };
+        self.last = Some((key, index));
         index
     }
 
@@ -362,6 +413,24 @@ pub(super) fn finish(mut state: State, path: &Path) -> Result<Loaded, LoadError>
         },
         message: format!("invalid CAMERA: {message}"),
     })?;
+    if let (Some(line), false) = (state.fog_vmd, state.fog == Fog::None) {
+        state.warn(
+            path,
+            line,
+            "FOG_VMD (fog by depth along the view) is rendered as fog by distance from the eye"
+                .into(),
+        );
+    }
+    if let Some(line) = state.transparency_mode {
+        if state.materials.iter().any(|m| m.transmission > 0.0) {
+            state.warn(
+                path,
+                line,
+                "TRANS_VMD and TRANS_RASTER3D transparency modes are rendered as plain opacity"
+                    .into(),
+            );
+        }
+    }
     let mut scene = Scene::new(camera, width, height);
     // Tachyon's ambient term is the texture's ambient weight times its colour: white light.
     scene.ambient = Vec3::ONE;

@@ -13,14 +13,17 @@
 //! | files | `INCLUDE file` (relative to the including file) |
 //!
 //! docs/formats.md lists the subset and every difference from Tachyon's rendering. The reader's
-//! parts, one file each: `lexer` cuts text into words, `parser` is the grammar, `build` maps
+//! parts, one file each: `lexer` cuts text into words, `fields` reads keywords and numbers from them, `parser` is
+//! the grammar of objects and textures, `settings` that of CAMERA, SHADER_MODE and FOG, `build` maps
 //! camera, lights and textures onto lucent's and builds the scene, `stream` reads a file in
 //! chunks on a second thread, `convert` writes native YAML.
 
 mod build;
 mod convert;
+mod fields;
 mod lexer;
 mod parser;
+mod settings;
 mod stream;
 
 pub use build::{camera, CameraSpec, ProjectionKind, Texture};

@@ -2,10 +2,12 @@
 //! background, fog, textures and every object, read from one chunk's words into the [`State`],
 //! with errors that name file, line and column and what was expected.
 
-use super::build::{point_light, sky, spot_light, CameraSpec, ProjectionKind, State, Texture};
-use super::lexer::{Lexer, Tail, Token};
-use super::{LoadError, Location};
-use crate::background::{Backdrop, Fog};
+use super::build::{point_light, sky, spot_light, State, Texture};
+use super::fields::Parser;
+use super::lexer::Token;
+use super::settings::{camera, fog, shader_mode};
+use super::LoadError;
+use crate::background::Backdrop;
 use crate::light::{Light, LightKind, Shadows};
 use crate::limits::MAX_PIXELS;
 use crate::shape::{Cone, Disc, InfiniteCylinder, Plane, Shape, Sphere, Triangle};
@@ -42,158 +44,6 @@ pub(super) const CUT_KEYWORDS: [&str; 15] = [
 pub(super) struct Context<'a> {
     pub(super) path: &'a Path,
     pub(super) depth: usize,
-}
-
-/// One chunk's reader.
-pub(super) struct Parser<'a> {
-    pub(super) lexer: Lexer<'a>,
-    pub(super) path: &'a Path,
-}
-
-impl<'a> Parser<'a> {
-    pub(super) fn new(
-        text: &'a str,
-        first_line: usize,
-        tail: Option<&'a Tail>,
-        path: &'a Path,
-    ) -> Self {
-        Parser {
-            lexer: Lexer::new(text, first_line, tail),
-            path,
-        }
-    }
-
-    fn error_at(&self, line: usize, column: usize, message: String) -> LoadError {
-        LoadError::At {
-            location: Location {
-                path: self.path.to_path_buf(),
-                line,
-                column,
-                text: self.lexer.line_text(line).to_string(),
-            },
-            message,
-        }
-    }
-
-    /// An error at `token`, or where the chunk ends when there is none.
-    pub(super) fn error(&self, token: Option<Token>, message: String) -> LoadError {
-        match (token, self.lexer.tail) {
-            (Some(t), _) => self.error_at(t.line, t.column, message),
-            (None, Some(tail)) => self.error_at(tail.line, tail.column, message),
-            (None, None) => {
-                let (line, column) = self.lexer.end();
-                self.error_at(line, column, message)
-            }
-        }
-    }
-
-    fn found(&self, token: Option<Token>) -> String {
-        match (token, self.lexer.tail) {
-            (Some(t), _) => format!("'{}'", t.text),
-            (None, Some(tail)) => format!("'{}'", tail.token),
-            (None, None) => "the end of the file".into(),
-        }
-    }
-
-    /// The keyword `upper` (in any case).
-    #[inline]
-    pub(super) fn keyword(&mut self, upper: &str) -> Result<Token<'a>, LoadError> {
-        let token = self.lexer.next();
-        match token {
-            Some(t) if t.is(upper) => Ok(t),
-            _ => Err(self.error(
-                token,
-                format!("expected {upper}, found {}", self.found(token)),
-            )),
-        }
-    }
-
-    /// Any word (a name, a mode).
-    pub(super) fn word(&mut self, what: &str) -> Result<Token<'a>, LoadError> {
-        let token = self.lexer.next();
-        token
-            .ok_or_else(|| self.error(None, format!("expected {what}, found {}", self.found(None))))
-    }
-
-    #[inline]
-    pub(super) fn number(&mut self, what: &str) -> Result<f32, LoadError> {
-        if let Some(v) = self.lexer.fast_number() {
-            return Ok(v);
-        }
-        let token = self.lexer.next();
-        if let Some(v) = token.and_then(|t| crate::format::number::parse_f32(t.text)) {
-            if v.is_finite() {
-                return Ok(v);
-            }
-            return Err(self.error(
-                token,
-                format!(
-                    "expected a finite number ({what}), found {}",
-                    self.found(token)
-                ),
-            ));
-        }
-        Err(self.error(
-            token,
-            format!("expected a number ({what}), found {}", self.found(token)),
-        ))
-    }
-
-    #[inline]
-    pub(super) fn vector(&mut self, what: &str) -> Result<Vec3, LoadError> {
-        Ok(Vec3::new(
-            self.number(what)?,
-            self.number(what)?,
-            self.number(what)?,
-        ))
-    }
-
-    /// `KEYWORD x y z`.
-    #[inline]
-    fn keyed_vector(&mut self, upper: &str) -> Result<Vec3, LoadError> {
-        self.keyword(upper)?;
-        self.vector(upper)
-    }
-
-    #[inline]
-    fn keyed_number(&mut self, upper: &str) -> Result<f32, LoadError> {
-        self.keyword(upper)?;
-        self.number(upper)
-    }
-
-    /// A whole number between `min` and `max`.
-    #[inline]
-    pub(super) fn integer(&mut self, what: &str, min: i64, max: i64) -> Result<i64, LoadError> {
-        let (value, token) = match self.lexer.fast_integer() {
-            Some(v) => (Some(v), None),
-            None => {
-                let token = self.lexer.next();
-                (token.and_then(|t| t.text.parse::<i64>().ok()), token)
-            }
-        };
-        match value {
-            Some(v) if (min..=max).contains(&v) => Ok(v),
-            Some(v) => {
-                let (line, column) = self.lexer.here();
-                Err(self.error_at(
-                    line,
-                    column.saturating_sub(v.to_string().len()),
-                    format!("{what} must be between {min} and {max}, found {v}"),
-                ))
-            }
-            None => Err(self.error(
-                token,
-                format!(
-                    "expected a whole number ({what}), found {}",
-                    self.found(token)
-                ),
-            )),
-        }
-    }
-
-    fn color(&mut self) -> Result<Vec3, LoadError> {
-        self.keyed_vector("COLOR")
-    }
 }
 
 /// Parses one chunk into `state`: the header until BEGIN_SCENE, then objects until END_SCENE.
@@ -522,7 +372,7 @@ fn texture(p: &mut Parser, state: &mut State) -> Result<u32, LoadError> {
         return Err(p.error(
             None,
             format!(
-                "expected TEXTURE or a texture name, found {}",
+                "expected TEXTURE or a texture name defined by TEXDEF or TEXALIAS, found {}",
                 p.found(None)
             ),
         ));
@@ -640,176 +490,6 @@ fn texture_body(
     Ok(body)
 }
 
-fn camera(p: &mut Parser, token: Token) -> Result<CameraSpec, LoadError> {
-    let mut first = p.word("PROJECTION or ZOOM")?;
-    let mut projection = ProjectionKind::Perspective;
-    if first.is("PROJECTION") {
-        let kind = p.word("a projection")?;
-        if kind.is("PERSPECTIVE") {
-        } else if kind.is("ORTHOGRAPHIC") {
-            projection = ProjectionKind::Orthographic;
-        } else if kind.is("PERSPECTIVE_DOF") {
-            let focal = p.word("FOCALLENGTH")?;
-            if !(focal.is("FOCALLENGTH") || focal.is("FOCALDIST")) {
-                return Err(p.error(
-                    Some(focal),
-                    format!("expected FOCALLENGTH, found '{}'", focal.text),
-                ));
-            }
-            let focal_length = p.number("focal length")?;
-            let aperture = p.keyed_number("APERTURE")?;
-            projection = ProjectionKind::DepthOfField {
-                focal_length,
-                aperture,
-            };
-        } else {
-            return Err(p.error(
-                Some(kind),
-                format!(
-                    "expected PERSPECTIVE, ORTHOGRAPHIC or PERSPECTIVE_DOF, found '{}'",
-                    kind.text
-                ),
-            ));
-        }
-        first = p.word("ZOOM")?;
-    }
-    if !first.is("ZOOM") {
-        return Err(p.error(
-            Some(first),
-            format!("expected ZOOM, found '{}'", first.text),
-        ));
-    }
-    let zoom = p.number("zoom")?;
-    let aspect_ratio = p.keyed_number("ASPECTRATIO")?;
-    p.keyword("ANTIALIASING")?;
-    let antialiasing = p.integer("antialiasing samples", 0, 1 << 16)? as u32;
-    p.keyword("RAYDEPTH")?;
-    let ray_depth = p.integer("ray depth", 0, 1 << 16)? as u32;
-    let center = p.keyed_vector("CENTER")?;
-    let view_direction = p.keyed_vector("VIEWDIR")?;
-    let up = p.keyed_vector("UPDIR")?;
-    let end = p.word("END_CAMERA")?;
-    if end.is("FRUSTUM") {
-        return Err(p.error(
-            Some(end),
-            "a CAMERA FRUSTUM is not supported: expected END_CAMERA".into(),
-        ));
-    }
-    if !end.is("END_CAMERA") {
-        return Err(p.error(
-            Some(end),
-            format!("expected END_CAMERA, found '{}'", end.text),
-        ));
-    }
-    Ok(CameraSpec {
-        projection,
-        zoom,
-        aspect_ratio,
-        antialiasing,
-        ray_depth,
-        center,
-        view_direction,
-        up,
-        line: token.line,
-    })
-}
-
-/// `SHADER_MODE FULL|MEDIUM|LOW|LOWEST` and its options up to `END_SHADER_MODE`.
-fn shader_mode(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
-    let mode = p.word("FULL, MEDIUM, LOW or LOWEST")?;
-    state.shadows = if mode.is("FULL") {
-        Shadows::Filtered
-    } else if mode.is("MEDIUM") || mode.is("LOW") || mode.is("LOWEST") {
-        Shadows::None
-    } else {
-        return Err(p.error(
-            Some(mode),
-            format!(
-                "expected FULL, MEDIUM, LOW or LOWEST, found '{}'",
-                mode.text
-            ),
-        ));
-    };
-    loop {
-        let option = p.word("END_SHADER_MODE")?;
-        if option.is("END_SHADER_MODE") {
-            return Ok(());
-        } else if option.is("SHADOW_FILTER_ON") || option.is("TRANS_ORIG") {
-        } else if option.is("SHADOW_FILTER_OFF") {
-            state.warn_once(
-                p.path,
-                option.line,
-                "SHADOW_FILTER_OFF: transparent surfaces still filter shadows",
-            );
-        } else if option.is("TRANS_MAX_SURFACES") {
-            p.integer("the number of transparent surfaces", 0, i64::MAX)?;
-            state.warn_once(p.path, option.line, "TRANS_MAX_SURFACES is not applied");
-        } else if option.is("TRANS_RASTER3D") || option.is("TRANS_VMD") {
-            state.warn_once(
-                p.path,
-                option.line,
-                "TRANS_VMD and TRANS_RASTER3D transparency modes are rendered as plain opacity",
-            );
-        } else if option.is("FOG_VMD") {
-            state.warn_once(
-                p.path,
-                option.line,
-                "FOG_VMD (fog by depth along the view) is rendered as fog by distance from the eye",
-            );
-        } else if option.is("AMBIENT_OCCLUSION") {
-            let color = p.keyed_vector("AMBIENT_COLOR")?;
-            let rescale = p.keyed_number("RESCALE_DIRECT")?;
-            p.keyword("SAMPLES")?;
-            let samples = p.integer("ambient occlusion samples", 0, 1 << 20)? as u32;
-            state.occlusion = Some((color, rescale, samples));
-        } else {
-            return Err(p.error(Some(option), format!("unknown shader mode option '{}': expected END_SHADER_MODE, SHADOW_FILTER_ON, SHADOW_FILTER_OFF, TRANS_MAX_SURFACES, TRANS_ORIG, TRANS_RASTER3D, TRANS_VMD, FOG_VMD or AMBIENT_OCCLUSION", option.text)));
-        }
-    }
-}
-
-/// `FOG LINEAR|EXP|EXP2|OFF START s END e DENSITY d COLOR r g b`.
-fn fog(p: &mut Parser, state: &mut State) -> Result<(), LoadError> {
-    let mode = p.word("LINEAR, EXP, EXP2 or OFF")?;
-    if !(mode.is("LINEAR") || mode.is("EXP") || mode.is("EXP2") || mode.is("OFF")) {
-        return Err(p.error(
-            Some(mode),
-            format!("expected LINEAR, EXP, EXP2 or OFF, found '{}'", mode.text),
-        ));
-    }
-    let start = p.keyed_number("START")?;
-    let end = p.keyed_number("END")?;
-    let density = p.keyed_number("DENSITY")?;
-    let color = p.color()?;
-    state.fog = if mode.is("LINEAR") {
-        if end > start {
-            Fog::Linear { color, start, end }
-        } else {
-            state.warn(
-                p.path,
-                mode.line,
-                format!("linear fog with END {end} not beyond START {start} ignored"),
-            );
-            Fog::None
-        }
-    } else if mode.is("OFF") || density <= 0.0 {
-        Fog::None
-    } else {
-        if mode.is("EXP2") {
-            state.warn(
-                p.path,
-                mode.line,
-                "EXP2 fog exp(-(d t)^2) is rendered as EXP fog exp(-d t)".into(),
-            );
-        }
-        Fog::Exponential {
-            color,
-            distance: 1.0 / density,
-        }
-    };
-    Ok(())
-}
-
 /// `VERTEXARRAY NUMVERTS n COORDS ... NORMALS ... [COLORS ...] (TEXTURE body | TRIMESH k ... |
 /// TRISTRIP m ...)* END_VERTEXARRAY`.
 fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), LoadError> {
@@ -906,6 +586,220 @@ fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), L
                     next.text
                 ),
             ));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::format::tachyon::{parse, parse_in_chunks};
+    use crate::format::Loaded;
+    use crate::shape::Shape;
+    use std::path::Path;
+
+    const HEAD: &str = "BEGIN_SCENE\nRESOLUTION 16 12\nCAMERA\n  ZOOM 1 ASPECTRATIO 1 ANTIALIASING 0 RAYDEPTH 3\n  CENTER 0 0 -4 VIEWDIR 0 0 1 UPDIR 0 1 0\nEND_CAMERA\n";
+    const FLAT: &str = "AMBIENT 1 DIFFUSE 0 SPECULAR 0 OPACITY 1";
+
+    fn load(body: &str) -> Loaded {
+        parse(
+            format!("{HEAD}{body}END_SCENE\n").as_bytes(),
+            Path::new("t.dat"),
+        )
+        .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    fn error(body: &str) -> String {
+        match parse(
+            format!("{HEAD}{body}END_SCENE\n").as_bytes(),
+            Path::new("t.dat"),
+        ) {
+            Ok(_) => panic!("expected an error for {body:?}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn every_object_kind_and_texture_form() {
+        let body = format!(
+            "TexDef red {FLAT} Color 1 0 0 TexFunc 0\nTexAlias rouge red\n\
+             Sphere Center 0 0 0 Rad 1 red\n\
+             FCylinder Base 0 0 0 Apex 0 1 0 Rad 0.1 rouge\n\
+             Cylinder Center 0 0 0 Axis 0 1 0 Rad 0.2 red\n\
+             Ring Center 0 0 0 Normal 0 0 1 Inner 0.1 Outer 0.5 red\n\
+             Plane Center 0 -1 0 Normal 0 1 0 red\n\
+             Tri V0 0 0 0 V1 1 0 0 V2 0 1 0 Texture {FLAT} TransMode R3D Phong Metal 0.3 Phong_size 20 Color 0 1 0 TexFunc 0\n\
+             STri V0 0 0 0 V1 1 0 0 V2 0 1 0 N0 0 0 1 N1 0 0 1 N2 0 0 1 red\n\
+             VCSTri V0 0 0 0 V1 1 0 0 V2 0 1 0 N0 0 0 1 N1 0 0 1 N2 0 0 1 C0 1 0 0 C1 0 1 0 C2 0 0 1 {FLAT} Phong Plastic 0 Phong_size 40 VCST\n\
+             Light Center 1 2 3 Rad 0 Color 1 1 1\n\
+             Directional_Light Direction 0 -1 0 Color 0.5 0.5 0.5\n\
+             SpotLight Center 0 3 0 Rad 0 Direction 0 -1 0 Falloff_Start 10 Falloff_End 20 Color 1 1 1\n\
+             Background 0.1 0.2 0.3\nFog Linear Start 1 End 9 Density 1 Color 0 0 0\n"
+        );
+        let l = load(&body);
+        let kinds: Vec<&str> = l
+            .scene
+            .shapes
+            .iter()
+            .map(|s| match s {
+                Shape::Sphere(_) => "sphere",
+                Shape::Cone(c) => {
+                    assert!(!c.is_capped());
+                    "fcylinder"
+                }
+                Shape::InfiniteCylinder(_) => "cylinder",
+                Shape::Disc(_) => "ring",
+                Shape::Plane(_) => "plane",
+                Shape::Triangle(t) if t.normals().is_some() => "stri",
+                Shape::Triangle(_) => "tri",
+                _ => "other",
+            })
+            .collect();
+        assert_eq!(
+            kinds,
+            [
+                "sphere",
+                "fcylinder",
+                "cylinder",
+                "ring",
+                "plane",
+                "tri",
+                "stri",
+                "stri"
+            ]
+        );
+        // red (shared by five objects and the alias), the green Tri, the VCSTri's mean colour.
+        assert_eq!(l.scene.materials.len(), 3);
+        assert_eq!(l.scene.materials[2].color, glam::Vec3::splat(1.0 / 3.0));
+        assert_eq!(l.scene.lights.len(), 3);
+        assert_eq!(l.scene.background, glam::Vec3::new(0.1, 0.2, 0.3));
+        // Warnings once each: TRANSMODE R3D, PHONG METAL, vertex colours.
+        assert_eq!(l.warnings.len(), 3, "{:?}", l.warnings);
+    }
+
+    #[test]
+    fn vertex_arrays_wind_strips_as_tachyon_does() {
+        let body = format!(
+            "VertexArray Numverts 4\nCoords\n0 0 0\n1 0 0\n0 1 0\n1 1 0\nNormals\n0 0 1\n0 0 1\n0 0 1\n0 0 1\n\
+             Texture {FLAT} Color 1 1 1 TexFunc 0\nTriStrip 4\n0 1 2 3\nTriMesh 1\n3 2 1\nEnd_VertexArray\n"
+        );
+        let l = load(&body);
+        let vertices: Vec<_> = l
+            .scene
+            .shapes
+            .iter()
+            .map(|s| match s {
+                Shape::Triangle(t) => t.vertices(),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        let v = |x: f32, y: f32| glam::Vec3::new(x, y, 0.0);
+        // v0 v1 v2, then v2 v1 v3 (Tachyon's order), then the mesh's own.
+        assert_eq!(vertices[0], [v(0., 0.), v(1., 0.), v(0., 1.)]);
+        assert_eq!(vertices[1], [v(0., 1.), v(1., 0.), v(1., 1.)]);
+        assert_eq!(vertices[2], [v(1., 1.), v(0., 1.), v(1., 0.)]);
+        let e = error(&format!(
+            "VertexArray Numverts 2\nCoords\n0 0 0\n1 0 0\nNormals\n0 0 1\n0 0 1\nTexture {FLAT} Color 1 1 1 TexFunc 0\nTriMesh 1\n0 1 2\nEnd_VertexArray\n"
+        ));
+        assert!(
+            e.contains("t.dat:16:5: vertex index 2 is out of range (the array has 2 vertices)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn errors_name_line_column_and_what_was_expected() {
+        let e = error("Sphere Center 0 0 zero Rad 1 red\n");
+        assert!(
+            e.starts_with("t.dat:7:19: expected a number (CENTER), found 'zero'"),
+            "{e}"
+        );
+        assert!(
+            e.contains("Sphere Center 0 0 zero Rad 1 red") && e.contains('^'),
+            "{e}"
+        );
+        let e = error("Sphere Center 0 0 0 Radius 1 red\n");
+        assert!(
+            e.contains("t.dat:7:21: expected RAD, found 'Radius'"),
+            "{e}"
+        );
+        let e = error("Sphere Center 0 0 0 Rad 1 blue\n");
+        assert!(e.contains("t.dat:7:27: expected TEXTURE or a texture name defined by TEXDEF or TEXALIAS, found 'blue'"), "{e}");
+        let e = error("Box Min 0 0 0 Max 1 1 1 red\n");
+        assert!(
+            e.contains("t.dat:7:1: unknown object 'Box': expected one of SPHERE"),
+            "{e}"
+        );
+        let e = error(&format!(
+            "Sphere Center 0 0 0 Rad 1 Texture {FLAT} Color 1 0 0\n"
+        ));
+        assert!(
+            e.contains("t.dat:8:1: expected TEXFUNC, found 'END_SCENE'"),
+            "{e}"
+        );
+        let e = match parse(b"BEGIN_SCENE\nRESOLUTION 0 10\n", Path::new("t.dat")) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!(),
+        };
+        assert!(
+            e.contains("t.dat:2:12: image width must be between 1 and 65536, found 0"),
+            "{e}"
+        );
+        let e = match parse(
+            b"BEGIN_SCENE RESOLUTION 4 4\nSphere Center 0 0 0 Rad 1\n",
+            Path::new("t.dat"),
+        ) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!(),
+        };
+        assert!(
+            e.contains("expected TEXTURE or a texture name defined by TEXDEF or TEXALIAS, found the end of the file"),
+            "{e}"
+        );
+        let e = match parse(
+            b"BEGIN_SCENE RESOLUTION 4 4\nEND_SCENE\n",
+            Path::new("t.dat"),
+        ) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!(),
+        };
+        assert!(e.contains("t.dat: no CAMERA"), "{e}");
+    }
+
+    #[test]
+    fn chunked_streams_equal_the_whole_text_for_every_chunk_size() {
+        let body = format!(
+            "TexDef red {FLAT} Color 1 0 0 TexFunc 0\n\
+             Sphere \n  Center 0 0 0\n  Rad 1\nred\n\
+             FCylinder\n  Base 0 0 0\n  Apex 0 1 0\n  Rad 0.1\nTexture\n  {FLAT}\n  Phong Plastic 0.5 Phong_size 40 Color 0 1 0 TexFunc 0\n\n\
+             VertexArray  Numverts 3\n\nCoords\n0 0 0\n1 0 0\n0 1 0\n\nNormals\n0 0 1\n0 0 1\n0 0 1\n\nTexture {FLAT} Color 1 1 1 TexFunc 0\n\nTriMesh 1\n0 1 2\n\nEnd_VertexArray\n\
+             Sphere Center 1 1 1 Rad 0 red\n"
+        );
+        let text = format!("{HEAD}{body}END_SCENE\n");
+        let look = |l: &Loaded| {
+            format!(
+                "{:?} {:?} {:?}",
+                l.scene.shapes, l.scene.shape_material, l.warnings
+            )
+        };
+        let whole = look(&parse(text.as_bytes(), Path::new("t.dat")).unwrap());
+        for chunk in [1usize, 2, 7, 16, 33, 100, 10_000] {
+            let l = parse_in_chunks(text.as_bytes(), Path::new("t.dat"), chunk).unwrap();
+            assert_eq!(look(&l), whole, "chunks of {chunk}");
+        }
+        // An object cut short by its chunk's end names what follows it, as the whole text does.
+        let bad =
+            format!("{HEAD}Sphere Center 0 0 0 Rad 1\nSphere Center 0 0 0 Rad 1 red\nEND_SCENE\n");
+        let whole = parse(bad.as_bytes(), Path::new("t.dat"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(whole.contains("t.dat:8:1: expected TEXTURE or a texture name defined by TEXDEF or TEXALIAS, found 'Sphere'"), "{whole}");
+        for chunk in [1usize, 5, 64] {
+            let e = parse_in_chunks(bad.as_bytes(), Path::new("t.dat"), chunk)
+                .err()
+                .unwrap()
+                .to_string();
+            assert_eq!(e, whole, "chunks of {chunk}");
         }
     }
 }

@@ -3,8 +3,9 @@
 //! starts an object, so the whole text is never held at once.
 
 use super::build::State;
+use super::fields::Parser;
 use super::lexer::Tail;
-use super::parser::{parse_chunk, Context, Parser, CUT_KEYWORDS};
+use super::parser::{parse_chunk, Context, CUT_KEYWORDS};
 use super::LoadError;
 use std::io::Read;
 use std::path::Path;
