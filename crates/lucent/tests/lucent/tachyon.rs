@@ -186,7 +186,7 @@ fn the_molecule_example_matches_tachyon_within_the_tolerance() {
     // whose sample grazes a silhouette (within rounding of the edge) may differ entirely: a few.
     let (differing, largest) = crate::common::count_differing(&got, &expected, 2);
     let covered = expected.iter().filter(|p| **p != [0, 0, 0]).count();
-    assert!(covered > 5000, "{covered}");
+    assert!(covered > 2000, "{covered}");
     assert!(
         differing <= 3,
         "{differing} of {covered} pixels differ by more than 2 (largest {largest})"

@@ -1,7 +1,7 @@
 //! A Tachyon scene as lucent's native YAML (`lucent convert`). Tachyon's frame is left-handed and
 //! the native camera's right-handed, so the whole scene is written mirrored in z (points,
 //! directions and the camera alike), which shows the same image; the native camera has no
-//! off-axis window, so the image sits half a pixel from Tachyon's (docs/formats.md).
+//! off-axis window, so it looks along the shifted centre ray instead (docs/formats.md).
 
 use crate::background::{Backdrop, Fog};
 use crate::camera::Projection;
