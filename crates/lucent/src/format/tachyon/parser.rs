@@ -468,7 +468,7 @@ fn texture_body(
     if function != 0 {
         let line = p.lexer.here().0;
         // The image functions name a file first; the others start with CENTER.
-        if matches!(function, 7 | 8 | 9 | 10) {
+        if (7..=10).contains(&function) {
             p.word("an image name")?;
         }
         p.keyed_vector("CENTER")?;
