@@ -6,3 +6,4 @@ mod formats;
 mod gltf;
 mod mitsuba;
 mod preview;
+mod tachyon;

@@ -10,6 +10,7 @@ pub mod nff;
 pub mod number;
 pub mod obj;
 pub mod ply;
+pub mod tachyon;
 
 use crate::io::io_message;
 use crate::scene::Scene;
@@ -233,7 +234,7 @@ impl Format {
             Some(Format::Ply)
         } else if trimmed.starts_with(b"<?xml") || trimmed.starts_with(b"<scene") {
             Some(Format::Mitsuba)
-        } else if trimmed.starts_with(b"BEGIN_SCENE") {
+        } else if starts_tachyon(trimmed) {
             Some(Format::Tachyon)
         } else {
             None
@@ -243,7 +244,7 @@ impl Format {
     /// The format of a file: its content where that is certain (magic bytes), else its name.
     pub fn detect(path: &Path) -> Result<Format, LoadError> {
         use std::io::Read;
-        let mut head = [0u8; 64];
+        let mut head = [0u8; 512];
         let mut length = 0;
         if let Ok(mut file) = std::fs::File::open(path) {
             while length < head.len() {
@@ -297,7 +298,7 @@ impl Format {
             Format::Mitsuba => mitsuba::load(path),
             Format::Ply => ply::load_scene(path),
             Format::Gltf => gltf::load_with(path, options),
-            Format::Tachyon => Err(self.not_read(path)),
+            Format::Tachyon => tachyon::load(path),
         }
     }
 
@@ -312,16 +313,21 @@ impl Format {
             Format::Mitsuba => mitsuba::to_native(path),
             Format::Ply => ply::scene_to_native(path),
             Format::Gltf => gltf::to_native(path),
-            Format::Tachyon => Err(self.not_read(path)),
+            Format::Tachyon => tachyon::to_native(path),
         }
     }
+}
 
-    fn not_read(self, path: &Path) -> LoadError {
-        LoadError::File {
-            path: path.to_path_buf(),
-            message: format!("{} scenes are not read by this build", self.name()),
+/// Tachyon keywords are case-blind and VMD starts its files with `#` comment lines: the first
+/// word after them is `BEGIN_SCENE` (`Begin_Scene` as VMD writes it).
+fn starts_tachyon(mut text: &[u8]) -> bool {
+    while let Some(rest) = text.strip_prefix(b"#") {
+        match rest.iter().position(|&b| b == b'\n') {
+            Some(end) => text = rest[end + 1..].trim_ascii_start(),
+            None => return false,
         }
     }
+    text.len() >= 11 && text[..11].eq_ignore_ascii_case(b"BEGIN_SCENE")
 }
 
 /// Loads a scene file of any supported format ([`Format::detect`]).
@@ -373,6 +379,11 @@ mod tests {
             Format::from_content(b"\nBEGIN_SCENE\n RESOLUTION 10 10"),
             Some(Format::Tachyon)
         );
+        assert_eq!(
+            Format::from_content(b"# \n# Molecular graphics exported from VMD 1.9.3\n#\nBegin_Scene\n"),
+            Some(Format::Tachyon)
+        );
+        assert_eq!(Format::from_content(b"# a comment only"), None);
         // Text formats without a signature are told by their names.
         assert_eq!(Format::from_content(b"camera: {}"), None);
         assert_eq!(Format::from_content(b"v 0 0 0\nb 0 0 0"), None);
