@@ -70,7 +70,7 @@ pub struct MergeArgs {
 
 #[derive(clap::Args)]
 pub struct ConvertArgs {
-    /// The NFF scene (.nff or .nff.gz).
+    /// The scene to convert: NFF, Mitsuba XML, glTF, Tachyon or PLY (docs/formats.md).
     pub scene: PathBuf,
     /// The native scene to write (.yaml); `-` writes to standard output.
     #[arg(short, long)]

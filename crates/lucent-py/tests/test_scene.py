@@ -170,7 +170,9 @@ def test_loads_nff(tmp_path):
     assert image[6, 8, 0] > 0 and image[6, 8, 1] == 0
 
 
-@pytest.mark.parametrize("scene_file", ["models/color-torus.ply", "cornell-box.xml"])
+@pytest.mark.parametrize(
+    "scene_file", ["models/color-torus.ply", "cornell-box.xml", "gltf-instancing.gltf", "molecule.dat"]
+)
 def test_files_of_other_tools_load_and_render_as_the_cli_does(cli, tmp_path, scene_file):
     """Every format goes through the one loader: lucent.load gives the CLI's bits."""
     path = REPO / "scenes" / scene_file

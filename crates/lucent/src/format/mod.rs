@@ -380,7 +380,9 @@ mod tests {
             Some(Format::Tachyon)
         );
         assert_eq!(
-            Format::from_content(b"# \n# Molecular graphics exported from VMD 1.9.3\n#\nBegin_Scene\n"),
+            Format::from_content(
+                b"# \n# Molecular graphics exported from VMD 1.9.3\n#\nBegin_Scene\n"
+            ),
             Some(Format::Tachyon)
         );
         assert_eq!(Format::from_content(b"# a comment only"), None);

@@ -75,12 +75,10 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
         {
             uvs.push(Vec2::new(u, v));
         }
-        if let Some(rgb) = color_names.iter().find_map(|(r, g, b)| {
+        if let Some([Some(r), Some(g), Some(b)]) = color_names.iter().find_map(|(r, g, b)| {
             Some([vertex.get(*r)?, vertex.get(*g)?, vertex.get(*b)?].map(color_value))
         }) {
-            if let [Some(r), Some(g), Some(b)] = rgb {
-                colors.push(Vec3::new(r, g, b));
-            }
+            colors.push(Vec3::new(r, g, b));
         }
     }
     // A file either has them on every vertex (the header declares them for all) or not at all.

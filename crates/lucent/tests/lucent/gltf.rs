@@ -452,7 +452,7 @@ objects:\n  - sphere: { radius: 1 }\n    material: brass\n";
         .unwrap()
         .to_string();
     assert!(
-        error.contains("mr.yaml:3:") && error.contains("from 0 to 1"),
+        error.contains("mr.yaml:4:") && error.contains("from 0 to 1"),
         "{error}"
     );
 }

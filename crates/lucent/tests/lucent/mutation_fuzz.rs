@@ -214,6 +214,76 @@ const NATIVE_WORDS: &[&str] = &[
     "fov: 180",
 ];
 
+const TACHYON_WORDS: &[&str] = &[
+    "BEGIN_SCENE",
+    "END_SCENE",
+    "RESOLUTION",
+    "CAMERA",
+    "END_CAMERA",
+    "ZOOM",
+    "PROJECTION",
+    "ORTHOGRAPHIC",
+    "PERSPECTIVE_DOF",
+    "SPHERE",
+    "FCYLINDER",
+    "CYLINDER",
+    "RING",
+    "PLANE",
+    "TRI",
+    "STRI",
+    "VCSTRI",
+    "TEXDEF",
+    "TEXALIAS",
+    "TEXTURE",
+    "VERTEXARRAY",
+    "NUMVERTS",
+    "COORDS",
+    "COLORS",
+    "TRIMESH",
+    "END_VERTEXARRAY",
+    "FOG",
+    "EXP2",
+    "AMBIENT_OCCLUSION",
+    "SHADER_MODE",
+    "BACKGROUND_GRADIENT",
+    "SPOTLIGHT",
+    "DIRECTIONAL_LIGHT",
+    "INCLUDE",
+    " RAD ",
+    " CENTER ",
+];
+
+const GLTF_WORDS: &[&str] = &[
+    "\"accessors\"",
+    "\"bufferViews\"",
+    "\"buffers\"",
+    "\"meshes\"",
+    "\"nodes\"",
+    "\"scenes\"",
+    "\"materials\"",
+    "\"cameras\"",
+    "\"indices\"",
+    "\"POSITION\"",
+    "\"NORMAL\"",
+    "\"TEXCOORD_0\"",
+    "\"byteOffset\"",
+    "\"byteStride\"",
+    "\"count\"",
+    "\"componentType\"",
+    "5126",
+    "5123",
+    "\"VEC3\"",
+    "\"SCALAR\"",
+    "\"matrix\"",
+    "\"scale\"",
+    "\"mesh\"",
+    "\"children\"",
+    "[0]",
+    "{}",
+    "-1",
+    "4294967295",
+];
+
 const PLY_WORDS: &[&str] = &[
     "ply\n",
     "format ascii 1.0\n",
@@ -504,6 +574,48 @@ fn ply_reader_never_panics() {
             Err(error) => Err(format!("error without the file name: {error}")),
         }
     });
+}
+
+#[test]
+fn tachyon_reader_never_panics() {
+    let mut seeds = files(&repository_dir().join("scenes"), &[".dat"], 200_000);
+    seeds.push((
+        "small".into(),
+        b"BEGIN_SCENE\nRESOLUTION 8 6\nCAMERA ZOOM 1.0 ASPECTRATIO 1.0 ANTIALIASING 0 RAYDEPTH 4\n\
+          CENTER 0 0 -5 VIEWDIR 0 0 1 UPDIR 0 1 0\nEND_CAMERA\n\
+          LIGHT CENTER 4 4 -4 RAD 0.1 COLOR 1 1 1\n\
+          TEXDEF red AMBIENT 0.1 DIFFUSE 0.8 SPECULAR 0 OPACITY 1 COLOR 1 0 0 TEXFUNC 0\n\
+          SPHERE CENTER 0 0 0 RAD 1 red\n\
+          FCYLINDER BASE 0 0 0 APEX 1 1 0 RAD 0.2 red\n\
+          VCSTRI V0 0 0 0 V1 1 0 0 V2 0 1 0 N0 0 0 -1 N1 0 0 -1 N2 0 0 -1 C0 1 0 0 C1 0 1 0 C2 0 0 1 red\n\
+          END_SCENE\n"
+            .to_vec(),
+    ));
+    fuzz(
+        "tachyon",
+        &seeds,
+        TACHYON_WORDS,
+        |input| match lucent::format::tachyon::parse(input, Path::new("fuzz.dat")) {
+            Ok(loaded) => render_few_pixels(&loaded.scene),
+            Err(error) if error.to_string().contains("fuzz.dat") => Ok(Outcome::Rejected),
+            Err(error) => Err(format!("error without the file name: {error}")),
+        },
+    );
+}
+
+#[test]
+fn gltf_reader_never_panics() {
+    let seeds = files(&repository_dir().join("scenes"), &[".gltf"], 200_000);
+    let path = std::env::temp_dir().join(format!("lucent-fuzz-{}.gltf", std::process::id()));
+    fuzz("gltf", &seeds, GLTF_WORDS, |input| {
+        std::fs::write(&path, input).map_err(|e| e.to_string())?;
+        match lucent::format::load(&path) {
+            Ok(loaded) => render_few_pixels(&loaded.scene),
+            Err(error) if error.to_string().contains("lucent-fuzz-") => Ok(Outcome::Rejected),
+            Err(error) => Err(format!("error without the file name: {error}")),
+        }
+    });
+    let _ = std::fs::remove_file(&path);
 }
 
 #[test]

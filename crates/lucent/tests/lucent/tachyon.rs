@@ -165,6 +165,41 @@ fn flat_silhouettes_match_tachyon_pixel_for_pixel() {
     }
 }
 
+/// Per-vertex colours (VCSTRI and a vertex array's COLORS) in flat textures: both renderers
+/// interpolate the colours barycentrically, so the bytes agree up to rounding (1 of 255, a
+/// truncation against a rounding) away from the silhouettes, which must match exactly.
+#[test]
+fn vertex_colours_match_tachyon() {
+    if !tachyon_available() {
+        return;
+    }
+    let dir = TempDir::new("vertex-colours");
+    let scene = format!(
+        "BEGIN_SCENE\nRESOLUTION 64 48\nCAMERA ZOOM 1 ASPECTRATIO 1 ANTIALIASING 0 RAYDEPTH 4\n\
+         CENTER 0 0 -3 VIEWDIR 0 0 1 UPDIR 0 1 0 END_CAMERA\nBACKGROUND 0 0 0\n\
+         VCSTri V0 -0.9 -0.6 0 V1 0.1 -0.6 0 V2 -0.4 0.6 0 N0 0 0 -1 N1 0 0 -1 N2 0 0 -1 \
+         C0 1 0 0 C1 0 1 0 C2 0 0 1 {FLAT} VCST\n\
+         VertexArray Numverts 4\nCoords\n0.2 -0.6 0\n0.9 -0.6 0\n0.9 0.6 0\n0.2 0.6 0\n\
+         Normals\n0 0 -1\n0 0 -1\n0 0 -1\n0 0 -1\nColors\n1 1 0\n0 1 1\n1 0 1\n0.2 0.2 0.2\n\
+         Texture {FLAT} Color 1 1 1 TexFunc 0\nTriMesh 2\n0 1 2\n0 2 3\nEnd_VertexArray\nEnd_Scene\n"
+    );
+    let path = dir.write("colours.dat", scene);
+    let (_, _, expected) = tachyon_image(&dir, &path);
+    let loaded = load(&path);
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    let got = lucent_image(&loaded);
+    let covered = expected.iter().filter(|p| **p != [0, 0, 0]).count();
+    assert!(covered > 300, "{covered}");
+    let silhouettes = got
+        .iter()
+        .zip(&expected)
+        .filter(|(a, b)| (**a == [0, 0, 0]) != (**b == [0, 0, 0]))
+        .count();
+    assert_eq!(silhouettes, 0);
+    let (differing, largest) = crate::common::count_differing(&got, &expected, 1);
+    assert_eq!(differing, 0, "largest difference {largest}");
+}
+
 #[test]
 fn the_molecule_example_matches_tachyon_within_the_tolerance() {
     if !tachyon_available() {

@@ -15,6 +15,9 @@ use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 use std::path::Path;
 
+use crate::texture::{ColorSource, ColorTexture, MaterialTextures};
+use std::sync::Arc;
+
 /// A Tachyon texture as written (`AMBIENT .. DIFFUSE .. SPECULAR .. OPACITY .. [PHONG ..] COLOR`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Texture {
@@ -28,6 +31,8 @@ pub struct Texture {
     pub phong_size: f32,
     pub metal: bool,
     pub color: Vec3,
+    /// The colour comes from the triangles' vertices (VCSTRI, a vertex array's COLORS).
+    pub vertex_colors: bool,
 }
 
 impl Texture {
@@ -41,10 +46,11 @@ impl Texture {
         phong_size: 100.0,
         metal: false,
         color: Vec3::ONE,
+        vertex_colors: false,
     };
 
     /// The bits of every field: equal keys, equal materials.
-    fn key(&self) -> [u32; 10] {
+    fn key(&self) -> [u32; 11] {
         [
             self.ambient.to_bits(),
             self.diffuse.to_bits(),
@@ -56,6 +62,7 @@ impl Texture {
             self.color.x.to_bits(),
             self.color.y.to_bits(),
             self.color.z.to_bits(),
+            self.vertex_colors as u32,
         ]
     }
 
@@ -74,6 +81,12 @@ impl Texture {
             reflection: self.specular,
             transmission: 1.0 - opacity,
             ior: 1.0,
+            textures: self.vertex_colors.then(|| {
+                Arc::new(MaterialTextures {
+                    color: Some(ColorSource::Texture(Box::new(ColorTexture::VertexColors))),
+                    ..MaterialTextures::default()
+                })
+            }),
             ..Material::default()
         }
     }
@@ -151,9 +164,9 @@ pub(super) struct State {
     pub(super) backdrop: Backdrop,
     pub(super) fog: Fog,
     pub(super) materials: Vec<Material>,
-    cache: HashMap<[u32; 10], u32, BuildHasherDefault<WordHasher>>,
+    cache: HashMap<[u32; 11], u32, BuildHasherDefault<WordHasher>>,
     /// The last texture's key and material: VMD writes runs of objects in one texture.
-    last: Option<([u32; 10], u32)>,
+    last: Option<([u32; 11], u32)>,
     /// `TEXDEF` and `TEXALIAS` names (compared as written, as Tachyon's hash does).
     pub(super) named: HashMap<String, Texture>,
     pub(super) shapes: Vec<Shape>,

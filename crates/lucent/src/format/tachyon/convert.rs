@@ -28,9 +28,15 @@ fn m(v: Vec3) -> String {
 }
 
 fn material(x: &Material) -> String {
+    // The only texture this reader makes is the vertex colours'.
+    let color = if x.textures.is_some() {
+        "{ vertex_colors: {} }".to_string()
+    } else {
+        vector(x.color)
+    };
     format!(
         "{{ color: {}, ambient: {}, diffuse: {}, specular: {}, shininess: {}, highlight: blinn, reflection: {}, transmission: {} }}",
-        vector(x.color),
+        color,
         number(x.ambient),
         number(x.diffuse),
         number(x.specular),
@@ -180,6 +186,23 @@ pub(super) fn native(scene: &Scene, path: &Path) -> String {
                 m(c.axis),
                 number(c.radius)
             ),
+            Shape::Triangle(t) if t.colors().is_some() => {
+                let [a, b, c] = t.vertices();
+                let normals = t.normals().map_or_else(String::new, |[na, nb, nc]| {
+                    format!(", normals: [{}, {}, {}]", m(*na), m(*nb), m(*nc))
+                });
+                let [ca, cb, cc] = t.colors().copied().unwrap_or([Vec3::ONE; 3]);
+                format!(
+                    "mesh: {{ vertices: [{}, {}, {}], triangles: [[0, 1, 2]]{normals}, colors: [{}, {}, {}], smooth: {} }}",
+                    m(a),
+                    m(b),
+                    m(c),
+                    vector(ca),
+                    vector(cb),
+                    vector(cc),
+                    t.normals().is_some()
+                )
+            }
             Shape::Triangle(t) => {
                 let [a, b, c] = t.vertices();
                 match t.normals() {

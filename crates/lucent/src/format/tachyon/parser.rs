@@ -174,20 +174,21 @@ fn object(
         } else {
             None
         };
-        let material = if is("VCSTRI") {
+        let (material, colors) = if is("VCSTRI") {
             let colors = [
                 p.keyed_vector("C0")?,
                 p.keyed_vector("C1")?,
                 p.keyed_vector("C2")?,
             ];
             let mut body = texture_body(p, state, true)?;
-            body.color = (colors[0] + colors[1] + colors[2]) / 3.0;
-            state.warn_once(p.path, token.line, "per-vertex colours (VCSTRI, vertex array Colors) are rendered as each triangle's mean colour");
-            state.material(&body)
+            body.vertex_colors = true;
+            (state.material(&body), Some(colors))
         } else {
-            texture(p, state)?
+            (texture(p, state)?, None)
         };
-        add_triangle(state, p.path, token.line, vertices, normals, material);
+        add_triangle(
+            state, p.path, token.line, vertices, normals, colors, material,
+        );
     } else if is("VERTEXARRAY") {
         vertex_array(p, state, token)?;
     } else if is("TEXDEF") {
@@ -327,6 +328,7 @@ fn add_triangle(
     line: usize,
     v: [Vec3; 3],
     normals: Option<[Vec3; 3]>,
+    colors: Option<[Vec3; 3]>,
     material: u32,
 ) {
     match Triangle::new(v[0], v[1], v[2]) {
@@ -336,6 +338,10 @@ fn add_triangle(
                     triangle.with_normals(n.map(|n| n.normalize()))
                 }
                 _ => triangle,
+            };
+            let triangle = match colors {
+                Some(c) => triangle.with_colors(c),
+                None => triangle,
             };
             state.push(Shape::Triangle(triangle), material);
         }
@@ -410,6 +416,7 @@ fn texture_body(
         phong_size: 100.0,
         metal: false,
         color: Vec3::ONE,
+        vertex_colors: false,
     };
     let mut next = p.word("COLOR")?;
     if next.is("TRANSMODE") {
@@ -516,7 +523,6 @@ fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), L
                 c.push(p.vector("COLORS")?);
             }
             colors = Some(c);
-            state.warn_once(p.path, next.line, "per-vertex colours (VCSTRI, vertex array Colors) are rendered as each triangle's mean colour");
         } else if next.is("TEXTURE") {
             body = texture_body(p, state, false)?;
             material = state.material(&body);
@@ -559,12 +565,15 @@ fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), L
                     (k % 3 == 2).then_some(window)
                 };
                 if let Some(t) = triangle {
-                    let m = match &colors {
-                        Some(c) => state.material(&Texture {
-                            color: (c[t[0]] + c[t[1]] + c[t[2]]) / 3.0,
-                            ..body
-                        }),
-                        None => material,
+                    let (m, c) = match &colors {
+                        Some(c) => (
+                            state.material(&Texture {
+                                vertex_colors: true,
+                                ..body
+                            }),
+                            Some(t.map(|i| c[i])),
+                        ),
+                        None => (material, None),
                     };
                     add_triangle(
                         state,
@@ -572,6 +581,7 @@ fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), L
                         token.line,
                         t.map(|i| coords[i]),
                         Some(t.map(|i| normals[i])),
+                        c,
                         m,
                     );
                 }
@@ -667,13 +677,13 @@ mod tests {
                 "stri"
             ]
         );
-        // red (shared by five objects and the alias), the green Tri, the VCSTri's mean colour.
+        // red (shared by five objects and the alias), the green Tri, the VCSTri's vertex colours.
         assert_eq!(l.scene.materials.len(), 3);
-        assert_eq!(l.scene.materials[2].color, glam::Vec3::splat(1.0 / 3.0));
+        assert!(l.scene.materials[2].textures.is_some());
         assert_eq!(l.scene.lights.len(), 3);
         assert_eq!(l.scene.background, glam::Vec3::new(0.1, 0.2, 0.3));
-        // Warnings once each: TRANSMODE R3D, PHONG METAL, vertex colours.
-        assert_eq!(l.warnings.len(), 3, "{:?}", l.warnings);
+        // Warnings once each: TRANSMODE R3D, PHONG METAL.
+        assert_eq!(l.warnings.len(), 2, "{:?}", l.warnings);
     }
 
     #[test]
