@@ -8,6 +8,7 @@
 //! elements and properties (alpha, edges) are ignored. Gzip-compressed files are read transparently.
 //! Used by Mitsuba's `<shape type="ply">`.
 
+use crate::format::native::write::{number, vector};
 use crate::format::{framing, LoadError, Loaded, Warning};
 use crate::material::Material;
 use crate::scene::Scene;
@@ -166,11 +167,6 @@ pub fn scene_to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError>
     let mesh = read_ply(path)?;
     let camera = framing::framing_camera(mesh.bounds(), 512, 512);
     let target = camera.position + camera.forward;
-    let number = |x: f32| {
-        let text = format!("{x:?}");
-        text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
-    };
-    let vector = |v: Vec3| format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z));
     let color = if mesh.colors.is_empty() {
         "0.8"
     } else {

@@ -17,15 +17,7 @@ use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
 
-/// A number that reads back as the same f32.
-fn number(x: f32) -> String {
-    let text = format!("{x:?}");
-    text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
-}
-
-fn vector(v: Vec3) -> String {
-    format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
-}
+use crate::format::native::write::{number, vector};
 
 fn pair(v: Vec2) -> String {
     format!("[{}, {}]", number(v.x), number(v.y))

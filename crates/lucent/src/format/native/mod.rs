@@ -41,7 +41,7 @@ pub mod spec;
 mod transforms;
 pub mod values;
 pub mod whitted_fallback;
-mod write;
+pub(crate) mod write;
 
 pub use crate::suggest::did_you_mean;
 // The texture syntax's path before it moved into `spec`.

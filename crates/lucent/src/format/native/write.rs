@@ -11,12 +11,12 @@ use std::fmt::Write;
 use std::path::Path;
 
 /// A number that reads back as the same f32 (Debug prints the shortest such decimal).
-fn number(x: f32) -> String {
+pub(crate) fn number(x: f32) -> String {
     let text = format!("{x:?}");
     text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
 }
 
-fn vector(v: Vec3) -> String {
+pub(crate) fn vector(v: Vec3) -> String {
     format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
 }
 

@@ -13,14 +13,7 @@ use glam::Vec3;
 use std::fmt::Write;
 use std::path::Path;
 
-fn number(x: f32) -> String {
-    let text = format!("{x:?}");
-    text.strip_suffix(".0").map(str::to_string).unwrap_or(text)
-}
-
-fn vector(v: Vec3) -> String {
-    format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
-}
+use crate::format::native::write::{number, vector};
 
 /// The mirror image in z of a point or direction.
 fn m(v: Vec3) -> String {
