@@ -5,7 +5,7 @@
 //! shuffled order, so branch prediction cannot learn the pattern. Throughput is the batch size:
 //! criterion reports intersection tests per second.
 //!
-//! Run: `cargo bench -p lucent --bench intersect`.
+//! Run: `cargo bench -p lucent-bench --bench intersect`.
 
 mod common;
 

@@ -12,7 +12,7 @@
 //! outside the timing (`iter_batched`). Throughput is the primitive count: criterion reports
 //! primitives per second.
 //!
-//! Run: `cargo bench -p lucent --bench build`.
+//! Run: `cargo bench -p lucent-bench --bench build`.
 
 mod common;
 

@@ -18,7 +18,7 @@
 //! benchmark runs on the calling thread (no rayon). A scene file that is missing is reported and
 //! skipped.
 //!
-//! Run: `cargo bench -p lucent --bench traversal`.
+//! Run: `cargo bench -p lucent-bench --bench traversal`.
 
 mod common;
 

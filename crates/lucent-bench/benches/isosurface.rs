@@ -4,7 +4,7 @@
 //! container's size, aimed at random points of the container) with `Isosurface::intersect`.
 //! Throughput is the batch size, so `elem/s` is rays per second.
 //!
-//! Run: `cargo bench -p lucent --bench isosurface`.
+//! Run: `cargo bench -p lucent-bench --bench isosurface`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use lucent::expr::Expression;

@@ -7,7 +7,7 @@
 //! of the SPD `balls` scene (7,381 spheres), which the issue's "about the time of a few thousand
 //! spheres" refers to. Throughput is the ray count, so `elem/s` is rays per second.
 //!
-//! Run: `cargo bench -p lucent --bench height_field` (`HF_N=1024` for a smaller grid). Building
+//! Run: `cargo bench -p lucent-bench --bench height_field` (`HF_N=1024` for a smaller grid). Building
 //! the 4096^2 grid takes a few seconds before the first benchmark.
 
 mod common;
