@@ -63,7 +63,12 @@ pub struct Warning {
 }
 
 impl fmt::Display for Warning {
+    /// `file:line: warning: message`; line 0 means the warning has no line (a glTF warning
+    /// names its JSON path in the message instead): `file: warning: message`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.line == 0 {
+            return write!(f, "{}: warning: {}", self.path.display(), self.message);
+        }
         write!(
             f,
             "{}:{}: warning: {}",

@@ -555,6 +555,15 @@ impl<'a> Integrator<'a> {
             }
             None => surface.shading_normal,
         };
+        let normal = match &textures.normal_map {
+            Some(map) => {
+                let shape = &self.accel.shapes()[hit.primitive as usize];
+                let tangent = shape.vertex_tangent(hit.part, hit.u, hit.v);
+                let frame = tangent.is_none().then(|| uv_frame(shape, hit.part)).flatten();
+                map.perturb(surface.uv, normal, tangent, frame)
+            }
+            None => normal,
+        };
         (material.values_at(&at), normal)
     }
 

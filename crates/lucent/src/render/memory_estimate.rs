@@ -153,6 +153,7 @@ fn texture_bytes(scene: &Scene) -> u64 {
                 ColorTexture::Layers(layers) => colors.extend(layers.iter().map(|(c, _)| c)),
                 ColorTexture::Mapped { pattern, .. } => patterns.push(placed(pattern)),
                 ColorTexture::VertexColors => {}
+                ColorTexture::Product(a, b) => colors.extend([a, b]),
             }
         }
         for source in [
@@ -174,6 +175,9 @@ fn texture_bytes(scene: &Scene) -> u64 {
             if let BumpKind::Image(pattern) = &bump.kind {
                 patterns.push(pattern.clone());
             }
+        }
+        if let Some(map) = &textures.normal_map {
+            images.push(map.image.clone());
         }
         for pattern in patterns {
             if let Pattern::Image { image, .. } = pattern {

@@ -29,7 +29,7 @@
 
 use super::Triangle;
 use crate::geometry::Aabb;
-use glam::{Affine3A, Mat3, Vec2, Vec3};
+use glam::{Affine3A, Mat3, Vec2, Vec3, Vec4};
 
 /// Indexed triangles. `normals`, `uvs` and `colors` are either empty or hold one entry per
 /// position.
@@ -144,6 +144,22 @@ impl TriangleMesh {
     /// (negative determinant) reverses each triangle's winding so that the face normal keeps its
     /// side relative to the vertex normals (outward stays outward).
     pub fn triangles(&self, world_from_object: &Affine3A, smooth: bool) -> (Vec<Triangle>, usize) {
+        self.triangles_with_tangents(world_from_object, smooth, &[])
+    }
+
+    /// [`Self::triangles`] with per-vertex tangents for normal maps: `tangents` holds one per
+    /// position in glTF's TANGENT convention (xyz along increasing u, w = ±1 with the
+    /// bitangent w · n × t for the vertex normal n; [`Self::computed_tangents`]), or is empty.
+    /// They are given only to smooth triangles (glTF ignores tangents where it shades flat):
+    /// xyz mapped by the transform's linear part, w flipped by a mirror and where the vertex
+    /// normal opposes the face, so that it holds against the front side
+    /// ([`crate::shape::VertexTangents`]).
+    pub fn triangles_with_tangents(
+        &self,
+        world_from_object: &Affine3A,
+        smooth: bool,
+        tangents: &[Vec4],
+    ) -> (Vec<Triangle>, usize) {
         let positions: Vec<Vec3> = self
             .positions
             .iter()
@@ -173,13 +189,74 @@ impl TriangleMesh {
         for &[i0, i1, i2] in &self.indices {
             // Swapping vertices 1 and 2 reverses the winding of mirrored triangles.
             let corners = if mirrored { [i0, i2, i1] } else { [i0, i1, i2] }.map(|i| i as usize);
-            let Some(triangle) = self.triangle(&positions, normals.as_deref(), uvs, corners) else {
+            let Some(mut triangle) = self.triangle(&positions, normals.as_deref(), uvs, corners)
+            else {
                 skipped += 1;
                 continue;
             };
+            if let (Some(normals), true) = (&normals, per_vertex(tangents.len())) {
+                triangle = with_front_tangents(triangle, world_from_object, normals, tangents, corners);
+            }
             triangles.push(triangle);
         }
         (triangles, skipped)
+    }
+
+    /// Per-vertex tangents from the texture coordinates (None without uvs): each triangle adds
+    /// its unit dP/du and dP/dv weighted by its area to its corners; at each vertex the summed
+    /// dP/du made perpendicular to the vertex normal (the data's, else the area-weighted one) is
+    /// the tangent, and w = ±1 says on which side of n × t the summed dP/dv lies. This is the
+    /// usual accumulation (Lengyel's), not MikkTSpace: vertices are not split where the uv
+    /// mapping mirrors, so tangents there are averaged across the seam.
+    pub fn computed_tangents(&self) -> Option<Vec<Vec4>> {
+        let count = self.positions.len();
+        if self.uvs.len() != count || count == 0 {
+            return None;
+        }
+        let normals = if self.normals.len() == count {
+            self.normals.clone()
+        } else {
+            self.area_weighted_normals(&self.positions, false)
+        };
+        let mut along_u = vec![Vec3::ZERO; count];
+        let mut along_v = vec![Vec3::ZERO; count];
+        for corners in &self.indices {
+            let [i0, i1, i2] = corners.map(|i| i as usize);
+            let (Some(&p0), Some(&p1), Some(&p2)) = (
+                self.positions.get(i0),
+                self.positions.get(i1),
+                self.positions.get(i2),
+            ) else {
+                continue;
+            };
+            // In range: the positions are, and there are as many uvs.
+            let uvs = [self.uvs[i0], self.uvs[i1], self.uvs[i2]];
+            let (e1, e2) = (p1 - p0, p2 - p0);
+            let (d1, d2) = (uvs[1] - uvs[0], uvs[2] - uvs[0]);
+            let determinant = d1.x * d2.y - d1.y * d2.x;
+            if !(determinant.abs() > 1e-12) {
+                continue; // collinear uvs: no directions
+            }
+            // Solving e = dP/du du + dP/dv dv for both edges.
+            let dpdu = (e1 * d2.y - e2 * d1.y) / determinant;
+            let dpdv = (e2 * d1.x - e1 * d2.x) / determinant;
+            let area = 0.5 * (p1 - p0).cross(p2 - p0).length();
+            for i in [i0, i1, i2] {
+                along_u[i] += dpdu.normalize_or_zero() * area;
+                along_v[i] += dpdv.normalize_or_zero() * area;
+            }
+        }
+        Some(
+            (0..count)
+                .map(|i| {
+                    let n = normals[i];
+                    let t = (along_u[i] - n * n.dot(along_u[i])).normalize_or_zero();
+                    let t = if t == Vec3::ZERO { n.any_orthonormal_vector() } else { t };
+                    let w = if n.cross(t).dot(along_v[i]) < 0.0 { -1.0 } else { 1.0 };
+                    t.extend(w)
+                })
+                .collect(),
+        )
     }
 
     /// One triangle from world-space data; None when an index is out of range or it has no area.
@@ -219,6 +296,34 @@ impl TriangleMesh {
         Some(triangle)
     }
 
+}
+
+/// `triangle` (made from `corners`, already reordered for a mirror) with its corners' tangents
+/// in world space, w taken against the triangle's front side.
+fn with_front_tangents(
+    triangle: Triangle,
+    world_from_object: &Affine3A,
+    normals: &[Vec3],
+    tangents: &[Vec4],
+    corners: [usize; 3],
+) -> Triangle {
+    let mirror = if world_from_object.matrix3.determinant() < 0.0 { -1.0 } else { 1.0 };
+    let face = triangle.face_normal();
+    let mut front = [Vec4::ZERO; 3];
+    for (slot, &corner) in front.iter_mut().zip(&corners) {
+        let (Some(t), Some(n)) = (tangents.get(corner), normals.get(corner)) else {
+            return triangle;
+        };
+        let side = if n.dot(face) < 0.0 { -1.0 } else { 1.0 };
+        let w = if t.w < 0.0 { -1.0 } else { 1.0 };
+        *slot = world_from_object
+            .transform_vector3(t.truncate())
+            .extend(w * mirror * side);
+    }
+    triangle.with_tangents(front)
+}
+
+impl TriangleMesh {
     /// Vertex normals as sums of the (world-space) face normals of the triangles around each
     /// vertex weighted by their areas: the cross product's length is twice the area. Faces are
     /// oriented as their final winding says (reversed when `mirrored`); a vertex with no area
@@ -472,6 +577,75 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The bitangent a triangle's tangent implies at its front side: w · n × t.
+    fn bitangent(t: &Triangle) -> Vec3 {
+        let tangent = t.tangent_at(0.2, 0.3).unwrap();
+        let n = t.face_normal();
+        tangent.w * n.cross(tangent.truncate().normalize())
+    }
+
+    #[test]
+    fn computed_tangents_follow_u_and_their_sign_follows_v() {
+        // The quad in z = 0 with u = x, v = y: t = +x and the bitangent n × t = +y is dP/dv,
+        // so w = +1. With u = 1 - x, t = -x, and n × t = -y opposes dP/dv = +y: w = -1.
+        let upright = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        let mesh = quad(vec![Vec3::Z; 4], upright.clone()).unwrap();
+        for t in mesh.computed_tangents().unwrap() {
+            assert!((t - Vec4::new(1.0, 0.0, 0.0, 1.0)).length() < 1e-6, "{t}");
+        }
+        let flipped: Vec<Vec2> = upright.iter().map(|uv| Vec2::new(1.0 - uv.x, uv.y)).collect();
+        let mesh = quad(vec![Vec3::Z; 4], flipped).unwrap();
+        let tangents = mesh.computed_tangents().unwrap();
+        for t in &tangents {
+            assert!((*t - Vec4::new(-1.0, 0.0, 0.0, -1.0)).length() < 1e-6, "{t}");
+        }
+        // Whatever the placement, the triangles' bitangent is dP/dv's direction in world space
+        // and the tangent dP/du's: a mirror and a rotation move both with the surface.
+        for transform in [
+            Affine3A::IDENTITY,
+            Affine3A::from_scale(Vec3::new(-1.0, 1.0, 1.0)),
+            Affine3A::from_scale_rotation_translation(
+                Vec3::new(2.0, -0.5, 1.0),
+                Quat::from_axis_angle(Vec3::new(0.2, 1.0, -0.4).normalize(), 0.9),
+                Vec3::ONE,
+            ),
+        ] {
+            let (triangles, _) = mesh.triangles_with_tangents(&transform, true, &tangents);
+            let dpdv = transform.transform_vector3(Vec3::Y).normalize();
+            let dpdu = transform.transform_vector3(-Vec3::X).normalize();
+            for t in &triangles {
+                let b = bitangent(t);
+                assert!((b - dpdv).length() < 1e-5, "{b} vs {dpdv}");
+                let tangent = t.tangent_at(0.2, 0.3).unwrap().truncate().normalize();
+                assert!((tangent - dpdu).length() < 1e-5, "{tangent} vs {dpdu}");
+            }
+        }
+        // Flat triangles get none (glTF's rule), nor do meshes without uvs.
+        let (flat, _) = mesh.triangles_with_tangents(&Affine3A::IDENTITY, false, &tangents);
+        assert!(flat.iter().all(|t| t.tangent_at(0.2, 0.2).is_none()));
+        assert!(quad(vec![], vec![]).unwrap().computed_tangents().is_none());
+    }
+
+    #[test]
+    fn a_vertex_normal_against_the_winding_flips_the_stored_handedness() {
+        // Normals -z on a quad wound toward +z: the shading side is the face's (+z), so the
+        // stored w is negated to keep the bitangent where the data put it (+y for w = -1 with
+        // n = -z, t = +x: -1 · (-z × x) = +y).
+        let uvs = vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
+        let mesh = quad(vec![-Vec3::Z; 4], uvs).unwrap();
+        let given = vec![Vec4::new(1.0, 0.0, 0.0, -1.0); 4];
+        let (triangles, _) = mesh.triangles_with_tangents(&Affine3A::IDENTITY, true, &given);
+        for t in &triangles {
+            assert_eq!(t.tangent_at(0.1, 0.1).unwrap().w, 1.0);
+            assert!((bitangent(t) - Vec3::Y).length() < 1e-6);
         }
     }
 

@@ -42,10 +42,10 @@ pub use spans::{Boundary, Span, Spans, MAX_SPANS};
 pub use sphere::Sphere;
 pub use torus::Torus;
 pub use transformed::Transformed;
-pub use triangle::{RayShear, Triangle, TriangleAttributes};
+pub use triangle::{RayShear, Triangle, TriangleAttributes, VertexTangents};
 
 use crate::geometry::{Aabb, Ray};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
 /// The cheap result of an intersection: distance and the shape's local coordinates (barycentrics
@@ -367,6 +367,29 @@ impl Shape {
         }
     }
 
+    /// The normal-map tangent at a hit (xyz in world space, not normalised; w = ±1 the
+    /// handedness against the front side, see [`VertexTangents`]) on a triangle that
+    /// carries tangents, directly or inside an instance; None elsewhere.
+    pub fn vertex_tangent(&self, part: u32, u: f32, v: f32) -> Option<Vec4> {
+        match self {
+            Shape::Triangle(triangle) => triangle.tangent_at(u, v),
+            Shape::Group(g) => match g.accel.shapes().get(part as usize)? {
+                Shape::Triangle(triangle) => triangle.tangent_at(u, v),
+                _ => None,
+            },
+            Shape::Transformed(t) => {
+                let inner = t.shape.vertex_tangent(part, u, v)?;
+                // A surface vector maps by the matrix; a mirror flips the handedness (the front
+                // normal maps by the inverse transpose and keeps its side).
+                let mirrored = t.world_from_object.matrix3.determinant() < 0.0;
+                let sign = if mirrored { -1.0 } else { 1.0 };
+                let tangent = t.world_from_object.transform_vector3(inner.truncate());
+                Some(tangent.extend(inner.w * sign))
+            }
+            _ => None,
+        }
+    }
+
     pub fn kind(&self) -> &'static str {
         match self {
             Shape::Sphere(_) => "sphere",
@@ -407,7 +430,9 @@ impl Shape {
             | Shape::Disc(_)
             | Shape::InfiniteCylinder(_)
             | Shape::InfiniteCone(_) => 0,
-            Shape::Triangle(t) => t.attributes.as_ref().map_or(0, |a| size_of_val(&**a)),
+            Shape::Triangle(t) => t.attributes.as_ref().map_or(0, |a| {
+                size_of_val(&**a) + a.tangents.as_ref().map_or(0, |t| size_of_val(&**t))
+            }),
             Shape::Polygon(p) => p.heap_bytes(),
             Shape::Torus(t) => size_of_val(&**t),
             Shape::Quadric(q) => size_of_val(&**q),

@@ -20,6 +20,11 @@ use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
+/// Per-vertex tangents of a normal-mapped triangle: xyz along increasing u, w = ±1 the
+/// handedness, taken against the triangle's front side (the bitangent is w · n × t with n the
+/// shading normal on the geometric normal's side). Boxed: only normal-mapped meshes have them.
+pub type VertexTangents = Box<[Vec4; 3]>;
+
 #[derive(Clone, Debug)]
 pub struct Triangle {
     /// The vertices themselves, not edge vectors: watertightness needs the bitwise-equal shared
@@ -41,6 +46,9 @@ pub struct TriangleAttributes {
     /// Linear RGB colours (PLY, Tachyon's VCSTRI, glTF's COLOR_0), read by a vertex-colour
     /// texture.
     pub colors: Option<[Vec3; 3]>,
+    /// Tangents for normal maps (glTF's TANGENT, or computed from the uvs); None keeps the
+    /// attributes as small as before (one pointer).
+    pub tangents: Option<VertexTangents>,
 }
 
 /// The per-ray part of the watertight test, the same for every triangle: the axis permutation
@@ -132,6 +140,24 @@ impl Triangle {
     pub fn with_colors(mut self, colors: [Vec3; 3]) -> Self {
         self.attributes.get_or_insert_with(Default::default).colors = Some(colors);
         self
+    }
+
+    /// This triangle with per-vertex tangents (see [`VertexTangents`]); ignored when one is not
+    /// finite.
+    pub fn with_tangents(mut self, tangents: [Vec4; 3]) -> Self {
+        if tangents.iter().all(|t| t.is_finite()) {
+            self.attributes.get_or_insert_with(Default::default).tangents = Some(Box::new(tangents));
+        }
+        self
+    }
+
+    /// The tangent interpolated at barycentrics (u, v) (not normalised) and its handedness
+    /// (±1, the sign of the interpolated w); None without tangents.
+    #[inline]
+    pub fn tangent_at(&self, u: f32, v: f32) -> Option<Vec4> {
+        let t = self.attributes.as_ref()?.tangents.as_ref()?;
+        let mixed = t[0] * (1.0 - u - v) + t[1] * u + t[2] * v;
+        Some(mixed.truncate().extend(if mixed.w < 0.0 { -1.0 } else { 1.0 }))
     }
 
     pub fn colors(&self) -> Option<&[Vec3; 3]> {

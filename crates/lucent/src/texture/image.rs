@@ -22,12 +22,77 @@ pub enum TextureImageError {
     Empty { path: PathBuf },
 }
 
-/// What happens outside [0, 1]: the image tiles, or its edge pixels extend.
+/// What happens outside [0, 1]: the image tiles, its edge pixels extend, or it tiles mirrored
+/// (every other copy flipped, glTF's MIRRORED_REPEAT); the same on both axes, or one mode per
+/// axis (glTF's wrapS and wrapT).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Wrap {
     #[default]
     Repeat,
     Clamp,
+    Mirror,
+    /// u's mode, v's mode.
+    Axes(AxisWrap, AxisWrap),
+}
+
+/// The wrap mode of one axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum AxisWrap {
+    #[default]
+    Repeat,
+    Clamp,
+    Mirror,
+}
+
+impl AxisWrap {
+    /// A texel index wrapped into 0..size.
+    #[inline]
+    fn index(self, i: i64, size: i64) -> i64 {
+        match self {
+            AxisWrap::Repeat => i.rem_euclid(size),
+            AxisWrap::Clamp => i.clamp(0, size - 1),
+            AxisWrap::Mirror => {
+                let m = i.rem_euclid(2 * size);
+                if m >= size {
+                    2 * size - 1 - m
+                } else {
+                    m
+                }
+            }
+        }
+    }
+
+    /// A coordinate brought near [0, 1] without changing what it samples.
+    #[inline]
+    fn reduce(self, x: f32) -> f32 {
+        match self {
+            AxisWrap::Repeat => x - x.floor(),
+            AxisWrap::Clamp => x.clamp(-1.0, 2.0),
+            AxisWrap::Mirror => x - 2.0 * (0.5 * x).floor(),
+        }
+    }
+}
+
+impl Wrap {
+    /// The wrap of modes `u` and `v`, named by one variant when they agree.
+    pub fn per_axis(u: AxisWrap, v: AxisWrap) -> Wrap {
+        match (u, v) {
+            (AxisWrap::Repeat, AxisWrap::Repeat) => Wrap::Repeat,
+            (AxisWrap::Clamp, AxisWrap::Clamp) => Wrap::Clamp,
+            (AxisWrap::Mirror, AxisWrap::Mirror) => Wrap::Mirror,
+            (u, v) => Wrap::Axes(u, v),
+        }
+    }
+
+    /// The modes of u and v.
+    pub fn axes(self) -> (AxisWrap, AxisWrap) {
+        match self {
+            Wrap::Repeat => (AxisWrap::Repeat, AxisWrap::Repeat),
+            Wrap::Clamp => (AxisWrap::Clamp, AxisWrap::Clamp),
+            Wrap::Mirror => (AxisWrap::Mirror, AxisWrap::Mirror),
+            Wrap::Axes(u, v) => (u, v),
+        }
+    }
 }
 
 /// How stored 8- and 16-bit values map to linear values.
@@ -102,6 +167,10 @@ impl TextureImage {
         let (x, y) = match wrap {
             Wrap::Repeat => (x.rem_euclid(w), y.rem_euclid(h)),
             Wrap::Clamp => (x.clamp(0, w - 1), y.clamp(0, h - 1)),
+            other => {
+                let (u, v) = other.axes();
+                (u.index(x, w), v.index(y, h))
+            }
         };
         self.pixels[(y * w + x) as usize]
     }
@@ -117,6 +186,10 @@ impl TextureImage {
         let uv = match wrap {
             Wrap::Repeat => uv - uv.floor(),
             Wrap::Clamp => uv.clamp(Vec2::splat(-1.0), Vec2::splat(2.0)),
+            other => {
+                let (u, v) = other.axes();
+                Vec2::new(u.reduce(uv.x), v.reduce(uv.y))
+            }
         };
         let x = uv.x * self.width as f32 - 0.5;
         let y = (1.0 - uv.y) * self.height as f32 - 0.5;
@@ -241,6 +314,26 @@ mod tests {
         // Repeating, u = 0 sits between the last and the first column.
         let seam = image.sample(Vec2::new(0.0, 0.75), Wrap::Repeat);
         assert!((seam - (Vec3::X + Vec3::Y) / 2.0).length() < 1e-6);
+    }
+
+    #[test]
+    fn mirror_flips_every_other_copy_and_axes_wrap_separately() {
+        let image = two_by_two();
+        // u in [1, 2) is the image flipped left to right: u = 1.25 reads u = 0.75.
+        let m = |u, v| image.sample(Vec2::new(u, v), Wrap::Mirror);
+        assert_eq!(m(1.25, 0.75), Vec3::Y);
+        assert_eq!(m(1.75, 0.75), Vec3::X);
+        assert_eq!(m(2.25, 0.75), Vec3::X, "period 2");
+        assert_eq!(m(-0.25, 0.75), Vec3::X, "mirrored about 0");
+        assert_eq!(m(0.25, 1.25), Vec3::X, "v mirrors too: v = 1.25 reads 0.75");
+        // At the mirror line the two texels either side are the same one: no blend.
+        assert_eq!(m(1.0, 0.75), Vec3::Y);
+        // Clamp on u, repeat on v.
+        let wrap = Wrap::per_axis(AxisWrap::Clamp, AxisWrap::Repeat);
+        assert_eq!(wrap, Wrap::Axes(AxisWrap::Clamp, AxisWrap::Repeat));
+        assert_eq!(image.sample(Vec2::new(-3.0, 2.75), wrap), Vec3::X);
+        assert_eq!(image.sample(Vec2::new(7.0, -0.75), wrap), Vec3::ONE);
+        assert_eq!(Wrap::per_axis(AxisWrap::Mirror, AxisWrap::Mirror), Wrap::Mirror);
     }
 
     #[test]

@@ -138,6 +138,9 @@ pub enum ColorTexture {
     Layers(Vec<(ColorSource, ScalarSource)>),
     /// The surface's interpolated per-vertex colour (white where it has none).
     VertexColors,
+    /// The two colours multiplied channel by channel (glTF's base colour factor × texture ×
+    /// COLOR_0).
+    Product(ColorSource, ColorSource),
 }
 
 impl ColorTexture {
@@ -177,6 +180,7 @@ impl ColorTexture {
                 image.sample(uv, *wrap)
             }
             ColorTexture::VertexColors => at.color,
+            ColorTexture::Product(a, b) => a.at(at) * b.at(at),
             ColorTexture::Layers(layers) => {
                 let mut color = Vec3::ZERO;
                 for (layer, opacity) in layers {
@@ -327,6 +331,78 @@ fn uv_frame_perturb(normal: Vec3, [dpdu, dpdv]: [Vec3; 2], du: f32, dv: f32, amo
     (normal + (side * amount / length) * offset).normalize_or(normal)
 }
 
+/// A tangent-space normal map (glTF's `normalTexture`): each texel's linear RGB in [0, 1] is
+/// a unit vector 2 rgb − 1 in the frame (tangent, bitangent, normal) = (dP/du, dP/dv, n) of
+/// the surface, green along increasing v (lucent's v runs up the image, so this is glTF's and
+/// OpenGL's "+Y up"). The shading normal becomes normalize(x s t + y s b + z n), s the scale.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NormalMap {
+    pub image: Arc<TextureImage>,
+    pub wrap: Wrap,
+    /// Maps the surface's (u, v, 0) to the image's (a texture transform).
+    pub uv_transform: Affine3A,
+    /// Multiplies the map's x and y (glTF's `normalTexture.scale`).
+    pub scale: f32,
+}
+
+impl NormalMap {
+    /// The mapped unit normal at texture coordinates `uv` for the front shading normal
+    /// `normal`. The frame's tangent is `tangent` (xyz, w = ±1 the bitangent's side of n × t,
+    /// from the mesh) where the surface has one, else dP/du of `uv_frame` (the bitangent on
+    /// dP/dv's side), else a direction built from the normal; it is made perpendicular to the
+    /// normal first. A texture transform's rotation and scale turn the frame with the image.
+    pub fn perturb(
+        &self,
+        uv: glam::Vec2,
+        normal: Vec3,
+        tangent: Option<glam::Vec4>,
+        uv_frame: Option<[Vec3; 2]>,
+    ) -> Vec3 {
+        let perpendicular = |t: Vec3| (t - normal * normal.dot(t)).try_normalize();
+        let from_tangent = tangent.and_then(|t| {
+            let along = perpendicular(t.truncate())?;
+            Some((along, t.w * normal.cross(along)))
+        });
+        let from_uvs = || {
+            let [dpdu, dpdv] = uv_frame?;
+            let along = perpendicular(dpdu)?;
+            let across = normal.cross(along);
+            Some((along, if across.dot(dpdv) < 0.0 { -across } else { across }))
+        };
+        let (t, b) = from_tangent.or_else(from_uvs).unwrap_or_else(|| {
+            let reference = if normal.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+            let along = perpendicular(reference).unwrap_or(Vec3::X);
+            (along, normal.cross(along))
+        });
+        let mapped = self.uv_transform.transform_point3(Vec3::new(uv.x, uv.y, 0.0));
+        let texel = self.image.sample(glam::Vec2::new(mapped.x, mapped.y), self.wrap);
+        let m = (2.0 * texel - Vec3::ONE) * Vec3::new(self.scale, self.scale, 1.0);
+        // The image's u and v axes in the surface's (u, v): the inverse of the transform's
+        // linear part (identity without a transform).
+        let (du, dv) = image_axes(&self.uv_transform);
+        let (t, b) = (
+            (t * du.x + b * du.y).normalize_or(t),
+            (t * dv.x + b * dv.y).normalize_or(b),
+        );
+        (t * m.x + b * m.y + normal * m.z).normalize_or(normal)
+    }
+}
+
+/// The directions, in (u, v), along which a uv transform's image u and image v increase: the
+/// columns of the inverse of its 2 × 2 linear part (the axes themselves when singular).
+fn image_axes(transform: &Affine3A) -> (glam::Vec2, glam::Vec2) {
+    let [a, b] = [transform.matrix3.x_axis, transform.matrix3.y_axis];
+    let determinant = a.x * b.y - b.x * a.y;
+    if !(determinant.abs() > 1e-12) {
+        return (glam::Vec2::X, glam::Vec2::Y);
+    }
+    // inverse of [[a.x, b.x], [a.y, b.y]] is [[b.y, -b.x], [-a.y, a.x]] / det.
+    (
+        glam::Vec2::new(b.y, -a.y) / determinant,
+        glam::Vec2::new(-b.x, a.x) / determinant,
+    )
+}
+
 /// dP/du and dP/dv of the triangle with corners `positions` and texture coordinates `uvs`;
 /// None when the uvs are degenerate (collinear).
 pub fn uv_derivatives(positions: [Vec3; 3], uvs: [glam::Vec2; 3]) -> Option<[Vec3; 2]> {
@@ -355,6 +431,8 @@ pub struct MaterialTextures {
     pub transmission: Option<ScalarSource>,
     pub emission: Option<ColorSource>,
     pub bump: Option<Bump>,
+    /// A tangent-space normal map (applied after a bump map).
+    pub normal_map: Option<NormalMap>,
 }
 
 #[cfg(test)]
@@ -492,6 +570,80 @@ mod tests {
             assert!(a.dot(Vec3::Y) > 0.0, "{:?} flipped the normal", bump.kind);
             assert_ne!(a, Vec3::Y, "{:?} did nothing", bump.kind);
         }
+    }
+
+    /// A one-texel normal map of the unit vector `n` (stored as (n + 1) / 2).
+    fn constant_map(n: Vec3, scale: f32, uv_transform: Affine3A) -> NormalMap {
+        let texel = (n + Vec3::ONE) / 2.0;
+        NormalMap {
+            image: Arc::new(TextureImage::from_pixels(1, 1, vec![texel]).unwrap()),
+            wrap: Wrap::Repeat,
+            uv_transform,
+            scale,
+        }
+    }
+
+    #[test]
+    fn a_normal_map_rotates_the_normal_into_the_tangent_frame() {
+        // Tilted by θ toward the tangent: n' = sin θ t + cos θ n, exactly.
+        let (s, c) = 0.5f32.sin_cos();
+        let map = constant_map(Vec3::new(s, 0.0, c), 1.0, Affine3A::IDENTITY);
+        let tangent = Some(glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
+        let n = map.perturb(Vec2::splat(0.3), Vec3::Z, tangent, None);
+        assert!((n - Vec3::new(s, 0.0, c)).length() < 1e-6, "{n}");
+        // The tangent need not be unit nor perpendicular: it is made so first.
+        let skew = Some(glam::Vec4::new(3.0, 0.0, 2.0, 1.0));
+        let n = map.perturb(Vec2::ZERO, Vec3::Z, skew, None);
+        assert!((n - Vec3::new(s, 0.0, c)).length() < 1e-6, "{n}");
+        // Green tilts toward the bitangent w · n × t: +y for w = 1, -y for w = -1.
+        let map = constant_map(Vec3::new(0.0, s, c), 1.0, Affine3A::IDENTITY);
+        let n = map.perturb(Vec2::ZERO, Vec3::Z, tangent, None);
+        assert!((n - Vec3::new(0.0, s, c)).length() < 1e-6, "{n}");
+        let mirrored = Some(glam::Vec4::new(1.0, 0.0, 0.0, -1.0));
+        let n = map.perturb(Vec2::ZERO, Vec3::Z, mirrored, None);
+        assert!((n - Vec3::new(0.0, -s, c)).length() < 1e-6, "{n}");
+        // Without tangents, the uv frame: dP/du = -x, dP/dv = +y (u mirrored).
+        let frame = Some([-Vec3::X * 2.0, Vec3::Y * 0.5]);
+        let n = map.perturb(Vec2::ZERO, Vec3::Z, None, frame);
+        assert!((n - Vec3::new(0.0, s, c)).length() < 1e-6, "{n}");
+        let red = constant_map(Vec3::new(s, 0.0, c), 1.0, Affine3A::IDENTITY);
+        let n = red.perturb(Vec2::ZERO, Vec3::Z, None, frame);
+        assert!((n - Vec3::new(-s, 0.0, c)).length() < 1e-6, "{n}");
+    }
+
+    #[test]
+    fn normal_scale_multiplies_x_and_y_and_a_flat_texel_keeps_the_normal() {
+        // glTF: normalize((2 rgb - 1) * (scale, scale, 1)).
+        let (s, c) = 0.5f32.sin_cos();
+        let map = constant_map(Vec3::new(s, 0.0, c), 0.5, Affine3A::IDENTITY);
+        let tangent = Some(glam::Vec4::new(0.0, 1.0, 0.0, 1.0));
+        let normal = Vec3::X;
+        let n = map.perturb(Vec2::ZERO, normal, tangent, None);
+        let expected = (Vec3::Y * 0.5 * s + normal * c).normalize();
+        assert!((n - expected).length() < 1e-6, "{n} vs {expected}");
+        let flat = constant_map(Vec3::Z, 2.0, Affine3A::IDENTITY);
+        assert!((flat.perturb(Vec2::ZERO, normal, tangent, None) - normal).length() < 1e-6);
+    }
+
+    #[test]
+    fn a_rotated_texture_turns_the_tangent_frame_with_it() {
+        // The image turned 90 degrees in uv (image u = -surface v, image v = surface u): the
+        // map's x axis lies along -dP/dv, its y along dP/du.
+        let quarter = Affine3A::from_cols(
+            Vec3::Y.into(),
+            Vec3::NEG_X.into(),
+            Vec3::Z.into(),
+            Vec3::ZERO.into(),
+        );
+        let (s, c) = 0.4f32.sin_cos();
+        let map = constant_map(Vec3::new(s, 0.0, c), 1.0, quarter);
+        let tangent = Some(glam::Vec4::new(1.0, 0.0, 0.0, 1.0));
+        let n = map.perturb(Vec2::ZERO, Vec3::Z, tangent, None);
+        // mapped = quarter (u, v) = (-v, u): image u grows as surface v falls (-y).
+        assert!((n - Vec3::new(0.0, -s, c)).length() < 1e-6, "{n}");
+        let green = constant_map(Vec3::new(0.0, s, c), 1.0, quarter);
+        let n = green.perturb(Vec2::ZERO, Vec3::Z, tangent, None);
+        assert!((n - Vec3::new(s, 0.0, c)).length() < 1e-6, "{n}");
     }
 
     #[test]

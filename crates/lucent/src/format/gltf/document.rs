@@ -14,6 +14,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_transmission",
     "KHR_materials_ior",
     "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
 ];
 
 /// A parsed, validated glTF file with its buffers' bytes.

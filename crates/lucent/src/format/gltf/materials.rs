@@ -4,17 +4,20 @@
 //! fallback look (docs/formats.md, "glTF 2.0"). Textures are decoded once per image and baked
 //! with their factors into the channel each parameter reads: base colour and emission are sRGB
 //! (decoded to linear), metallic is the blue channel and roughness the green one (stored as
-//! α = roughness²), alpha coverage the base colour's alpha, transmission the red channel.
+//! α = roughness²), alpha coverage the base colour's alpha, transmission the red channel,
+//! normal maps linear RGB. Samplers' wrapS and wrapT wrap each axis; KHR_texture_transform
+//! becomes the texture's uv transform. A material reads all its textures at one TEXCOORD set
+//! ([`uv_use`]): the base colour texture's, else the first textured slot's.
 
 use super::document::Document;
 use crate::bsdf::BsdfModel;
 use crate::format::native::whitted_fallback::whitted_fallback;
 use crate::format::LoadError;
 use crate::material::Material;
-use crate::texture::image::{srgb_to_linear, TextureImage, Wrap};
+use crate::texture::image::{srgb_to_linear, AxisWrap, TextureImage, Wrap};
 use crate::texture::{
-    ColorSource, ColorTexture, MaterialTextures, Pattern, PlacedPattern, Projection, ScalarSource,
-    ScalarTexture,
+    ColorSource, ColorTexture, MaterialTextures, NormalMap, Pattern, PlacedPattern, Projection,
+    ScalarSource, ScalarTexture,
 };
 use glam::{Affine3A, Vec3, Vec4};
 use gltf::material::AlphaMode;
@@ -37,6 +40,8 @@ enum Channel {
     Alpha(u32),
     Coverage { factor: u32, cutoff: Option<u32> },
     Transmission(u32),
+    /// Linear RGB as stored (a normal map).
+    Raw,
 }
 
 /// Decoded images and the textures derived from them, each built once.
@@ -46,10 +51,120 @@ pub struct Images {
     derived: HashMap<(usize, Channel), Arc<TextureImage>>,
 }
 
-/// A texture reference as lucent needs it: the image, its wrap mode.
+/// A texture reference as lucent needs it: the image, its wrap modes, its uv transform.
 struct TextureRef {
     image: usize,
     wrap: Wrap,
+    /// Lucent's (u, v, 0) to the image's: KHR_texture_transform, identity without it.
+    uv_transform: Affine3A,
+}
+
+/// Which TEXCOORD set a material's textures read, and whether it maps normals (its meshes then
+/// need tangents).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct UvUse {
+    pub set: u32,
+    pub normal_map: bool,
+}
+
+/// The TEXCOORD set a texture reads: KHR_texture_transform's texCoord, else its own.
+fn tex_coord_of(tex_coord: u32, transform: Option<&gltf::json::Value>) -> u32 {
+    transform
+        .and_then(|t| t.get("texCoord"))
+        .and_then(|v| v.as_u64())
+        .map_or(tex_coord, |v| v.min(u32::MAX as u64) as u32)
+}
+
+/// Every texture slot of a material that lucent reads: its JSON path, its TEXCOORD set.
+fn texture_slots(material: &gltf::Material) -> Vec<(String, u32)> {
+    let at = format!("materials[{}]", material.index().unwrap_or(0));
+    let transform = "KHR_texture_transform";
+    let info = |i: &gltf::texture::Info| tex_coord_of(i.tex_coord(), i.extension_value(transform));
+    let pbr = material.pbr_metallic_roughness();
+    let mut slots = Vec::new();
+    if let Some(t) = pbr.base_color_texture() {
+        slots.push((format!("{at}.pbrMetallicRoughness.baseColorTexture"), info(&t)));
+    }
+    if let Some(t) = pbr.metallic_roughness_texture() {
+        slots.push((
+            format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"),
+            info(&t),
+        ));
+    }
+    if let Some(t) = material.normal_texture() {
+        let set = tex_coord_of(t.tex_coord(), t.extension_value(transform));
+        slots.push((format!("{at}.normalTexture"), set));
+    }
+    if let Some(t) = material.emissive_texture() {
+        slots.push((format!("{at}.emissiveTexture"), info(&t)));
+    }
+    if let Some(t) = material.transmission().and_then(|t| t.transmission_texture()) {
+        slots.push((
+            format!("{at}.extensions.KHR_materials_transmission.transmissionTexture"),
+            info(&t),
+        ));
+    }
+    slots
+}
+
+/// The TEXCOORD set and the normal map of a material (None: glTF's default material).
+pub fn uv_use(material: Option<&gltf::Material>) -> UvUse {
+    let Some(material) = material else {
+        return UvUse::default();
+    };
+    UvUse {
+        set: texture_slots(material).first().map_or(0, |s| s.1),
+        normal_map: material.normal_texture().is_some(),
+    }
+}
+
+/// The uv transform of KHR_texture_transform in lucent's uv (v = 1 − glTF's v): glTF's
+/// uv' = offset + R(rotation) (scale ∘ uv), R turning u toward −v in glTF's v-down space
+/// (u' = cos u + sin v, v' = −sin u + cos v, as glTF issue 1563 and the sample renderers
+/// have it), conjugated by the flip of v.
+fn uv_transform_of(transform: Option<&gltf::json::Value>) -> Affine3A {
+    let Some(t) = transform else {
+        return Affine3A::IDENTITY;
+    };
+    let pair = |key: &str, default: f32| -> [f32; 2] {
+        let v = t.get(key).and_then(|v| v.as_array());
+        let at = |i: usize| {
+            v.and_then(|a| a.get(i))
+                .and_then(|x| x.as_f64())
+                .map_or(default, |x| x as f32)
+        };
+        [at(0), at(1)]
+    };
+    let [ox, oy] = pair("offset", 0.0);
+    let [sx, sy] = pair("scale", 1.0);
+    let rotation = t.get("rotation").and_then(|v| v.as_f64()).unwrap_or(0.0) as f32;
+    let (s, c) = rotation.sin_cos();
+    let gltf_uv = Affine3A::from_cols(
+        Vec3::new(c * sx, -s * sx, 0.0).into(),
+        Vec3::new(s * sy, c * sy, 0.0).into(),
+        Vec3::Z.into(),
+        Vec3::new(ox, oy, 0.0).into(),
+    );
+    let flip = Affine3A::from_cols(
+        Vec3::X.into(),
+        Vec3::NEG_Y.into(),
+        Vec3::Z.into(),
+        Vec3::Y.into(),
+    );
+    let combined = flip * gltf_uv * flip;
+    if combined.is_finite() {
+        combined
+    } else {
+        Affine3A::IDENTITY
+    }
+}
+
+fn axis_wrap(mode: gltf::texture::WrappingMode) -> AxisWrap {
+    match mode {
+        gltf::texture::WrappingMode::ClampToEdge => AxisWrap::Clamp,
+        gltf::texture::WrappingMode::Repeat => AxisWrap::Repeat,
+        gltf::texture::WrappingMode::MirroredRepeat => AxisWrap::Mirror,
+    }
 }
 
 impl Images {
@@ -124,6 +239,7 @@ impl Images {
                     })
                 }
                 Channel::Transmission(f) => Vec3::splat(p.x * f32::from_bits(f)),
+                Channel::Raw => p.truncate(),
             })
             .collect();
         let image = TextureImage::from_pixels(rgba.width, rgba.height, pixels)
@@ -134,48 +250,39 @@ impl Images {
     }
 }
 
-/// What a material needs of a texture slot; warnings for what is not supported.
-fn texture_ref(info: &gltf::texture::Info, at: &str, warnings: &mut Vec<String>) -> TextureRef {
-    if info.tex_coord() != 0 {
-        warnings.push(format!(
-            "{at}.texCoord: {} not supported, TEXCOORD_0 used",
-            info.tex_coord()
-        ));
-    }
-    let sampler = info.texture().sampler();
-    let wrap = match sampler.wrap_s() {
-        gltf::texture::WrappingMode::ClampToEdge => Wrap::Clamp,
-        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
-        gltf::texture::WrappingMode::MirroredRepeat => {
-            warnings.push(format!("{at}: MIRRORED_REPEAT wraps as REPEAT"));
-            Wrap::Repeat
-        }
-    };
+/// What a material needs of a texture slot.
+fn texture_ref(texture: &gltf::Texture, transform: Option<&gltf::json::Value>) -> TextureRef {
+    let sampler = texture.sampler();
     TextureRef {
-        image: info.texture().source().index(),
-        wrap,
+        image: texture.source().index(),
+        wrap: Wrap::per_axis(axis_wrap(sampler.wrap_s()), axis_wrap(sampler.wrap_t())),
+        uv_transform: uv_transform_of(transform),
     }
 }
 
-fn color_texture(image: Arc<TextureImage>, wrap: Wrap) -> ColorSource {
+fn info_ref(info: &gltf::texture::Info) -> TextureRef {
+    texture_ref(&info.texture(), info.extension_value("KHR_texture_transform"))
+}
+
+fn color_texture(image: Arc<TextureImage>, r: &TextureRef) -> ColorSource {
     ColorSource::Texture(Box::new(ColorTexture::Image {
         image,
         projection: Projection::Uv,
-        wrap,
-        pattern_from_object: Affine3A::IDENTITY,
+        wrap: r.wrap,
+        pattern_from_object: r.uv_transform,
     }))
 }
 
-fn scalar_texture(image: Arc<TextureImage>, wrap: Wrap) -> ScalarSource {
+fn scalar_texture(image: Arc<TextureImage>, r: &TextureRef) -> ScalarSource {
     // The derived image is grey: its luminance is the value.
     ScalarSource::Texture(Box::new(ScalarTexture {
         pattern: PlacedPattern {
             pattern: Pattern::Image {
                 image,
                 projection: Projection::Uv,
-                wrap,
+                wrap: r.wrap,
             },
-            pattern_from_object: Affine3A::IDENTITY,
+            pattern_from_object: r.uv_transform,
         },
         low: 0.0,
         high: 1.0,
@@ -187,17 +294,29 @@ fn bits3(v: Vec3) -> [u32; 3] {
 }
 
 /// The lucent material of `materials[index]`, or of glTF's default material (white, metallic
-/// 1, roughness 1, as the specification defines it) for None.
+/// 1, roughness 1, as the specification defines it) for None. `vertex_colors`: the base colour
+/// is multiplied by the surface's COLOR_0 (white where a primitive has none).
 pub fn read(
     document: &Document,
     material: Option<gltf::Material>,
+    vertex_colors: bool,
     images: &mut Images,
     warnings: &mut Vec<String>,
 ) -> Result<Material, LoadError> {
+    let with_vertex_colors = |base: ColorSource| {
+        if !vertex_colors {
+            return base;
+        }
+        let colors = ColorSource::Texture(Box::new(ColorTexture::VertexColors));
+        match base {
+            ColorSource::Constant(c) if c == Vec3::ONE => colors,
+            base => ColorSource::Texture(Box::new(ColorTexture::Product(colors, base))),
+        }
+    };
     let Some(material) = material else {
         return Ok(build(
             BsdfModel::MetallicRoughness {
-                base_color: ColorSource::Constant(Vec3::ONE),
+                base_color: with_vertex_colors(ColorSource::Constant(Vec3::ONE)),
                 metallic: ScalarSource::Constant(1.0),
                 alpha: ScalarSource::Constant(1.0),
                 transmission: ScalarSource::Constant(0.0),
@@ -206,19 +325,26 @@ pub fn read(
             },
             Vec3::ZERO,
             None,
+            None,
+            false,
             false,
         ));
     };
     let at = format!("materials[{}]", material.index().unwrap_or(0));
+    let slots = texture_slots(&material);
+    if let Some((_, set)) = slots.first() {
+        for (path, other) in &slots[1..] {
+            if other != set {
+                warnings.push(format!(
+                    "{path}: reads TEXCOORD_{other}, but the material's first texture reads \
+                     TEXCOORD_{set}: TEXCOORD_{set} used (one set per material)"
+                ));
+            }
+        }
+    }
     let pbr = material.pbr_metallic_roughness();
     let factor = Vec4::from(pbr.base_color_factor());
-    let base_ref = pbr.base_color_texture().map(|t| {
-        texture_ref(
-            &t,
-            &format!("{at}.pbrMetallicRoughness.baseColorTexture"),
-            warnings,
-        )
-    });
+    let base_ref = pbr.base_color_texture().map(|t| info_ref(&t));
     let base_color = match &base_ref {
         Some(t) => {
             let image = images.derived(
@@ -226,17 +352,12 @@ pub fn read(
                 t.image,
                 Channel::BaseColor(bits3(factor.truncate())),
             )?;
-            color_texture(image, t.wrap)
+            color_texture(image, t)
         }
         None => ColorSource::Constant(factor.truncate()),
     };
-    let mr_ref = pbr.metallic_roughness_texture().map(|t| {
-        texture_ref(
-            &t,
-            &format!("{at}.pbrMetallicRoughness.metallicRoughnessTexture"),
-            warnings,
-        )
-    });
+    let base_color = with_vertex_colors(base_color);
+    let mr_ref = pbr.metallic_roughness_texture().map(|t| info_ref(&t));
     let (metallic, alpha) = match &mr_ref {
         Some(t) => (
             scalar_texture(
@@ -245,7 +366,7 @@ pub fn read(
                     t.image,
                     Channel::Metallic(pbr.metallic_factor().to_bits()),
                 )?,
-                t.wrap,
+                t,
             ),
             scalar_texture(
                 images.derived(
@@ -253,7 +374,7 @@ pub fn read(
                     t.image,
                     Channel::Alpha(pbr.roughness_factor().to_bits()),
                 )?,
-                t.wrap,
+                t,
             ),
         ),
         None => (
@@ -276,7 +397,7 @@ pub fn read(
                             cutoff: cutoff.map(f32::to_bits),
                         },
                     )?,
-                    t.wrap,
+                    t,
                 ),
                 None => ScalarSource::Constant(match cutoff {
                     Some(c) => f32::from(factor.w >= c),
@@ -289,18 +410,14 @@ pub fn read(
         None => ScalarSource::Constant(0.0),
         Some(t) => match t.transmission_texture() {
             Some(info) => {
-                let r = texture_ref(
-                    &info,
-                    &format!("{at}.extensions.KHR_materials_transmission.transmissionTexture"),
-                    warnings,
-                );
+                let r = info_ref(&info);
                 scalar_texture(
                     images.derived(
                         document,
                         r.image,
                         Channel::Transmission(t.transmission_factor().to_bits()),
                     )?,
-                    r.wrap,
+                    &r,
                 )
             }
             None => ScalarSource::Constant(t.transmission_factor()),
@@ -314,19 +431,30 @@ pub fn read(
             "{at}.extensions.KHR_materials_volume: not supported, transmission stays thin-walled"
         ));
     }
-    if material.normal_texture().is_some() {
-        warnings.push(format!(
-            "{at}.normalTexture: normal maps are not supported, ignored"
-        ));
-    }
+    let normal_map = match material.normal_texture() {
+        Some(t) => {
+            let r = texture_ref(&t.texture(), t.extension_value("KHR_texture_transform"));
+            let scale = t.scale();
+            if !scale.is_finite() {
+                return Err(document.error(&format!("{at}.normalTexture.scale"), "not finite"));
+            }
+            Some(NormalMap {
+                image: images.derived(document, r.image, Channel::Raw)?,
+                wrap: r.wrap,
+                uv_transform: r.uv_transform,
+                scale,
+            })
+        }
+        None => None,
+    };
     let strength = material.emissive_strength().unwrap_or(1.0);
     let emissive = Vec3::from(material.emissive_factor()) * strength;
     let emission_texture = match material.emissive_texture() {
         Some(info) if emissive != Vec3::ZERO => {
-            let r = texture_ref(&info, &format!("{at}.emissiveTexture"), warnings);
+            let r = info_ref(&info);
             Some(color_texture(
                 images.derived(document, r.image, Channel::Emission(bits3(emissive)))?,
-                r.wrap,
+                &r,
             ))
         }
         _ => None,
@@ -343,18 +471,43 @@ pub fn read(
         model,
         emissive,
         emission_texture,
+        normal_map,
+        material.alpha_mode() == AlphaMode::Mask,
         material.double_sided(),
     ))
 }
 
 /// The material: the BSDF for the path tracer, its Whitted look for the classic renderer.
+/// Textured coverage (MASK or BLEND with a base colour texture) is read per hit in the Whitted
+/// look too: the diffuse, ambient, highlight and mirror weights scale with it and the
+/// transmission is 1 − coverage (1 − t), so cut-out parts are holes that filtered shadow rays
+/// pass (untinted for MASK, whose colour is white in the holes).
 fn build(
     model: BsdfModel,
     emission: Vec3,
     emission_texture: Option<ColorSource>,
+    normal_map: Option<NormalMap>,
+    mask: bool,
     two_sided: bool,
 ) -> Material {
-    let look = whitted_fallback(&model);
+    let coverage = match &model {
+        BsdfModel::MetallicRoughness {
+            opacity: Some(ScalarSource::Texture(t)),
+            ..
+        } => Some(t.pattern.clone()),
+        _ => None,
+    };
+    let look = match (&model, &coverage) {
+        (BsdfModel::MetallicRoughness { .. }, Some(_)) => {
+            // The look where the surface is fully there; the coverage texture scales it below.
+            let mut covered = model.clone();
+            if let BsdfModel::MetallicRoughness { opacity, .. } = &mut covered {
+                *opacity = None;
+            }
+            whitted_fallback(&covered)
+        }
+        _ => whitted_fallback(&model),
+    };
     let mut textures = MaterialTextures::default();
     let constant = |source: &ColorSource, slot: &mut Option<ColorSource>| match source {
         ColorSource::Constant(c) => *c,
@@ -363,9 +516,32 @@ fn build(
             Vec3::ONE
         }
     };
-    let color = constant(&look.color, &mut textures.color);
+    let mut look_color = look.color.clone();
+    if let (Some(pattern), true) = (&coverage, mask) {
+        look_color = ColorSource::Texture(Box::new(ColorTexture::Pair {
+            pattern: pattern.clone(),
+            first: ColorSource::Constant(Vec3::ONE),
+            second: look_color,
+        }));
+    }
+    let color = constant(&look_color, &mut textures.color);
     let reflection_color = constant(&look.reflection_color, &mut textures.reflection_color);
+    if let Some(pattern) = &coverage {
+        let ramp = |low: f32, high: f32| {
+            Some(ScalarSource::Texture(Box::new(ScalarTexture {
+                pattern: pattern.clone(),
+                low,
+                high,
+            })))
+        };
+        textures.ambient = ramp(0.0, look.diffuse);
+        textures.diffuse = ramp(0.0, look.diffuse);
+        textures.specular = ramp(0.0, look.specular);
+        textures.reflection = ramp(0.0, look.reflection);
+        textures.transmission = ramp(1.0, look.transmission);
+    }
     textures.emission = emission_texture;
+    textures.normal_map = normal_map;
     let textured = textures != MaterialTextures::default();
     Material {
         color,

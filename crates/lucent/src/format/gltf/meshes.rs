@@ -1,14 +1,19 @@
 //! glTF meshes as lucent triangle meshes: each primitive of mode TRIANGLES, TRIANGLE_STRIP or
-//! TRIANGLE_FAN (indexed or not) becomes one [`TriangleMesh`] with its positions, normals and
-//! first texture coordinates (TEXCOORD_0; glTF's v runs down the image, lucent's up, so v
-//! becomes 1 - v). A primitive without normals is shaded flat, as the glTF specification asks.
+//! TRIANGLE_FAN (indexed or not) becomes one [`TriangleMesh`] with its positions, normals,
+//! texture coordinates (the TEXCOORD set its material's textures read, [`UvUse`]; glTF's v runs
+//! down the image, lucent's up, so v becomes 1 - v) and COLOR_0 (linear RGB; alpha is not
+//! read). A normal-mapped primitive gets tangents: its TANGENT attribute, else tangents
+//! computed from the uvs ([`TriangleMesh::computed_tangents`], not MikkTSpace). A primitive
+//! without normals is shaded flat, as the glTF specification asks (its TANGENT is then
+//! ignored, as the specification says; the normal map's frame is each triangle's dP/du).
 //! Points and lines are skipped with a warning.
 
 use super::accessors;
 use super::document::Document;
+use super::materials::UvUse;
 use crate::format::LoadError;
 use crate::shape::TriangleMesh;
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use gltf::mesh::{Mode, Semantic};
 
 /// One drawable primitive.
@@ -18,6 +23,9 @@ pub struct Part {
     pub smooth: bool,
     /// `materials[i]`, or None for glTF's default material.
     pub material: Option<usize>,
+    /// One per position for a normal-mapped smooth primitive (glTF's TANGENT convention),
+    /// else empty.
+    pub tangents: Vec<Vec4>,
 }
 
 /// A glTF mesh's drawable primitives, and warnings about the others.
@@ -63,8 +71,13 @@ pub fn triangles_of(mode: Mode, sequence: &[u32]) -> Vec<[u32; 3]> {
     }
 }
 
-/// Reads `meshes[index]`.
-pub fn read(document: &Document, mesh: &gltf::Mesh) -> Result<MeshParts, LoadError> {
+/// Reads `meshes[index]`; `uv_use` says which TEXCOORD set a material reads and whether it
+/// maps normals.
+pub fn read(
+    document: &Document,
+    mesh: &gltf::Mesh,
+    uv_use: impl Fn(Option<usize>) -> UvUse,
+) -> Result<MeshParts, LoadError> {
     let mut parts = Vec::new();
     let mut warnings = Vec::new();
     for primitive in mesh.primitives() {
@@ -113,14 +126,50 @@ pub fn read(document: &Document, mesh: &gltf::Mesh) -> Result<MeshParts, LoadErr
                 .collect(),
             None => Vec::new(),
         };
-        let uvs: Vec<Vec2> = match attribute(Semantic::TexCoords(0), "TEXCOORD_0")? {
+        let material = primitive.material().index();
+        let uses = uv_use(material);
+        let uv_name = format!("TEXCOORD_{}", uses.set);
+        let uvs: Vec<Vec2> = match attribute(Semantic::TexCoords(uses.set), &uv_name)? {
             Some(a) => {
-                accessors::floats::<2>(document, &a, &format!("{at}.attributes.TEXCOORD_0"))?
+                accessors::floats::<2>(document, &a, &format!("{at}.attributes.{uv_name}"))?
                     .into_iter()
                     .map(|[u, v]| Vec2::new(u, 1.0 - v))
                     .collect()
             }
+            None => {
+                if uses.set != 0 {
+                    warnings.push(format!(
+                        "{at}.attributes: no {uv_name}, which the material's textures read"
+                    ));
+                }
+                Vec::new()
+            }
+        };
+        let colors: Vec<Vec3> = match attribute(Semantic::Colors(0), "COLOR_0")? {
+            Some(a) => {
+                let used_at = format!("{at}.attributes.COLOR_0");
+                if a.dimensions().multiplicity() == 4 {
+                    accessors::floats::<4>(document, &a, &used_at)?
+                        .into_iter()
+                        .map(|c| Vec4::from(c).truncate())
+                        .collect()
+                } else {
+                    accessors::floats::<3>(document, &a, &used_at)?
+                        .into_iter()
+                        .map(Vec3::from)
+                        .collect()
+                }
+            }
             None => Vec::new(),
+        };
+        let given_tangents: Vec<Vec4> = match attribute(Semantic::Tangents, "TANGENT")? {
+            Some(a) if uses.normal_map && !normals.is_empty() => {
+                accessors::floats::<4>(document, &a, &format!("{at}.attributes.TANGENT"))?
+                    .into_iter()
+                    .map(Vec4::from)
+                    .collect()
+            }
+            _ => Vec::new(),
         };
         let sequence: Vec<u32> = match primitive.indices() {
             Some(a) => {
@@ -143,11 +192,26 @@ pub fn read(document: &Document, mesh: &gltf::Mesh) -> Result<MeshParts, LoadErr
         }
         let smooth = !normals.is_empty();
         let mesh = TriangleMesh::new(positions, normals, uvs, indices)
+            .and_then(|m| m.with_colors(colors))
             .map_err(|e| document.error(&format!("{at}.attributes"), e.to_string()))?;
+        let tangents = if !uses.normal_map || !smooth {
+            Vec::new()
+        } else if !given_tangents.is_empty() {
+            if let Some(bad) = given_tangents.iter().position(|t| !t.is_finite()) {
+                return Err(document.error(
+                    &format!("{at}.attributes.TANGENT"),
+                    format!("tangent {bad} is not finite"),
+                ));
+            }
+            given_tangents
+        } else {
+            mesh.computed_tangents().unwrap_or_default()
+        };
         parts.push(Part {
             mesh,
             smooth,
-            material: primitive.material().index(),
+            material,
+            tangents,
         });
     }
     Ok(MeshParts { parts, warnings })

@@ -105,19 +105,25 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
 
     // Materials on first use; the default material (None) too.
     let mut images = materials::Images::default();
-    let mut material_of: HashMap<Option<usize>, u32> = HashMap::new();
+    // Keyed by the material and whether the primitive has vertex colours (its base colour
+    // then multiplies them).
+    let mut material_of: HashMap<(Option<usize>, bool), u32> = HashMap::new();
     let mut material_index = |scene: &mut Scene,
                               index: Option<usize>,
+                              colored: bool,
                               notes: &mut Vec<String>|
      -> Result<u32, LoadError> {
-        if let Some(&m) = material_of.get(&index) {
+        if let Some(&m) = material_of.get(&(index, colored)) {
             return Ok(m);
         }
         let gltf_material = index.and_then(|i| document.gltf.materials().nth(i));
-        let material = materials::read(document, gltf_material, &mut images, notes)?;
+        let material = materials::read(document, gltf_material, colored, &mut images, notes)?;
         let m = scene.add_material(material);
-        material_of.insert(index, m);
+        material_of.insert((index, colored), m);
         Ok(m)
+    };
+    let uv_use = |index: Option<usize>| {
+        materials::uv_use(index.and_then(|i| document.gltf.materials().nth(i)).as_ref())
     };
 
     let mut uses: HashMap<usize, usize> = HashMap::new();
@@ -135,11 +141,12 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
                         document.error(&format!("nodes[{}].mesh", placed.node), "no such mesh")
                     );
                 };
-                let read = meshes::read(document, &mesh)?;
+                let read = meshes::read(document, &mesh, uv_use)?;
                 notes.extend(read.warnings);
                 let mut parts = Vec::new();
                 for part in read.parts {
-                    let material = material_index(&mut scene, part.material, &mut notes)?;
+                    let colored = !part.mesh.colors.is_empty();
+                    let material = material_index(&mut scene, part.material, colored, &mut notes)?;
                     parts.push((part, material));
                 }
                 let parts = Arc::new(parts);
@@ -148,11 +155,18 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
             }
         };
         let id = placed.node as u32;
-        if uses[&placed.index] == 1 {
+        // Light sampling finds emissive triangles only at the top level (emitters.rs): a glowing
+        // mesh is copied into each placement rather than instanced.
+        let glows = parts.iter().any(|(_, m)| is_light_sampled(&scene, *m));
+        if uses[&placed.index] == 1 || glows {
             // Placed once: the triangles go to the top level in world space (no instance
             // transform to undo per ray).
             for (part, material) in parts.iter() {
-                let (triangles, _) = part.mesh.triangles(&placed.world_from_local, part.smooth);
+                let (triangles, _) = part.mesh.triangles_with_tangents(
+                    &placed.world_from_local,
+                    part.smooth,
+                    &part.tangents,
+                );
                 for triangle in triangles {
                     scene.add_shape(Shape::Triangle(triangle), *material, id);
                 }
@@ -165,7 +179,11 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
                 let mut shapes = Vec::new();
                 let mut shape_materials = Vec::new();
                 for (part, material) in parts.iter() {
-                    let (triangles, _) = part.mesh.triangles(&Affine3A::IDENTITY, part.smooth);
+                    let (triangles, _) = part.mesh.triangles_with_tangents(
+                        &Affine3A::IDENTITY,
+                        part.smooth,
+                        &part.tangents,
+                    );
                     for triangle in triangles {
                         shapes.push(Shape::Triangle(triangle));
                         shape_materials.push(Some(*material));
@@ -212,6 +230,15 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         })
         .collect();
     Ok(Loaded { scene, warnings })
+}
+
+/// Material `m` glows with a constant emission, which the path tracer samples as a light on
+/// top-level triangles.
+fn is_light_sampled(scene: &Scene, m: u32) -> bool {
+    scene.materials.get(m as usize).is_some_and(|m| {
+        m.emission.max_element() > 0.0
+            && !m.textures.as_ref().is_some_and(|t| t.emission.is_some())
+    })
 }
 
 /// Some material of the scene glows: the scene is lit even without lights.

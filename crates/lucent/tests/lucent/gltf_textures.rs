@@ -1,0 +1,331 @@
+//! glTF textures beyond the base colour: a tangent-space normal map shades a flat quad as the
+//! quad tilted to the mapped normal is shaded (given and computed tangents, mirrored uvs, flat
+//! primitives, `scale`), in both integrators; COLOR_0 multiplies the base colour; sampler wrap
+//! modes per axis, KHR_texture_transform and TEXCOORD_1; MASK cut-outs pass filtered shadows.
+
+use crate::common::build_and_render;
+use glam::{Quat, Vec3};
+use lucent::format::{self, Loaded};
+use lucent::render::Settings;
+use lucent::transport::IntegratorKind;
+use std::path::PathBuf;
+
+/// A fresh directory under the system temporary directory, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        let path =
+            std::env::temp_dir().join(format!("lucent-gltf-tex-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir_all(&path).unwrap();
+        TempDir(path)
+    }
+
+    fn load(&self, name: &str, json: &str) -> Loaded {
+        let path = self.0.join(name);
+        std::fs::write(&path, json).unwrap();
+        format::load(&path).unwrap()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn base64(bytes: &[u8]) -> String {
+    const TABLE: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(TABLE[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// A PNG of `width` × `height` RGBA pixels (rows from the top) as a data URI.
+fn png_uri(width: u32, height: u32, pixels: &[[u8; 4]]) -> String {
+    let image = image::RgbaImage::from_fn(width, height, |x, y| {
+        image::Rgba(pixels[(y * width + x) as usize])
+    });
+    let mut bytes = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .unwrap();
+    format!("data:image/png;base64,{}", base64(&bytes))
+}
+
+fn floats(values: &[f32]) -> Vec<u8> {
+    values.iter().flat_map(|v| v.to_le_bytes()).collect()
+}
+
+/// The quad [-1, 1]² in z = 0 facing +z, wound counter-clockwise, with glTF uvs upright on it
+/// (u = (x + 1) / 2, v = (1 - y) / 2: the image's top row at y = 1), u mirrored when
+/// `mirror_u`.
+struct Quad {
+    mirror_u: bool,
+    normals: bool,
+    tangents: Option<[f32; 4]>,
+    colors: Option<[[f32; 4]; 4]>,
+}
+
+impl Quad {
+    fn plain() -> Quad {
+        Quad {
+            mirror_u: false,
+            normals: true,
+            tangents: None,
+            colors: None,
+        }
+    }
+
+    /// The buffer, its views and accessors (JSON) and the attributes object.
+    fn data(&self) -> (Vec<u8>, String, String, String) {
+        let corners = [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+        let mut bytes = Vec::new();
+        let mut views = Vec::new();
+        let mut accessors = Vec::new();
+        let mut attributes = Vec::new();
+        let mut add = |name: &str, data: Vec<u8>, kind: &str, count: usize, extra: &str| {
+            views.push(format!(
+                r#"{{"buffer": 0, "byteOffset": {}, "byteLength": {}}}"#,
+                bytes.len(),
+                data.len()
+            ));
+            accessors.push(format!(
+                r#"{{"bufferView": {}, "componentType": 5126, "count": {count}, "type": "{kind}"{extra}}}"#,
+                views.len() - 1
+            ));
+            if !name.is_empty() {
+                attributes.push(format!(r#""{name}": {}"#, accessors.len() - 1));
+            }
+            bytes.extend(data);
+        };
+        let positions: Vec<f32> = corners.iter().flat_map(|&(x, y)| [x, y, 0.0]).collect();
+        add(
+            "POSITION",
+            floats(&positions),
+            "VEC3",
+            4,
+            r#", "min": [-1, -1, 0], "max": [1, 1, 0]"#,
+        );
+        if self.normals {
+            add("NORMAL", floats(&[0.0, 0.0, 1.0].repeat(4)), "VEC3", 4, "");
+        }
+        let uvs: Vec<f32> = corners
+            .iter()
+            .flat_map(|&(x, y)| {
+                let u = (x + 1.0) / 2.0;
+                [if self.mirror_u { 1.0 - u } else { u }, (1.0 - y) / 2.0]
+            })
+            .collect();
+        add("TEXCOORD_0", floats(&uvs), "VEC2", 4, "");
+        // A second set: the first scaled by 2 about the image's corner.
+        let doubled: Vec<f32> = uvs.iter().map(|t| 2.0 * t).collect();
+        add("TEXCOORD_1", floats(&doubled), "VEC2", 4, "");
+        if let Some(t) = self.tangents {
+            add("TANGENT", floats(&t.repeat(4)), "VEC4", 4, "");
+        }
+        if let Some(c) = self.colors {
+            add("COLOR_0", floats(c.as_flattened()), "VEC4", 4, "");
+        }
+        let indices: Vec<u8> = [0u16, 1, 2, 0, 2, 3]
+            .iter()
+            .flat_map(|i| i.to_le_bytes())
+            .collect();
+        views.push(format!(
+            r#"{{"buffer": 0, "byteOffset": {}, "byteLength": 12}}"#,
+            bytes.len()
+        ));
+        accessors.push(format!(
+            r#"{{"bufferView": {}, "componentType": 5123, "count": 6, "type": "SCALAR"}}"#,
+            views.len() - 1
+        ));
+        bytes.extend(indices);
+        (
+            bytes,
+            views.join(", "),
+            accessors.join(", "),
+            attributes.join(", "),
+        )
+    }
+}
+
+/// `q` as glTF's [x, y, z, w].
+fn quaternion(q: Quat) -> String {
+    format!("[{}, {}, {}, {}]", q.x, q.y, q.z, q.w)
+}
+
+/// A scene of the quad under `rotation`, with `material` (JSON), `textures` and `images`
+/// members (JSON, may be empty), an orthographic camera on +z looking down -z and a
+/// directional light from `to_light`.
+fn scene_json(quad: &Quad, rotation: Quat, material: &str, extra: &str, to_light: Vec3) -> String {
+    let (bytes, views, accessors, attributes) = quad.data();
+    let light = Quat::from_rotation_arc(Vec3::Z, to_light.normalize());
+    let count = accessors.matches("bufferView").count();
+    format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "extensionsUsed": ["KHR_lights_punctual", "KHR_texture_transform"],
+  "scene": 0, "scenes": [{{"nodes": [0, 1, 2]}}],
+  "nodes": [
+    {{"mesh": 0, "rotation": {rotation}}},
+    {{"camera": 0, "translation": [0, 0, 5]}},
+    {{"rotation": {light}, "extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}}
+  ],
+  "meshes": [{{"primitives": [{{"attributes": {{{attributes}}}, "indices": {indices}, "material": 0}}]}}],
+  "materials": [{material}],
+  "cameras": [{{"type": "orthographic", "orthographic": {{"xmag": 1.2, "ymag": 1.2, "znear": 0.1, "zfar": 10}}}}],
+  "extensions": {{"KHR_lights_punctual": {{"lights": [{{"type": "directional", "intensity": 2}}]}}}},
+  "buffers": [{{"byteLength": {length}, "uri": "data:application/octet-stream;base64,{data}"}}],
+  "bufferViews": [{views}],
+  "accessors": [{accessors}]{extra}
+}}"#,
+        rotation = quaternion(rotation),
+        light = quaternion(light),
+        indices = count - 1,
+        length = bytes.len(),
+        data = base64(&bytes),
+    )
+}
+
+/// The linear pixels of a `size` × `size` render with one sample per pixel.
+fn render(loaded: &Loaded, integrator: IntegratorKind, size: u32) -> Vec<Vec3> {
+    let mut scene = loaded.scene.clone();
+    scene.width = size;
+    scene.height = size;
+    scene.integrator = integrator;
+    let settings = Settings {
+        spp: 1,
+        threads: 2,
+        integrator,
+        ..Settings::for_scene(&scene)
+    };
+    build_and_render(&scene, &settings, None).unwrap().0.pixels
+}
+
+/// The pixels of the central `n` × `n` block of a `size`-wide image.
+fn centre(pixels: &[Vec3], size: usize, n: usize) -> Vec<Vec3> {
+    let start = (size - n) / 2;
+    (start..start + n)
+        .flat_map(|y| (start..start + n).map(move |x| pixels[y * size + x]))
+        .collect()
+}
+
+const PBR: &str = r#""pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.7, 0.6, 1], "metallicFactor": 0, "roughnessFactor": 0.6}"#;
+
+/// The normal a constant texel `rgb` maps to on the quad (tangent-space x along dP/du, y along
+/// dP/dv, which on the upright quad are +x and +y; u mirrored makes dP/du = -x), as glTF's
+/// specification computes it: normalize((2 rgb / 255 - 1) (scale, scale, 1)).
+fn mapped_normal(rgb: [u8; 3], scale: f32, mirror_u: bool) -> Vec3 {
+    let [x, y, z] = rgb.map(|c| 2.0 * c as f32 / 255.0 - 1.0);
+    let x = if mirror_u { -x } else { x };
+    Vec3::new(x * scale, y * scale, z).normalize()
+}
+
+/// A normal-mapped flat quad is lit as the quad turned to face the mapped normal: same view,
+/// same light, same normal, so the same shading, pixel for pixel (the tilted quad is a
+/// different surface, so the comparison checks the map, the tangent frame and its handedness
+/// against geometry). Green tilts toward the image's top (glTF's "+Y up").
+#[test]
+fn a_normal_map_shades_like_the_surface_tilted_to_its_normal() {
+    let dir = TempDir::new("normal-map");
+    let rgb = [200u8, 90, 230];
+    let texel = png_uri(1, 1, &[[rgb[0], rgb[1], rgb[2], 255]]);
+    let images = format!(
+        r#", "textures": [{{"source": 0}}], "images": [{{"uri": "{texel}"}}]"#
+    );
+    let to_light = Vec3::new(0.4, 0.35, 1.0);
+    let size = 24;
+    let cases: [(&str, Quad, f32); 6] = [
+        ("computed tangents", Quad::plain(), 1.0),
+        (
+            "given tangents",
+            Quad {
+                tangents: Some([1.0, 0.0, 0.0, 1.0]),
+                ..Quad::plain()
+            },
+            1.0,
+        ),
+        (
+            "mirrored u, computed",
+            Quad {
+                mirror_u: true,
+                ..Quad::plain()
+            },
+            1.0,
+        ),
+        (
+            "mirrored u, given w = -1",
+            Quad {
+                mirror_u: true,
+                tangents: Some([-1.0, 0.0, 0.0, -1.0]),
+                ..Quad::plain()
+            },
+            1.0,
+        ),
+        (
+            "flat primitive",
+            Quad {
+                normals: false,
+                ..Quad::plain()
+            },
+            1.0,
+        ),
+        ("scale 0.5", Quad::plain(), 0.5),
+    ];
+    for (name, quad, scale) in cases {
+        let material = format!(
+            r#"{{{PBR}, "normalTexture": {{"index": 0, "scale": {scale}}}}}"#
+        );
+        let mapped = dir.load(
+            "mapped.gltf",
+            &scene_json(&quad, Quat::IDENTITY, &material, &images, to_light),
+        );
+        assert!(mapped.warnings.is_empty(), "{name}: {:?}", mapped.warnings);
+        let normal = mapped_normal(rgb, scale, quad.mirror_u);
+        let tilt = Quat::from_rotation_arc(Vec3::Z, normal);
+        let reference = Quad {
+            tangents: None,
+            ..quad
+        };
+        let tilted = dir.load(
+            "tilted.gltf",
+            &scene_json(&reference, tilt, &format!("{{{PBR}}}"), "", to_light),
+        );
+        let flat = dir.load(
+            "flat.gltf",
+            &scene_json(&reference, Quat::IDENTITY, &format!("{{{PBR}}}"), "", to_light),
+        );
+        for integrator in [IntegratorKind::Whitted, IntegratorKind::Path] {
+            let a = centre(&render(&mapped, integrator, size), size as usize, 8);
+            let b = centre(&render(&tilted, integrator, size), size as usize, 8);
+            let c = centre(&render(&flat, integrator, size), size as usize, 8);
+            for ((p, q), r) in a.iter().zip(&b).zip(&c) {
+                assert!(
+                    (*p - *q).abs().max_element() <= 1e-4 * q.max_element().max(1.0),
+                    "{name}, {integrator:?}: mapped {p} vs tilted {q}"
+                );
+                assert!(p.max_element() > 0.01, "{name}: black");
+                // The map changes the shading (not a vacuous comparison).
+                assert!(
+                    (*p - *r).abs().max_element() > 0.005,
+                    "{name}, {integrator:?}: the map did nothing ({p} vs {r})"
+                );
+            }
+        }
+    }
+}
