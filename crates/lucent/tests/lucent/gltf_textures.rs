@@ -329,3 +329,200 @@ fn a_normal_map_shades_like_the_surface_tilted_to_its_normal() {
         }
     }
 }
+
+/// COLOR_0 multiplies the base colour factor: the product as a factor renders the same.
+#[test]
+fn vertex_colours_multiply_the_base_colour() {
+    let dir = TempDir::new("colors");
+    let color = [0.6f32, 0.4, 0.9, 1.0];
+    let colored = Quad {
+        colors: Some([color; 4]),
+        ..Quad::plain()
+    };
+    let material = |factor: [f32; 3]| {
+        format!(
+            r#"{{"pbrMetallicRoughness": {{"baseColorFactor": [{}, {}, {}, 1], "metallicFactor": 0, "roughnessFactor": 0.7}}}}"#,
+            factor[0], factor[1], factor[2]
+        )
+    };
+    let to_light = Vec3::new(0.2, 0.3, 1.0);
+    let a = dir.load(
+        "colored.gltf",
+        &scene_json(&colored, Quat::IDENTITY, &material([0.5, 1.0, 0.8]), "", to_light),
+    );
+    let product = [0.5 * 0.6, 0.4, 0.8 * 0.9];
+    let b = dir.load(
+        "product.gltf",
+        &scene_json(&Quad::plain(), Quat::IDENTITY, &material(product), "", to_light),
+    );
+    for integrator in [IntegratorKind::Whitted, IntegratorKind::Path] {
+        let (p, q) = (render(&a, integrator, 16), render(&b, integrator, 16));
+        let lit = p.iter().filter(|c| c.max_element() > 0.01).count();
+        assert!(lit > 100, "{lit}");
+        for (x, y) in p.iter().zip(&q) {
+            assert!(
+                (*x - *y).abs().max_element() <= 1e-5,
+                "{integrator:?}: {x} vs {y}"
+            );
+        }
+    }
+}
+
+/// A 2 × 1 image, red | green, on the quad read at TEXCOORD_1 (twice TEXCOORD_0): u runs over
+/// two copies. REPEAT shows red green red green across the quad, MIRRORED_REPEAT red green
+/// green red; KHR_texture_transform's scale 2 on TEXCOORD_0 is the same as TEXCOORD_1.
+#[test]
+fn wrap_modes_texture_transforms_and_the_second_uv_set() {
+    let dir = TempDir::new("wrap");
+    let image = png_uri(2, 1, &[[255, 0, 0, 255], [0, 255, 0, 255]]);
+    let textured = |wrap_s: u32, info: &str| {
+        let material = format!(
+            r#"{{"pbrMetallicRoughness": {{"baseColorTexture": {info}, "metallicFactor": 0, "roughnessFactor": 1}}}}"#
+        );
+        let extra = format!(
+            r#", "textures": [{{"source": 0, "sampler": 0}}], "samplers": [{{"wrapS": {wrap_s}, "wrapT": 33071}}], "images": [{{"uri": "{image}"}}]"#
+        );
+        dir.load(
+            "wrap.gltf",
+            &scene_json(&Quad::plain(), Quat::IDENTITY, &material, &extra, Vec3::Z),
+        )
+    };
+    let size = 32usize;
+    // The quad spans pixels 3.2 to 28.8 (xmag 1.2): sample columns inside each quarter.
+    let column = |pixels: &[Vec3], x: usize| pixels[(size / 2) * size + x];
+    let redder = |c: Vec3| c.x > 2.0 * c.y;
+    let greener = |c: Vec3| c.y > 2.0 * c.x;
+    for (wrap, expected) in [(10497u32, [true, false, true, false]), (33648, [true, false, false, true])] {
+        let loaded = textured(wrap, r#"{"index": 0, "texCoord": 1}"#);
+        assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+        let pixels = render(&loaded, IntegratorKind::Whitted, size as u32);
+        // Quarter centres at u0 = 1/16, 7/16, 9/16, 15/16 of the quad: the first texel of a
+        // copy or the second, away from the blends between texel centres.
+        for (quarter, red) in [5usize, 13, 18, 26].into_iter().zip(expected) {
+            let c = column(&pixels, quarter);
+            assert!(
+                if red { redder(c) } else { greener(c) },
+                "wrapS {wrap}, column {quarter}: {c}"
+            );
+        }
+        let transformed = textured(
+            wrap,
+            r#"{"index": 0, "extensions": {"KHR_texture_transform": {"scale": [2, 2]}}}"#,
+        );
+        let same = render(&transformed, IntegratorKind::Whitted, size as u32);
+        for (a, b) in pixels.iter().zip(&same) {
+            assert!((*a - *b).abs().max_element() <= 1e-4, "{a} vs {b}");
+        }
+    }
+    // Textures of one material on different sets: the first's is used, with a warning that
+    // names the JSON path (and no line).
+    let material = format!(
+        r#"{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}, "metallicRoughnessTexture": {{"index": 0, "texCoord": 1}}}}}}"#
+    );
+    let extra = format!(r#", "textures": [{{"source": 0}}], "images": [{{"uri": "{image}"}}]"#);
+    let loaded = dir.load(
+        "sets.gltf",
+        &scene_json(&Quad::plain(), Quat::IDENTITY, &material, &extra, Vec3::Z),
+    );
+    let text = loaded.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>();
+    assert_eq!(text.len(), 1, "{text:?}");
+    assert!(
+        text[0].contains("sets.gltf: warning: materials[0].pbrMetallicRoughness.metallicRoughnessTexture: reads TEXCOORD_1"),
+        "{text:?}"
+    );
+}
+
+/// A MASK material cut away entirely (alpha 0 under the cutoff) over a floor, the light from
+/// straight above: in Whitted mode the floor under it is lit as if it were not there (filtered
+/// shadow rays pass its holes untinted, eye rays see through), while the same leaf with alpha
+/// 1 shadows it.
+#[test]
+fn a_masked_out_surface_casts_no_whitted_shadow() {
+    let dir = TempDir::new("mask");
+    let (bytes, views, accessors, attributes) = Quad::plain().data();
+    let count = accessors.matches("bufferView").count();
+    let scene = |alpha: u8, leaf: bool| {
+        let image = png_uri(1, 1, &[[40, 200, 40, alpha]]);
+        let leaf_node = if leaf {
+            r#", {"mesh": 1, "translation": [0, 0, 0.5], "scale": [0.5, 0.5, 0.5]}"#
+        } else {
+            ""
+        };
+        format!(
+            r#"{{
+  "asset": {{"version": "2.0"}},
+  "extensionsUsed": ["KHR_lights_punctual"],
+  "scene": 0, "scenes": [{{"nodes": [0, 1, 2{more}]}}],
+  "nodes": [
+    {{"mesh": 0}},
+    {{"camera": 0, "translation": [0, 0, 5]}},
+    {{"extensions": {{"KHR_lights_punctual": {{"light": 0}}}}}}{leaf_node}
+  ],
+  "meshes": [
+    {{"primitives": [{{"attributes": {{{attributes}}}, "indices": {indices}, "material": 0}}]}},
+    {{"primitives": [{{"attributes": {{{attributes}}}, "indices": {indices}, "material": 1}}]}}
+  ],
+  "materials": [
+    {{{PBR}}},
+    {{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}, "metallicFactor": 0}}, "alphaMode": "MASK", "doubleSided": true}}
+  ],
+  "textures": [{{"source": 0}}], "images": [{{"uri": "{image}"}}],
+  "cameras": [{{"type": "orthographic", "orthographic": {{"xmag": 1.2, "ymag": 1.2, "znear": 0.1, "zfar": 10}}}}],
+  "extensions": {{"KHR_lights_punctual": {{"lights": [{{"type": "directional", "intensity": 2}}]}}}},
+  "buffers": [{{"byteLength": {length}, "uri": "data:application/octet-stream;base64,{data}"}}],
+  "bufferViews": [{views}],
+  "accessors": [{accessors}]
+}}"#,
+            more = if leaf { ", 3" } else { "" },
+            indices = count - 1,
+            length = bytes.len(),
+            data = base64(&bytes),
+        )
+    };
+    let size = 24usize;
+    let image = |alpha: u8, leaf: bool| {
+        let loaded = dir.load("mask.gltf", &scene(alpha, leaf));
+        centre(&render(&loaded, IntegratorKind::Whitted, size as u32), size, 6)
+    };
+    let bare = image(0, false);
+    let cut = image(0, true);
+    let solid = image(255, true);
+    for ((b, c), s) in bare.iter().zip(&cut).zip(&solid) {
+        assert!((*b - *c).abs().max_element() <= 1e-5, "{b} vs {c}");
+        assert!(b.max_element() > 0.05);
+        // The solid leaf hides the floor: its own green colour, not the floor's.
+        assert!(s.y > 1.5 * s.x, "{s}");
+    }
+}
+
+/// An emissive mesh placed by two nodes is copied into each (top-level triangles, which the
+/// path tracer samples as lights), not instanced.
+#[test]
+fn an_emissive_mesh_placed_twice_is_copied_not_instanced() {
+    let dir = TempDir::new("emissive");
+    let (bytes, views, accessors, attributes) = Quad::plain().data();
+    let count = accessors.matches("bufferView").count();
+    let json = format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "scenes": [{{"nodes": [0, 1]}}],
+  "nodes": [{{"mesh": 0}}, {{"mesh": 0, "translation": [3, 0, 0]}}],
+  "meshes": [{{"primitives": [{{"attributes": {{{attributes}}}, "indices": {indices}, "material": 0}}]}}],
+  "materials": [{{"emissiveFactor": [1, 0.5, 0.2]}}],
+  "buffers": [{{"byteLength": {length}, "uri": "data:application/octet-stream;base64,{data}"}}],
+  "bufferViews": [{views}],
+  "accessors": [{accessors}]
+}}"#,
+        indices = count - 1,
+        length = bytes.len(),
+        data = base64(&bytes),
+    );
+    let loaded = dir.load("glow.gltf", &json);
+    let shapes = &loaded.scene.shapes;
+    assert_eq!(shapes.len(), 4);
+    assert!(shapes
+        .iter()
+        .all(|s| matches!(s, lucent::shape::Shape::Triangle(_))));
+    // Lit by its own glow: no headlight added.
+    assert!(loaded.scene.lights.is_empty());
+}

@@ -562,3 +562,36 @@ fn build(
         ..Material::default()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn transform(json: &str) -> Affine3A {
+        let value: gltf::json::Value = gltf::json::deserialize::from_str(json).unwrap();
+        uv_transform_of(Some(&value))
+    }
+
+    fn at(t: &Affine3A, u: f32, v: f32) -> (f32, f32) {
+        let p = t.transform_point3(Vec3::new(u, v, 0.0));
+        (p.x, p.y)
+    }
+
+    fn close(a: (f32, f32), b: (f32, f32)) -> bool {
+        (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 1e-6
+    }
+
+    #[test]
+    fn texture_transforms_act_in_gltf_uv_and_map_to_lucent_uv() {
+        // Offset and scale: glTF u' = 2 u + 0.5, v' = 3 v + 0.25; lucent's v is 1 - glTF's,
+        // so v_l' = 1 - (3 (1 - v_l) + 0.25) = 3 v_l - 2.25.
+        let t = transform(r#"{"offset": [0.5, 0.25], "scale": [2, 3]}"#);
+        assert!(close(at(&t, 0.1, 0.9), (0.7, 0.45)), "{:?}", at(&t, 0.1, 0.9));
+        // A quarter turn: glTF u' = v, v' = -u (counter-clockwise in glTF's v-down uv, glTF
+        // issue 1563); in lucent's uv, u' = 1 - v, v' = 1 + u.
+        let t = transform(&format!(r#"{{"rotation": {}}}"#, std::f32::consts::FRAC_PI_2));
+        assert!(close(at(&t, 0.2, 0.7), (0.3, 1.2)), "{:?}", at(&t, 0.2, 0.7));
+        assert_eq!(uv_transform_of(None), Affine3A::IDENTITY);
+        assert_eq!(tex_coord_of(0, Some(&gltf::json::deserialize::from_str(r#"{"texCoord": 1}"#).unwrap())), 1);
+    }
+}
