@@ -1,11 +1,19 @@
 #!/usr/bin/env python3
-"""Writes scenes/gltf-instancing.gltf: a small glTF 2.0 scene made here (no external assets).
+"""Writes scenes/gltf-instancing.gltf and scenes/gltf-normal-map.gltf: small glTF 2.0 scenes
+made here (no external assets).
 
 One cube mesh placed by three nodes (instancing: one copy of the triangles), a floor quad with a
 checker base-colour texture (a 4 x 4 PNG in a data URI), metallic-roughness materials (a rough
 red dielectric, a gold metal, a half-transmissive glassy one), a perspective camera and two
 KHR_lights_punctual lights (a point and a directional). The buffer is a base64 data URI, so the
-file stands alone. Run from the repository root: python3 scenes/models/make_gltf_example.py
+file stands alone.
+
+gltf-normal-map.gltf: a floor whose normal map (a 32 x 32 PNG of domes, tiled 4 times by
+KHR_texture_transform) raises smooth bumps on a flat quad, and a
+cube with per-vertex colours (COLOR_0, normalised bytes) and the same normal map at scale 0.7
+(tangents computed from its uvs: it has no TANGENT attribute).
+
+Run from the repository root: python3 scenes/models/make_gltf_example.py
 """
 
 import base64
@@ -60,6 +68,114 @@ def checker_png():
 
     header = struct.pack(">IIBBBBB", 4, 4, 8, 2, 0, 0, 0)
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+
+
+def png(width, height, pixel):
+    """An RGB PNG whose pixel (x, y) (y down) is pixel(x, y), three bytes."""
+    rows = b""
+    for y in range(height):
+        rows += b"\x00" + b"".join(bytes(pixel(x, y)) for x in range(width))
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+
+
+def dome_normal(x, y, size=32):
+    """Tangent-space normal of a smooth bump centred in the tile, h = exp(-4 r²) with r in
+    tile halves: x right, y up the image (glTF's convention)."""
+    c = (size - 1) / 2
+    X, Y = (x - c) / c, (c - y) / c
+    h = math.exp(-4 * (X * X + Y * Y))
+    # n ∝ (-dh/dX, -dh/dY, 1), the slope scaled to look like a low dome.
+    n = (8 * X * h * 0.18, 8 * Y * h * 0.18, 1.0)
+    length = math.sqrt(sum(v * v for v in n))
+    return [round((v / length + 1) / 2 * 255) for v in n]
+
+
+def normal_map_scene():
+    blob = bytearray()
+    views, accessors = [], []
+
+    def add(values, fmt, kind, component, target=None, bounds=False):
+        while len(blob) % 4:
+            blob.append(0)
+        offset = len(blob)
+        for v in values:
+            blob.extend(struct.pack("<" + fmt, *(v if isinstance(v, list) else [v])))
+        view = {"buffer": 0, "byteOffset": offset, "byteLength": len(blob) - offset}
+        if target:
+            view["target"] = target
+        views.append(view)
+        accessor = {"bufferView": len(views) - 1, "componentType": component, "count": len(values), "type": kind}
+        if component == 5121:
+            accessor["normalized"] = True
+        if bounds:
+            accessor["min"] = [min(v[i] for v in values) for i in range(3)]
+            accessor["max"] = [max(v[i] for v in values) for i in range(3)]
+        accessors.append(accessor)
+        return len(accessors) - 1
+
+    positions, normals, uvs, indices = floor()
+    uvs = [[u / 4, v / 4] for u, v in uvs]
+    floor_primitive = {"attributes": {
+        "POSITION": add(positions, "fff", "VEC3", 5126, 34962, bounds=True),
+        "NORMAL": add(normals, "fff", "VEC3", 5126, 34962),
+        "TEXCOORD_0": add(uvs, "ff", "VEC2", 5126, 34962),
+    }, "indices": add(indices, "H", "SCALAR", 5123, 34963), "material": 0}
+    positions, normals, uvs, indices = cube()
+    # COLOR_0 as normalised bytes: a colour per face.
+    face_colors = [[230, 90, 60, 255], [60, 160, 230, 255], [240, 200, 60, 255], [90, 200, 110, 255],
+                   [200, 120, 220, 255], [230, 230, 230, 255]]
+    colors = [face_colors[i // 4] for i in range(24)]
+    cube_primitive = {"attributes": {
+        "POSITION": add(positions, "fff", "VEC3", 5126, 34962, bounds=True),
+        "NORMAL": add(normals, "fff", "VEC3", 5126, 34962),
+        "TEXCOORD_0": add(uvs, "ff", "VEC2", 5126, 34962),
+        "COLOR_0": add(colors, "BBBB", "VEC4", 5121, 34962),
+    }, "indices": add(indices, "H", "SCALAR", 5123, 34963), "material": 1}
+    image = png(32, 32, dome_normal)
+    while len(blob) % 4:
+        blob.append(0)
+    offset = len(blob)
+    blob.extend(image)
+    views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(image)})
+    document = {
+        "asset": {"version": "2.0", "generator": "lucent scenes/models/make_gltf_example.py"},
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_texture_transform"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2, 3]}],
+        "nodes": [
+            {"name": "floor", "mesh": 0},
+            {"name": "cube", "mesh": 1, "translation": [0, 0.8, 0], "scale": [1.4, 1.4, 1.4],
+             "rotation": [0, math.sin(0.35), 0, math.cos(0.35)]},
+            {"name": "camera", "camera": 0, "translation": [0, 2.6, 5.0],
+             "rotation": [-math.sin(0.2), 0, 0, math.cos(0.2)]},
+            # A sun from the left and behind, 50 degrees up, across the bumps.
+            {"name": "sun", "rotation": [-0.45894, -0.336556, -0.0, 0.8222555],
+             "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        ],
+        "meshes": [{"name": "floor", "primitives": [floor_primitive]}, {"name": "cube", "primitives": [cube_primitive]}],
+        "materials": [
+            {"name": "bumpy floor", "pbrMetallicRoughness": {"baseColorFactor": [0.75, 0.72, 0.68, 1], "metallicFactor": 0, "roughnessFactor": 0.6},
+             "normalTexture": {"index": 0, "extensions": {"KHR_texture_transform": {"scale": [4, 4]}}}},
+            {"name": "painted cube", "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": 0.4},
+             "normalTexture": {"index": 0, "scale": 0.7}},
+        ],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"wrapS": 10497, "wrapT": 10497}],
+        "images": [{"bufferView": len(views) - 1, "mimeType": "image/png"}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.75, "aspectRatio": 1.5, "znear": 0.1, "zfar": 100}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "color": [1, 0.96, 0.9], "intensity": 3}]}},
+        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(blob)).decode()}],
+        "bufferViews": views,
+        "accessors": accessors,
+    }
+    out = Path(__file__).resolve().parent.parent / "gltf-normal-map.gltf"
+    out.write_text(json.dumps(document, indent=1) + "\n")
+    print(f"wrote {out} ({out.stat().st_size} bytes)")
 
 
 def main():
@@ -155,3 +271,4 @@ def main():
 
 if __name__ == "__main__":
     main()
+    normal_map_scene()

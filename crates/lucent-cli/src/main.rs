@@ -80,6 +80,13 @@ fn write_file(path: &std::path::Path, data: &[u8]) -> std::io::Result<()> {
 }
 
 fn convert_command(args: ConvertArgs) -> Result<(), Failure> {
+    let gltf = format::Format::detect(&args.scene).is_ok_and(|f| f == format::Format::Gltf);
+    if gltf && args.output.as_os_str() != "-" {
+        // A YAML file and a folder of meshes and textures beside it, all or nothing.
+        let warnings = format::gltf::convert::convert(&args.scene, &args.output).map_err(input)?;
+        show_warnings(&warnings);
+        return Ok(());
+    }
     let (text, warnings) = format::to_native(&args.scene).map_err(input)?;
     show_warnings(&warnings);
     if args.output.as_os_str() == "-" {

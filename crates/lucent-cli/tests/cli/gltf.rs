@@ -1,5 +1,6 @@
 //! `lucent render` on glTF 2.0 files: the example scene end to end, `--camera`, and a bad
-//! accessor's exit status 2 with the JSON path in the message.
+//! accessor's exit status 2 with the JSON path in the message; `lucent convert` to a native
+//! scene that renders the same image, and its refusals.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -78,4 +79,74 @@ fn a_camera_the_file_lacks_and_a_bad_accessor_exit_with_status_2() {
         stderr.contains("meshes[0].primitives[0].indices"),
         "{stderr}"
     );
+}
+
+/// `lucent convert model.gltf -o scene.yaml` writes the YAML and `scene_files/` (PLY meshes,
+/// EXR textures), and the converted scene renders the same image, bit for bit (the same
+/// meshes, transforms, materials and texels, read back exactly), in both integrators.
+#[test]
+fn convert_writes_a_native_scene_that_renders_the_same_image() {
+    let dir = fresh_dir("convert");
+    let yaml = dir.join("scene.yaml");
+    let o = Command::new(LUCENT)
+        .arg("convert")
+        .arg(example())
+        .arg("-o")
+        .arg(&yaml)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let files: Vec<String> = std::fs::read_dir(dir.join("scene_files"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(files.iter().filter(|f| f.ends_with(".ply")).count(), 4, "{files:?}");
+    assert_eq!(files.iter().filter(|f| f.ends_with(".exr")).count(), 1, "{files:?}");
+    let text = std::fs::read_to_string(&yaml).unwrap();
+    assert!(text.contains("definitions:") && text.contains("instance: mesh0"), "{text}");
+    for integrator in ["path", "whitted"] {
+        let render = |scene: &Path, out: &str| {
+            let o = Command::new(LUCENT)
+                .args(["render", "--quiet", "--spp", "2", "--width", "64", "--integrator"])
+                .arg(integrator)
+                .arg(scene)
+                .arg("-o")
+                .arg(dir.join(out))
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            std::fs::read(dir.join(out)).unwrap()
+        };
+        let a = render(&example(), "gltf.exr");
+        let b = render(&yaml, "native.exr");
+        assert!(a == b, "{integrator}: the converted scene renders differently");
+    }
+}
+
+/// What the native format cannot say yet (a normal map) is refused with the material's JSON
+/// path and exit status 2, and nothing is written; standard output is refused too.
+#[test]
+fn convert_refuses_a_normal_map_and_writes_nothing() {
+    let dir = fresh_dir("convert-refused");
+    let yaml = dir.join("bumpy.yaml");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-normal-map.gltf");
+    let o = Command::new(LUCENT)
+        .arg("convert")
+        .arg(&model)
+        .arg("-o")
+        .arg(&yaml)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("materials[0]") && stderr.contains("normal map"), "{stderr}");
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+    let o = Command::new(LUCENT)
+        .arg("convert")
+        .arg(example())
+        .args(["-o", "-"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

@@ -157,6 +157,11 @@ impl TextureImage {
         })
     }
 
+    /// The linear pixels, rows from the top.
+    pub fn pixels(&self) -> &[Vec3] {
+        &self.pixels
+    }
+
     pub fn size(&self) -> (usize, usize) {
         (self.width, self.height)
     }

@@ -526,3 +526,42 @@ fn an_emissive_mesh_placed_twice_is_copied_not_instanced() {
     // Lit by its own glow: no headlight added.
     assert!(loaded.scene.lights.is_empty());
 }
+
+/// The normal-map example loads without warnings, renders lit and finite, and its maps change
+/// the picture (the same scene without them differs).
+#[test]
+fn the_normal_map_example_renders_and_its_maps_show() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes/gltf-normal-map.gltf");
+    let loaded = format::load(&path).unwrap();
+    assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+    let mapped = loaded
+        .scene
+        .materials
+        .iter()
+        .filter(|m| m.textures.as_ref().is_some_and(|t| t.normal_map.is_some()))
+        .count();
+    assert_eq!(mapped, 2);
+    let mut flat = Loaded {
+        scene: loaded.scene.clone(),
+        warnings: Vec::new(),
+    };
+    for m in &mut flat.scene.materials {
+        if let Some(t) = &m.textures {
+            let mut t = (**t).clone();
+            t.normal_map = None;
+            m.textures = Some(std::sync::Arc::new(t));
+        }
+    }
+    let a = render(&loaded, IntegratorKind::Path, 48);
+    let b = render(&flat, IntegratorKind::Path, 48);
+    assert!(a.iter().all(|p| p.is_finite()));
+    let lit = a.iter().filter(|p| p.max_element() > 0.05).count();
+    assert!(lit > a.len() / 3, "{lit} of {} lit", a.len());
+    let differing = a
+        .iter()
+        .zip(&b)
+        .filter(|(p, q)| (**p - **q).abs().max_element() > 0.02)
+        .count();
+    assert!(differing > a.len() / 20, "{differing} pixels differ");
+}

@@ -8,6 +8,7 @@
 
 pub mod accessors;
 pub mod cameras;
+pub mod convert;
 pub mod document;
 pub mod lights;
 pub mod materials;
@@ -42,19 +43,40 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError
     build(&document, options)
 }
 
-/// `lucent convert model.gltf`: not written yet. The file is read and checked first, so its
-/// errors are reported as `lucent render` reports them.
+/// `lucent convert model.gltf -o -`: a converted glTF scene is a YAML file and a folder of
+/// meshes and images beside it ([`convert::convert`]), so it cannot go to standard output. The
+/// file is read and checked first, so its errors are reported as `lucent render` reports them.
 pub fn to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
     let document = document::read(path)?;
     build(&document, &LoadOptions::default())?;
     Err(LoadError::File {
         path: path.to_path_buf(),
-        message: "converting glTF to a native scene is not supported yet: render the glTF file itself (lucent render model.gltf)".into(),
+        message: "a converted glTF scene writes its meshes and images beside the YAML file: give an output file (lucent convert model.gltf -o scene.yaml)".into(),
     })
+}
+
+/// What the scene builder placed, for the converter: each mesh's parts with their lucent
+/// materials, each placement (instanced or baked), and the glTF material of each lucent one.
+#[derive(Default)]
+pub struct Plan {
+    pub parts: HashMap<usize, Arc<Vec<(meshes::Part, u32)>>>,
+    /// A placement and whether it is an instance of its mesh's shared group.
+    pub placements: Vec<(nodes::Placed, bool)>,
+    /// Lucent material index to glTF material (None: the default material).
+    pub material_source: HashMap<u32, Option<usize>>,
 }
 
 /// The lucent scene of a parsed document.
 pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    build_planned(document, options, &mut Plan::default())
+}
+
+/// [`build`], recording what it placed in `plan`.
+pub fn build_planned(
+    document: &Document,
+    options: &LoadOptions,
+    plan: &mut Plan,
+) -> Result<Loaded, LoadError> {
     let placements = nodes::walk(document)?;
     let mut notes: Vec<String> = Vec::new();
 
@@ -158,7 +180,9 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         // Light sampling finds emissive triangles only at the top level (emitters.rs): a glowing
         // mesh is copied into each placement rather than instanced.
         let glows = parts.iter().any(|(_, m)| is_light_sampled(&scene, *m));
-        if uses[&placed.index] == 1 || glows {
+        let baked = uses[&placed.index] == 1 || glows;
+        plan.placements.push((*placed, !baked));
+        if baked {
             // Placed once: the triangles go to the top level in world space (no instance
             // transform to undo per ray).
             for (part, material) in parts.iter() {
@@ -205,6 +229,8 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         scene.add_shape(Shape::Transformed(Box::new(instance)), 0, id);
     }
 
+    plan.parts = read_meshes;
+    plan.material_source = material_of.iter().map(|(&(i, _), &m)| (m, i)).collect();
     if camera.is_none() {
         let bounds = scene
             .shapes
