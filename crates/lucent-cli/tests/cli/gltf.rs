@@ -100,14 +100,33 @@ fn convert_writes_a_native_scene_that_renders_the_same_image() {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(files.iter().filter(|f| f.ends_with(".ply")).count(), 4, "{files:?}");
-    assert_eq!(files.iter().filter(|f| f.ends_with(".exr")).count(), 1, "{files:?}");
+    assert_eq!(
+        files.iter().filter(|f| f.ends_with(".ply")).count(),
+        4,
+        "{files:?}"
+    );
+    assert_eq!(
+        files.iter().filter(|f| f.ends_with(".exr")).count(),
+        1,
+        "{files:?}"
+    );
     let text = std::fs::read_to_string(&yaml).unwrap();
-    assert!(text.contains("definitions:") && text.contains("instance: mesh0"), "{text}");
+    assert!(
+        text.contains("definitions:") && text.contains("instance: mesh0"),
+        "{text}"
+    );
     for integrator in ["path", "whitted"] {
         let render = |scene: &Path, out: &str| {
             let o = Command::new(LUCENT)
-                .args(["render", "--quiet", "--spp", "2", "--width", "64", "--integrator"])
+                .args([
+                    "render",
+                    "--quiet",
+                    "--spp",
+                    "2",
+                    "--width",
+                    "64",
+                    "--integrator",
+                ])
                 .arg(integrator)
                 .arg(scene)
                 .arg("-o")
@@ -119,7 +138,10 @@ fn convert_writes_a_native_scene_that_renders_the_same_image() {
         };
         let a = render(&example(), "gltf.exr");
         let b = render(&yaml, "native.exr");
-        assert!(a == b, "{integrator}: the converted scene renders differently");
+        assert!(
+            a == b,
+            "{integrator}: the converted scene renders differently"
+        );
     }
 }
 
@@ -139,7 +161,10 @@ fn convert_refuses_a_normal_map_and_writes_nothing() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(stderr.contains("materials[0]") && stderr.contains("normal map"), "{stderr}");
+    assert!(
+        stderr.contains("materials[0]") && stderr.contains("normal map"),
+        "{stderr}"
+    );
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert!(left.is_empty(), "{left:?}");
     let o = Command::new(LUCENT)

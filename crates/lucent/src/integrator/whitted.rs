@@ -559,7 +559,10 @@ impl<'a> Integrator<'a> {
             Some(map) => {
                 let shape = &self.accel.shapes()[hit.primitive as usize];
                 let tangent = shape.vertex_tangent(hit.part, hit.u, hit.v);
-                let frame = tangent.is_none().then(|| uv_frame(shape, hit.part)).flatten();
+                let frame = tangent
+                    .is_none()
+                    .then(|| uv_frame(shape, hit.part))
+                    .flatten();
                 map.perturb(surface.uv, normal, tangent, frame)
             }
             None => normal,

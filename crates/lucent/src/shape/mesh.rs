@@ -195,7 +195,8 @@ impl TriangleMesh {
                 continue;
             };
             if let (Some(normals), true) = (&normals, per_vertex(tangents.len())) {
-                triangle = with_front_tangents(triangle, world_from_object, normals, tangents, corners);
+                triangle =
+                    with_front_tangents(triangle, world_from_object, normals, tangents, corners);
             }
             triangles.push(triangle);
         }
@@ -251,8 +252,16 @@ impl TriangleMesh {
                 .map(|i| {
                     let n = normals[i];
                     let t = (along_u[i] - n * n.dot(along_u[i])).normalize_or_zero();
-                    let t = if t == Vec3::ZERO { n.any_orthonormal_vector() } else { t };
-                    let w = if n.cross(t).dot(along_v[i]) < 0.0 { -1.0 } else { 1.0 };
+                    let t = if t == Vec3::ZERO {
+                        n.any_orthonormal_vector()
+                    } else {
+                        t
+                    };
+                    let w = if n.cross(t).dot(along_v[i]) < 0.0 {
+                        -1.0
+                    } else {
+                        1.0
+                    };
                     t.extend(w)
                 })
                 .collect(),
@@ -295,7 +304,6 @@ impl TriangleMesh {
         }
         Some(triangle)
     }
-
 }
 
 /// `triangle` (made from `corners`, already reordered for a mirror) with its corners' tangents
@@ -307,7 +315,11 @@ fn with_front_tangents(
     tangents: &[Vec4],
     corners: [usize; 3],
 ) -> Triangle {
-    let mirror = if world_from_object.matrix3.determinant() < 0.0 { -1.0 } else { 1.0 };
+    let mirror = if world_from_object.matrix3.determinant() < 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
     let face = triangle.face_normal();
     let mut front = [Vec4::ZERO; 3];
     for (slot, &corner) in front.iter_mut().zip(&corners) {
@@ -601,11 +613,17 @@ mod tests {
         for t in mesh.computed_tangents().unwrap() {
             assert!((t - Vec4::new(1.0, 0.0, 0.0, 1.0)).length() < 1e-6, "{t}");
         }
-        let flipped: Vec<Vec2> = upright.iter().map(|uv| Vec2::new(1.0 - uv.x, uv.y)).collect();
+        let flipped: Vec<Vec2> = upright
+            .iter()
+            .map(|uv| Vec2::new(1.0 - uv.x, uv.y))
+            .collect();
         let mesh = quad(vec![Vec3::Z; 4], flipped).unwrap();
         let tangents = mesh.computed_tangents().unwrap();
         for t in &tangents {
-            assert!((*t - Vec4::new(-1.0, 0.0, 0.0, -1.0)).length() < 1e-6, "{t}");
+            assert!(
+                (*t - Vec4::new(-1.0, 0.0, 0.0, -1.0)).length() < 1e-6,
+                "{t}"
+            );
         }
         // Whatever the placement, the triangles' bitangent is dP/dv's direction in world space
         // and the tangent dP/du's: a mirror and a rotation move both with the surface.

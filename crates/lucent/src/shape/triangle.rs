@@ -146,7 +146,9 @@ impl Triangle {
     /// finite.
     pub fn with_tangents(mut self, tangents: [Vec4; 3]) -> Self {
         if tangents.iter().all(|t| t.is_finite()) {
-            self.attributes.get_or_insert_with(Default::default).tangents = Some(Box::new(tangents));
+            self.attributes
+                .get_or_insert_with(Default::default)
+                .tangents = Some(Box::new(tangents));
         }
         self
     }
@@ -157,7 +159,11 @@ impl Triangle {
     pub fn tangent_at(&self, u: f32, v: f32) -> Option<Vec4> {
         let t = self.attributes.as_ref()?.tangents.as_ref()?;
         let mixed = t[0] * (1.0 - u - v) + t[1] * u + t[2] * v;
-        Some(mixed.truncate().extend(if mixed.w < 0.0 { -1.0 } else { 1.0 }))
+        Some(
+            mixed
+                .truncate()
+                .extend(if mixed.w < 0.0 { -1.0 } else { 1.0 }),
+        )
     }
 
     pub fn colors(&self) -> Option<&[Vec3; 3]> {

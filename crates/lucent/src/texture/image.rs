@@ -338,7 +338,10 @@ mod tests {
         assert_eq!(wrap, Wrap::Axes(AxisWrap::Clamp, AxisWrap::Repeat));
         assert_eq!(image.sample(Vec2::new(-3.0, 2.75), wrap), Vec3::X);
         assert_eq!(image.sample(Vec2::new(7.0, -0.75), wrap), Vec3::ONE);
-        assert_eq!(Wrap::per_axis(AxisWrap::Mirror, AxisWrap::Mirror), Wrap::Mirror);
+        assert_eq!(
+            Wrap::per_axis(AxisWrap::Mirror, AxisWrap::Mirror),
+            Wrap::Mirror
+        );
     }
 
     #[test]

@@ -367,15 +367,30 @@ impl NormalMap {
             let [dpdu, dpdv] = uv_frame?;
             let along = perpendicular(dpdu)?;
             let across = normal.cross(along);
-            Some((along, if across.dot(dpdv) < 0.0 { -across } else { across }))
+            Some((
+                along,
+                if across.dot(dpdv) < 0.0 {
+                    -across
+                } else {
+                    across
+                },
+            ))
         };
         let (t, b) = from_tangent.or_else(from_uvs).unwrap_or_else(|| {
-            let reference = if normal.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+            let reference = if normal.x.abs() < 0.9 {
+                Vec3::X
+            } else {
+                Vec3::Y
+            };
             let along = perpendicular(reference).unwrap_or(Vec3::X);
             (along, normal.cross(along))
         });
-        let mapped = self.uv_transform.transform_point3(Vec3::new(uv.x, uv.y, 0.0));
-        let texel = self.image.sample(glam::Vec2::new(mapped.x, mapped.y), self.wrap);
+        let mapped = self
+            .uv_transform
+            .transform_point3(Vec3::new(uv.x, uv.y, 0.0));
+        let texel = self
+            .image
+            .sample(glam::Vec2::new(mapped.x, mapped.y), self.wrap);
         let m = (2.0 * texel - Vec3::ONE) * Vec3::new(self.scale, self.scale, 1.0);
         // The image's u and v axes in the surface's (u, v): the inverse of the transform's
         // linear part (identity without a transform).

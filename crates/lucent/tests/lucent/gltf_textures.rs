@@ -63,7 +63,10 @@ fn png_uri(width: u32, height: u32, pixels: &[[u8; 4]]) -> String {
     });
     let mut bytes = Vec::new();
     image
-        .write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
         .unwrap();
     format!("data:image/png;base64,{}", base64(&bytes))
 }
@@ -245,9 +248,7 @@ fn a_normal_map_shades_like_the_surface_tilted_to_its_normal() {
     let dir = TempDir::new("normal-map");
     let rgb = [200u8, 90, 230];
     let texel = png_uri(1, 1, &[[rgb[0], rgb[1], rgb[2], 255]]);
-    let images = format!(
-        r#", "textures": [{{"source": 0}}], "images": [{{"uri": "{texel}"}}]"#
-    );
+    let images = format!(r#", "textures": [{{"source": 0}}], "images": [{{"uri": "{texel}"}}]"#);
     let to_light = Vec3::new(0.4, 0.35, 1.0);
     let size = 24;
     let cases: [(&str, Quad, f32); 6] = [
@@ -288,9 +289,7 @@ fn a_normal_map_shades_like_the_surface_tilted_to_its_normal() {
         ("scale 0.5", Quad::plain(), 0.5),
     ];
     for (name, quad, scale) in cases {
-        let material = format!(
-            r#"{{{PBR}, "normalTexture": {{"index": 0, "scale": {scale}}}}}"#
-        );
+        let material = format!(r#"{{{PBR}, "normalTexture": {{"index": 0, "scale": {scale}}}}}"#);
         let mapped = dir.load(
             "mapped.gltf",
             &scene_json(&quad, Quat::IDENTITY, &material, &images, to_light),
@@ -308,7 +307,13 @@ fn a_normal_map_shades_like_the_surface_tilted_to_its_normal() {
         );
         let flat = dir.load(
             "flat.gltf",
-            &scene_json(&reference, Quat::IDENTITY, &format!("{{{PBR}}}"), "", to_light),
+            &scene_json(
+                &reference,
+                Quat::IDENTITY,
+                &format!("{{{PBR}}}"),
+                "",
+                to_light,
+            ),
         );
         for integrator in [IntegratorKind::Whitted, IntegratorKind::Path] {
             let a = centre(&render(&mapped, integrator, size), size as usize, 8);
@@ -348,12 +353,24 @@ fn vertex_colours_multiply_the_base_colour() {
     let to_light = Vec3::new(0.2, 0.3, 1.0);
     let a = dir.load(
         "colored.gltf",
-        &scene_json(&colored, Quat::IDENTITY, &material([0.5, 1.0, 0.8]), "", to_light),
+        &scene_json(
+            &colored,
+            Quat::IDENTITY,
+            &material([0.5, 1.0, 0.8]),
+            "",
+            to_light,
+        ),
     );
     let product = [0.5 * 0.6, 0.4, 0.8 * 0.9];
     let b = dir.load(
         "product.gltf",
-        &scene_json(&Quad::plain(), Quat::IDENTITY, &material(product), "", to_light),
+        &scene_json(
+            &Quad::plain(),
+            Quat::IDENTITY,
+            &material(product),
+            "",
+            to_light,
+        ),
     );
     for integrator in [IntegratorKind::Whitted, IntegratorKind::Path] {
         let (p, q) = (render(&a, integrator, 16), render(&b, integrator, 16));
@@ -392,7 +409,10 @@ fn wrap_modes_texture_transforms_and_the_second_uv_set() {
     let column = |pixels: &[Vec3], x: usize| pixels[(size / 2) * size + x];
     let redder = |c: Vec3| c.x > 2.0 * c.y;
     let greener = |c: Vec3| c.y > 2.0 * c.x;
-    for (wrap, expected) in [(10497u32, [true, false, true, false]), (33648, [true, false, false, true])] {
+    for (wrap, expected) in [
+        (10497u32, [true, false, true, false]),
+        (33648, [true, false, false, true]),
+    ] {
         let loaded = textured(wrap, r#"{"index": 0, "texCoord": 1}"#);
         assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
         let pixels = render(&loaded, IntegratorKind::Whitted, size as u32);
@@ -424,7 +444,11 @@ fn wrap_modes_texture_transforms_and_the_second_uv_set() {
         "sets.gltf",
         &scene_json(&Quad::plain(), Quat::IDENTITY, &material, &extra, Vec3::Z),
     );
-    let text = loaded.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>();
+    let text = loaded
+        .warnings
+        .iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>();
     assert_eq!(text.len(), 1, "{text:?}");
     assert!(
         text[0].contains("sets.gltf: warning: materials[0].pbrMetallicRoughness.metallicRoughnessTexture: reads TEXCOORD_1"),
@@ -482,7 +506,11 @@ fn a_masked_out_surface_casts_no_whitted_shadow() {
     let size = 24usize;
     let image = |alpha: u8, leaf: bool| {
         let loaded = dir.load("mask.gltf", &scene(alpha, leaf));
-        centre(&render(&loaded, IntegratorKind::Whitted, size as u32), size, 6)
+        centre(
+            &render(&loaded, IntegratorKind::Whitted, size as u32),
+            size,
+            6,
+        )
     };
     let bare = image(0, false);
     let cut = image(0, true);
@@ -531,8 +559,8 @@ fn an_emissive_mesh_placed_twice_is_copied_not_instanced() {
 /// the picture (the same scene without them differs).
 #[test]
 fn the_normal_map_example_renders_and_its_maps_show() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenes/gltf-normal-map.gltf");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-normal-map.gltf");
     let loaded = format::load(&path).unwrap();
     assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     let mapped = loaded

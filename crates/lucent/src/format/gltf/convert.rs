@@ -118,7 +118,12 @@ fn quoted(text: &str) -> String {
 
 /// The three rows of an affine map, as the native `matrix` step reads them.
 fn matrix(m: &Affine3A) -> String {
-    let c = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis, m.translation];
+    let c = [
+        m.matrix3.x_axis,
+        m.matrix3.y_axis,
+        m.matrix3.z_axis,
+        m.translation,
+    ];
     let rows: Vec<String> = (0..3)
         .map(|r| {
             format!(
@@ -254,7 +259,11 @@ impl Writer<'_> {
         let instanced: Vec<usize> = mesh_indices
             .iter()
             .copied()
-            .filter(|i| plan.placements.iter().any(|(p, inst)| *inst && p.index == *i))
+            .filter(|i| {
+                plan.placements
+                    .iter()
+                    .any(|(p, inst)| *inst && p.index == *i)
+            })
             .collect();
         if !instanced.is_empty() {
             out.push_str("definitions:\n");
@@ -301,15 +310,69 @@ impl Writer<'_> {
             slot.cloned().unwrap_or(ScalarSource::Constant(constant))
         };
         let mut keys = vec![
-            ("color", self.color(&color(t.and_then(|t| t.color.as_ref()), m.color), source)?),
-            ("ambient", self.scalar(&scalar(t.and_then(|t| t.ambient.as_ref()), m.ambient), source)?),
-            ("diffuse", self.scalar(&scalar(t.and_then(|t| t.diffuse.as_ref()), m.diffuse), source)?),
-            ("specular", self.scalar(&scalar(t.and_then(|t| t.specular.as_ref()), m.specular), source)?),
-            ("shininess", self.scalar(&scalar(t.and_then(|t| t.shininess.as_ref()), m.shininess), source)?),
-            ("reflection", self.scalar(&scalar(t.and_then(|t| t.reflection.as_ref()), m.reflection), source)?),
-            ("reflection_color", self.color(&color(t.and_then(|t| t.reflection_color.as_ref()), m.reflection_color), source)?),
-            ("transmission", self.scalar(&scalar(t.and_then(|t| t.transmission.as_ref()), m.transmission), source)?),
-            ("emission", self.color(&color(t.and_then(|t| t.emission.as_ref()), m.emission), source)?),
+            (
+                "color",
+                self.color(&color(t.and_then(|t| t.color.as_ref()), m.color), source)?,
+            ),
+            (
+                "ambient",
+                self.scalar(
+                    &scalar(t.and_then(|t| t.ambient.as_ref()), m.ambient),
+                    source,
+                )?,
+            ),
+            (
+                "diffuse",
+                self.scalar(
+                    &scalar(t.and_then(|t| t.diffuse.as_ref()), m.diffuse),
+                    source,
+                )?,
+            ),
+            (
+                "specular",
+                self.scalar(
+                    &scalar(t.and_then(|t| t.specular.as_ref()), m.specular),
+                    source,
+                )?,
+            ),
+            (
+                "shininess",
+                self.scalar(
+                    &scalar(t.and_then(|t| t.shininess.as_ref()), m.shininess),
+                    source,
+                )?,
+            ),
+            (
+                "reflection",
+                self.scalar(
+                    &scalar(t.and_then(|t| t.reflection.as_ref()), m.reflection),
+                    source,
+                )?,
+            ),
+            (
+                "reflection_color",
+                self.color(
+                    &color(
+                        t.and_then(|t| t.reflection_color.as_ref()),
+                        m.reflection_color,
+                    ),
+                    source,
+                )?,
+            ),
+            (
+                "transmission",
+                self.scalar(
+                    &scalar(t.and_then(|t| t.transmission.as_ref()), m.transmission),
+                    source,
+                )?,
+            ),
+            (
+                "emission",
+                self.color(
+                    &color(t.and_then(|t| t.emission.as_ref()), m.emission),
+                    source,
+                )?,
+            ),
         ];
         keys.push(("ior", number(m.ior)));
         keys.push((
@@ -383,9 +446,8 @@ impl Writer<'_> {
             None => {
                 let name = format!("texture{}.exr", self.images.len());
                 let (width, height) = image.size();
-                let channel = |i: usize| -> Vec<f32> {
-                    image.pixels().iter().map(|p| p[i]).collect()
-                };
+                let channel =
+                    |i: usize| -> Vec<f32> { image.pixels().iter().map(|p| p[i]).collect() };
                 use exr::prelude::{AnyChannel, FlatSamples};
                 let channels = ["R", "G", "B"]
                     .iter()
@@ -398,7 +460,10 @@ impl Writer<'_> {
                     channels,
                     Vec::new(),
                 )
-                .map_err(|e| self.document.error("images", format!("cannot encode a texture: {e}")))?;
+                .map_err(|e| {
+                    self.document
+                        .error("images", format!("cannot encode a texture: {e}"))
+                })?;
                 self.files.push((name.clone(), bytes));
                 self.images.insert(key, name.clone());
                 name
@@ -439,7 +504,13 @@ impl Writer<'_> {
                 else {
                     return Err(self.refuse(source, "a procedural texture"));
                 };
-                let image = self.image(image, *wrap, *projection, &pattern.pattern_from_object, source)?;
+                let image = self.image(
+                    image,
+                    *wrap,
+                    *projection,
+                    &pattern.pattern_from_object,
+                    source,
+                )?;
                 format!(
                     "{{ {image}, colors: [{}, {}] }}",
                     self.color(first, source)?,
@@ -468,8 +539,13 @@ impl Writer<'_> {
                 else {
                     return Err(self.refuse(source, "a procedural texture"));
                 };
-                let image =
-                    self.image(image, *wrap, *projection, &t.pattern.pattern_from_object, source)?;
+                let image = self.image(
+                    image,
+                    *wrap,
+                    *projection,
+                    &t.pattern.pattern_from_object,
+                    source,
+                )?;
                 Ok(format!(
                     "{{ {image}, range: [{}, {}] }}",
                     number(t.low),

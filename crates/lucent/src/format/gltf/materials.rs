@@ -38,7 +38,10 @@ enum Channel {
     Emission([u32; 3]),
     Metallic(u32),
     Alpha(u32),
-    Coverage { factor: u32, cutoff: Option<u32> },
+    Coverage {
+        factor: u32,
+        cutoff: Option<u32>,
+    },
     Transmission(u32),
     /// Linear RGB as stored (a normal map).
     Raw,
@@ -83,7 +86,10 @@ fn texture_slots(material: &gltf::Material) -> Vec<(String, u32)> {
     let pbr = material.pbr_metallic_roughness();
     let mut slots = Vec::new();
     if let Some(t) = pbr.base_color_texture() {
-        slots.push((format!("{at}.pbrMetallicRoughness.baseColorTexture"), info(&t)));
+        slots.push((
+            format!("{at}.pbrMetallicRoughness.baseColorTexture"),
+            info(&t),
+        ));
     }
     if let Some(t) = pbr.metallic_roughness_texture() {
         slots.push((
@@ -98,7 +104,10 @@ fn texture_slots(material: &gltf::Material) -> Vec<(String, u32)> {
     if let Some(t) = material.emissive_texture() {
         slots.push((format!("{at}.emissiveTexture"), info(&t)));
     }
-    if let Some(t) = material.transmission().and_then(|t| t.transmission_texture()) {
+    if let Some(t) = material
+        .transmission()
+        .and_then(|t| t.transmission_texture())
+    {
         slots.push((
             format!("{at}.extensions.KHR_materials_transmission.transmissionTexture"),
             info(&t),
@@ -261,7 +270,10 @@ fn texture_ref(texture: &gltf::Texture, transform: Option<&gltf::json::Value>) -
 }
 
 fn info_ref(info: &gltf::texture::Info) -> TextureRef {
-    texture_ref(&info.texture(), info.extension_value("KHR_texture_transform"))
+    texture_ref(
+        &info.texture(),
+        info.extension_value("KHR_texture_transform"),
+    )
 }
 
 fn color_texture(image: Arc<TextureImage>, r: &TextureRef) -> ColorSource {
@@ -586,12 +598,29 @@ mod tests {
         // Offset and scale: glTF u' = 2 u + 0.5, v' = 3 v + 0.25; lucent's v is 1 - glTF's,
         // so v_l' = 1 - (3 (1 - v_l) + 0.25) = 3 v_l - 2.25.
         let t = transform(r#"{"offset": [0.5, 0.25], "scale": [2, 3]}"#);
-        assert!(close(at(&t, 0.1, 0.9), (0.7, 0.45)), "{:?}", at(&t, 0.1, 0.9));
+        assert!(
+            close(at(&t, 0.1, 0.9), (0.7, 0.45)),
+            "{:?}",
+            at(&t, 0.1, 0.9)
+        );
         // A quarter turn: glTF u' = v, v' = -u (counter-clockwise in glTF's v-down uv, glTF
         // issue 1563); in lucent's uv, u' = 1 - v, v' = 1 + u.
-        let t = transform(&format!(r#"{{"rotation": {}}}"#, std::f32::consts::FRAC_PI_2));
-        assert!(close(at(&t, 0.2, 0.7), (0.3, 1.2)), "{:?}", at(&t, 0.2, 0.7));
+        let t = transform(&format!(
+            r#"{{"rotation": {}}}"#,
+            std::f32::consts::FRAC_PI_2
+        ));
+        assert!(
+            close(at(&t, 0.2, 0.7), (0.3, 1.2)),
+            "{:?}",
+            at(&t, 0.2, 0.7)
+        );
         assert_eq!(uv_transform_of(None), Affine3A::IDENTITY);
-        assert_eq!(tex_coord_of(0, Some(&gltf::json::deserialize::from_str(r#"{"texCoord": 1}"#).unwrap())), 1);
+        assert_eq!(
+            tex_coord_of(
+                0,
+                Some(&gltf::json::deserialize::from_str(r#"{"texCoord": 1}"#).unwrap())
+            ),
+            1
+        );
     }
 }

@@ -130,12 +130,10 @@ pub fn read(
         let uses = uv_use(material);
         let uv_name = format!("TEXCOORD_{}", uses.set);
         let uvs: Vec<Vec2> = match attribute(Semantic::TexCoords(uses.set), &uv_name)? {
-            Some(a) => {
-                accessors::floats::<2>(document, &a, &format!("{at}.attributes.{uv_name}"))?
-                    .into_iter()
-                    .map(|[u, v]| Vec2::new(u, 1.0 - v))
-                    .collect()
-            }
+            Some(a) => accessors::floats::<2>(document, &a, &format!("{at}.attributes.{uv_name}"))?
+                .into_iter()
+                .map(|[u, v]| Vec2::new(u, 1.0 - v))
+                .collect(),
             None => {
                 if uses.set != 0 {
                     warnings.push(format!(

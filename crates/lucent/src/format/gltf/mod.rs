@@ -145,7 +145,11 @@ pub fn build_planned(
         Ok(m)
     };
     let uv_use = |index: Option<usize>| {
-        materials::uv_use(index.and_then(|i| document.gltf.materials().nth(i)).as_ref())
+        materials::uv_use(
+            index
+                .and_then(|i| document.gltf.materials().nth(i))
+                .as_ref(),
+        )
     };
 
     let mut uses: HashMap<usize, usize> = HashMap::new();
@@ -262,8 +266,7 @@ pub fn build_planned(
 /// top-level triangles.
 fn is_light_sampled(scene: &Scene, m: u32) -> bool {
     scene.materials.get(m as usize).is_some_and(|m| {
-        m.emission.max_element() > 0.0
-            && !m.textures.as_ref().is_some_and(|t| t.emission.is_some())
+        m.emission.max_element() > 0.0 && !m.textures.as_ref().is_some_and(|t| t.emission.is_some())
     })
 }
 
