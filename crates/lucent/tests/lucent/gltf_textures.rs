@@ -436,13 +436,11 @@ fn wrap_modes_texture_transforms_and_the_second_uv_set() {
     }
     // Textures of one material on different sets: the first's is used, with a warning that
     // names the JSON path (and no line).
-    let material = format!(
-        r#"{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}, "metallicRoughnessTexture": {{"index": 0, "texCoord": 1}}}}}}"#
-    );
+    let material = r#"{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 0, "texCoord": 1}}}"#;
     let extra = format!(r#", "textures": [{{"source": 0}}], "images": [{{"uri": "{image}"}}]"#);
     let loaded = dir.load(
         "sets.gltf",
-        &scene_json(&Quad::plain(), Quat::IDENTITY, &material, &extra, Vec3::Z),
+        &scene_json(&Quad::plain(), Quat::IDENTITY, material, &extra, Vec3::Z),
     );
     let text = loaded
         .warnings

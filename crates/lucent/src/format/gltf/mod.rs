@@ -266,7 +266,7 @@ pub fn build_planned(
 /// top-level triangles.
 fn is_light_sampled(scene: &Scene, m: u32) -> bool {
     scene.materials.get(m as usize).is_some_and(|m| {
-        m.emission.max_element() > 0.0 && !m.textures.as_ref().is_some_and(|t| t.emission.is_some())
+        m.emission.max_element() > 0.0 && m.textures.as_ref().is_none_or(|t| t.emission.is_none())
     })
 }
 
