@@ -8,6 +8,7 @@
 
 pub mod accessors;
 pub mod cameras;
+pub mod convert;
 pub mod document;
 pub mod lights;
 pub mod materials;
@@ -42,19 +43,40 @@ pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Loaded, LoadError
     build(&document, options)
 }
 
-/// `lucent convert model.gltf`: not written yet. The file is read and checked first, so its
-/// errors are reported as `lucent render` reports them.
+/// `lucent convert model.gltf -o -`: a converted glTF scene is a YAML file and a folder of
+/// meshes and images beside it ([`convert::convert`]), so it cannot go to standard output. The
+/// file is read and checked first, so its errors are reported as `lucent render` reports them.
 pub fn to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
     let document = document::read(path)?;
     build(&document, &LoadOptions::default())?;
     Err(LoadError::File {
         path: path.to_path_buf(),
-        message: "converting glTF to a native scene is not supported yet: render the glTF file itself (lucent render model.gltf)".into(),
+        message: "a converted glTF scene writes its meshes and images beside the YAML file: give an output file (lucent convert model.gltf -o scene.yaml)".into(),
     })
+}
+
+/// What the scene builder placed, for the converter: each mesh's parts with their lucent
+/// materials, each placement (instanced or baked), and the glTF material of each lucent one.
+#[derive(Default)]
+pub struct Plan {
+    pub parts: HashMap<usize, Arc<Vec<(meshes::Part, u32)>>>,
+    /// A placement and whether it is an instance of its mesh's shared group.
+    pub placements: Vec<(nodes::Placed, bool)>,
+    /// Lucent material index to glTF material (None: the default material).
+    pub material_source: HashMap<u32, Option<usize>>,
 }
 
 /// The lucent scene of a parsed document.
 pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    build_planned(document, options, &mut Plan::default())
+}
+
+/// [`build`], recording what it placed in `plan`.
+pub fn build_planned(
+    document: &Document,
+    options: &LoadOptions,
+    plan: &mut Plan,
+) -> Result<Loaded, LoadError> {
     let placements = nodes::walk(document)?;
     let mut notes: Vec<String> = Vec::new();
 
@@ -105,19 +127,29 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
 
     // Materials on first use; the default material (None) too.
     let mut images = materials::Images::default();
-    let mut material_of: HashMap<Option<usize>, u32> = HashMap::new();
+    // Keyed by the material and whether the primitive has vertex colours (its base colour
+    // then multiplies them).
+    let mut material_of: HashMap<(Option<usize>, bool), u32> = HashMap::new();
     let mut material_index = |scene: &mut Scene,
                               index: Option<usize>,
+                              colored: bool,
                               notes: &mut Vec<String>|
      -> Result<u32, LoadError> {
-        if let Some(&m) = material_of.get(&index) {
+        if let Some(&m) = material_of.get(&(index, colored)) {
             return Ok(m);
         }
         let gltf_material = index.and_then(|i| document.gltf.materials().nth(i));
-        let material = materials::read(document, gltf_material, &mut images, notes)?;
+        let material = materials::read(document, gltf_material, colored, &mut images, notes)?;
         let m = scene.add_material(material);
-        material_of.insert(index, m);
+        material_of.insert((index, colored), m);
         Ok(m)
+    };
+    let uv_use = |index: Option<usize>| {
+        materials::uv_use(
+            index
+                .and_then(|i| document.gltf.materials().nth(i))
+                .as_ref(),
+        )
     };
 
     let mut uses: HashMap<usize, usize> = HashMap::new();
@@ -135,11 +167,12 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
                         document.error(&format!("nodes[{}].mesh", placed.node), "no such mesh")
                     );
                 };
-                let read = meshes::read(document, &mesh)?;
+                let read = meshes::read(document, &mesh, uv_use)?;
                 notes.extend(read.warnings);
                 let mut parts = Vec::new();
                 for part in read.parts {
-                    let material = material_index(&mut scene, part.material, &mut notes)?;
+                    let colored = !part.mesh.colors.is_empty();
+                    let material = material_index(&mut scene, part.material, colored, &mut notes)?;
                     parts.push((part, material));
                 }
                 let parts = Arc::new(parts);
@@ -148,11 +181,20 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
             }
         };
         let id = placed.node as u32;
-        if uses[&placed.index] == 1 {
+        // Light sampling finds emissive triangles only at the top level (emitters.rs): a glowing
+        // mesh is copied into each placement rather than instanced.
+        let glows = parts.iter().any(|(_, m)| is_light_sampled(&scene, *m));
+        let baked = uses[&placed.index] == 1 || glows;
+        plan.placements.push((*placed, !baked));
+        if baked {
             // Placed once: the triangles go to the top level in world space (no instance
             // transform to undo per ray).
             for (part, material) in parts.iter() {
-                let (triangles, _) = part.mesh.triangles(&placed.world_from_local, part.smooth);
+                let (triangles, _) = part.mesh.triangles_with_tangents(
+                    &placed.world_from_local,
+                    part.smooth,
+                    &part.tangents,
+                );
                 for triangle in triangles {
                     scene.add_shape(Shape::Triangle(triangle), *material, id);
                 }
@@ -165,7 +207,11 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
                 let mut shapes = Vec::new();
                 let mut shape_materials = Vec::new();
                 for (part, material) in parts.iter() {
-                    let (triangles, _) = part.mesh.triangles(&Affine3A::IDENTITY, part.smooth);
+                    let (triangles, _) = part.mesh.triangles_with_tangents(
+                        &Affine3A::IDENTITY,
+                        part.smooth,
+                        &part.tangents,
+                    );
                     for triangle in triangles {
                         shapes.push(Shape::Triangle(triangle));
                         shape_materials.push(Some(*material));
@@ -187,6 +233,8 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         scene.add_shape(Shape::Transformed(Box::new(instance)), 0, id);
     }
 
+    plan.parts = read_meshes;
+    plan.material_source = material_of.iter().map(|(&(i, _), &m)| (m, i)).collect();
     if camera.is_none() {
         let bounds = scene
             .shapes
@@ -212,6 +260,14 @@ pub fn build(document: &Document, options: &LoadOptions) -> Result<Loaded, LoadE
         })
         .collect();
     Ok(Loaded { scene, warnings })
+}
+
+/// Material `m` glows with a constant emission, which the path tracer samples as a light on
+/// top-level triangles.
+fn is_light_sampled(scene: &Scene, m: u32) -> bool {
+    scene.materials.get(m as usize).is_some_and(|m| {
+        m.emission.max_element() > 0.0 && m.textures.as_ref().is_none_or(|t| t.emission.is_none())
+    })
 }
 
 /// Some material of the scene glows: the scene is lit even without lights.
