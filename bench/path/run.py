@@ -8,7 +8,11 @@ images are compared with a high-sample reference (Mitsuba at REFERENCE_SPP); the
 renders for Mitsuba's time (`--time-limit`) and its error is compared at equal time. Also
 lucent's rays per second and how many of them are bounce (incoherent) rays.
 
-    python3 bench/path/run.py [--size 128] [--spp 64] [--reference-spp 2048] [--out FILE]
+    python3 bench/path/run.py [--size 128] [--spp 64] [--reference-spp 1024] [--out FILE]
+                              [--baseline OTHER_LUCENT]
+
+With `--baseline`, a second lucent binary (the build before a change) renders each scene too,
+right after the first, so that before and after compare within one run.
 """
 
 import argparse
@@ -22,7 +26,7 @@ import time
 import numpy as np
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-SCENES = ["cornell-box", "cornell-metals", "cornell-glass"]
+SCENES = ["cornell-box", "cornell-metals", "cornell-glass", "cornell-anisotropic"]
 
 
 def relative_mse(a, b):
@@ -62,9 +66,11 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--size", type=int, default=128)
     parser.add_argument("--spp", type=int, default=64)
-    parser.add_argument("--reference-spp", type=int, default=2048)
+    parser.add_argument("--reference-spp", type=int, default=1024)
     parser.add_argument("--lucent", default=str(REPO / "target" / "release" / "lucent"))
     parser.add_argument("--out", default=str(REPO / "bench" / "results" / "path-latest.md"))
+    parser.add_argument("--baseline", help="another lucent binary to time in the same run")
+    parser.add_argument("--scenes", nargs="*", default=SCENES)
     args = parser.parse_args()
     import mitsuba as mi
 
@@ -73,7 +79,7 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
-        for name in SCENES:
+        for name in args.scenes:
             scene_file = REPO / "scenes" / f"{name}.xml"
             reference, _ = mitsuba_render(mi, scene_file, args.size, args.reference_spp, seed=7)
             theirs, their_seconds = mitsuba_render(mi, scene_file, args.size, args.spp)
@@ -83,7 +89,12 @@ def main():
                 ("--time-limit", f"{their_seconds:.3f}"),
             )
             bounce = stats["reflection_rays"] + stats["refraction_rays"]
+            baseline = {}
+            if args.baseline:
+                _, base_seconds, _ = lucent_render(mi, args.baseline, scene_file, args.size, args.spp, tmp / f"{name}-base.exr")
+                baseline = {"baseline_s": base_seconds}
             rows.append({
+                **baseline,
                 "scene": name,
                 "lucent_s": our_seconds,
                 "mitsuba_s": their_seconds,
@@ -101,14 +112,16 @@ def main():
         f"Reference: Mitsuba {variant} at {args.reference_spp} spp. Error: relative MSE against it.",
         "lucent's time is the whole process (parse, build, render, write); Mitsuba's is `mi.render` only.",
         "",
-        "| scene | lucent s | Mitsuba s | Mitsuba / lucent | lucent relMSE | Mitsuba relMSE | lucent spp in Mitsuba's time | its relMSE | lucent Mrays/s | bounce rays |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| scene | lucent s | Mitsuba s | Mitsuba / lucent | lucent relMSE | Mitsuba relMSE | lucent spp in Mitsuba's time | its relMSE | lucent Mrays/s | bounce rays |"
+        + (" baseline s | Mitsuba / baseline |" if args.baseline else ""),
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |" + (" ---: | ---: |" if args.baseline else ""),
     ]
     for r in rows:
         lines.append(
             f"| {r['scene']} | {r['lucent_s']:.2f} | {r['mitsuba_s']:.2f} | {r['mitsuba_s'] / r['lucent_s']:.2f} "
             f"| {r['lucent_error']:.5f} | {r['mitsuba_error']:.5f} | {r['equal_time_spp']} | {r['equal_time_error']:.5f} "
             f"| {r['mrays']:.2f} | {100 * r['bounce_share']:.0f}% |"
+            + (f" {r['baseline_s']:.2f} | {r['mitsuba_s'] / r['baseline_s']:.2f} |" if args.baseline else "")
         )
     pathlib.Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

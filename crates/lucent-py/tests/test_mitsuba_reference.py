@@ -44,7 +44,7 @@ def lucent_render(cli, scene_file, size, spp, seed, out):
     return np.array(mi.Bitmap(str(out)), dtype=np.float64)[..., :3]
 
 
-@pytest.mark.parametrize("name", ["cornell-box", "cornell-metals", "cornell-glass"])
+@pytest.mark.parametrize("name", ["cornell-box", "cornell-metals", "cornell-glass", "cornell-anisotropic"])
 def test_path_tracer_matches_mitsuba(cli, tmp_path, name):
     scene_file = REPO / "scenes" / f"{name}.xml"
     size, spp = 96, 64

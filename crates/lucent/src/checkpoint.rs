@@ -325,6 +325,7 @@ mod tests {
             sums: vec![sums; n],
             first_hits: vec![FirstHit::BACKGROUND; n],
             variance: (0..n).map(|i| i as f32 * 0.25).collect(),
+            variance_sums: Vec::new(),
         });
         let id = identity(42, &part, AovSet::default());
         let bytes = encode(id, &tiles);

@@ -249,6 +249,83 @@ impl PixelSums {
     }
 }
 
+/// The exact value of a finite f64 in 64.64 fixed point (truncated below 2^-64), or None when it
+/// does not fit (not finite, or 2^60 and more).
+#[inline]
+fn to_fixed_f64(value: f64) -> Option<i128> {
+    if !(value.abs() < (1u64 << 60) as f64) {
+        return None;
+    }
+    let bits = value.to_bits();
+    let biased = ((bits >> 52) & 0x7ff) as i32;
+    let hidden = if biased == 0 { 0 } else { 1u64 << 52 };
+    let mantissa = (bits & ((1u64 << 52) - 1)) | hidden;
+    // value = mantissa * 2^(max(biased, 1) - 1075), so value * 2^64 = mantissa * 2^shift.
+    let shift = biased.max(1) - 1075 + FRACTION_BITS;
+    let magnitude = if shift >= 0 {
+        (mantissa as i128) << shift
+    } else {
+        (mantissa >> (-shift).min(63)) as i128
+    };
+    Some(if bits >> 63 == 0 {
+        magnitude
+    } else {
+        -magnitude
+    })
+}
+
+/// A pixel's per-sample-index estimates x (its luminance, filtered) summed for the variance AOV:
+/// their count, Σx and Σx², each term exact in fixed point, so (as for [`PixelSums`]) the sums
+/// over sample ranges, or over the passes of a time-limited render, add up to the bits of one
+/// render that took all the samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VarianceSums {
+    pub count: u64,
+    pub sum: i128,
+    pub squares: i128,
+    /// An estimate or its square did not fit (2^60 and more, or not finite).
+    pub nonfinite: bool,
+}
+
+impl VarianceSums {
+    /// Adds one estimate.
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        match (to_fixed_f64(x), to_fixed_f64(x * x)) {
+            (Some(value), Some(square)) => {
+                self.count += 1;
+                self.sum = self.sum.wrapping_add(value);
+                self.squares = self.squares.wrapping_add(square);
+            }
+            _ => self.nonfinite = true,
+        }
+    }
+
+    /// The sums of both sample sets.
+    pub fn merge(&mut self, other: &VarianceSums) {
+        self.count += other.count;
+        self.sum = self.sum.wrapping_add(other.sum);
+        self.squares = self.squares.wrapping_add(other.squares);
+        self.nonfinite |= other.nonfinite;
+    }
+
+    /// The variance of the mean of the estimates: their sample variance over their count; 0
+    /// with fewer than two, infinite when one did not fit.
+    pub fn variance(&self) -> f32 {
+        if self.nonfinite {
+            return f32::INFINITY;
+        }
+        if self.count < 2 {
+            return 0.0;
+        }
+        let scale = (-FRACTION_BITS as f64).exp2();
+        let n = self.count as f64;
+        let (sum, squares) = (self.sum as f64 * scale, self.squares as f64 * scale);
+        let m2 = (squares - sum * sum / n).max(0.0);
+        (m2 / (n - 1.0) / n) as f32
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -119,6 +119,46 @@ impl Filter {
     }
 }
 
+/// A filter with its weight's constants worked out once (the Gaussian's 2σ² and its value at
+/// the radius, two `expf` of each call to [`Filter::weight`] otherwise): the same bits as
+/// [`Filter::weight`], which the pixel samplers call for every sample and neighbour.
+#[derive(Clone, Copy, Debug)]
+pub struct PreparedFilter {
+    filter: Filter,
+    /// 2σ², evaluated as `Filter::weight` does: (2 σ) σ.
+    denominator: f32,
+    /// The Gaussian at the radius, which the weight subtracts.
+    tail: f32,
+}
+
+impl PreparedFilter {
+    pub fn new(filter: Filter) -> PreparedFilter {
+        let sigma = filter.radius / 3.0;
+        let denominator = 2.0 * sigma * sigma;
+        let r = filter.radius;
+        PreparedFilter {
+            filter,
+            denominator,
+            tail: (-r * r / denominator).exp(),
+        }
+    }
+
+    /// [`Filter::weight`].
+    #[inline]
+    pub fn weight(&self, x: f32) -> f32 {
+        match self.filter.kind {
+            FilterKind::Gaussian => {
+                let a = x.abs();
+                if a > self.filter.radius {
+                    return 0.0;
+                }
+                (-a * a / self.denominator).exp() - self.tail
+            }
+            _ => self.filter.weight(x),
+        }
+    }
+}
+
 /// POV-Ray style adaptive supersampling settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adaptive {
@@ -183,6 +223,29 @@ pub fn permute(index: u32, n: u32, key: u32) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_prepared_filter_gives_the_weights_bits() {
+        for kind in [
+            FilterKind::Box,
+            FilterKind::Tent,
+            FilterKind::Gaussian,
+            FilterKind::Mitchell,
+        ] {
+            for radius in [0.5f32, 1.0, 1.5, 2.0, 2.7] {
+                let filter = Filter { kind, radius };
+                let prepared = PreparedFilter::new(filter);
+                for i in -700..=700 {
+                    let x = i as f32 * 0.00437;
+                    assert_eq!(
+                        prepared.weight(x).to_bits(),
+                        filter.weight(x).to_bits(),
+                        "{kind:?} radius {radius} at {x}"
+                    );
+                }
+            }
+        }
+    }
 
     /// Simpson's rule over [-r, r].
     fn integral(filter: &Filter) -> f64 {

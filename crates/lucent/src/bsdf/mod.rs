@@ -120,6 +120,32 @@ impl Bsdf {
         }
     }
 
+    /// Rough with different α along the frame's two tangents: the orientation of the frame's x
+    /// axis matters (the integrator then builds it from the surface's dP/du).
+    #[inline]
+    pub fn is_anisotropic(&self) -> bool {
+        match self {
+            Bsdf::Conductor(b) => b.alpha_u != b.alpha_v,
+            Bsdf::Dielectric(b) => b.alpha_u != b.alpha_v,
+            _ => false,
+        }
+    }
+
+    /// What a refraction from `wo` multiplies radiance by, (η_i / η_t)² (camera paths carry
+    /// radiance: [`Dielectric`] and the Whitted mix's refraction scale by it); 1 for a BSDF that
+    /// does not. The path tracer divides its Russian roulette's throughput by it, as Mitsuba 3
+    /// and pbrt-v4 do, so a path inside glass is not killed for the scaling alone.
+    #[inline]
+    pub fn refraction_scale(&self, wo: Vec3) -> f32 {
+        let eta = match self {
+            Bsdf::Dielectric(b) => b.eta,
+            Bsdf::Whitted(b) => b.eta,
+            _ => return 1.0,
+        };
+        let eta_ti = if wo.z >= 0.0 { 1.0 / eta } else { eta };
+        eta_ti * eta_ti
+    }
+
     /// Light passes through (both sides of the surface matter; never turned to the viewer).
     #[inline]
     pub fn transmits(&self) -> bool {

@@ -184,6 +184,61 @@ impl BsdfModel {
         }
     }
 
+    /// No parameter is a texture: the BSDF is the same at every point, and [`BsdfModel::at`]
+    /// reads nothing of the point it is given (the path tracer then skips working one out).
+    pub fn is_constant(&self) -> bool {
+        let c = |c: &ColorSource| matches!(c, ColorSource::Constant(_));
+        let s = |s: &ScalarSource| matches!(s, ScalarSource::Constant(_));
+        let r = |r: &Option<Roughness>| r.as_ref().is_none_or(|r| s(&r.alpha_u) && s(&r.alpha_v));
+        match self {
+            BsdfModel::Diffuse { reflectance } => c(reflectance),
+            BsdfModel::Conductor {
+                fresnel,
+                tint,
+                roughness,
+            } => {
+                c(tint)
+                    && r(roughness)
+                    && match fresnel {
+                        ConductorModel::Complex { eta, k } => c(eta) && c(k),
+                        ConductorModel::Reflectance(reflectance) => c(reflectance),
+                    }
+            }
+            BsdfModel::Dielectric {
+                ior,
+                roughness,
+                reflectance,
+                transmittance,
+            } => s(ior) && r(roughness) && c(reflectance) && c(transmittance),
+            BsdfModel::ThinDielectric {
+                ior,
+                reflectance,
+                transmittance,
+            } => s(ior) && c(reflectance) && c(transmittance),
+            BsdfModel::Plastic {
+                diffuse,
+                specular,
+                ior,
+                roughness,
+                ..
+            } => c(diffuse) && c(specular) && s(ior) && roughness.as_ref().is_none_or(s),
+            BsdfModel::MetallicRoughness {
+                base_color,
+                metallic,
+                alpha,
+                transmission,
+                opacity,
+                ..
+            } => {
+                c(base_color)
+                    && s(metallic)
+                    && s(alpha)
+                    && s(transmission)
+                    && opacity.as_ref().is_none_or(s)
+            }
+        }
+    }
+
     /// Light passes through this surface (dielectrics): the path tracer never turns its frame.
     pub fn transmits(&self) -> bool {
         match self {

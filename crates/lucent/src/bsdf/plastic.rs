@@ -174,19 +174,31 @@ struct CoatRow {
     internal: f32,
 }
 
-/// One (α, η)'s interpolated values.
+/// One (α, η)'s interpolated values: the internal reflectance, and the four grid rows around
+/// it with their bilinear weights, of which a transmittance reads only the two cosines it
+/// needs (each interpolated exactly as a whole interpolated row's entry would be).
 struct Coat {
-    transmittance: [f32; COSINES],
+    corners: [(&'static CoatRow, f32); 4],
     internal: f32,
 }
 
 impl Coat {
+    /// Entry `i` of the interpolated row: Σ over the corners, in order, of weight × entry.
+    #[inline]
+    fn entry(&self, i: usize) -> f32 {
+        let mut value = 0.0;
+        for (row, w) in self.corners {
+            value += w * row.transmittance[i];
+        }
+        value
+    }
+
     #[inline]
     fn transmittance(&self, cos: f32) -> f32 {
         let x = cos.clamp(0.0, 1.0) * (COSINES - 1) as f32;
         let i = (x as usize).min(COSINES - 2);
         let t = x - i as f32;
-        self.transmittance[i] * (1.0 - t) + self.transmittance[i + 1] * t
+        self.entry(i) * (1.0 - t) + self.entry(i + 1) * t
     }
 }
 
@@ -252,18 +264,12 @@ impl CoatTables {
             (a, e + 1, (1.0 - ta) * te),
             (a + 1, e + 1, ta * te),
         ];
-        let mut coat = Coat {
-            transmittance: [0.0; COSINES],
-            internal: 0.0,
-        };
-        for (ai, ei, w) in corners {
-            let row = row(ai, ei);
-            coat.internal += w * row.internal;
-            for (out, v) in coat.transmittance.iter_mut().zip(&row.transmittance) {
-                *out += w * v;
-            }
+        let corners = corners.map(|(ai, ei, w)| (row(ai, ei), w));
+        let mut internal = 0.0;
+        for (row, w) in corners {
+            internal += w * row.internal;
         }
-        coat
+        Coat { corners, internal }
     }
 }
 

@@ -17,48 +17,16 @@
 //! fog, and filtered shadows (every surface blocks a shadow ray; light reaches through glass
 //! by BSDF sampling).
 
+use super::frame::{uv_tangent, Frame};
 use super::whitted::{Context, Integrator};
 use crate::accel::Hit;
 use crate::emitters::{power_heuristic, Emitters};
-use crate::geometry::{offset_origin, offset_scale, orthonormal_basis, Ray};
+use crate::geometry::{offset_origin, offset_scale, Ray};
 use crate::light::Shadows;
 use crate::sequence::SampleStream;
+use crate::texture::TexturePoint;
 use crate::transport::PathOptions;
 use glam::Vec3;
-
-/// A local shading frame: z along the normal.
-#[derive(Clone, Copy)]
-struct Frame {
-    tangent: Vec3,
-    bitangent: Vec3,
-    normal: Vec3,
-}
-
-impl Frame {
-    #[inline]
-    fn new(normal: Vec3) -> Frame {
-        let (tangent, bitangent) = orthonormal_basis(normal);
-        Frame {
-            tangent,
-            bitangent,
-            normal,
-        }
-    }
-
-    #[inline]
-    fn to_local(self, v: Vec3) -> Vec3 {
-        Vec3::new(
-            v.dot(self.tangent),
-            v.dot(self.bitangent),
-            v.dot(self.normal),
-        )
-    }
-
-    #[inline]
-    fn to_world(self, v: Vec3) -> Vec3 {
-        self.tangent * v.x + self.bitangent * v.y + self.normal * v.z
-    }
-}
 
 /// How the previous vertex chose the current ray: where it started and the BSDF density of its
 /// direction (None for the camera ray and delta lobes, whose emitters always count).
@@ -127,6 +95,8 @@ impl<'a, 'b> PathTracer<'a, 'b> {
             bsdf_pdf: None,
         };
         let mut depth = 1u32;
+        // The radiance scalings of the refractions so far, undone for Russian roulette.
+        let mut eta_scale = 1.0f32;
         loop {
             let hit = accel.intersect(&ray, &mut context.stats);
             let t_max = hit.map_or(f32::INFINITY, |h| h.t);
@@ -159,6 +129,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
                 &mut beta,
                 &mut radiance,
                 &previous,
+                &mut eta_scale,
                 stream,
                 context,
             ) else {
@@ -166,7 +137,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
             };
             (ray, previous) = next;
             if depth >= self.options.rr_depth {
-                let survive = beta.max_element().min(0.95);
+                let survive = (beta * eta_scale).max_element().min(0.95);
                 if !(stream.next_1d() < survive) {
                     break;
                 }
@@ -196,6 +167,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         beta: &mut Vec3,
         radiance: &mut Vec3,
         previous: &Previous,
+        eta_scale: &mut f32,
         stream: &mut SampleStream,
         context: &mut Context,
     ) -> Option<(Ray, Previous)> {
@@ -204,9 +176,11 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         let emitters = &self.emitters;
         let material = self.base.material_of(hit);
         let shape = &accel.shapes()[hit.primitive as usize];
-        let needs_uv = material.textures.is_some() || material.bsdf.is_some();
+        // A BSDF without textures reads no texture point (nor, so, the uv).
+        let textured_bsdf = material.bsdf.as_ref().is_some_and(|b| !b.is_constant());
+        let needs_uv = material.textures.is_some() || textured_bsdf;
         let surface = shape.surface_for_shading(ray, &hit.local(), needs_uv);
-        let (values, front_shading) = self.base.surface_values(hit, &surface, material);
+        let (values, front_shading, at) = self.base.surface_values_at(hit, &surface, material);
         let point = surface.point;
         let entering = surface.geometric_normal.dot(ray.direction) < 0.0;
         if values.emission != Vec3::ZERO && (entering || !material.one_sided_emission) {
@@ -222,7 +196,11 @@ impl<'a, 'b> PathTracer<'a, 'b> {
             return None;
         }
         let bsdf = match &material.bsdf {
-            Some(model) => model.at(&self.base.texture_point(hit, &surface, material).0),
+            Some(model) if !textured_bsdf => model.at(&TexturePoint::new(point, surface.uv)),
+            Some(model) => match at {
+                Some(at) => model.at(&at),
+                None => model.at(&self.base.texture_point(hit, &surface, material).0),
+            },
             None => material.whitted_bsdf(&values),
         };
         let (mut shading, mut geometric) = (front_shading, surface.geometric_normal);
@@ -233,7 +211,11 @@ impl<'a, 'b> PathTracer<'a, 'b> {
             shading = -shading;
             geometric = -geometric;
         }
-        let frame = Frame::new(shading);
+        let frame = if bsdf.is_anisotropic() {
+            Frame::with_tangent(shading, uv_tangent(shape, hit.part, point))
+        } else {
+            Frame::new(shading)
+        };
         let wo = frame.to_local(-ray.direction);
         let scale = offset_scale(point, ray, hit.t);
         let (u_pick, u_lobe) = stream.next_2d().into();
@@ -273,6 +255,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         let direction = frame.to_world(sample.wi).normalize();
         if sample.wi.z * wo.z < 0.0 {
             context.stats.refraction_rays += 1;
+            *eta_scale /= bsdf.refraction_scale(wo);
         } else {
             context.stats.reflection_rays += 1;
         }

@@ -540,8 +540,21 @@ impl<'a> Integrator<'a> {
         surface: &Surface,
         material: &Material,
     ) -> (SurfaceValues, Vec3) {
+        let (values, normal, _) = self.surface_values_at(hit, surface, material);
+        (values, normal)
+    }
+
+    /// [`Self::surface_values`] and the texture point it read the textures at (None without
+    /// textures), for the path tracer's textured BSDF at the same hit.
+    #[inline]
+    pub(super) fn surface_values_at(
+        &self,
+        hit: &Hit,
+        surface: &Surface,
+        material: &Material,
+    ) -> (SurfaceValues, Vec3, Option<TexturePoint>) {
         let Some(textures) = &material.textures else {
-            return (material.constant_values(), surface.shading_normal);
+            return (material.constant_values(), surface.shading_normal, None);
         };
         let (at, object_from_world) = self.texture_point(hit, surface, material);
         let normal = match &textures.bump {
@@ -555,7 +568,7 @@ impl<'a> Integrator<'a> {
             }
             None => surface.shading_normal,
         };
-        (material.values_at(&at), normal)
+        (material.values_at(&at), normal, Some(at))
     }
 
     fn shade(

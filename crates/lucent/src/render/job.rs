@@ -2,7 +2,7 @@
 //! done (from a checkpoint), a hook after each finished tile, when the scene is freed; the film,
 //! the filter sums of a partial render, the statistics and the finished tiles.
 
-use crate::film::{Film, FirstHit, PixelSums};
+use crate::film::{Film, FirstHit, PixelSums, VarianceSums};
 use crate::stats::RenderReport;
 use glam::Vec3;
 use std::sync::atomic::AtomicBool;
@@ -57,6 +57,8 @@ pub type TileStore = Mutex<Vec<Option<TileData>>>;
 pub struct PartRender {
     pub film: Film,
     pub sums: Option<Vec<PixelSums>>,
+    /// The variance AOV's sums where the part takes only some samples (with that AOV).
+    pub variance_sums: Option<Vec<VarianceSums>>,
     pub report: RenderReport,
     /// Every tile finished (false when stopped early).
     pub complete: bool,
@@ -75,4 +77,6 @@ pub struct TileData {
     pub first_hits: Vec<FirstHit>,
     /// Variance of each pixel's estimate, with the variance AOV.
     pub variance: Vec<f32>,
+    /// Its sums, for a part of the samples (a pass of a time-limited render) with that AOV.
+    pub variance_sums: Vec<VarianceSums>,
 }

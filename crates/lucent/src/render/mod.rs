@@ -8,6 +8,7 @@
 //! order; each pixel's samples are seeded from (pixel, sample, seed) ([`pixels`]), so the image
 //! is bit-identical for any thread count, region split and sample split.
 
+mod blocks;
 mod frames;
 mod job;
 pub mod memory_estimate;

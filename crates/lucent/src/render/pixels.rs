@@ -6,7 +6,7 @@
 
 use super::job::TileData;
 use super::settings::{Part, Settings, Tile};
-use crate::film::PixelSums;
+use crate::film::{PixelSums, VarianceSums};
 use crate::integrator::{Integrator, PathTracer};
 use crate::rng::Rng;
 use crate::sampling;
@@ -219,8 +219,9 @@ pub(super) fn render_tile(
     };
     let mut sums = Vec::new();
     // Only filtered samples give a spread; a centre ray or adaptive corners give 0.
-    let mut variance = vec![0.0f32; if settings.aovs.variance { count } else { 0 }];
-    let wants_variance = settings.aovs.variance.then_some(&mut variance);
+    let mut variance_sums =
+        vec![VarianceSums::default(); if settings.aovs.variance { count } else { 0 }];
+    let wants_variance = settings.aovs.variance.then_some(&mut variance_sums);
     let (mut pixels, mut alpha) = match scene.sampling.adaptive {
         // Path tracing samples every pixel through its filter, whatever spp (adaptive
         // subdivision is a Whitted device: noise would subdivide everywhere).
@@ -255,6 +256,7 @@ pub(super) fn render_tile(
             }
         }
     }
+    let variance = variance_sums.iter().map(VarianceSums::variance).collect();
     TileResult {
         data: TileData {
             pixels,
@@ -262,6 +264,7 @@ pub(super) fn render_tile(
             sums,
             first_hits,
             variance,
+            variance_sums,
         },
         stats: tracer.context.stats,
     }
@@ -328,11 +331,11 @@ fn filtered_sums(
     tracer: &mut Tracer,
     tile: &Tile,
     samples: std::ops::Range<u32>,
-    mut variance: Option<&mut Vec<f32>>,
+    mut variance: Option<&mut Vec<VarianceSums>>,
 ) -> Vec<PixelSums> {
     let settings = tracer.settings;
-    let filter = tracer.scene.sampling.filter;
-    let margin = filter.margin();
+    let filter = sampling::PreparedFilter::new(tracer.scene.sampling.filter);
+    let margin = tracer.scene.sampling.filter.margin();
     let taken = samples.len();
     let (rx0, ry0) = (
         tile.x0.saturating_sub(margin),
@@ -351,21 +354,48 @@ fn filtered_sums(
             }
         }
     }
+    // Each sample's filter weights toward the 2 m + 1 pixel columns and rows around its own
+    // (m the margin), worked out once rather than for every pixel that gathers it: the weight
+    // toward pixel x is the filter at the sample's offset from x's centre, the value the gather
+    // would compute.
+    let reach = 2 * margin as usize + 1;
+    let mut weights = Vec::with_capacity(traced.len() * 2 * reach);
+    for (k, &(position, _, _)) in traced.iter().enumerate() {
+        let pixel = k / taken.max(1);
+        let (nx, ny) = (
+            rx0 + (pixel % region_width) as u32,
+            ry0 + (pixel / region_width) as u32,
+        );
+        for d in 0..reach as u32 {
+            let x = (nx + d) as f32 - margin as f32;
+            weights.push(filter.weight(position.x - (x + 0.5)));
+        }
+        for d in 0..reach as u32 {
+            let y = (ny + d) as f32 - margin as f32;
+            weights.push(filter.weight(position.y - (y + 0.5)));
+        }
+    }
     let mut sums = Vec::with_capacity(tile.pixels());
     let mut per_index = vec![(Vec3::ZERO, 0.0f32, 0.0f32); taken];
     for y in tile.y0..tile.y1 {
         for x in tile.x0..tile.x1 {
-            let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
             // Per sample index, its sum over the neighbourhood (a fixed order, the same in
             // every part), then one exact fixed-point addition per index.
             per_index.fill((Vec3::ZERO, 0.0, 0.0));
             for ny in y.saturating_sub(margin).max(ry0)..(y + margin + 1).min(ry1) {
+                let row = (y + margin - ny) as usize;
                 for nx in x.saturating_sub(margin).max(rx0)..(x + margin + 1).min(rx1) {
+                    let column = (x + margin - nx) as usize;
                     let first = ((ny - ry0) as usize * region_width + (nx - rx0) as usize) * taken;
                     let neighbour = &traced[first..first + taken];
-                    for (sum, &(position, radiance, hit)) in per_index.iter_mut().zip(neighbour) {
-                        let offset = position - centre;
-                        let weight = filter.weight(offset.x) * filter.weight(offset.y);
+                    let neighbour_weights =
+                        &weights[first * 2 * reach..(first + taken) * 2 * reach];
+                    for ((sum, &(_, radiance, hit)), w) in per_index
+                        .iter_mut()
+                        .zip(neighbour)
+                        .zip(neighbour_weights.chunks_exact(2 * reach))
+                    {
+                        let weight = w[column] * w[reach + row];
                         sum.0 += radiance * weight;
                         sum.1 += hit * weight;
                         sum.2 += weight;
@@ -385,26 +415,17 @@ fn filtered_sums(
     sums
 }
 
-/// The variance of a pixel's luminance estimate from its per-sample-index filtered values
-/// (each index's weighted mean over the neighbourhood): their sample variance over their
-/// count; 0 with fewer than two.
-fn estimate_variance(per_index: &[(Vec3, f32, f32)]) -> f32 {
+/// The sums for the variance of a pixel's luminance estimate from its per-sample-index filtered
+/// values (each index's weighted mean over the neighbourhood; indices without weight skipped).
+fn estimate_variance(per_index: &[(Vec3, f32, f32)]) -> VarianceSums {
     let luminance = |c: Vec3| 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
-    let values = per_index
-        .iter()
-        .filter(|(_, _, weight)| *weight > 0.0)
-        .map(|&(color, _, weight)| luminance(color) as f64 / weight as f64);
-    let (mut n, mut mean, mut m2) = (0u32, 0.0f64, 0.0f64);
-    for x in values {
-        n += 1;
-        let delta = x - mean;
-        mean += delta / n as f64;
-        m2 += delta * (x - mean);
+    let mut sums = VarianceSums::default();
+    for &(color, _, weight) in per_index {
+        if weight > 0.0 {
+            sums.add(luminance(color) as f64 / weight as f64);
+        }
     }
-    if n < 2 {
-        return 0.0;
-    }
-    (m2 / (n - 1) as f64 / n as f64) as f32
+    sums
 }
 
 /// POV-Ray's adaptive supersampling: a grid of the tile's pixel corners, then each pixel refines

@@ -2,14 +2,15 @@
 //! passes over the image, 1, 2, 4, ... samples per pixel each, as many as the time allows; the
 //! pixels' exact sums ([`PixelSums`]) add up across passes, so a path-traced image that stopped
 //! after n samples is the bits of a render with `spp` n. A pass starts only when the time left
-//! holds it at the speed measured so far; the render stops after its last whole pass.
+//! holds it at the speed measured so far; the render stops after its last whole pass. The
+//! variance AOV's sums ([`VarianceSums`]) add up the same way.
 
 use super::job::{Job, PartRender};
 use super::pixels::resolve;
 use super::settings::{Part, RenderError, Settings};
 use super::tiles::render_in;
 use crate::accel::Accel;
-use crate::film::PixelSums;
+use crate::film::{PixelSums, VarianceSums};
 use crate::scene::Scene;
 use std::time::{Duration, Instant};
 
@@ -22,17 +23,13 @@ pub(super) fn render_for(
     job: Job,
     limit: Duration,
 ) -> Result<PartRender, RenderError> {
-    if settings.aovs.variance {
-        return Err(RenderError::Settings(
-            "the variance AOV needs every sample in one pass: not with a time limit".into(),
-        ));
-    }
     let start = Instant::now();
     let samples = part.samples.clone();
     let mut next = samples.start;
     let mut batch = 1u32;
     let mut result: Option<PartRender> = None;
     let mut sums: Vec<PixelSums> = Vec::new();
+    let mut variance: Vec<VarianceSums> = Vec::new();
     while next < samples.end {
         let pass = Part {
             region: part.region,
@@ -54,11 +51,19 @@ pub(super) fn render_for(
                 if let Some(pass_sums) = &done.sums {
                     sums = pass_sums.clone();
                 }
+                if let Some(pass_variance) = &done.variance_sums {
+                    variance = pass_variance.clone();
+                }
                 result = Some(done);
             }
             Some(total) => {
                 if let Some(pass_sums) = &done.sums {
                     for (sum, more) in sums.iter_mut().zip(pass_sums) {
+                        sum.merge(more);
+                    }
+                }
+                if let Some(pass_variance) = &done.variance_sums {
+                    for (sum, more) in variance.iter_mut().zip(pass_variance) {
                         sum.merge(more);
                     }
                 }
@@ -97,10 +102,15 @@ pub(super) fn render_for(
         if !rendered.film.alpha.is_empty() {
             rendered.film.alpha = alpha;
         }
+        if !variance.is_empty() {
+            rendered.film.variance = variance.iter().map(VarianceSums::variance).collect();
+        }
         if part.partial_samples(settings) || next < samples.end {
             rendered.sums = Some(sums);
+            rendered.variance_sums = (!variance.is_empty()).then_some(variance);
         } else {
             rendered.sums = None;
+            rendered.variance_sums = None;
         }
     }
     rendered.report.spp = next - samples.start;

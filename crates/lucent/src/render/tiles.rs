@@ -1,13 +1,15 @@
 //! Tiles over threads: the part's tiles are taken by the current thread pool's workers in any
-//! order, one tile per job; each finished tile is copied into the film under its lock. Counters
-//! are per tile and summed at the end, so the statistics do not depend on the schedule.
+//! order, one tile per job (path tracing: a block of neighbouring tiles per job, sampled with one
+//! margin, [`super::blocks`]); each finished tile is copied into the film under its lock.
+//! Counters are per job and summed at the end, so the statistics do not depend on the schedule.
 
+use super::blocks;
 use super::job::{Job, PartRender, TileData};
 use super::pixels::render_tile;
 use super::settings::{Part, Region, Settings, Tile};
 use super::RenderError;
 use crate::accel::Accel;
-use crate::film::{Film, PixelSums};
+use crate::film::{Film, PixelSums, VarianceSums};
 use crate::integrator::{Integrator, PathTracer};
 use crate::scene::Scene;
 use crate::stats::{RayStats, RenderReport};
@@ -57,7 +59,11 @@ pub(super) fn render_in(
     // The render's time includes making its film, where it was not made beforehand.
     let start = Instant::now();
     let mut film = film.unwrap_or_else(|| new_film(settings, part, job.without_coverage));
-    let mut sums = keep_sums.then(|| vec![PixelSums::default(); region.pixels()]);
+    let mut sums = Sums {
+        pixels: keep_sums.then(|| vec![PixelSums::default(); region.pixels()]),
+        variance: (keep_sums && settings.aovs.variance)
+            .then(|| vec![VarianceSums::default(); region.pixels()]),
+    };
     for (tile, data) in tiles.iter().zip(done_before.iter_mut()) {
         if let Some(data) = data {
             place_tile(&mut film, &mut sums, region, tile, data);
@@ -76,43 +82,55 @@ pub(super) fn render_in(
             .filter(|&i| finished[i].is_none())
             .collect()
     };
-    let stats: Vec<RayStats> = todo
+    // Path tracing samples every pixel through the filter: blocks share their margins.
+    let side = if path.is_some() {
+        let margin = scene.sampling.filter.margin();
+        blocks::side(&tiles, threads, margin, part.samples.len())
+    } else {
+        1
+    };
+    let jobs = blocks::jobs(&tiles, &todo, side);
+    let stats: Vec<RayStats> = jobs
         .par_iter()
-        // One tile per job: tiles differ widely in cost (glass, deep reflections), and
+        // One job per task: tiles differ widely in cost (glass, deep reflections), and
         // rayon's default splitting left a thread idle for a third of mount's render.
         .with_max_len(1)
-        .map(|&index| {
+        .map(|job_tiles| {
             if stopped() {
                 return RayStats::default();
             }
-            let mut result = render_tile(
-                &integrator,
-                path.as_ref(),
-                scene,
-                settings,
-                part,
-                &tiles[index],
-            );
+            let block = job_tiles.rectangle;
+            let mut result = render_tile(&integrator, path.as_ref(), scene, settings, part, &block);
             if !keep_sums {
                 result.data.sums = Vec::new();
+                result.data.variance_sums = Vec::new();
             }
-            {
-                let mut assembled = assembled.lock().unwrap_or_else(|e| e.into_inner());
-                let (film, sums) = &mut *assembled;
-                place_tile(film, sums, region, &tiles[index], &result.data);
-            }
-            let data = if keep_tiles {
-                result.data
-            } else {
-                TileData::default()
-            };
-            store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(data);
-            if let Some(after) = job.after_tile {
-                after(&store);
-            }
-            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if let Some(p) = job.progress {
-                p(n, tiles.len());
+            let single = job_tiles.tiles.len() == 1;
+            for &index in &job_tiles.tiles {
+                let tile = &tiles[index];
+                let data = if single {
+                    std::mem::take(&mut result.data)
+                } else {
+                    blocks::cut(&result.data, &block, tile)
+                };
+                {
+                    let mut assembled = assembled.lock().unwrap_or_else(|e| e.into_inner());
+                    let (film, sums) = &mut *assembled;
+                    place_tile(film, sums, region, tile, &data);
+                }
+                let data = if keep_tiles {
+                    data
+                } else {
+                    TileData::default()
+                };
+                store.lock().unwrap_or_else(|e| e.into_inner())[index] = Some(data);
+                if let Some(after) = job.after_tile {
+                    after(&store);
+                }
+                let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Some(p) = job.progress {
+                    p(n, tiles.len());
+                }
             }
             result.stats
         })
@@ -139,22 +157,24 @@ pub(super) fn render_in(
     };
     Ok(PartRender {
         film,
-        sums,
+        sums: sums.pixels,
+        variance_sums: sums.variance,
         report,
         complete,
         tiles: finished,
     })
 }
 
+/// The part's exact sums, kept where it takes only some of the samples: the pixels' filter
+/// sums and, with the variance AOV, its sums.
+struct Sums {
+    pixels: Option<Vec<PixelSums>>,
+    variance: Option<Vec<VarianceSums>>,
+}
+
 /// Copies a finished tile's pixels (and its filter sums, when the part keeps them) into the
 /// film of `region`.
-fn place_tile(
-    film: &mut Film,
-    sums: &mut Option<Vec<PixelSums>>,
-    region: Region,
-    tile: &Tile,
-    data: &TileData,
-) {
+fn place_tile(film: &mut Film, sums: &mut Sums, region: Region, tile: &Tile, data: &TileData) {
     let tile_width = (tile.x1 - tile.x0) as usize;
     let region_width = region.width() as usize;
     // The film index of the first pixel of each of the tile's rows.
@@ -175,7 +195,7 @@ fn place_tile(
         }
     }
     let aovs = film.aovs.any();
-    if !aovs && (sums.is_none() || data.sums.is_empty()) {
+    if !aovs && (sums.pixels.is_none() || data.sums.is_empty()) {
         return;
     }
     for k in 0..data.pixels.len() {
@@ -186,7 +206,10 @@ fn place_tile(
         if let (Some(into), Some(&v)) = (film.variance.get_mut(index), data.variance.get(k)) {
             *into = v;
         }
-        if let (Some(sums), Some(s)) = (sums.as_mut(), data.sums.get(k)) {
+        if let (Some(sums), Some(s)) = (sums.pixels.as_mut(), data.sums.get(k)) {
+            sums[index] = *s;
+        }
+        if let (Some(sums), Some(s)) = (sums.variance.as_mut(), data.variance_sums.get(k)) {
             sums[index] = *s;
         }
     }

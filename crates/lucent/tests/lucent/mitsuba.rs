@@ -472,17 +472,100 @@ fn convert_writes_each_bsdf_with_the_native_keys() {
     ] {
         assert!(yaml.contains(expected), "no '{expected}' in\n{yaml}");
     }
-    // Textures are not written yet, and say so.
-    let textured = dir.write(
-        "t.xml",
-        format!("<scene version=\"3.0.0\">{SENSOR}<shape type=\"sphere\"><bsdf type=\"diffuse\"><texture name=\"reflectance\" type=\"checkerboard\"/></bsdf></shape></scene>"),
-    );
-    assert!(format::load(&textured).is_ok());
-    let e = format::mitsuba::to_native(&textured)
-        .unwrap_err()
-        .to_string();
+}
+
+/// `convert` writes Mitsuba's textures as native ones (a bitmap with its `to_uv`, a checkerboard
+/// at twice the native frequency), and a rectangle and a cube whose BSDF reads the uv (a
+/// texture, anisotropic roughness) as their meshes with Mitsuba's uvs: the converted YAML,
+/// read back, renders the bits of the XML scene (both build the same shapes and textures) where
+/// `to_uv` is a scale by powers of two (its inverse is written exactly); a turned `to_uv` is
+/// written as its inverse matrix in shortest decimals and inverted again on reading, which
+/// rounds the uv in its last bits: within 1e-4 then.
+#[test]
+fn converted_textures_render_the_same_image() {
+    let dir = TempDir::new("convert-textures");
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/models");
+    std::fs::copy(models.join("quadrants.png"), dir.0.join("q.png")).unwrap();
+    let scene = |name: &str, to_uv: &str| {
+        dir.write(
+            name,
+            format!(
+                r#"<scene version="3.0.0">{SENSOR}
+            <shape type="rectangle"><transform name="to_world"><rotate z="1" angle="20"/><scale value="2"/><translate z="-1"/></transform>
+              <bsdf type="diffuse"><texture name="reflectance" type="bitmap"><string name="filename" value="q.png"/>
+                <transform name="to_uv">{to_uv}</transform></texture></bsdf></shape>
+            <shape type="sphere"><point name="center" x="-1.2" y="0" z="0"/><float name="radius" value="0.6"/>
+              <bsdf type="diffuse"><texture name="reflectance" type="checkerboard"><rgb name="color0" value="0.9, 0.1, 0.1"/><rgb name="color1" value="0.1, 0.1, 0.9"/></texture></bsdf></shape>
+            <shape type="cube"><transform name="to_world"><scale value="0.4"/><rotate y="1" angle="30"/><translate x="1.2"/></transform>
+              <bsdf type="roughconductor"><string name="distribution" value="ggx"/><float name="alpha_u" value="0.05"/><float name="alpha_v" value="0.4"/>
+                <texture name="specular_reflectance" type="checkerboard"/></bsdf></shape>
+            <emitter type="constant"><rgb name="radiance" value="1"/></emitter></scene>"#
+            ),
+        )
+    };
+    let render = |path: &Path| {
+        let scene = format::load(path).unwrap().scene;
+        let settings = lucent::render::Settings {
+            spp: 4,
+            threads: 2,
+            max_depth: 8,
+            ..lucent::render::Settings::for_scene(&scene)
+        };
+        crate::common::build_and_render(&scene, &settings, None)
+            .unwrap()
+            .0
+    };
+    let scaled = scene("s.xml", r#"<scale x="2" y="4"/>"#);
+    let (yaml, _) = format::mitsuba::to_native(&scaled).unwrap();
+    for expected in [
+        // Mitsuba's unlimited depth as the native format's largest.
+        "max_depth: 1000,",
+        "{ image: { file: \"q.png\", wrap: repeat, encoding: srgb }, transform: [ { scale: [0.5, 0.25, 1] } ] }",
+        "{ uv_checker: {}, colors: [[0.9, 0.1, 0.1], [0.1, 0.1, 0.9]], transform: [ { scale: [0.5, 0.5, 1] } ] }",
+        "tint: { uv_checker: {}, colors: [[0.4, 0.4, 0.4], [0.2, 0.2, 0.2]]",
+        "alpha: [0.05, 0.4]",
+    ] {
+        assert!(yaml.contains(expected), "no '{expected}' in\n{yaml}");
+    }
+    // The rectangle and the cube are meshes with uvs (4 and 24 vertices), not a polygon or a box.
+    assert_eq!(yaml.matches("uvs: [").count(), 2, "{yaml}");
     assert!(
-        e.contains("convert does not write Mitsuba textures yet"),
-        "{e}"
+        !yaml.contains("polygon:") && !yaml.contains("box:"),
+        "{yaml}"
+    );
+    let converted = dir.write("s.yaml", yaml);
+    let (a, b) = (render(&scaled), render(&converted));
+    assert_eq!(a.pixels.len(), 40 * 20);
+    // Not a flat image: the textures show.
+    let spread = a
+        .pixels
+        .iter()
+        .map(|p| p.x - p.z)
+        .fold(0.0f32, |m, d| m.max(d.abs()));
+    assert!(spread > 0.3, "{spread}");
+    assert_eq!(
+        crate::common::pixel_bits(&a.pixels),
+        crate::common::pixel_bits(&b.pixels)
+    );
+    let turned = scene(
+        "t.xml",
+        r#"<scale x="2" y="3"/><rotate z="1" angle="10"/><translate x="0.25"/>"#,
+    );
+    let (yaml, _) = format::mitsuba::to_native(&turned).unwrap();
+    assert!(
+        yaml.contains("encoding: srgb }, transform: [ { matrix: [["),
+        "{yaml}"
+    );
+    let converted = dir.write("t.yaml", yaml);
+    let (a, b) = (render(&turned), render(&converted));
+    let most = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .map(|(p, q)| (*p - *q).abs().max_element())
+        .fold(0.0f32, f32::max);
+    assert!(most < 1e-4, "{most}");
+    assert!(
+        crate::common::pixel_bits(&a.pixels) != crate::common::pixel_bits(&render(&scaled).pixels)
     );
 }

@@ -226,6 +226,42 @@ fn time_limited_renders_stop_at_a_whole_pass() {
     );
 }
 
+/// The variance AOV of a time-limited render: its passes' exact sums add up, so with time to
+/// spare (passes of 1, 2, 4 and 1 samples) it is the bits of the one-pass render's variance,
+/// and in no time at all (one pass of one sample) every pixel's variance is 0 (a single
+/// estimate has no spread).
+#[test]
+fn time_limited_renders_keep_the_variance_aov() {
+    use lucent::render::{render, Job, Part, Prepared};
+    use std::time::Duration;
+    let scene = sphere_scene(diffuse(Vec3::new(0.7, 0.5, 0.3)), Vec3::new(0.8, 0.9, 1.0));
+    let prepared = Prepared::build(scene.clone());
+    let s = Settings {
+        aovs: AovSet {
+            variance: true,
+            ..AovSet::default()
+        },
+        ..settings(&scene, 8, 2)
+    };
+    let limited = |limit: Duration| {
+        let job = Job {
+            time_limit: Some(limit),
+            ..Job::default()
+        };
+        render(&prepared, &s, &Part::whole(&s), job).unwrap()
+    };
+    let full = render(&prepared, &s, &Part::whole(&s), Job::default()).unwrap();
+    let spared = limited(Duration::from_secs(3600));
+    assert_eq!(spared.report.spp, 8);
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(full.film.variance.len(), 24 * 24);
+    assert!(full.film.variance.iter().filter(|v| **v > 0.0).count() > 100);
+    assert_eq!(bits(&spared.film.variance), bits(&full.film.variance));
+    let hurried = limited(Duration::from_nanos(1));
+    assert_eq!(hurried.report.spp, 1);
+    assert!(hurried.film.variance.iter().all(|v| *v == 0.0));
+}
+
 /// Every example scene renders in path mode: the Whitted keys read as BSDFs, every light kind
 /// lights, and no sample is infinite or NaN (a path-traced image of a scene that Whitted mode
 /// draws lit is not black either).

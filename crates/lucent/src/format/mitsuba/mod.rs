@@ -78,9 +78,11 @@ pub fn to_native(path: &Path) -> Result<(String, Vec<Warning>), LoadError> {
     let root = xml::parse(&text, &source, &[])?;
     let context = Context::new(&source, &root)?;
     let description = describe(&root, &context)?;
-    let yaml = write::native(&description, path).map_err(|message| LoadError::File {
-        path: path.to_path_buf(),
-        message,
+    let yaml = write::native(&description, &context.bitmaps.borrow(), path).map_err(|message| {
+        LoadError::File {
+            path: path.to_path_buf(),
+            message,
+        }
     })?;
     Ok((yaml, Vec::new()))
 }

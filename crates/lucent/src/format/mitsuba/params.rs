@@ -6,13 +6,24 @@ use super::transform;
 use super::xml::{Element, Source};
 use crate::format::LoadError;
 use glam::{Affine3A, Vec3};
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
+use std::sync::Arc;
 
-/// Everything a reader needs besides the element: the file (for errors) and the `id`s.
+/// Everything a reader needs besides the element: the file (for errors), the `id`s, and the
+/// bitmaps read so far as written (for `lucent convert`).
 pub struct Context<'a> {
     pub source: &'a Source,
     pub ids: HashMap<String, &'a Element>,
+    pub bitmaps: RefCell<Vec<Bitmap>>,
+}
+
+/// A `<texture type="bitmap">` as written: the decoded image (which names the resolved path),
+/// the file name as written in the XML and whether it was `raw` (not decoded from sRGB).
+pub struct Bitmap {
+    pub image: Arc<crate::texture::image::TextureImage>,
+    pub written: String,
+    pub raw: bool,
 }
 
 impl<'a> Context<'a> {
@@ -30,7 +41,11 @@ impl<'a> Context<'a> {
             }
             stack.extend(element.children.iter());
         }
-        Ok(Context { source, ids })
+        Ok(Context {
+            source,
+            ids,
+            bitmaps: RefCell::default(),
+        })
     }
 
     pub fn error(&self, element: &Element, message: impl Into<String>) -> LoadError {

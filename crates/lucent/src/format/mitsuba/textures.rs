@@ -3,7 +3,7 @@
 //! 1/2, color1 elsewhere: lucent's uv checker at twice the frequency). `to_uv` (translate and scale
 //! in x, y) transforms the uv before the lookup, as in Mitsuba.
 
-use super::params::{Plugin, Value};
+use super::params::{Bitmap, Plugin, Value};
 use super::xml::Element;
 use crate::format::LoadError;
 use crate::texture::image::{Encoding, TextureImage, Wrap};
@@ -53,16 +53,24 @@ fn texture(element: &Element, parent: &Plugin) -> Result<ColorSource, LoadError>
                     )))
                 }
             }
-            let encoding = if plugin.boolean("raw", false)? {
+            let raw = plugin.boolean("raw", false)?;
+            let encoding = if raw {
                 Encoding::Linear
             } else {
                 Encoding::Srgb
             };
             let path = parent.context.source.directory().join(&file);
-            let image = TextureImage::load(&path, encoding)
-                .map_err(|e| parent.context.error(file_element, e.to_string()))?;
+            let image = Arc::new(
+                TextureImage::load(&path, encoding)
+                    .map_err(|e| parent.context.error(file_element, e.to_string()))?,
+            );
+            parent.context.bitmaps.borrow_mut().push(Bitmap {
+                image: image.clone(),
+                written: file,
+                raw,
+            });
             ColorSource::Texture(Box::new(ColorTexture::Image {
-                image: Arc::new(image),
+                image,
                 projection: Projection::Uv,
                 wrap,
                 pattern_from_object: to_uv,

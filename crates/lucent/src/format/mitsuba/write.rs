@@ -1,21 +1,28 @@
 //! `lucent convert scene.xml`: a Mitsuba [`Description`] as native YAML (docs/scene-format.md),
 //! values written as read (shortest round-trip decimals). Analytic shapes keep their spelling
 //! under a `matrix` transform; rectangles become world-space polygons, ply meshes are written
-//! inline (the native format reads OBJ files only). Textures are not written yet.
+//! inline (the native format reads OBJ files only). Mitsuba's textures become native ones: a
+//! bitmap an `image` texture (the file name as written, uv projection), a checkerboard a
+//! `uv_checker` with `colors` at twice the frequency, `to_uv` the inverse of their `transform`.
+//! A rectangle or cube whose BSDF reads the uv (a texture, anisotropic roughness) is written as
+//! its inline mesh with Mitsuba's uvs, as the XML reader builds it.
 
 use super::bsdfs::BsdfSpec;
 use super::emitters::Environment;
+use super::params::Bitmap;
 use super::shapes::{object_mesh, Geometry, ShapeSpec};
 use super::Description;
 use crate::bsdf::model::{ConductorModel, Roughness};
 use crate::bsdf::BsdfModel;
 use crate::light::LightKind;
-use crate::texture::{ColorSource, ScalarSource};
+use crate::texture::image::Wrap;
+use crate::texture::{ColorSource, ColorTexture, Pattern, PlacedPattern, Projection, ScalarSource};
 use glam::{Affine3A, Vec2, Vec3};
 use std::collections::hash_map::Entry;
 use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
+use std::sync::Arc;
 
 use crate::format::native::write::{number, vector};
 
@@ -23,19 +30,131 @@ fn pair(v: Vec2) -> String {
     format!("[{}, {}]", number(v.x), number(v.y))
 }
 
-const NO_TEXTURES: &str = "convert does not write Mitsuba textures yet";
+/// A colour: a constant, or a Mitsuba texture as the native texture that reads the same.
+fn color(c: &ColorSource, bitmaps: &[Bitmap]) -> Result<String, String> {
+    let texture = match c {
+        ColorSource::Constant(v) => return Ok(vector(*v)),
+        ColorSource::Texture(texture) => &**texture,
+    };
+    match texture {
+        ColorTexture::Image {
+            image,
+            projection: Projection::Uv,
+            wrap,
+            pattern_from_object,
+        } => {
+            let Some(bitmap) = bitmaps.iter().find(|b| Arc::ptr_eq(&b.image, image)) else {
+                return Err("a bitmap texture whose file is not known".into());
+            };
+            Ok(format!(
+                "{{ image: {{ file: \"{}\", wrap: {}, encoding: {} }}{} }}",
+                escape(&bitmap.written),
+                match wrap {
+                    Wrap::Repeat => "repeat",
+                    Wrap::Clamp => "clamp",
+                },
+                if bitmap.raw { "linear" } else { "srgb" },
+                texture_transform(pattern_from_object)?
+            ))
+        }
+        ColorTexture::Pair {
+            pattern:
+                PlacedPattern {
+                    pattern: Pattern::UvChecker(Projection::Uv),
+                    pattern_from_object,
+                },
+            first,
+            second,
+        } => Ok(format!(
+            "{{ uv_checker: {{}}, colors: [{}, {}]{} }}",
+            color(first, bitmaps)?,
+            color(second, bitmaps)?,
+            texture_transform(pattern_from_object)?
+        )),
+        _ => Err("convert writes Mitsuba's bitmap and checkerboard textures only".into()),
+    }
+}
 
-fn color(c: &ColorSource) -> Result<String, String> {
-    match c {
-        ColorSource::Constant(v) => Ok(vector(*v)),
-        ColorSource::Texture(_) => Err(NO_TEXTURES.into()),
+/// A file name in double quotes.
+fn escape(written: &str) -> String {
+    written.replace('\\', "/").replace('"', "\\\"")
+}
+
+/// `, transform: [..]` of a texture whose pattern_from_object is `m` (the native `transform`
+/// places the pattern, its inverse): a scale where `m` is one (exact for powers of two, as
+/// Mitsuba's checkerboard doubling), else a matrix; nothing for the identity.
+fn texture_transform(m: &Affine3A) -> Result<String, String> {
+    if *m == Affine3A::IDENTITY {
+        return Ok(String::new());
+    }
+    let diagonal = Vec3::new(m.matrix3.x_axis.x, m.matrix3.y_axis.y, m.matrix3.z_axis.z);
+    if *m == Affine3A::from_scale(diagonal) && diagonal.cmpne(Vec3::ZERO).all() {
+        return Ok(format!(
+            ", transform: [ {{ scale: {} }} ]",
+            vector(diagonal.recip())
+        ));
+    }
+    if !(m.matrix3.determinant().abs() > 1e-30) {
+        return Err("a texture's to_uv is degenerate".into());
+    }
+    Ok(format!(", transform: [ {} ]", matrix_step(&m.inverse())))
+}
+
+/// `{ matrix: [three rows] }`.
+fn matrix_step(m: &Affine3A) -> String {
+    let (c, t) = (m.matrix3, m.translation);
+    let row = |i: usize| {
+        format!(
+            "[{}, {}, {}, {}]",
+            number(c.x_axis[i]),
+            number(c.y_axis[i]),
+            number(c.z_axis[i]),
+            number(t[i])
+        )
+    };
+    format!("{{ matrix: [{}, {}, {}] }}", row(0), row(1), row(2))
+}
+
+/// Does the BSDF read the surface's uv (a texture, or anisotropic roughness along dP/du)?
+fn reads_uv(model: &BsdfModel) -> bool {
+    let textured = |c: &ColorSource| matches!(c, ColorSource::Texture(_));
+    let anisotropic = |r: &Option<Roughness>| r.as_ref().is_some_and(|r| r.alpha_u != r.alpha_v);
+    match model {
+        BsdfModel::Diffuse { reflectance } => textured(reflectance),
+        BsdfModel::Conductor {
+            fresnel,
+            tint,
+            roughness,
+        } => {
+            textured(tint)
+                || anisotropic(roughness)
+                || match fresnel {
+                    ConductorModel::Complex { eta, k } => textured(eta) || textured(k),
+                    ConductorModel::Reflectance(r) => textured(r),
+                }
+        }
+        BsdfModel::Dielectric {
+            roughness,
+            reflectance,
+            transmittance,
+            ..
+        } => anisotropic(roughness) || textured(reflectance) || textured(transmittance),
+        BsdfModel::ThinDielectric {
+            reflectance,
+            transmittance,
+            ..
+        } => textured(reflectance) || textured(transmittance),
+        BsdfModel::Plastic {
+            diffuse, specular, ..
+        } => textured(diffuse) || textured(specular),
+        BsdfModel::MetallicRoughness { .. } => true,
     }
 }
 
 fn scalar(s: &ScalarSource) -> Result<String, String> {
     match s {
         ScalarSource::Constant(v) => Ok(number(*v)),
-        ScalarSource::Texture(_) => Err(NO_TEXTURES.into()),
+        ScalarSource::Texture(_) => Err("convert writes colour textures only".into()),
     }
 }
 
@@ -48,7 +167,8 @@ fn alpha(r: &Option<Roughness>) -> Result<String, String> {
 }
 
 /// The `bsdf:` value of a material.
-fn bsdf(spec: &BsdfSpec) -> Result<String, String> {
+fn bsdf(spec: &BsdfSpec, bitmaps: &[Bitmap]) -> Result<String, String> {
+    let color = |c: &ColorSource| color(c, bitmaps);
     let (int, ext) = (number(spec.int_ior), number(spec.ext_ior));
     Ok(match &spec.model {
         BsdfModel::Diffuse { reflectance } => {
@@ -114,26 +234,12 @@ fn transform(m: &Affine3A) -> String {
     if *m == Affine3A::IDENTITY {
         return String::new();
     }
-    let (c, t) = (m.matrix3, m.translation);
-    let row = |i: usize| {
-        format!(
-            "[{}, {}, {}, {}]",
-            number(c.x_axis[i]),
-            number(c.y_axis[i]),
-            number(c.z_axis[i]),
-            number(t[i])
-        )
-    };
-    format!(
-        "\n    transform: [ {{ matrix: [{}, {}, {}] }} ]",
-        row(0),
-        row(1),
-        row(2)
-    )
+    format!("\n    transform: [ {} ]", matrix_step(m))
 }
 
-/// The object's shape key and transform.
-fn shape(spec: &ShapeSpec) -> String {
+/// The object's shape key and transform; `uv`: its BSDF reads the uv (rectangles and cubes are
+/// then their inline meshes, with Mitsuba's uvs).
+fn shape(spec: &ShapeSpec, uv: bool) -> String {
     let m = &spec.to_world;
     match &spec.geometry {
         Geometry::Sphere { center, radius } => format!(
@@ -154,7 +260,7 @@ fn shape(spec: &ShapeSpec) -> String {
             number(*radius),
             transform(m)
         ),
-        Geometry::Rectangle => {
+        Geometry::Rectangle if !uv => {
             let (mesh, _) = object_mesh(spec);
             let mut corners: Vec<Vec3> = [0, 1, 2, 3]
                 .iter()
@@ -168,7 +274,7 @@ fn shape(spec: &ShapeSpec) -> String {
             let list: Vec<String> = corners.into_iter().map(vector).collect();
             format!("polygon: {{ vertices: [{}] }}", list.join(", "))
         }
-        Geometry::Cube if !spec.flip_normals => format!(
+        Geometry::Cube if !spec.flip_normals && !uv => format!(
             "box: {{ min: [-1, -1, -1], max: [1, 1, 1] }}{}",
             transform(m)
         ),
@@ -179,11 +285,11 @@ fn shape(spec: &ShapeSpec) -> String {
             ..
         } if !spec.flip_normals => format!(
             "mesh: {{ file: \"{}\", smooth: {} }}{}",
-            written.replace('\\', "/").replace('"', "\\\""),
+            escape(written),
             !face_normals,
             transform(m)
         ),
-        Geometry::Cube | Geometry::Mesh { .. } => {
+        Geometry::Rectangle | Geometry::Cube | Geometry::Mesh { .. } => {
             let (mesh, smooth) = object_mesh(spec);
             let mut text = format!(
                 "mesh:\n      vertices: [{}]\n      triangles: [{}]",
@@ -246,7 +352,7 @@ fn material_name(
 }
 
 /// The whole YAML document; Err for what the native format cannot say.
-pub fn native(d: &Description, path: &Path) -> Result<String, String> {
+pub fn native(d: &Description, bitmaps: &[Bitmap], path: &Path) -> Result<String, String> {
     let mut out = String::new();
     let name = path
         .file_name()
@@ -281,7 +387,7 @@ pub fn native(d: &Description, path: &Path) -> Result<String, String> {
             ..
         }) => format!(
             ", background: {{ environment: {{ file: \"{}\", up: {}, front: {}, intensity: {} }} }}",
-            written.replace('\\', "/").replace('"', "\\\""),
+            escape(written),
             vector(*up),
             vector(*front),
             number(*scale)
@@ -293,7 +399,8 @@ pub fn native(d: &Description, path: &Path) -> Result<String, String> {
         d.sensor.width,
         d.sensor.height,
         d.sensor.samples_per_pixel,
-        d.max_depth,
+        // Mitsuba's unlimited depth (1024 here) as the native format's largest.
+        d.max_depth.min(crate::limits::MAX_RAY_DEPTH),
         d.rr_depth,
         format!("{:?}", filter.kind).to_lowercase(),
         number(filter.radius)
@@ -346,12 +453,17 @@ pub fn native(d: &Description, path: &Path) -> Result<String, String> {
                     materials,
                     "  {name}: {{ two_sided: {}{emission}, bsdf: {} }}",
                     spec.two_sided,
-                    bsdf(spec)?
+                    bsdf(spec, bitmaps)?
                 );
                 slot.insert(name).clone()
             }
         };
-        let _ = writeln!(objects, "  - {}\n    material: {name}", shape(shape_spec));
+        let uv = reads_uv(&spec.model);
+        let _ = writeln!(
+            objects,
+            "  - {}\n    material: {name}",
+            shape(shape_spec, uv)
+        );
     }
     let _ = writeln!(out, "materials:\n{materials}objects:\n{objects}");
     Ok(out)
