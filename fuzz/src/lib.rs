@@ -2,11 +2,12 @@
 //! libFuzzer reports as a crash, with the input saved) when it breaks a promise: a panic inside
 //! the reader, an error message that does not name the file, a mesh with non-finite vertices,
 //! an expression interval that misses its own point value, or a scene that loads but renders a
-//! non-finite pixel. The same promises as `crates/lucent/tests/mutation_fuzz.rs`, which runs a
+//! non-finite pixel, or (glTF and Tachyon) a scene that loads with a non-finite number in its
+//! shapes' bounds or lights. The same promises as `crates/lucent/tests/mutation_fuzz.rs`, which runs a
 //! bounded, seeded version of them in CI.
 
 use lucent::expr::Expression;
-use lucent::format::{native, nff, obj, ply};
+use lucent::format::{gltf, native, nff, obj, ply, tachyon, LoadError, LoadOptions};
 use lucent::render::{render_scene, Job, Part, Settings};
 use lucent::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -25,6 +26,64 @@ fn render_few_pixels(scene: &Scene) {
         if let Some(i) = film.pixels.iter().position(|p| !p.is_finite()) {
             panic!("pixel {i} is {:?}", film.pixels[i]);
         }
+    }
+}
+
+/// An error must name the file it is about.
+fn check_error(error: &LoadError, name: &str) {
+    let text = error.to_string();
+    assert!(text.contains(name), "error without the file name: {text}");
+}
+
+/// What a loaded scene holds must be numbers: the shapes' bounds (infinite for unbounded shapes,
+/// never NaN) and the lights' colours.
+fn check_scene(scene: &Scene) {
+    for (i, shape) in scene.shapes.iter().enumerate() {
+        let bounds = shape.bounds();
+        assert!(
+            !(bounds.min.is_nan() || bounds.max.is_nan()),
+            "shape {i} has bounds {bounds:?}"
+        );
+    }
+    for (i, light) in scene.lights.iter().enumerate() {
+        assert!(
+            light.color.is_finite(),
+            "light {i} has colour {}",
+            light.color
+        );
+    }
+}
+
+/// glTF, JSON or binary (GLB) by its magic number, read from memory; external buffers and images
+/// resolve in the scenes directory.
+pub fn gltf(data: &[u8]) {
+    let name = if data.starts_with(b"glTF") {
+        "fuzz.glb"
+    } else {
+        "fuzz.gltf"
+    };
+    let path = scenes_dir().join(name);
+    let loaded = gltf::document::parse(data, &path)
+        .and_then(|document| gltf::build(&document, &LoadOptions::default()));
+    match loaded {
+        Ok(loaded) => {
+            check_scene(&loaded.scene);
+            render_few_pixels(&loaded.scene);
+        }
+        Err(error) => check_error(&error, name),
+    }
+}
+
+/// Tachyon text, read from memory (INCLUDEs resolve in the scenes directory), in pieces side by
+/// side as a large file is.
+pub fn tachyon(data: &[u8]) {
+    let path = scenes_dir().join("fuzz.dat");
+    match tachyon::parse(data, &path) {
+        Ok(loaded) => {
+            check_scene(&loaded.scene);
+            render_few_pixels(&loaded.scene);
+        }
+        Err(error) => check_error(&error, "fuzz.dat"),
     }
 }
 
@@ -68,12 +127,16 @@ pub fn obj(data: &[u8]) {
 pub fn ply(data: &[u8]) {
     match ply::parse_ply(data, Path::new("fuzz.ply")) {
         Ok(mesh) => assert!(
-            mesh.positions.iter().all(|p| p.is_finite()) && mesh.colors.iter().all(|c| c.is_finite()),
+            mesh.positions.iter().all(|p| p.is_finite())
+                && mesh.colors.iter().all(|c| c.is_finite()),
             "a mesh with a non-finite vertex or colour was accepted"
         ),
         Err(error) => {
             let text = error.to_string();
-            assert!(text.contains("fuzz.ply"), "error without the file name: {text}");
+            assert!(
+                text.contains("fuzz.ply"),
+                "error without the file name: {text}"
+            );
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod number;
 pub mod obj;
 pub mod ply;
 pub mod tachyon;
+mod text;
 
 use crate::io::io_message;
 use crate::scene::Scene;

@@ -261,3 +261,92 @@ fn gzip_and_include_read_the_same_objects() {
     assert_eq!(shapes(&whole), shapes(&gz));
     assert_eq!(load(&whole).scene.shapes.len(), 1);
 }
+
+/// A VMD-style file of `objects` spheres and cylinders in four inline textures and two named
+/// ones, with a light, a redefinition and a background half-way.
+fn large_scene(objects: usize) -> String {
+    let mut text = String::from(
+        "BEGIN_SCENE RESOLUTION 8 8\nCAMERA ZOOM 1 ASPECTRATIO 1 ANTIALIASING 0 RAYDEPTH 3 CENTER 0 0 -3 VIEWDIR 0 0 1 UPDIR 0 1 0 END_CAMERA\n\
+         TexDef a AMBIENT 1 DIFFUSE 0 SPECULAR 0 OPACITY 1 COLOR 1 1 0 TEXFUNC 0\n",
+    );
+    for k in 0..objects {
+        let x = k as f32 * 0.001;
+        if k == objects / 2 {
+            text.push_str("TexDef a AMBIENT 1 DIFFUSE 0 SPECULAR 0 OPACITY 1 COLOR 0 1 1 TEXFUNC 0\nBackground 0.1 0.1 0.1\n");
+        }
+        if k % 1000 == 0 {
+            text.push_str(&format!("Light Center {x} 2 -3 Rad 0 Color 1 1 1\n"));
+        }
+        let texture = if k % 5 == 0 {
+            "a".to_string()
+        } else {
+            format!(
+                "Texture\n  Ambient 0 Diffuse 0.65 Specular 0 Opacity 1\n  Phong Plastic 0.5 Phong_size 40 Color {} 0.5 0.5 TexFunc 0\n",
+                k % 4
+            )
+        };
+        if k % 2 == 0 {
+            text.push_str(&format!(
+                "Sphere \n  Center {x:.4} 0.1 0.2 \n   Rad 0.3 \n{texture}\n"
+            ));
+        } else {
+            text.push_str(&format!(
+                "FCylinder\n  Base {x:.4} 0 0\n  Apex {x:.4} 1 0\n  Rad 0.1\n{texture}\n"
+            ));
+        }
+    }
+    text.push_str("END_SCENE\n");
+    text
+}
+
+#[test]
+fn a_large_file_is_the_same_scene_on_any_number_of_threads() {
+    // About 4.8 MB: pieces on every core, and two chunks of the stream.
+    let dir = TempDir::new("threads");
+    let text = large_scene(40_000);
+    assert!(text.len() > 4 << 20, "{}", text.len());
+    let plain = dir.write("large.dat", &text);
+    let mut encoder = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    std::io::Write::write_all(&mut encoder, text.as_bytes()).unwrap();
+    let gz = dir.write("large.dat.gz", encoder.finish().unwrap());
+    let look = |l: &Loaded| {
+        format!(
+            "{:?}\n{:?}\n{:?}\n{:?}\n{:?}\n{:?}",
+            l.scene.shapes,
+            l.scene.shape_material,
+            l.scene.materials,
+            l.scene.lights,
+            l.scene.background,
+            l.warnings
+        )
+    };
+    let alone = look(&load(&plain));
+    let loaded = load(&plain);
+    assert_eq!(loaded.scene.shapes.len(), 40_000);
+    // The first half's named texture is yellow, the second half's cyan: 4 inline + 2 named.
+    assert_eq!(loaded.scene.materials.len(), 6);
+    assert_eq!(loaded.scene.lights.len(), 40);
+    assert_eq!(loaded.scene.background, glam::Vec3::splat(0.1));
+    let yellow = loaded.scene.shape_material[0] as usize;
+    let cyan = loaded.scene.shape_material[39_995] as usize;
+    assert_eq!(
+        loaded.scene.materials[yellow].color,
+        glam::Vec3::new(1.0, 1.0, 0.0)
+    );
+    assert_eq!(
+        loaded.scene.materials[cyan].color,
+        glam::Vec3::new(0.0, 1.0, 1.0)
+    );
+    for threads in [1, 2, 3, 5] {
+        for path in [&plain, &gz] {
+            let on_pool = lucent::threads::with_thread_pool(threads, || load(path)).unwrap();
+            assert_eq!(
+                look(&on_pool),
+                alone,
+                "{threads} threads, {}",
+                path.display()
+            );
+        }
+    }
+    assert_eq!(look(&load(&gz)), alone);
+}

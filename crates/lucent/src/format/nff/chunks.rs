@@ -1,91 +1,28 @@
-//! Cutting NFF text into pieces at entity lines and parsing them side by side (on the current
-//! thread pool's workers, or threads of their own off one), then appending each piece's scene in
-//! file order with its materials, primitive numbers and warnings resolved as if the text had been
-//! parsed whole. The reader's chunks ([`super::stream`]) are cut at entity lines the same way.
+//! Cutting NFF text into pieces at entity lines and parsing them side by side (the text
+//! readers' [`crate::format::text::pieces`]), then appending each piece's scene in file order with
+//! its materials, primitive numbers and warnings resolved as if the text had been parsed whole.
+//! The reader's chunks ([`super::stream`]) are cut at entity lines the same way.
 
 use super::entities::{parse_chunk, State, INHERITED, SECOND_VIEW};
 use super::input::{check_no_nul, text_of, utf8_of};
 use super::lexer::Tail;
 use super::{LoadError, Warning};
+use crate::format::text::pieces::{cut, piece_starts, side_by_side, Piece};
+use crate::format::text::starts_with_word;
 use std::path::Path;
 
 /// Is the line starting here an entity line that a chunk may begin with?
 pub(super) fn starts_entity(line: &[u8]) -> bool {
-    let word_end = line
-        .iter()
-        .position(|b| b.is_ascii_whitespace())
-        .unwrap_or(line.len());
-    word_end < line.len()
-        && matches!(
-            &line[..word_end],
-            b"p" | b"pp" | b"s" | b"c" | b"f" | b"l" | b"b"
-        )
-}
-
-/// Line ends in `data`, counted 64 bytes at a time in a byte counter (which the compiler
-/// vectorises; a filtered count went byte by byte).
-pub(super) fn count_newlines(data: &[u8]) -> usize {
-    let mut blocks = data.chunks_exact(64);
-    let mut count = 0;
-    for block in &mut blocks {
-        count += block.iter().fold(0u8, |n, &b| n + (b == b'\n') as u8) as usize;
-    }
-    count + blocks.remainder().iter().filter(|&&b| b == b'\n').count()
-}
-
-/// The tail of a chunk followed by `rest`, whose first line is line `line` of the file.
-pub(super) fn tail_of(rest: &[u8], line: usize) -> Tail {
-    let line_end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
-    let line_text = String::from_utf8_lossy(&rest[..line_end])
-        .trim_end_matches('\r')
-        .to_string();
-    let token = line_text
-        .split_ascii_whitespace()
-        .next()
-        .unwrap_or("")
-        .to_string();
-    Tail {
-        token,
-        line,
-        line_text,
-    }
-}
-
-/// The least text worth a thread of its own: about half a millisecond of parsing.
-pub(super) const PIECE_BYTES: usize = 64 << 10;
-
-/// Where each of at most `pieces` pieces of `data` starts: the first at 0, the others at the
-/// first entity line from an equal share on (so each piece parses as a chunk would).
-pub(super) fn piece_starts(data: &[u8], pieces: usize) -> Vec<usize> {
-    let mut starts = vec![0];
-    for k in 1..pieces {
-        let mut from = (data.len() / pieces * k).max(starts[starts.len() - 1] + 1);
-        let found = loop {
-            let Some(newline) = data
-                .get(from..)
-                .and_then(|d| d.iter().position(|&b| b == b'\n'))
-            else {
-                break None;
-            };
-            let start = from + newline + 1;
-            if starts_entity(&data[start..]) {
-                break Some(start);
-            }
-            from = start;
-        };
-        match found {
-            Some(start) => starts.push(start),
-            None => break,
-        }
-    }
-    starts
+    starts_with_word(line, |word| {
+        matches!(word, b"p" | b"pp" | b"s" | b"c" | b"f" | b"l" | b"b")
+    })
 }
 
 /// Parses one chunk into `state`, cut into at most `pieces` pieces at entity lines that are
-/// parsed side by side (the reader asks for one per core, each at least [`PIECE_BYTES`]) and
-/// appended in order. What is reported is what parsing the chunk whole reports: the first text
-/// error in it, else the first parse error, else the same scene and warnings.
-#[allow(clippy::too_many_arguments)]
+/// parsed side by side (the reader asks for one per core, each at least
+/// [`crate::format::text::pieces::PIECE_BYTES`]) and appended in order. What is reported is what
+/// parsing the chunk whole reports: the first text error in it, else the first parse error, else
+/// the same scene and warnings.
 pub(super) fn parse_chunk_in_pieces(
     data: &[u8],
     offset: usize,
@@ -95,33 +32,12 @@ pub(super) fn parse_chunk_in_pieces(
     pieces: usize,
     state: &mut State,
 ) -> Result<(), LoadError> {
-    let starts = piece_starts(data, pieces);
+    let starts = piece_starts(data, pieces, starts_entity);
     if starts.len() == 1 {
         let text = text_of(data, path, offset)?;
         return parse_chunk(text, first_line, tail, path, state);
     }
-    struct Piece<'a> {
-        data: &'a [u8],
-        start: usize,
-        first_line: usize,
-        tail: Option<Tail>,
-    }
-    let mut pieces = Vec::with_capacity(starts.len());
-    let mut line = first_line;
-    for (k, &start) in starts.iter().enumerate() {
-        let end = starts.get(k + 1).copied().unwrap_or(data.len());
-        let lines = count_newlines(&data[start..end]);
-        pieces.push(Piece {
-            data: &data[start..end],
-            start,
-            first_line: line,
-            tail: (end < data.len()).then(|| tail_of(&data[end..], line + lines)),
-        });
-        line += lines;
-    }
-    if let Some(last) = pieces.last_mut() {
-        last.tail = tail.cloned();
-    }
+    let pieces = cut(data, first_line, tail, &starts);
     // A NUL anywhere is reported before all else; pieces start after line ends, so the first
     // invalid UTF-8 of the first piece with one is the chunk's first.
     check_no_nul(data, path, offset)?;
@@ -141,31 +57,7 @@ pub(super) fn parse_chunk_in_pieces(
         let mut own = State::piece();
         parse_piece(piece, &mut own).map(|parsed| parsed.map(|()| own))
     };
-    let (first, rest) = if rayon::current_thread_index().is_some() {
-        // On a thread pool (the command line's): its workers, not threads of their own.
-        use rayon::prelude::*;
-        rayon::join(
-            || parse_piece(&pieces[0], state),
-            || pieces[1..].par_iter().map(parse_own).collect::<Vec<_>>(),
-        )
-    } else {
-        std::thread::scope(|scope| {
-            let others: Vec<_> = pieces[1..]
-                .iter()
-                .map(|piece| scope.spawn(move || parse_own(piece)))
-                .collect();
-            let first = parse_piece(&pieces[0], state);
-            let rest: Vec<_> = others
-                .into_iter()
-                .map(|other| {
-                    other
-                        .join()
-                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-                })
-                .collect();
-            (first, rest)
-        })
-    };
+    let (first, rest) = side_by_side(|| parse_piece(&pieces[0], state), &pieces[1..], parse_own);
     // A UTF-8 error anywhere comes next, as the whole chunk's text is checked before parsing.
     let first = first?;
     let mut parsed = Vec::with_capacity(rest.len());
@@ -246,18 +138,6 @@ mod tests {
     use crate::format::nff::{parse, parse_pieces};
     use crate::format::Loaded;
 
-    #[test]
-    fn newlines_are_counted_in_blocks_and_the_rest() {
-        for n in [0usize, 1, 63, 64, 65, 200, 1000] {
-            let data: Vec<u8> = (0..n)
-                .map(|i| if i % 3 == 0 { b'\n' } else { b'x' })
-                .collect();
-            let expected = data.iter().filter(|&&b| b == b'\n').count();
-            assert_eq!(count_newlines(&data), expected, "{n}");
-        }
-        assert_eq!(count_newlines(&[b'\n'; 64]), 64);
-    }
-
     /// The text parsed whole, and cut into `pieces` pieces parsed on their own and appended.
     fn parse_in_pieces(text: &[u8], pieces: usize) -> Result<Loaded, LoadError> {
         parse_pieces(text, Path::new("test.nff"), pieces)
@@ -289,7 +169,7 @@ mod tests {
         for pieces in 1..=12 {
             let parsed = parse_in_pieces(text.as_bytes(), pieces).unwrap();
             assert_eq!(look(&parsed), look(&whole), "{pieces} pieces");
-            assert!(piece_starts(text.as_bytes(), pieces).len() > 1 || pieces == 1);
+            assert!(piece_starts(text.as_bytes(), pieces, starts_entity).len() > 1 || pieces == 1);
         }
         // Errors: a later piece's bad number, a NUL after invalid UTF-8, invalid UTF-8 after
         // a bad number: each the error of the text parsed whole.

@@ -22,7 +22,9 @@
 //! `parser` reads an entity's numbers from them with the errors and warnings that name file, line
 //! and column, `entities` is the grammar that builds the scene, `chunks` cuts text at entity lines
 //! into pieces parsed side by side, `stream` reads a file (plain, or gzip through the caller's
-//! decoder) in chunks on a second thread, and `input` checks the bytes are text.
+//! decoder) in chunks on a second thread, and `input` checks the bytes are text. The tokenizer,
+//! the reader thread, the cutting into pieces and the text checks are the text readers' own,
+//! shared with Tachyon's reader ([`crate::format::text`]).
 
 mod chunks;
 mod entities;
@@ -34,8 +36,9 @@ mod stream;
 pub use entities::{Entity, MAX_RESOLUTION};
 
 use super::{LoadError, Loaded, Location, Warning};
+use crate::format::text::pieces::pieces_for;
 use crate::light::LightKind;
-use chunks::{parse_chunk_in_pieces, PIECE_BYTES};
+use chunks::parse_chunk_in_pieces;
 use entities::{finish, parse_chunk, State};
 use glam::Vec3;
 use input::{text_of, BYTE_ORDER_MARK};
@@ -71,8 +74,7 @@ pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
 /// Parses NFF held whole in memory, in pieces side by side (one per core, as a chunk of the
 /// stream is): for a file small enough to read at once, which then needs no reader thread.
 pub fn parse_in_memory(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
-    let pieces = crate::threads::available_threads().min(data.len() / PIECE_BYTES);
-    parse_pieces(data, path, pieces.max(1))
+    parse_pieces(data, path, pieces_for(data.len()))
 }
 
 fn parse_pieces(data: &[u8], path: &Path, pieces: usize) -> Result<Loaded, LoadError> {
@@ -136,7 +138,7 @@ pub(super) mod tests {
     //! What the tests of every part of the reader share: a view, and parsing a string.
 
     use super::*;
-    use chunks::piece_starts;
+    use crate::format::text::pieces::{piece_starts, PIECE_BYTES};
 
     pub(super) const VIEW: &str =
         "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 45\nhither 1\nresolution 64 48\n";
@@ -179,7 +181,7 @@ pub(super) mod tests {
         std::fs::remove_file(&file).unwrap();
         let (loaded, streamed) = (loaded.unwrap(), streamed.unwrap());
         assert_eq!(summary(&loaded), summary(&streamed));
-        assert!(piece_starts(text.as_bytes(), 2).len() == 2);
+        assert!(piece_starts(text.as_bytes(), 2, chunks::starts_entity).len() == 2);
         assert_eq!(
             loaded.scene.shapes.len(),
             2 * (2 * PIECE_BYTES / body.len() + 1)

@@ -3,7 +3,7 @@
 //! are, and the warning for extra fields left on an entity's last line.
 
 use super::lexer::{Lexer, Token};
-use super::{LoadError, Location, Warning};
+use super::{LoadError, Warning};
 use glam::Vec3;
 use std::path::Path;
 
@@ -16,28 +16,18 @@ pub(super) struct Parser<'a> {
 
 impl<'a> Parser<'a> {
     fn error_at(&self, line: usize, column: usize, message: String) -> LoadError {
-        LoadError::At {
-            location: Location {
-                path: self.path.to_path_buf(),
-                line,
-                column,
-                text: self.lexer.line_text(line).to_string(),
-            },
-            message,
-        }
+        self.lexer.error_at(self.path, line, column, message)
     }
 
     pub(super) fn error(&self, token: Option<Token>, message: String) -> LoadError {
         match token {
             Some(t) => self.error_at(t.line, t.column, message),
             None => match self.lexer.tail {
-                Some(tail) => self.error_at(tail.line, 1, message),
+                Some(tail) => self.error_at(tail.line, tail.column, message),
                 None => {
-                    // The end of the input, found only when reporting it.
-                    // The end of the last line (not the empty line after a final newline).
-                    let text = self.lexer.text.trim_end_matches(['\n', '\r']);
-                    let line = self.lexer.first_line + text.bytes().filter(|&b| b == b'\n').count();
-                    let column = text.rsplit('\n').next().map_or(1, |l| l.len() + 1);
+                    // The end of the input, found only when reporting it: the end of the last
+                    // line (not the empty line after a final newline).
+                    let (line, column) = self.lexer.end(&['\n', '\r']);
                     self.error_at(line, column, message)
                 }
             },

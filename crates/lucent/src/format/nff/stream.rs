@@ -1,22 +1,14 @@
-//! Reading NFF from a stream (a file, or a gzip decoder over one) in chunks: a second thread
-//! reads while this one parses, each chunk cut just before an entity line, so the whole text is
-//! never held at once. Each chunk is parsed in pieces side by side ([`super::chunks`]).
+//! Reading NFF from a stream (a file, or a gzip decoder over one) in chunks, through the text
+//! readers' reader thread ([`crate::format::text::stream`]): a second thread reads while this one
+//! parses, each chunk cut just before an entity line, so the whole text is never held at once.
+//! Each chunk is parsed in pieces side by side ([`super::chunks`]).
 
-use super::chunks::{count_newlines, parse_chunk_in_pieces, starts_entity, tail_of, PIECE_BYTES};
+use super::chunks::{parse_chunk_in_pieces, starts_entity};
 use super::entities::State;
-use super::input::{file_error, BYTE_ORDER_MARK};
-use super::lexer::Tail;
 use super::LoadError;
-use std::io::Read;
+use crate::format::text::pieces::pieces_for;
+use crate::format::text::stream::for_each_chunk;
 use std::path::Path;
-
-/// One piece of the input that ends just before an entity line (or at the end of the input).
-struct Chunk {
-    data: Vec<u8>,
-    offset: usize,
-    first_line: usize,
-    tail: Option<Tail>,
-}
 
 /// Everything in `reader`, read in chunks of about `chunk_bytes` on a second thread and parsed
 /// in order on this one; `record` keeps the entities as written (and parses on one thread).
@@ -26,112 +18,28 @@ pub(super) fn read_state(
     chunk_bytes: usize,
     record: bool,
 ) -> Result<State, LoadError> {
-    let (sender, receiver) = std::sync::mpsc::sync_channel::<Result<Chunk, std::io::Error>>(2);
-    std::thread::scope(|scope| {
-        scope.spawn(move || read_chunks(reader, sender, chunk_bytes));
-        let mut state = State::new();
-        if record {
-            state.record = Some(Vec::new());
-        }
-        // Returning early drops the receiver, which stops the reader thread.
-        for chunk in receiver {
-            let chunk = chunk.map_err(|e| file_error(path, format!("read error: {e}")))?;
-            let data = if chunk.offset == 0 {
-                chunk
-                    .data
-                    .strip_prefix(BYTE_ORDER_MARK)
-                    .unwrap_or(&chunk.data)
-            } else {
-                &chunk.data
-            };
-            // Conversion keeps the entities in order in one record.
-            let threads = if record {
-                1
-            } else {
-                crate::threads::available_threads()
-            };
-            parse_chunk_in_pieces(
-                data,
-                chunk.offset,
-                chunk.first_line,
-                chunk.tail.as_ref(),
-                path,
-                threads.min(data.len() / PIECE_BYTES).max(1),
-                &mut state,
-            )?;
-        }
-        Ok(state)
-    })
-}
-
-/// The reader thread: sends `reader`'s bytes in chunks, each ending just before an entity line
-/// (or at the end), until the input ends, a read fails or the parser stops listening.
-fn read_chunks(
-    mut reader: impl std::io::Read,
-    sender: std::sync::mpsc::SyncSender<Result<Chunk, std::io::Error>>,
-    chunk_bytes: usize,
-) {
-    let mut buffer: Vec<u8> = Vec::with_capacity(chunk_bytes * 2);
-    let (mut offset, mut first_line) = (0usize, 1usize);
-    let mut finished = false;
-    while !finished {
-        // Read one more chunk's worth (read_to_end fills spare capacity without zeroing it).
-        match (&mut reader)
-            .take(chunk_bytes as u64)
-            .read_to_end(&mut buffer)
-        {
-            Ok(0) => finished = true,
-            Ok(_) => {}
-            Err(e) => {
-                let _ = sender.send(Err(e));
-                return;
-            }
-        }
-        // Cut before the last entity line, searching back from the end; keep the rest.
-        let cut = if finished {
-            Some(buffer.len())
-        } else {
-            // Only complete lines count: the line a chunk's tail starts must be whole.
-            let mut end = buffer.iter().rposition(|&b| b == b'\n').unwrap_or(0);
-            let mut cut = None;
-            while let Some(newline) = buffer[..end].iter().rposition(|&b| b == b'\n') {
-                if starts_entity(&buffer[newline + 1..]) {
-                    cut = Some(newline + 1);
-                    break;
-                }
-                end = newline;
-            }
-            cut
-        };
-        let Some(cut) = cut else {
-            continue; // no entity line yet: read more before cutting
-        };
-        let rest = buffer.split_off(cut);
-        let lines = count_newlines(&buffer);
-        let tail = (!rest.is_empty()).then(|| tail_of(&rest, first_line + lines));
-        // Not shrunk: that copied every chunk, for at most two chunks' spare capacity in flight.
-        let data = std::mem::replace(&mut buffer, rest);
-        if !finished {
-            buffer.reserve(chunk_bytes);
-        }
-        let size = data.len();
-        if data.is_empty() && finished && offset > 0 {
-            break;
-        }
-        if sender
-            .send(Ok(Chunk {
-                data,
-                offset,
-                first_line,
-                tail,
-            }))
-            .is_err()
-        {
-            return; // the parser stopped at an error
-        }
-        offset += size;
-        first_line += lines;
+    let mut state = State::new();
+    if record {
+        state.record = Some(Vec::new());
     }
+    for_each_chunk(reader, path, chunk_bytes, starts_entity, |chunk| {
+        // Conversion keeps the entities in order in one record.
+        let pieces = if record {
+            1
+        } else {
+            pieces_for(chunk.data.len())
+        };
+        parse_chunk_in_pieces(
+            chunk.data,
+            chunk.offset,
+            chunk.first_line,
+            chunk.tail,
+            path,
+            pieces,
+            &mut state,
+        )
+    })?;
+    Ok(state)
 }
 
 #[cfg(test)]

@@ -164,11 +164,13 @@ pub(super) struct State {
     pub(super) backdrop: Backdrop,
     pub(super) fog: Fog,
     pub(super) materials: Vec<Material>,
+    /// The key of each material's texture, in the order of `materials`.
+    pub(super) keys: Vec<[u32; 11]>,
     cache: HashMap<[u32; 11], u32, BuildHasherDefault<WordHasher>>,
     /// The last texture's key and material: VMD writes runs of objects in one texture.
     last: Option<([u32; 11], u32)>,
-    /// `TEXDEF` and `TEXALIAS` names (compared as written, as Tachyon's hash does).
-    pub(super) named: HashMap<String, Texture>,
+    /// `TEXDEF` and `TEXALIAS` names.
+    pub(super) named: Names,
     pub(super) shapes: Vec<Shape>,
     pub(super) shape_material: Vec<u32>,
     pub(super) primitives: u32,
@@ -177,9 +179,14 @@ pub(super) struct State {
     /// transparent surfaces and with fog).
     pub(super) transparency_mode: Option<usize>,
     pub(super) fog_vmd: Option<usize>,
-    /// Warnings given once per file (a feature ignored everywhere it appears).
+    /// Warnings given once per file (a feature ignored everywhere it appears), and where each
+    /// stands in `warnings`.
     pub(super) warned: Vec<&'static str>,
+    pub(super) warned_at: Vec<usize>,
 }
+
+/// The textures named by `TEXDEF` and `TEXALIAS` (compared as written, as Tachyon's hash does).
+pub(super) type Names = HashMap<String, Texture>;
 
 impl State {
     pub(super) fn new() -> State {
@@ -195,6 +202,7 @@ impl State {
             backdrop: Backdrop::Uniform,
             fog: Fog::None,
             materials: Vec::new(),
+            keys: Vec::new(),
             cache: HashMap::default(),
             last: None,
             named: HashMap::new(),
@@ -203,6 +211,7 @@ impl State {
             primitives: 0,
             warnings: Vec::new(),
             warned: Vec::new(),
+            warned_at: Vec::new(),
             transparency_mode: None,
             fog_vmd: None,
         }
@@ -217,17 +226,23 @@ impl State {
                 return index;
             }
         }
-        let index = match self.cache.get(&key) {
+        let index = self.material_of(key, || texture.material());
+        self.last = Some((key, index));
+        index
+    }
+
+    /// The material of the texture whose key is `key`, made by `make` if it is new.
+    pub(super) fn material_of(&mut self, key: [u32; 11], make: impl FnOnce() -> Material) -> u32 {
+        match self.cache.get(&key) {
             Some(&index) => index,
             None => {
                 let index = self.materials.len() as u32;
-                self.materials.push(texture.material());
+                self.materials.push(make());
+                self.keys.push(key);
                 self.cache.insert(key, index);
                 index
             }
-        };
-        self.last = Some((key, index));
-        index
+        }
     }
 
     #[inline]
@@ -249,6 +264,7 @@ impl State {
     pub(super) fn warn_once(&mut self, path: &Path, line: usize, what: &'static str) {
         if !self.warned.contains(&what) {
             self.warned.push(what);
+            self.warned_at.push(self.warnings.len());
             self.warn(path, line, what.to_string());
         }
     }

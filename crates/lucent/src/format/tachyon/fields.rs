@@ -2,10 +2,16 @@
 //! whole numbers, with errors that name file, line and column (and the line's text) and say what
 //! was expected and what was found.
 
-use super::lexer::{Lexer, Tail, Token};
-use super::{LoadError, Location};
+use super::LoadError;
 use glam::Vec3;
 use std::path::Path;
+
+pub(super) use crate::format::text::lexer::Token;
+pub(super) use crate::format::text::Tail;
+
+/// Tachyon's dialect of the text readers' tokenizer: a `#` starts a comment only where a word
+/// would start (Tachyon reads words with `scanf`).
+pub(super) type Lexer<'a> = crate::format::text::lexer::Lexer<'a, true>;
 
 /// One chunk's reader.
 pub(super) struct Parser<'a> {
@@ -27,15 +33,7 @@ impl<'a> Parser<'a> {
     }
 
     pub(super) fn error_at(&self, line: usize, column: usize, message: String) -> LoadError {
-        LoadError::At {
-            location: Location {
-                path: self.path.to_path_buf(),
-                line,
-                column,
-                text: self.lexer.line_text(line).to_string(),
-            },
-            message,
-        }
+        self.lexer.error_at(self.path, line, column, message)
     }
 
     /// An error at `token`, or where the chunk ends when there is none.
@@ -44,7 +42,7 @@ impl<'a> Parser<'a> {
             (Some(t), _) => self.error_at(t.line, t.column, message),
             (None, Some(tail)) => self.error_at(tail.line, tail.column, message),
             (None, None) => {
-                let (line, column) = self.lexer.end();
+                let (line, column) = self.lexer.end(&['\n', '\r', ' ', '\t']);
                 self.error_at(line, column, message)
             }
         }

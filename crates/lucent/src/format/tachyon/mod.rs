@@ -13,16 +13,17 @@
 //! | files | `INCLUDE file` (relative to the including file) |
 //!
 //! docs/formats.md lists the subset and every difference from Tachyon's rendering. The reader's
-//! parts, one file each: `lexer` cuts text into words, `fields` reads keywords and numbers from them, `parser` is
-//! the grammar of objects and textures, `settings` that of CAMERA, SHADER_MODE and FOG, `build` maps
-//! camera, lights and textures onto lucent's and builds the scene, `stream` reads a file in
-//! chunks on a second thread, `convert` writes native YAML.
+//! parts, one file each: `fields` reads keywords and numbers from the words of the text readers'
+//! tokenizer ([`crate::format::text::lexer`]), `parser` is the grammar of objects and textures,
+//! `settings` that of CAMERA, SHADER_MODE and FOG, `build` maps camera, lights and textures onto
+//! lucent's and builds the scene, `stream` reads a file in chunks on a second thread, `pieces`
+//! parses each chunk in pieces side by side, `convert` writes native YAML.
 
 mod build;
 mod convert;
 mod fields;
-mod lexer;
 mod parser;
+mod pieces;
 mod settings;
 mod stream;
 
@@ -43,20 +44,42 @@ const MAX_INCLUDE_DEPTH: usize = 16;
 /// Loads a Tachyon scene file, plain or gzipped, streaming it.
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     let mut state = State::new();
-    let context = Context { path, depth: 0 };
-    stream::read_into(super::open(path)?, &mut state, &context, CHUNK_BYTES)?;
+    let context = Context {
+        path,
+        depth: 0,
+        piece: None,
+    };
+    stream::read_into(super::open(path)?, &mut state, &context, CHUNK_BYTES, None)?;
     finish(state, path)
 }
 
 /// Parses Tachyon text held in memory. `path` names the file in messages and anchors INCLUDEs.
 pub fn parse(data: &[u8], path: &Path) -> Result<Loaded, LoadError> {
-    parse_in_chunks(data, path, CHUNK_BYTES)
+    let mut state = State::new();
+    let context = Context {
+        path,
+        depth: 0,
+        piece: None,
+    };
+    stream::read_into(data, &mut state, &context, CHUNK_BYTES, None)?;
+    finish(state, path)
 }
 
-fn parse_in_chunks(data: &[u8], path: &Path, chunk_bytes: usize) -> Result<Loaded, LoadError> {
+/// [`parse`] with chunks of `chunk_bytes` parsed in `pieces` pieces each (tests).
+#[cfg(test)]
+fn parse_in_pieces(
+    data: &[u8],
+    path: &Path,
+    chunk_bytes: usize,
+    pieces: usize,
+) -> Result<Loaded, LoadError> {
     let mut state = State::new();
-    let context = Context { path, depth: 0 };
-    stream::read_into(data, &mut state, &context, chunk_bytes)?;
+    let context = Context {
+        path,
+        depth: 0,
+        piece: None,
+    };
+    stream::read_into(data, &mut state, &context, chunk_bytes, Some(pieces))?;
     finish(state, path)
 }
 
@@ -88,6 +111,7 @@ fn include(name: &str, state: &mut State, context: &Context) -> Result<(), LoadE
     let inner = Context {
         path: &path,
         depth: context.depth + 1,
+        piece: None,
     };
-    stream::read_into(super::open(&path)?, state, &inner, CHUNK_BYTES)
+    stream::read_into(super::open(&path)?, state, &inner, CHUNK_BYTES, None)
 }

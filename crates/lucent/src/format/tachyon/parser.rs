@@ -2,9 +2,8 @@
 //! background, fog, textures and every object, read from one chunk's words into the [`State`],
 //! with errors that name file, line and column and what was expected.
 
-use super::build::{point_light, sky, spot_light, State, Texture};
-use super::fields::Parser;
-use super::lexer::Token;
+use super::build::{point_light, sky, spot_light, Names, State, Texture};
+use super::fields::{Parser, Token};
 use super::settings::{camera, fog, shader_mode};
 use super::LoadError;
 use crate::background::Backdrop;
@@ -40,10 +39,33 @@ pub(super) const CUT_KEYWORDS: [&str; 15] = [
     "END_SCENE",
 ];
 
-/// What a file may include: the includer's directory, and how deep includes go.
+/// What a file may include: the includer's directory, and how deep includes go; and whether
+/// the text is a piece parsed on its own ([`super::pieces`]).
+#[derive(Clone, Copy)]
 pub(super) struct Context<'a> {
     pub(super) path: &'a Path,
     pub(super) depth: usize,
+    /// A piece parsed on its own, beside the text before it: the names defined before the
+    /// chunk. Such a parse reads objects and lights only and stops before anything else, which
+    /// needs the scene read before it (a definition, a setting, an include, the scene's end).
+    pub(super) piece: Option<&'a Names>,
+}
+
+impl Context<'_> {
+    /// The texture named `name` by a TEXDEF or TEXALIAS before.
+    fn named(&self, state: &State, name: &str) -> Option<Texture> {
+        self.piece.unwrap_or(&state.named).get(name).copied()
+    }
+}
+
+/// How a parse of a text ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Flow {
+    /// At the end of the text.
+    Done,
+    /// A piece's parse, before an item that needs the scene read before it: the parser's next
+    /// token is that item's keyword.
+    Stopped,
 }
 
 /// Parses one chunk into `state`: the header until BEGIN_SCENE, then objects until END_SCENE.
@@ -51,13 +73,17 @@ pub(super) fn parse_chunk(
     p: &mut Parser,
     state: &mut State,
     context: &Context,
-) -> Result<(), LoadError> {
+) -> Result<Flow, LoadError> {
     while let Some(token) = p.lexer.next() {
         if state.ended {
             state.warn_once(p.path, token.line, "text after END_SCENE ignored");
             continue;
         }
         if !state.begun {
+            if context.piece.is_some() {
+                p.lexer.put_back(token);
+                return Ok(Flow::Stopped);
+            }
             if !token.is("BEGIN_SCENE") {
                 return Err(p.error(
                     Some(token),
@@ -66,36 +92,43 @@ pub(super) fn parse_chunk(
             }
             state.begun = true;
             p.keyword("RESOLUTION")?;
-            let at = p.lexer.peek();
+            let (line, column) = p.lexer.next_start();
             let w = p.integer("image width", 1, MAX_RESOLUTION as i64)? as u32;
             let h = p.integer("image height", 1, MAX_RESOLUTION as i64)? as u32;
             if w as u64 * h as u64 > MAX_PIXELS {
-                return Err(p.error(
-                    at,
+                return Err(p.error_at(
+                    line,
+                    column,
                     format!("resolution {w} x {h} is too large (at most {MAX_PIXELS} pixels)"),
                 ));
             }
             state.resolution = Some((w, h));
             continue;
         }
-        object(p, state, token, context)?;
+        if !object(p, state, token, context)? {
+            p.lexer.put_back(token);
+            return Ok(Flow::Stopped);
+        }
     }
-    Ok(())
+    Ok(Flow::Done)
 }
 
-/// One top-level object or declaration, its keyword already read.
+/// One top-level object or declaration, its keyword already read; false, having read nothing
+/// more, where a piece parsed on its own stops before it.
 fn object(
     p: &mut Parser,
     state: &mut State,
     token: Token,
     context: &Context,
-) -> Result<(), LoadError> {
+) -> Result<bool, LoadError> {
     let t = token.text;
     let is = |k: &str| t.eq_ignore_ascii_case(k);
+    // Checked only in the branches of what a piece stops before, not for every object.
+    let alone = context.piece.is_some();
     if is("SPHERE") {
         let center = p.keyed_vector("CENTER")?;
         let radius = p.keyed_number("RAD")?;
-        let material = texture(p, state)?;
+        let material = texture(p, state, context)?;
         if radius > 0.0 {
             state.push(Shape::Sphere(Sphere::new(center, radius)), material);
         } else {
@@ -109,7 +142,7 @@ fn object(
         let base = p.keyed_vector("BASE")?;
         let apex = p.keyed_vector("APEX")?;
         let radius = p.keyed_number("RAD")?;
-        let material = texture(p, state)?;
+        let material = texture(p, state, context)?;
         // Tachyon's finite cylinder is open: VMD writes its caps as RINGs.
         match Cone::new(base, radius, apex, radius).filter(|_| radius > 0.0) {
             Some(cone) => state.push(Shape::Cone(cone), material),
@@ -123,7 +156,7 @@ fn object(
         let center = p.keyed_vector("CENTER")?;
         let axis = p.keyed_vector("AXIS")?;
         let radius = p.keyed_number("RAD")?;
-        let material = texture(p, state)?;
+        let material = texture(p, state, context)?;
         match InfiniteCylinder::new(center, axis, radius) {
             Some(c) => state.push(Shape::InfiniteCylinder(c), material),
             None => state.warn(
@@ -137,7 +170,7 @@ fn object(
         let normal = p.keyed_vector("NORMAL")?;
         let inner = p.keyed_number("INNER")?;
         let outer = p.keyed_number("OUTER")?;
-        let material = texture(p, state)?;
+        let material = texture(p, state, context)?;
         match Disc::new(center, normal, outer, inner) {
             Some(d) => state.push(Shape::Disc(d), material),
             None => state.warn(
@@ -149,7 +182,7 @@ fn object(
     } else if is("PLANE") {
         let center = p.keyed_vector("CENTER")?;
         let normal = p.keyed_vector("NORMAL")?;
-        let material = texture(p, state)?;
+        let material = texture(p, state, context)?;
         match Plane::new(center, normal) {
             Some(plane) => state.push(Shape::Plane(plane), material),
             None => state.warn(
@@ -184,7 +217,7 @@ fn object(
             body.vertex_colors = true;
             (state.material(&body), Some(colors))
         } else {
-            (texture(p, state)?, None)
+            (texture(p, state, context)?, None)
         };
         add_triangle(
             state, p.path, token.line, vertices, normals, colors, material,
@@ -192,13 +225,19 @@ fn object(
     } else if is("VERTEXARRAY") {
         vertex_array(p, state, token)?;
     } else if is("TEXDEF") {
+        if alone {
+            return Ok(false);
+        }
         let name = p.word("a texture name")?.text.to_string();
         let body = texture_body(p, state, false)?;
         state.named.insert(name, body);
     } else if is("TEXALIAS") {
+        if alone {
+            return Ok(false);
+        }
         let name = p.word("a texture name")?.text.to_string();
         let alias = p.word("the name of the texture it stands for")?;
-        let Some(&body) = state.named.get(alias.text) else {
+        let Some(body) = context.named(state, alias.text) else {
             return Err(p.error(
                 Some(alias),
                 format!(
@@ -256,6 +295,16 @@ fn object(
                 "SPOTLIGHT with a zero direction skipped".into(),
             ),
         }
+    } else if alone
+        && (is("BACKGROUND")
+            || is("BACKGROUND_GRADIENT")
+            || is("FOG")
+            || is("CAMERA")
+            || is("SHADER_MODE")
+            || is("INCLUDE")
+            || is("END_SCENE"))
+    {
+        return Ok(false);
     } else if is("BACKGROUND") {
         state.background = p.vector("background colour")?;
     } else if is("BACKGROUND_GRADIENT") {
@@ -319,7 +368,7 @@ fn object(
             format!("unknown object '{t}': expected one of SPHERE, FCYLINDER, CYLINDER, RING, PLANE, TRI, STRI, VCSTRI, VERTEXARRAY, TEXDEF, TEXALIAS, LIGHT, DIRECTIONAL_LIGHT, SPOTLIGHT, BACKGROUND, BACKGROUND_GRADIENT, FOG, CAMERA, SHADER_MODE, INCLUDE, END_SCENE"),
         ));
     }
-    Ok(())
+    Ok(true)
 }
 
 fn add_triangle(
@@ -372,7 +421,7 @@ fn attenuation(p: &mut Parser) -> Result<Option<[f32; 3]>, LoadError> {
 }
 
 /// An object's texture: `TEXTURE` and a body, or the name of a TEXDEF.
-fn texture(p: &mut Parser, state: &mut State) -> Result<u32, LoadError> {
+fn texture(p: &mut Parser, state: &mut State, context: &Context) -> Result<u32, LoadError> {
     let token = p.lexer.next();
     let Some(t) = token else {
         return Err(p.error(
@@ -387,8 +436,8 @@ fn texture(p: &mut Parser, state: &mut State) -> Result<u32, LoadError> {
         let body = texture_body(p, state, false)?;
         return Ok(state.material(&body));
     }
-    match state.named.get(t.text) {
-        Some(&body) => Ok(state.material(&body)),
+    match context.named(state, t.text) {
+        Some(body) => Ok(state.material(&body)),
         None => Err(p.error(
             token,
             format!(
@@ -540,11 +589,12 @@ fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), L
             let indices = if strip { n } else { 3 * n };
             let mut window = [0usize; 3];
             for k in 0..indices {
-                let at = p.lexer.peek();
+                let (line, column) = p.lexer.next_start();
                 let i = p.integer("a vertex index", 0, i64::MAX)? as usize;
                 if i >= count {
-                    return Err(p.error(
-                        at,
+                    return Err(p.error_at(
+                        line,
+                        column,
                         format!(
                             "vertex index {i} is out of range (the array has {count} vertices)"
                         ),
@@ -602,7 +652,7 @@ fn vertex_array(p: &mut Parser, state: &mut State, token: Token) -> Result<(), L
 
 #[cfg(test)]
 mod tests {
-    use crate::format::tachyon::{parse, parse_in_chunks};
+    use crate::format::tachyon::{parse, parse_in_pieces};
     use crate::format::Loaded;
     use crate::shape::Shape;
     use std::path::Path;
@@ -793,7 +843,7 @@ mod tests {
         };
         let whole = look(&parse(text.as_bytes(), Path::new("t.dat")).unwrap());
         for chunk in [1usize, 2, 7, 16, 33, 100, 10_000] {
-            let l = parse_in_chunks(text.as_bytes(), Path::new("t.dat"), chunk).unwrap();
+            let l = parse_in_pieces(text.as_bytes(), Path::new("t.dat"), chunk, 1).unwrap();
             assert_eq!(look(&l), whole, "chunks of {chunk}");
         }
         // An object cut short by its chunk's end names what follows it, as the whole text does.
@@ -805,7 +855,7 @@ mod tests {
             .to_string();
         assert!(whole.contains("t.dat:8:1: expected TEXTURE or a texture name defined by TEXDEF or TEXALIAS, found 'Sphere'"), "{whole}");
         for chunk in [1usize, 5, 64] {
-            let e = parse_in_chunks(bad.as_bytes(), Path::new("t.dat"), chunk)
+            let e = parse_in_pieces(bad.as_bytes(), Path::new("t.dat"), chunk, 1)
                 .err()
                 .unwrap()
                 .to_string();

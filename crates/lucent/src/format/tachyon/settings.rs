@@ -3,7 +3,7 @@
 
 use super::build::{CameraSpec, ProjectionKind, State};
 use super::fields::Parser;
-use super::lexer::Token;
+use super::fields::Token;
 use super::LoadError;
 use crate::background::Fog;
 use crate::light::Shadows;
