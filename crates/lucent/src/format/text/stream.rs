@@ -37,26 +37,42 @@ pub(crate) fn for_each_chunk(
 ) -> Result<(), LoadError> {
     let (sender, receiver) = std::sync::mpsc::sync_channel::<Result<Sent, std::io::Error>>(2);
     std::thread::scope(|scope| {
-        scope.spawn(move || read_chunks(reader, sender, chunk_bytes, starts_item));
-        // Returning early drops the receiver, which stops the reader thread.
-        for sent in receiver {
-            let sent = sent.map_err(|e| file_error(path, format!("read error: {e}")))?;
-            let data = if sent.offset == 0 {
-                sent.data
-                    .strip_prefix(BYTE_ORDER_MARK)
-                    .unwrap_or(&sent.data)
-            } else {
-                &sent.data
-            };
-            parse(Chunk {
-                data,
-                offset: sent.offset,
-                first_line: sent.first_line,
-                tail: sent.tail.as_ref(),
-            })?;
+        let reader = scope.spawn(move || read_chunks(reader, sender, chunk_bytes, starts_item));
+        let parsed = parse_all(receiver, path, &mut parse);
+        // The scope waits for the reader's closure only; joining waits for its OS thread to end
+        // (its thread-local destructors run), so no thread of the read outlives it (the tachyon
+        // fuzz target's LeakSanitizer report, docs/robustness.md).
+        if let Err(panic) = reader.join() {
+            std::panic::resume_unwind(panic);
         }
-        Ok(())
+        parsed
     })
+}
+
+/// Parses the chunks `receiver` brings in order, until the first error. Returning drops the
+/// receiver, which stops the reader thread.
+fn parse_all(
+    receiver: std::sync::mpsc::Receiver<Result<Sent, std::io::Error>>,
+    path: &Path,
+    parse: &mut impl FnMut(Chunk) -> Result<(), LoadError>,
+) -> Result<(), LoadError> {
+    for sent in receiver {
+        let sent = sent.map_err(|e| file_error(path, format!("read error: {e}")))?;
+        let data = if sent.offset == 0 {
+            sent.data
+                .strip_prefix(BYTE_ORDER_MARK)
+                .unwrap_or(&sent.data)
+        } else {
+            &sent.data
+        };
+        parse(Chunk {
+            data,
+            offset: sent.offset,
+            first_line: sent.first_line,
+            tail: sent.tail.as_ref(),
+        })?;
+    }
+    Ok(())
 }
 
 /// The reader thread: sends `reader`'s bytes in chunks, each ending just before a line that
