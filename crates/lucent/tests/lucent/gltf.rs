@@ -456,3 +456,18 @@ objects:\n  - sphere: { radius: 1 }\n    material: brass\n";
         "{error}"
     );
 }
+
+/// Fuzzed: an image with neither `uri` nor `bufferView` (a mangled key) passed the gltf crate's
+/// validation and its `Image::source` unwrapped the missing uri. Now an error naming the image.
+#[test]
+fn an_image_without_data_is_an_error_not_a_panic() {
+    let crash = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/regressions/gltf/crash-a1d74b1faecffcc98c06c0e0571386f17028eb90"
+    ));
+    let dir = TempDir::new("gltf-image-without-data");
+    let glb = dir.write("crash.glb", std::fs::read(crash).unwrap());
+    let message = format::load(&glb).err().expect("an error").to_string();
+    assert!(message.contains("images[0]"), "{message}");
+    assert!(message.contains("neither uri nor bufferView"), "{message}");
+}

@@ -185,10 +185,19 @@ impl Images {
         let Some(image) = document.gltf.images().nth(index) else {
             return Err(document.error(&at, "no such image"));
         };
-        let bytes = match image.source() {
-            gltf::image::Source::View { view, .. } => document.view_bytes(&view)?.to_vec(),
-            gltf::image::Source::Uri { uri, .. } => {
-                document.uri_bytes(uri, &format!("{at}.uri"))?
+        // From the JSON, not `image.source()`, which unwraps what validation can let through
+        // (an image with neither uri nor bufferView, a bufferView without mimeType: fuzzed).
+        let json = &document.gltf.as_json().images[image.index()];
+        let bytes = match (&json.buffer_view, &json.uri) {
+            (Some(view), _) => {
+                let Some(view) = document.gltf.views().nth(view.value()) else {
+                    return Err(document.error(&format!("{at}.bufferView"), "no such buffer view"));
+                };
+                document.view_bytes(&view)?.to_vec()
+            }
+            (None, Some(uri)) => document.uri_bytes(uri, &format!("{at}.uri"))?,
+            (None, None) => {
+                return Err(document.error(&at, "neither uri nor bufferView: no image data"));
             }
         };
         let decoded = image::load_from_memory(&bytes)

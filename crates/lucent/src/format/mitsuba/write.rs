@@ -46,13 +46,16 @@ fn color(c: &ColorSource, bitmaps: &[Bitmap]) -> Result<String, String> {
             let Some(bitmap) = bitmaps.iter().find(|b| Arc::ptr_eq(&b.image, image)) else {
                 return Err("a bitmap texture whose file is not known".into());
             };
+            let wrap = match wrap {
+                Wrap::Repeat => "repeat",
+                Wrap::Clamp => "clamp",
+                Wrap::Mirror | Wrap::Axes(..) => {
+                    return Err("a mirrored or per-axis wrap mode (no native key yet)".into())
+                }
+            };
             Ok(format!(
-                "{{ image: {{ file: \"{}\", wrap: {}, encoding: {} }}{} }}",
+                "{{ image: {{ file: \"{}\", wrap: {wrap}, encoding: {} }}{} }}",
                 escape(&bitmap.written),
-                match wrap {
-                    Wrap::Repeat => "repeat",
-                    Wrap::Clamp => "clamp",
-                },
                 if bitmap.raw { "linear" } else { "srgb" },
                 texture_transform(pattern_from_object)?
             ))
