@@ -4,6 +4,7 @@
 //! modes per axis, KHR_texture_transform and TEXCOORD_1; MASK cut-outs pass filtered shadows.
 
 use crate::common::build_and_render;
+use crate::common::{base64, TempDir};
 use glam::{Quat, Vec3};
 use lucent::format::{self, Loaded};
 use lucent::render::Settings;
@@ -11,50 +12,6 @@ use lucent::transport::IntegratorKind;
 use std::path::PathBuf;
 
 /// A fresh directory under the system temporary directory, removed on drop.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let path =
-            std::env::temp_dir().join(format!("lucent-gltf-tex-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-
-    fn load(&self, name: &str, json: &str) -> Loaded {
-        let path = self.0.join(name);
-        std::fs::write(&path, json).unwrap();
-        format::load(&path).unwrap()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const TABLE: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::new();
-    for chunk in bytes.chunks(3) {
-        let b = [
-            chunk[0],
-            *chunk.get(1).unwrap_or(&0),
-            *chunk.get(2).unwrap_or(&0),
-        ];
-        let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
-        for k in 0..4 {
-            if k <= chunk.len() {
-                out.push(TABLE[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                out.push('=');
-            }
-        }
-    }
-    out
-}
 
 /// A PNG of `width` × `height` RGBA pixels (rows from the top) as a data URI.
 fn png_uri(width: u32, height: u32, pixels: &[[u8; 4]]) -> String {

@@ -2,6 +2,7 @@
 //! (Mitsuba's documentation and conventions, worked out by hand below), the Cornell box loads,
 //! PLY encodings agree, and errors name file:line:column.
 
+use crate::common::TempDir;
 use glam::Vec3;
 use lucent::bsdf::model::ConductorModel;
 use lucent::bsdf::BsdfModel;
@@ -13,29 +14,6 @@ use lucent::transport::IntegratorKind;
 use std::path::{Path, PathBuf};
 
 /// A fresh directory under the system temporary directory, removed on drop.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let path =
-            std::env::temp_dir().join(format!("lucent-mitsuba-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&path);
-        std::fs::create_dir_all(&path).unwrap();
-        TempDir(path)
-    }
-
-    fn write(&self, name: &str, data: impl AsRef<[u8]>) -> PathBuf {
-        let p = self.0.join(name);
-        std::fs::write(&p, data).unwrap();
-        p
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 const SENSOR: &str = r#"<sensor type="perspective"><float name="fov" value="45"/>
     <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>

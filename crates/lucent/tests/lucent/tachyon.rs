@@ -4,33 +4,11 @@
 //! unless LUCENT_REQUIRE_TACHYON=1.
 
 use crate::common::build_and_render;
+use crate::common::TempDir;
 use lucent::format::{self, Loaded};
 use lucent::render::Settings;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> TempDir {
-        let dir =
-            std::env::temp_dir().join(format!("lucent-tachyon-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        TempDir(dir)
-    }
-
-    fn write(&self, name: &str, data: impl AsRef<[u8]>) -> PathBuf {
-        let path = self.0.join(name);
-        std::fs::write(&path, data).unwrap();
-        path
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// Is the tachyon binary here? Panics when it is required and absent.
 fn tachyon_available() -> bool {

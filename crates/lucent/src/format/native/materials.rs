@@ -5,7 +5,6 @@
 //! carry the object's object_from_world (shapes are baked into world space, so the material is
 //! where solid textures learn the object's own frame).
 
-use super::bsdf::model_is_textured;
 use super::loader::Loader;
 use super::spec::textures::{
     BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, PatternSpec, ProjectionSpec,
@@ -195,7 +194,9 @@ impl Loader {
         let Some(material) = self.materials.get(index as usize) else {
             return index;
         };
-        let bsdf_textured = material.bsdf.as_deref().is_some_and(model_is_textured);
+        // A model reading a texture needs a copy per placed object (solid textures are read in
+        // object space).
+        let bsdf_textured = material.bsdf.as_deref().is_some_and(|m| !m.is_constant());
         if (material.textures.is_none() && !bsdf_textured)
             || world_from_object == Affine3A::IDENTITY
         {
