@@ -11,9 +11,7 @@ use lucent::light::LightKind;
 use lucent::render::Settings;
 use lucent::shape::Shape;
 use lucent::transport::IntegratorKind;
-use std::path::{Path, PathBuf};
-
-/// A fresh directory under the system temporary directory, removed on drop.
+use std::path::Path;
 
 /// A unit cube centred on the origin: 8 corners, 12 triangles wound counter-clockwise outside.
 fn cube_buffer() -> (Vec<u8>, usize, usize) {

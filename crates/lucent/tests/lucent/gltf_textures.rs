@@ -9,9 +9,6 @@ use glam::{Quat, Vec3};
 use lucent::format::{self, Loaded};
 use lucent::render::Settings;
 use lucent::transport::IntegratorKind;
-use std::path::PathBuf;
-
-/// A fresh directory under the system temporary directory, removed on drop.
 
 /// A PNG of `width` × `height` RGBA pixels (rows from the top) as a data URI.
 fn png_uri(width: u32, height: u32, pixels: &[[u8; 4]]) -> String {

@@ -11,9 +11,7 @@ use lucent::light::LightKind;
 use lucent::shape::Shape;
 use lucent::texture::{ColorSource, ScalarSource};
 use lucent::transport::IntegratorKind;
-use std::path::{Path, PathBuf};
-
-/// A fresh directory under the system temporary directory, removed on drop.
+use std::path::Path;
 
 const SENSOR: &str = r#"<sensor type="perspective"><float name="fov" value="45"/>
     <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
