@@ -185,19 +185,20 @@ fn renders_over_the_limits_are_refused_before_allocating() {
 }
 
 #[test]
-fn a_set_memory_limit_refuses_a_render_that_fits_the_default() {
-    // This test alone in the file sets the global limit, and puts it back.
+fn a_memory_limit_refuses_a_render_one_byte_over_it() {
+    // The limit is given to the check, not set process-wide: `limits::set_max_memory` would
+    // refuse the renders of every other test running beside this one in the binary (it did).
+    // The command line's `--max-memory` end to end is tested in the CLI's tests.
     let text = format!("{CAMERA}objects:\n  - sphere: {{ center: [0, 0, 0], radius: 1 }}\n");
     let scene = load_text(&text, Path::new("s.yaml")).unwrap().scene;
-    let needed = lucent::render::estimate_memory(&scene, &settings(64, 64, 5)).total();
-    limits::set_max_memory(Some(needed - 1));
-    let refused = build_and_render(&scene, &settings(64, 64, 5), None);
-    limits::set_max_memory(Some(needed));
-    let accepted = build_and_render(&scene, &settings(64, 64, 5), None);
-    limits::set_max_memory(None);
+    let estimate = lucent::render::estimate_memory(&scene, &settings(64, 64, 5));
+    let needed = estimate.total();
+    let refused = lucent::render::check_estimate(&estimate, needed - 1);
     let message = refused.unwrap_err().to_string();
     assert!(message.contains("--max-memory"), "{message}");
-    assert!(accepted.is_ok());
+    assert!(lucent::render::check_estimate(&estimate, needed).is_ok());
+    // And the render itself runs under the default limit.
+    assert!(build_and_render(&scene, &settings(64, 64, 5), None).is_ok());
 }
 
 /// Width and height from a PNG's IHDR chunk (bytes 16..24, big-endian), read independently of
