@@ -256,6 +256,29 @@ pub fn release_spare_pages<T>(items: &mut Vec<T>) {
     let _ = items;
 }
 
+/// Hands the whole pages inside `items` back to the system while the block stays allocated:
+/// for a large array whose parts are done with one after another (the BVH builder's references,
+/// dropped as the tree's nodes grow), so the two are never resident whole at once. The values
+/// in those pages read as zero bytes afterwards. Linux only; elsewhere nothing is released.
+///
+/// # Safety
+/// All-zero bytes must be a valid `T` (plain numbers), since the items may be read (or
+/// dropped) again.
+pub unsafe fn discard_pages<T>(items: &mut [T]) {
+    #[cfg(target_os = "linux")]
+    if let Some((first, end)) = whole_pages(items) {
+        // SAFETY: whole pages inside the caller's exclusively borrowed items, so no other value
+        // lies in them; the memory is private and anonymous (a mapping of its own or the heap),
+        // so MADV_DONTNEED only drops these pages and they read as zeros afterwards, which the
+        // caller guarantees is a valid `T`.
+        unsafe {
+            libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_DONTNEED);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = items;
+}
+
 /// Hands the memory that reading and building freed back to the system before the render. The
 /// allocator keeps freed heap pages resident (the file's chunks, the build references): 2 to 3
 /// MiB of balls5's peak of 18 MiB, held through the whole render.
@@ -290,6 +313,28 @@ pub fn release_large_allocations_promptly() {}
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn discarded_pages_read_as_zeros_and_their_neighbours_keep_their_values() {
+        let mut items: Vec<u64> = (1..=4 * 4096).collect();
+        let (from, to) = (100, 3 * 1024 + 7);
+        // SAFETY: zero is a valid u64.
+        unsafe { discard_pages(&mut items[from..to]) };
+        let (first, end) = whole_pages(&items[from..to]).unwrap();
+        let base = items.as_ptr() as usize;
+        let (first, end) = ((first - base) / 8, (end - base) / 8);
+        // At least one whole page of the range went; nothing outside its whole pages did.
+        assert!(first >= from && end <= to && end - first >= 512);
+        for (k, &v) in items.iter().enumerate() {
+            let expected = if (first..end).contains(&k) {
+                0
+            } else {
+                k as u64 + 1
+            };
+            assert_eq!(v, expected, "item {k}");
+        }
+    }
 
     #[test]
     fn large_blocks_are_aligned_zeroed_and_keep_their_contents_when_resized() {

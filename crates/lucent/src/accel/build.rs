@@ -127,15 +127,6 @@ impl Extent {
         centroids: BoxA::EMPTY,
     };
 
-    /// [`Extent::of`] over chunks in parallel, then their union: the same boxes (the union of
-    /// boxes is exact in any order).
-    fn of_parallel(refs: &[Reference]) -> Extent {
-        use rayon::prelude::*;
-        refs.par_chunks(64 * 1024)
-            .map(Extent::of)
-            .reduce(|| Extent::EMPTY, Extent::union)
-    }
-
     #[inline(always)]
     fn union(self, o: Extent) -> Extent {
         Extent {
@@ -153,6 +144,36 @@ impl Extent {
         }
         e
     }
+}
+
+/// How the planner may add up test costs. Binning sums each bin's costs; in item order that sum
+/// depends on how the items are split between threads or interleaved bin sets, unless every
+/// partial sum is exact: integer costs (every shape but a sphere) whose total is at most 2^24.
+/// Then any order gives the same bits, so the bins are filled four sets at a time and large
+/// ranges in parallel; otherwise (spheres) the costs are added one item after another as they
+/// always were. Either way the tree is the one the sequential build makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Sums {
+    AnyOrder,
+    InOrder,
+}
+
+/// The extent of all `refs` and how their costs may be summed, in parallel chunks.
+pub(super) fn survey(refs: &[Reference]) -> (Extent, Sums) {
+    use rayon::prelude::*;
+    let (extent, integral, total) = refs
+        .par_chunks(64 * 1024)
+        .map(|chunk| {
+            let integral = chunk.iter().all(|r| r.cost.fract() == 0.0 && r.cost >= 0.0);
+            let total: f64 = chunk.iter().map(|r| r.cost as f64).sum();
+            (Extent::of(chunk), integral, total)
+        })
+        .reduce(
+            || (Extent::EMPTY, true, 0.0),
+            |a, b| (a.0.union(b.0), a.1 && b.1, a.2 + b.2),
+        );
+    let exact = integral && total <= (1u32 << f32::MANTISSA_DIGITS) as f64;
+    (extent, if exact { Sums::AnyOrder } else { Sums::InOrder })
 }
 
 /// One build reference per item.
@@ -205,6 +226,7 @@ impl Part {
         len: usize,
         split: Split,
         depth: usize,
+        sums: Sums,
         may_fork: bool,
     ) -> (Part, Part) {
         let (mid, left_extent, right_extent) = split;
@@ -214,7 +236,7 @@ impl Part {
             len: refs.len(),
             extent,
             depth: depth + 1,
-            split: plan(refs, extent, depth + 1),
+            split: plan(refs, extent, depth + 1, sums),
         };
         if may_fork && len >= PARALLEL_ITEMS && mid.min(len - mid) >= PARALLEL_ITEMS / 8 {
             rayon::join(
@@ -238,10 +260,11 @@ fn gather(
     refs: &mut [Reference],
     split: Split,
     depth: usize,
+    sums: Sums,
     may_fork: bool,
 ) -> ([Part; 4], usize) {
     let count = refs.len();
-    let (first, second) = Part::halves(refs, 0, count, split, depth, may_fork);
+    let (first, second) = Part::halves(refs, 0, count, split, depth, sums, may_fork);
     let mut parts = [first, second, first, first];
     let mut n = 2;
     while n < 4 {
@@ -265,6 +288,7 @@ fn gather(
             opened.len,
             split,
             opened.depth,
+            sums,
             may_fork,
         );
         n += 1;
@@ -272,18 +296,18 @@ fn gather(
     (parts, n)
 }
 
-/// Disjoint mutable slices of `refs` for the given parts, in the parts' order.
-fn part_slices<'a>(mut refs: &'a mut [Reference], parts: &[Part]) -> Vec<&'a mut [Reference]> {
+/// Disjoint mutable slices of `items` for the given parts, in the parts' order.
+fn part_slices<'a, T>(mut items: &'a mut [T], parts: &[Part]) -> Vec<&'a mut [T]> {
     let mut by_start: Vec<usize> = (0..parts.len()).collect();
     by_start.sort_by_key(|&k| parts[k].start);
-    let mut slices: Vec<Option<&'a mut [Reference]>> = parts.iter().map(|_| None).collect();
+    let mut slices: Vec<Option<&'a mut [T]>> = parts.iter().map(|_| None).collect();
     let mut consumed = 0;
     for k in by_start {
-        let rest = std::mem::take(&mut refs);
+        let rest = std::mem::take(&mut items);
         let (_, rest) = rest.split_at_mut(parts[k].start - consumed);
         let (mine, rest) = rest.split_at_mut(parts[k].len);
         slices[k] = Some(mine);
-        refs = rest;
+        items = rest;
         consumed = parts[k].start + parts[k].len;
     }
     slices.into_iter().flatten().collect()
@@ -301,25 +325,41 @@ fn room(n: usize) -> usize {
 /// The node array being written: one slot per node, each written once.
 type Slots = [MaybeUninit<Node4>];
 
+/// What every node of one build shares: how its costs may be summed and whether it may fork.
+#[derive(Clone, Copy)]
+struct Build {
+    sums: Sums,
+    may_fork: bool,
+}
+
 /// Gathers the four-wide node over `refs` and writes it to `slot`, its inner children numbered
-/// from `first_child`. Returns the parts and which of them are inner (`inner[..m]`).
+/// from `first_child`, and its leaves' items to `order` (the final item order, `refs`' range of
+/// it). Returns the parts and which of them are inner (`inner[..m]`).
+#[allow(clippy::too_many_arguments)]
 fn write_node(
     refs: &mut [Reference],
+    order: &mut [u32],
     offset: usize,
     split: Split,
     depth: usize,
     slot: &mut MaybeUninit<Node4>,
     first_child: usize,
-    may_fork: bool,
+    build: Build,
 ) -> ([Part; 4], [usize; 4], usize) {
-    let (parts, n) = gather(refs, split, depth, may_fork);
+    let (parts, n) = gather(refs, split, depth, build.sums, build.may_fork);
     let mut node = Node4::BLANK;
     let mut inner = [0; 4];
     let mut m = 0;
     for (i, part) in parts[..n].iter().enumerate() {
         node.set_box(i, part.extent.bounds.aabb());
         match part.split {
-            None => node.set_leaf(i, (offset + part.start) as u32, part.len as u32),
+            None => {
+                node.set_leaf(i, (offset + part.start) as u32, part.len as u32);
+                let range = part.start..part.start + part.len;
+                for (o, r) in order[range.clone()].iter_mut().zip(&refs[range]) {
+                    *o = r.index;
+                }
+            }
             Some(_) => {
                 node.set_inner(i, (first_child + m) as u32);
                 inner[m] = i;
@@ -332,33 +372,43 @@ fn write_node(
 }
 
 /// Writes the four-wide node over `refs` (first item at `offset` in the final order, split by
-/// `split` at binary depth `depth`) to `slot`, and its descendants to `region` (whose first slot
+/// `split` at binary depth `depth`) to `slot`, its descendants to `region` (whose first slot
 /// is node `start`) depth first: its inner children together, then each child's descendants in
-/// turn, the layout `Bvh4::from_binary` makes. Returns how many slots of `region` it used.
+/// turn, the layout `Bvh4::from_binary` makes; and its items' final order to `order`. Returns
+/// how many slots of `region` it used.
 #[allow(clippy::too_many_arguments)]
 fn emit_sequential(
     refs: &mut [Reference],
+    order: &mut [u32],
     offset: usize,
     split: Split,
     depth: usize,
     slot: &mut MaybeUninit<Node4>,
     region: &mut Slots,
     start: usize,
+    sums: Sums,
 ) -> usize {
-    let (parts, inner, m) = write_node(refs, offset, split, depth, slot, start, false);
+    let build = Build {
+        sums,
+        may_fork: false,
+    };
+    let (parts, inner, m) = write_node(refs, order, offset, split, depth, slot, start, build);
     let (children, rest) = region.split_at_mut(m);
     let mut used = 0;
     for (child_slot, &i) in children.iter_mut().zip(&inner[..m]) {
         let part = parts[i];
         if let Some(split) = part.split {
+            let range = part.start..part.start + part.len;
             used += emit_sequential(
-                &mut refs[part.start..part.start + part.len],
+                &mut refs[range.clone()],
+                &mut order[range],
                 offset + part.start,
                 split,
                 part.depth,
                 child_slot,
                 &mut rest[used..],
                 start + m + used,
+                sums,
             );
         }
     }
@@ -367,55 +417,77 @@ fn emit_sequential(
 
 /// As [`emit_sequential`], building large children in parallel: each inner child's descendants
 /// get a room of their own in `region` (see [`room`]), so the nodes land with gaps between the
-/// rooms. Returns the used ranges of the node array (first node, count), in order.
+/// rooms. Returns the used ranges of the node array (first node, count), in order. The pages of
+/// `refs` are handed back as each large subtree is done: the nodes grow while the references
+/// shrink, so the two are not held whole at once.
 #[allow(clippy::too_many_arguments)]
 fn emit_parallel(
     refs: &mut [Reference],
+    order: &mut [u32],
     offset: usize,
     split: Split,
     depth: usize,
     slot: &mut MaybeUninit<Node4>,
     region: &mut Slots,
     start: usize,
+    sums: Sums,
 ) -> Vec<(usize, usize)> {
     if refs.len() < PARALLEL_ITEMS {
-        let used = emit_sequential(refs, offset, split, depth, slot, region, start);
+        let used = emit_sequential(refs, order, offset, split, depth, slot, region, start, sums);
+        discard_references(refs);
         return vec![(start, used)];
     }
-    let (parts, inner, m) = write_node(refs, offset, split, depth, slot, start, true);
+    let build = Build {
+        sums,
+        may_fork: true,
+    };
+    let (parts, inner, m) = write_node(refs, order, offset, split, depth, slot, start, build);
     let inner_parts: Vec<Part> = inner[..m].iter().map(|&i| parts[i]).collect();
     let (children, mut rest) = region.split_at_mut(m);
     let mut room_start = start + m;
     let mut tasks = Vec::with_capacity(m);
-    for ((refs, part), child_slot) in part_slices(refs, &inner_parts)
+    for (((refs, order), part), child_slot) in part_slices(&mut *refs, &inner_parts)
         .into_iter()
+        .zip(part_slices(order, &inner_parts))
         .zip(&inner_parts)
         .zip(children.iter_mut())
     {
         let (mine, others) = std::mem::take(&mut rest).split_at_mut(room(part.len));
         rest = others;
-        tasks.push((refs, *part, child_slot, mine, room_start));
+        tasks.push((refs, order, *part, child_slot, mine, room_start));
         room_start += room(part.len);
     }
     use rayon::prelude::*;
     let below: Vec<Vec<(usize, usize)>> = tasks
         .into_par_iter()
-        .map(|(refs, part, child_slot, region, start)| match part.split {
-            Some(split) => emit_parallel(
-                refs,
-                offset + part.start,
-                split,
-                part.depth,
-                child_slot,
-                region,
-                start,
-            ),
-            None => Vec::new(),
-        })
+        .map(
+            |(refs, order, part, child_slot, region, start)| match part.split {
+                Some(split) => emit_parallel(
+                    refs,
+                    order,
+                    offset + part.start,
+                    split,
+                    part.depth,
+                    child_slot,
+                    region,
+                    start,
+                    sums,
+                ),
+                None => Vec::new(),
+            },
+        )
         .collect();
+    discard_references(refs);
     std::iter::once((start, m))
         .chain(below.into_iter().flatten())
         .collect()
+}
+
+/// Hands back the whole pages of references no longer read (their items' order is written).
+fn discard_references(refs: &mut [Reference]) {
+    // SAFETY: a reference is floats and an integer, for which all-zero bytes are a value; the
+    // build reads no reference of a finished subtree again.
+    unsafe { crate::memory::discard_pages(refs) }
 }
 
 /// The four-wide tree's nodes, item order and (when the root is one leaf) that leaf, over `count`
@@ -429,8 +501,8 @@ fn build_four_wide(
         return (Vec::new(), Vec::new(), None);
     }
     let mut refs = references(count, item_of);
-    let extent = Extent::of_parallel(&refs);
-    let Some(split) = plan(&mut refs, extent, 0) else {
+    let (extent, sums) = survey(&refs);
+    let Some(split) = plan(&mut refs, extent, 0, sums) else {
         // A lone leaf, wrapped in one node so traversal has a single shape.
         let mut root = Node4::BLANK;
         root.set_box(0, extent.bounds.aabb());
@@ -449,13 +521,34 @@ fn build_four_wide(
     // Only small pages, so the gaps stay untouched: a huge page would make them resident.
     crate::memory::keep_small_pages(slots);
     let (root, region) = slots.split_at_mut(1);
+    // Filled leaf by leaf (zeroed pages, faulted in as they are written).
+    let mut order = vec![0u32; count];
     let ranges = if parallel {
-        emit_parallel(&mut refs, 0, split, 0, &mut root[0], region, 1)
+        emit_parallel(
+            &mut refs,
+            &mut order,
+            0,
+            split,
+            0,
+            &mut root[0],
+            region,
+            1,
+            sums,
+        )
     } else {
-        let used = emit_sequential(&mut refs, 0, split, 0, &mut root[0], region, 1);
+        let used = emit_sequential(
+            &mut refs,
+            &mut order,
+            0,
+            split,
+            0,
+            &mut root[0],
+            region,
+            1,
+            sums,
+        );
         vec![(1, used)]
     };
-    let order = refs.iter().map(|r| r.index).collect();
     drop(refs);
     // Close the gaps: (old first node, new first node) of each range.
     let mut moves = Vec::with_capacity(ranges.len() + 1);
@@ -465,6 +558,14 @@ fn build_four_wide(
         slots.copy_within(first..first + len, end);
         moves.push((first, end));
         end += len;
+        // The moved nodes land on pages of the gaps, untouched so far: hand back the pages of
+        // their old place above the compacted tree at once, not after the last move, or the
+        // two copies are resident together (38 MiB more at mount10's peak).
+        if first + len > end {
+            // SAFETY: slots hold `MaybeUninit` nodes, for which zero bytes are a value; the
+            // nodes there were just copied down and nothing reads these slots again.
+            unsafe { crate::memory::discard_pages(&mut slots[first.max(end)..first + len]) };
+        }
     }
     // SAFETY: every range held nodes written by `write_node`, and the moves tiled [0, end) with
     // them, so the first `end` slots are initialised.
@@ -494,13 +595,132 @@ fn bin_index(position: f32, low: f32, scale: f32) -> usize {
     (((position - low) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
 }
 
+/// The bins of one binning pass: each bin's extent, item count and summed test cost.
+#[derive(Clone, Copy)]
+struct Bins {
+    extents: [Extent; BINS],
+    counts: [u32; BINS],
+    costs: [f32; BINS],
+}
+
+impl Bins {
+    const EMPTY: Bins = Bins {
+        extents: [Extent::EMPTY; BINS],
+        counts: [0; BINS],
+        costs: [0.0; BINS],
+    };
+
+    /// Adds the other set's items (exact for boxes and counts; the costs only under
+    /// [`Sums::AnyOrder`], or when the other set's are all zero).
+    fn absorb(&mut self, other: &Bins) {
+        for b in 0..BINS {
+            self.extents[b] = self.extents[b].union(other.extents[b]);
+            self.counts[b] += other.counts[b];
+            self.costs[b] += other.costs[b];
+        }
+    }
+}
+
+/// Ranges from this many items are binned two bin sets at a time.
+const INTERLEAVED_ITEMS: usize = 128;
+/// Ranges from this many items are binned in parallel chunks of [`BIN_CHUNK`] (costs summed in
+/// any order only).
+const PARALLEL_BIN_ITEMS: usize = 128 * 1024;
+const BIN_CHUNK: usize = 32 * 1024;
+
+/// One item into its bin (`bin` of its centroid's coordinate `axis`), which is written to
+/// `item_bin`; its cost into `costs`.
+#[inline(always)]
+fn bin_item(
+    extents: &mut [Extent; BINS],
+    counts: &mut [u32; BINS],
+    costs: &mut [f32; BINS],
+    r: &Reference,
+    item_bin: &mut u8,
+    axis: usize,
+    bin: &impl Fn(f32) -> usize,
+) {
+    let (min, max) = r.simd();
+    let centroid = (min + max) * 0.5;
+    let b = bin(centroid[axis]);
+    *item_bin = b as u8;
+    counts[b] += 1;
+    costs[b] += r.cost;
+    let e = &mut extents[b];
+    e.bounds = e.bounds.union(BoxA { min, max });
+    e.centroids = e.centroids.grow(centroid);
+}
+
+/// Bins `refs` into `out` (empty) by their centroids' coordinate `axis` (`bin` of it), writing
+/// each item's bin to `item_bins`. With `pairs`, odd items go to a second bin set, merged at
+/// the end, so a run of items in one bin (terrain rows, a mesh in file order) does not wait on
+/// its own stores item after item. Their costs go to the second set too under
+/// [`Sums::AnyOrder`]; otherwise every cost is added to `out` in item order, so the sums are the
+/// bits one sequential pass makes.
+#[inline(always)]
+fn bin_items(
+    refs: &[Reference],
+    item_bins: &mut [u8],
+    axis: usize,
+    bin: impl Fn(f32) -> usize,
+    sums: Sums,
+    pairs: bool,
+    out: &mut Bins,
+) {
+    let Bins {
+        extents,
+        counts,
+        costs,
+    } = out;
+    if !pairs {
+        for (r, b) in refs.iter().zip(item_bins.iter_mut()) {
+            bin_item(extents, counts, costs, r, b, axis, &bin);
+        }
+        return;
+    }
+    let mut other = Bins::EMPTY;
+    let any_order = sums == Sums::AnyOrder;
+    {
+        let Bins {
+            extents: other_extents,
+            counts: other_counts,
+            costs: other_costs,
+        } = &mut other;
+        let mut pair_refs = refs.chunks_exact(2);
+        let mut pair_bins = item_bins.chunks_exact_mut(2);
+        for (rs, bs) in (&mut pair_refs).zip(&mut pair_bins) {
+            let (b0, b1) = bs.split_at_mut(1);
+            bin_item(extents, counts, costs, &rs[0], &mut b0[0], axis, &bin);
+            let second_costs = if any_order {
+                &mut *other_costs
+            } else {
+                &mut *costs
+            };
+            bin_item(
+                other_extents,
+                other_counts,
+                second_costs,
+                &rs[1],
+                &mut b1[0],
+                axis,
+                &bin,
+            );
+        }
+        for (r, b) in pair_refs.remainder().iter().zip(pair_bins.into_remainder()) {
+            bin_item(extents, counts, costs, r, b, axis, &bin);
+        }
+    }
+    out.absorb(&other);
+}
+
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
 /// binned SAH over the widest centroid axis, a leaf where splitting does not pay and the items
-/// fit, a median split where they do not.
+/// fit, a median split where they do not. `sums` says how the costs may be added up.
 pub(super) fn plan(
     refs: &mut [Reference],
     extent: Extent,
     depth: usize,
+    sums: Sums,
 ) -> Option<(usize, Extent, Extent)> {
     let count = refs.len();
     if count <= MIN_LEAF || depth >= STACK - 4 {
@@ -530,9 +750,6 @@ pub(super) fn plan(
     let low = extent.centroids.min[axis];
     let scale = BINS as f32 / size[axis];
     let bin = |position: f32| bin_index(position, low, scale);
-    let mut bins = [Extent::EMPTY; BINS];
-    let mut bin_counts = [0usize; BINS];
-    let mut bin_costs = [0.0f32; BINS];
     // Each item's bin, by its position before the partition (which reads them instead of
     // binning every item again).
     let mut few = [0u8; 256];
@@ -543,16 +760,31 @@ pub(super) fn plan(
         many.resize(count, 0u8);
         &mut many
     };
-    for (r, item_bin) in refs.iter().zip(item_bins.iter_mut()) {
-        let (min, max) = r.simd();
-        let centroid = (min + max) * 0.5;
-        let b = bin(centroid[axis]);
-        *item_bin = b as u8;
-        bin_counts[b] += 1;
-        bin_costs[b] += r.cost;
-        bins[b].bounds = bins[b].bounds.union(BoxA { min, max });
-        bins[b].centroids = bins[b].centroids.grow(centroid);
+    let mut binned = Bins::EMPTY;
+    if count < PARALLEL_BIN_ITEMS || sums == Sums::InOrder {
+        let pairs = count >= INTERLEAVED_ITEMS;
+        bin_items(refs, item_bins, axis, bin, sums, pairs, &mut binned);
+    } else {
+        use rayon::prelude::*;
+        binned = refs
+            .par_chunks(BIN_CHUNK)
+            .zip(item_bins.par_chunks_mut(BIN_CHUNK))
+            .map(|(refs, item_bins)| {
+                let mut chunk = Bins::EMPTY;
+                bin_items(refs, item_bins, axis, bin, sums, true, &mut chunk);
+                chunk
+            })
+            .reduce(
+                || Bins::EMPTY,
+                |mut a, b| {
+                    a.absorb(&b);
+                    a
+                },
+            );
     }
+    let bins = &binned.extents;
+    let bin_counts = &binned.counts;
+    let bin_costs = &binned.costs;
     // Each side's cost is its area times the summed test costs of its items (their count when
     // every item costs 1, as triangles do: sums of ones are exact). Only the occupied bins are
     // swept: a split between two of them is first evaluated just after the lower one, as the
@@ -739,6 +971,127 @@ mod tests {
             })
             .collect();
         vec![sphere, grid, soup]
+    }
+
+    /// Bins the plain way, one item after another into one set: the sums the planner must
+    /// reproduce bit for bit however it splits the pass.
+    fn bins_one_by_one(refs: &[Reference], axis: usize, bin: impl Fn(f32) -> usize) -> Bins {
+        let mut bins = Bins::EMPTY;
+        for r in refs {
+            let c = r.centroid();
+            let b = bin(c[axis]);
+            bins.counts[b] += 1;
+            bins.costs[b] += r.cost;
+            let e = &mut bins.extents[b];
+            e.bounds = e.bounds.union(BoxA {
+                min: r.min.into(),
+                max: r.max.into(),
+            });
+            e.centroids = e.centroids.grow(c.into());
+        }
+        bins
+    }
+
+    fn same_bins(a: &Bins, b: &Bins) -> bool {
+        let bits = |x: &Bins| {
+            let mut v: Vec<u32> = Vec::new();
+            for e in &x.extents {
+                for p in [e.bounds.min, e.bounds.max, e.centroids.min, e.centroids.max] {
+                    v.extend(p.to_array().map(f32::to_bits));
+                }
+            }
+            v.extend(x.costs.map(f32::to_bits));
+            v.extend(x.counts);
+            v
+        };
+        bits(a) == bits(b)
+    }
+
+    /// Random small boxes in a unit cube, each with a cost from `costs`.
+    fn random_items(n: usize, costs: &[f32], seed: u64) -> Vec<(Aabb, f32)> {
+        let mut rng = Rng::new(seed, 3);
+        (0..n)
+            .map(|i| {
+                let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32());
+                let e = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 0.01;
+                (Aabb::new(p, p + e), costs[i % costs.len()])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn binning_in_sets_and_chunks_sums_as_one_pass_does() {
+        // Integer costs: any order (four sets, parallel chunks); a third: in item order.
+        for (costs, sums) in [
+            (&[1.0f32, 2.0, 8.0][..], Sums::AnyOrder),
+            (&[1.0 / 3.0, 1.0, 2.0][..], Sums::InOrder),
+        ] {
+            let items = random_items(3 * PARALLEL_BIN_ITEMS, costs, 9);
+            let refs = references(items.len(), |i| items[i]);
+            let (extent, found) = survey(&refs);
+            assert_eq!(found, sums);
+            let (low, size) = (extent.centroids.min.x, extent.centroids.max.x);
+            let scale = BINS as f32 / (size - low);
+            let bin = |p: f32| bin_index(p, low, scale);
+            for len in [1, 3, 63, 64, 67, 1000, refs.len()] {
+                let refs = &refs[..len];
+                let expected = bins_one_by_one(refs, 0, bin);
+                let expected_bins: Vec<u8> =
+                    refs.iter().map(|r| bin(r.centroid().x) as u8).collect();
+                for pairs in [false, true] {
+                    let mut item_bins = vec![0u8; len];
+                    let mut binned = Bins::EMPTY;
+                    bin_items(refs, &mut item_bins, 0, bin, sums, pairs, &mut binned);
+                    assert_eq!(item_bins, expected_bins, "{len}");
+                    assert!(same_bins(&binned, &expected), "{len} items, pairs {pairs}");
+                }
+                if sums == Sums::AnyOrder {
+                    // In chunks, as the planner bins large ranges in parallel.
+                    let mut item_bins = vec![0u8; len];
+                    let mut all = Bins::EMPTY;
+                    for (refs, item_bins) in refs.chunks(1000).zip(item_bins.chunks_mut(1000)) {
+                        let mut chunk = Bins::EMPTY;
+                        bin_items(refs, item_bins, 0, bin, sums, true, &mut chunk);
+                        all.absorb(&chunk);
+                    }
+                    assert!(same_bins(&all, &expected), "{len} items in chunks");
+                }
+            }
+        }
+        // A fractional total beyond 2^24 is summed in order too.
+        let refs = references(4, |_| (Aabb::new(Vec3::ZERO, Vec3::ONE), 1.0e7));
+        assert_eq!(survey(&refs).1, Sums::InOrder);
+    }
+
+    #[test]
+    fn tree_is_the_same_on_any_number_of_threads() {
+        // Above the size whose root is binned in parallel chunks, integer and fractional
+        // costs: the tree must not depend on the pool the build runs on.
+        for costs in [&[1.0f32][..], &[1.0, 2.0], &[1.0 / 3.0]] {
+            let items = random_items(2 * PARALLEL_BIN_ITEMS + 1234, costs, 4);
+            let on = |threads: usize| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| Bvh4::build_with_costs(items.len(), |i| items[i]))
+            };
+            let one = on(1);
+            for threads in [2, 3] {
+                assert_same_tree(&on(threads), &one);
+            }
+            let (nodes, order, root_leaf) = build_four_wide(items.len(), |i| items[i], false);
+            let sequential = Bvh4 {
+                nodes,
+                order,
+                root_leaf,
+            };
+            assert_same_tree(&sequential, &one);
+            // Every item once in the leaf order.
+            let mut seen = one.order.clone();
+            seen.sort_unstable();
+            assert!(seen.iter().enumerate().all(|(k, &i)| i as usize == k));
+        }
     }
 
     #[test]

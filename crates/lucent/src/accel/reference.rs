@@ -2,7 +2,9 @@
 //! collapse to four-wide nodes ([`Bvh4::from_binary`]). The direct four-wide build
 //! ([`Bvh4::build_with`]) is tested against it node for node; no render uses it.
 
-use super::build::{plan, references, Extent, Reference, PARALLEL_ITEMS, STACK, TRAVERSAL_COST};
+use super::build::{
+    plan, references, survey, Extent, Reference, Sums, PARALLEL_ITEMS, STACK, TRAVERSAL_COST,
+};
 use super::bvh4::{Bvh4, Node4};
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
@@ -227,12 +229,13 @@ fn fill(
     region: &mut [Node],
     start: usize,
     depth: usize,
+    sums: Sums,
     may_fork: bool,
 ) {
     let bounds = extent.bounds.aabb();
     slot.min = bounds.min;
     slot.max = bounds.max;
-    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth) else {
+    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth, sums) else {
         slot.first = offset as u32;
         slot.count = refs.len() as u32;
         return;
@@ -256,6 +259,7 @@ fn fill(
             left_region,
             left_start,
             depth + 1,
+            sums,
             may_fork,
         )
     };
@@ -268,6 +272,7 @@ fn fill(
             right_region,
             right_start,
             depth + 1,
+            sums,
             may_fork,
         )
     };
@@ -286,16 +291,16 @@ fn build_references(
     parallel: bool,
 ) -> (Vec<Node>, Vec<u32>) {
     let mut refs = references(count, item_of);
-    let extent = Extent::of(&refs);
-    let nodes = build_tree(&mut refs, extent, parallel);
+    let (extent, sums) = survey(&refs);
+    let nodes = build_tree(&mut refs, extent, sums, parallel);
     (nodes, refs.iter().map(|r| r.index).collect())
 }
 
 /// Builds the whole tree into one array of 2n - 1 nodes, root at 0; `parallel` allows forking.
-fn build_tree(refs: &mut [Reference], extent: Extent, parallel: bool) -> Vec<Node> {
+fn build_tree(refs: &mut [Reference], extent: Extent, sums: Sums, parallel: bool) -> Vec<Node> {
     let mut nodes = vec![BLANK; 2 * refs.len() - 1];
     let (root, region) = nodes.split_at_mut(1);
-    fill(refs, extent, 0, &mut root[0], region, 1, 0, parallel);
+    fill(refs, extent, 0, &mut root[0], region, 1, 0, sums, parallel);
     nodes
 }
 
