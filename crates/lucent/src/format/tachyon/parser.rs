@@ -19,24 +19,27 @@ pub const MAX_RESOLUTION: u32 = 65_536;
 /// More vertices than this in one vertex array are refused as absurd.
 const MAX_VERTICES: u64 = 1 << 31;
 
-/// The object keywords a line may start with where a chunk of the stream may be cut: each begins
-/// an object at the top level and never appears inside one.
-pub(super) const CUT_KEYWORDS: [&str; 15] = [
-    "SPHERE",
-    "FCYLINDER",
-    "CYLINDER",
-    "RING",
-    "TRI",
-    "STRI",
-    "VCSTRI",
-    "PLANE",
-    "VERTEXARRAY",
-    "TEXDEF",
-    "TEXALIAS",
-    "LIGHT",
-    "DIRECTIONAL_LIGHT",
-    "SPOTLIGHT",
-    "END_SCENE",
+/// The statements a chunk may be cut before: each object keyword with the words its statement
+/// starts with (`""`: any word, a number), enough of them that no name can look like the
+/// statement's start in a valid file. A line starting with an object keyword may be a name
+/// instead (a texture named `TRI` on the line after a sphere's fields, an image named `Sphere`
+/// before its `Center x y z Rotate ...`); a name is always followed by a statement keyword (or
+/// by `AMBIENT` after TEXDEF's name, by `CENTER x y z ROTATE` after an image name), never by
+/// these words. TEXDEF, TEXALIAS and END_SCENE take any name after them, so no cut is made
+/// before them (a piece stops there anyway).
+pub(super) const CUT_STATEMENTS: [(&str, &[&str]); 12] = [
+    ("SPHERE", &["CENTER", "", "", "", "RAD"]),
+    ("FCYLINDER", &["BASE"]),
+    ("CYLINDER", &["CENTER", "", "", "", "AXIS"]),
+    ("RING", &["CENTER", "", "", "", "NORMAL"]),
+    ("TRI", &["V0"]),
+    ("STRI", &["V0"]),
+    ("VCSTRI", &["V0"]),
+    ("PLANE", &["CENTER", "", "", "", "NORMAL"]),
+    ("VERTEXARRAY", &["NUMVERTS"]),
+    ("LIGHT", &["CENTER", "", "", "", "RAD"]),
+    ("DIRECTIONAL_LIGHT", &["DIRECTION"]),
+    ("SPOTLIGHT", &["CENTER", "", "", "", "RAD"]),
 ];
 
 /// What a file may include: the includer's directory, and how deep includes go; and whether

@@ -231,6 +231,37 @@ mod tests {
     }
 
     #[test]
+    fn names_that_are_object_keywords_are_not_cut_before() {
+        // A texture named TRI on the line after each sphere's fields, and an inline texture
+        // whose image is named Sphere on a line of its own before its Center: lines that start
+        // with an object keyword but no statement. Cut there, a piece ran out of words in the
+        // middle of an object (an error) where the whole text reads.
+        let mut body = format!("TexDef TRI {FLAT} Color 1 0 0 TexFunc 0\n");
+        for k in 0..60u32 {
+            if k % 2 == 0 {
+                body.push_str(&format!("Sphere Center {k} 0 0 Rad 1\nTRI\n"));
+            } else {
+                body.push_str(&format!(
+                    "Sphere\n Center {k} 1 0\n Rad 1\nTexture {FLAT} Color 0 1 0 TexFunc 7\n\
+                     Sphere\n Center 0 0 0 Rotate 0 0 0 Scale 1 1 1\n"
+                ));
+            }
+        }
+        let text = format!("{HEAD}{body}END_SCENE\n");
+        let whole = look(&parse(text.as_bytes(), Path::new("t.dat")).unwrap());
+        assert!(whole.matches("Sphere(").count() == 60, "{whole}");
+        for chunk_bytes in [64usize, 200, 1000, 1 << 20] {
+            for pieces in 1..=12 {
+                assert_eq!(
+                    result(&text, chunk_bytes, pieces).as_ref(),
+                    Ok(&whole),
+                    "chunks of {chunk_bytes}, {pieces} pieces"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn errors_in_pieces_are_the_errors_of_the_text_parsed_whole() {
         let spheres =
             format!("Sphere Center 1 1 1 Rad 1 Texture {FLAT} Color 1 0 0 TexFunc 0\n").repeat(30);
