@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Writes scenes/gltf-instancing.gltf and scenes/gltf-normal-map.gltf: small glTF 2.0 scenes
-made here (no external assets).
+"""Writes scenes/gltf-instancing.gltf, scenes/gltf-normal-map.gltf and scenes/gltf-cutouts.gltf:
+small glTF 2.0 scenes made here (no external assets).
 
 One cube mesh placed by three nodes (instancing: one copy of the triangles), a floor quad with a
 checker base-colour texture (a 4 x 4 PNG in a data URI), metallic-roughness materials (a rough
@@ -12,6 +12,10 @@ gltf-normal-map.gltf: a floor whose normal map (a 32 x 32 PNG of domes, tiled 4 
 KHR_texture_transform) raises smooth bumps on a flat quad, and a
 cube with per-vertex colours (COLOR_0, normalised bytes) and the same normal map at scale 0.7
 (tangents computed from its uvs: it has no TANGENT attribute).
+
+gltf-cutouts.gltf: alpha coverage. A leaf quad cut out by a MASK checker (an 8 x 8 RGBA PNG of
+2 x 2-texel blocks) casts a checkered shadow from a low sun, and a quad whose COLOR_0 alpha
+ramps from 0 at its left edge to 1 at its right (MASK, cutoff 0.5) keeps its right half.
 
 Run from the repository root: python3 scenes/models/make_gltf_example.py
 """
@@ -178,6 +182,115 @@ def normal_map_scene():
     print(f"wrote {out} ({out.stat().st_size} bytes)")
 
 
+def png_rgba(width, height, pixel):
+    """An RGBA PNG whose pixel (x, y) (y down) is pixel(x, y), four bytes."""
+    rows = b""
+    for y in range(height):
+        rows += b"\x00" + b"".join(bytes(pixel(x, y)) for x in range(width))
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+
+
+def quad(size, flat=False):
+    """The square [-size, size]² in the x-y plane facing +z, uvs upright (v down the image); with
+    `flat`, laid in the x-z plane facing +y (the image's top toward -z)."""
+    corners = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+    if flat:
+        positions = [[size * x, 0.0, -size * y] for x, y in corners]
+        normals = [[0.0, 1.0, 0.0]] * 4
+    else:
+        positions = [[size * x, size * y, 0.0] for x, y in corners]
+        normals = [[0.0, 0.0, 1.0]] * 4
+    uvs = [[(x + 1) / 2, (1 - y) / 2] for x, y in corners]
+    return positions, normals, uvs, [0, 1, 2, 0, 2, 3]
+
+
+def cutout_scene():
+    blob = bytearray()
+    views, accessors = [], []
+
+    def add(values, fmt, kind, component, target=None, bounds=False):
+        while len(blob) % 4:
+            blob.append(0)
+        offset = len(blob)
+        for v in values:
+            blob.extend(struct.pack("<" + fmt, *(v if isinstance(v, list) else [v])))
+        view = {"buffer": 0, "byteOffset": offset, "byteLength": len(blob) - offset}
+        if target:
+            view["target"] = target
+        views.append(view)
+        accessor = {"bufferView": len(views) - 1, "componentType": component, "count": len(values), "type": kind}
+        if bounds:
+            accessor["min"] = [min(v[i] for v in values) for i in range(3)]
+            accessor["max"] = [max(v[i] for v in values) for i in range(3)]
+        accessors.append(accessor)
+        return len(accessors) - 1
+
+    def primitive(mesh, material, colors=None):
+        positions, normals, uvs, indices = mesh
+        attributes = {
+            "POSITION": add(positions, "fff", "VEC3", 5126, 34962, bounds=True),
+            "NORMAL": add(normals, "fff", "VEC3", 5126, 34962),
+            "TEXCOORD_0": add(uvs, "ff", "VEC2", 5126, 34962),
+        }
+        if colors:
+            attributes["COLOR_0"] = add(colors, "ffff", "VEC4", 5126, 34962)
+        return {"attributes": attributes, "indices": add(indices, "H", "SCALAR", 5123, 34963), "material": material}
+
+    floor_mesh = primitive(quad(3.0, flat=True), 0)
+    leaf_mesh = primitive(quad(0.8, flat=True), 1)
+    # Alpha (x + 1) / 2 at the corners (x = -1, 1, 1, -1): the cutoff keeps x >= 0.
+    ramp = [[0.9, 0.8, 0.3, a] for a in (0.0, 1.0, 1.0, 0.0)]
+    ramp_mesh = primitive(quad(0.6), 2, ramp)
+    image = png_rgba(8, 8, lambda x, y: [70, 170, 60, 0 if (x // 2 + y // 2) % 2 else 255])
+    while len(blob) % 4:
+        blob.append(0)
+    offset = len(blob)
+    blob.extend(image)
+    views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(image)})
+    document = {
+        "asset": {"version": "2.0", "generator": "lucent scenes/models/make_gltf_example.py"},
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2, 3, 4]}],
+        "nodes": [
+            # Meshes authored in place (translations only), so `lucent convert` keeps every bit.
+            {"name": "floor", "mesh": 0},
+            {"name": "leaf", "mesh": 1, "translation": [-0.9, 1.0, 0]},
+            {"name": "ramp", "mesh": 2, "translation": [1.1, 0.7, 0.3]},
+            {"name": "camera", "camera": 0, "translation": [0, 3.0, 4.6],
+             "rotation": [-math.sin(0.28), 0, 0, math.cos(0.28)]},
+            # A sun high in front, shining down and back.
+            {"name": "sun", "rotation": [-math.sin(0.6), 0, 0, math.cos(0.6)],
+             "extensions": {"KHR_lights_punctual": {"light": 0}}},
+        ],
+        "meshes": [{"name": "floor", "primitives": [floor_mesh]}, {"name": "leaf", "primitives": [leaf_mesh]},
+                   {"name": "ramp", "primitives": [ramp_mesh]}],
+        "materials": [
+            {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.75, 0.72, 0.68, 1], "metallicFactor": 0, "roughnessFactor": 0.8}},
+            {"name": "checker leaf", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0, "roughnessFactor": 0.7},
+             "alphaMode": "MASK", "doubleSided": True},
+            {"name": "vertex alpha", "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": 0.5},
+             "alphaMode": "MASK", "doubleSided": True},
+        ],
+        "textures": [{"source": 0, "sampler": 0}],
+        "samplers": [{"magFilter": 9728, "wrapS": 33071, "wrapT": 33071}],
+        "images": [{"bufferView": len(views) - 1, "mimeType": "image/png"}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.75, "aspectRatio": 1.5, "znear": 0.1, "zfar": 100}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "color": [1, 0.97, 0.92], "intensity": 3}]}},
+        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(blob)).decode()}],
+        "bufferViews": views,
+        "accessors": accessors,
+    }
+    out = Path(__file__).resolve().parent.parent / "gltf-cutouts.gltf"
+    out.write_text(json.dumps(document, indent=1) + "\n")
+    print(f"wrote {out} ({out.stat().st_size} bytes)")
+
+
 def main():
     blob = bytearray()
     views, accessors = [], []
@@ -272,3 +385,4 @@ def main():
 if __name__ == "__main__":
     main()
     normal_map_scene()
+    cutout_scene()

@@ -145,6 +145,66 @@ fn convert_writes_a_native_scene_that_renders_the_same_image() {
     }
 }
 
+/// The alpha-coverage example converts (MASK cut-outs and COLOR_0 alpha become the native
+/// `coverage` pattern, the vertex alphas a PLY `alpha` property) and the converted scene
+/// renders the same 8-bit image in both integrators. (Not the same floats: a few pixels differ
+/// in their last bits, as with any converted scene whose camera looks down at an angle or whose
+/// meshes are rotated (main's converter shows it too, before alpha coverage was convertible); the
+/// instancing example above is bit for bit.)
+#[test]
+fn convert_writes_alpha_coverage_as_the_native_coverage_pattern() {
+    let dir = fresh_dir("convert-coverage");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-cutouts.gltf");
+    let yaml = dir.join("scene.yaml");
+    let o = Command::new(LUCENT)
+        .arg("convert")
+        .arg(&example)
+        .arg("-o")
+        .arg(&yaml)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&yaml).unwrap();
+    assert!(
+        text.contains("opacity: { coverage: { image: ") && text.contains("cutoff: 0.5"),
+        "{text}"
+    );
+    let with_alpha = std::fs::read_dir(dir.join("scene_files"))
+        .unwrap()
+        .map(|e| std::fs::read(e.unwrap().path()).unwrap())
+        .filter(|b| b.windows(20).any(|w| w == b"property float alpha"))
+        .count();
+    assert_eq!(with_alpha, 1, "the vertex-alpha quad's PLY");
+    for integrator in ["path", "whitted"] {
+        let render = |scene: &Path, out: &str| {
+            let o = Command::new(LUCENT)
+                .args([
+                    "render",
+                    "--quiet",
+                    "--spp",
+                    "2",
+                    "--width",
+                    "64",
+                    "--integrator",
+                ])
+                .arg(integrator)
+                .arg(scene)
+                .arg("-o")
+                .arg(dir.join(out))
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            std::fs::read(dir.join(out)).unwrap()
+        };
+        let a = render(&example, "gltf.ppm");
+        let b = render(&yaml, "native.ppm");
+        assert!(
+            a == b,
+            "{integrator}: the converted scene renders differently"
+        );
+    }
+}
+
 /// What the native format cannot say yet (a normal map) is refused with the material's JSON
 /// path and exit status 2, and nothing is written; standard output is refused too.
 #[test]

@@ -239,6 +239,15 @@ impl BsdfModel {
         }
     }
 
+    /// The alpha coverage (glTF's MASK and BLEND: the metallic-roughness opacity), where the
+    /// surface has one: where it is 0 the surface is not there for any ray of the path tracer.
+    pub fn coverage(&self) -> Option<&ScalarSource> {
+        match self {
+            BsdfModel::MetallicRoughness { opacity, .. } => opacity.as_ref(),
+            _ => None,
+        }
+    }
+
     /// Light passes through this surface (dielectrics): the path tracer never turns its frame.
     pub fn transmits(&self) -> bool {
         match self {

@@ -4,8 +4,10 @@
 //! Read: the `vertex` element's `x y z`, optional `nx ny nz` normals and texture coordinates
 //! (`u v`, `s t` or `texture_u texture_v`), each of any numeric type; the `face` element's
 //! `vertex_indices` (or `vertex_index`) lists, polygons split into triangle fans; vertex colours
-//! (`red green blue`, `r g b` or `diffuse_red ...`: integers sRGB-decoded, floats linear). Other
-//! elements and properties (alpha, edges) are ignored. Gzip-compressed files are read transparently.
+//! (`red green blue`, `r g b` or `diffuse_red ...`: integers sRGB-decoded, floats linear); a vertex
+//! `alpha` (integers divided by their maximum, floats as they are), which an alpha-coverage
+//! texture reads (what `lucent convert` writes for glTF's COLOR_0 alpha). Other elements and
+//! properties (edges) are ignored. Gzip-compressed files are read transparently.
 //! Used by Mitsuba's `<shape type="ply">`.
 
 use crate::format::native::write::{number, vector};
@@ -53,6 +55,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     let mut normals = Vec::new();
     let mut uvs = Vec::new();
     let mut colors = Vec::new();
+    let mut alphas = Vec::new();
     let color_names = [
         ("red", "green", "blue"),
         ("r", "g", "b"),
@@ -81,6 +84,9 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
         }) {
             colors.push(Vec3::new(r, g, b));
         }
+        if let Some(a) = vertex.get("alpha").and_then(alpha_value) {
+            alphas.push(a);
+        }
     }
     // A file either has them on every vertex (the header declares them for all) or not at all.
     if normals.len() != positions.len() {
@@ -91,6 +97,9 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     }
     if colors.len() != positions.len() {
         colors.clear();
+    }
+    if alphas.len() != positions.len() {
+        alphas.clear();
     }
 
     let mut indices = Vec::with_capacity(faces.len());
@@ -123,6 +132,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     }
     TriangleMesh::new(positions, normals, uvs, indices)
         .and_then(|mesh| mesh.with_colors(colors))
+        .and_then(|mesh| mesh.with_alphas(alphas))
         .map_err(|e| fail(format!("element 'vertex': {e}")))
 }
 
@@ -208,6 +218,17 @@ fn color_value(property: &Property) -> Option<f32> {
     Some(srgb_to_linear(encoded))
 }
 
+/// A vertex alpha: linear, integers divided by their type's maximum.
+fn alpha_value(property: &Property) -> Option<f32> {
+    match property {
+        Property::UChar(v) => Some(*v as f32 / 255.0),
+        Property::UShort(v) => Some(*v as f32 / 65535.0),
+        Property::Float(v) => v.is_finite().then_some(*v),
+        Property::Double(v) => v.is_finite().then_some(*v as f32),
+        _ => None,
+    }
+}
+
 fn scalar_value(property: &Property) -> Option<f32> {
     Some(match property {
         Property::Char(v) => *v as f32,
@@ -246,6 +267,32 @@ mod tests {
         assert_eq!(mesh.indices, vec![[0, 1, 2], [0, 2, 3]]);
         assert_eq!(mesh.uvs[2], Vec2::new(1.0, 1.0));
         assert!(mesh.normals.is_empty());
+    }
+
+    /// A vertex `alpha` is read linear: a uchar divided by 255, a float as it is; a file
+    /// without it has none.
+    #[test]
+    fn vertex_alphas_are_read_linear() {
+        let bytes = ASCII.replace(
+            "property float v\n",
+            "property float v\nproperty uchar alpha\n",
+        );
+        let bytes = bytes
+            .replace("0 0 0 0 0\n", "0 0 0 0 0 0\n")
+            .replace("1 0 0 1 0\n", "1 0 0 1 0 51\n")
+            .replace("1 1 0 1 1\n", "1 1 0 1 1 255\n")
+            .replace("0 1 0 0 1\n", "0 1 0 0 1 102\n");
+        let mesh = parse_ply(bytes.as_bytes(), Path::new("a.ply")).unwrap();
+        assert_eq!(mesh.alphas, vec![0.0, 0.2, 1.0, 0.4]);
+        let floats = bytes
+            .replace("uchar alpha", "float alpha")
+            .replace(" 51\n", " 0.2\n");
+        let mesh = parse_ply(floats.as_bytes(), Path::new("a.ply")).unwrap();
+        assert_eq!(mesh.alphas[1], 0.2);
+        assert!(parse_ply(ASCII.as_bytes(), Path::new("q.ply"))
+            .unwrap()
+            .alphas
+            .is_empty());
     }
 
     #[test]

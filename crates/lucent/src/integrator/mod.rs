@@ -3,6 +3,7 @@
 //! next-event estimation and multiple importance sampling over the [`crate::bsdf`] BSDFs. Both
 //! share the scene, its BVH, the textures and the pixel samplers; `Scene::integrator` chooses.
 
+mod cutout;
 mod frame;
 pub mod path;
 pub mod whitted;

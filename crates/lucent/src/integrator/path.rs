@@ -15,8 +15,10 @@
 //! bounce after the camera's two, so the image is the same for any thread count or split.
 //! What Whitted mode has and path mode does not: the ambient term, ambient-occlusion lights,
 //! fog, and filtered shadows (every surface blocks a shadow ray; light reaches through glass
-//! by BSDF sampling).
+//! by BSDF sampling). Alpha cut-outs (a coverage of 0 at the hit) are holes for every ray
+//! ([`super::cutout`]).
 
+use super::cutout::Cutouts;
 use super::frame::{uv_tangent, Frame};
 use super::whitted::{Context, Integrator};
 use crate::accel::Hit;
@@ -39,6 +41,7 @@ struct Previous {
 pub struct PathTracer<'a, 'b> {
     base: &'a Integrator<'b>,
     emitters: Emitters,
+    cutouts: Cutouts,
     max_depth: u32,
     options: PathOptions,
 }
@@ -48,6 +51,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
     pub fn new(base: &'a Integrator<'b>, max_depth: u32, options: PathOptions) -> Self {
         PathTracer {
             emitters: Emitters::new(base.scene, base.accel),
+            cutouts: Cutouts::new(base.scene, base.accel),
             base,
             max_depth,
             options,
@@ -85,7 +89,6 @@ impl<'a, 'b> PathTracer<'a, 'b> {
     ) -> Vec3 {
         context.stats.eye_rays += 1;
         let scene = self.base.scene;
-        let accel = self.base.accel;
         let emitters = &self.emitters;
         let mut radiance = Vec3::ZERO;
         let mut beta = Vec3::ONE;
@@ -98,7 +101,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         // The radiance scalings of the refractions so far, undone for Russian roulette.
         let mut eta_scale = 1.0f32;
         loop {
-            let hit = accel.intersect(&ray, &mut context.stats);
+            let hit = self.cutouts.closest(self.base, &ray, context);
             let t_max = hit.map_or(f32::INFINITY, |h| h.t);
             if let Some(light) = emitters.hit_area_light(&ray, t_max) {
                 let point = ray.at(light.t);
@@ -270,7 +273,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         ))
     }
 
-    /// Does the light sample's shadow ray reach the light? Any surface blocks it.
+    /// Does the light sample's shadow ray reach the light? Any surface but a hole blocks it.
     #[inline]
     fn unoccluded(
         &self,
@@ -291,9 +294,6 @@ impl<'a, 'b> PathTracer<'a, 'b> {
             f32::INFINITY
         };
         let shadow = Ray::with_range(origin, light.direction, 0.0, distance);
-        self.base
-            .accel
-            .occluder(&shadow, &mut context.stats)
-            .is_none()
+        self.cutouts.unoccluded(self.base, &shadow, context)
     }
 }

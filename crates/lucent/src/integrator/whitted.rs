@@ -527,6 +527,7 @@ impl<'a> Integrator<'a> {
             color: shape
                 .vertex_color(hit.part, hit.u, hit.v)
                 .unwrap_or(Vec3::ONE),
+            alpha: shape.vertex_alpha(hit.part, hit.u, hit.v).unwrap_or(1.0),
         };
         (at, object_from_world)
     }

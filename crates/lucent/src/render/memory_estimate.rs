@@ -180,8 +180,13 @@ fn texture_bytes(scene: &Scene) -> u64 {
             images.push(map.image.clone());
         }
         for pattern in patterns {
-            if let Pattern::Image { image, .. } = pattern {
-                images.push(image);
+            match pattern {
+                Pattern::Image { image, .. }
+                | Pattern::Coverage {
+                    image: Some((image, _)),
+                    ..
+                } => images.push(image),
+                _ => {}
             }
         }
         for image in &images {

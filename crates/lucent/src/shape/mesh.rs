@@ -40,6 +40,8 @@ pub struct TriangleMesh {
     pub uvs: Vec<Vec2>,
     /// Linear RGB per vertex, read by a material whose colour is the vertex-colour texture.
     pub colors: Vec<Vec3>,
+    /// Coverage (alpha) per vertex, read by an alpha-coverage pattern (glTF's COLOR_0 alpha).
+    pub alphas: Vec<f32>,
     pub indices: Vec<[u32; 3]>,
 }
 
@@ -109,6 +111,7 @@ impl TriangleMesh {
             normals,
             uvs,
             colors: Vec::new(),
+            alphas: Vec::new(),
             indices,
         })
     }
@@ -124,6 +127,20 @@ impl TriangleMesh {
         }
         non_finite("colour", colors.iter().map(|c| c.is_finite()))?;
         self.colors = colors;
+        Ok(self)
+    }
+
+    /// This mesh with an alpha per vertex (checked like the other attributes).
+    pub fn with_alphas(mut self, alphas: Vec<f32>) -> Result<Self, MeshError> {
+        if !alphas.is_empty() && alphas.len() != self.positions.len() {
+            return Err(MeshError::LengthMismatch {
+                what: "alphas",
+                found: alphas.len(),
+                vertices: self.positions.len(),
+            });
+        }
+        non_finite("alpha", alphas.iter().map(|a| a.is_finite()))?;
+        self.alphas = alphas;
         Ok(self)
     }
 
@@ -300,6 +317,15 @@ impl TriangleMesh {
         if self.colors.len() == positions.len() {
             if let Some(colors) = gather(&self.colors) {
                 triangle = triangle.with_colors(colors);
+            }
+        }
+        if self.alphas.len() == positions.len() {
+            if let (Some(&a), Some(&b), Some(&c)) = (
+                self.alphas.get(corners[0]),
+                self.alphas.get(corners[1]),
+                self.alphas.get(corners[2]),
+            ) {
+                triangle = triangle.with_alphas([a, b, c]);
             }
         }
         Some(triangle)

@@ -367,6 +367,20 @@ impl Shape {
         }
     }
 
+    /// The interpolated vertex alpha at a hit on a triangle that carries alphas, directly or
+    /// inside an instance; None elsewhere.
+    pub fn vertex_alpha(&self, part: u32, u: f32, v: f32) -> Option<f32> {
+        match self {
+            Shape::Triangle(triangle) => triangle.alpha_at(u, v),
+            Shape::Group(g) => match g.accel.shapes().get(part as usize)? {
+                Shape::Triangle(triangle) => triangle.alpha_at(u, v),
+                _ => None,
+            },
+            Shape::Transformed(t) => t.shape.vertex_alpha(part, u, v),
+            _ => None,
+        }
+    }
+
     /// The normal-map tangent at a hit (xyz in world space, not normalised; w = ±1 the
     /// handedness against the front side, see [`VertexTangents`]) on a triangle that
     /// carries tangents, directly or inside an instance; None elsewhere.

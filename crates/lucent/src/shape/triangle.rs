@@ -46,6 +46,8 @@ pub struct TriangleAttributes {
     /// Linear RGB colours (PLY, Tachyon's VCSTRI, glTF's COLOR_0), read by a vertex-colour
     /// texture.
     pub colors: Option<[Vec3; 3]>,
+    /// Coverage (alpha) per vertex: glTF's COLOR_0 alpha, read by an alpha-coverage pattern.
+    pub alphas: Option<[f32; 3]>,
     /// Tangents for normal maps (glTF's TANGENT, or computed from the uvs); None keeps the
     /// attributes as small as before (one pointer).
     pub tangents: Option<VertexTangents>,
@@ -140,6 +142,19 @@ impl Triangle {
     pub fn with_colors(mut self, colors: [Vec3; 3]) -> Self {
         self.attributes.get_or_insert_with(Default::default).colors = Some(colors);
         self
+    }
+
+    /// This triangle with per-vertex alphas.
+    pub fn with_alphas(mut self, alphas: [f32; 3]) -> Self {
+        self.attributes.get_or_insert_with(Default::default).alphas = Some(alphas);
+        self
+    }
+
+    /// The alpha interpolated at barycentrics (u, v); None without alphas.
+    #[inline]
+    pub fn alpha_at(&self, u: f32, v: f32) -> Option<f32> {
+        let a = self.attributes.as_ref()?.alphas?;
+        Some(a[0] * (1.0 - u - v) + a[1] * u + a[2] * v)
     }
 
     /// This triangle with per-vertex tangents (see [`VertexTangents`]); ignored when one is not

@@ -20,6 +20,8 @@ pub struct TexturePoint {
     pub uv: Vec2,
     /// The surface's interpolated vertex colour, white where it has none.
     pub color: Vec3,
+    /// The surface's interpolated vertex alpha (glTF's COLOR_0 alpha), 1 where it has none.
+    pub alpha: f32,
 }
 
 impl TexturePoint {
@@ -29,6 +31,7 @@ impl TexturePoint {
             point,
             uv,
             color: Vec3::ONE,
+            alpha: 1.0,
         }
     }
 }
@@ -147,6 +150,15 @@ pub enum Pattern {
         projection: Projection,
         wrap: Wrap,
     },
+    /// glTF's alpha coverage with per-vertex alpha (COLOR_0's fourth component): the image's
+    /// luminance at the surface uv (1 without an image) times `factor` times the surface's
+    /// interpolated vertex alpha, and with a `cutoff` (MASK) 1 at or above it, else 0. Read
+    /// without a surface ([`Pattern::value`]) the vertex alpha is 1.
+    Coverage {
+        image: Option<(Arc<TextureImage>, Wrap)>,
+        factor: f32,
+        cutoff: Option<f32>,
+    },
 }
 
 /// The shift applied to the point for a noise seed: a hashed position in the noise's 256-cell
@@ -256,6 +268,29 @@ impl Pattern {
                 projection,
                 wrap,
             } => image.luminance(project(*projection, q, uv), *wrap),
+            Pattern::Coverage { .. } => self.coverage(uv, 1.0),
+        }
+    }
+
+    /// A [`Pattern::Coverage`] at the (transformed) uv with the surface's vertex alpha; other
+    /// patterns' value at the origin.
+    #[inline]
+    fn coverage(&self, uv: Vec2, vertex_alpha: f32) -> f32 {
+        let Pattern::Coverage {
+            image,
+            factor,
+            cutoff,
+        } = self
+        else {
+            return self.value(Vec3::ZERO, uv);
+        };
+        let texel = image
+            .as_ref()
+            .map_or(1.0, |(i, wrap)| i.luminance(uv, *wrap));
+        let alpha = texel * factor * vertex_alpha;
+        match cutoff {
+            Some(c) => f32::from(alpha >= *c),
+            None => alpha.clamp(0.0, 1.0),
         }
     }
 
@@ -269,6 +304,7 @@ impl Pattern {
                     projection: Projection::Uv,
                     ..
                 }
+                | Pattern::Coverage { image: Some(_), .. }
         )
     }
 }
@@ -333,6 +369,9 @@ impl PlacedPattern {
         } else {
             at.uv
         };
+        if let Pattern::Coverage { .. } = &self.pattern {
+            return self.pattern.coverage(uv, at.alpha);
+        }
         self.pattern.value(q, uv)
     }
 }

@@ -11,7 +11,7 @@ use lucent::render::Settings;
 use lucent::transport::IntegratorKind;
 
 /// A PNG of `width` × `height` RGBA pixels (rows from the top) as a data URI.
-fn png_uri(width: u32, height: u32, pixels: &[[u8; 4]]) -> String {
+pub(crate) fn png_uri(width: u32, height: u32, pixels: &[[u8; 4]]) -> String {
     let image = image::RgbaImage::from_fn(width, height, |x, y| {
         image::Rgba(pixels[(y * width + x) as usize])
     });
@@ -32,15 +32,15 @@ fn floats(values: &[f32]) -> Vec<u8> {
 /// The quad [-1, 1]² in z = 0 facing +z, wound counter-clockwise, with glTF uvs upright on it
 /// (u = (x + 1) / 2, v = (1 - y) / 2: the image's top row at y = 1), u mirrored when
 /// `mirror_u`.
-struct Quad {
-    mirror_u: bool,
-    normals: bool,
-    tangents: Option<[f32; 4]>,
-    colors: Option<[[f32; 4]; 4]>,
+pub(crate) struct Quad {
+    pub(crate) mirror_u: bool,
+    pub(crate) normals: bool,
+    pub(crate) tangents: Option<[f32; 4]>,
+    pub(crate) colors: Option<[[f32; 4]; 4]>,
 }
 
 impl Quad {
-    fn plain() -> Quad {
+    pub(crate) fn plain() -> Quad {
         Quad {
             mirror_u: false,
             normals: true,
@@ -50,7 +50,7 @@ impl Quad {
     }
 
     /// The buffer, its views and accessors (JSON) and the attributes object.
-    fn data(&self) -> (Vec<u8>, String, String, String) {
+    pub(crate) fn data(&self) -> (Vec<u8>, String, String, String) {
         let corners = [(-1.0f32, -1.0f32), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
         let mut bytes = Vec::new();
         let mut views = Vec::new();
@@ -122,14 +122,20 @@ impl Quad {
 }
 
 /// `q` as glTF's [x, y, z, w].
-fn quaternion(q: Quat) -> String {
+pub(crate) fn quaternion(q: Quat) -> String {
     format!("[{}, {}, {}, {}]", q.x, q.y, q.z, q.w)
 }
 
 /// A scene of the quad under `rotation`, with `material` (JSON), `textures` and `images`
 /// members (JSON, may be empty), an orthographic camera on +z looking down -z and a
 /// directional light from `to_light`.
-fn scene_json(quad: &Quad, rotation: Quat, material: &str, extra: &str, to_light: Vec3) -> String {
+pub(crate) fn scene_json(
+    quad: &Quad,
+    rotation: Quat,
+    material: &str,
+    extra: &str,
+    to_light: Vec3,
+) -> String {
     let (bytes, views, accessors, attributes) = quad.data();
     let light = Quat::from_rotation_arc(Vec3::Z, to_light.normalize());
     let count = accessors.matches("bufferView").count();

@@ -6,6 +6,7 @@ mod bvh_vs_brute_force;
 mod common;
 mod determinism;
 mod gltf;
+mod gltf_alpha;
 mod gltf_textures;
 mod lights;
 mod materials;

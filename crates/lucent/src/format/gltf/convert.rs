@@ -19,7 +19,7 @@ use crate::material::{Fresnel, Highlight, Material};
 use crate::scene::Scene;
 use crate::shape::TriangleMesh;
 use crate::texture::image::{TextureImage, Wrap};
-use crate::texture::{ColorSource, ColorTexture, Pattern, Projection, ScalarSource};
+use crate::texture::{ColorSource, ColorTexture, Pattern, PlacedPattern, Projection, ScalarSource};
 use glam::{Affine3A, Vec3};
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -496,23 +496,9 @@ impl Writer<'_> {
                 first,
                 second,
             } => {
-                let Pattern::Image {
-                    image,
-                    projection,
-                    wrap,
-                } = &pattern.pattern
-                else {
-                    return Err(self.refuse(source, "a procedural texture"));
-                };
-                let image = self.image(
-                    image,
-                    *wrap,
-                    *projection,
-                    &pattern.pattern_from_object,
-                    source,
-                )?;
+                let pattern = self.pattern(pattern, source)?;
                 format!(
-                    "{{ {image}, colors: [{}, {}] }}",
+                    "{{ {pattern}, colors: [{}, {}] }}",
                     self.color(first, source)?,
                     self.color(second, source)?
                 )
@@ -530,39 +516,67 @@ impl Writer<'_> {
     fn scalar(&mut self, s: &ScalarSource, source: Option<usize>) -> Result<String, LoadError> {
         match s {
             ScalarSource::Constant(v) => Ok(number(*v)),
-            ScalarSource::Texture(t) => {
-                let Pattern::Image {
-                    image,
-                    projection,
-                    wrap,
-                } = &t.pattern.pattern
-                else {
-                    return Err(self.refuse(source, "a procedural texture"));
-                };
-                let image = self.image(
-                    image,
-                    *wrap,
-                    *projection,
-                    &t.pattern.pattern_from_object,
-                    source,
-                )?;
-                Ok(format!(
-                    "{{ {image}, range: [{}, {}] }}",
-                    number(t.low),
-                    number(t.high)
-                ))
+            ScalarSource::Texture(t) => Ok(format!(
+                "{{ {}, range: [{}, {}] }}",
+                self.pattern(&t.pattern, source)?,
+                number(t.low),
+                number(t.high)
+            )),
+        }
+    }
+
+    /// The pattern key of an image or a coverage pattern (the only ones glTF makes).
+    fn pattern(
+        &mut self,
+        placed: &PlacedPattern,
+        source: Option<usize>,
+    ) -> Result<String, LoadError> {
+        match &placed.pattern {
+            Pattern::Image {
+                image,
+                projection,
+                wrap,
+            } => self.image(
+                image,
+                *wrap,
+                *projection,
+                &placed.pattern_from_object,
+                source,
+            ),
+            Pattern::Coverage {
+                image,
+                factor,
+                cutoff,
+            } => {
+                let mut keys = Vec::new();
+                if let Some((image, wrap)) = image {
+                    keys.push(self.image(
+                        image,
+                        *wrap,
+                        Projection::Uv,
+                        &placed.pattern_from_object,
+                        source,
+                    )?);
+                }
+                keys.push(format!("factor: {}", number(*factor)));
+                if let Some(c) = cutoff {
+                    keys.push(format!("cutoff: {}", number(*c)));
+                }
+                Ok(format!("coverage: {{ {} }}", keys.join(", ")))
             }
+            _ => Err(self.refuse(source, "a procedural texture")),
         }
     }
 }
 
-/// A binary little-endian PLY file of the mesh: x y z, nx ny nz, u v and red green blue
+/// A binary little-endian PLY file of the mesh: x y z, nx ny nz, u v, red green blue and alpha
 /// (floats, linear) where it has them, and the triangles.
 fn ply(mesh: &TriangleMesh) -> Vec<u8> {
     let n = mesh.positions.len();
     let normals = mesh.normals.len() == n;
     let uvs = mesh.uvs.len() == n;
     let colors = mesh.colors.len() == n;
+    let alphas = mesh.alphas.len() == n;
     let mut header = format!(
         "ply\nformat binary_little_endian 1.0\ncomment written by lucent convert\nelement vertex {n}\nproperty float x\nproperty float y\nproperty float z\n"
     );
@@ -574,6 +588,9 @@ fn ply(mesh: &TriangleMesh) -> Vec<u8> {
     }
     if colors {
         header.push_str("property float red\nproperty float green\nproperty float blue\n");
+    }
+    if alphas {
+        header.push_str("property float alpha\n");
     }
     let _ = write!(
         header,
@@ -596,6 +613,9 @@ fn ply(mesh: &TriangleMesh) -> Vec<u8> {
         if colors {
             let v = mesh.colors[i];
             [v.x, v.y, v.z].into_iter().for_each(&mut put);
+        }
+        if alphas {
+            put(mesh.alphas[i]);
         }
     }
     for t in &mesh.indices {

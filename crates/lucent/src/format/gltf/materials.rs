@@ -38,10 +38,9 @@ enum Channel {
     Emission([u32; 3]),
     Metallic(u32),
     Alpha(u32),
-    Coverage {
-        factor: u32,
-        cutoff: Option<u32>,
-    },
+    /// Alpha times the factor (MASK compares it with its cutoff after filtering,
+    /// [`Pattern::Coverage`]).
+    Coverage(u32),
     Transmission(u32),
     /// Linear RGB as stored (a normal map).
     Raw,
@@ -60,6 +59,14 @@ struct TextureRef {
     wrap: Wrap,
     /// Lucent's (u, v, 0) to the image's: KHR_texture_transform, identity without it.
     uv_transform: Affine3A,
+}
+
+/// What a primitive's vertices carry that its material reads: COLOR_0's colour (the base colour
+/// multiplies it) and alpha (the coverage multiplies it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct VertexData {
+    pub colors: bool,
+    pub alphas: bool,
 }
 
 /// Which TEXCOORD set a material's textures read, and whether it maps normals (its meshes then
@@ -249,13 +256,7 @@ impl Images {
                 Channel::BaseColor(f) | Channel::Emission(f) => linear(p) * bits(f),
                 Channel::Metallic(f) => Vec3::splat(p.z * f32::from_bits(f)),
                 Channel::Alpha(f) => Vec3::splat((p.y * f32::from_bits(f)).powi(2)),
-                Channel::Coverage { factor, cutoff } => {
-                    let a = p.w * f32::from_bits(factor);
-                    Vec3::splat(match cutoff {
-                        Some(c) => f32::from(a >= f32::from_bits(c)),
-                        None => a,
-                    })
-                }
+                Channel::Coverage(f) => Vec3::splat(p.w * f32::from_bits(f)),
                 Channel::Transmission(f) => Vec3::splat(p.x * f32::from_bits(f)),
                 Channel::Raw => p.truncate(),
             })
@@ -315,17 +316,18 @@ fn bits3(v: Vec3) -> [u32; 3] {
 }
 
 /// The lucent material of `materials[index]`, or of glTF's default material (white, metallic
-/// 1, roughness 1, as the specification defines it) for None. `vertex_colors`: the base colour
-/// is multiplied by the surface's COLOR_0 (white where a primitive has none).
+/// 1, roughness 1, as the specification defines it) for None. `vertex.colors`: the base colour
+/// is multiplied by the surface's COLOR_0 (white where a primitive has none); `vertex.alphas`:
+/// the alpha coverage (MASK, BLEND) by its alpha.
 pub fn read(
     document: &Document,
     material: Option<gltf::Material>,
-    vertex_colors: bool,
+    vertex: VertexData,
     images: &mut Images,
     warnings: &mut Vec<String>,
 ) -> Result<Material, LoadError> {
     let with_vertex_colors = |base: ColorSource| {
-        if !vertex_colors {
+        if !vertex.colors {
             return base;
         }
         let colors = ColorSource::Texture(Box::new(ColorTexture::VertexColors));
@@ -406,18 +408,39 @@ pub fn read(
     let cutoff = material.alpha_cutoff().unwrap_or(0.5);
     let opacity = match material.alpha_mode() {
         AlphaMode::Opaque => None,
+        mode if vertex.alphas || (mode == AlphaMode::Mask && base_ref.is_some()) => {
+            // The filtered texel's alpha times the factor (times the vertex's), compared with
+            // the cutoff after they are read and multiplied, as the specification has it: a
+            // MASK surface is there or not at every point (a cutoff baked into the texels
+            // would be blended between them, a band of partial coverage around every hole).
+            let cutoff = (mode == AlphaMode::Mask).then_some(cutoff);
+            let image = match &base_ref {
+                Some(t) => Some((
+                    images.derived(document, t.image, Channel::Coverage(1f32.to_bits()))?,
+                    t,
+                )),
+                None => None,
+            };
+            Some(ScalarSource::Texture(Box::new(ScalarTexture {
+                pattern: PlacedPattern {
+                    pattern_from_object: image
+                        .as_ref()
+                        .map_or(Affine3A::IDENTITY, |(_, t)| t.uv_transform),
+                    pattern: Pattern::Coverage {
+                        image: image.map(|(i, t)| (i, t.wrap)),
+                        factor: factor.w,
+                        cutoff,
+                    },
+                },
+                low: 0.0,
+                high: 1.0,
+            })))
+        }
         mode => {
             let cutoff = (mode == AlphaMode::Mask).then_some(cutoff);
             Some(match &base_ref {
                 Some(t) => scalar_texture(
-                    images.derived(
-                        document,
-                        t.image,
-                        Channel::Coverage {
-                            factor: factor.w.to_bits(),
-                            cutoff: cutoff.map(f32::to_bits),
-                        },
-                    )?,
+                    images.derived(document, t.image, Channel::Coverage(factor.w.to_bits()))?,
                     t,
                 ),
                 None => ScalarSource::Constant(match cutoff {

@@ -1,8 +1,8 @@
 //! glTF meshes as lucent triangle meshes: each primitive of mode TRIANGLES, TRIANGLE_STRIP or
 //! TRIANGLE_FAN (indexed or not) becomes one [`TriangleMesh`] with its positions, normals,
 //! texture coordinates (the TEXCOORD set its material's textures read, [`UvUse`]; glTF's v runs
-//! down the image, lucent's up, so v becomes 1 - v) and COLOR_0 (linear RGB; alpha is not
-//! read). A normal-mapped primitive gets tangents: its TANGENT attribute, else tangents
+//! down the image, lucent's up, so v becomes 1 - v) and COLOR_0 (linear RGB, and a VEC4's
+//! alpha where some vertex's is below 1: it multiplies the material's alpha coverage). A normal-mapped primitive gets tangents: its TANGENT attribute, else tangents
 //! computed from the uvs ([`TriangleMesh::computed_tangents`], not MikkTSpace). A primitive
 //! without normals is shaded flat, as the glTF specification asks (its TANGENT is then
 //! ignored, as the specification says; the normal map's frame is each triangle's dP/du).
@@ -143,14 +143,17 @@ pub fn read(
                 Vec::new()
             }
         };
+        let mut alphas: Vec<f32> = Vec::new();
         let colors: Vec<Vec3> = match attribute(Semantic::Colors(0), "COLOR_0")? {
             Some(a) => {
                 let used_at = format!("{at}.attributes.COLOR_0");
                 if a.dimensions().multiplicity() == 4 {
-                    accessors::floats::<4>(document, &a, &used_at)?
-                        .into_iter()
-                        .map(|c| Vec4::from(c).truncate())
-                        .collect()
+                    let rgba = accessors::floats::<4>(document, &a, &used_at)?;
+                    // Opaque vertex colours (every alpha 1) keep the material as it was.
+                    if rgba.iter().any(|c| c[3] != 1.0) {
+                        alphas = rgba.iter().map(|c| c[3]).collect();
+                    }
+                    rgba.into_iter().map(|c| Vec4::from(c).truncate()).collect()
                 } else {
                     accessors::floats::<3>(document, &a, &used_at)?
                         .into_iter()
@@ -191,6 +194,7 @@ pub fn read(
         let smooth = !normals.is_empty();
         let mesh = TriangleMesh::new(positions, normals, uvs, indices)
             .and_then(|m| m.with_colors(colors))
+            .and_then(|m| m.with_alphas(alphas))
             .map_err(|e| document.error(&format!("{at}.attributes"), e.to_string()))?;
         let tangents = if !uses.normal_map || !smooth {
             Vec::new()

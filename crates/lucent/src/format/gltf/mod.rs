@@ -128,20 +128,20 @@ pub fn build_planned(
     // Materials on first use; the default material (None) too.
     let mut images = materials::Images::default();
     // Keyed by the material and whether the primitive has vertex colours (its base colour
-    // then multiplies them).
-    let mut material_of: HashMap<(Option<usize>, bool), u32> = HashMap::new();
+    // then multiplies them) and vertex alphas (its coverage then multiplies them).
+    let mut material_of: HashMap<(Option<usize>, materials::VertexData), u32> = HashMap::new();
     let mut material_index = |scene: &mut Scene,
                               index: Option<usize>,
-                              colored: bool,
+                              vertex: materials::VertexData,
                               notes: &mut Vec<String>|
      -> Result<u32, LoadError> {
-        if let Some(&m) = material_of.get(&(index, colored)) {
+        if let Some(&m) = material_of.get(&(index, vertex)) {
             return Ok(m);
         }
         let gltf_material = index.and_then(|i| document.gltf.materials().nth(i));
-        let material = materials::read(document, gltf_material, colored, &mut images, notes)?;
+        let material = materials::read(document, gltf_material, vertex, &mut images, notes)?;
         let m = scene.add_material(material);
-        material_of.insert((index, colored), m);
+        material_of.insert((index, vertex), m);
         Ok(m)
     };
     let uv_use = |index: Option<usize>| {
@@ -171,8 +171,11 @@ pub fn build_planned(
                 notes.extend(read.warnings);
                 let mut parts = Vec::new();
                 for part in read.parts {
-                    let colored = !part.mesh.colors.is_empty();
-                    let material = material_index(&mut scene, part.material, colored, &mut notes)?;
+                    let vertex = materials::VertexData {
+                        colors: !part.mesh.colors.is_empty(),
+                        alphas: !part.mesh.alphas.is_empty(),
+                    };
+                    let material = material_index(&mut scene, part.material, vertex, &mut notes)?;
                     parts.push((part, material));
                 }
                 let parts = Arc::new(parts);

@@ -215,6 +215,7 @@ pub fn rectangle() -> TriangleMesh {
             .map(|&(x, y)| Vec2::new((x + 1.0) / 2.0, (y + 1.0) / 2.0))
             .collect(),
         colors: Vec::new(),
+        alphas: Vec::new(),
         indices: vec![[0, 1, 2], [0, 2, 3]],
     }
 }

@@ -460,6 +460,23 @@ impl Loader {
                 projection: projection(image.projection),
                 wrap: wrap(image.wrap),
             },
+            PatternSpec::Coverage(c) => {
+                let image = match &c.image {
+                    Some(image) if image.projection != ProjectionSpec::Uv => {
+                        return Err(self.sources[file].error_at(
+                            &image.file,
+                            "a coverage image is read at the surface's uv: `projection: uv`".into(),
+                        ));
+                    }
+                    Some(image) => Some((self.image(image, file)?, wrap(image.wrap))),
+                    None => None,
+                };
+                Pattern::Coverage {
+                    image,
+                    factor: c.factor.0,
+                    cutoff: c.cutoff.map(|c| c.0),
+                }
+            }
             // Rejected by the callers before they get here.
             PatternSpec::Layers(_) | PatternSpec::VertexColors => Pattern::Checker,
         })

@@ -21,7 +21,10 @@ pub(super) fn starts_object(line: &[u8]) -> bool {
     let Some(first) = words.next() else {
         return false;
     };
-    if line.first().is_none_or(|b| b.is_ascii_whitespace() || *b == b'#') {
+    if line
+        .first()
+        .is_none_or(|b| b.is_ascii_whitespace() || *b == b'#')
+    {
         return false; // the keyword must start the line
     }
     let Some((_, follow)) = CUT_STATEMENTS
@@ -97,17 +100,27 @@ mod tests {
 
     #[test]
     fn object_lines() {
-        assert!(starts_object(b"Sphere \n Center 1 2 3 # the centre\n Rad 1\n"));
+        assert!(starts_object(
+            b"Sphere \n Center 1 2 3 # the centre\n Rad 1\n"
+        ));
         assert!(starts_object(b"fcylinder\nBASE 0 0 0 APEX 1 1 1 RAD 1\n"));
         assert!(starts_object(b"TRI V0 0 0 0 V1 1 0 0 V2 0 1 0 red\n"));
-        assert!(!starts_object(b"TexDef red\n"), "any name may follow TEXDEF");
+        assert!(
+            !starts_object(b"TexDef red\n"),
+            "any name may follow TEXDEF"
+        );
         assert!(!starts_object(b"Texture\n"));
         assert!(!starts_object(b"  Center 1 2 3\n"));
         assert!(!starts_object(b"Sphere"), "an incomplete line");
-        assert!(!starts_object(b"Sphere\n Center 1 2 3\n Ra"), "an incomplete word");
+        assert!(
+            !starts_object(b"Sphere\n Center 1 2 3\n Ra"),
+            "an incomplete word"
+        );
         // Names that are object keywords: a texture named TRI (a statement follows it), an
         // image named Sphere (its CENTER, ROTATE and SCALE follow).
         assert!(!starts_object(b"TRI\nSphere Center 0 0 0 Rad 1 TRI\n"));
-        assert!(!starts_object(b"Sphere\n Center 0 0 0 Rotate 0 0 0 Scale 1 1 1\n"));
+        assert!(!starts_object(
+            b"Sphere\n Center 0 0 0 Rotate 0 0 0 Scale 1 1 1\n"
+        ));
     }
 }

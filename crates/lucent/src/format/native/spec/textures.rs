@@ -305,6 +305,24 @@ pub struct ImageSpec {
     pub encoding: EncodingSpec,
 }
 
+/// glTF's alpha coverage (`lucent convert` writes it for MASK and BLEND): an image's luminance
+/// at the surface uv (1 without one) times `factor` times the surface's vertex alpha (a PLY
+/// mesh's `alpha`, 1 without one), compared with `cutoff` where given (1 at or above it, else 0).
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CoverageSpec {
+    /// The alpha image, read at the surface's uv (its `projection` must be uv).
+    #[serde(default)]
+    pub image: Option<ImageSpec>,
+    /// Multiplies the alpha. Default 1.
+    #[serde(default = "one")]
+    pub factor: NonNegative,
+    /// glTF's alphaCutoff (MASK): the coverage is 1 where the alpha reaches it, else 0.
+    /// Without it the coverage is the alpha (BLEND).
+    #[serde(default)]
+    pub cutoff: Option<NonNegative>,
+}
+
 /// A pattern and its parameters.
 #[derive(Clone, Debug)]
 pub enum PatternSpec {
@@ -323,6 +341,7 @@ pub enum PatternSpec {
     Image(ImageSpec),
     Layers(Vec<Located<ColorValue>>),
     VertexColors,
+    Coverage(CoverageSpec),
 }
 
 /// Reads a pattern's parameters: `{..}`, or nothing for the defaults.
@@ -333,7 +352,7 @@ fn parameters<'de, T: Deserialize<'de> + Default, A: de::MapAccess<'de>>(
 }
 
 /// The pattern keys, each with its description, schema and reader.
-pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 17] {
+pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 18] {
     [
         Kind::new(
             "checker",
@@ -436,6 +455,12 @@ pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec,
             "A mesh's per-vertex colours (white on surfaces without them).",
             schema_of::<Option<NoParameters>>,
             |m| parameters::<NoParameters, _>(m).map(|_| PatternSpec::VertexColors),
+        ),
+        Kind::new(
+            "coverage",
+            "glTF's alpha coverage: an image's alpha times a factor times the vertex alpha, against a cutoff.",
+            schema_of::<CoverageSpec>,
+            |m| Ok(PatternSpec::Coverage(m.next_value()?)),
         ),
     ]
 }
