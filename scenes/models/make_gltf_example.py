@@ -15,7 +15,9 @@ cube with per-vertex colours (COLOR_0, normalised bytes) and the same normal map
 
 gltf-cutouts.gltf: alpha coverage. A leaf quad cut out by a MASK checker (an 8 x 8 RGBA PNG of
 2 x 2-texel blocks) casts a checkered shadow from a low sun, and a quad whose COLOR_0 alpha
-ramps from 0 at its left edge to 1 at its right (MASK, cutoff 0.5) keeps its right half.
+ramps from 0 at its left edge to 1 at its right (MASK, cutoff 0.5) keeps its right half; a
+glowing panel at the back whose emissiveTexture is orange on its left half and cyan on its right
+lights the floor in two colours (light-sampled by the path tracer).
 
 Run from the repository root: python3 scenes/models/make_gltf_example.py
 """
@@ -246,17 +248,22 @@ def cutout_scene():
     # Alpha (x + 1) / 2 at the corners (x = -1, 1, 1, -1): the cutoff keeps x >= 0.
     ramp = [[0.9, 0.8, 0.3, a] for a in (0.0, 1.0, 1.0, 0.0)]
     ramp_mesh = primitive(quad(0.6), 2, ramp)
+    panel_mesh = primitive(quad(0.5), 3)
     image = png_rgba(8, 8, lambda x, y: [70, 170, 60, 0 if (x // 2 + y // 2) % 2 else 255])
-    while len(blob) % 4:
-        blob.append(0)
-    offset = len(blob)
-    blob.extend(image)
-    views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(image)})
+    glow = png_rgba(2, 1, lambda x, y: [255, 140, 30, 255] if x == 0 else [40, 200, 255, 255])
+    image_views = []
+    for data in (image, glow):
+        while len(blob) % 4:
+            blob.append(0)
+        offset = len(blob)
+        blob.extend(data)
+        views.append({"buffer": 0, "byteOffset": offset, "byteLength": len(data)})
+        image_views.append(len(views) - 1)
     document = {
         "asset": {"version": "2.0", "generator": "lucent scenes/models/make_gltf_example.py"},
-        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_emissive_strength"],
         "scene": 0,
-        "scenes": [{"nodes": [0, 1, 2, 3, 4]}],
+        "scenes": [{"nodes": [0, 1, 2, 3, 4, 5]}],
         "nodes": [
             # Meshes authored in place (translations only), so `lucent convert` keeps every bit.
             {"name": "floor", "mesh": 0},
@@ -267,19 +274,23 @@ def cutout_scene():
             # A sun high in front, shining down and back.
             {"name": "sun", "rotation": [-math.sin(0.6), 0, 0, math.cos(0.6)],
              "extensions": {"KHR_lights_punctual": {"light": 0}}},
+            {"name": "panel", "mesh": 3, "translation": [0.2, 0.6, -1.6]},
         ],
         "meshes": [{"name": "floor", "primitives": [floor_mesh]}, {"name": "leaf", "primitives": [leaf_mesh]},
-                   {"name": "ramp", "primitives": [ramp_mesh]}],
+                   {"name": "ramp", "primitives": [ramp_mesh]}, {"name": "panel", "primitives": [panel_mesh]}],
         "materials": [
             {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.75, 0.72, 0.68, 1], "metallicFactor": 0, "roughnessFactor": 0.8}},
             {"name": "checker leaf", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "metallicFactor": 0, "roughnessFactor": 0.7},
              "alphaMode": "MASK", "doubleSided": True},
             {"name": "vertex alpha", "pbrMetallicRoughness": {"metallicFactor": 0, "roughnessFactor": 0.5},
              "alphaMode": "MASK", "doubleSided": True},
+            {"name": "glowing panel", "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1], "metallicFactor": 0},
+             "emissiveFactor": [1, 1, 1], "emissiveTexture": {"index": 1},
+             "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 6}}},
         ],
-        "textures": [{"source": 0, "sampler": 0}],
+        "textures": [{"source": 0, "sampler": 0}, {"source": 1, "sampler": 0}],
         "samplers": [{"magFilter": 9728, "wrapS": 33071, "wrapT": 33071}],
-        "images": [{"bufferView": len(views) - 1, "mimeType": "image/png"}],
+        "images": [{"bufferView": v, "mimeType": "image/png"} for v in image_views],
         "cameras": [{"type": "perspective", "perspective": {"yfov": 0.75, "aspectRatio": 1.5, "znear": 0.1, "zfar": 100}}],
         "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "color": [1, 0.97, 0.92], "intensity": 3}]}},
         "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(blob)).decode()}],

@@ -8,10 +8,13 @@
 //!   light of the same colour with `inverse_square: true` (the flag itself has no meaning here:
 //!   area lights fall off as physics says). Ambient-occlusion lights are a Whitted device and
 //!   give no light in path mode (the backdrop lights the scene instead).
-//! - emissive shapes (a constant `emission` on a sphere, disc, triangle, mesh triangle or convex
-//!   polygon at the top level of the scene): sampled by area, spheres by the cone of directions
-//!   they subtend; `emission` is their radiance. Other emissive shapes (textured emission,
-//!   boxes, transformed or instanced shapes) are found by bounce rays only.
+//! - emissive shapes (an `emission`, constant or textured, on a sphere, disc, triangle, mesh
+//!   triangle or convex polygon at the top level of the scene): sampled by area, spheres by the
+//!   cone of directions they subtend; `emission` is their radiance. A textured emitter's sample
+//!   names its slot ([`EmitterSample::textured`]): the path tracer reads the texture at the
+//!   sampled point, as it does where a bounce ray hits the surface, so the density (by area,
+//!   picked by an estimate of the texture's mean) is the same for both strategies. Other
+//!   emissive shapes (boxes, transformed or instanced shapes) are found by bounce rays only.
 //! - the backdrop: the uniform background, the sky gradient (uniform directions) and the
 //!   environment image (texels by brightness x sin θ: a piecewise-constant 2-D distribution).
 //!
@@ -27,6 +30,7 @@ use crate::light::{concentric_disc, Light, LightKind, Shadows};
 use crate::rng::Rng;
 use crate::scene::Scene;
 use crate::shape::Shape;
+use crate::texture::{ColorSource, ColorTexture, TexturePoint};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{PI, TAU};
 
@@ -117,6 +121,9 @@ pub struct EmitterSample {
     pub delta: bool,
     /// Whether a shadow ray tests the way (a light with `shadows: none` skips it).
     pub shadows: Shadows,
+    /// A textured emitter's accel slot: `radiance` is the material's `emission` factor, and the
+    /// radiance at the sampled point is its texture there (read by the integrator).
+    pub textured: Option<u32>,
 }
 
 /// An area light of `scene.lights` hit by a ray: where, and the emitter it is.
@@ -133,6 +140,8 @@ pub struct Emitters {
     pick: Option<Distribution1D>,
     /// Emitter of each accel slot (emissive shapes), NOT_EMITTER otherwise.
     slot_emitter: Vec<u32>,
+    /// The accel slot of each emitter whose emission is textured, NOT_EMITTER otherwise.
+    texture_slot: Vec<u32>,
     /// The area lights of `scene.lights`, which are no shapes: tested by every camera and bounce
     /// ray beside the BVH.
     area_lights: Vec<u32>,
@@ -166,6 +175,22 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
 #[inline]
 fn mean(c: Vec3) -> f32 {
     (c.x + c.y + c.z) / 3.0
+}
+
+/// The mean of an emission texture: an image's mean texel, else the mean of its value at the
+/// corners and middle of the unit uv square (an estimate for the pick by power).
+fn mean_emission(texture: &ColorSource) -> Vec3 {
+    if let ColorSource::Texture(t) = texture {
+        if let ColorTexture::Image { image, .. } = &**t {
+            let pixels = image.pixels();
+            if !pixels.is_empty() {
+                let sum: Vec3 = pixels.iter().copied().sum();
+                return sum / pixels.len() as f32;
+            }
+        }
+    }
+    let at = |u: f32, v: f32| texture.at(&TexturePoint::new(Vec3::ZERO, Vec2::new(u, v)));
+    (at(0.0, 0.0) + at(1.0, 0.0) + at(0.0, 1.0) + at(1.0, 1.0) + at(0.5, 0.5)) / 5.0
 }
 
 impl Emitters {
@@ -213,6 +238,7 @@ impl Emitters {
             power.push(watts);
         }
         let mut slot_emitter = vec![NOT_EMITTER; accel.shapes().len()];
+        let mut texture_slot = Vec::new();
         for (slot, shape) in accel.shapes().iter().enumerate() {
             let scene_index = accel.scene_indices()[slot] as usize;
             let Some(material) = scene
@@ -222,22 +248,26 @@ impl Emitters {
             else {
                 continue;
             };
-            let textured_emission = material
-                .textures
-                .as_ref()
-                .is_some_and(|t| t.emission.is_some());
-            if material.emission.max_element() <= 0.0 || textured_emission {
+            let texture = material.textures.as_ref().and_then(|t| t.emission.as_ref());
+            if material.emission.max_element() <= 0.0 && texture.is_none() {
                 continue;
             }
             let Some(surface) = shape_surface(shape) else {
                 continue;
             };
             let two_sided = !material.one_sided_emission;
+            // A texture's mean where it is an image (glTF's emissiveTexture, factor baked in),
+            // else the factor: only the pick's odds depend on it.
+            let radiance = texture.map_or(material.emission, mean_emission);
             let watts = surface_area(&surface)
                 * PI
-                * mean(material.emission)
+                * mean(radiance).max(1e-3 * mean(material.emission))
                 * if two_sided { 2.0 } else { 1.0 };
             slot_emitter[slot] = emitters.len() as u32;
+            texture_slot.resize(emitters.len(), NOT_EMITTER);
+            if texture.is_some() {
+                texture_slot.push(slot as u32);
+            }
             emitters.push(Emitter {
                 kind: Kind::Surface {
                     surface,
@@ -259,6 +289,7 @@ impl Emitters {
             pick: Distribution1D::new(&power),
             emitters,
             slot_emitter,
+            texture_slot,
             area_lights,
             backdrop,
             environment,
@@ -323,6 +354,10 @@ impl Emitters {
             Kind::Backdrop => self.sample_backdrop(scene, u)?,
         };
         sample.pdf *= probability;
+        sample.textured = match self.texture_slot.get(index) {
+            Some(&slot) if slot != NOT_EMITTER => Some(slot),
+            _ => None,
+        };
         Some(sample)
     }
 
@@ -411,6 +446,7 @@ impl Emitters {
             pdf,
             delta: false,
             shadows: Shadows::Filtered,
+            textured: None,
         })
     }
 
@@ -448,6 +484,7 @@ fn delta_sample(light: &Light, point: Vec3) -> Option<EmitterSample> {
         pdf: 1.0,
         delta: true,
         shadows: light.shadows,
+        textured: None,
     })
 }
 
@@ -823,6 +860,7 @@ fn finish(
         pdf,
         delta: false,
         shadows: Shadows::Filtered,
+        textured: None,
     })
 }
 

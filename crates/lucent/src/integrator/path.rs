@@ -236,7 +236,10 @@ impl<'a, 'b> PathTracer<'a, 'b> {
                     *radiance += *beta * f * light.radiance;
                 }
             }
-            if let Some(light) = emitters.sample(scene, point, u_pick, u_light) {
+            if let Some(mut light) = emitters.sample(scene, point, u_pick, u_light) {
+                if let Some(slot) = light.textured {
+                    light.radiance = self.textured_emission(slot, point, &light);
+                }
                 let wi = frame.to_local(light.direction);
                 let f = bsdf.eval(wo, wi);
                 if f != Vec3::ZERO && self.unoccluded(point, geometric, scale, &light, context) {
@@ -273,6 +276,29 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         ))
     }
 
+    /// The radiance a textured emitter (accel slot `slot`) sends from the sampled point toward
+    /// `from`: its material's emission read where the ray toward the sample meets the shape, as
+    /// a bounce ray meeting it there reads it (0 where the ray misses it, at a grazing edge).
+    #[inline(never)]
+    fn textured_emission(
+        &self,
+        slot: u32,
+        from: Vec3,
+        light: &crate::emitters::EmitterSample,
+    ) -> Vec3 {
+        let base = self.base;
+        let shape = &base.accel.shapes()[slot as usize];
+        let ray = Ray::with_range(from, light.direction, 0.0, light.distance * 1.001 + 1e-6);
+        let Some(local) = shape.intersect(&ray) else {
+            return Vec3::ZERO;
+        };
+        let hit = Hit::on(slot, local);
+        let material = base.material_of(&hit);
+        let surface = shape.surface_for_shading(&ray, &local, true);
+        let (at, _) = base.texture_point(&hit, &surface, material);
+        material.values_at(&at).emission
+    }
+
     /// Does the light sample's shadow ray reach the light? Any surface but a hole blocks it.
     #[inline]
     fn unoccluded(
@@ -288,12 +314,20 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         }
         context.stats.shadow_rays += 1;
         let origin = offset_origin(point, geometric, light.direction, scale);
-        let distance = if light.distance.is_finite() {
-            light.distance * (1.0 - 1e-4)
+        // Aimed from the offset origin at the sampled point itself: the offset (up to 64 ulps
+        // of the coordinates and the path's length so far) may exceed the 1e-4 of the distance
+        // kept short of the light, and a ray along the old direction then met the emitter just
+        // before its end (a far camera blocked most area-light samples at grazing angles).
+        let shadow = if light.distance.is_finite() {
+            let to = point + light.direction * light.distance - origin;
+            let length = to.length();
+            if !(length > 0.0) {
+                return false;
+            }
+            Ray::with_range(origin, to / length, 0.0, length * (1.0 - 1e-4))
         } else {
-            f32::INFINITY
+            Ray::with_range(origin, light.direction, 0.0, f32::INFINITY)
         };
-        let shadow = Ray::with_range(origin, light.direction, 0.0, distance);
         self.cutouts.unoccluded(self.base, &shadow, context)
     }
 }

@@ -265,12 +265,14 @@ pub fn build_planned(
     Ok(Loaded { scene, warnings })
 }
 
-/// Material `m` glows with a constant emission, which the path tracer samples as a light on
-/// top-level triangles.
+/// Material `m` glows (a constant or textured emission), which the path tracer samples as a
+/// light on top-level triangles.
 fn is_light_sampled(scene: &Scene, m: u32) -> bool {
-    scene.materials.get(m as usize).is_some_and(|m| {
-        m.emission.max_element() > 0.0 && m.textures.as_ref().is_none_or(|t| t.emission.is_none())
-    })
+    // The emissive factor, textured or not (a texture comes with a non-zero factor only).
+    scene
+        .materials
+        .get(m as usize)
+        .is_some_and(|m| m.emission.max_element() > 0.0)
 }
 
 /// Some material of the scene glows: the scene is lit even without lights.
