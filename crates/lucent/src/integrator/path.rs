@@ -15,8 +15,10 @@
 //! bounce after the camera's two, so the image is the same for any thread count or split.
 //! What Whitted mode has and path mode does not: the ambient term, ambient-occlusion lights,
 //! fog, and filtered shadows (every surface blocks a shadow ray; light reaches through glass
-//! by BSDF sampling).
+//! by BSDF sampling). Alpha cut-outs (a coverage of 0 at the hit) are holes for every ray
+//! ([`super::cutout`]).
 
+use super::cutout::Cutouts;
 use super::frame::{uv_tangent, Frame};
 use super::whitted::{Context, Integrator};
 use crate::accel::Hit;
@@ -39,6 +41,7 @@ struct Previous {
 pub struct PathTracer<'a, 'b> {
     base: &'a Integrator<'b>,
     emitters: Emitters,
+    cutouts: Cutouts,
     max_depth: u32,
     options: PathOptions,
 }
@@ -48,6 +51,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
     pub fn new(base: &'a Integrator<'b>, max_depth: u32, options: PathOptions) -> Self {
         PathTracer {
             emitters: Emitters::new(base.scene, base.accel),
+            cutouts: Cutouts::new(base.scene, base.accel),
             base,
             max_depth,
             options,
@@ -85,7 +89,6 @@ impl<'a, 'b> PathTracer<'a, 'b> {
     ) -> Vec3 {
         context.stats.eye_rays += 1;
         let scene = self.base.scene;
-        let accel = self.base.accel;
         let emitters = &self.emitters;
         let mut radiance = Vec3::ZERO;
         let mut beta = Vec3::ONE;
@@ -98,7 +101,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         // The radiance scalings of the refractions so far, undone for Russian roulette.
         let mut eta_scale = 1.0f32;
         loop {
-            let hit = accel.intersect(&ray, &mut context.stats);
+            let hit = self.cutouts.closest(self.base, &ray, context);
             let t_max = hit.map_or(f32::INFINITY, |h| h.t);
             if let Some(light) = emitters.hit_area_light(&ray, t_max) {
                 let point = ray.at(light.t);
@@ -233,7 +236,10 @@ impl<'a, 'b> PathTracer<'a, 'b> {
                     *radiance += *beta * f * light.radiance;
                 }
             }
-            if let Some(light) = emitters.sample(scene, point, u_pick, u_light) {
+            if let Some(mut light) = emitters.sample(scene, point, u_pick, u_light) {
+                if let Some(slot) = light.textured {
+                    light.radiance = self.textured_emission(slot, point, &light);
+                }
                 let wi = frame.to_local(light.direction);
                 let f = bsdf.eval(wo, wi);
                 if f != Vec3::ZERO && self.unoccluded(point, geometric, scale, &light, context) {
@@ -270,7 +276,30 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         ))
     }
 
-    /// Does the light sample's shadow ray reach the light? Any surface blocks it.
+    /// The radiance a textured emitter (accel slot `slot`) sends from the sampled point toward
+    /// `from`: its material's emission read where the ray toward the sample meets the shape, as
+    /// a bounce ray meeting it there reads it (0 where the ray misses it, at a grazing edge).
+    #[inline(never)]
+    fn textured_emission(
+        &self,
+        slot: u32,
+        from: Vec3,
+        light: &crate::emitters::EmitterSample,
+    ) -> Vec3 {
+        let base = self.base;
+        let shape = &base.accel.shapes()[slot as usize];
+        let ray = Ray::with_range(from, light.direction, 0.0, light.distance * 1.001 + 1e-6);
+        let Some(local) = shape.intersect(&ray) else {
+            return Vec3::ZERO;
+        };
+        let hit = Hit::on(slot, local);
+        let material = base.material_of(&hit);
+        let surface = shape.surface_for_shading(&ray, &local, true);
+        let (at, _) = base.texture_point(&hit, &surface, material);
+        material.values_at(&at).emission
+    }
+
+    /// Does the light sample's shadow ray reach the light? Any surface but a hole blocks it.
     #[inline]
     fn unoccluded(
         &self,
@@ -285,15 +314,20 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         }
         context.stats.shadow_rays += 1;
         let origin = offset_origin(point, geometric, light.direction, scale);
-        let distance = if light.distance.is_finite() {
-            light.distance * (1.0 - 1e-4)
+        // Aimed from the offset origin at the sampled point itself: the offset (up to 64 ulps
+        // of the coordinates and the path's length so far) may exceed the 1e-4 of the distance
+        // kept short of the light, and a ray along the old direction then met the emitter just
+        // before its end (a far camera blocked most area-light samples at grazing angles).
+        let shadow = if light.distance.is_finite() {
+            let to = point + light.direction * light.distance - origin;
+            let length = to.length();
+            if !(length > 0.0) {
+                return false;
+            }
+            Ray::with_range(origin, to / length, 0.0, length * (1.0 - 1e-4))
         } else {
-            f32::INFINITY
+            Ray::with_range(origin, light.direction, 0.0, f32::INFINITY)
         };
-        let shadow = Ray::with_range(origin, light.direction, 0.0, distance);
-        self.base
-            .accel
-            .occluder(&shadow, &mut context.stats)
-            .is_none()
+        self.cutouts.unoccluded(self.base, &shadow, context)
     }
 }

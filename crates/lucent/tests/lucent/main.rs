@@ -6,6 +6,8 @@ mod bvh_vs_brute_force;
 mod common;
 mod determinism;
 mod gltf;
+mod gltf_alpha;
+mod gltf_emission;
 mod gltf_textures;
 mod lights;
 mod materials;
