@@ -11,8 +11,16 @@
 //! Secondary rays start at the hit point moved 1e-4 x (1 + |p|) along the normal, with
 //! `t_min = 0`, the same for both tracers.
 //!
-//! Usage: `lucent-rays SCENE OUT_DIR [--size N] [--repeat N]` or
+//! Usage: `lucent-rays SCENE OUT_DIR [--size N] [--repeat N] [--variants]` or
 //! `lucent-rays --spheres N OUT_DIR [..]` (N random spheres in a unit cube, seeded).
+//!
+//! `--variants` times lucent's single-ray traversals against each other instead (on one
+//! thread, the variants interleaved, thread CPU time as well as wall time, for a loaded
+//! machine): single rays on the four-wide tree, on the eight-wide tree testing leaves shape
+//! by shape, on the eight-wide tree testing triangles and spheres four at a time, and that
+//! over a tree built with triangles weighed as four-at-a-time tests (the default); every
+//! variant's hits must be the default's (up to the choice between hits at equal distances).
+//! `--triangle-cost C` weighs the last variant's triangles at C instead.
 //! Output: `geometry.bin`, `rays_SET.bin`, `lucent_hits_SET.bin` and `lucent.json` in OUT_DIR.
 
 use lucent::accel::Accel;
@@ -38,13 +46,29 @@ struct Options {
     out: PathBuf,
     size: u32,
     repeat: usize,
+    variants: bool,
+    /// The weighed variant's triangle cost (`--triangle-cost`).
+    triangle_cost: f32,
 }
 
 fn parse_options() -> Result<Options, String> {
     let mut args = std::env::args().skip(1);
     let mut positional = Vec::new();
     let (mut spheres, mut size, mut repeat) = (0usize, 512u32, 5usize);
+    let mut variants = false;
+    let mut triangle_cost = lucent::accel::TRIANGLE_BLOCK_COST;
     while let Some(arg) = args.next() {
+        if arg == "--variants" {
+            variants = true;
+            continue;
+        }
+        if arg == "--triangle-cost" {
+            match args.next().and_then(|v| v.parse::<f32>().ok()) {
+                Some(cost) if cost > 0.0 => triangle_cost = cost,
+                _ => return Err("--triangle-cost takes a positive number".into()),
+            }
+            continue;
+        }
         let mut value = |name: &str| {
             args.next()
                 .and_then(|v| v.parse::<usize>().ok())
@@ -57,7 +81,8 @@ fn parse_options() -> Result<Options, String> {
             _ => positional.push(PathBuf::from(arg)),
         }
     }
-    let usage = "usage: lucent-rays (SCENE | --spheres N) OUT_DIR [--size N] [--repeat N]";
+    let usage = "usage: lucent-rays (SCENE | --spheres N) OUT_DIR [--size N] [--repeat N] \
+                 [--variants [--triangle-cost C]]";
     let (scene, out) = match (spheres, positional.len()) {
         (0, 2) => (Some(positional[0].clone()), positional[1].clone()),
         (n, 1) if n > 0 => (None, positional[0].clone()),
@@ -69,6 +94,8 @@ fn parse_options() -> Result<Options, String> {
         out,
         size,
         repeat,
+        variants,
+        triangle_cost,
     })
 }
 
@@ -256,6 +283,136 @@ fn secondary_rays(
     (shadow, bounce)
 }
 
+/// CPU seconds of the calling thread (Linux; wall-clock elsewhere), immune to the time a
+/// loaded machine takes the thread off its core.
+fn thread_cpu_seconds() -> f64 {
+    #[cfg(target_os = "linux")]
+    {
+        #[repr(C)]
+        struct Timespec {
+            seconds: i64,
+            nanoseconds: i64,
+        }
+        extern "C" {
+            fn clock_gettime(clock: i32, time: *mut Timespec) -> i32;
+        }
+        const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+        let mut time = Timespec {
+            seconds: 0,
+            nanoseconds: 0,
+        };
+        // SAFETY: clock_gettime writes one timespec (two 64-bit fields on 64-bit Linux).
+        if unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut time) } == 0 {
+            return time.seconds as f64 + time.nanoseconds as f64 * 1e-9;
+        }
+    }
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// The statistics of tracing `rays` one at a time on this thread.
+fn stats_of(accel: &Accel, rays: &[Ray], shadow: bool) -> RayStats {
+    let mut stats = RayStats::default();
+    for ray in rays {
+        if shadow {
+            accel.occluded(ray, &mut stats);
+        } else {
+            accel.intersect(ray, &mut stats);
+        }
+    }
+    stats
+}
+
+/// `--variants`: each ray set through each traversal variant on one thread, interleaved.
+fn compare_variants(
+    shapes: &[Shape],
+    sets: &[(&str, &Vec<Ray>, bool)],
+    repeat: usize,
+    triangle_cost: f32,
+) -> String {
+    let names = [
+        "four-wide",
+        "eight-wide",
+        "eight-wide-simd",
+        "eight-wide-simd-weighed",
+    ];
+    let accels: Vec<Accel> = [
+        (false, false, 1.0),
+        (true, false, 1.0),
+        (true, true, 1.0),
+        (true, true, triangle_cost),
+    ]
+    .into_iter()
+    .map(|(eight, simd, cost)| Accel::for_benchmark(shapes.to_vec(), eight, simd, cost))
+    .collect();
+    let mut report = String::new();
+    for (set, rays, is_shadow) in sets {
+        let mut reference = vec![(MISS, 0.0); rays.len()];
+        trace(&accels[3], rays, *is_shadow, &mut reference);
+        let mut cpu = vec![Vec::new(); accels.len()];
+        let mut wall = vec![Vec::new(); accels.len()];
+        let mut tied = vec![0usize; accels.len()];
+        for _ in 0..repeat {
+            for (k, accel) in accels.iter().enumerate() {
+                let mut hits = vec![(MISS, 0.0); rays.len()];
+                let (c, w) = with_pool(1, || {
+                    let (c0, w0) = (thread_cpu_seconds(), Instant::now());
+                    trace(accel, rays, *is_shadow, &mut hits);
+                    (thread_cpu_seconds() - c0, w0.elapsed().as_secs_f64())
+                });
+                // The same primitive at the same distance, or a tie: another one at exactly
+                // the same distance (a shared edge, where another tree tests another first).
+                let ties = hits
+                    .iter()
+                    .zip(&reference)
+                    .filter(|(a, b)| a.0 != b.0)
+                    .count();
+                let differ = hits
+                    .iter()
+                    .zip(&reference)
+                    .filter(|(a, b)| a.1.to_bits() != b.1.to_bits())
+                    .count();
+                if differ > 0 {
+                    eprintln!(
+                        "lucent-rays: {set}: {differ} of {} hits of {} differ",
+                        rays.len(),
+                        names[k]
+                    );
+                    std::process::exit(1);
+                }
+                tied[k] = ties;
+                cpu[k].push(c);
+                wall[k].push(w);
+            }
+        }
+        for (k, accel) in accels.iter().enumerate() {
+            let stats = stats_of(accel, rays, *is_shadow);
+            let per_ray = |count: u64| count as f64 / rays.len().max(1) as f64;
+            report += &format!(
+                ", \"{set}_{}_nodes_per_ray\": {:.2}, \"{set}_{}_tests_per_ray\": {:.2}, \"{set}_{}_ties\": {}",
+                names[k],
+                per_ray(stats.bvh_nodes_visited),
+                names[k],
+                per_ray(stats.intersection_tests),
+                names[k],
+                tied[k]
+            );
+        }
+        for k in 0..accels.len() {
+            let n = rays.len() as f64 / 1e6;
+            report += &format!(
+                ", \"{set}_{}_cpu_mrays\": {:.3}, \"{set}_{}_wall_mrays\": {:.3}",
+                names[k],
+                n / median(cpu[k].clone()),
+                names[k],
+                n / median(wall[k].clone())
+            );
+        }
+    }
+    report
+}
+
 fn main() {
     let options = parse_options().unwrap_or_else(|e| {
         eprintln!("{e}");
@@ -329,6 +486,16 @@ fn main() {
     trace(&accel, &primary, false, &mut primary_hits);
     let (shadow, bounce) = secondary_rays(&shapes, &primary, &primary_hits, light);
 
+    if options.variants {
+        let sets = [
+            ("primary", &primary, false),
+            ("shadow", &shadow, true),
+            ("bounce", &bounce, false),
+        ];
+        report += &compare_variants(&shapes, &sets, options.repeat, options.triangle_cost);
+        println!("{report}}}");
+        return;
+    }
     for (set, rays, is_shadow) in [
         ("primary", &primary, false),
         ("shadow", &shadow, true),

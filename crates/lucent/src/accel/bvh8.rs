@@ -6,14 +6,17 @@
 //! rays keep the four-wide tree (their per-lane boxes are built on it).
 //!
 //! Built only where the CPU has AVX ([`Bvh8::from_bvh4`] gives None elsewhere, and for a tree
-//! that is one leaf), so its traversal never runs without it.
+//! that is one leaf), so its traversal never runs without it. The walks hand each leaf the ray
+//! meets to a leaf test of the caller's, with the kind the caller tagged it with
+//! ([`Bvh8::tag_leaves`]; the accel tests leaves of triangles or spheres four at a time).
 
 use super::bvh4::{Bvh4, EMPTY};
 use crate::geometry::Ray;
 use crate::stats::RayStats;
 
 /// Up to eight children: boxes by axis and child (NaN for an unused slot, never hit), and as in
-/// [`super::bvh4::Node4`] a node index (`count` 0) or a leaf's first item and item count.
+/// [`super::bvh4::Node4`] a node index (`count` 0) or a leaf's first item and item count, the
+/// count's top two bits holding the leaf's kind ([`Bvh8::tag_leaves`]).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub struct Node8 {
@@ -36,10 +39,18 @@ impl Node8 {
     };
 }
 
-/// The largest four-wide tree given an eight-wide copy (16 MiB of copy at most). The copy takes
-/// as much memory again as the tree, which for a mesh of millions of triangles costs more peak
-/// memory and build time than its faster shadow rays save (docs/performance.md).
-pub const MAX_FOUR_WIDE_NODES: usize = 1 << 17;
+/// The top two bits of a leaf's `count` hold the kind [`Bvh8::tag_leaves`] gives it (a leaf
+/// holds at most 16 items).
+const KIND_SHIFT: u16 = 14;
+
+/// A leaf's item count and its kind (0 when untagged).
+#[inline(always)]
+fn count_and_tag(count: u16) -> (u32, u32) {
+    (
+        (count & ((1 << KIND_SHIFT) - 1)) as u32,
+        (count >> KIND_SHIFT) as u32,
+    )
+}
 
 /// Deep enough for any tree: at most seven pushes a level, and a four-wide tree's depth.
 const STACK: usize = 512;
@@ -84,14 +95,12 @@ fn entries_of(bvh4: &Bvh4, index: u32) -> impl Iterator<Item = Entry> + '_ {
 }
 
 impl Bvh8 {
-    /// The eight-wide tree over `bvh4`'s leaves; None without AVX, for an empty tree, one that
-    /// is a single leaf, and one of more than [`MAX_FOUR_WIDE_NODES`] nodes.
+    /// The eight-wide tree over `bvh4`'s leaves; None without AVX, for an empty tree and one
+    /// that is a single leaf. It takes about as much memory as the four-wide tree (for large
+    /// trees of triangles, smaller since their leaves are weighed for tests four at a time:
+    /// docs/performance.md).
     pub fn from_bvh4(bvh4: &Bvh4) -> Option<Bvh8> {
-        if !has_avx()
-            || bvh4.nodes.is_empty()
-            || bvh4.root_leaf().is_some()
-            || bvh4.nodes.len() > MAX_FOUR_WIDE_NODES
-        {
+        if !has_avx() || bvh4.nodes.is_empty() || bvh4.root_leaf().is_some() {
             return None;
         }
         // About one eight-wide node per two four-wide ones.
@@ -144,21 +153,57 @@ impl Bvh8 {
         Some(Bvh8 { nodes })
     }
 
+    /// Gives each leaf (first item, count) the kind `kind` returns (0 to 3; 0 is none), which
+    /// the leaf tests of [`Bvh8::closest_in_leaves`] and [`Bvh8::first_accepted_in_leaves`]
+    /// receive (the accel marks the leaves of triangles only and of spheres only).
+    pub fn tag_leaves(&mut self, mut kind: impl FnMut(u32, u32) -> u16) {
+        for node in &mut self.nodes {
+            let mut leaves = node.leaves;
+            while leaves != 0 {
+                let i = (leaves.trailing_zeros() & 7) as usize;
+                leaves &= leaves - 1;
+                let (count, _) = count_and_tag(node.count[i]);
+                node.count[i] = count as u16 | (kind(node.child[i], count).min(3) << KIND_SHIFT);
+            }
+        }
+    }
+
     /// Some item `test` accepts among those whose leaves the ray reaches (any hit, for
     /// shadow rays), as [`Bvh4::first_accepted`].
     #[inline]
-    pub fn first_accepted<F>(&self, ray: &Ray, stats: &mut RayStats, test: F) -> Option<u32>
+    pub fn first_accepted<F>(&self, ray: &Ray, stats: &mut RayStats, mut test: F) -> Option<u32>
     where
         F: FnMut(u32, &Ray) -> bool,
+    {
+        self.first_accepted_in_leaves(
+            ray,
+            stats,
+            #[inline(always)]
+            |first, count, _, ray| (first..first + count).find(|&slot| test(slot, ray)),
+        )
+    }
+
+    /// [`Bvh8::first_accepted`] a leaf at a time: `leaf(first, count, kind, ray)` gives the
+    /// first item of the leaf's range (in slot order) that it accepts, `kind` being the one
+    /// [`Bvh8::tag_leaves`] gave the leaf. The tests counted are those up to the one accepted.
+    #[inline]
+    pub fn first_accepted_in_leaves<F>(
+        &self,
+        ray: &Ray,
+        stats: &mut RayStats,
+        leaf: F,
+    ) -> Option<u32>
+    where
+        F: FnMut(u32, u32, u32, &Ray) -> Option<u32>,
     {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
-            unsafe { self.first_accepted_avx(ray, stats, test) }
+            unsafe { self.first_accepted_avx(ray, stats, leaf) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = (ray, stats, test);
+            let _ = (ray, stats, leaf);
             unreachable!("a Bvh8 is built only with AVX")
         }
     }
@@ -169,10 +214,10 @@ impl Bvh8 {
         &self,
         ray: &Ray,
         stats: &mut RayStats,
-        mut test: F,
+        mut leaf: F,
     ) -> Option<u32>
     where
-        F: FnMut(u32, &Ray) -> bool,
+        F: FnMut(u32, u32, u32, &Ray) -> Option<u32>,
     {
         use std::arch::x86_64::*;
         let boxes = RayBoxes8::new(ray);
@@ -191,14 +236,12 @@ impl Bvh8 {
                 let i = (leaves.trailing_zeros() & 7) as usize;
                 leaves &= leaves - 1;
                 let first = node.child[i];
-                let count = node.count[i] as u32;
-                for slot in first..first + count {
-                    if test(slot, ray) {
-                        stats.bvh_nodes_visited += visited;
-                        stats.intersection_tests += tests + (slot - first + 1) as u64;
-                        stats.intersection_hits += 1;
-                        return Some(slot);
-                    }
+                let (count, kind) = count_and_tag(node.count[i]);
+                if let Some(slot) = leaf(first, count, kind, ray) {
+                    stats.bvh_nodes_visited += visited;
+                    stats.intersection_tests += tests + (slot - first + 1) as u64;
+                    stats.intersection_hits += 1;
+                    return Some(slot);
                 }
                 tests += count as u64;
             }
@@ -234,18 +277,55 @@ impl Bvh8 {
     /// nodes; the same hit as the four-wide tree's (the items are tested in another order, so
     /// of two hits at exactly the same distance it may keep the other).
     #[inline]
-    pub fn closest<T, F>(&self, ray: &mut Ray, stats: &mut RayStats, test: F) -> Option<(u32, T)>
+    pub fn closest<T, F>(
+        &self,
+        ray: &mut Ray,
+        stats: &mut RayStats,
+        mut test: F,
+    ) -> Option<(u32, T)>
     where
         F: FnMut(u32, &Ray) -> Option<(f32, T)>,
+    {
+        self.closest_in_leaves(
+            ray,
+            stats,
+            #[inline(always)]
+            |first, count, _, ray, hits| {
+                let mut best = None;
+                for slot in first..first + count {
+                    if let Some((t, payload)) = test(slot, ray) {
+                        *hits += 1;
+                        ray.t_max = t;
+                        best = Some((slot, payload));
+                    }
+                }
+                best
+            },
+        )
+    }
+
+    /// [`Bvh8::closest`] a leaf at a time: `leaf(first, count, kind, ray, hits)` gives the
+    /// nearest hit of the leaf's items within the ray's range (of equal distances the first in
+    /// slot order), shrinks the ray's `t_max` to it and adds to `hits` each hit that was the
+    /// nearest so far when found in slot order; `kind` is the leaf's ([`Bvh8::tag_leaves`]).
+    #[inline]
+    pub fn closest_in_leaves<T, F>(
+        &self,
+        ray: &mut Ray,
+        stats: &mut RayStats,
+        leaf: F,
+    ) -> Option<(u32, T)>
+    where
+        F: FnMut(u32, u32, u32, &mut Ray, &mut u64) -> Option<(u32, T)>,
     {
         #[cfg(target_arch = "x86_64")]
         {
             // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
-            unsafe { self.closest_avx(ray, stats, test) }
+            unsafe { self.closest_avx(ray, stats, leaf) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            let _ = (ray, stats, test);
+            let _ = (ray, stats, leaf);
             unreachable!("a Bvh8 is built only with AVX")
         }
     }
@@ -256,10 +336,10 @@ impl Bvh8 {
         &self,
         ray: &mut Ray,
         stats: &mut RayStats,
-        mut test: F,
+        mut leaf: F,
     ) -> Option<(u32, T)>
     where
-        F: FnMut(u32, &Ray) -> Option<(f32, T)>,
+        F: FnMut(u32, u32, u32, &mut Ray, &mut u64) -> Option<(u32, T)>,
     {
         use std::arch::x86_64::*;
         let boxes = RayBoxes8::new(ray);
@@ -280,14 +360,10 @@ impl Bvh8 {
                 let i = (leaves.trailing_zeros() & 7) as usize;
                 leaves &= leaves - 1;
                 let first = node.child[i];
-                let count = node.count[i] as u32;
+                let (count, kind) = count_and_tag(node.count[i]);
                 tests += count as u64;
-                for slot in first..first + count {
-                    if let Some((t, payload)) = test(slot, ray) {
-                        hits += 1;
-                        ray.t_max = t;
-                        best = Some((slot, payload));
-                    }
+                if let Some(found) = leaf(first, count, kind, ray, &mut hits) {
+                    best = Some(found);
                 }
             }
             // Inner children entered before the closest hit so far (the box test used the
@@ -400,7 +476,7 @@ fn hit8(
     (mask, near)
 }
 
-fn has_avx() -> bool {
+pub(super) fn has_avx() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx")

@@ -5,6 +5,7 @@ mod build;
 pub mod bvh4;
 pub mod bvh8;
 mod lanes;
+mod leaves;
 
 pub use bvh4::Bvh4;
 
@@ -163,6 +164,11 @@ pub const BUILD_BYTES_PER_PRIMITIVE: usize = build::BUILD_REFERENCE_BYTES
     + std::mem::size_of::<bvh4::Node4>() * 3 / 4
     + 6 * std::mem::size_of::<u32>();
 
+/// The weight of a triangle's test, relative to a node visit, in the SAH of a large tree
+/// (over [`build::SMALL_TREE_ITEMS`] items) whose single rays test leaves of triangles four at
+/// a time (`leaves.rs`): larger leaves, fewer nodes (docs/performance.md).
+pub const TRIANGLE_BLOCK_COST: f32 = 0.25;
+
 /// The least share of the items' total box area (half) that splitting cones must save
 /// ([`Accel::from_shapes`]); less is not worth the build time of the extra references.
 const SPLIT_SAVING: f64 = 0.1;
@@ -181,6 +187,12 @@ impl Accel {
 
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
     pub fn from_shapes(scene_shapes: Vec<Shape>) -> Accel {
+        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST)
+    }
+
+    /// [`Accel::from_shapes`], a large tree's triangles weighed at `block_cost` of a test
+    /// where their leaves will be tested four at a time.
+    fn from_shapes_weighing(scene_shapes: Vec<Shape>, block_cost: f32) -> Accel {
         let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();
         // Usually every shape is bounded: the tree's items are then the shapes themselves, and
         // no index of the bounded ones is built (2.4 MB held through balls6's build).
@@ -201,10 +213,21 @@ impl Accel {
             bounded.len()
         };
         let pieces = Self::pieces(&scene_shapes, in_bvh, item);
+        // Where single rays test a leaf's triangles four at a time (an eight-wide tree, built
+        // with AVX, over a large tree's plain SAH weights), a triangle costs less than a test.
+        let triangle_cost = if bvh8::has_avx() && in_bvh > build::SMALL_TREE_ITEMS {
+            block_cost
+        } else {
+            1.0
+        };
+        let test_cost = |shape: &Shape| match shape {
+            Shape::Triangle(_) => shape.test_cost() * triangle_cost,
+            _ => shape.test_cost(),
+        };
         let (bvh, scene_index, shapes) = if pieces.is_empty() {
             let mut bvh = Bvh4::build_with_costs(in_bvh, |k| {
                 let shape = &scene_shapes[item(k)];
-                (shape.bounds(), shape.test_cost())
+                (shape.bounds(), test_cost(shape))
             });
             // The leaf order is needed only here, where the shapes are put in it; kept, it would
             // repeat `scene_index` through the render.
@@ -230,7 +253,7 @@ impl Accel {
                 let shape = &scene_shapes[item(k as usize)];
                 (
                     shape.piece_bounds(count as usize, piece as usize),
-                    shape.test_cost(),
+                    test_cost(shape),
                 )
             });
             let order = std::mem::take(&mut bvh.order);
@@ -257,7 +280,10 @@ impl Accel {
             (bvh, scene_index, shapes)
         };
         let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
-        let bvh8 = bvh8::Bvh8::from_bvh4(&bvh);
+        let mut bvh8 = bvh8::Bvh8::from_bvh4(&bvh);
+        if let Some(eight) = &mut bvh8 {
+            eight.tag_leaves(|first, count| Self::leaf_kind(&shapes, first, count));
+        }
         Accel {
             bounded: shapes.len() - unbounded.len(),
             primitives: in_bvh + unbounded.len(),
@@ -304,6 +330,35 @@ impl Accel {
             return Vec::new();
         }
         pieces
+    }
+
+    /// For benchmarks (`lucent-rays --variants`): [`Accel::from_shapes`] with single rays on
+    /// the four-wide tree (`eight_wide` false: no eight-wide copy), or on the eight-wide one
+    /// with every leaf tested shape by shape (`four_at_a_time` false), and a large tree's
+    /// triangles weighed at `triangle_cost` of a test in the build ([`TRIANGLE_BLOCK_COST`] by
+    /// default). The hits are the same, up to the choice between hits at equal distances.
+    #[doc(hidden)]
+    pub fn for_benchmark(
+        scene_shapes: Vec<Shape>,
+        eight_wide: bool,
+        four_at_a_time: bool,
+        triangle_cost: f32,
+    ) -> Accel {
+        let mut accel = Accel::from_shapes_weighing(scene_shapes, triangle_cost);
+        if !eight_wide {
+            accel.bvh8 = None;
+        }
+        if let Some(eight) = &mut accel.bvh8 {
+            let shapes = &accel.shapes;
+            eight.tag_leaves(|first, count| {
+                if four_at_a_time {
+                    Self::leaf_kind(shapes, first, count)
+                } else {
+                    leaves::MIXED
+                }
+            });
+        }
+        accel
     }
 
     /// The scene's shapes back in scene order, each once (a split shape has several slots).
@@ -386,11 +441,13 @@ impl Accel {
         let shear = self.shear(ray);
         // Inlined by force in each walk: one closure shared by both became a call per test.
         let found = match &self.bvh8 {
-            Some(eight) => eight.closest(
+            Some(eight) => eight.closest_in_leaves(
                 &mut r,
                 stats,
                 #[inline(always)]
-                |slot, ray| self.hit_sheared(slot, ray, &shear),
+                |first, count, kind, ray, hits| {
+                    self.closest_in_leaf(first, count, kind, ray, &shear, hits)
+                },
             ),
             None => self.bvh.closest(
                 &mut r,
@@ -515,11 +572,11 @@ impl Accel {
         let shear = self.shear(ray);
         // Inlined by force in each walk, as in `intersect`.
         match &self.bvh8 {
-            Some(eight) => eight.first_accepted(
+            Some(eight) => eight.first_accepted_in_leaves(
                 ray,
                 stats,
                 #[inline(always)]
-                |slot, ray| shapes[slot as usize].occluded_sheared(ray, &shear),
+                |first, count, _, ray| self.occluder_in_leaf(first, count, ray, &shear),
             ),
             None => self.bvh.first_accepted(
                 ray,

@@ -39,10 +39,10 @@ pub use plane::Plane;
 pub use polygon::{polygon_shapes, polygon_shapes_into, Polygon};
 pub use quadric::Quadric;
 pub use spans::{Boundary, Span, Spans, MAX_SPANS};
-pub use sphere::Sphere;
+pub use sphere::{Sphere, SphereHits4};
 pub use torus::Torus;
 pub use transformed::Transformed;
-pub use triangle::{RayShear, Triangle, TriangleAttributes, VertexTangents};
+pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, VertexTangents};
 
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec4};

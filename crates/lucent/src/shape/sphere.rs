@@ -3,10 +3,40 @@
 
 use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{max_abs, Aabb, Ray};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
+
+/// The square roots of four lanes, each correctly rounded (as `f32::sqrt`).
+#[inline(always)]
+fn sqrt4(v: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: SSE is part of the x86_64 baseline.
+        unsafe { Vec4::from(std::arch::x86_64::_mm_sqrt_ps(v.into())) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::new(v.x.sqrt(), v.y.sqrt(), v.z.sqrt(), v.w.sqrt())
+    }
+}
+
+/// Four spheres' tests against one ray, lane k for sphere k ([`Sphere::intersect4`]).
+#[derive(Clone, Copy, Debug)]
+pub struct SphereHits4 {
+    /// The distance of each lane in `hits`: its near crossing if that is in the ray's range,
+    /// else its far one. Against a shorter range a hit stands if its distance is still in it.
+    pub t: [f32; 4],
+    /// Lanes hit within the ray's range.
+    pub hits: u32,
+    /// Lanes whose answer is [`Sphere::intersect`]'s (inside-only spheres, and hits it would
+    /// compute again in f64).
+    pub undecided: u32,
+}
 use std::f32::consts::PI;
 
+/// `repr(C)`: the centre and radius are four consecutive floats, which
+/// [`Sphere::intersect4`] loads as one.
 #[derive(Clone, Debug)]
+#[repr(C)]
 pub struct Sphere {
     pub center: Vec3,
     pub radius: f32,
@@ -91,6 +121,51 @@ impl Sphere {
             return Some(LocalHit::at(near));
         }
         (far > ray.t_min && far < ray.t_max).then(|| LocalHit::at(far))
+    }
+
+    /// [`Sphere::intersect`] for four spheres at once, a sphere per SIMD lane, with the single
+    /// test's operations in its order (so a decided lane's distance is its, bit for bit).
+    /// Inside-only spheres and hits where [`Sphere::is_huge_for`] asks for f64 are left
+    /// `undecided` for the single test.
+    #[inline(always)]
+    pub fn intersect4(spheres: [&Sphere; 4], ray: &Ray) -> SphereHits4 {
+        let m = glam::Mat4::from_cols(
+            spheres[0].center.extend(spheres[0].radius),
+            spheres[1].center.extend(spheres[1].radius),
+            spheres[2].center.extend(spheres[2].radius),
+            spheres[3].center.extend(spheres[3].radius),
+        )
+        .transpose();
+        let (o, d) = (ray.origin, ray.direction);
+        let tx = m.x_axis - Vec4::splat(o.x);
+        let ty = m.y_axis - Vec4::splat(o.y);
+        let tz = m.z_axis - Vec4::splat(o.z);
+        let (dx, dy, dz) = (Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z));
+        let along = tx * dx + ty * dy + tz * dz;
+        let (px, py, pz) = (tx - dx * along, ty - dy * along, tz - dz * along);
+        let r = m.w_axis;
+        let h2 = r * r - (px * px + py * py + pz * pz);
+        let half = sqrt4(h2);
+        let (near, far) = (along - half, along + half);
+        let (t_min, t_max) = (Vec4::splat(ray.t_min), Vec4::splat(ray.t_max));
+        let near_in = near.cmpgt(t_min) & near.cmplt(t_max);
+        let far_in = far.cmpgt(t_min) & far.cmplt(t_max);
+        let t = Vec4::select(near_in, near, far);
+        let hit = !h2.cmplt(Vec4::ZERO) & (near_in | far_in);
+        let reach = tx.abs().max(ty.abs().max(tz.abs())) + r;
+        let huge = reach.cmpgt(Vec4::splat(4.0) * (Vec4::splat(max_abs(o)) + t.abs()));
+        let inside_only = glam::BVec4A::new(
+            spheres[0].inside_only,
+            spheres[1].inside_only,
+            spheres[2].inside_only,
+            spheres[3].inside_only,
+        );
+        let undecided = (inside_only | (hit & huge)).bitmask();
+        SphereHits4 {
+            t: t.to_array(),
+            hits: hit.bitmask() & !undecided,
+            undecided,
+        }
     }
 
     #[inline(always)]

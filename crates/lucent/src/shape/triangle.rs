@@ -315,6 +315,74 @@ impl Triangle {
     }
 }
 
+/// Four triangles' tests against one ray, lane k for triangle k ([`Triangle::intersect4`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Hits4 {
+    /// Distances and barycentrics of the lanes in `hits`.
+    pub t: [f32; 4],
+    pub u: [f32; 4],
+    pub v: [f32; 4],
+    /// Lanes hit within the ray's range (bit k for lane k).
+    pub hits: u32,
+    /// Lanes the f32 edge functions cannot decide (one rounded to 0 or is NaN): their answer is
+    /// [`Triangle::intersect_sheared`]'s, whose exact fallback decides them.
+    pub undecided: u32,
+}
+
+impl Triangle {
+    /// [`Triangle::intersect_sheared`] for four triangles at once, a triangle per SIMD lane:
+    /// each lane does the single test's operations in its order (no fused multiply-add), so a
+    /// decided lane has exactly the single test's hit, bit for bit. Lanes whose edge functions
+    /// need the exact f64 signs are left `undecided`.
+    #[inline(always)]
+    pub fn intersect4(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> Hits4 {
+        let o = ray.origin.to_array();
+        // Coordinate `axis` of vertex j of the four triangles, relative to the origin.
+        let along = |axis: usize| {
+            let m = glam::Mat4::from_cols(
+                triangles[0].column(axis),
+                triangles[1].column(axis),
+                triangles[2].column(axis),
+                triangles[3].column(axis),
+            )
+            .transpose();
+            let origin = Vec4::splat(o[axis.min(2)]);
+            [m.x_axis - origin, m.y_axis - origin, m.z_axis - origin]
+        };
+        let z = along(shear.kz);
+        let (sx, sy) = (Vec4::splat(shear.shear_x), Vec4::splat(shear.shear_y));
+        let ax = along(shear.kx);
+        let x = [0, 1, 2].map(|j| ax[j] - sx * z[j]);
+        let ay = along(shear.ky);
+        let y = [0, 1, 2].map(|j| ay[j] - sy * z[j]);
+        // The single test's edge functions (lane i opposite vertex i there, one per vector here).
+        let e0 = x[2] * y[1] - y[2] * x[1];
+        let e1 = x[0] * y[2] - y[0] * x[2];
+        let e2 = x[1] * y[0] - y[1] * x[0];
+        let zero = Vec4::ZERO;
+        let positive = e0.cmpgt(zero) & e1.cmpgt(zero) & e2.cmpgt(zero);
+        let negative = e0.cmplt(zero) & e1.cmplt(zero) & e2.cmplt(zero);
+        let some_positive = e0.cmpgt(zero) | e1.cmpgt(zero) | e2.cmpgt(zero);
+        let some_negative = e0.cmplt(zero) | e1.cmplt(zero) | e2.cmplt(zero);
+        let inside = (positive | negative).bitmask();
+        let sure_miss = (some_positive & some_negative).bitmask();
+        let determinant = e0 + e1 + e2;
+        let inverse = Vec4::ONE / determinant;
+        let t = Vec4::splat(shear.scale_z) * (e0 * z[0] + e1 * z[1] + e2 * z[2]) * inverse;
+        let in_range = (determinant.cmpne(zero)
+            & t.cmpgt(Vec4::splat(ray.t_min))
+            & t.cmplt(Vec4::splat(ray.t_max)))
+        .bitmask();
+        Hits4 {
+            t: t.to_array(),
+            u: (e1 * inverse).to_array(),
+            v: (e2 * inverse).to_array(),
+            hits: inside & in_range,
+            undecided: !(inside | sure_miss) & 0b1111,
+        }
+    }
+}
+
 /// The three edge functions recomputed in f64 from the projected (x, y) of the three vertices:
 /// products of f32 values are exact there, so the signs are exact (a value too small for f32
 /// becomes 0, which accepts: never a hole). Only reached when an f32 edge function rounds to
@@ -769,5 +837,82 @@ mod tests {
             "{rays} {moller_trumbore_leaks}"
         );
         eprintln!("{rays} rays, {moller_trumbore_leaks} slip through with f32 Moller-Trumbore");
+    }
+
+    /// A small grid mesh (shared vertices, bitwise) with some huge and tiny triangles, and rays
+    /// aimed at its vertices, edge midpoints and random points: four-at-a-time lanes that are
+    /// decided have the single test's answer bit for bit, and only undecided lanes differ from
+    /// a plain f32 decision.
+    #[test]
+    fn four_at_a_time_lanes_are_the_single_test_bit_for_bit() {
+        let mut rng = Rng::new(27, 4);
+        let mut triangles = Vec::new();
+        for i in 0..4 {
+            for j in 0..4 {
+                let p = |a: usize, b: usize| {
+                    Vec3::new(
+                        a as f32 * 0.5,
+                        b as f32 * 0.5,
+                        ((a * 7 + b * 3) % 5) as f32 * 0.1,
+                    )
+                };
+                triangles.extend(Triangle::new(p(i, j), p(i + 1, j), p(i + 1, j + 1)));
+                triangles.extend(Triangle::new(p(i, j), p(i + 1, j + 1), p(i, j + 1)));
+            }
+        }
+        for _ in 0..8 {
+            let c = rng.in_box(Vec3::splat(-1.0), Vec3::splat(3.0));
+            let scale = [1e-4f32, 1.0, 1e4][rng.next_u32() as usize % 3];
+            triangles.extend(Triangle::new(
+                c,
+                c + rng.unit_vector() * scale,
+                c + rng.unit_vector() * scale,
+            ));
+        }
+        let (mut decided, mut undecided, mut hits) = (0, 0, 0);
+        for k in 0..20_000 {
+            let target = match k % 3 {
+                0 => triangles[k % triangles.len()].vertex((k / 3) % 3),
+                1 => {
+                    let t = &triangles[k % triangles.len()];
+                    (t.vertex(k % 3) + t.vertex((k + 1) % 3)) * 0.5
+                }
+                _ => rng.in_box(Vec3::splat(-0.5), Vec3::splat(2.5)),
+            };
+            let origin = match k % 4 {
+                // Axis-aligned rays as well as general ones.
+                0 => target + Vec3::Z * 3.0,
+                1 => target - Vec3::X * 2.0,
+                _ => rng.in_box(Vec3::splat(-4.0), Vec3::splat(6.0)),
+            };
+            let Some(direction) = (target - origin).try_normalize() else {
+                continue;
+            };
+            let range = if k % 2 == 0 { f32::INFINITY } else { 3.0 };
+            let ray = Ray::with_range(origin, direction, 0.0, range);
+            let shear = RayShear::new(direction);
+            let start = (k * 7) % (triangles.len() - 3);
+            let four = [0, 1, 2, 3].map(|i| &triangles[start + i]);
+            let block = Triangle::intersect4(four, &ray, &shear);
+            for (lane, triangle) in four.iter().enumerate() {
+                let single = triangle.intersect_sheared(&ray, &shear);
+                if block.undecided & (1 << lane) != 0 {
+                    undecided += 1;
+                    assert_eq!(block.hits & (1 << lane), 0, "an undecided lane is no hit");
+                    continue;
+                }
+                decided += 1;
+                let lane_hit = (block.hits & (1 << lane) != 0)
+                    .then(|| LocalHit::new(block.t[lane], block.u[lane], block.v[lane]));
+                let bits =
+                    |h: Option<LocalHit>| h.map(|h| (h.t.to_bits(), h.u.to_bits(), h.v.to_bits()));
+                assert_eq!(bits(lane_hit), bits(single), "ray {k}, lane {lane}");
+                hits += single.is_some() as usize;
+            }
+        }
+        assert!(
+            hits > 500 && undecided > 100 && decided > 50_000,
+            "{hits} {undecided} {decided}"
+        );
     }
 }

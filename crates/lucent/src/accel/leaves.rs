@@ -1,0 +1,351 @@
+//! The leaf tests of single rays on the eight-wide tree. For closest hits a leaf of triangles
+//! only is tested four triangles at a time ([`Triangle::intersect4`], a triangle per SIMD
+//! lane), a leaf of spheres only four spheres at a time ([`Sphere::intersect4`]), any other
+//! leaf shape by shape; any-hit (shadow) rays test shape by shape. Each gives what testing the
+//! leaf's slots one by one in order gives: the same nearest hit (of equal distances the first
+//! slot), the same first occluder, the same counts.
+
+use super::Accel;
+use crate::geometry::Ray;
+use crate::shape::{LocalHit, RayShear, Shape, Sphere, Triangle};
+
+/// Leaf kinds in the eight-wide tree (`Bvh8::tag_leaves`).
+pub(super) const MIXED: u16 = 0;
+pub(super) const TRIANGLES: u16 = 1;
+pub(super) const SPHERES: u16 = 2;
+
+/// Four lanes' answers: each lane's hit distance (and barycentrics) where `hits` has its bit,
+/// and the lanes whose answer is the shape's own single test's.
+struct Block {
+    t: [f32; 4],
+    u: [f32; 4],
+    v: [f32; 4],
+    hits: u32,
+    undecided: u32,
+}
+
+impl Accel {
+    /// The kind of the leaf of slots `first..first + count`: [`TRIANGLES`] or [`SPHERES`] when
+    /// it has two or more items, all of that shape, else [`MIXED`].
+    pub(super) fn leaf_kind(shapes: &[Shape], first: u32, count: u32) -> u16 {
+        let Some(leaf) = shapes.get(first as usize..(first + count) as usize) else {
+            return MIXED;
+        };
+        if count < 2 {
+            MIXED
+        } else if leaf.iter().all(|s| matches!(s, Shape::Triangle(_))) {
+            TRIANGLES
+        } else if leaf.iter().all(|s| matches!(s, Shape::Sphere(_))) {
+            SPHERES
+        } else {
+            MIXED
+        }
+    }
+
+    /// Slots `slot..slot + n` (n from 1 to 4) tested at once, the last repeated to fill four
+    /// lanes, when they are all of the leaf's `kind`; None otherwise.
+    #[inline(always)]
+    fn block(&self, kind: u32, slot: u32, n: u32, ray: &Ray, shear: &RayShear) -> Option<Block> {
+        let shape = |k: u32| self.shapes.get((slot + k.min(n - 1)) as usize);
+        if kind == TRIANGLES as u32 {
+            let triangle = |k| match shape(k) {
+                Some(Shape::Triangle(t)) => Some(t),
+                _ => None,
+            };
+            let four = [triangle(0)?, triangle(1)?, triangle(2)?, triangle(3)?];
+            let b = Triangle::intersect4(four, ray, shear);
+            Some(Block {
+                t: b.t,
+                u: b.u,
+                v: b.v,
+                hits: b.hits,
+                undecided: b.undecided,
+            })
+        } else {
+            let sphere = |k| match shape(k) {
+                Some(Shape::Sphere(s)) => Some(s),
+                _ => None,
+            };
+            let four = [sphere(0)?, sphere(1)?, sphere(2)?, sphere(3)?];
+            let b = Sphere::intersect4(four, ray);
+            Some(Block {
+                t: b.t,
+                u: [0.0; 4],
+                v: [0.0; 4],
+                hits: b.hits,
+                undecided: b.undecided,
+            })
+        }
+    }
+
+    /// The nearest hit among slots `first..first + count` within the ray's range, as the
+    /// single-ray walk's leaf test (`Bvh8::closest_in_leaves`): the ray's `t_max` shrinks to
+    /// each nearer hit found in slot order, and each such hit counts in `hits`.
+    #[inline(always)]
+    pub(super) fn closest_in_leaf(
+        &self,
+        first: u32,
+        count: u32,
+        kind: u32,
+        ray: &mut Ray,
+        shear: &RayShear,
+        hits: &mut u64,
+    ) -> Option<(u32, LocalHit)> {
+        let mut best = None;
+        let end = first + count;
+        let mut slot = first;
+        if kind != MIXED as u32 {
+            while slot < end {
+                let n = (end - slot).min(4);
+                let Some(block) = self.block(kind, slot, n, ray, shear) else {
+                    break;
+                };
+                // Lanes in slot order against the shrinking range: a decided lane's distance
+                // does not depend on it (a sphere's near crossing beyond it has its far one
+                // beyond it too), so this is the one-by-one test's sequence.
+                let mut lanes = (block.hits | block.undecided) & ((1 << n) - 1);
+                while lanes != 0 {
+                    let k = lanes.trailing_zeros() & 3;
+                    lanes &= lanes - 1;
+                    let i = k as usize;
+                    let hit = if block.undecided & (1 << k) != 0 {
+                        self.shapes[(slot + k) as usize].intersect_sheared(ray, shear)
+                    } else {
+                        let t = block.t[i];
+                        (t < ray.t_max).then(|| LocalHit::new(t, block.u[i], block.v[i]))
+                    };
+                    if let Some(h) = hit {
+                        *hits += 1;
+                        ray.t_max = h.t;
+                        best = Some((slot + k, h));
+                    }
+                }
+                slot += n;
+            }
+        }
+        for slot in slot..end {
+            if let Some(h) = self.shapes[slot as usize].intersect_sheared(ray, shear) {
+                *hits += 1;
+                ray.t_max = h.t;
+                best = Some((slot, h));
+            }
+        }
+        best
+    }
+
+    /// The first of slots `first..first + count` (in slot order) that the ray hits within its
+    /// range, as the single-ray any-hit walk's leaf test: shape by shape, since a shadow ray
+    /// stops at its first hit and a miss leaves the single triangle test early, before its
+    /// division (four at a time, mount10's shadow rays were 18% slower).
+    #[inline(always)]
+    pub(super) fn occluder_in_leaf(
+        &self,
+        first: u32,
+        count: u32,
+        ray: &Ray,
+        shear: &RayShear,
+    ) -> Option<u32> {
+        (first..first + count).find(|&slot| self.shapes[slot as usize].occluded_sheared(ray, shear))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Hit;
+    use crate::rng::Rng;
+    use crate::shape::Sphere;
+    use crate::stats::RayStats;
+    use glam::Vec3;
+
+    /// A bumpy grid mesh (shared vertices) with spheres over part of it, so some leaves are all
+    /// triangles and some are mixed.
+    fn mesh_and_spheres(side: usize, seed: u64) -> Vec<Shape> {
+        let mut rng = Rng::new(seed, 3);
+        let heights: Vec<f32> = (0..(side + 1) * (side + 1))
+            .map(|_| rng.next_f32() * 0.3)
+            .collect();
+        let p = |i: usize, j: usize| {
+            Vec3::new(i as f32 * 0.1, j as f32 * 0.1, heights[i * (side + 1) + j])
+        };
+        let mut shapes = Vec::new();
+        for i in 0..side {
+            for j in 0..side {
+                shapes.extend(
+                    Triangle::new(p(i, j), p(i + 1, j), p(i + 1, j + 1)).map(Shape::Triangle),
+                );
+                shapes.extend(
+                    Triangle::new(p(i, j), p(i + 1, j + 1), p(i, j + 1)).map(Shape::Triangle),
+                );
+            }
+        }
+        for _ in 0..side * 2 {
+            let c = rng.in_box(
+                Vec3::ZERO,
+                Vec3::new(side as f32 * 0.05, side as f32 * 0.1, 0.5),
+            );
+            shapes.push(Shape::Sphere(Sphere::new(c, 0.04)));
+        }
+        shapes
+    }
+
+    /// Random spheres, a few of them inside-only and a few huge (the f64 path).
+    fn spheres(n: usize, seed: u64) -> Vec<Shape> {
+        let mut rng = Rng::new(seed, 4);
+        (0..n)
+            .map(|i| {
+                let c = rng.in_box(Vec3::ZERO, Vec3::splat(6.0));
+                let radius = match i % 97 {
+                    0 => -0.3,
+                    1 => 2e4,
+                    _ => 0.02 + 0.2 * rng.next_f32(),
+                };
+                let c = if i % 97 == 1 {
+                    c - Vec3::Z * 2.001e4
+                } else {
+                    c
+                };
+                Shape::Sphere(Sphere::new(c, radius))
+            })
+            .collect()
+    }
+
+    /// Leaves tagged `kind` in the accel's eight-wide tree.
+    fn leaves_of_kind(accel: &Accel, kind: u16) -> usize {
+        accel.bvh8.as_ref().map_or(0, |eight| {
+            eight
+                .nodes
+                .iter()
+                .flat_map(|n| {
+                    (0..8)
+                        .filter(move |&i| n.leaves & (1 << i) != 0)
+                        .map(move |i| n.count[i])
+                })
+                .filter(|&c| c >> 14 == kind)
+                .count()
+        })
+    }
+
+    /// The leaf tests (four at a time where a leaf is all triangles or all spheres) against the
+    /// walk that tests slot by slot: the same hit (slot and bits), the same occluder, the same
+    /// statistics, and brute force's distance. `aim` picks each ray's (origin, target).
+    fn agree_with_the_slot_by_slot_walk(
+        accel: &Accel,
+        mut aim: impl FnMut(usize) -> (Vec3, Vec3),
+    ) -> (usize, usize) {
+        let Some(eight) = &accel.bvh8 else {
+            return (0, 0);
+        };
+        let (mut hits, mut blocked) = (0, 0);
+        for k in 0..6000 {
+            let (origin, target) = aim(k);
+            let Some(direction) = (target - origin).try_normalize() else {
+                continue;
+            };
+            let range = if k % 2 == 0 {
+                f32::INFINITY
+            } else {
+                (target - origin).length()
+            };
+            let ray = Ray::with_range(origin, direction, 0.0, range);
+            let shear = accel.shear(&ray);
+            let (mut a, mut b) = (RayStats::default(), RayStats::default());
+            let found = accel.intersect(&ray, &mut a);
+            let mut r = ray;
+            let reference = eight
+                .closest(&mut r, &mut b, |slot, ray| {
+                    accel.hit_sheared(slot, ray, &shear)
+                })
+                .map(|(slot, h)| Hit::on(slot, h));
+            let bits = |h: Option<Hit>| {
+                h.map(|h| (h.primitive, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
+            };
+            assert_eq!(bits(found), bits(reference), "ray {k}");
+            // Brute force's distance, to the ulp or two by which the triangles that meet at a
+            // vertex the ray passes through differ (the walk's box culling is the same either
+            // way: the slot-by-slot walk above finds these bits too).
+            let brute = accel.intersect_brute_force(&ray).map(|h| h.t);
+            assert_eq!(found.is_some(), brute.is_some(), "ray {k}");
+            if let (Some(h), Some(t)) = (found, brute) {
+                assert!((h.t - t).abs() <= 1e-6 * t.abs(), "ray {k}: {} {t}", h.t);
+            }
+            let occluder = accel.occluder(&ray, &mut a);
+            let slot_by_slot = eight.first_accepted(&ray, &mut b, |slot, ray| {
+                accel.shapes[slot as usize].occluded_sheared(ray, &shear)
+            });
+            assert_eq!(occluder, slot_by_slot, "ray {k}");
+            assert_eq!(a, b, "ray {k}: the statistics");
+            hits += found.is_some() as usize;
+            blocked += occluder.is_some() as usize;
+        }
+        (hits, blocked)
+    }
+
+    #[test]
+    fn triangle_leaves_four_at_a_time_are_the_slot_by_slot_walk() {
+        let accel = Accel::from_shapes(mesh_and_spheres(60, 5));
+        if accel.bvh8.is_none() {
+            eprintln!("no AVX: no eight-wide tree, no leaf tests four at a time");
+            return;
+        }
+        let tagged = leaves_of_kind(&accel, TRIANGLES);
+        assert!(tagged > 100, "{tagged} leaves of triangles");
+        let vertices: Vec<Vec3> = accel
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Triangle(t) => Some(t.vertices()[0]),
+                _ => None,
+            })
+            .collect();
+        let mut rng = Rng::new(11, 2);
+        // Rays through vertices, edges (the exact fallback) and random points of the mesh.
+        let (hits, blocked) = agree_with_the_slot_by_slot_walk(&accel, |k| {
+            let v = vertices[rng.next_u32() as usize % vertices.len()];
+            let target = match k % 3 {
+                0 => v,
+                1 => v + Vec3::new(0.05, 0.0, 0.0),
+                _ => rng.in_box(Vec3::ZERO, Vec3::new(6.0, 6.0, 0.3)),
+            };
+            let origin = if k % 4 == 0 {
+                target + Vec3::Z * 2.0
+            } else {
+                rng.in_box(Vec3::new(-2.0, -2.0, -1.0), Vec3::new(8.0, 8.0, 3.0))
+            };
+            (origin, target)
+        });
+        assert!(hits > 2000 && blocked > 2000, "{hits} {blocked}");
+    }
+
+    #[test]
+    fn sphere_leaves_four_at_a_time_are_the_slot_by_slot_walk() {
+        let accel = Accel::from_shapes(spheres(20_000, 6));
+        if accel.bvh8.is_none() {
+            eprintln!("no AVX: no eight-wide tree, no leaf tests four at a time");
+            return;
+        }
+        let tagged = leaves_of_kind(&accel, SPHERES);
+        assert!(tagged > 100, "{tagged} leaves of spheres");
+        let mut rng = Rng::new(12, 2);
+        // Rays from outside and from inside the cloud, some grazing a sphere.
+        let centres: Vec<(Vec3, f32)> = accel
+            .shapes
+            .iter()
+            .filter_map(|s| match s {
+                Shape::Sphere(s) => Some((s.center, s.radius)),
+                _ => None,
+            })
+            .collect();
+        let (hits, blocked) = agree_with_the_slot_by_slot_walk(&accel, |k| {
+            let origin = rng.in_box(Vec3::splat(-3.0), Vec3::splat(9.0));
+            let (c, r) = centres[rng.next_u32() as usize % centres.len()];
+            let target = match k % 3 {
+                0 => c,
+                1 if r < 1.0 => c + rng.unit_vector() * r,
+                _ => rng.in_box(Vec3::ZERO, Vec3::splat(6.0)),
+            };
+            (origin, target)
+        });
+        assert!(hits > 2000 && blocked > 2000, "{hits} {blocked}");
+    }
+}
