@@ -414,6 +414,48 @@ fn wrap_modes_texture_transforms_and_the_second_uv_set() {
     );
 }
 
+/// `lucent convert` writes glTF's mirrored and per-axis wraps as the native `wrap:` (one mode,
+/// or `[u's, v's]`), and the converted scene renders what the glTF renders: the red | green
+/// image over two copies of u (TEXCOORD_1) shows red green green red under MIRRORED_REPEAT,
+/// which the native scene must reproduce pixel for pixel.
+#[test]
+fn convert_writes_mirrored_and_per_axis_wraps_as_native_wraps() {
+    let dir = TempDir::new("wrap-convert");
+    let image = png_uri(2, 1, &[[255, 0, 0, 255], [0, 255, 0, 255]]);
+    for (wrap_s, wrap_t, written) in [
+        (33648u32, 33648u32, "wrap: mirror"),
+        (33648, 33071, "wrap: [mirror, clamp]"),
+        (10497, 33648, "wrap: [repeat, mirror]"),
+    ] {
+        let material = r#"{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 1}, "metallicFactor": 0, "roughnessFactor": 1}}"#;
+        let extra = format!(
+            r#", "textures": [{{"source": 0, "sampler": 0}}], "samplers": [{{"wrapS": {wrap_s}, "wrapT": {wrap_t}}}], "images": [{{"uri": "{image}"}}]"#
+        );
+        let gltf = dir.write(
+            &format!("wrap-{wrap_s}-{wrap_t}.gltf"),
+            scene_json(&Quad::plain(), Quat::IDENTITY, material, &extra, Vec3::Z),
+        );
+        let yaml = dir.0.join(format!("wrap-{wrap_s}-{wrap_t}.yaml"));
+        lucent::format::gltf::convert::convert(&gltf, &yaml).unwrap();
+        let text = std::fs::read_to_string(&yaml).unwrap();
+        assert!(text.contains(written), "{written} not in {text}");
+        let native = format::load(&yaml).unwrap();
+        let direct = format::load(&gltf).unwrap();
+        for integrator in [IntegratorKind::Whitted, IntegratorKind::Path] {
+            let a = render(&direct, integrator, 32);
+            let b = render(&native, integrator, 32);
+            assert_eq!(a, b, "{written}, {integrator:?}");
+        }
+    }
+    // The native key's errors name what it takes.
+    let bad = dir.write(
+        "bad.yaml",
+        "camera: { position: [0, 0, 5], look_at: [0, 0, 0], up: [0, 1, 0], fov: 40 }\nobjects:\n  - sphere: { center: [0, 0, 0], radius: 1, material: { color: { image: { file: x.png, wrap: [mirror] } } } }\n",
+    );
+    let message = format::load(&bad).err().unwrap().to_string();
+    assert!(message.contains("bad.yaml:"), "{message}");
+}
+
 /// A MASK material cut away entirely (alpha 0 under the cutoff) over a floor, the light from
 /// straight above: in Whitted mode the floor under it is lit as if it were not there (filtered
 /// shadow rays pass its holes untinted, eye rays see through), while the same leaf with alpha

@@ -8,7 +8,8 @@
 //! file. The folder is written under a temporary name and renamed into place before the YAML
 //! file is written atomically: an error leaves nothing half-written. What the native format
 //! cannot express yet is refused, naming the glTF material: normal maps, KHR_texture_transform,
-//! MIRRORED_REPEAT or different wrapS and wrapT, COLOR_0 with a base colour texture or factor.
+//! COLOR_0 with a base colour texture or factor. Wraps (MIRRORED_REPEAT, different wrapS and
+//! wrapT) are written as the native `wrap:`.
 
 use super::document::{self, Document};
 use super::{build_planned, Plan};
@@ -435,11 +436,7 @@ impl Writer<'_> {
         if projection != Projection::Uv || *transform != Affine3A::IDENTITY {
             return Err(self.refuse(source, "a texture transform (KHR_texture_transform)"));
         }
-        let wrap = match wrap {
-            Wrap::Repeat => "repeat",
-            Wrap::Clamp => "clamp",
-            _ => return Err(self.refuse(source, "a mirrored or per-axis texture wrap")),
-        };
+        let wrap = crate::format::native::write::wrap(wrap);
         let key = Arc::as_ptr(image);
         let name = match self.images.get(&key) {
             Some(name) => name.clone(),

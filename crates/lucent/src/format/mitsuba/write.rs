@@ -15,7 +15,6 @@ use super::Description;
 use crate::bsdf::model::{ConductorModel, Roughness};
 use crate::bsdf::BsdfModel;
 use crate::light::LightKind;
-use crate::texture::image::Wrap;
 use crate::texture::{ColorSource, ColorTexture, Pattern, PlacedPattern, Projection, ScalarSource};
 use glam::{Affine3A, Vec2, Vec3};
 use std::collections::hash_map::Entry;
@@ -46,13 +45,7 @@ fn color(c: &ColorSource, bitmaps: &[Bitmap]) -> Result<String, String> {
             let Some(bitmap) = bitmaps.iter().find(|b| Arc::ptr_eq(&b.image, image)) else {
                 return Err("a bitmap texture whose file is not known".into());
             };
-            let wrap = match wrap {
-                Wrap::Repeat => "repeat",
-                Wrap::Clamp => "clamp",
-                Wrap::Mirror | Wrap::Axes(..) => {
-                    return Err("a mirrored or per-axis wrap mode (no native key yet)".into())
-                }
-            };
+            let wrap = crate::format::native::write::wrap(*wrap);
             Ok(format!(
                 "{{ image: {{ file: \"{}\", wrap: {wrap}, encoding: {} }}{} }}",
                 escape(&bitmap.written),

@@ -7,8 +7,8 @@
 
 use super::loader::Loader;
 use super::spec::textures::{
-    BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, PatternSpec, ProjectionSpec,
-    ScalarValue, TextureSpec, WrapSpec,
+    AxisWrapSpec, BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, PatternSpec,
+    ProjectionSpec, ScalarValue, TextureSpec, WrapSpec,
 };
 use super::spec::{FresnelSpec, HighlightSpec, MaterialRef, MaterialSpec, TransformStep};
 use super::transforms::compose;
@@ -17,7 +17,7 @@ use super::whitted_fallback::whitted_fallback;
 use crate::format::LoadError;
 use crate::material::{Fresnel, Highlight, Material};
 use crate::suggest::did_you_mean;
-use crate::texture::image::{Encoding, TextureImage, Wrap};
+use crate::texture::image::{AxisWrap, Encoding, TextureImage, Wrap};
 use crate::texture::pattern::{seed_offset, Fractal};
 use crate::texture::{
     Bump, BumpKind, ColorMap, ColorSource, ColorTexture, MaterialTextures, Pattern, PlacedPattern,
@@ -47,10 +47,12 @@ fn projection(p: ProjectionSpec) -> Projection {
 }
 
 fn wrap(w: WrapSpec) -> Wrap {
-    match w {
-        WrapSpec::Repeat => Wrap::Repeat,
-        WrapSpec::Clamp => Wrap::Clamp,
-    }
+    let axis = |a: AxisWrapSpec| match a {
+        AxisWrapSpec::Repeat => AxisWrap::Repeat,
+        AxisWrapSpec::Clamp => AxisWrap::Clamp,
+        AxisWrapSpec::Mirror => AxisWrap::Mirror,
+    };
+    Wrap::per_axis(axis(w.u), axis(w.v))
 }
 
 impl Loader {

@@ -20,6 +20,20 @@ pub(crate) fn vector(v: Vec3) -> String {
     format!("[{}, {}, {}]", number(v.x), number(v.y), number(v.z))
 }
 
+/// An image texture's `wrap:` value: one mode, or `[u's, v's]` where the axes differ.
+pub(crate) fn wrap(w: crate::texture::image::Wrap) -> String {
+    use crate::texture::image::AxisWrap;
+    let name = |a: AxisWrap| match a {
+        AxisWrap::Repeat => "repeat",
+        AxisWrap::Clamp => "clamp",
+        AxisWrap::Mirror => "mirror",
+    };
+    match w.axes() {
+        (u, v) if u == v => name(u).to_string(),
+        (u, v) => format!("[{}, {}]", name(u), name(v)),
+    }
+}
+
 fn material(m: &Material) -> String {
     format!(
         "{{ color: {}, diffuse: {}, specular: {}, shininess: {}, reflection: {}, transmission: {}, ior: {} }}",

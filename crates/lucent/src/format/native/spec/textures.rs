@@ -114,12 +114,54 @@ pub enum ProjectionSpec {
     Cylindrical,
 }
 
+/// How an image repeats outside [0, 1]: one mode for both axes, or `[u's, v's]` (glTF's wrapS
+/// and wrapT).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct WrapSpec {
+    pub u: AxisWrapSpec,
+    pub v: AxisWrapSpec,
+}
+
+/// One axis's wrap: repeat, clamp to the edge, or mirror every other repetition.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
-pub enum WrapSpec {
+pub enum AxisWrapSpec {
     #[default]
     Repeat,
     Clamp,
+    Mirror,
+}
+
+impl<'de> Deserialize<'de> for WrapSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> de::Visitor<'de> for Visitor {
+            type Value = WrapSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("repeat, clamp or mirror, or [u's, v's] of them")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<WrapSpec, E> {
+                let mode = AxisWrapSpec::deserialize(de::value::StrDeserializer::<E>::new(v))?;
+                Ok(WrapSpec { u: mode, v: mode })
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<WrapSpec, A::Error> {
+                let [u, v] = <[AxisWrapSpec; 2]>::deserialize(SeqAccessDeserializer::new(seq))?;
+                Ok(WrapSpec { u, v })
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+impl JsonSchema for WrapSpec {
+    fn schema_name() -> Cow<'static, str> {
+        "WrapSpec".into()
+    }
+    fn json_schema(generator: &mut SchemaGenerator) -> Schema {
+        let mode = generator.subschema_for::<AxisWrapSpec>();
+        json_schema!({"description": "One wrap mode for both axes, or [u's, v's].",
+            "oneOf": [mode, {"type": "array", "items": mode, "minItems": 2, "maxItems": 2}]})
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, JsonSchema)]
@@ -297,7 +339,7 @@ pub struct ImageSpec {
     /// Where (u, v) comes from. Default uv (the surface's).
     #[serde(default)]
     pub projection: ProjectionSpec,
-    /// Outside [0, 1]: repeat (default) or clamp to the edge.
+    /// Outside [0, 1]: repeat (default), clamp to the edge or mirror; or `[u's, v's]`.
     #[serde(default)]
     pub wrap: WrapSpec,
     /// PNG and JPEG values: srgb (default, decoded to linear) or linear. EXR is always linear.
