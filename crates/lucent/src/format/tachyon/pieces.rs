@@ -185,6 +185,20 @@ mod tests {
             .map_err(|e| e.to_string())
     }
 
+    /// `text` parsed in chunks of each of `chunk_sizes` bytes, cut in 1 to 12 pieces, reads as
+    /// `whole` (the text parsed in one piece).
+    fn assert_same_in_pieces(text: &str, whole: &str, chunk_sizes: [usize; 4]) {
+        for chunk_bytes in chunk_sizes {
+            for pieces in 1..=12 {
+                assert_eq!(
+                    result(text, chunk_bytes, pieces).as_deref(),
+                    Ok(whole),
+                    "chunks of {chunk_bytes}, {pieces} pieces"
+                );
+            }
+        }
+    }
+
     #[test]
     fn pieces_parsed_side_by_side_equal_the_text_parsed_whole() {
         // Objects in textures met first in different pieces, warnings given once per file in
@@ -219,15 +233,7 @@ mod tests {
         let text = format!("{HEAD}{body}END_SCENE\nSphere\n");
         let whole = look(&parse(text.as_bytes(), Path::new("t.dat")).unwrap());
         assert!(whole.contains("text after END_SCENE"), "{whole}");
-        for chunk_bytes in [64usize, 300, 1000, 1 << 20] {
-            for pieces in 1..=12 {
-                assert_eq!(
-                    result(&text, chunk_bytes, pieces).as_ref(),
-                    Ok(&whole),
-                    "chunks of {chunk_bytes}, {pieces} pieces"
-                );
-            }
-        }
+        assert_same_in_pieces(&text, &whole, [64, 300, 1000, 1 << 20]);
     }
 
     #[test]
@@ -250,15 +256,7 @@ mod tests {
         let text = format!("{HEAD}{body}END_SCENE\n");
         let whole = look(&parse(text.as_bytes(), Path::new("t.dat")).unwrap());
         assert!(whole.matches("Sphere(").count() == 60, "{whole}");
-        for chunk_bytes in [64usize, 200, 1000, 1 << 20] {
-            for pieces in 1..=12 {
-                assert_eq!(
-                    result(&text, chunk_bytes, pieces).as_ref(),
-                    Ok(&whole),
-                    "chunks of {chunk_bytes}, {pieces} pieces"
-                );
-            }
-        }
+        assert_same_in_pieces(&text, &whole, [64, 200, 1000, 1 << 20]);
     }
 
     #[test]
