@@ -19,6 +19,28 @@ fn fresh_dir(name: &str) -> PathBuf {
 }
 
 /// PNG width and height from the IHDR chunk.
+/// `scene` rendered 64 wide at 2 spp with `integrator` into `dir/out`: the file's bytes.
+fn render_small(dir: &Path, integrator: &str, scene: &Path, out: &str) -> Vec<u8> {
+    let o = Command::new(LUCENT)
+        .args([
+            "render",
+            "--quiet",
+            "--spp",
+            "2",
+            "--width",
+            "64",
+            "--integrator",
+        ])
+        .arg(integrator)
+        .arg(scene)
+        .arg("-o")
+        .arg(dir.join(out))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read(dir.join(out)).unwrap()
+}
+
 fn png_size(bytes: &[u8]) -> (u32, u32) {
     let word = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
     (word(16), word(20))
@@ -116,26 +138,7 @@ fn convert_writes_a_native_scene_that_renders_the_same_image() {
         "{text}"
     );
     for integrator in ["path", "whitted"] {
-        let render = |scene: &Path, out: &str| {
-            let o = Command::new(LUCENT)
-                .args([
-                    "render",
-                    "--quiet",
-                    "--spp",
-                    "2",
-                    "--width",
-                    "64",
-                    "--integrator",
-                ])
-                .arg(integrator)
-                .arg(scene)
-                .arg("-o")
-                .arg(dir.join(out))
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            std::fs::read(dir.join(out)).unwrap()
-        };
+        let render = |scene: &Path, out: &str| render_small(&dir, integrator, scene, out);
         let a = render(&example(), "gltf.exr");
         let b = render(&yaml, "native.exr");
         assert!(
@@ -176,26 +179,7 @@ fn convert_writes_alpha_coverage_as_the_native_coverage_pattern() {
         .count();
     assert_eq!(with_alpha, 1, "the vertex-alpha quad's PLY");
     for integrator in ["path", "whitted"] {
-        let render = |scene: &Path, out: &str| {
-            let o = Command::new(LUCENT)
-                .args([
-                    "render",
-                    "--quiet",
-                    "--spp",
-                    "2",
-                    "--width",
-                    "64",
-                    "--integrator",
-                ])
-                .arg(integrator)
-                .arg(scene)
-                .arg("-o")
-                .arg(dir.join(out))
-                .output()
-                .unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            std::fs::read(dir.join(out)).unwrap()
-        };
+        let render = |scene: &Path, out: &str| render_small(&dir, integrator, scene, out);
         let a = render(&example, "gltf.ppm");
         let b = render(&yaml, "native.ppm");
         assert!(
