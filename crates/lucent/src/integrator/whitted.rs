@@ -70,9 +70,6 @@ const MAX_FILTER_SURFACES: u32 = 64;
 pub struct Integrator<'a> {
     pub scene: &'a Scene,
     pub accel: &'a Accel,
-    /// Material of each accel slot, an index into `scene.materials` (half a pointer's bytes:
-    /// 2.4 MB of balls6's render).
-    material: Vec<u32>,
     max_depth: u32,
     /// Some material transmits, so filtered shadow rays may have to look past a first hit.
     transmitting: bool,
@@ -119,18 +116,14 @@ fn refract(d: Vec3, n: Vec3, eta: f32) -> Option<Vec3> {
 
 impl<'a> Integrator<'a> {
     pub fn new(scene: &'a Scene, accel: &'a Accel, max_depth: u32) -> Self {
-        let material: Vec<u32> = accel
-            .scene_indices()
-            .iter()
-            .map(|&i| scene.shape_material[i as usize])
-            .collect();
         let transmitting = scene.materials.iter().any(Material::may_transmit);
         let slot_opaque = if transmitting {
             accel
                 .shapes()
                 .iter()
-                .zip(&material)
-                .map(|(shape, &own)| {
+                .zip(accel.scene_indices())
+                .map(|(shape, &i)| {
+                    let own = scene.shape_material[i as usize];
                     !scene.materials[own as usize].may_transmit() && parts_opaque(shape, scene)
                 })
                 .collect()
@@ -157,7 +150,6 @@ impl<'a> Integrator<'a> {
         Integrator {
             scene,
             accel,
-            material,
             max_depth,
             transmitting,
             slot_opaque,
@@ -167,12 +159,18 @@ impl<'a> Integrator<'a> {
     }
 
     /// The material at a hit: the primitive's, or for a shape inside an instance the shape's own
-    /// when it has one.
+    /// when it has one. The primitive's is read through its scene index: a copy of the scene's
+    /// materials in slot order would hold 4 more bytes per primitive through the render (8 MiB
+    /// of mount10's), for one load fewer per kept hit.
     #[inline]
     pub(super) fn material_of(&self, hit: &Hit) -> &'a Material {
-        match self.accel.shapes()[hit.primitive as usize].part_material(hit.part) {
+        let slot = hit.primitive as usize;
+        match self.accel.shapes()[slot].part_material(hit.part) {
             Some(index) => &self.scene.materials[index as usize],
-            None => &self.scene.materials[self.material[hit.primitive as usize] as usize],
+            None => {
+                let own = self.scene.shape_material[self.accel.scene_indices()[slot] as usize];
+                &self.scene.materials[own as usize]
+            }
         }
     }
 
@@ -463,7 +461,8 @@ impl<'a> Integrator<'a> {
                     depth: hit.t,
                     normal: facing,
                     albedo: self.surface_values(&hit, &surface, material).0.color,
-                    id: self.scene.shape_id[scene_index] as f32,
+                    // Empty unless the id AOV is asked for (`render_scene` frees it otherwise).
+                    id: self.scene.shape_id.get(scene_index).map_or(0.0, |&id| id as f32),
                 }
             }
         }

@@ -97,7 +97,8 @@ pub fn render(
 /// Builds and renders in one go, for a process that renders a scene once (the command line):
 /// the memory estimate is checked first, the BVH is built on the render threads (moving the
 /// scene's geometry into it), a small scene's film is made beside its build, and the scene is
-/// freed as [`Job::release`] says.
+/// freed as [`Job::release`] says. The scene's `shape_id` is dropped first unless the id AOV is
+/// asked for.
 pub fn render_scene(
     mut scene: Scene,
     settings: &Settings,
@@ -107,6 +108,11 @@ pub fn render_scene(
     settings.validate()?;
     check_render(&scene, settings)?;
     part.validate(&scene, settings)?;
+    // Only the id AOV reads the shapes' ids: without it they would hold 4 bytes per shape
+    // through the build and the render for nothing (8 MiB of mount10's peak).
+    if !settings.aovs.id {
+        scene.shape_id = Vec::new();
+    }
     let release = job.release;
     let (done, accel) = with_thread_pool(settings.threads, || {
         let start = Instant::now();

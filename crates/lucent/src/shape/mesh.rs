@@ -511,7 +511,7 @@ mod tests {
         assert_eq!((triangles.len(), skipped), (12, 0));
         for (t, corners) in triangles.iter().zip(&mesh.indices) {
             assert_eq!(t.vertices(), corners.map(|i| mesh.positions[i as usize]));
-            assert!(t.attributes.is_none(), "flat and no uvs");
+            assert!(t.attributes().is_none(), "flat and no uvs");
             // Outward: the face normal points away from the centre.
             assert!(t.face_normal().dot(t.v0() + t.v1() + t.v2()) > 0.0);
         }

@@ -111,6 +111,12 @@ pub enum Shape {
     Csg(Box<Csg>),
 }
 
+// 48 bytes: the largest kinds held inline (a triangle, 44 bytes with its attributes' address
+// in two words; a cone, 44) beside a 4-byte tag. Every primitive pays this, so it is kept here
+// (docs/performance.md, issue 27's memory target).
+#[cfg(target_pointer_width = "64")]
+const _: () = assert!(std::mem::size_of::<Shape>() == 48);
+
 impl Shape {
     #[inline(always)]
     pub fn intersect(&self, ray: &Ray) -> Option<LocalHit> {
@@ -444,8 +450,8 @@ impl Shape {
             | Shape::Disc(_)
             | Shape::InfiniteCylinder(_)
             | Shape::InfiniteCone(_) => 0,
-            Shape::Triangle(t) => t.attributes.as_ref().map_or(0, |a| {
-                size_of_val(&**a) + a.tangents.as_ref().map_or(0, |t| size_of_val(&**t))
+            Shape::Triangle(t) => t.attributes().map_or(0, |a| {
+                size_of_val(a) + a.tangents.as_ref().map_or(0, |t| size_of_val(&**t))
             }),
             Shape::Polygon(p) => p.heap_bytes(),
             Shape::Torus(t) => size_of_val(&**t),

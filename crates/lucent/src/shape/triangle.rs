@@ -25,15 +25,131 @@ use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
 /// shading normal on the geometric normal's side). Boxed: only normal-mapped meshes have them.
 pub type VertexTangents = Box<[Vec4; 3]>;
 
-#[derive(Clone, Debug)]
 pub struct Triangle {
     /// The vertices themselves, not edge vectors: watertightness needs the bitwise-equal shared
     /// vertices of a mesh, which v0 + (v1 - v0) need not reproduce. Stored by coordinate (the
-    /// three x, the three y, the three z, then a zero), so the test loads each coordinate of
-    /// the three vertices in one four-lane load; the tenth float fills what was padding.
+    /// three x, the three y, the three z, then a tenth float), so the test loads each
+    /// coordinate of the three vertices in one four-lane load. The tests ignore that load's
+    /// fourth lane, so the tenth float (0.0 without attributes) carries the low bits of the
+    /// attributes' address ([`Triangle::ATTRIBUTE_LOW_BITS`]).
     columns: [f32; 10],
-    /// Boxed: only the kept hit reads them, so they stay out of the hot data.
-    pub attributes: Option<Box<TriangleAttributes>>,
+    /// The high bits of the attributes' address. The attributes are boxed (only the kept hit
+    /// reads them, so they stay out of the hot data), and their address is kept in two 4-byte
+    /// words instead of an 8-byte pointer: the triangle is then 44 bytes with 4-byte alignment,
+    /// which makes [`super::Shape`] 48 bytes instead of 56 (8 bytes less per primitive of every
+    /// kind: 16 MiB of mount10's peak).
+    attributes_high: u32,
+}
+
+// The layout the packing is for: 44 bytes, 4-byte aligned (so the enum's tag fits beside it).
+const _: () = assert!(std::mem::size_of::<Triangle>() == 44);
+const _: () = assert!(std::mem::align_of::<Triangle>() == 4);
+// SAFETY (for `Send` and `Sync`, which the plain-number fields give automatically): a triangle
+// owns its boxed attributes exactly as a `Box<TriangleAttributes>` field would (no sharing, freed
+// by `Drop`, deep-copied by `Clone`), and `TriangleAttributes` is `Send + Sync`.
+const _: fn() = || {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<TriangleAttributes>();
+};
+
+impl Triangle {
+    /// Address bits that the attributes' alignment makes zero (not stored): 3 on 64-bit targets.
+    const ALIGN_BITS: u32 = std::mem::align_of::<TriangleAttributes>().trailing_zeros();
+    /// Address bits (above [`Self::ALIGN_BITS`]) kept in the tenth float's mantissa, under the
+    /// exponent of 1.0: the float is then a normal number in [1, 2), never a NaN or subnormal,
+    /// so the ignored lane costs the tests nothing. The other 32 go to `attributes_high`:
+    /// 3 + 23 + 32 = 58 address bits, more than any 64-bit user address space (47 to 56).
+    const ATTRIBUTE_LOW_BITS: u32 = 23;
+    const ONE_BITS: u32 = 0x3F80_0000;
+
+    /// Stores `attributes` in the tenth float and `attributes_high`, which must hold none yet
+    /// (the box they held would leak); returns their address.
+    fn store_attributes(&mut self, attributes: Box<TriangleAttributes>) -> *mut TriangleAttributes {
+        debug_assert!(self.attributes_pointer().is_none());
+        let pointer = Box::into_raw(attributes);
+        let address = pointer.expose_provenance() >> Self::ALIGN_BITS;
+        let low = (address & ((1 << Self::ATTRIBUTE_LOW_BITS) - 1)) as u32;
+        let high = (address as u64) >> Self::ATTRIBUTE_LOW_BITS;
+        // Not derived from input: no 64-bit platform hands out user addresses of 58 bits.
+        assert!(
+            high <= u32::MAX as u64,
+            "an address above 2^58 cannot be stored"
+        );
+        self.columns[9] = f32::from_bits(Self::ONE_BITS | low);
+        self.attributes_high = high as u32;
+        pointer
+    }
+
+    /// The boxed attributes' address, or None.
+    #[inline]
+    fn attributes_pointer(&self) -> Option<*mut TriangleAttributes> {
+        let bits = self.columns[9].to_bits();
+        if bits == 0 {
+            return None;
+        }
+        let low = (bits & !Self::ONE_BITS) as usize;
+        let address = (((self.attributes_high as usize) << Self::ATTRIBUTE_LOW_BITS) | low)
+            << Self::ALIGN_BITS;
+        Some(std::ptr::with_exposed_provenance_mut(address))
+    }
+
+    /// The per-vertex attributes, if any.
+    #[inline]
+    pub fn attributes(&self) -> Option<&TriangleAttributes> {
+        // SAFETY: a nonzero tenth float holds the address of the box this triangle owns
+        // (`store_attributes`), alive until `Drop`; `&self` keeps it from being freed or
+        // mutated meanwhile.
+        self.attributes_pointer().map(|p| unsafe { &*p })
+    }
+
+    /// The attributes to add to, made empty if there are none yet.
+    fn attributes_mut(&mut self) -> &mut TriangleAttributes {
+        let pointer = match self.attributes_pointer() {
+            Some(pointer) => pointer,
+            None => self.store_attributes(Box::default()),
+        };
+        // SAFETY: as in `attributes`, with `&mut self` for exclusive access.
+        unsafe { &mut *pointer }
+    }
+
+    /// Takes the attributes out (the triangle keeps none).
+    fn take_attributes(&mut self) -> Option<Box<TriangleAttributes>> {
+        let pointer = self.attributes_pointer()?;
+        self.columns[9] = 0.0;
+        self.attributes_high = 0;
+        // SAFETY: the pointer came from `Box::into_raw` in `store_attributes` and is no longer
+        // stored, so the box has one owner again.
+        Some(unsafe { Box::from_raw(pointer) })
+    }
+}
+
+impl Drop for Triangle {
+    fn drop(&mut self) {
+        drop(self.take_attributes());
+    }
+}
+
+impl Clone for Triangle {
+    fn clone(&self) -> Self {
+        let mut copy = Triangle {
+            columns: self.columns,
+            attributes_high: 0,
+        };
+        copy.columns[9] = 0.0;
+        if let Some(attributes) = self.attributes() {
+            copy.store_attributes(Box::new(attributes.clone()));
+        }
+        copy
+    }
+}
+
+impl std::fmt::Debug for Triangle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Triangle")
+            .field("vertices", &self.vertices())
+            .field("attributes", &self.attributes())
+            .finish()
+    }
 }
 
 /// Optional per-vertex data of a [`Triangle`], in vertex order.
@@ -116,7 +232,7 @@ impl Triangle {
         }
         Some(Triangle {
             columns: [v0.x, v1.x, v2.x, v0.y, v1.y, v2.y, v0.z, v1.z, v2.z, 0.0],
-            attributes: None,
+            attributes_high: 0,
         })
     }
 
@@ -125,7 +241,7 @@ impl Triangle {
     pub fn with_normals(mut self, normals: [Vec3; 3]) -> Self {
         let face = self.face_normal();
         let fixed = normals.map(|n| n.try_normalize().unwrap_or(face));
-        self.attributes.get_or_insert_with(Default::default).normals = Some(fixed);
+        self.attributes_mut().normals = Some(fixed);
         self
     }
 
@@ -133,27 +249,27 @@ impl Triangle {
     /// one is not finite.
     pub fn with_uvs(mut self, uvs: [Vec2; 3]) -> Self {
         if uvs.iter().all(|uv| uv.is_finite()) {
-            self.attributes.get_or_insert_with(Default::default).uvs = Some(uvs);
+            self.attributes_mut().uvs = Some(uvs);
         }
         self
     }
 
     /// This triangle with per-vertex colours.
     pub fn with_colors(mut self, colors: [Vec3; 3]) -> Self {
-        self.attributes.get_or_insert_with(Default::default).colors = Some(colors);
+        self.attributes_mut().colors = Some(colors);
         self
     }
 
     /// This triangle with per-vertex alphas.
     pub fn with_alphas(mut self, alphas: [f32; 3]) -> Self {
-        self.attributes.get_or_insert_with(Default::default).alphas = Some(alphas);
+        self.attributes_mut().alphas = Some(alphas);
         self
     }
 
     /// The alpha interpolated at barycentrics (u, v); None without alphas.
     #[inline]
     pub fn alpha_at(&self, u: f32, v: f32) -> Option<f32> {
-        let a = self.attributes.as_ref()?.alphas?;
+        let a = self.attributes()?.alphas?;
         Some(a[0] * (1.0 - u - v) + a[1] * u + a[2] * v)
     }
 
@@ -161,9 +277,7 @@ impl Triangle {
     /// finite.
     pub fn with_tangents(mut self, tangents: [Vec4; 3]) -> Self {
         if tangents.iter().all(|t| t.is_finite()) {
-            self.attributes
-                .get_or_insert_with(Default::default)
-                .tangents = Some(Box::new(tangents));
+            self.attributes_mut().tangents = Some(Box::new(tangents));
         }
         self
     }
@@ -172,7 +286,7 @@ impl Triangle {
     /// (±1, the sign of the interpolated w); None without tangents.
     #[inline]
     pub fn tangent_at(&self, u: f32, v: f32) -> Option<Vec4> {
-        let t = self.attributes.as_ref()?.tangents.as_ref()?;
+        let t = self.attributes()?.tangents.as_ref()?;
         let mixed = t[0] * (1.0 - u - v) + t[1] * u + t[2] * v;
         Some(
             mixed
@@ -182,7 +296,7 @@ impl Triangle {
     }
 
     pub fn colors(&self) -> Option<&[Vec3; 3]> {
-        self.attributes.as_ref()?.colors.as_ref()
+        self.attributes()?.colors.as_ref()
     }
 
     /// The colour interpolated at barycentrics (u, v) of vertices 1 and 2; None without colours.
@@ -193,11 +307,11 @@ impl Triangle {
     }
 
     pub fn normals(&self) -> Option<&[Vec3; 3]> {
-        self.attributes.as_ref()?.normals.as_ref()
+        self.attributes()?.normals.as_ref()
     }
 
     pub fn uvs(&self) -> Option<&[Vec2; 3]> {
-        self.attributes.as_ref()?.uvs.as_ref()
+        self.attributes()?.uvs.as_ref()
     }
 
     pub fn vertices(&self) -> [Vec3; 3] {
@@ -588,7 +702,7 @@ mod tests {
         assert!((s.uv - Vec2::new(0.625, 1.25)).length() < 1e-5, "{}", s.uv);
         // Non-finite uvs are ignored: the barycentric uv stays.
         let t = tri().with_uvs([Vec2::NAN, Vec2::ZERO, Vec2::ONE]);
-        assert!(t.uvs().is_none() && t.attributes.is_none());
+        assert!(t.uvs().is_none() && t.attributes().is_none());
         let s = t.surface(&ray, &t.intersect(&ray).unwrap());
         assert!((s.uv - Vec2::new(0.25, 0.5)).length() < 1e-6);
     }
