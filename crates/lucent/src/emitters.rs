@@ -240,11 +240,10 @@ impl Emitters {
         let mut slot_emitter = vec![NOT_EMITTER; accel.shapes().len()];
         let mut texture_slot = Vec::new();
         for (slot, shape) in accel.shapes().iter().enumerate() {
-            let scene_index = accel.scene_indices()[slot] as usize;
+            let scene_index = accel.scene_index(slot);
             let Some(material) = scene
-                .shape_material
-                .get(scene_index)
-                .and_then(|&m| scene.materials.get(m as usize))
+                .material_of_shape(scene_index)
+                .and_then(|m| scene.materials.get(m as usize))
             else {
                 continue;
             };

@@ -76,7 +76,9 @@ pub struct Accel {
     /// Bounded shapes in BVH leaf order, then unbounded ones: one slot per reference, so a
     /// cone the tree bounds by several boxes ([`Shape::bvh_pieces`]) has a copy in each.
     shapes: Vec<Shape>,
-    /// For each entry of `shapes`, its index in the scene (file order).
+    /// For each entry of `shapes`, its index in the scene (file order). Empty when the caller's
+    /// per-shape arrays were put in slot order with the shapes
+    /// ([`Accel::from_shapes_in_slot_order`]): slot k is then the scene's shape k.
     scene_index: Vec<u32>,
     bvh: Bvh4,
     /// The same leaves eight-wide, for single rays: shadow rays and closest hits (where the
@@ -100,7 +102,7 @@ pub struct Accel {
 ///
 /// # Panics
 /// If `source` is not a permutation of `0..items.len()`.
-fn permute_in_place<T: Send>(items: &mut [T], source: &[u32]) {
+pub fn permute_in_place<T: Send>(items: &mut [T], source: &[u32]) {
     use rayon::prelude::*;
     let n = items.len();
     assert_eq!(source.len(), n, "the permutation's length");
@@ -187,12 +189,32 @@ impl Accel {
 
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
     pub fn from_shapes(scene_shapes: Vec<Shape>) -> Accel {
-        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST)
+        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, |_| false)
+    }
+
+    /// [`Accel::from_shapes`] for a caller that owns every per-shape array of its scene (the
+    /// one-shot render). When each shape has one slot, `follow(source)` is called with the
+    /// shapes' new order (slot k holds the shape that was at `source[k]`) to put those arrays
+    /// in the same order ([`permute_in_place`] does it); if it says it did, no scene index is
+    /// kept: slot k is then shape k of the scene as reordered ([`Accel::scene_index`] is the
+    /// identity), which saves the index's 4 bytes per primitive through the render. Otherwise
+    /// (a shape split into several slots, or `follow` false) the index is kept, as
+    /// [`Accel::from_shapes`] keeps it; [`Accel::scene_index`] answers either way.
+    pub fn from_shapes_in_slot_order(
+        scene_shapes: Vec<Shape>,
+        follow: impl FnOnce(&[u32]) -> bool,
+    ) -> Accel {
+        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, follow)
     }
 
     /// [`Accel::from_shapes`], a large tree's triangles weighed at `block_cost` of a test
-    /// where their leaves will be tested four at a time.
-    fn from_shapes_weighing(scene_shapes: Vec<Shape>, block_cost: f32) -> Accel {
+    /// where their leaves will be tested four at a time; `follow` as in
+    /// [`Accel::from_shapes_in_slot_order`].
+    fn from_shapes_weighing(
+        scene_shapes: Vec<Shape>,
+        block_cost: f32,
+        follow: impl FnOnce(&[u32]) -> bool,
+    ) -> Accel {
         let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();
         // Usually every shape is bounded: the tree's items are then the shapes themselves, and
         // no index of the bounded ones is built (2.4 MB held through balls6's build).
@@ -240,6 +262,11 @@ impl Accel {
             scene_index.extend_from_slice(&unbounded);
             let mut shapes = scene_shapes;
             permute_in_place(&mut shapes, &scene_index);
+            // Here, before the eight-wide copy exists, a permutation's 4-byte scratch adds
+            // nothing to the peak.
+            if follow(&scene_index) {
+                scene_index = Vec::new();
+            }
             (bvh, scene_index, shapes)
         } else {
             // One reference (item, piece, of pieces) per box the tree holds.
@@ -344,7 +371,7 @@ impl Accel {
         four_at_a_time: bool,
         triangle_cost: f32,
     ) -> Accel {
-        let mut accel = Accel::from_shapes_weighing(scene_shapes, triangle_cost);
+        let mut accel = Accel::from_shapes_weighing(scene_shapes, triangle_cost, |_| false);
         if !eight_wide {
             accel.bvh8 = None;
         }
@@ -363,6 +390,10 @@ impl Accel {
 
     /// The scene's shapes back in scene order, each once (a split shape has several slots).
     pub fn into_scene_shapes(self) -> Vec<Shape> {
+        if self.scene_index.is_empty() {
+            // Slot order is the scene's ([`Accel::from_shapes_in_slot_order`]).
+            return self.shapes;
+        }
         let mut indexed: Vec<(u32, Shape)> =
             self.scene_index.into_iter().zip(self.shapes).collect();
         indexed.sort_by_key(|(index, _)| *index);
@@ -398,10 +429,22 @@ impl Accel {
         &self.shapes
     }
 
-    /// For each slot of [`Accel::shapes`], its shape's index in the scene (file order).
+    /// For each slot of [`Accel::shapes`], its shape's index in the scene (file order); empty
+    /// when built by [`Accel::from_shapes_in_slot_order`] with the scene's columns reordered
+    /// (read [`Accel::scene_index`], which answers for both).
     #[inline(always)]
     pub fn scene_indices(&self) -> &[u32] {
         &self.scene_index
+    }
+
+    /// The scene index of the shape in `slot`: an index into the scene's per-shape arrays.
+    #[inline(always)]
+    pub fn scene_index(&self, slot: usize) -> usize {
+        if self.scene_index.is_empty() {
+            slot
+        } else {
+            self.scene_index[slot] as usize
+        }
     }
 
     /// Nodes of the four-wide tree (the size the render statistics report).
@@ -642,6 +685,84 @@ mod tests {
     #[should_panic(expected = "not a permutation")]
     fn permutation_with_an_index_out_of_range_is_refused() {
         permute_in_place(&mut [1, 2, 3], &[0, 1, 3]);
+    }
+
+    /// Spheres and triangles in a box, and a plane outside the tree.
+    fn spheres_triangles_and_a_plane(n: usize, seed: u64) -> Vec<Shape> {
+        use crate::shape::{Plane, Sphere, Triangle};
+        let mut rng = crate::rng::Rng::new(seed, 0);
+        let mut shapes: Vec<Shape> = (0..n)
+            .map(|i| {
+                let at = rng.in_box(glam::Vec3::splat(-10.0), glam::Vec3::splat(10.0));
+                if i % 2 == 0 {
+                    Shape::Sphere(Sphere::new(at, 0.3))
+                } else {
+                    let (a, b) = (rng.unit_vector(), rng.unit_vector());
+                    Shape::Triangle(Triangle::new(at, at + a, at + b).unwrap())
+                }
+            })
+            .collect();
+        shapes.insert(
+            n / 3,
+            Shape::Plane(Plane::new(glam::Vec3::new(0.0, -11.0, 0.0), glam::Vec3::Y).unwrap()),
+        );
+        shapes
+    }
+
+    #[test]
+    fn a_column_that_follows_the_shapes_into_slot_order_replaces_the_scene_index() {
+        let scene = spheres_triangles_and_a_plane(5000, 3);
+        let reference = Accel::build(&scene);
+        // A per-shape column with a value of its own for each shape.
+        let tags: Vec<u32> = (0..scene.len() as u32).map(|i| i * 7 + 1).collect();
+        let mut followed = tags.clone();
+        let accel = Accel::from_shapes_in_slot_order(scene.clone(), |source| {
+            permute_in_place(&mut followed, source);
+            true
+        });
+        assert!(accel.scene_indices().is_empty());
+        assert_eq!(accel.shapes().len(), scene.len());
+        for (slot, &tag) in followed.iter().enumerate() {
+            assert_eq!(accel.scene_index(slot), slot);
+            // The same order as the build that keeps its index, each tag beside its shape.
+            let original = reference.scene_index(slot);
+            assert_eq!(tag, tags[original], "slot {slot}");
+            assert_eq!(accel.shapes()[slot].bounds(), scene[original].bounds());
+        }
+        // The same hits as the build that keeps its index (and as testing every shape).
+        let mut rng = crate::rng::Rng::new(5, 0);
+        let mut stats = RayStats::default();
+        for k in 0..2000 {
+            let origin = rng.in_box(glam::Vec3::splat(-12.0), glam::Vec3::splat(12.0));
+            let ray = Ray::new(origin, rng.unit_vector());
+            let found = accel.intersect(&ray, &mut stats);
+            assert_eq!(found, reference.intersect(&ray, &mut stats), "ray {k}");
+            assert_eq!(found, accel.intersect_brute_force(&ray), "ray {k}");
+        }
+        // Its shapes back are in slot order: the order the columns now have.
+        let back = accel.into_scene_shapes();
+        assert!(back
+            .iter()
+            .enumerate()
+            .all(|(slot, s)| s.bounds() == scene[reference.scene_index(slot)].bounds()));
+    }
+
+    #[test]
+    fn the_scene_index_is_kept_when_the_columns_do_not_follow() {
+        let scene = spheres_triangles_and_a_plane(1000, 4);
+        let reference = Accel::build(&scene);
+        let refused = Accel::from_shapes_in_slot_order(scene.clone(), |_| false);
+        assert_eq!(refused.scene_indices(), reference.scene_indices());
+        assert!((0..scene.len()).any(|slot| refused.scene_index(slot) != slot));
+        // Split cones have several slots each: no order for the columns to follow.
+        let mut asked = false;
+        let split = Accel::from_shapes_in_slot_order(bars_and_spheres(3000, 8), |_| {
+            asked = true;
+            true
+        });
+        assert!(!asked);
+        assert!(split.shapes().len() > 3000);
+        assert_eq!(split.scene_indices().len(), split.shapes().len());
     }
 
     /// Thin bars across the axes (split into pieces) among spheres and upright bars (not split).

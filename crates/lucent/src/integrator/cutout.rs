@@ -56,9 +56,11 @@ impl Cutouts {
         let slots = accel
             .shapes()
             .iter()
-            .zip(accel.scene_indices())
-            .map(|(shape, &i)| {
-                let own = scene.shape_material[i as usize] as usize;
+            .enumerate()
+            .map(|(slot, shape)| {
+                let own = scene
+                    .material_of_shape(accel.scene_index(slot))
+                    .unwrap_or(0) as usize;
                 scene.materials.get(own).is_some_and(has_coverage) || parts_cut(shape, scene)
             })
             .collect();

@@ -118,13 +118,16 @@ impl<'a> Integrator<'a> {
     pub fn new(scene: &'a Scene, accel: &'a Accel, max_depth: u32) -> Self {
         let transmitting = scene.materials.iter().any(Material::may_transmit);
         let slot_opaque = if transmitting {
+            let opaque: Vec<bool> = scene.materials.iter().map(|m| !m.may_transmit()).collect();
             accel
                 .shapes()
                 .iter()
-                .zip(accel.scene_indices())
-                .map(|(shape, &i)| {
-                    let own = scene.shape_material[i as usize];
-                    !scene.materials[own as usize].may_transmit() && parts_opaque(shape, scene)
+                .enumerate()
+                .map(|(slot, shape)| {
+                    let own = scene
+                        .material_of_shape(accel.scene_index(slot))
+                        .unwrap_or(0);
+                    opaque[own as usize] && parts_opaque(shape, scene)
                 })
                 .collect()
         } else {
@@ -159,16 +162,18 @@ impl<'a> Integrator<'a> {
     }
 
     /// The material at a hit: the primitive's, or for a shape inside an instance the shape's own
-    /// when it has one. The primitive's is read through its scene index: a copy of the scene's
-    /// materials in slot order would hold 4 more bytes per primitive through the render (8 MiB
-    /// of mount10's), for one load fewer per kept hit.
-    #[inline]
+    /// when it has one. The primitive's is the scene's for the slot's shape
+    /// ([`Scene::material_of_shape`] of [`Accel::scene_index`]): a copy in slot order would hold
+    /// 4 more bytes per primitive through the render (8 MiB of mount10's). Inlined by force:
+    /// as a call (the compact indices' match made it one) it cost every shaded hit.
+    #[inline(always)]
     pub(super) fn material_of(&self, hit: &Hit) -> &'a Material {
         let slot = hit.primitive as usize;
         match self.accel.shapes()[slot].part_material(hit.part) {
             Some(index) => &self.scene.materials[index as usize],
             None => {
-                let own = self.scene.shape_material[self.accel.scene_indices()[slot] as usize];
+                let own = self.scene.material_of_shape(self.accel.scene_index(slot));
+                let own = own.unwrap_or(0);
                 &self.scene.materials[own as usize]
             }
         }
@@ -455,14 +460,18 @@ impl<'a> Integrator<'a> {
                 } else {
                     surface.shading_normal
                 };
-                let scene_index = self.accel.scene_indices()[hit.primitive as usize] as usize;
+                let scene_index = self.accel.scene_index(hit.primitive as usize);
                 let material = self.material_of(&hit);
                 FirstHit {
                     depth: hit.t,
                     normal: facing,
                     albedo: self.surface_values(&hit, &surface, material).0.color,
                     // Empty unless the id AOV is asked for (`render_scene` frees it otherwise).
-                    id: self.scene.shape_id.get(scene_index).map_or(0.0, |&id| id as f32),
+                    id: self
+                        .scene
+                        .shape_id
+                        .get(scene_index)
+                        .map_or(0.0, |&id| id as f32),
                 }
             }
         }

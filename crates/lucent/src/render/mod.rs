@@ -26,7 +26,7 @@ pub use pixels::resolve;
 pub use settings::{parse_sample_range, Part, Region, RenderError, Settings, Tile, TILE};
 
 use crate::accel::Accel;
-use crate::scene::Scene;
+use crate::scene::{Scene, ShapeColumn};
 use crate::threads::with_thread_pool;
 use std::time::Instant;
 
@@ -117,17 +117,23 @@ pub fn render_scene(
     let (done, accel) = with_thread_pool(settings.threads, || {
         let start = Instant::now();
         let shapes = std::mem::take(&mut scene.shapes);
+        // The scene is only rendered from here on: its material indices take 1 or 2 bytes
+        // each instead of 4 through the build and the render, and its per-shape arrays follow
+        // the shapes into slot order, so the BVH keeps no scene index (4 bytes per shape).
+        scene.compact_shape_materials();
+        let mut columns = scene.shape_columns_mut();
+        let follow = |source: &[u32]| follow_shapes(&mut columns, source);
         // A small scene's build runs on one thread and holds little memory: the film is made
         // beside it, so its page faults overlap the build. A large build takes every
         // thread, and its peak memory would add the film's.
         let (accel, film) = if Accel::builds_on_one_thread(shapes.len()) {
             let (accel, film) = rayon::join(
-                || Accel::from_shapes(shapes),
+                || Accel::from_shapes_in_slot_order(shapes, follow),
                 || tiles::new_film(settings, part, job.without_coverage),
             );
             (accel, Some(film))
         } else {
-            (Accel::from_shapes(shapes), None)
+            (Accel::from_shapes_in_slot_order(shapes, follow), None)
         };
         let build_seconds = start.elapsed().as_secs_f64();
         crate::memory::return_freed_memory();
@@ -157,4 +163,25 @@ pub fn render_scene(
         }
     }
     Ok(done)
+}
+
+/// Puts the scene's per-shape `columns` (empty ones aside) in the order the BVH put the shapes
+/// in (`source`, [`Accel::from_shapes_in_slot_order`]); false, with nothing moved, when one has
+/// another length than the shapes.
+fn follow_shapes(columns: &mut [ShapeColumn<'_>], source: &[u32]) -> bool {
+    use crate::accel::permute_in_place;
+    if !columns
+        .iter()
+        .all(|c| c.is_empty() || c.len() == source.len())
+    {
+        return false;
+    }
+    for column in columns.iter_mut().filter(|c| !c.is_empty()) {
+        match column {
+            ShapeColumn::U8(c) => permute_in_place(c, source),
+            ShapeColumn::U16(c) => permute_in_place(c, source),
+            ShapeColumn::U32(c) => permute_in_place(c, source),
+        }
+    }
+    true
 }

@@ -30,8 +30,11 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub materials: Vec<Material>,
     pub shapes: Vec<Shape>,
-    /// Material index of each shape.
+    /// Material index of each shape (read it with [`Scene::material_of_shape`]: after
+    /// [`Scene::compact_shape_materials`] it is empty and a narrower copy holds the indices).
     pub shape_material: Vec<u32>,
+    /// `shape_material` in 1 or 2 bytes an index, or nothing.
+    compact_shape_material: CompactIndices,
     /// The primitive number in the scene file (from 0) each shape came from; the id AOV shows it.
     pub shape_id: Vec<u32>,
     /// Maximum ray tree depth, the eye ray being depth 1.
@@ -59,6 +62,7 @@ impl Scene {
             materials: vec![Material::default()],
             shapes: Vec::new(),
             shape_material: Vec::new(),
+            compact_shape_material: CompactIndices::None,
             shape_id: Vec::new(),
             max_depth: 5,
             samples_per_pixel: 1,
@@ -83,9 +87,144 @@ impl Scene {
         (self.materials.len() - 1) as u32
     }
 
+    /// The material index of shape `shape` (an index into `materials`), or None past the end.
+    #[inline(always)]
+    pub fn material_of_shape(&self, shape: usize) -> Option<u32> {
+        match &self.compact_shape_material {
+            CompactIndices::None => self.shape_material.get(shape).copied(),
+            CompactIndices::U8(m) => m.get(shape).map(|&i| i as u32),
+            CompactIndices::U16(m) => m.get(shape).map(|&i| i as u32),
+        }
+    }
+
+    /// Keeps the shapes' material indices in the fewest bytes the largest needs (1 byte up to
+    /// 256 materials, 2 up to 65,536), for a scene that is only rendered from now on:
+    /// `shape_material` is left empty. 3 or 2 bytes less per primitive through the render
+    /// (1.7 MiB of balls6's). Undone by [`Scene::widen_shape_materials`].
+    pub fn compact_shape_materials(&mut self) {
+        let largest = self.shape_material.iter().copied().max().unwrap_or(0);
+        self.compact_shape_material = if largest <= u8::MAX as u32 {
+            CompactIndices::U8(self.shape_material.iter().map(|&i| i as u8).collect())
+        } else if largest <= u16::MAX as u32 {
+            CompactIndices::U16(self.shape_material.iter().map(|&i| i as u16).collect())
+        } else {
+            return;
+        };
+        self.shape_material = Vec::new();
+    }
+
+    /// The per-shape arrays (materials, in whichever width they are held, and ids), for a
+    /// caller that reorders the shapes and must reorder them alike; empty ones are theirs too.
+    pub fn shape_columns_mut(&mut self) -> [ShapeColumn<'_>; 2] {
+        let materials = match &mut self.compact_shape_material {
+            CompactIndices::None => ShapeColumn::U32(&mut self.shape_material),
+            CompactIndices::U8(m) => ShapeColumn::U8(m),
+            CompactIndices::U16(m) => ShapeColumn::U16(m),
+        };
+        [materials, ShapeColumn::U32(&mut self.shape_id)]
+    }
+
+    /// `shape_material` back in 4 bytes an index after [`Scene::compact_shape_materials`].
+    pub fn widen_shape_materials(&mut self) {
+        let widened = match std::mem::take(&mut self.compact_shape_material) {
+            CompactIndices::None => return,
+            CompactIndices::U8(m) => m.into_iter().map(u32::from).collect(),
+            CompactIndices::U16(m) => m.into_iter().map(u32::from).collect(),
+        };
+        self.shape_material = widened;
+    }
+
     pub fn add_shape(&mut self, shape: Shape, material: u32, id: u32) {
+        self.widen_shape_materials();
         self.shapes.push(shape);
         self.shape_material.push(material);
         self.shape_id.push(id);
+    }
+}
+
+/// One of a scene's per-shape arrays ([`Scene::shape_columns_mut`]).
+pub enum ShapeColumn<'a> {
+    U8(&'a mut [u8]),
+    U16(&'a mut [u16]),
+    U32(&'a mut [u32]),
+}
+
+impl ShapeColumn<'_> {
+    pub fn len(&self) -> usize {
+        match self {
+            ShapeColumn::U8(c) => c.len(),
+            ShapeColumn::U16(c) => c.len(),
+            ShapeColumn::U32(c) => c.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A column of indices in 1 or 2 bytes each ([`Scene::compact_shape_materials`]).
+#[derive(Clone, Debug, Default)]
+enum CompactIndices {
+    /// Not compacted: the 4-byte column is the one.
+    #[default]
+    None,
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Camera;
+
+    fn scene_with_materials(materials: &[u32]) -> Scene {
+        let camera = Camera::look_at(Vec3::Z * 5.0, Vec3::ZERO, Vec3::Y, 40.0).unwrap();
+        let mut scene = Scene::new(camera, 4, 4);
+        for (id, &m) in materials.iter().enumerate() {
+            let sphere = crate::shape::Sphere::new(Vec3::ZERO, 1.0);
+            scene.add_shape(Shape::Sphere(sphere), m, id as u32);
+        }
+        scene
+    }
+
+    #[test]
+    fn material_indices_read_the_same_in_every_width() {
+        for (largest, compact) in [(255u32, true), (256, true), (65_535, true), (65_536, false)] {
+            let materials: Vec<u32> = (0..1000u32).map(|i| (i * 37) % (largest + 1)).collect();
+            let mut materials = materials;
+            materials[500] = largest;
+            let mut scene = scene_with_materials(&materials);
+            scene.compact_shape_materials();
+            assert_eq!(scene.shape_material.is_empty(), compact, "{largest}");
+            let width = match scene.shape_columns_mut()[0] {
+                ShapeColumn::U8(_) => 1,
+                ShapeColumn::U16(_) => 2,
+                ShapeColumn::U32(_) => 4,
+            };
+            assert_eq!(
+                width,
+                if largest < 256 {
+                    1
+                } else if largest < 65_536 {
+                    2
+                } else {
+                    4
+                }
+            );
+            for (i, &m) in materials.iter().enumerate() {
+                assert_eq!(scene.material_of_shape(i), Some(m));
+            }
+            assert_eq!(scene.material_of_shape(materials.len()), None);
+            // A shape added later widens them back.
+            scene.add_shape(
+                Shape::Sphere(crate::shape::Sphere::new(Vec3::X, 1.0)),
+                7,
+                1000,
+            );
+            assert_eq!(scene.shape_material.len(), 1001);
+            assert_eq!(scene.shape_material[..1000], materials[..]);
+            assert_eq!(scene.material_of_shape(1000), Some(7));
+        }
     }
 }

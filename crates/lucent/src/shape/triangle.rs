@@ -414,7 +414,9 @@ impl Triangle {
         let point = v0 + edge1 * hit.u + edge2 * hit.v;
         let geometric_normal = edge1.cross(edge2).normalize();
         let w = 1.0 - hit.u - hit.v;
-        let shading_normal = match self.normals() {
+        // The attributes' address is decoded once for both.
+        let attributes = self.attributes();
+        let shading_normal = match attributes.and_then(|a| a.normals.as_ref()) {
             Some(n) => {
                 let interpolated =
                     (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
@@ -427,7 +429,7 @@ impl Triangle {
             }
             None => geometric_normal,
         };
-        let uv = match self.uvs() {
+        let uv = match attributes.and_then(|a| a.uvs.as_ref()) {
             Some(uv) => uv[0] * w + uv[1] * hit.u + uv[2] * hit.v,
             None => Vec2::new(hit.u, hit.v),
         };
@@ -537,6 +539,93 @@ mod tests {
 
     fn tri() -> Triangle {
         Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y).unwrap()
+    }
+
+    /// A triangle with every attribute, values from `k`.
+    fn attributed(k: f32) -> Triangle {
+        Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y)
+            .unwrap()
+            .with_normals([Vec3::Z, Vec3::new(0.0, 0.6, 0.8), Vec3::new(0.6, 0.0, 0.8)])
+            .with_uvs([Vec2::splat(k), Vec2::new(k, 1.0), Vec2::new(1.0, k)])
+            .with_colors([Vec3::splat(k), Vec3::X, Vec3::Y])
+            .with_alphas([k, 0.5, 1.0])
+            .with_tangents([Vec4::new(1.0, 0.0, 0.0, -1.0); 3])
+    }
+
+    #[test]
+    fn attributes_live_in_the_spare_float_and_a_word_beside_it() {
+        // The layout the packing exists for.
+        assert_eq!(std::mem::size_of::<Triangle>(), 44);
+        assert_eq!(std::mem::size_of::<crate::shape::Shape>(), 48);
+        let plain = tri();
+        assert_eq!(
+            plain.columns[9].to_bits(),
+            0,
+            "no attributes: the zero of before"
+        );
+        assert!(plain.attributes().is_none() && plain.normals().is_none());
+        // Thousands of boxes at addresses of every kind: each triangle reads back its own.
+        let many: Vec<Triangle> = (0..5000).map(|k| attributed(k as f32)).collect();
+        for (k, t) in many.iter().enumerate() {
+            let k = k as f32;
+            // The spare float stays a normal number in [1, 2): harmless in the ignored lane.
+            let spare = t.columns[9];
+            assert!(spare.is_normal() && (1.0..2.0).contains(&spare), "{spare}");
+            assert_eq!(
+                t.uvs(),
+                Some(&[Vec2::splat(k), Vec2::new(k, 1.0), Vec2::new(1.0, k)])
+            );
+            assert_eq!(t.colors(), Some(&[Vec3::splat(k), Vec3::X, Vec3::Y]));
+            assert_eq!(t.alpha_at(0.0, 0.0), Some(k));
+            assert_eq!(t.normals().map(|n| n[0]), Some(Vec3::Z));
+            assert_eq!(
+                t.tangent_at(0.25, 0.25),
+                Some(Vec4::new(1.0, 0.0, 0.0, -1.0))
+            );
+        }
+        // A clone owns a copy: the original's drop leaves it whole.
+        let original = attributed(3.0);
+        let copy = original.clone();
+        assert!(!std::ptr::eq(
+            original.attributes().unwrap(),
+            copy.attributes().unwrap()
+        ));
+        assert_eq!(original.attributes(), copy.attributes());
+        drop(original);
+        assert_eq!(copy.alpha_at(0.0, 0.0), Some(3.0));
+        assert!(format!("{copy:?}").contains("alphas"));
+        drop(many);
+    }
+
+    #[test]
+    fn attributes_do_not_change_a_hit() {
+        // The spare float is the fourth lane of the z column's load, which the tests ignore:
+        // with or without attributes every hit is the same, bit for bit.
+        let mut rng = Rng::new(12, 0);
+        for _ in 0..2000 {
+            let v = [0, 1, 2].map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)));
+            let Some(plain) = Triangle::new(v[0], v[1], v[2]) else {
+                continue;
+            };
+            let rich = plain.clone().with_uvs([Vec2::X, Vec2::Y, Vec2::ONE]);
+            assert_ne!(rich.columns[9].to_bits(), 0);
+            let origin = rng.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+            let target = rng.in_box(Vec3::splat(-0.5), Vec3::splat(0.5));
+            let ray = Ray::new(origin, (target - origin).normalize());
+            let bits = |h: Option<LocalHit>| h.map(|h| [h.t, h.u, h.v].map(f32::to_bits));
+            assert_eq!(bits(plain.intersect(&ray)), bits(rich.intersect(&ray)));
+            let shear = RayShear::new(ray.direction);
+            let four = |t: &Triangle| {
+                let h = Triangle::intersect4([t, t, &plain, t], &ray, &shear);
+                (
+                    h.hits,
+                    h.undecided,
+                    h.t.map(f32::to_bits),
+                    h.u.map(f32::to_bits),
+                )
+            };
+            assert_eq!(four(&plain), four(&rich));
+        }
     }
 
     #[test]

@@ -235,3 +235,35 @@ fn area_light_jitter_follows_the_seed_even_at_one_sample_per_pixel() {
         "the light samples are jittered by the seeded stream"
     );
 }
+
+/// The one-shot render keeps no scene index: the scene's materials (in 1-byte indices) and ids
+/// follow the shapes into the BVH's slot order. The prepared scene keeps the index, so the two
+/// must give the same pixels, statistics and first-hit AOVs (id: which shape; albedo: its
+/// material) on scenes of many materials, cut-outs, emitters and instances.
+#[test]
+fn the_one_shot_render_reorders_materials_and_ids_with_the_shapes() {
+    for (name, width, height) in [
+        ("materials.yaml", 64, 40),
+        ("cornell-box.yaml", 32, 32),
+        ("gltf-cutouts.gltf", 48, 32),
+        ("instances.yaml", 48, 32),
+        ("demo.nff", 48, 32),
+    ] {
+        let scene = example_scene(name);
+        let mut s = settings(width, height, 2, 2, 0);
+        s.aovs.id = true;
+        s.aovs.albedo = true;
+        let prepared = Prepared::build(scene.clone());
+        let (a, report_a) = render(&prepared, &s).unwrap();
+        let (b, report_b) = build_and_render(&scene, &s, None).unwrap();
+        assert_eq!(
+            common::pixel_bits(&a.pixels),
+            common::pixel_bits(&b.pixels),
+            "{name}"
+        );
+        assert_eq!(report_a.rays, report_b.rays, "{name}");
+        assert!(a.id.iter().any(|&id| id > 0.0), "{name}: ids seen");
+        assert_eq!(a.id, b.id, "{name}: the id AOV");
+        assert_eq!(a.albedo, b.albedo, "{name}: the albedo AOV");
+    }
+}
