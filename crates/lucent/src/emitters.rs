@@ -11,9 +11,10 @@
 //! - emissive shapes (an `emission`, constant or textured, on a sphere, disc, triangle, mesh
 //!   triangle or convex polygon at the top level of the scene): sampled by area, spheres by the
 //!   cone of directions they subtend; `emission` is their radiance. A textured emitter's sample
-//!   names its slot ([`EmitterSample::textured`]): the path tracer reads the texture at the
-//!   sampled point, as it does where a bounce ray hits the surface, so the density (by area,
-//!   picked by an estimate of the texture's mean) is the same for both strategies. Other
+//!   (or one with holes: an alpha coverage) names its slot ([`EmitterSample::textured`]): the
+//!   path tracer reads the texture at the sampled point, and 0 in a hole, as it does where a
+//!   bounce ray hits the surface, so the density (by area, picked by an estimate of the
+//!   texture's mean) is the same for both strategies. Other
 //!   emissive shapes (boxes, transformed or instanced shapes) are found by bounce rays only.
 //! - the backdrop: the uniform background, the sky gradient (uniform directions) and the
 //!   environment image (texels by brightness x sin θ: a piecewise-constant 2-D distribution).
@@ -121,8 +122,9 @@ pub struct EmitterSample {
     pub delta: bool,
     /// Whether a shadow ray tests the way (a light with `shadows: none` skips it).
     pub shadows: Shadows,
-    /// A textured emitter's accel slot: `radiance` is the material's `emission` factor, and the
-    /// radiance at the sampled point is its texture there (read by the integrator).
+    /// The accel slot of an emitter whose emission is textured or which has holes (an alpha
+    /// coverage): `radiance` is the material's `emission` factor, and the radiance at the
+    /// sampled point is what the integrator reads there (the texture; 0 in a hole).
     pub textured: Option<u32>,
 }
 
@@ -140,7 +142,8 @@ pub struct Emitters {
     pick: Option<Distribution1D>,
     /// Emitter of each accel slot (emissive shapes), NOT_EMITTER otherwise.
     slot_emitter: Vec<u32>,
-    /// The accel slot of each emitter whose emission is textured, NOT_EMITTER otherwise.
+    /// The accel slot of each emitter whose emission is textured or which has holes,
+    /// NOT_EMITTER otherwise.
     texture_slot: Vec<u32>,
     /// The area lights of `scene.lights`, which are no shapes: tested by every camera and bounce
     /// ray beside the BVH.
@@ -265,7 +268,9 @@ impl Emitters {
                 * if two_sided { 2.0 } else { 1.0 };
             slot_emitter[slot] = emitters.len() as u32;
             texture_slot.resize(emitters.len(), NOT_EMITTER);
-            if texture.is_some() {
+            // Holes (an alpha coverage) emit nothing: the integrator reads such an emitter at
+            // the sampled point too, as it reads a texture.
+            if texture.is_some() || material.has_coverage() {
                 texture_slot.push(slot as u32);
             }
             emitters.push(Emitter {

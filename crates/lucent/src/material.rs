@@ -201,6 +201,12 @@ impl Material {
         self.textures.is_some()
     }
 
+    /// Has an alpha coverage (its BSDF's opacity: glTF's MASK and BLEND), so the path tracer
+    /// may find holes in it.
+    pub fn has_coverage(&self) -> bool {
+        self.bsdf.as_ref().is_some_and(|b| b.coverage().is_some())
+    }
+
     /// The constant values (what an untextured material has everywhere).
     #[inline]
     pub fn constant_values(&self) -> SurfaceValues {

@@ -26,18 +26,15 @@ pub(super) struct Cutouts {
     slots: Vec<bool>,
 }
 
-/// Does the material have an alpha coverage (its BSDF's opacity)?
-fn has_coverage(material: &Material) -> bool {
-    material
-        .bsdf
-        .as_ref()
-        .is_some_and(|b| b.coverage().is_some())
-}
-
 /// May a shape's parts (instances, CSG leaves) carry a material with a coverage?
 fn parts_cut(shape: &Shape, scene: &Scene) -> bool {
     let cut = |m: &Option<u32>| {
-        m.is_some_and(|m| scene.materials.get(m as usize).is_some_and(has_coverage))
+        m.is_some_and(|m| {
+            scene
+                .materials
+                .get(m as usize)
+                .is_some_and(Material::has_coverage)
+        })
     };
     match shape {
         Shape::Group(g) => g.materials.iter().any(cut),
@@ -50,7 +47,7 @@ fn parts_cut(shape: &Shape, scene: &Scene) -> bool {
 
 impl Cutouts {
     pub(super) fn new(scene: &Scene, accel: &Accel) -> Cutouts {
-        if !scene.materials.iter().any(has_coverage) {
+        if !scene.materials.iter().any(Material::has_coverage) {
             return Cutouts { slots: Vec::new() };
         }
         let slots = accel
@@ -59,7 +56,8 @@ impl Cutouts {
             .zip(accel.scene_indices())
             .map(|(shape, &i)| {
                 let own = scene.shape_material[i as usize] as usize;
-                scene.materials.get(own).is_some_and(has_coverage) || parts_cut(shape, scene)
+                scene.materials.get(own).is_some_and(Material::has_coverage)
+                    || parts_cut(shape, scene)
             })
             .collect();
         Cutouts { slots }
@@ -71,7 +69,7 @@ impl Cutouts {
     }
 
     /// Is the surface at `hit` a hole (coverage 0 there)?
-    fn is_hole(&self, base: &Integrator, ray: &Ray, hit: &Hit) -> bool {
+    pub(super) fn is_hole(&self, base: &Integrator, ray: &Ray, hit: &Hit) -> bool {
         if !self.may_cut(hit.primitive) {
             return false;
         }

@@ -276,9 +276,10 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         ))
     }
 
-    /// The radiance a textured emitter (accel slot `slot`) sends from the sampled point toward
-    /// `from`: its material's emission read where the ray toward the sample meets the shape, as
-    /// a bounce ray meeting it there reads it (0 where the ray misses it, at a grazing edge).
+    /// The radiance a textured emitter or one with holes (accel slot `slot`) sends from the
+    /// sampled point toward `from`: its material's emission read where the ray toward the
+    /// sample meets the shape, as a bounce ray meeting it there reads it (0 where the ray
+    /// misses it, at a grazing edge, and in a hole, which a bounce ray passes).
     #[inline(never)]
     fn textured_emission(
         &self,
@@ -293,6 +294,9 @@ impl<'a, 'b> PathTracer<'a, 'b> {
             return Vec3::ZERO;
         };
         let hit = Hit::on(slot, local);
+        if self.cutouts.is_hole(base, &ray, &hit) {
+            return Vec3::ZERO;
+        }
         let material = base.material_of(&hit);
         let surface = shape.surface_for_shading(&ray, &local, true);
         let (at, _) = base.texture_point(&hit, &surface, material);

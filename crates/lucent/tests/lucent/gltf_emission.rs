@@ -2,7 +2,9 @@
 //! on the other lights a Lambertian floor, and the floor's radiance, estimated by light sampling
 //! alone, by BSDF sampling alone (the quad hidden from light sampling, as textured emitters were
 //! before they were sampled) and by both under MIS, agrees with a brute-force quadrature of the
-//! irradiance over the quad's texels, each within five of its estimated standard errors.
+//! irradiance over the quad's texels, each within five of its estimated standard errors. The
+//! same with the quad's left half cut away (alphaMode MASK): the hole emits nothing for either
+//! strategy.
 
 use crate::common::{base64, build_and_render, TempDir};
 use crate::gltf_textures::{png_uri, quaternion, Quad};
@@ -27,11 +29,24 @@ const SIZE: usize = 12;
 
 /// The floor quad [-1, 1]² (material 0) and the glowing quad facing down at HEIGHT (half-size
 /// HALF: the plain quad turned half a turn about x and scaled), its emissiveTexture a 2 × 1
-/// image, red | blue, clamped; an orthographic camera looking down.
-fn scene() -> String {
+/// image, red | blue, clamped; an orthographic camera looking down. `masked`: the quad's base
+/// colour alpha is a clamped 2 × 1 image, 0 | 1, read bilinearly and cut at 0.5 (MASK), so
+/// its half x < 0 is a hole. Not `textured`: the emission is the constant factor alone.
+fn scene(masked: bool, textured: bool) -> String {
     let (bytes, views, accessors, attributes) = Quad::plain().data();
     let count = accessors.matches("bufferView").count();
     let image = png_uri(2, 1, &[[255, 0, 0, 255], [0, 0, 255, 255]]);
+    let alpha = png_uri(2, 1, &[[255, 255, 255, 0], [255, 255, 255, 255]]);
+    let emissive_texture = if textured {
+        r#""emissiveTexture": {"index": 0}, "#
+    } else {
+        ""
+    };
+    let mask = if masked {
+        r#""pbrMetallicRoughness": {"baseColorTexture": {"index": 1}}, "alphaMode": "MASK", "alphaCutoff": 0.5, "#
+    } else {
+        ""
+    };
     let down = quaternion(Quat::from_rotation_x(std::f32::consts::PI));
     format!(
         r#"{{
@@ -49,9 +64,10 @@ fn scene() -> String {
   ],
   "materials": [
     {{"pbrMetallicRoughness": {{"metallicFactor": 0}}}},
-    {{"emissiveFactor": [1, 1, 1], "emissiveTexture": {{"index": 0}}, "extensions": {{"KHR_materials_emissive_strength": {{"emissiveStrength": {STRENGTH}}}}}}}
+    {{{mask}{emissive_texture}"emissiveFactor": [1, 1, 1], "extensions": {{"KHR_materials_emissive_strength": {{"emissiveStrength": {STRENGTH}}}}}}}
   ],
-  "textures": [{{"source": 0, "sampler": 0}}], "images": [{{"uri": "{image}"}}],
+  "textures": [{{"source": 0, "sampler": 0}}, {{"source": 1, "sampler": 0}}],
+  "images": [{{"uri": "{image}"}}, {{"uri": "{alpha}"}}],
   "samplers": [{{"wrapS": 33071, "wrapT": 33071}}],
   "cameras": [{{"type": "orthographic", "orthographic": {{"xmag": 1.2, "ymag": 1.2, "znear": 0.1, "zfar": 10}}}}],
   "buffers": [{{"byteLength": {length}, "uri": "data:application/octet-stream;base64,{data}"}}],
@@ -65,21 +81,28 @@ fn scene() -> String {
 }
 
 /// The quad's radiance at world x on it: the image read bilinearly at u = (x / HALF + 1) / 2
-/// (texel centres at u = 1/4 and 3/4, clamped beyond), red to blue, times the strength.
-fn radiance_at(x: f32) -> Vec3 {
+/// (texel centres at u = 1/4 and 3/4, clamped beyond), red to blue, times the strength; white
+/// times the strength where not `textured`.
+fn radiance_at(x: f32, textured: bool) -> Vec3 {
+    if !textured {
+        return Vec3::splat(STRENGTH);
+    }
     let u = (x / HALF + 1.0) / 2.0;
     let s = ((u - 0.25) / 0.5).clamp(0.0, 1.0);
     Vec3::new(1.0 - s, 0.0, s) * STRENGTH
 }
 
 /// The floor's radiance ρ/π E at (x, y), E = ∫ L h² / r⁴ dA over the quad (both cosines h / r),
-/// by the midpoint rule on `cells`² cells.
-fn floor_radiance(x: f32, y: f32, cells: usize) -> Vec3 {
+/// by the midpoint rule on `cells`² cells; `masked`: over its half x > 0 only.
+fn floor_radiance(x: f32, y: f32, cells: usize, masked: bool, textured: bool) -> Vec3 {
     let step = 2.0 * HALF / cells as f32;
     let mut e = Vec3::ZERO;
     for i in 0..cells {
         let qx = -HALF + (i as f32 + 0.5) * step;
-        let light = radiance_at(qx);
+        if masked && qx < 0.0 {
+            continue;
+        }
+        let light = radiance_at(qx, textured);
         for j in 0..cells {
             let qy = -HALF + (j as f32 + 0.5) * step;
             let r2 = (qx - x).powi(2) + (qy - y).powi(2) + HEIGHT * HEIGHT;
@@ -120,8 +143,21 @@ fn render(scene: &Scene, spp: u32, mis: bool) -> (Vec<Vec3>, Vec<f32>) {
 
 #[test]
 fn a_textured_emitter_is_light_sampled_and_agrees_with_bsdf_sampling() {
+    check(false, true);
+}
+
+/// Light sampling picks points in the hole too (the density is by area), and they must send
+/// nothing, as bounce rays pass the hole: before, the cut-away red half lit the floor under
+/// light sampling alone. A constant emission with holes is read at the sampled point too.
+#[test]
+fn an_emitter_with_holes_emits_nothing_from_them_for_either_strategy() {
+    check(true, true);
+    check(true, false);
+}
+
+fn check(masked: bool, textured: bool) {
     let dir = TempDir::new("textured-emission");
-    let mut loaded = dir.load("glow.gltf", &scene());
+    let mut loaded = dir.load("glow.gltf", &scene(masked, textured));
     assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
     for material in &mut loaded.scene.materials {
         if material.emission == Vec3::ZERO {
@@ -172,7 +208,7 @@ fn a_textured_emitter_is_light_sampled_and_agrees_with_bsdf_sampling() {
             for b in 0..8 {
                 let x = x0 + 0.2 * (a as f32 + 0.5) / 8.0;
                 let y = y0 + 0.2 * (b as f32 + 0.5) / 8.0;
-                exact += floor_radiance(x, y, 120) / 64.0;
+                exact += floor_radiance(x, y, 120, masked, textured) / 64.0;
             }
         }
         let k = r * SIZE + i;
