@@ -427,3 +427,79 @@ fn an_image_without_data_is_an_error_not_a_panic() {
     assert!(message.contains("images[0]"), "{message}");
     assert!(message.contains("neither uri nor bufferView"), "{message}");
 }
+
+/// The cube of corners 0 or 1, stored as 0 or `one` in `component_type` (5126 float, 5122
+/// short, 5121 unsigned byte), `normalized` as given, each element padded to 4-byte alignment as
+/// glTF asks, placed by a node that centres it.
+fn quantized_cube(component_type: u32, normalized: bool, one: f32) -> String {
+    let stride = match component_type {
+        5126 => 12,
+        5122 => 8,
+        _ => 4,
+    };
+    let mut bytes = Vec::new();
+    for i in 0..8 {
+        let start = bytes.len();
+        for axis in 0..3 {
+            let v = if i >> axis & 1 == 1 { one } else { 0.0 };
+            match component_type {
+                5126 => bytes.extend_from_slice(&v.to_le_bytes()),
+                5122 => bytes.extend_from_slice(&(v as i16).to_le_bytes()),
+                _ => bytes.push(v as u8),
+            }
+        }
+        bytes.resize(start + stride, 0);
+    }
+    let positions = bytes.len();
+    let (_, corner_bytes, _) = cube_buffer();
+    let cube = cube_buffer().0;
+    bytes.extend_from_slice(&cube[corner_bytes..]);
+    let top = one;
+    format!(
+        r#"{{
+  "asset": {{"version": "2.0"}},
+  "extensionsUsed": ["KHR_mesh_quantization"], "extensionsRequired": ["KHR_mesh_quantization"],
+  "scene": 0, "scenes": [{{"nodes": [0, 1]}}],
+  "nodes": [{{"mesh": 0, "translation": [-0.5, -0.5, -0.5]}}, {{"camera": 0, "translation": [0.6, 0.8, 3], "rotation": [-0.13, 0.1, 0, 0.987]}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1, "material": 0}}]}}],
+  "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.8, 0.6, 0.4, 1], "metallicFactor": 0, "roughnessFactor": 0.5}}}}],
+  "buffers": [{{"byteLength": {length}, "uri": "data:application/octet-stream;base64,{data}"}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": {positions}, "byteStride": {stride}, "target": 34962}}, {{"buffer": 0, "byteOffset": {positions}, "byteLength": 72}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": {component_type}, "normalized": {normalized}, "count": 8, "type": "VEC3", "min": [0, 0, 0], "max": [{top}, {top}, {top}]}},
+    {{"bufferView": 1, "componentType": 5123, "count": 36, "type": "SCALAR"}}
+  ],
+  "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.7, "znear": 0.1}}}}]
+}}"#,
+        length = bytes.len(),
+        data = base64(&bytes),
+    )
+}
+
+/// KHR_mesh_quantization: integer positions, raw or normalised, read to the same floats as the float cube, so the images are identical; the
+/// extension may be required.
+#[test]
+fn quantized_positions_render_as_the_float_mesh() {
+    let dir = TempDir::new("gltf-quantized");
+    let reference = load_text(&dir, "float.gltf", &quantized_cube(5126, false, 1.0)).unwrap();
+    let want = render_whitted(&reference);
+    assert!(
+        want.iter().any(|p| p[0] > 0 && p != &want[0]),
+        "the cube is in view"
+    );
+    // Raw shorts and bytes of 1 and normalised shorts of 32767 and bytes of 255 all read as 1.
+    for (component_type, normalized, one) in [
+        (5122, false, 1.0),
+        (5121, false, 1.0),
+        (5122, true, 32767.0),
+        (5121, true, 255.0),
+    ] {
+        let json = quantized_cube(component_type, normalized, one);
+        let loaded = load_text(&dir, "quantized.gltf", &json).unwrap();
+        assert_eq!(
+            count_differing(&render_whitted(&loaded), &want, 0).0,
+            0,
+            "componentType {component_type}, normalized {normalized}"
+        );
+    }
+}

@@ -15,6 +15,9 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_ior",
     "KHR_materials_emissive_strength",
     "KHR_texture_transform",
+    // Integer and normalised vertex attributes: every accessor is read as its component type
+    // says (accessors.rs).
+    "KHR_mesh_quantization",
 ];
 
 /// A parsed, validated glTF file with its buffers' bytes.
@@ -119,40 +122,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
         }
     }
     let blob = unvalidated.blob;
-    let gltf =
-        gltf::Document::from_json(unvalidated.document.into_json()).map_err(|e| match e {
-            gltf::Error::Validation(errors) => {
-                let each: Vec<String> = errors
-                    .iter()
-                    .take(5)
-                    .map(|(json_path, error)| format!("{json_path}: {error}"))
-                    .collect();
-                let more = errors.len().saturating_sub(5);
-                let tail = if more > 0 {
-                    format!(" (and {more} more)")
-                } else {
-                    String::new()
-                };
-                fail(format!("{}{tail}", each.join("; ")))
-            }
-            gltf::Error::Deserialize(e) => fail(format!(
-                "not a glTF 2.0 document: line {}, column {}: {e}",
-                e.line(),
-                e.column()
-            )),
-            gltf::Error::Binary(e) => fail(format!("not a readable GLB file: {e}")),
-            other => fail(format!("not a readable glTF file: {other}")),
-        })?;
-    let version = &gltf.as_json().asset.version;
-    if !version.starts_with("2.") {
-        return Err(error_at(
-            path,
-            "asset.version",
-            format!("glTF {version}: expected 2.x"),
-        ));
-    }
-    for (index, name) in gltf.extensions_required().enumerate() {
-        if !SUPPORTED_EXTENSIONS.contains(&name) {
+    let mut json = unvalidated.document.into_json();
+    // Required extensions are checked against what lucent reads (some of which the crate's
+    // features do not name: its validation would refuse a file that requires them).
+    for (index, name) in json.extensions_required.iter().enumerate() {
+        if !SUPPORTED_EXTENSIONS.contains(&name.as_str()) {
             return Err(error_at(
                 path,
                 &format!("extensionsRequired[{index}]"),
@@ -162,6 +136,38 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
                 ),
             ));
         }
+    }
+    json.extensions_required.clear();
+    let gltf = gltf::Document::from_json(json).map_err(|e| match e {
+        gltf::Error::Validation(errors) => {
+            let each: Vec<String> = errors
+                .iter()
+                .take(5)
+                .map(|(json_path, error)| format!("{json_path}: {error}"))
+                .collect();
+            let more = errors.len().saturating_sub(5);
+            let tail = if more > 0 {
+                format!(" (and {more} more)")
+            } else {
+                String::new()
+            };
+            fail(format!("{}{tail}", each.join("; ")))
+        }
+        gltf::Error::Deserialize(e) => fail(format!(
+            "not a glTF 2.0 document: line {}, column {}: {e}",
+            e.line(),
+            e.column()
+        )),
+        gltf::Error::Binary(e) => fail(format!("not a readable GLB file: {e}")),
+        other => fail(format!("not a readable glTF file: {other}")),
+    })?;
+    let version = &gltf.as_json().asset.version;
+    if !version.starts_with("2.") {
+        return Err(error_at(
+            path,
+            "asset.version",
+            format!("glTF {version}: expected 2.x"),
+        ));
     }
     let directory = path.parent().unwrap_or(Path::new("."));
     let mut blob = blob;
@@ -343,6 +349,27 @@ mod tests {
         let json = br#"{"asset":{"version":"2.0"},"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"]}"#;
         let text = parse(json, Path::new("m.gltf")).err().unwrap().to_string();
         assert!(text.contains("extensionsRequired[0]"), "{text}");
+    }
+
+    /// Extensions lucent reads may be required, including those the crate's features do not
+    /// name (its own validation refused these files).
+    #[test]
+    fn extensions_lucent_reads_may_be_required() {
+        for name in [
+            "KHR_texture_transform",
+            "KHR_mesh_quantization",
+            "KHR_lights_punctual",
+        ] {
+            let json = format!(
+                r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{name}"],"extensionsRequired":["{name}"]}}"#
+            );
+            let parsed = parse(json.as_bytes(), Path::new("m.gltf"));
+            assert!(
+                parsed.is_ok(),
+                "{name}: {:?}",
+                parsed.err().map(|e| e.to_string())
+            );
+        }
     }
 
     #[test]
