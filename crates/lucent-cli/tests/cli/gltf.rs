@@ -189,13 +189,78 @@ fn convert_writes_alpha_coverage_as_the_native_coverage_pattern() {
     }
 }
 
-/// What the native format cannot say yet (a normal map) is refused with the material's JSON
-/// path and exit status 2, and nothing is written; standard output is refused too.
+/// The normal-map example (normal maps on given and computed tangents, a tiling texture
+/// transform) and the tinted-tiles example (a turned texture transform, COLOR_0 times a base
+/// colour texture and a factor) convert (`normal_map:`, `transform:`, `product:`, PLY tangents)
+/// and render the same 8-bit image in both integrators (the camera looks down at an angle: see
+/// the coverage test above for why not the same floats).
 #[test]
-fn convert_refuses_a_normal_map_and_writes_nothing() {
+fn convert_writes_normal_maps_texture_transforms_and_products() {
+    let dir = fresh_dir("convert-maps");
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    for (name, written) in [
+        (
+            "gltf-normal-map",
+            &["normal_map: { image: ", "transform: [ {"][..],
+        ),
+        (
+            "gltf-tinted-tiles",
+            &[
+                "normal_map: { image: ",
+                "transform: [ {",
+                "product: [{ vertex_colors: {} }",
+            ][..],
+        ),
+    ] {
+        let example = scenes.join(format!("{name}.gltf"));
+        let yaml = dir.join(format!("{name}.yaml"));
+        let o = Command::new(LUCENT)
+            .arg("convert")
+            .arg(&example)
+            .arg("-o")
+            .arg(&yaml)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(&yaml).unwrap();
+        for w in written {
+            assert!(text.contains(w), "{name}: `{w}` not in {text}");
+        }
+        let tangents = std::fs::read_dir(dir.join(format!("{name}_files")))
+            .unwrap()
+            .map(|e| std::fs::read(e.unwrap().path()).unwrap())
+            .filter(|b| b.windows(17).any(|w| w == b"property float tx"))
+            .count();
+        assert!(tangents >= 1, "{name}: no PLY file has tangents");
+        for integrator in ["path", "whitted"] {
+            let render = |scene: &Path, out: &str| render_small(&dir, integrator, scene, out);
+            let a = render(&example, &format!("{name}-gltf.ppm"));
+            let b = render(&yaml, &format!("{name}-native.ppm"));
+            assert!(
+                a == b,
+                "{name}, {integrator}: the converted scene renders differently"
+            );
+        }
+    }
+}
+
+/// What the native format cannot say (a degenerate KHR_texture_transform: a zero scale, which
+/// no native transform inverts) is refused with the material's JSON path and exit status 2,
+/// and nothing is written; standard output is refused too.
+#[test]
+fn convert_refuses_a_degenerate_texture_transform_and_writes_nothing() {
     let dir = fresh_dir("convert-refused");
     let yaml = dir.join("bumpy.yaml");
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-normal-map.gltf");
+    let mapped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-normal-map.gltf");
+    let text = std::fs::read_to_string(mapped).unwrap();
+    let degenerate = text.replacen(
+        "\"scale\": [\n       4,\n       4\n      ]",
+        "\"scale\": [0, 0]",
+        1,
+    );
+    assert_ne!(degenerate, text, "the example changed: update this test");
+    let model = dir.join("flat.gltf");
+    std::fs::write(&model, degenerate).unwrap();
     let o = Command::new(LUCENT)
         .arg("convert")
         .arg(&model)
@@ -206,10 +271,14 @@ fn convert_refuses_a_normal_map_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(
-        stderr.contains("materials[0]") && stderr.contains("normal map"),
+        stderr.contains("materials[0]") && stderr.contains("degenerate texture transform"),
         "{stderr}"
     );
-    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|n| n != "flat.gltf")
+        .collect();
     assert!(left.is_empty(), "{left:?}");
     let o = Command::new(LUCENT)
         .arg("convert")

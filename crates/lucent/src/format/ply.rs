@@ -6,7 +6,8 @@
 //! `vertex_indices` (or `vertex_index`) lists, polygons split into triangle fans; vertex colours
 //! (`red green blue`, `r g b` or `diffuse_red ...`: integers sRGB-decoded, floats linear); a vertex
 //! `alpha` (integers divided by their maximum, floats as they are), which an alpha-coverage
-//! texture reads (what `lucent convert` writes for glTF's COLOR_0 alpha). Other elements and
+//! texture reads (what `lucent convert` writes for glTF's COLOR_0 alpha); vertex tangents
+//! `tx ty tz tw` for normal maps ([`read_ply_with_tangents`]). Other elements and
 //! properties (edges) are ignored. Gzip-compressed files are read transparently.
 //! Used by Mitsuba's `<shape type="ply">`.
 
@@ -17,7 +18,7 @@ use crate::scene::Scene;
 use crate::shape::{Shape, TriangleMesh};
 use crate::texture::image::srgb_to_linear;
 use crate::texture::{ColorSource, ColorTexture, MaterialTextures};
-use glam::{Affine3A, Vec2, Vec3};
+use glam::{Affine3A, Vec2, Vec3, Vec4};
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{DefaultElement, Property};
 use std::path::Path;
@@ -32,8 +33,23 @@ pub fn read_ply(path: &Path) -> Result<MeshData, LoadError> {
     parse_ply(&bytes, path)
 }
 
+/// [`read_ply`] with the vertex tangents `tx ty tz tw` (glTF's TANGENT convention, what
+/// `lucent convert` writes for a normal-mapped mesh), empty where the file has none.
+pub fn read_ply_with_tangents(path: &Path) -> Result<(MeshData, Vec<Vec4>), LoadError> {
+    let bytes = crate::format::read_file(path)?;
+    parse_ply_with_tangents(&bytes, path)
+}
+
 /// Parses PLY data; `path` only names the source in errors.
 pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
+    parse_ply_with_tangents(bytes, path).map(|(mesh, _)| mesh)
+}
+
+/// [`parse_ply`] with the vertex tangents (empty where the file has none).
+pub fn parse_ply_with_tangents(
+    bytes: &[u8],
+    path: &Path,
+) -> Result<(MeshData, Vec<Vec4>), LoadError> {
     let fail = |message: String| LoadError::File {
         path: path.to_path_buf(),
         message,
@@ -56,6 +72,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     let mut uvs = Vec::new();
     let mut colors = Vec::new();
     let mut alphas = Vec::new();
+    let mut tangents = Vec::new();
     let color_names = [
         ("red", "green", "blue"),
         ("r", "g", "b"),
@@ -87,6 +104,17 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
         if let Some(a) = vertex.get("alpha").and_then(alpha_value) {
             alphas.push(a);
         }
+        if let (Some(x), Some(y), Some(z), Some(w)) =
+            (scalar("tx"), scalar("ty"), scalar("tz"), scalar("tw"))
+        {
+            let tangent = Vec4::new(x, y, z, w);
+            if !tangent.is_finite() {
+                return Err(fail(format!(
+                    "element 'vertex' {index}: the tangent tx ty tz tw is not finite"
+                )));
+            }
+            tangents.push(tangent);
+        }
     }
     // A file either has them on every vertex (the header declares them for all) or not at all.
     if normals.len() != positions.len() {
@@ -100,6 +128,9 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     }
     if alphas.len() != positions.len() {
         alphas.clear();
+    }
+    if tangents.len() != positions.len() {
+        tangents.clear();
     }
 
     let mut indices = Vec::with_capacity(faces.len());
@@ -130,10 +161,11 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<MeshData, LoadError> {
     if indices.is_empty() {
         return Err(fail("element 'face': no triangles".into()));
     }
-    TriangleMesh::new(positions, normals, uvs, indices)
+    let mesh = TriangleMesh::new(positions, normals, uvs, indices)
         .and_then(|mesh| mesh.with_colors(colors))
         .and_then(|mesh| mesh.with_alphas(alphas))
-        .map_err(|e| fail(format!("element 'vertex': {e}")))
+        .map_err(|e| fail(format!("element 'vertex': {e}")))?;
+    Ok((mesh, tangents))
 }
 
 /// A PLY file rendered on its own: the mesh (smooth, Mitsuba's default), a grey diffuse

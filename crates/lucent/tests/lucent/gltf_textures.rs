@@ -166,7 +166,7 @@ pub(crate) fn scene_json(
 }
 
 /// The linear pixels of a `size` × `size` render with one sample per pixel.
-fn render(loaded: &Loaded, integrator: IntegratorKind, size: u32) -> Vec<Vec3> {
+pub(crate) fn render(loaded: &Loaded, integrator: IntegratorKind, size: u32) -> Vec<Vec3> {
     let mut scene = loaded.scene.clone();
     scene.width = size;
     scene.height = size;
@@ -181,7 +181,7 @@ fn render(loaded: &Loaded, integrator: IntegratorKind, size: u32) -> Vec<Vec3> {
 }
 
 /// The pixels of the central `n` × `n` block of a `size`-wide image.
-fn centre(pixels: &[Vec3], size: usize, n: usize) -> Vec<Vec3> {
+pub(crate) fn centre(pixels: &[Vec3], size: usize, n: usize) -> Vec<Vec3> {
     let start = (size - n) / 2;
     (start..start + n)
         .flat_map(|y| (start..start + n).map(move |x| pixels[y * size + x]))

@@ -7,6 +7,7 @@ mod common;
 mod determinism;
 mod gltf;
 mod gltf_alpha;
+mod gltf_convert;
 mod gltf_emission;
 mod gltf_textures;
 mod lights;

@@ -13,7 +13,7 @@
 
 use super::document::{self, Document};
 use super::{build_planned, Plan};
-use crate::format::native::write::{number, vector};
+use crate::format::native::write::{matrix_step, number, texture_transform, vector};
 use crate::format::{LoadError, LoadOptions, Warning};
 use crate::light::{LightKind, Shadows};
 use crate::material::{Fresnel, Highlight, Material};
@@ -21,7 +21,7 @@ use crate::scene::Scene;
 use crate::shape::TriangleMesh;
 use crate::texture::image::{TextureImage, Wrap};
 use crate::texture::{ColorSource, ColorTexture, Pattern, PlacedPattern, Projection, ScalarSource};
-use glam::{Affine3A, Vec3};
+use glam::{Affine3A, Vec3, Vec4};
 use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
@@ -117,26 +117,9 @@ fn quoted(text: &str) -> String {
     format!("\"{}\"", text.replace('\\', "\\\\").replace('"', "\\\""))
 }
 
-/// The three rows of an affine map, as the native `matrix` step reads them.
+/// An object's `transform:` list holding the one matrix step of `m`.
 fn matrix(m: &Affine3A) -> String {
-    let c = [
-        m.matrix3.x_axis,
-        m.matrix3.y_axis,
-        m.matrix3.z_axis,
-        m.translation,
-    ];
-    let rows: Vec<String> = (0..3)
-        .map(|r| {
-            format!(
-                "[{}, {}, {}, {}]",
-                number(c[0][r]),
-                number(c[1][r]),
-                number(c[2][r]),
-                number(c[3][r])
-            )
-        })
-        .collect();
-    format!("[{{ matrix: [{}] }}]", rows.join(", "))
+    format!("[{}]", matrix_step(m))
 }
 
 impl Writer<'_> {
@@ -246,7 +229,8 @@ impl Writer<'_> {
             let mut files = Vec::new();
             for (k, (part, material)) in plan.parts[&index].iter().enumerate() {
                 let name = format!("mesh{index}_{k}.ply");
-                self.files.push((name.clone(), ply(&part.mesh)));
+                self.files
+                    .push((name.clone(), ply(&part.mesh, &part.tangents)));
                 files.push((format!("{}/{name}", self.folder), part.smooth, *material));
             }
             files_of.insert(index, files);
@@ -298,9 +282,6 @@ impl Writer<'_> {
     /// A material with every Whitted key and its BSDF.
     fn material(&mut self, m: &Material, source: Option<usize>) -> Result<String, LoadError> {
         let t = m.textures.as_deref();
-        if t.is_some_and(|t| t.normal_map.is_some()) {
-            return Err(self.refuse(source, "its normal map"));
-        }
         if t.is_some_and(|t| t.bump.is_some()) {
             return Err(self.refuse(source, "a bump map"));
         }
@@ -420,22 +401,31 @@ impl Writer<'_> {
                 ));
             }
         }
+        if let Some(map) = t.and_then(|t| t.normal_map.as_ref()) {
+            let image = self.image(&map.image, map.wrap)?;
+            let transform = self.transform(&map.uv_transform, source)?;
+            keys.push((
+                "normal_map",
+                format!("{{ {image}, scale: {}{transform} }}", number(map.scale)),
+            ));
+        }
         let body: Vec<String> = keys.iter().map(|(k, v)| format!("{k}: {v}")).collect();
         Ok(format!("{{ {} }}", body.join(", ")))
     }
 
+    /// `, transform: [..]` of a texture's uv transform (KHR_texture_transform), nothing for
+    /// none; a degenerate one (a zero scale) is refused.
+    fn transform(&self, m: &Affine3A, source: Option<usize>) -> Result<String, LoadError> {
+        texture_transform(m).ok_or_else(|| {
+            self.refuse(
+                source,
+                "a degenerate texture transform (KHR_texture_transform with a zero scale)",
+            )
+        })
+    }
+
     /// The native `image:` of a texture image (written once as EXR).
-    fn image(
-        &mut self,
-        image: &Arc<TextureImage>,
-        wrap: Wrap,
-        projection: Projection,
-        transform: &Affine3A,
-        source: Option<usize>,
-    ) -> Result<String, LoadError> {
-        if projection != Projection::Uv || *transform != Affine3A::IDENTITY {
-            return Err(self.refuse(source, "a texture transform (KHR_texture_transform)"));
-        }
+    fn image(&mut self, image: &Arc<TextureImage>, wrap: Wrap) -> Result<String, LoadError> {
         let wrap = crate::format::native::write::wrap(wrap);
         let key = Arc::as_ptr(image);
         let name = match self.images.get(&key) {
@@ -480,12 +470,13 @@ impl Writer<'_> {
         Ok(match &**texture {
             ColorTexture::Image {
                 image,
-                projection,
+                projection: Projection::Uv,
                 wrap,
                 pattern_from_object,
             } => format!(
-                "{{ {} }}",
-                self.image(image, *wrap, *projection, pattern_from_object, source)?
+                "{{ {}{} }}",
+                self.image(image, *wrap)?,
+                self.transform(pattern_from_object, source)?
             ),
             ColorTexture::VertexColors => "{ vertex_colors: {} }".into(),
             ColorTexture::Pair {
@@ -493,19 +484,19 @@ impl Writer<'_> {
                 first,
                 second,
             } => {
-                let pattern = self.pattern(pattern, source)?;
+                let key = self.pattern(pattern, source)?;
                 format!(
-                    "{{ {pattern}, colors: [{}, {}] }}",
+                    "{{ {key}, colors: [{}, {}]{} }}",
                     self.color(first, source)?,
-                    self.color(second, source)?
+                    self.color(second, source)?,
+                    self.transform(&pattern.pattern_from_object, source)?
                 )
             }
-            ColorTexture::Product(..) => {
-                return Err(self.refuse(
-                    source,
-                    "COLOR_0 times a base colour texture or a factor other than white",
-                ))
-            }
+            ColorTexture::Product(a, b) => format!(
+                "{{ product: [{}, {}] }}",
+                self.color(a, source)?,
+                self.color(b, source)?
+            ),
             _ => return Err(self.refuse(source, "a procedural texture")),
         })
     }
@@ -514,15 +505,17 @@ impl Writer<'_> {
         match s {
             ScalarSource::Constant(v) => Ok(number(*v)),
             ScalarSource::Texture(t) => Ok(format!(
-                "{{ {}, range: [{}, {}] }}",
+                "{{ {}, range: [{}, {}]{} }}",
                 self.pattern(&t.pattern, source)?,
                 number(t.low),
-                number(t.high)
+                number(t.high),
+                self.transform(&t.pattern.pattern_from_object, source)?
             )),
         }
     }
 
-    /// The pattern key of an image or a coverage pattern (the only ones glTF makes).
+    /// The pattern key of an image or a coverage pattern (the only ones glTF makes); the
+    /// caller writes its transform.
     fn pattern(
         &mut self,
         placed: &PlacedPattern,
@@ -531,15 +524,9 @@ impl Writer<'_> {
         match &placed.pattern {
             Pattern::Image {
                 image,
-                projection,
+                projection: Projection::Uv,
                 wrap,
-            } => self.image(
-                image,
-                *wrap,
-                *projection,
-                &placed.pattern_from_object,
-                source,
-            ),
+            } => self.image(image, *wrap),
             Pattern::Coverage {
                 image,
                 factor,
@@ -547,13 +534,7 @@ impl Writer<'_> {
             } => {
                 let mut keys = Vec::new();
                 if let Some((image, wrap)) = image {
-                    keys.push(self.image(
-                        image,
-                        *wrap,
-                        Projection::Uv,
-                        &placed.pattern_from_object,
-                        source,
-                    )?);
+                    keys.push(self.image(image, *wrap)?);
                 }
                 keys.push(format!("factor: {}", number(*factor)));
                 if let Some(c) = cutoff {
@@ -567,9 +548,10 @@ impl Writer<'_> {
 }
 
 /// A binary little-endian PLY file of the mesh: x y z, nx ny nz, u v, red green blue and alpha
-/// (floats, linear) where it has them, and the triangles.
-fn ply(mesh: &TriangleMesh) -> Vec<u8> {
+/// (floats, linear) and the tangents tx ty tz tw where it has them, and the triangles.
+fn ply(mesh: &TriangleMesh, tangent_data: &[Vec4]) -> Vec<u8> {
     let n = mesh.positions.len();
+    let tangents = tangent_data.len() == n;
     let normals = mesh.normals.len() == n;
     let uvs = mesh.uvs.len() == n;
     let colors = mesh.colors.len() == n;
@@ -588,6 +570,11 @@ fn ply(mesh: &TriangleMesh) -> Vec<u8> {
     }
     if alphas {
         header.push_str("property float alpha\n");
+    }
+    if tangents {
+        header.push_str(
+            "property float tx\nproperty float ty\nproperty float tz\nproperty float tw\n",
+        );
     }
     let _ = write!(
         header,
@@ -613,6 +600,10 @@ fn ply(mesh: &TriangleMesh) -> Vec<u8> {
         }
         if alphas {
             put(mesh.alphas[i]);
+        }
+        if tangents {
+            let t = tangent_data[i];
+            [t.x, t.y, t.z, t.w].into_iter().for_each(&mut put);
         }
     }
     for t in &mesh.indices {

@@ -23,7 +23,7 @@ use std::fmt::Write;
 use std::path::Path;
 use std::sync::Arc;
 
-use crate::format::native::write::{number, vector};
+use crate::format::native::write::{matrix_step, number, vector};
 
 fn pair(v: Vec2) -> String {
     format!("[{}, {}]", number(v.x), number(v.y))
@@ -76,39 +76,10 @@ fn escape(written: &str) -> String {
     written.replace('\\', "/").replace('"', "\\\"")
 }
 
-/// `, transform: [..]` of a texture whose pattern_from_object is `m` (the native `transform`
-/// places the pattern, its inverse): a scale where `m` is one (exact for powers of two, as
-/// Mitsuba's checkerboard doubling), else a matrix; nothing for the identity.
+/// `, transform: [..]` of a texture whose pattern_from_object is `m` (the native writer's).
 fn texture_transform(m: &Affine3A) -> Result<String, String> {
-    if *m == Affine3A::IDENTITY {
-        return Ok(String::new());
-    }
-    let diagonal = Vec3::new(m.matrix3.x_axis.x, m.matrix3.y_axis.y, m.matrix3.z_axis.z);
-    if *m == Affine3A::from_scale(diagonal) && diagonal.cmpne(Vec3::ZERO).all() {
-        return Ok(format!(
-            ", transform: [ {{ scale: {} }} ]",
-            vector(diagonal.recip())
-        ));
-    }
-    if !(m.matrix3.determinant().abs() > 1e-30) {
-        return Err("a texture's to_uv is degenerate".into());
-    }
-    Ok(format!(", transform: [ {} ]", matrix_step(&m.inverse())))
-}
-
-/// `{ matrix: [three rows] }`.
-fn matrix_step(m: &Affine3A) -> String {
-    let (c, t) = (m.matrix3, m.translation);
-    let row = |i: usize| {
-        format!(
-            "[{}, {}, {}, {}]",
-            number(c.x_axis[i]),
-            number(c.y_axis[i]),
-            number(c.z_axis[i]),
-            number(t[i])
-        )
-    };
-    format!("{{ matrix: [{}, {}, {}] }}", row(0), row(1), row(2))
+    crate::format::native::write::texture_transform(m)
+        .ok_or_else(|| "a texture's to_uv is degenerate".to_string())
 }
 
 /// Does the BSDF read the surface's uv (a texture, or anisotropic roughness along dP/du)?

@@ -79,6 +79,9 @@ pub(super) struct Loader {
     pub(super) placed_materials: HashMap<(u32, [u32; 12]), u32>,
     /// The time (seconds) keyframed values are resolved at.
     pub(super) time: f32,
+    /// Whether the object being built has a normal-mapped material: its smooth meshes then
+    /// get tangents, computed from their uvs where the data has none.
+    pub(super) normal_mapped: bool,
 }
 
 /// The default material (white, diffuse) is material 0.

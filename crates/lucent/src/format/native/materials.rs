@@ -7,8 +7,8 @@
 
 use super::loader::Loader;
 use super::spec::textures::{
-    AxisWrapSpec, BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, PatternSpec,
-    ProjectionSpec, ScalarValue, TextureSpec, WrapSpec,
+    AxisWrapSpec, BumpPatternSpec, BumpSpec, ColorValue, EncodingSpec, ImageSpec, NormalMapSpec,
+    PatternSpec, ProjectionSpec, ScalarValue, TextureSpec, WrapSpec,
 };
 use super::spec::{FresnelSpec, HighlightSpec, MaterialRef, MaterialSpec, TransformStep};
 use super::transforms::compose;
@@ -20,8 +20,8 @@ use crate::suggest::did_you_mean;
 use crate::texture::image::{AxisWrap, Encoding, TextureImage, Wrap};
 use crate::texture::pattern::{seed_offset, Fractal};
 use crate::texture::{
-    Bump, BumpKind, ColorMap, ColorSource, ColorTexture, MaterialTextures, Pattern, PlacedPattern,
-    Projection, ScalarSource, ScalarTexture,
+    Bump, BumpKind, ColorMap, ColorSource, ColorTexture, MaterialTextures, NormalMap, Pattern,
+    PlacedPattern, Projection, ScalarSource, ScalarTexture,
 };
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
@@ -150,6 +150,9 @@ impl Loader {
         let emission = self.color_value(&spec.emission, file, &mut textures.emission)?;
         if let Some(bump) = &spec.bump {
             textures.bump = Some(self.bump(bump, file)?);
+        }
+        if let Some(map) = &spec.normal_map {
+            textures.normal_map = Some(self.normal_map(map, file)?);
         }
         if textures.reflection.is_none() && textures.transmission.is_none() {
             let total = reflection + transmission;
@@ -317,6 +320,30 @@ impl Loader {
             }
             return Ok(ColorSource::Texture(Box::new(ColorTexture::Layers(built))));
         }
+        if let PatternSpec::Product(factors) = &spec.pattern {
+            if spec.color_map.is_some() || spec.colors.is_some() || !spec.transform.is_empty() {
+                return Err(self.texture_error(
+                    file,
+                    value,
+                    "`product` takes no color_map, colors or transform (give them to its factors)",
+                ));
+            }
+            let [a, b] = factors.as_slice() else {
+                return Err(self.texture_error(
+                    file,
+                    value,
+                    &format!(
+                        "`product` takes two colours or textures, got {}",
+                        factors.len()
+                    ),
+                ));
+            };
+            let (a, b) = (
+                self.color_source(a, file, false)?,
+                self.color_source(b, file, false)?,
+            );
+            return Ok(ColorSource::Texture(Box::new(ColorTexture::Product(a, b))));
+        }
         if let PatternSpec::VertexColors = &spec.pattern {
             if spec.color_map.is_some() || spec.colors.is_some() || !spec.transform.is_empty() {
                 return Err(self.texture_error(
@@ -409,6 +436,9 @@ impl Loader {
                 "`vertex_colors` makes colours, not numbers",
             ));
         }
+        if matches!(spec.pattern, PatternSpec::Product(_)) {
+            return Err(self.texture_error(file, value, "`product` makes colours, not numbers"));
+        }
         let pattern_from_object = self.pattern_transform(spec, file, value)?;
         let [low, high] = spec.range.map_or([0.0, 1.0], |[a, b]| [a.0, b.0]);
         Ok(ScalarSource::Texture(Box::new(ScalarTexture {
@@ -480,7 +510,9 @@ impl Loader {
                 }
             }
             // Rejected by the callers before they get here.
-            PatternSpec::Layers(_) | PatternSpec::VertexColors => Pattern::Checker,
+            PatternSpec::Layers(_) | PatternSpec::VertexColors | PatternSpec::Product(_) => {
+                Pattern::Checker
+            }
         })
     }
 
@@ -506,6 +538,31 @@ impl Loader {
         let image = Arc::new(image);
         images.insert(key, image.clone());
         Ok(image)
+    }
+
+    fn normal_map(
+        &mut self,
+        spec: &Located<NormalMapSpec>,
+        file: usize,
+    ) -> Result<NormalMap, LoadError> {
+        let image = &spec.value.image;
+        if image.value.projection != ProjectionSpec::Uv {
+            return Err(self.texture_error(
+                file,
+                image,
+                "a normal map is read at the surface's uv: `projection: uv`",
+            ));
+        }
+        let uv_transform =
+            inverse_transform(&spec.value.transform, self.time).ok_or_else(|| {
+                self.texture_error(file, spec, "the normal map's transform is degenerate")
+            })?;
+        Ok(NormalMap {
+            image: self.image(&image.value, file)?,
+            wrap: wrap(image.value.wrap),
+            uv_transform,
+            scale: spec.value.scale.0,
+        })
     }
 
     fn bump(&mut self, spec: &Located<BumpSpec>, file: usize) -> Result<Bump, LoadError> {

@@ -1,4 +1,4 @@
-//! Triangle meshes (inline or from an OBJ file) and height fields (from an image or a function
+//! Triangle meshes (inline or from an OBJ or PLY file, with tangents for normal maps) and height fields (from an image or a function
 //! sampled over the unit square).
 
 use super::loader::Loader;
@@ -7,7 +7,7 @@ use super::spec::{self, ObjectSpec};
 use super::values::Located;
 use crate::format::LoadError;
 use crate::shape::{HeightField, Shape, TriangleMesh};
-use glam::{Affine3A, Vec2};
+use glam::{Affine3A, Vec2, Vec4};
 
 impl Loader {
     pub(super) fn height_field(
@@ -79,12 +79,16 @@ impl Loader {
         object: &Located<ObjectSpec>,
     ) -> Result<Vec<Shape>, LoadError> {
         let source = &self.sources[file];
-        let mesh = match (&spec.file, &spec.vertices, &spec.triangles) {
+        let (mesh, given_tangents) = match (&spec.file, &spec.vertices, &spec.triangles) {
             (Some(path), None, None) => {
-                if spec.normals.is_some() || spec.uvs.is_some() || spec.colors.is_some() {
+                if spec.normals.is_some()
+                    || spec.uvs.is_some()
+                    || spec.colors.is_some()
+                    || spec.tangents.is_some()
+                {
                     return Err(source.error_at(
                         object,
-                        "a mesh read from a file takes its normals, uvs and colours from the file"
+                        "a mesh read from a file takes its normals, uvs, colours and tangents from the file"
                             .into(),
                     ));
                 }
@@ -92,33 +96,37 @@ impl Loader {
                 read_mesh_file(&full)
                     .map_err(|e| source.error_at(path, format!("cannot load the mesh: {e}")))?
             }
-            (None, Some(vertices), Some(triangles)) => TriangleMesh::new(
-                vertices.iter().map(|v| v.vec3()).collect(),
-                spec.normals
-                    .as_deref()
-                    .unwrap_or(&[])
-                    .iter()
-                    .map(|n| n.vec3())
-                    .collect(),
-                spec.uvs
-                    .as_deref()
-                    .unwrap_or(&[])
-                    .iter()
-                    .map(|[u, v]| Vec2::new(u.0, v.0))
-                    .collect(),
-                triangles.clone(),
-            )
-            .and_then(|mesh| {
-                mesh.with_colors(
-                    spec.colors
+            (None, Some(vertices), Some(triangles)) => (
+                TriangleMesh::new(
+                    vertices.iter().map(|v| v.vec3()).collect(),
+                    spec.normals
                         .as_deref()
                         .unwrap_or(&[])
                         .iter()
-                        .map(|c| c.vec3())
+                        .map(|n| n.vec3())
                         .collect(),
+                    spec.uvs
+                        .as_deref()
+                        .unwrap_or(&[])
+                        .iter()
+                        .map(|[u, v]| Vec2::new(u.0, v.0))
+                        .collect(),
+                    triangles.clone(),
                 )
-            })
-            .map_err(|e| source.error_at(object, format!("invalid mesh: {e}")))?,
+                .and_then(|mesh| {
+                    mesh.with_colors(
+                        spec.colors
+                            .as_deref()
+                            .unwrap_or(&[])
+                            .iter()
+                            .map(|c| c.vec3())
+                            .collect(),
+                    )
+                })
+                .map_err(|e| source.error_at(object, format!("invalid mesh: {e}")))?,
+                inline_tangents(spec, vertices.len())
+                    .map_err(|e| source.error_at(object, format!("invalid mesh: {e}")))?,
+            ),
             _ => {
                 return Err(source.error_at(
                     object,
@@ -126,7 +134,18 @@ impl Loader {
                 ))
             }
         };
-        let (triangles, skipped) = mesh.triangles(&m, spec.smooth);
+        // Tangents for normal maps: the data's, else computed from the uvs where the object's
+        // material has a normal map (as the glTF reader does without TANGENT).
+        let tangents = if !spec.smooth {
+            Vec::new()
+        } else if !given_tangents.is_empty() {
+            given_tangents
+        } else if self.normal_mapped {
+            mesh.computed_tangents().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        let (triangles, skipped) = mesh.triangles_with_tangents(&m, spec.smooth, &tangents);
         if skipped > 0 {
             self.warn(
                 file,
@@ -138,16 +157,36 @@ impl Loader {
     }
 }
 
-/// An OBJ or PLY mesh file, told apart by its first bytes (`ply`) or its name.
-fn read_mesh_file(path: &std::path::Path) -> Result<TriangleMesh, String> {
+/// An inline mesh's `tangents`: one per vertex, or none.
+fn inline_tangents(spec: &spec::MeshSpec, vertices: usize) -> Result<Vec<Vec4>, String> {
+    let Some(tangents) = &spec.tangents else {
+        return Ok(Vec::new());
+    };
+    if tangents.len() != vertices {
+        return Err(format!(
+            "{} tangents for {vertices} vertices: give one tangent per vertex",
+            tangents.len()
+        ));
+    }
+    Ok(tangents
+        .iter()
+        .map(|[x, y, z, w]| Vec4::new(x.0, y.0, z.0, w.0))
+        .collect())
+}
+
+/// An OBJ or PLY mesh file, told apart by its first bytes (`ply`) or its name, and the PLY
+/// file's vertex tangents (none for OBJ).
+fn read_mesh_file(path: &std::path::Path) -> Result<(TriangleMesh, Vec<Vec4>), String> {
     let is_ply = crate::format::Format::detect(path).is_ok_and(|f| f == crate::format::Format::Ply);
     if is_ply {
         // The PLY reader's message already names the file.
-        crate::format::ply::read_ply(path).map_err(|e| match e {
+        crate::format::ply::read_ply_with_tangents(path).map_err(|e| match e {
             LoadError::File { message, .. } => message,
             other => other.to_string(),
         })
     } else {
-        crate::format::obj::load_obj(path).map_err(|e| e.to_string())
+        crate::format::obj::load_obj(path)
+            .map(|mesh| (mesh, Vec::new()))
+            .map_err(|e| e.to_string())
     }
 }

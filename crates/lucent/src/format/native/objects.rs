@@ -77,6 +77,10 @@ impl Loader {
         self.next_id += 1;
         // Solid textures follow the object: its material copy knows where it is.
         let material = material.map(|m| self.placed_material(m, world_from_object));
+        self.normal_mapped = material
+            .and_then(|m| self.materials.get(m as usize))
+            .and_then(|m| m.textures.as_deref())
+            .is_some_and(|t| t.normal_map.is_some());
         let shapes = match &spec.shape {
             ShapeSpec::Union(_) | ShapeSpec::Intersection(_) | ShapeSpec::Difference(_) => {
                 // The tree composes the object's own transform into its leaves.

@@ -6,7 +6,7 @@
 use crate::format::nff::{Entity, Recording};
 use crate::format::LoadError;
 use crate::material::Material;
-use glam::Vec3;
+use glam::{Affine3A, Vec3};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -32,6 +32,46 @@ pub(crate) fn wrap(w: crate::texture::image::Wrap) -> String {
         (u, v) if u == v => name(u).to_string(),
         (u, v) => format!("[{}, {}]", name(u), name(v)),
     }
+}
+
+/// `{ matrix: [three rows] }`: the native transform step of an affine map.
+pub(crate) fn matrix_step(m: &Affine3A) -> String {
+    let (c, t) = (m.matrix3, m.translation);
+    let row = |i: usize| {
+        format!(
+            "[{}, {}, {}, {}]",
+            number(c.x_axis[i]),
+            number(c.y_axis[i]),
+            number(c.z_axis[i]),
+            number(t[i])
+        )
+    };
+    format!("{{ matrix: [{}, {}, {}] }}", row(0), row(1), row(2))
+}
+
+/// `, transform: [..]` of a texture whose pattern_from_object is `m` (for `projection: uv` the
+/// map of the surface's (u, v, 0) to the image's). The native `transform` places the pattern in
+/// the object's space, so it is the inverse of `m`: a scale where `m` is one (exact for powers
+/// of two), else a matrix (read back as the inverse of the inverse: equal to `m` up to
+/// rounding); nothing for the identity, None where `m` is degenerate (not invertible).
+pub(crate) fn texture_transform(m: &Affine3A) -> Option<String> {
+    if *m == Affine3A::IDENTITY {
+        return Some(String::new());
+    }
+    let diagonal = Vec3::new(m.matrix3.x_axis.x, m.matrix3.y_axis.y, m.matrix3.z_axis.z);
+    if *m == Affine3A::from_scale(diagonal) && diagonal.cmpne(Vec3::ZERO).all() {
+        return Some(format!(
+            ", transform: [ {{ scale: {} }} ]",
+            vector(diagonal.recip())
+        ));
+    }
+    if !(m.matrix3.determinant().abs() > 1e-30) || !m.is_finite() {
+        return None;
+    }
+    let inverse = m.inverse();
+    inverse
+        .is_finite()
+        .then(|| format!(", transform: [ {} ]", matrix_step(&inverse)))
 }
 
 fn material(m: &Material) -> String {

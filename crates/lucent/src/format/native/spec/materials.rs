@@ -5,7 +5,7 @@
 use super::super::values::{Color, Located, Positive};
 use super::bsdf::BsdfSpec;
 use super::defaults::yes;
-use super::textures::{BumpSpec, ColorValue, ScalarValue};
+use super::textures::{BumpSpec, ColorValue, NormalMapSpec, ScalarValue};
 use schemars::{json_schema, JsonSchema, Schema, SchemaGenerator};
 use serde::de::{self, value::MapAccessDeserializer, Deserializer};
 use serde::Deserialize;
@@ -92,6 +92,9 @@ pub struct MaterialSpec {
     /// Perturbs the shading normal.
     #[serde(default)]
     pub bump: Option<Located<BumpSpec>>,
+    /// A tangent-space normal map (applied after a bump map): glTF's normalTexture.
+    #[serde(default)]
+    pub normal_map: Option<Located<NormalMapSpec>>,
     /// The path tracer's BSDF (docs/scene-format.md, "BSDFs (path tracing)"). Whitted renders
     /// read its Whitted look for the Whitted keys not written beside it.
     #[serde(default)]

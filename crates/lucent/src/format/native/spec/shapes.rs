@@ -116,6 +116,10 @@ pub struct MeshSpec {
     /// One linear [r, g, b] per vertex, shown by a material colour `{vertex_colors: {}}`.
     #[serde(default)]
     pub colors: Option<Vec<Color>>,
+    /// One tangent [x, y, z, w] per vertex for a normal map (glTF's TANGENT: xyz along
+    /// increasing u, w = 1 or -1 the side of the bitangent w n x t).
+    #[serde(default)]
+    pub tangents: Option<Vec<[Number; 4]>>,
     /// Interpolate vertex normals (computed from the faces when the mesh has none). Default true.
     #[serde(default = "yes")]
     pub smooth: bool,

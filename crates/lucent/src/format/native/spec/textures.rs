@@ -365,6 +365,26 @@ pub struct CoverageSpec {
     pub cutoff: Option<NonNegative>,
 }
 
+fn one_number() -> Number {
+    Number(1.0)
+}
+
+/// A tangent-space normal map (glTF's `normalTexture`): each texel's linear RGB in [0, 1] is a
+/// unit vector 2 rgb - 1 in the frame (tangent along u, bitangent along v, normal).
+#[derive(Clone, Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NormalMapSpec {
+    /// The normal image, read at the surface's uv (its `projection` must be uv; write
+    /// `encoding: linear` for a PNG or JPEG: the texels are data).
+    pub image: Located<ImageSpec>,
+    /// Multiplies the map's x and y (glTF's `normalTexture.scale`). Default 1.
+    #[serde(default = "one_number")]
+    pub scale: Number,
+    /// Places the image in (u, v) as a texture's `transform` does.
+    #[serde(default)]
+    pub transform: Vec<TransformStep>,
+}
+
 /// A pattern and its parameters.
 #[derive(Clone, Debug)]
 pub enum PatternSpec {
@@ -384,6 +404,7 @@ pub enum PatternSpec {
     Layers(Vec<Located<ColorValue>>),
     VertexColors,
     Coverage(CoverageSpec),
+    Product(Vec<Located<ColorValue>>),
 }
 
 /// Reads a pattern's parameters: `{..}`, or nothing for the defaults.
@@ -394,7 +415,7 @@ fn parameters<'de, T: Deserialize<'de> + Default, A: de::MapAccess<'de>>(
 }
 
 /// The pattern keys, each with its description, schema and reader.
-pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 18] {
+pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec, A>; 19] {
     [
         Kind::new(
             "checker",
@@ -503,6 +524,12 @@ pub fn pattern_kinds<'de, A: de::MapAccess<'de>>() -> [MapKind<'de, PatternSpec,
             "glTF's alpha coverage: an image's alpha times a factor times the vertex alpha, against a cutoff.",
             schema_of::<CoverageSpec>,
             |m| Ok(PatternSpec::Coverage(m.next_value()?)),
+        ),
+        Kind::new(
+            "product",
+            "Two colours or colour textures multiplied channel by channel (glTF's COLOR_0 times its base colour).",
+            schema_of::<[ColorValue; 2]>,
+            |m| Ok(PatternSpec::Product(m.next_value()?)),
         ),
     ]
 }
