@@ -327,6 +327,41 @@ mod tests {
             .is_empty());
     }
 
+    /// Vertex tangents `tx ty tz tw` are read where every vertex has them; a non-finite one is
+    /// an error naming the vertex.
+    #[test]
+    fn vertex_tangents_are_read_and_checked() {
+        let with = |last: &str| {
+            format!(
+                "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+                 property float tx\nproperty float ty\nproperty float tz\nproperty float tw\n\
+                 element face 1\nproperty list uchar int vertex_indices\nend_header\n\
+                 0 0 0 1 0 0 1\n1 0 0 1 0 0 -1\n1 1 0 0 1 0 1\n0 1 0 {last}\n4 0 1 2 3\n"
+            )
+        };
+        let bytes = with("0.5 0.5 0 1");
+        let (mesh, tangents) =
+            parse_ply_with_tangents(bytes.as_bytes(), Path::new("t.ply")).unwrap();
+        assert_eq!(mesh.positions.len(), 4);
+        assert_eq!(
+            tangents,
+            vec![
+                Vec4::new(1.0, 0.0, 0.0, 1.0),
+                Vec4::new(1.0, 0.0, 0.0, -1.0),
+                Vec4::new(0.0, 1.0, 0.0, 1.0),
+                Vec4::new(0.5, 0.5, 0.0, 1.0)
+            ]
+        );
+        let (_, none) = parse_ply_with_tangents(ASCII.as_bytes(), Path::new("q.ply")).unwrap();
+        assert!(none.is_empty());
+        let bad = with("1e39 0.5 0 1");
+        let e = parse_ply_with_tangents(bad.as_bytes(), Path::new("t.ply")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.ply: element 'vertex' 3: the tangent tx ty tz tw is not finite"
+        );
+    }
+
     #[test]
     fn out_of_range_index_names_file_and_element() {
         let text = ASCII.replace("4 0 1 2 3", "3 0 1 9");

@@ -15,6 +15,7 @@ mod materials;
 mod mitsuba;
 mod mutation_fuzz;
 mod native_format;
+mod native_maps;
 mod numerical_stress;
 mod partial_render;
 mod path_materials;
