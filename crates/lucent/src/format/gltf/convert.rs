@@ -6,10 +6,13 @@
 //! becomes a definition and its instances; materials are written with every Whitted key and
 //! the `metallic_roughness` BSDF, so both integrators render what they render from the glTF
 //! file. The folder is written under a temporary name and renamed into place before the YAML
-//! file is written atomically: an error leaves nothing half-written. What the native format
-//! cannot express yet is refused, naming the glTF material: normal maps, KHR_texture_transform,
-//! COLOR_0 with a base colour texture or factor. Wraps (MIRRORED_REPEAT, different wrapS and
-//! wrapT) are written as the native `wrap:`.
+//! file is written atomically: an error leaves nothing half-written. Normal maps are written as
+//! the native `normal_map:` with the primitive's tangents (given or computed) as PLY
+//! `tx ty tz tw`; KHR_texture_transform as the texture's `transform:` (its inverse:
+//! `native::write::texture_transform`, shared with the Mitsuba writer); COLOR_0 times a base
+//! colour texture or factor as `product:`; wraps (MIRRORED_REPEAT, different wrapS and wrapT) as
+//! the native `wrap:`. Only a degenerate texture transform (a zero scale) is refused, naming the
+//! glTF material.
 
 use super::document::{self, Document};
 use super::{build_planned, Plan};
