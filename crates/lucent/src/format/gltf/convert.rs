@@ -604,8 +604,7 @@ fn ply(mesh: &TriangleMesh, tangent_data: &[Vec4]) -> Vec<u8> {
         if alphas {
             put(mesh.alphas[i]);
         }
-        if tangents {
-            let t = tangent_data[i];
+        if let (true, Some(t)) = (tangents, tangent_data.get(i)) {
             [t.x, t.y, t.z, t.w].into_iter().for_each(&mut put);
         }
     }
