@@ -16,6 +16,7 @@
 //! docs/scene-format.md, "Textures").
 
 pub mod image;
+pub mod mean;
 pub mod noise;
 pub mod pattern;
 

@@ -13,10 +13,29 @@ use lucent::format::{nff, tachyon};
 use lucent::render::Settings;
 use std::path::Path;
 
+/// This process's threads, less those already in the kernel's exit path (PF_EXITING, 0x4, in
+/// the flags field of `/proc/self/task/TID/stat`): a joined thread wakes its joiner before the
+/// kernel unlists it, so on a loaded machine it may still be listed, exiting, right after the
+/// join. A thread that has not finished (its thread-local destructors still running, the race
+/// the tests are for) is still counted.
 #[cfg(target_os = "linux")]
 fn thread_count() -> usize {
+    const PF_EXITING: u64 = 0x4;
+    let exiting = |task: &std::fs::DirEntry| {
+        let Ok(stat) = std::fs::read_to_string(task.path().join("stat")) else {
+            return true; // gone meanwhile
+        };
+        // After the command name in parentheses: state, ppid, pgrp, session, tty_nr, tpgid, flags.
+        let after_name = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+        let flags = after_name.split_whitespace().nth(6);
+        flags
+            .and_then(|f| f.parse::<u64>().ok())
+            .is_some_and(|f| f & PF_EXITING != 0)
+    };
     std::fs::read_dir("/proc/self/task")
         .expect("/proc/self/task lists this process's threads")
+        .filter_map(Result::ok)
+        .filter(|task| !exiting(task))
         .count()
 }
 
