@@ -41,6 +41,19 @@ fn render_small(dir: &Path, integrator: &str, scene: &Path, out: &str) -> Vec<u8
     std::fs::read(dir.join(out)).unwrap()
 }
 
+/// `lucent convert model -o yaml`, which must succeed; the YAML written.
+fn convert(model: &Path, yaml: &Path) -> String {
+    let o = Command::new(LUCENT)
+        .arg("convert")
+        .arg(model)
+        .arg("-o")
+        .arg(yaml)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(yaml).unwrap()
+}
+
 fn png_size(bytes: &[u8]) -> (u32, u32) {
     let word = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
     (word(16), word(20))
@@ -110,14 +123,7 @@ fn a_camera_the_file_lacks_and_a_bad_accessor_exit_with_status_2() {
 fn convert_writes_a_native_scene_that_renders_the_same_image() {
     let dir = fresh_dir("convert");
     let yaml = dir.join("scene.yaml");
-    let o = Command::new(LUCENT)
-        .arg("convert")
-        .arg(example())
-        .arg("-o")
-        .arg(&yaml)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    convert(&example(), &yaml);
     let files: Vec<String> = std::fs::read_dir(dir.join("scene_files"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -159,15 +165,7 @@ fn convert_writes_alpha_coverage_as_the_native_coverage_pattern() {
     let dir = fresh_dir("convert-coverage");
     let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-cutouts.gltf");
     let yaml = dir.join("scene.yaml");
-    let o = Command::new(LUCENT)
-        .arg("convert")
-        .arg(&example)
-        .arg("-o")
-        .arg(&yaml)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(&yaml).unwrap();
+    let text = convert(&example, &yaml);
     assert!(
         text.contains("opacity: { coverage: { image: ") && text.contains("cutoff: 0.5"),
         "{text}"
@@ -214,15 +212,7 @@ fn convert_writes_normal_maps_texture_transforms_and_products() {
     ] {
         let example = scenes.join(format!("{name}.gltf"));
         let yaml = dir.join(format!("{name}.yaml"));
-        let o = Command::new(LUCENT)
-            .arg("convert")
-            .arg(&example)
-            .arg("-o")
-            .arg(&yaml)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let text = std::fs::read_to_string(&yaml).unwrap();
+        let text = convert(&example, &yaml);
         for w in written {
             assert!(text.contains(w), "{name}: `{w}` not in {text}");
         }
