@@ -91,7 +91,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
         path: path.to_path_buf(),
         message,
     };
-    let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match e {
+    // What the crate reports of bytes it cannot read (its validation errors aside).
+    let unreadable = |e: gltf::Error| match e {
         gltf::Error::Deserialize(e) => fail(format!(
             "not a glTF 2.0 document: line {}, column {}: {e}",
             e.line(),
@@ -99,7 +100,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
         )),
         gltf::Error::Binary(e) => fail(format!("not a readable GLB file: {e}")),
         other => fail(format!("not a readable glTF file: {other}")),
-    })?;
+    };
+    let unvalidated = gltf::Gltf::from_slice_without_validation(bytes).map_err(unreadable)?;
     // The crate's validation indexes the POSITION accessor unchecked: check attributes first.
     let json = unvalidated.document.as_json();
     for (m, mesh) in json.meshes.iter().enumerate() {
@@ -153,13 +155,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Document, LoadError> {
             };
             fail(format!("{}{tail}", each.join("; ")))
         }
-        gltf::Error::Deserialize(e) => fail(format!(
-            "not a glTF 2.0 document: line {}, column {}: {e}",
-            e.line(),
-            e.column()
-        )),
-        gltf::Error::Binary(e) => fail(format!("not a readable GLB file: {e}")),
-        other => fail(format!("not a readable glTF file: {other}")),
+        other => unreadable(other),
     })?;
     let version = &gltf.as_json().asset.version;
     if !version.starts_with("2.") {
