@@ -31,19 +31,31 @@ pub(super) const STACK: usize = 64;
 /// Subtrees with more items than this are built in parallel (rayon::join).
 pub(super) const PARALLEL_ITEMS: usize = 16 * 1024;
 
-/// Bytes of one build reference (bounds and item index), for the memory estimate.
+/// Bytes of one build reference (bounds, item index and cost class), for the memory estimate.
 pub(super) const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();
 
-/// An item during the build: its bounds, the cost of testing it and its index, 32 bytes (each
-/// half one aligned SIMD load), partitioned in place so the binning passes read memory in order.
+/// Bits of a reference's word that hold its item index; the bits above hold its cost class
+/// (an entry of [`Weights`]' table), for builds of at most 2^27 items with at most
+/// [`CLASSES`] distinct costs. Other builds keep the index alone and a cost per item.
+const ITEM_BITS: u32 = 27;
+const ITEM_MASK: u32 = (1 << ITEM_BITS) - 1;
+/// Distinct test costs a reference's word can name: shapes have a few (one per kind).
+const CLASSES: usize = 1 << (32 - ITEM_BITS);
+
+/// An item during the build: its bounds, its index and the class of its test cost, 28 bytes,
+/// partitioned in place so the binning passes read memory in order. The cost itself (4 bytes
+/// more per item, 8 MiB of mount10's peak, where the references and the shapes are resident
+/// together) is in a table of the build's few distinct costs.
 #[derive(Clone, Copy)]
-#[repr(C, align(16))]
+#[repr(C)]
 pub(super) struct Reference {
     min: Vec3,
-    cost: f32,
     max: Vec3,
-    pub(super) index: u32,
+    word: u32,
 }
+
+// The layout the two SIMD loads of `Reference::simd` read.
+const _: () = assert!(std::mem::size_of::<Reference>() == 28);
 
 impl Reference {
     #[inline(always)]
@@ -57,13 +69,13 @@ impl Reference {
         {
             use std::arch::x86_64::*;
             let p = self as *const Reference as *const f32;
-            // SAFETY: `repr(C, align(16))` puts min and the cost at bytes 0..16 and max and the
-            // index at 16..32 of a 16-byte aligned item, so both aligned loads are inside it; SSE
-            // is part of the x86_64 baseline.
+            // SAFETY: `repr(C)` puts min at floats 0..3, max at 3..6 and the word at 6 of the
+            // 28-byte item, so the unaligned loads of floats 0..4 and 3..7 are inside it; SSE is
+            // part of the x86_64 baseline.
             unsafe {
-                let low = _mm_load_ps(p);
-                let high = _mm_load_ps(p.add(4));
-                // x y z, and z again in the fourth lane (not the cost or the index's bits).
+                let low = _mm_loadu_ps(p);
+                let high = _mm_loadu_ps(p.add(3));
+                // x y z, and z again in the fourth lane (not max.x or the word's bits).
                 let min = _mm_shuffle_ps::<0b10_10_01_00>(low, low);
                 let max = _mm_shuffle_ps::<0b10_10_01_00>(high, high);
                 (Vec3A::from(min), Vec3A::from(max))
@@ -71,6 +83,41 @@ impl Reference {
         }
         #[cfg(not(target_arch = "x86_64"))]
         (Vec3A::from(self.min), Vec3A::from(self.max))
+    }
+}
+
+/// The items' test costs as [`references`] finds them: by class (the table, the classes in
+/// the references' words) or, for builds the words cannot hold, one per item by index.
+pub(super) struct Costs {
+    table: [f32; CLASSES],
+    per_item: Option<Vec<f32>>,
+}
+
+/// How the planner reads the items' test costs and may add them up.
+#[derive(Clone, Copy)]
+pub(super) struct Weights<'a> {
+    pub(super) sums: Sums,
+    table: [f32; CLASSES],
+    per_item: Option<&'a [f32]>,
+}
+
+impl Weights<'_> {
+    /// The index of the item `r` refers to.
+    #[inline(always)]
+    pub(super) fn item(&self, r: &Reference) -> u32 {
+        match self.per_item {
+            None => r.word & ITEM_MASK,
+            Some(_) => r.word,
+        }
+    }
+
+    /// The test cost of the item `r` refers to.
+    #[inline(always)]
+    fn of(&self, r: &Reference) -> f32 {
+        match self.per_item {
+            None => self.table[(r.word >> ITEM_BITS) as usize % CLASSES],
+            Some(costs) => costs[r.word as usize],
+        }
     }
 }
 
@@ -158,14 +205,23 @@ pub(super) enum Sums {
     InOrder,
 }
 
-/// The extent of all `refs` and how their costs may be summed, in parallel chunks.
-pub(super) fn survey(refs: &[Reference]) -> (Extent, Sums) {
+/// The extent of all `refs` (in item order, before any partition) and the weights of their
+/// `costs`: how they may be summed, in parallel chunks.
+pub(super) fn survey<'a>(refs: &[Reference], costs: &'a Costs) -> (Extent, Weights<'a>) {
     use rayon::prelude::*;
+    let mut weights = Weights {
+        sums: Sums::InOrder,
+        table: costs.table,
+        per_item: costs.per_item.as_deref(),
+    };
     let (extent, integral, total) = refs
         .par_chunks(64 * 1024)
         .map(|chunk| {
-            let integral = chunk.iter().all(|r| r.cost.fract() == 0.0 && r.cost >= 0.0);
-            let total: f64 = chunk.iter().map(|r| r.cost as f64).sum();
+            let integral = chunk.iter().all(|r| {
+                let cost = weights.of(r);
+                cost.fract() == 0.0 && cost >= 0.0
+            });
+            let total: f64 = chunk.iter().map(|r| weights.of(r) as f64).sum();
             (Extent::of(chunk), integral, total)
         })
         .reduce(
@@ -173,34 +229,104 @@ pub(super) fn survey(refs: &[Reference]) -> (Extent, Sums) {
             |a, b| (a.0.union(b.0), a.1 && b.1, a.2 + b.2),
         );
     let exact = integral && total <= (1u32 << f32::MANTISSA_DIGITS) as f64;
-    (extent, if exact { Sums::AnyOrder } else { Sums::InOrder })
+    weights.sums = if exact { Sums::AnyOrder } else { Sums::InOrder };
+    (extent, weights)
 }
 
-/// One build reference per item.
+/// One build reference per item, in item order, and the items' costs.
 pub(super) fn references(
     count: usize,
     item_of: impl Fn(usize) -> (Aabb, f32) + Sync,
-) -> Vec<Reference> {
+) -> (Vec<Reference>, Costs) {
     use rayon::prelude::*;
+    use std::sync::Mutex;
+    const CHUNK: usize = 4096;
     let scale = if count <= SMALL_TREE_ITEMS {
         SMALL_TREE_COST_SCALE
     } else {
         1.0
     };
+    let packed = count <= ITEM_MASK as usize + 1;
+    // The distinct costs' bits, in the order the threads meet them (any order gives every item
+    // its own cost).
+    let table: Mutex<Vec<u32>> = Mutex::new(Vec::with_capacity(CLASSES));
+    let mut refs: Vec<Reference> = Vec::with_capacity(count);
     // In parallel: a million shapes' bounds are tens of milliseconds of serial work otherwise.
-    (0..count)
-        .into_par_iter()
-        .with_min_len(4096)
-        .map(|i| {
-            let (b, cost) = item_of(i);
-            Reference {
-                min: b.min,
-                cost: cost * scale,
-                max: b.max,
-                index: i as u32,
+    let overflow = refs.spare_capacity_mut()[..count]
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(k, slots)| {
+            // The classes this chunk has met (cost bits, class), so that items alternating
+            // between kinds do not take the lock each.
+            let mut known = [(0u32, 0usize); 8];
+            let mut known_len = 0;
+            let mut overflow = false;
+            for (j, slot) in slots.iter_mut().enumerate() {
+                let i = k * CHUNK + j;
+                let (b, cost) = item_of(i);
+                let bits = (cost * scale).to_bits();
+                let class = match known[..known_len].iter().find(|e| e.0 == bits) {
+                    Some(&(_, class)) => class,
+                    None => {
+                        let mut table = table.lock().unwrap_or_else(|e| e.into_inner());
+                        let class = table.iter().position(|&t| t == bits).unwrap_or_else(|| {
+                            table.push(bits);
+                            table.len() - 1
+                        });
+                        known[known_len.min(known.len() - 1)] = (bits, class);
+                        known_len = (known_len + 1).min(known.len());
+                        class
+                    }
+                };
+                overflow |= class >= CLASSES;
+                let word = if packed && class < CLASSES {
+                    i as u32 | (class as u32) << ITEM_BITS
+                } else {
+                    i as u32
+                };
+                slot.write(Reference {
+                    min: b.min,
+                    max: b.max,
+                    word,
+                });
             }
+            overflow
         })
-        .collect()
+        .reduce(|| false, |a, b| a || b);
+    // SAFETY: the chunks above wrote every one of the first `count` slots.
+    unsafe { refs.set_len(count) };
+    let found = table.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut table = [0.0f32; CLASSES];
+    for (entry, &bits) in table.iter_mut().zip(&found) {
+        *entry = f32::from_bits(bits);
+    }
+    if packed && !overflow {
+        return (
+            refs,
+            Costs {
+                table,
+                per_item: None,
+            },
+        );
+    }
+    // More distinct costs than a word can name (a caller's weights; no shape set has them), or
+    // more items than its index bits: the plain index and a cost per item.
+    refs.par_iter_mut()
+        .with_min_len(CHUNK)
+        .enumerate()
+        .for_each(|(i, r)| r.word = i as u32);
+    let per_item = (0..count)
+        .into_par_iter()
+        .with_min_len(CHUNK)
+        .map(|i| item_of(i).1 * scale)
+        .collect();
+    (
+        refs,
+        Costs {
+            table,
+            per_item: Some(per_item),
+        },
+    )
 }
 
 /// A split from [`plan`]: the left half's length and the two halves' extents.
@@ -226,7 +352,7 @@ impl Part {
         len: usize,
         split: Split,
         depth: usize,
-        sums: Sums,
+        weights: Weights<'_>,
         may_fork: bool,
     ) -> (Part, Part) {
         let (mid, left_extent, right_extent) = split;
@@ -236,7 +362,7 @@ impl Part {
             len: refs.len(),
             extent,
             depth: depth + 1,
-            split: plan(refs, extent, depth + 1, sums),
+            split: plan(refs, extent, depth + 1, weights),
         };
         if may_fork && len >= PARALLEL_ITEMS && mid.min(len - mid) >= PARALLEL_ITEMS / 8 {
             rayon::join(
@@ -260,11 +386,11 @@ fn gather(
     refs: &mut [Reference],
     split: Split,
     depth: usize,
-    sums: Sums,
+    weights: Weights<'_>,
     may_fork: bool,
 ) -> ([Part; 4], usize) {
     let count = refs.len();
-    let (first, second) = Part::halves(refs, 0, count, split, depth, sums, may_fork);
+    let (first, second) = Part::halves(refs, 0, count, split, depth, weights, may_fork);
     let mut parts = [first, second, first, first];
     let mut n = 2;
     while n < 4 {
@@ -288,7 +414,7 @@ fn gather(
             opened.len,
             split,
             opened.depth,
-            sums,
+            weights,
             may_fork,
         );
         n += 1;
@@ -325,10 +451,10 @@ fn room(n: usize) -> usize {
 /// The node array being written: one slot per node, each written once.
 type Slots = [MaybeUninit<Node4>];
 
-/// What every node of one build shares: how its costs may be summed and whether it may fork.
+/// What every node of one build shares: its items' costs and whether it may fork.
 #[derive(Clone, Copy)]
-struct Build {
-    sums: Sums,
+struct Build<'a> {
+    weights: Weights<'a>,
     may_fork: bool,
 }
 
@@ -344,9 +470,9 @@ fn write_node(
     depth: usize,
     slot: &mut MaybeUninit<Node4>,
     first_child: usize,
-    build: Build,
+    build: Build<'_>,
 ) -> ([Part; 4], [usize; 4], usize) {
-    let (parts, n) = gather(refs, split, depth, build.sums, build.may_fork);
+    let (parts, n) = gather(refs, split, depth, build.weights, build.may_fork);
     let mut node = Node4::BLANK;
     let mut inner = [0; 4];
     let mut m = 0;
@@ -357,7 +483,7 @@ fn write_node(
                 node.set_leaf(i, (offset + part.start) as u32, part.len as u32);
                 let range = part.start..part.start + part.len;
                 for (o, r) in order[range.clone()].iter_mut().zip(&refs[range]) {
-                    *o = r.index;
+                    *o = build.weights.item(r);
                 }
             }
             Some(_) => {
@@ -386,10 +512,10 @@ fn emit_sequential(
     slot: &mut MaybeUninit<Node4>,
     region: &mut Slots,
     start: usize,
-    sums: Sums,
+    weights: Weights<'_>,
 ) -> usize {
     let build = Build {
-        sums,
+        weights,
         may_fork: false,
     };
     let (parts, inner, m) = write_node(refs, order, offset, split, depth, slot, start, build);
@@ -408,7 +534,7 @@ fn emit_sequential(
                 child_slot,
                 &mut rest[used..],
                 start + m + used,
-                sums,
+                weights,
             );
         }
     }
@@ -430,15 +556,17 @@ fn emit_parallel(
     slot: &mut MaybeUninit<Node4>,
     region: &mut Slots,
     start: usize,
-    sums: Sums,
+    weights: Weights<'_>,
 ) -> Vec<(usize, usize)> {
     if refs.len() < PARALLEL_ITEMS {
-        let used = emit_sequential(refs, order, offset, split, depth, slot, region, start, sums);
+        let used = emit_sequential(
+            refs, order, offset, split, depth, slot, region, start, weights,
+        );
         discard_references(refs);
         return vec![(start, used)];
     }
     let build = Build {
-        sums,
+        weights,
         may_fork: true,
     };
     let (parts, inner, m) = write_node(refs, order, offset, split, depth, slot, start, build);
@@ -471,7 +599,7 @@ fn emit_parallel(
                     child_slot,
                     region,
                     start,
-                    sums,
+                    weights,
                 ),
                 None => Vec::new(),
             },
@@ -500,16 +628,16 @@ fn build_four_wide(
     if count == 0 {
         return (Vec::new(), Vec::new(), None);
     }
-    let mut refs = references(count, item_of);
-    let (extent, sums) = survey(&refs);
-    let Some(split) = plan(&mut refs, extent, 0, sums) else {
+    let (mut refs, costs) = references(count, item_of);
+    let (extent, weights) = survey(&refs, &costs);
+    let Some(split) = plan(&mut refs, extent, 0, weights) else {
         // A lone leaf, wrapped in one node so traversal has a single shape.
         let mut root = Node4::BLANK;
         root.set_box(0, extent.bounds.aabb());
         root.set_leaf(0, 0, count as u32);
         return (
             vec![root],
-            refs.iter().map(|r| r.index).collect(),
+            refs.iter().map(|r| weights.item(r)).collect(),
             Some((0, count as u32)),
         );
     };
@@ -533,7 +661,7 @@ fn build_four_wide(
             &mut root[0],
             region,
             1,
-            sums,
+            weights,
         )
     } else {
         let used = emit_sequential(
@@ -545,7 +673,7 @@ fn build_four_wide(
             &mut root[0],
             region,
             1,
-            sums,
+            weights,
         );
         vec![(1, used)]
     };
@@ -630,12 +758,14 @@ const BIN_CHUNK: usize = 32 * 1024;
 
 /// One item into its bin (`bin` of its centroid's coordinate `axis`), which is written to
 /// `item_bin`; its cost into `costs`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn bin_item(
     extents: &mut [Extent; BINS],
     counts: &mut [u32; BINS],
     costs: &mut [f32; BINS],
     r: &Reference,
+    weights: Weights<'_>,
     item_bin: &mut u8,
     axis: usize,
     bin: &impl Fn(f32) -> usize,
@@ -645,7 +775,7 @@ fn bin_item(
     let b = bin(centroid[axis]);
     *item_bin = b as u8;
     counts[b] += 1;
-    costs[b] += r.cost;
+    costs[b] += weights.of(r);
     let e = &mut extents[b];
     e.bounds = e.bounds.union(BoxA { min, max });
     e.centroids = e.centroids.grow(centroid);
@@ -655,7 +785,7 @@ fn bin_item(
 /// each item's bin to `item_bins`. With `pairs`, odd items go to a second bin set, merged at
 /// the end, so a run of items in one bin (terrain rows, a mesh in file order) does not wait on
 /// its own stores item after item. Their costs go to the second set too under
-/// [`Sums::AnyOrder`]; otherwise every cost is added to `out` in item order, so the sums are the
+/// [`Sums::AnyOrder`]; otherwise every cost is added to `out` in item order, so the weights are the
 /// bits one sequential pass makes.
 #[inline(always)]
 fn bin_items(
@@ -663,7 +793,7 @@ fn bin_items(
     item_bins: &mut [u8],
     axis: usize,
     bin: impl Fn(f32) -> usize,
-    sums: Sums,
+    weights: Weights<'_>,
     pairs: bool,
     out: &mut Bins,
 ) {
@@ -674,12 +804,12 @@ fn bin_items(
     } = out;
     if !pairs {
         for (r, b) in refs.iter().zip(item_bins.iter_mut()) {
-            bin_item(extents, counts, costs, r, b, axis, &bin);
+            bin_item(extents, counts, costs, r, weights, b, axis, &bin);
         }
         return;
     }
     let mut other = Bins::EMPTY;
-    let any_order = sums == Sums::AnyOrder;
+    let any_order = weights.sums == Sums::AnyOrder;
     {
         let Bins {
             extents: other_extents,
@@ -690,7 +820,9 @@ fn bin_items(
         let mut pair_bins = item_bins.chunks_exact_mut(2);
         for (rs, bs) in (&mut pair_refs).zip(&mut pair_bins) {
             let (b0, b1) = bs.split_at_mut(1);
-            bin_item(extents, counts, costs, &rs[0], &mut b0[0], axis, &bin);
+            bin_item(
+                extents, counts, costs, &rs[0], weights, &mut b0[0], axis, &bin,
+            );
             let second_costs = if any_order {
                 &mut *other_costs
             } else {
@@ -701,13 +833,14 @@ fn bin_items(
                 other_counts,
                 second_costs,
                 &rs[1],
+                weights,
                 &mut b1[0],
                 axis,
                 &bin,
             );
         }
         for (r, b) in pair_refs.remainder().iter().zip(pair_bins.into_remainder()) {
-            bin_item(extents, counts, costs, r, b, axis, &bin);
+            bin_item(extents, counts, costs, r, weights, b, axis, &bin);
         }
     }
     out.absorb(&other);
@@ -715,12 +848,12 @@ fn bin_items(
 
 /// Where to split `refs` (partitioned in place) and the two halves' extents, or None for a leaf:
 /// binned SAH over the widest centroid axis, a leaf where splitting does not pay and the items
-/// fit, a median split where they do not. `sums` says how the costs may be added up.
+/// fit, a median split where they do not. `weights` says how the costs may be added up.
 pub(super) fn plan(
     refs: &mut [Reference],
     extent: Extent,
     depth: usize,
-    sums: Sums,
+    weights: Weights<'_>,
 ) -> Option<(usize, Extent, Extent)> {
     let count = refs.len();
     if count <= MIN_LEAF || depth >= STACK - 4 {
@@ -761,9 +894,9 @@ pub(super) fn plan(
         &mut many
     };
     let mut binned = Bins::EMPTY;
-    if count < PARALLEL_BIN_ITEMS || sums == Sums::InOrder {
+    if count < PARALLEL_BIN_ITEMS || weights.sums == Sums::InOrder {
         let pairs = count >= INTERLEAVED_ITEMS;
-        bin_items(refs, item_bins, axis, bin, sums, pairs, &mut binned);
+        bin_items(refs, item_bins, axis, bin, weights, pairs, &mut binned);
     } else {
         use rayon::prelude::*;
         binned = refs
@@ -771,7 +904,7 @@ pub(super) fn plan(
             .zip(item_bins.par_chunks_mut(BIN_CHUNK))
             .map(|(refs, item_bins)| {
                 let mut chunk = Bins::EMPTY;
-                bin_items(refs, item_bins, axis, bin, sums, true, &mut chunk);
+                bin_items(refs, item_bins, axis, bin, weights, true, &mut chunk);
                 chunk
             })
             .reduce(
@@ -838,7 +971,7 @@ pub(super) fn plan(
     // take the next item from `next` (the old `refs[j - 1]` when it goes right).
     let split = best_split as u8;
     let (mut i, mut j) = (0, count);
-    let mut current = refs[0];
+    let mut current = Held::load(&refs[0]);
     let mut position = 0;
     while i < j {
         let left = item_bins[position] < split;
@@ -847,8 +980,8 @@ pub(super) fn plan(
         j -= !left as usize;
         // After the last item this may be one past the end: any item does, it is not used.
         let next = if left { i } else { j }.min(count - 1);
-        let item = refs[next];
-        refs[target] = current;
+        let item = Held::load(&refs[next]);
+        current.store(&mut refs[target]);
         current = item;
         position = next;
     }
@@ -857,6 +990,58 @@ pub(super) fn plan(
     let left_bins = occupied.partition_point(|&b| b < best_split);
     let (left, right) = occupied.split_at(left_bins);
     Some((i, merge(left), merge(right)))
+}
+
+/// A reference held in two SIMD registers while the partition moves it: floats 0..4 and 3..7
+/// (the halves overlap by one float). Copied as a plain 28-byte value, it went through the
+/// stack as two overlapping 16-byte stores whose bytes a 16-byte load then read back across
+/// both, which the store buffer cannot forward: a stall per item, a third of mount10's build.
+#[derive(Clone, Copy)]
+struct Held {
+    #[cfg(target_arch = "x86_64")]
+    halves: (std::arch::x86_64::__m128, std::arch::x86_64::__m128),
+    #[cfg(not(target_arch = "x86_64"))]
+    reference: Reference,
+}
+
+impl Held {
+    #[inline(always)]
+    fn load(r: &Reference) -> Held {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let p = r as *const Reference as *const f32;
+            // SAFETY: floats 0..4 and 3..7 of a 28-byte `repr(C)` reference, inside it; SSE
+            // is part of the x86_64 baseline.
+            unsafe {
+                Held {
+                    halves: (_mm_loadu_ps(p), _mm_loadu_ps(p.add(3))),
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        Held { reference: *r }
+    }
+
+    #[inline(always)]
+    fn store(self, r: &mut Reference) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::*;
+            let p = r as *mut Reference as *mut f32;
+            // SAFETY: as in `load`; the halves came from one reference, so together they
+            // write all of it, the shared float with the same bits twice (any float bits and
+            // any word are a valid reference).
+            unsafe {
+                _mm_storeu_ps(p, self.halves.0);
+                _mm_storeu_ps(p.add(3), self.halves.1);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            *r = self.reference;
+        }
+    }
 }
 
 impl Bvh4 {
@@ -907,10 +1092,9 @@ mod tests {
         fn simd_reference_is_its_bounds(
             min in proptest::array::uniform3(proptest::num::f32::ANY),
             max in proptest::array::uniform3(proptest::num::f32::ANY),
-            cost in proptest::num::f32::ANY,
-            index: u32,
+            word: u32,
         ) {
-            let r = Reference { min: Vec3::from(min), cost, max: Vec3::from(max), index };
+            let r = Reference { min: Vec3::from(min), max: Vec3::from(max), word };
             let (a, b) = r.simd();
             let bits = |v: Vec3| v.to_array().map(f32::to_bits);
             proptest::prop_assert_eq!(bits(Vec3::from(a)), bits(r.min));
@@ -975,13 +1159,18 @@ mod tests {
 
     /// Bins the plain way, one item after another into one set: the sums the planner must
     /// reproduce bit for bit however it splits the pass.
-    fn bins_one_by_one(refs: &[Reference], axis: usize, bin: impl Fn(f32) -> usize) -> Bins {
+    fn bins_one_by_one(
+        refs: &[Reference],
+        weights: Weights<'_>,
+        axis: usize,
+        bin: impl Fn(f32) -> usize,
+    ) -> Bins {
         let mut bins = Bins::EMPTY;
         for r in refs {
             let c = r.centroid();
             let b = bin(c[axis]);
             bins.counts[b] += 1;
-            bins.costs[b] += r.cost;
+            bins.costs[b] += weights.of(r);
             let e = &mut bins.extents[b];
             e.bounds = e.bounds.union(BoxA {
                 min: r.min.into(),
@@ -1027,21 +1216,21 @@ mod tests {
             (&[1.0 / 3.0, 1.0, 2.0][..], Sums::InOrder),
         ] {
             let items = random_items(3 * PARALLEL_BIN_ITEMS, costs, 9);
-            let refs = references(items.len(), |i| items[i]);
-            let (extent, found) = survey(&refs);
-            assert_eq!(found, sums);
+            let (refs, costs) = references(items.len(), |i| items[i]);
+            let (extent, weights) = survey(&refs, &costs);
+            assert_eq!(weights.sums, sums);
             let (low, size) = (extent.centroids.min.x, extent.centroids.max.x);
             let scale = BINS as f32 / (size - low);
             let bin = |p: f32| bin_index(p, low, scale);
             for len in [1, 3, 63, 64, 67, 1000, refs.len()] {
                 let refs = &refs[..len];
-                let expected = bins_one_by_one(refs, 0, bin);
+                let expected = bins_one_by_one(refs, weights, 0, bin);
                 let expected_bins: Vec<u8> =
                     refs.iter().map(|r| bin(r.centroid().x) as u8).collect();
                 for pairs in [false, true] {
                     let mut item_bins = vec![0u8; len];
                     let mut binned = Bins::EMPTY;
-                    bin_items(refs, &mut item_bins, 0, bin, sums, pairs, &mut binned);
+                    bin_items(refs, &mut item_bins, 0, bin, weights, pairs, &mut binned);
                     assert_eq!(item_bins, expected_bins, "{len}");
                     assert!(same_bins(&binned, &expected), "{len} items, pairs {pairs}");
                 }
@@ -1051,7 +1240,7 @@ mod tests {
                     let mut all = Bins::EMPTY;
                     for (refs, item_bins) in refs.chunks(1000).zip(item_bins.chunks_mut(1000)) {
                         let mut chunk = Bins::EMPTY;
-                        bin_items(refs, item_bins, 0, bin, sums, true, &mut chunk);
+                        bin_items(refs, item_bins, 0, bin, weights, true, &mut chunk);
                         all.absorb(&chunk);
                     }
                     assert!(same_bins(&all, &expected), "{len} items in chunks");
@@ -1059,15 +1248,46 @@ mod tests {
             }
         }
         // A fractional total beyond 2^24 is summed in order too.
-        let refs = references(4, |_| (Aabb::new(Vec3::ZERO, Vec3::ONE), 1.0e7));
-        assert_eq!(survey(&refs).1, Sums::InOrder);
+        let (refs, costs) = references(4, |_| (Aabb::new(Vec3::ZERO, Vec3::ONE), 1.0e7));
+        assert_eq!(survey(&refs, &costs).1.sums, Sums::InOrder);
+    }
+
+    #[test]
+    fn each_reference_names_its_item_and_cost() {
+        // Up to `CLASSES` distinct costs by class in the word, more by item; above the size
+        // whose costs are scaled, so each item's cost is the one given.
+        let n = SMALL_TREE_ITEMS + 5000;
+        for distinct in [1usize, 5, CLASSES, CLASSES + 1, 300] {
+            let cost = |i: usize| 0.25 * ((i * 7919) % distinct) as f32 + 1.0 / 3.0;
+            let (refs, costs) = references(n, |i| {
+                let p = Vec3::splat(i as f32);
+                (Aabb::new(p, p + Vec3::ONE), cost(i))
+            });
+            assert_eq!(
+                costs.per_item.is_some(),
+                distinct > CLASSES,
+                "{distinct} costs"
+            );
+            let (_, weights) = survey(&refs, &costs);
+            for (i, r) in refs.iter().enumerate() {
+                assert_eq!(weights.item(r) as usize, i, "{distinct} costs");
+                assert_eq!(
+                    weights.of(r).to_bits(),
+                    cost(i).to_bits(),
+                    "{distinct} costs, item {i}"
+                );
+                assert_eq!(r.min.x, i as f32);
+            }
+        }
     }
 
     #[test]
     fn tree_is_the_same_on_any_number_of_threads() {
         // Above the size whose root is binned in parallel chunks, integer and fractional
         // costs: the tree must not depend on the pool the build runs on.
-        for costs in [&[1.0f32][..], &[1.0, 2.0], &[1.0 / 3.0]] {
+        // And more distinct costs than a reference's class bits name (a cost per item).
+        let many: Vec<f32> = (1..=CLASSES + 8).map(|k| k as f32 * 0.5).collect();
+        for costs in [&[1.0f32][..], &[1.0, 2.0], &[1.0 / 3.0], &many] {
             let items = random_items(2 * PARALLEL_BIN_ITEMS + 1234, costs, 4);
             let on = |threads: usize| {
                 rayon::ThreadPoolBuilder::new()

@@ -3,7 +3,7 @@
 //! ([`Bvh4::build_with`]) is tested against it node for node; no render uses it.
 
 use super::build::{
-    plan, references, survey, Extent, Reference, Sums, PARALLEL_ITEMS, STACK, TRAVERSAL_COST,
+    plan, references, survey, Extent, Reference, Weights, PARALLEL_ITEMS, STACK, TRAVERSAL_COST,
 };
 use super::bvh4::{Bvh4, Node4};
 use crate::geometry::{Aabb, Ray};
@@ -229,13 +229,13 @@ fn fill(
     region: &mut [Node],
     start: usize,
     depth: usize,
-    sums: Sums,
+    weights: Weights<'_>,
     may_fork: bool,
 ) {
     let bounds = extent.bounds.aabb();
     slot.min = bounds.min;
     slot.max = bounds.max;
-    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth, sums) else {
+    let Some((mid, left_extent, right_extent)) = plan(refs, extent, depth, weights) else {
         slot.first = offset as u32;
         slot.count = refs.len() as u32;
         return;
@@ -259,7 +259,7 @@ fn fill(
             left_region,
             left_start,
             depth + 1,
-            sums,
+            weights,
             may_fork,
         )
     };
@@ -272,7 +272,7 @@ fn fill(
             right_region,
             right_start,
             depth + 1,
-            sums,
+            weights,
             may_fork,
         )
     };
@@ -290,17 +290,32 @@ fn build_references(
     item_of: impl Fn(usize) -> (Aabb, f32) + Sync,
     parallel: bool,
 ) -> (Vec<Node>, Vec<u32>) {
-    let mut refs = references(count, item_of);
-    let (extent, sums) = survey(&refs);
-    let nodes = build_tree(&mut refs, extent, sums, parallel);
-    (nodes, refs.iter().map(|r| r.index).collect())
+    let (mut refs, costs) = references(count, item_of);
+    let (extent, weights) = survey(&refs, &costs);
+    let nodes = build_tree(&mut refs, extent, weights, parallel);
+    (nodes, refs.iter().map(|r| weights.item(r)).collect())
 }
 
 /// Builds the whole tree into one array of 2n - 1 nodes, root at 0; `parallel` allows forking.
-fn build_tree(refs: &mut [Reference], extent: Extent, sums: Sums, parallel: bool) -> Vec<Node> {
+fn build_tree(
+    refs: &mut [Reference],
+    extent: Extent,
+    weights: Weights<'_>,
+    parallel: bool,
+) -> Vec<Node> {
     let mut nodes = vec![BLANK; 2 * refs.len() - 1];
     let (root, region) = nodes.split_at_mut(1);
-    fill(refs, extent, 0, &mut root[0], region, 1, 0, sums, parallel);
+    fill(
+        refs,
+        extent,
+        0,
+        &mut root[0],
+        region,
+        1,
+        0,
+        weights,
+        parallel,
+    );
     nodes
 }
 
