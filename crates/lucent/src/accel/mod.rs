@@ -4,6 +4,7 @@
 mod build;
 pub mod bvh4;
 pub mod bvh8;
+mod items;
 mod lanes;
 mod leaves;
 

@@ -2,10 +2,9 @@
 //! collapse to four-wide nodes ([`Bvh4::from_binary`]). The direct four-wide build
 //! ([`Bvh4::build_with`]) is tested against it node for node; no render uses it.
 
-use super::build::{
-    plan, references, survey, Extent, Reference, Weights, PARALLEL_ITEMS, STACK, TRAVERSAL_COST,
-};
+use super::build::{plan, references, survey, Extent, PARALLEL_ITEMS, STACK, TRAVERSAL_COST};
 use super::bvh4::{Bvh4, Node4};
+use super::items::{Reference, Weights};
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
 use glam::Vec3;
