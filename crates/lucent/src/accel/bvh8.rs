@@ -423,15 +423,11 @@ impl Bvh8 {
     }
 }
 
-/// A ray's origin and inverse direction, each coordinate in all eight lanes, and for each axis
-/// the rows of a node's boxes ([`Node8::rows`]) that the ray enters and leaves by: the minimum
-/// row where the direction is positive, the maximum where it is negative.
+/// A ray's origin and inverse direction, each coordinate in all eight lanes.
 #[cfg(target_arch = "x86_64")]
 struct RayBoxes8 {
     origin: [std::arch::x86_64::__m256; 3],
     inverse: [std::arch::x86_64::__m256; 3],
-    near: [usize; 3],
-    far: [usize; 3],
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -441,38 +437,15 @@ impl RayBoxes8 {
     fn new(ray: &Ray) -> RayBoxes8 {
         use std::arch::x86_64::_mm256_set1_ps;
         let inverse = crate::geometry::safe_inverse(ray.direction);
-        let inverse = [inverse.x, inverse.y, inverse.z];
-        // Rows 0..3 are the minima by axis, 3..6 the maxima.
-        let near = [0, 1, 2].map(|axis| axis + if inverse[axis] < 0.0 { 3 } else { 0 });
         RayBoxes8 {
             origin: [ray.origin.x, ray.origin.y, ray.origin.z].map(|v| _mm256_set1_ps(v)),
-            inverse: inverse.map(|v| _mm256_set1_ps(v)),
-            near,
-            far: near.map(|row| (row + 3) % 6),
+            inverse: [inverse.x, inverse.y, inverse.z].map(|v| _mm256_set1_ps(v)),
         }
     }
 }
 
-impl Node8 {
-    /// The six rows of eight box coordinates: the minima by axis, then the maxima.
-    #[inline(always)]
-    fn rows(&self) -> *const [f32; 8] {
-        (self as *const Node8).cast()
-    }
-}
-
-// `Node8::rows`: the node starts with the minima and the maxima follow, so the six rows are one
-// array at its start.
-const _: () = assert!(std::mem::offset_of!(Node8, min) == 0);
-const _: () = assert!(std::mem::offset_of!(Node8, max) == std::mem::size_of::<[[f32; 8]; 3]>());
-
 /// The four-wide test's operations (see `Bvh4::hit4`), eight boxes at a time: the mask of
 /// children whose box meets the range [t_min, t_max], and the distances at which it enters them.
-/// Each axis reads the row the ray enters by and the row it leaves by, so no minimum and maximum
-/// of the two slab distances is taken: the inverse direction is never zero (`safe_inverse`),
-/// and multiplying by it keeps or reverses the order of the two (rounding is monotonic), so
-/// these are the same distances, bit for bit (directions with a subnormal component aside,
-/// whose reciprocal overflows).
 #[cfg(target_arch = "x86_64")]
 #[inline]
 #[target_feature(enable = "avx")]
@@ -485,21 +458,19 @@ fn hit8(
     use std::arch::x86_64::*;
     let mut near = t_min;
     let mut far = t_max;
-    let rows = node.rows();
     for axis in 0..3 {
-        // SAFETY: rows `near` and `far` are below 6, each eight f32, 32-byte aligned in a
-        // 64-byte-aligned node (the layout assertion above).
-        let (entry, exit) = unsafe {
+        // SAFETY: each row is eight f32, 32-byte aligned in a 64-byte-aligned node.
+        let (low, high) = unsafe {
             (
-                _mm256_load_ps(rows.add(ray.near[axis]).cast::<f32>()),
-                _mm256_load_ps(rows.add(ray.far[axis]).cast::<f32>()),
+                _mm256_load_ps(node.min[axis].as_ptr()),
+                _mm256_load_ps(node.max[axis].as_ptr()),
             )
         };
-        let t_near = _mm256_mul_ps(_mm256_sub_ps(entry, ray.origin[axis]), ray.inverse[axis]);
-        let t_far = _mm256_mul_ps(_mm256_sub_ps(exit, ray.origin[axis]), ray.inverse[axis]);
+        let t0 = _mm256_mul_ps(_mm256_sub_ps(low, ray.origin[axis]), ray.inverse[axis]);
+        let t1 = _mm256_mul_ps(_mm256_sub_ps(high, ray.origin[axis]), ray.inverse[axis]);
         // The NaN of an empty slot is the second operand, so it reaches the compare.
-        near = _mm256_max_ps(near, t_near);
-        far = _mm256_min_ps(far, t_far);
+        near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
+        far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
     }
     let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(near, far)) as u32;
     (mask, near)
@@ -536,82 +507,6 @@ mod tests {
         }
         ranges.sort();
         ranges
-    }
-
-    /// The slab test as textbooks write it: per axis the smaller and the larger of the two
-    /// slab distances.
-    fn slab_test(node: &Node8, ray: &Ray, t_min: f32, t_max: f32) -> (u32, [f32; 8]) {
-        let inverse = crate::geometry::safe_inverse(ray.direction).to_array();
-        let origin = ray.origin.to_array();
-        let mut mask = 0;
-        let mut nears = [0.0; 8];
-        for (i, entry) in nears.iter_mut().enumerate() {
-            let (mut near, mut far) = (t_min, t_max);
-            for axis in 0..3 {
-                let t0 = (node.min[axis][i] - origin[axis]) * inverse[axis];
-                let t1 = (node.max[axis][i] - origin[axis]) * inverse[axis];
-                near = near.max(t0.min(t1));
-                far = far.min(t0.max(t1));
-            }
-            if near <= far && !node.min[0][i].is_nan() {
-                mask |= 1 << i;
-            }
-            *entry = near;
-        }
-        (mask, nears)
-    }
-
-    #[test]
-    fn the_entry_and_exit_rows_give_the_slab_test_bit_for_bit() {
-        if !has_avx() {
-            eprintln!("no AVX: the eight-wide test never runs");
-            return;
-        }
-        let mut rng = Rng::new(5, 8);
-        let coordinate = |rng: &mut Rng| match rng.next_u32() % 8 {
-            // Faces at the origin's coordinates and at 0: the slab distances tie at zero.
-            0 => 0.0,
-            1 => 1.0,
-            _ => rng.next_f32() * 8.0 - 4.0,
-        };
-        for k in 0..20_000 {
-            let mut node = Node8::BLANK;
-            let used = 1 + k % 8;
-            for i in 0..used {
-                for axis in 0..3 {
-                    let (a, b) = (coordinate(&mut rng), coordinate(&mut rng));
-                    node.min[axis][i] = a.min(b);
-                    node.max[axis][i] = a.max(b);
-                }
-            }
-            let origin = Vec3::new(coordinate(&mut rng), coordinate(&mut rng), 1.0);
-            // Some components zero or negative zero (the signed huge inverse).
-            let mut d = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
-            match k % 5 {
-                0 => d.x = 0.0,
-                1 => d.y = -0.0,
-                _ => {}
-            }
-            let Some(d) = d.try_normalize() else { continue };
-            let ray = Ray::with_range(origin, d, 0.0, if k % 2 == 0 { f32::INFINITY } else { 3.0 });
-            let (t_min, t_max) = (ray.t_min, ray.t_max);
-            // SAFETY: AVX is present (checked above).
-            let (mask, near) = unsafe {
-                use std::arch::x86_64::*;
-                let boxes = RayBoxes8::new(&ray);
-                let (mask, near) =
-                    hit8(&node, &boxes, _mm256_set1_ps(t_min), _mm256_set1_ps(t_max));
-                let mut out = [0.0f32; 8];
-                _mm256_storeu_ps(out.as_mut_ptr(), near);
-                (mask, out)
-            };
-            let (expected_mask, expected_near) = slab_test(&node, &ray, t_min, t_max);
-            assert_eq!(mask, expected_mask, "node {k}");
-            // Equal as numbers (the traversal only compares them; 0 and -0 may trade places).
-            for i in 0..used {
-                assert_eq!(near[i], expected_near[i], "node {k} slot {i}");
-            }
-        }
     }
 
     #[test]
