@@ -396,6 +396,25 @@ impl Bvh8 {
             let mut distances = [0.0f32; 8];
             // SAFETY: eight f32 into an array of eight.
             unsafe { _mm256_storeu_ps(distances.as_mut_ptr(), near) };
+            let first = (inner.trailing_zeros() & 7) as usize;
+            let rest = inner & (inner - 1);
+            if rest & (rest - 1) == 0 {
+                // Two children, the most common case after one: the nearer now, the other
+                // pushed; of equal distances the later slot first, as the sort below orders them.
+                let second = (rest.trailing_zeros() & 7) as usize;
+                let (now, later) = if distances[second] <= distances[first] {
+                    (second, first)
+                } else {
+                    (first, second)
+                };
+                // Never full: a level pushes at most seven, and the tree is far shallower.
+                if top < STACK {
+                    stack[top] = std::mem::MaybeUninit::new((node.child[later], distances[later]));
+                    top += 1;
+                }
+                index = node.child[now];
+                continue;
+            }
             // Sorted far to near (insertion: at most eight); the nearest is visited now and
             // the others pushed so that the nearer pop first.
             let mut order = [0usize; 8];
