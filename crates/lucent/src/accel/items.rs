@@ -201,10 +201,16 @@ pub(super) fn references(
                     Some(&(_, class)) => class,
                     None => {
                         let mut table = table.lock().unwrap_or_else(|e| e.into_inner());
-                        let class = table.iter().position(|&t| t == bits).unwrap_or_else(|| {
-                            table.push(bits);
-                            table.len() - 1
-                        });
+                        // Past `CLASSES` the table only says that it overflowed (a cost per item
+                        // follows), so a caller's million distinct costs are not searched.
+                        let class = if table.len() > CLASSES {
+                            CLASSES
+                        } else {
+                            table.iter().position(|&t| t == bits).unwrap_or_else(|| {
+                                table.push(bits);
+                                table.len() - 1
+                            })
+                        };
                         known[known_len.min(known.len() - 1)] = (bits, class);
                         known_len = (known_len + 1).min(known.len());
                         class
@@ -269,7 +275,7 @@ mod tests {
     fn each_reference_names_its_item_and_cost() {
         // Up to `CLASSES` distinct costs by class in the word, more by item.
         let n = 20_000;
-        for distinct in [1usize, 5, CLASSES, CLASSES + 1, 300] {
+        for distinct in [1usize, 5, CLASSES, CLASSES + 1, 300, n] {
             let cost = |i: usize| 0.25 * ((i * 7919) % distinct) as f32 + 1.0 / 3.0;
             let (refs, costs) = references(
                 n,
