@@ -399,8 +399,8 @@ impl Bvh8 {
             let first = (inner.trailing_zeros() & 7) as usize;
             let rest = inner & (inner - 1);
             if rest & (rest - 1) == 0 {
-                // Two children, the most common case after one: the nearer now, the other
-                // pushed; of equal distances the later slot first, as the sort below orders them.
+                // Two children: the nearer now, the other pushed, without the sort; of equal
+                // distances the later slot first, as the sort below orders them.
                 let second = (rest.trailing_zeros() & 7) as usize;
                 let (now, later) = if distances[second] <= distances[first] {
                     (second, first)
