@@ -40,18 +40,17 @@ impl Reference {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::*;
-            let p = self as *const Reference as *const f32;
-            // SAFETY: `repr(C)` puts min at floats 0..3, max at 3..6 and the word at 6 of the
-            // 28-byte item, so the unaligned loads of floats 0..4 and 3..7 are inside it; SSE is
-            // part of the x86_64 baseline.
-            unsafe {
-                let low = _mm_loadu_ps(p);
-                let high = _mm_loadu_ps(p.add(3));
-                // x y z, and z again in the fourth lane (not max.x or the word's bits).
-                let min = _mm_shuffle_ps::<0b10_10_01_00>(low, low);
-                let max = _mm_shuffle_ps::<0b10_10_01_00>(high, high);
-                (Vec3A::from(min), Vec3A::from(max))
-            }
+            // Floats 0..4 and 3..7: min, and max after its first float.
+            let (low, high) = Held::load(self).halves;
+            // x y z, and z again in the fourth lane (not max.x or the word's bits).
+            // SAFETY: SSE is part of the x86_64 baseline.
+            let (min, max) = unsafe {
+                (
+                    _mm_shuffle_ps::<0b10_10_01_00>(low, low),
+                    _mm_shuffle_ps::<0b10_10_01_00>(high, high),
+                )
+            };
+            (Vec3A::from(min), Vec3A::from(max))
         }
         #[cfg(not(target_arch = "x86_64"))]
         (Vec3A::from(self.min), Vec3A::from(self.max))
