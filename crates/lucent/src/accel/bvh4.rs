@@ -22,6 +22,9 @@ pub struct Node4 {
 }
 
 pub const EMPTY: u32 = u32::MAX;
+
+/// A packet's closest hits so far, lane by lane: (slot, what the test kept).
+pub type PacketHits<T, const N: usize> = [Option<(u32, T)>; N];
 const STACK: usize = 96;
 
 impl Node4 {
@@ -428,7 +431,35 @@ impl Bvh4 {
         T: Copy,
         F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
     {
-        self.closest_packet::<super::lanes::Lanes8, 8, T, F>(rays, active, stats, test)
+        self.closest_packet::<super::lanes::Lanes8, 8, T, _>(
+            rays,
+            active,
+            stats,
+            lane_by_lane(test),
+        )
+    }
+
+    /// [`Bvh4::closest8`] a leaf at a time, for a leaf test that takes the lanes together:
+    /// `leaf(first, count, lanes, rays, best, hits)` as in the packet walk's own (each lane of
+    /// `lanes` tests the items in order, its `t_max` shrinking to each nearer hit, which goes
+    /// into `best` and counts in `hits`; it says whether any lane hit).
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    pub unsafe fn closest8_in_leaves<T, F>(
+        &self,
+        rays: &mut [Ray; 8],
+        active: u32,
+        stats: &mut RayStats,
+        leaf: F,
+    ) -> [Option<(u32, T)>; 8]
+    where
+        T: Copy,
+        F: FnMut(u32, u32, u32, &mut [Ray; 8], &mut PacketHits<T, 8>, &mut u64) -> bool,
+    {
+        self.closest_packet::<super::lanes::Lanes8, 8, T, F>(rays, active, stats, leaf)
     }
 
     #[inline(always)]
@@ -443,22 +474,26 @@ impl Bvh4 {
         T: Copy,
         F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
     {
-        self.closest_packet::<glam::Vec4, 4, T, F>(rays, active, stats, test)
+        self.closest_packet::<glam::Vec4, 4, T, _>(rays, active, stats, lane_by_lane(test))
     }
 
-    /// The packet traversal of [`Bvh4::closest4`] and [`Bvh4::closest8`], over N lanes.
+    /// The packet traversal of [`Bvh4::closest4`] and [`Bvh4::closest8`], over N lanes, a leaf
+    /// at a time: `leaf(first, count, lanes, rays, best, hits)` tests the leaf's items in
+    /// order for each lane of `lanes` (as a single ray tests them), shrinking a lane's `t_max`
+    /// to each nearer hit, which it puts in `best` and counts in `hits`; it says whether any
+    /// lane hit.
     #[inline(always)]
     fn closest_packet<L, const N: usize, T, F>(
         &self,
         rays: &mut [Ray; N],
         active: u32,
         stats: &mut RayStats,
-        mut test: F,
+        mut leaf: F,
     ) -> [Option<(u32, T)>; N]
     where
         L: super::lanes::Lanes<N>,
         T: Copy,
-        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+        F: FnMut(u32, u32, u32, &mut [Ray; N], &mut PacketHits<T, N>, &mut u64) -> bool,
     {
         let mut best: [Option<(u32, T)>; N] = [None; N];
         let active = active & ((1u32 << N) - 1);
@@ -486,8 +521,7 @@ impl Bvh4 {
         let (mut index, mut mask) = (0u32, active);
         let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
         loop {
-            visited +=
-                (LANE_COUNT[(mask & 15) as usize] + LANE_COUNT[(mask >> 4 & 15) as usize]) as u64;
+            visited += lane_count(mask) as u64;
             let node = &self.nodes[index as usize];
             let present = node.inner | node.leaves;
             let mut entered = [0u32; 4];
@@ -511,28 +545,19 @@ impl Bvh4 {
                 entered[c] = lo.le_mask(hi) & mask;
                 near[c] = lo;
             }
-            // Leaf children first, lane by lane, items in order (as a single ray tests them).
+            // Leaf children first, each lane's items in order (as a single ray tests them).
             let mut hit_here = false;
             let mut leaves = node.leaves;
             while leaves != 0 {
                 let c = (leaves.trailing_zeros() & 3) as usize;
                 leaves &= leaves - 1;
-                let first = node.child[c];
-                let count = node.count[c] as u32;
-                let mut lanes_in = entered[c];
-                while lanes_in != 0 {
-                    let lane = first_lane(lanes_in);
-                    lanes_in &= lanes_in - 1;
-                    tests += count as u64;
-                    for slot in first..first + count {
-                        if let Some((t, payload)) = test(slot, lane, &rays[lane]) {
-                            hits += 1;
-                            rays[lane].t_max = t;
-                            best[lane] = Some((slot, payload));
-                            hit_here = true;
-                        }
-                    }
+                let lanes_in = entered[c];
+                if lanes_in == 0 {
+                    continue;
                 }
+                let count = node.count[c] as u32;
+                tests += (count * lane_count(lanes_in)) as u64;
+                hit_here |= leaf(node.child[c], count, lanes_in, rays, &mut best, &mut hits);
             }
             if hit_here {
                 t_max = L::from_fn(|i| rays[i].t_max);
@@ -673,6 +698,40 @@ impl Bvh4 {
 
 /// Set bits of a four-bit lane mask (count_ones is a library call without POPCNT).
 const LANE_COUNT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
+
+/// Set bits of an eight-lane mask, by table.
+#[inline(always)]
+fn lane_count(mask: u32) -> u32 {
+    (LANE_COUNT[(mask & 15) as usize] + LANE_COUNT[(mask >> 4 & 15) as usize]) as u32
+}
+
+/// The packet walk's leaf test from a test of one item for one lane, `test(slot, lane, ray)`:
+/// lane by lane, each lane's items in order.
+#[inline(always)]
+fn lane_by_lane<const N: usize, T, F>(
+    mut test: F,
+) -> impl FnMut(u32, u32, u32, &mut [Ray; N], &mut PacketHits<T, N>, &mut u64) -> bool
+where
+    F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+{
+    #[inline(always)]
+    move |first, count, mut lanes, rays, best, hits| {
+        let mut hit = false;
+        while lanes != 0 {
+            let lane = (lanes.trailing_zeros() as usize) & (N - 1);
+            lanes &= lanes - 1;
+            for slot in first..first + count {
+                if let Some((t, payload)) = test(slot, lane, &rays[lane]) {
+                    *hits += 1;
+                    rays[lane].t_max = t;
+                    best[lane] = Some((slot, payload));
+                    hit = true;
+                }
+            }
+        }
+        hit
+    }
+}
 
 /// At most two bits set (count_ones is a library call without POPCNT).
 #[inline(always)]

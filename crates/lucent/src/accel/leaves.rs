@@ -1,13 +1,15 @@
-//! The leaf tests of single rays on the eight-wide tree. For closest hits a leaf of triangles
-//! only is tested four triangles at a time ([`Triangle::intersect4`], a triangle per SIMD
-//! lane), a leaf of spheres only four spheres at a time ([`Sphere::intersect4`]), any other
-//! leaf shape by shape; any-hit (shadow) rays test shape by shape. Each gives what testing the
-//! leaf's slots one by one in order gives: the same nearest hit (of equal distances the first
-//! slot), the same first occluder, the same counts.
+//! The leaf tests of single rays on the eight-wide tree, and of packets of eight eye rays on
+//! the four-wide one. For a single ray's closest hit a leaf of triangles only is tested four
+//! triangles at a time ([`Triangle::intersect4`], a triangle per SIMD lane), a leaf of spheres
+//! only four spheres at a time ([`Sphere::intersect4`]), any other leaf shape by shape; any-hit
+//! (shadow) rays test shape by shape. A packet's lanes test each triangle together
+//! ([`Triangle::intersect_rays8`], a ray per lane). Each gives what testing the leaf's slots one
+//! by one in order gives, ray by ray: the same nearest hit (of equal distances the first slot),
+//! the same first occluder, the same counts.
 
-use super::Accel;
+use super::{Accel, LaneShears};
 use crate::geometry::Ray;
-use crate::shape::{LocalHit, RayShear, Shape, Sphere, Triangle};
+use crate::shape::{LocalHit, RayShear, Shape, ShearedRays8, Sphere, Triangle};
 
 /// Leaf kinds in the eight-wide tree (`Bvh8::tag_leaves`).
 pub(super) const MIXED: u16 = 0;
@@ -131,6 +133,96 @@ impl Accel {
             }
         }
         best
+    }
+
+    /// The packet walk's leaf test for eight rays (`Bvh4::closest8_in_leaves`): the lanes of
+    /// `lanes` whose shear has the permutation of the lowest lane of `active` (`wide`, made
+    /// when first needed) test each triangle of the leaf together, lane for lane the single
+    /// test's operations; the other lanes, and every other shape, as a single ray does.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn closest_in_packet_leaf(
+        &self,
+        (first, count, lanes, active): (u32, u32, u32, u32),
+        rays: &mut [Ray; 8],
+        best: &mut [Option<(u32, LocalHit)>; 8],
+        hits: &mut u64,
+        shears: &mut LaneShears<8>,
+        wide: &mut Option<(ShearedRays8, u32)>,
+    ) -> bool {
+        let mut hit = false;
+        let mut update = |lane: usize, slot: u32, h: LocalHit, rays: &mut [Ray; 8]| {
+            *hits += 1;
+            rays[lane].t_max = h.t;
+            best[lane] = Some((slot, h));
+            hit = true;
+        };
+        // One lane alone is cheaper tested on its own.
+        let mut together = 0;
+        if self.has_triangles && lanes & (lanes - 1) != 0 {
+            let (rays8, shared) = wide.get_or_insert_with(|| {
+                let all = std::array::from_fn(|lane| *shears.of(lane, &rays[lane]));
+                ShearedRays8::new(rays, &all, active)
+            });
+            together = lanes & *shared;
+            if together & (together - 1) == 0 {
+                together = 0;
+            }
+            if together != 0 {
+                let mut t_max: [f32; 8] = std::array::from_fn(|lane| rays[lane].t_max);
+                for slot in first..first + count {
+                    let shape = &self.shapes[slot as usize];
+                    let Shape::Triangle(triangle) = shape else {
+                        let mut each = together;
+                        while each != 0 {
+                            let lane = (each.trailing_zeros() & 7) as usize;
+                            each &= each - 1;
+                            let ray = &rays[lane];
+                            if let Some(h) = shape.intersect_sheared(ray, shears.of(lane, ray)) {
+                                update(lane, slot, h, rays);
+                                t_max[lane] = h.t;
+                            }
+                        }
+                        continue;
+                    };
+                    // SAFETY: the caller's CPU has AVX.
+                    let found = unsafe { triangle.intersect_rays8(rays8, &t_max) };
+                    let mut decide = (found.hits | found.undecided) & together;
+                    while decide != 0 {
+                        let lane = (decide.trailing_zeros() & 7) as usize;
+                        decide &= decide - 1;
+                        let h = if found.undecided & (1 << lane) != 0 {
+                            let ray = &rays[lane];
+                            triangle.intersect_sheared(ray, shears.of(lane, ray))
+                        } else {
+                            Some(LocalHit::new(found.t[lane], found.u[lane], found.v[lane]))
+                        };
+                        if let Some(h) = h {
+                            update(lane, slot, h, rays);
+                            t_max[lane] = h.t;
+                        }
+                    }
+                }
+            }
+        }
+        let mut alone = lanes & !together;
+        while alone != 0 {
+            let lane = (alone.trailing_zeros() & 7) as usize;
+            alone &= alone - 1;
+            for slot in first..first + count {
+                let ray = &rays[lane];
+                let shape = &self.shapes[slot as usize];
+                if let Some(h) = shape.intersect_sheared(ray, shears.of(lane, ray)) {
+                    update(lane, slot, h, rays);
+                }
+            }
+        }
+        hit
     }
 
     /// The first of slots `first..first + count` (in slot order) that the ray hits within its
@@ -315,6 +407,64 @@ mod tests {
             (origin, target)
         });
         assert!(hits > 2000 && blocked > 2000, "{hits} {blocked}");
+    }
+
+    #[test]
+    fn packets_test_triangles_eight_rays_at_once_as_lane_by_lane() {
+        let accel = Accel::from_shapes(mesh_and_spheres(60, 7));
+        let mut rng = Rng::new(13, 2);
+        let (mut hits, mut packets) = (0, 0);
+        for k in 0..3000u32 {
+            // Blocks of eye rays from one point (as a camera's, the last of them sometimes
+            // through a vertex), rays from eight points, and a few spread over every axis
+            // permutation; every subset of lanes.
+            let eye = rng.in_box(Vec3::new(-2.0, -2.0, 1.0), Vec3::new(8.0, 8.0, 4.0));
+            let aim = rng.in_box(Vec3::ZERO, Vec3::new(6.0, 6.0, 0.3));
+            let spread = [0.01, 0.3, 3.0][k as usize % 3];
+            let rays: [Ray; 8] = std::array::from_fn(|lane| {
+                let origin = if k % 4 == 3 {
+                    eye + rng.unit_vector() * 0.2
+                } else {
+                    eye
+                };
+                let target = aim + rng.in_box(Vec3::splat(-spread), Vec3::splat(spread));
+                let target = match &accel.shapes[rng.next_u32() as usize % 100] {
+                    Shape::Triangle(t) if lane == 7 && k % 5 == 0 => t.vertices()[1],
+                    _ => target,
+                };
+                let range = if lane % 3 == 1 && k % 2 == 0 {
+                    4.0
+                } else {
+                    f32::INFINITY
+                };
+                let direction = (target - origin).normalize_or(Vec3::Z);
+                Ray::with_range(origin, direction, 0.0, range)
+            });
+            let active = (k * 37 % 255 + 1) & 0xff;
+            let (mut a, mut b) = (RayStats::default(), RayStats::default());
+            let got = accel.intersect8(&rays, active, &mut a);
+            // The lane-by-lane packet walk, each lane's shapes one at a time.
+            let want = accel.intersect_packet(&rays, active, &mut b, |r, stats, shears| {
+                accel.bvh.closest8(r, active, stats, |slot, lane, ray| {
+                    accel.hit_sheared(slot, ray, shears.of(lane, ray))
+                })
+            });
+            let bits = |h: Option<Hit>| {
+                h.map(|h| (h.primitive, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))
+            };
+            for lane in 0..8 {
+                assert_eq!(bits(got[lane]), bits(want[lane]), "block {k}, lane {lane}");
+                if active & (1 << lane) != 0 {
+                    // And the single ray's own closest hit.
+                    let alone = accel.intersect(&rays[lane], &mut RayStats::default());
+                    assert_eq!(got[lane].map(|h| h.t), alone.map(|h| h.t), "block {k}");
+                    hits += got[lane].is_some() as usize;
+                }
+            }
+            assert_eq!(a, b, "block {k}: the statistics");
+            packets += 1;
+        }
+        assert!(hits > 5000 && packets == 3000, "{hits} hits");
     }
 
     #[test]

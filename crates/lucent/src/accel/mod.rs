@@ -547,6 +547,25 @@ impl Accel {
         active: u32,
         stats: &mut RayStats,
     ) -> [Option<Hit>; 8] {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            return self.intersect_packet(rays, active, stats, |r, stats, shears| {
+                let mut wide = None;
+                // SAFETY (both): the CPU has AVX (checked just above).
+                unsafe {
+                    self.bvh.closest8_in_leaves(
+                        r,
+                        active,
+                        stats,
+                        #[inline(always)]
+                        |first, count, lanes, rays, best, hits| {
+                            let leaf = (first, count, lanes, active);
+                            self.closest_in_packet_leaf(leaf, rays, best, hits, shears, &mut wide)
+                        },
+                    )
+                }
+            });
+        }
         self.intersect_packet(rays, active, stats, |r, stats, shears| {
             self.bvh.closest8(
                 r,

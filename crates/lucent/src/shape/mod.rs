@@ -24,6 +24,7 @@ mod sphere;
 mod torus;
 mod transformed;
 mod triangle;
+mod triangle_rays;
 
 pub use clipped::{ClipRegion, Clipped};
 pub use cone::{Cone, MAX_PIECES as MAX_CONE_PIECES};
@@ -43,6 +44,7 @@ pub use sphere::{Sphere, SphereHits4};
 pub use torus::Torus;
 pub use transformed::Transformed;
 pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, VertexTangents};
+pub use triangle_rays::{Hits8, ShearedRays8};
 
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec4};

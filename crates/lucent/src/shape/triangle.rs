@@ -32,7 +32,7 @@ pub struct Triangle {
     /// coordinate of the three vertices in one four-lane load. The tests ignore that load's
     /// fourth lane, so the tenth float (0.0 without attributes) carries the low bits of the
     /// attributes' address ([`Triangle::ATTRIBUTE_LOW_BITS`]).
-    columns: [f32; 10],
+    pub(super) columns: [f32; 10],
     /// The high bits of the attributes' address. The attributes are boxed (only the kept hit
     /// reads them, so they stay out of the hot data), and their address is kept in two 4-byte
     /// words instead of an 8-byte pointer: the triangle is then 44 bytes with 4-byte alignment,
