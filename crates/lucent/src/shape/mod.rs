@@ -43,7 +43,7 @@ pub use spans::{Boundary, Span, Spans, MAX_SPANS};
 pub use sphere::{Sphere, SphereHits4};
 pub use torus::Torus;
 pub use transformed::Transformed;
-pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, VertexTangents};
+pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, TriangleHits, VertexTangents};
 pub use triangle_rays::{Hits8, ShearedRays8};
 
 use crate::geometry::{Aabb, Ray};

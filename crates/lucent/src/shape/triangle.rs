@@ -446,19 +446,24 @@ impl Triangle {
     }
 }
 
-/// Four triangles' tests against one ray, lane k for triangle k ([`Triangle::intersect4`]).
+/// N lanes' answers of the triangle test: four triangles against one ray ([`Hits4`],
+/// [`Triangle::intersect4`]) or one triangle against eight rays ([`super::Hits8`],
+/// [`Triangle::intersect_rays8`]).
 #[derive(Clone, Copy, Debug)]
-pub struct Hits4 {
+pub struct TriangleHits<const N: usize> {
     /// Distances and barycentrics of the lanes in `hits`.
-    pub t: [f32; 4],
-    pub u: [f32; 4],
-    pub v: [f32; 4],
-    /// Lanes hit within the ray's range (bit k for lane k).
+    pub t: [f32; N],
+    pub u: [f32; N],
+    pub v: [f32; N],
+    /// Lanes hit within the range (bit k for lane k).
     pub hits: u32,
     /// Lanes the f32 edge functions cannot decide (one rounded to 0 or is NaN): their answer is
     /// [`Triangle::intersect_sheared`]'s, whose exact fallback decides them.
     pub undecided: u32,
 }
+
+/// Four triangles' tests against one ray, lane k for triangle k ([`Triangle::intersect4`]).
+pub type Hits4 = TriangleHits<4>;
 
 impl Triangle {
     /// [`Triangle::intersect_sheared`] for four triangles at once, a triangle per SIMD lane:

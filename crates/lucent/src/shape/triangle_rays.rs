@@ -5,7 +5,7 @@
 //! shear (nearly always all of a block: the permutation changes only where the direction's
 //! largest component does) are tested together.
 
-use super::triangle::{RayShear, Triangle};
+use super::triangle::{RayShear, Triangle, TriangleHits};
 use crate::geometry::Ray;
 
 /// Eight rays' parts of the test, lane by lane: origin, shear and range start, for rays whose
@@ -48,19 +48,8 @@ impl ShearedRays8 {
     }
 }
 
-/// Eight lanes' answers for one triangle ([`Triangle::intersect_rays8`]).
-#[derive(Clone, Copy, Debug)]
-pub struct Hits8 {
-    /// Distances and barycentrics of the lanes in `hits`.
-    pub t: [f32; 8],
-    pub u: [f32; 8],
-    pub v: [f32; 8],
-    /// Lanes hit within (t_min, t_max) (bit k for lane k).
-    pub hits: u32,
-    /// Lanes the f32 edge functions cannot decide (one rounded to 0 or is NaN): their answer is
-    /// [`Triangle::intersect_sheared`]'s, whose exact fallback decides them.
-    pub undecided: u32,
-}
+/// Eight rays' answers for one triangle ([`Triangle::intersect_rays8`]), lane k for ray k.
+pub type Hits8 = TriangleHits<8>;
 
 impl Triangle {
     /// [`Triangle::intersect_sheared`] for the eight rays of `rays` at once, with ranges
