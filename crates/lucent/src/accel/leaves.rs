@@ -145,7 +145,6 @@ impl Accel {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub(super) unsafe fn closest_in_packet_leaf(
         &self,
         (first, count, lanes, active): (u32, u32, u32, u32),
