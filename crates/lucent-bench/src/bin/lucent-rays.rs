@@ -117,6 +117,23 @@ fn random_spheres(n: usize) -> (Vec<Shape>, Camera, Vec3) {
     (shapes, camera, Vec3::new(0.3, 0.2, 2.5))
 }
 
+/// The shapes Embree is given too (triangles, polygons, spheres seen from outside), and how
+/// many others were left out: lucent alone would trace those (a ring's cylinders, a plane),
+/// and the two would not trace the same scene.
+fn comparable(shapes: Vec<Shape>) -> (Vec<Shape>, usize) {
+    let all = shapes.len();
+    let kept: Vec<Shape> = shapes
+        .into_iter()
+        .filter(|shape| match shape {
+            Shape::Triangle(_) | Shape::Polygon(_) => true,
+            Shape::Sphere(s) => !s.inside_only,
+            _ => false,
+        })
+        .collect();
+    let left_out = all - kept.len();
+    (kept, left_out)
+}
+
 /// The scene's triangles (polygons as fans) and spheres with their scene indices, for Embree.
 struct Geometry {
     triangles: Vec<[Vec3; 3]>,
@@ -448,6 +465,7 @@ fn main() {
         eprintln!("lucent-rays: {}: {e}", options.out.display());
         std::process::exit(1)
     });
+    let (shapes, left_out) = comparable(shapes);
     let g = geometry(&shapes);
     write_geometry(&options.out.join("geometry.bin"), &g);
 
@@ -456,7 +474,7 @@ fn main() {
         shapes.len(),
         g.triangles.len(),
         g.spheres.len(),
-        g.skipped
+        left_out + g.skipped
     );
     // Build time on 1 and 2 threads (the clone of the shapes is not timed).
     let mut accel = None;
