@@ -452,9 +452,7 @@ impl Shape {
             | Shape::Disc(_)
             | Shape::InfiniteCylinder(_)
             | Shape::InfiniteCone(_) => 0,
-            Shape::Triangle(t) => t.attributes().map_or(0, |a| {
-                size_of_val(a) + a.tangents.as_ref().map_or(0, |t| size_of_val(&**t))
-            }),
+            Shape::Triangle(t) => t.attribute_bytes(),
             Shape::Polygon(p) => p.heap_bytes(),
             Shape::Torus(t) => size_of_val(&**t),
             Shape::Quadric(q) => size_of_val(&**q),

@@ -22,8 +22,8 @@ use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
 
 /// Per-vertex tangents of a normal-mapped triangle: xyz along increasing u, w = ±1 the
 /// handedness, taken against the triangle's front side (the bitangent is w · n × t with n the
-/// shading normal on the geometric normal's side). Boxed: only normal-mapped meshes have them.
-pub type VertexTangents = Box<[Vec4; 3]>;
+/// shading normal on the geometric normal's side).
+pub type VertexTangents = [Vec4; 3];
 
 pub struct Triangle {
     /// The vertices themselves, not edge vectors: watertightness needs the bitwise-equal shared
@@ -44,45 +44,164 @@ pub struct Triangle {
 // The layout the packing is for: 44 bytes, 4-byte aligned (so the enum's tag fits beside it).
 const _: () = assert!(std::mem::size_of::<Triangle>() == 44);
 const _: () = assert!(std::mem::align_of::<Triangle>() == 4);
+// The attribute block's fields are read in place as these types, from consecutive f32.
+const _: () = assert!(std::mem::size_of::<[Vec3; 3]>() == 36 && std::mem::align_of::<Vec3>() == 4);
+const _: () = assert!(std::mem::size_of::<[Vec2; 3]>() == 24 && std::mem::align_of::<Vec2>() == 4);
 // SAFETY (for `Send` and `Sync`, which the plain-number fields give automatically): a triangle
-// owns its boxed attributes exactly as a `Box<TriangleAttributes>` field would (no sharing, freed
-// by `Drop`, deep-copied by `Clone`), and `TriangleAttributes` is `Send + Sync`.
-const _: fn() = || {
-    fn send_sync<T: Send + Sync>() {}
-    send_sync::<TriangleAttributes>();
-};
+// owns its attribute block exactly as a `Box<[f32]>` field would (no sharing, freed by `Drop`,
+// deep-copied by `Clone`).
+
+/// The attributes a triangle's block holds: bit flags in its first float's bits, and each
+/// field's size in floats, in the block's order.
+const NORMALS: u32 = 1;
+const UVS: u32 = 2;
+const COLORS: u32 = 4;
+const ALPHAS: u32 = 8;
+const TANGENTS: u32 = 16;
+const FIELDS: [(u32, usize); 5] = [
+    (NORMALS, 9),
+    (UVS, 6),
+    (COLORS, 9),
+    (ALPHAS, 3),
+    (TANGENTS, 12),
+];
+
+/// Floats in a block holding the fields of `present`: its flags, then those fields.
+fn block_len(present: u32) -> usize {
+    1 + FIELDS
+        .iter()
+        .filter(|(field, _)| present & field != 0)
+        .map(|(_, len)| len)
+        .sum::<usize>()
+}
+
+/// A triangle's attribute block: the flags, then only the fields it has (a smooth triangle's
+/// normals take 40 bytes where a struct of every optional field took 136).
+#[derive(Clone, Copy)]
+struct Block<'a>(&'a [f32]);
+
+impl<'a> Block<'a> {
+    /// The floats of `field`, if the block has it.
+    #[inline]
+    fn field(self, field: u32) -> Option<&'a [f32]> {
+        let present = self.0[0].to_bits();
+        if present & field == 0 {
+            return None;
+        }
+        let mut start = 1;
+        for &(f, len) in &FIELDS {
+            if f == field {
+                return self.0.get(start..start + len);
+            }
+            if present & f != 0 {
+                start += len;
+            }
+        }
+        None
+    }
+
+    #[inline]
+    fn vec3s(self, field: u32) -> Option<&'a [Vec3; 3]> {
+        let floats = self.field(field)?;
+        // SAFETY: nine consecutive f32 (`field` of NORMALS or COLORS) have the layout of three
+        // Vec3 (repr(C), three f32 each; size and alignment asserted above).
+        (floats.len() == 9).then(|| unsafe { &*(floats.as_ptr() as *const [Vec3; 3]) })
+    }
+
+    fn uvs(self) -> Option<&'a [Vec2; 3]> {
+        let floats = self.field(UVS)?;
+        // SAFETY: six consecutive f32 have the layout of three Vec2 (asserted above).
+        (floats.len() == 6).then(|| unsafe { &*(floats.as_ptr() as *const [Vec2; 3]) })
+    }
+
+    fn alphas(self) -> Option<[f32; 3]> {
+        self.field(ALPHAS)?.try_into().ok()
+    }
+
+    fn tangents(self) -> Option<[Vec4; 3]> {
+        let t = self.field(TANGENTS)?;
+        (t.len() == 12).then(|| std::array::from_fn(|i| Vec4::from_slice(&t[4 * i..4 * i + 4])))
+    }
+
+    fn unpack(self) -> TriangleAttributes {
+        TriangleAttributes {
+            normals: self.vec3s(NORMALS).copied(),
+            uvs: self.uvs().copied(),
+            colors: self.vec3s(COLORS).copied(),
+            alphas: self.alphas(),
+            tangents: self.tangents(),
+        }
+    }
+}
+
+/// The block holding `attributes`' fields; None when it has none.
+fn pack(attributes: &TriangleAttributes) -> Option<Box<[f32]>> {
+    let a = attributes;
+    let present = [
+        (a.normals.is_some(), NORMALS),
+        (a.uvs.is_some(), UVS),
+        (a.colors.is_some(), COLORS),
+        (a.alphas.is_some(), ALPHAS),
+        (a.tangents.is_some(), TANGENTS),
+    ]
+    .iter()
+    .filter(|(has, _)| *has)
+    .fold(0, |bits, (_, field)| bits | field);
+    if present == 0 {
+        return None;
+    }
+    let mut block = Vec::with_capacity(block_len(present));
+    block.push(f32::from_bits(present));
+    let vec3s = |v: &[Vec3; 3]| v.iter().flat_map(|v| v.to_array()).collect::<Vec<f32>>();
+    if let Some(n) = &a.normals {
+        block.extend(vec3s(n));
+    }
+    if let Some(uvs) = &a.uvs {
+        block.extend(uvs.iter().flat_map(|uv| uv.to_array()));
+    }
+    if let Some(c) = &a.colors {
+        block.extend(vec3s(c));
+    }
+    if let Some(alphas) = &a.alphas {
+        block.extend(alphas);
+    }
+    if let Some(t) = &a.tangents {
+        block.extend(t.iter().flat_map(|t| t.to_array()));
+    }
+    debug_assert_eq!(block.len(), block_len(present));
+    Some(block.into_boxed_slice())
+}
 
 impl Triangle {
-    /// Address bits that the attributes' alignment makes zero (not stored): 3 on 64-bit targets.
-    const ALIGN_BITS: u32 = std::mem::align_of::<TriangleAttributes>().trailing_zeros();
+    /// Address bits that the block's alignment makes zero (not stored): 2, for f32.
+    const ALIGN_BITS: u32 = std::mem::align_of::<f32>().trailing_zeros();
     /// Address bits (above [`Self::ALIGN_BITS`]) kept in the tenth float's mantissa, under the
     /// exponent of 1.0: the float is then a normal number in [1, 2), never a NaN or subnormal,
     /// so the ignored lane costs the tests nothing. The other 32 go to `attributes_high`:
-    /// 3 + 23 + 32 = 58 address bits, more than any 64-bit user address space (47 to 56).
+    /// 2 + 23 + 32 = 57 address bits, more than any 64-bit user address space (47 to 56).
     const ATTRIBUTE_LOW_BITS: u32 = 23;
     const ONE_BITS: u32 = 0x3F80_0000;
 
-    /// Stores `attributes` in the tenth float and `attributes_high`, which must hold none yet
-    /// (the box they held would leak); returns their address.
-    fn store_attributes(&mut self, attributes: Box<TriangleAttributes>) -> *mut TriangleAttributes {
-        debug_assert!(self.attributes_pointer().is_none());
-        let pointer = Box::into_raw(attributes);
+    /// Stores `block` in the tenth float and `attributes_high`, which must hold none yet (the
+    /// block they held would leak).
+    fn store_block(&mut self, block: Box<[f32]>) {
+        debug_assert!(self.block_pointer().is_none());
+        let pointer = Box::into_raw(block) as *mut f32;
         let address = pointer.expose_provenance() >> Self::ALIGN_BITS;
         let low = (address & ((1 << Self::ATTRIBUTE_LOW_BITS) - 1)) as u32;
         let high = (address as u64) >> Self::ATTRIBUTE_LOW_BITS;
-        // Not derived from input: no 64-bit platform hands out user addresses of 58 bits.
+        // Not derived from input: no 64-bit platform hands out user addresses of 57 bits.
         assert!(
             high <= u32::MAX as u64,
-            "an address above 2^58 cannot be stored"
+            "an address above 2^57 cannot be stored"
         );
         self.columns[9] = f32::from_bits(Self::ONE_BITS | low);
         self.attributes_high = high as u32;
-        pointer
     }
 
-    /// The boxed attributes' address, or None.
+    /// The block's address and length in floats, or None.
     #[inline]
-    fn attributes_pointer(&self) -> Option<*mut TriangleAttributes> {
+    fn block_pointer(&self) -> Option<(*mut f32, usize)> {
         let bits = self.columns[9].to_bits();
         if bits == 0 {
             return None;
@@ -90,42 +209,62 @@ impl Triangle {
         let low = (bits & !Self::ONE_BITS) as usize;
         let address = (((self.attributes_high as usize) << Self::ATTRIBUTE_LOW_BITS) | low)
             << Self::ALIGN_BITS;
-        Some(std::ptr::with_exposed_provenance_mut(address))
+        let pointer: *mut f32 = std::ptr::with_exposed_provenance_mut(address);
+        // SAFETY: a nonzero tenth float holds the address of the block this triangle owns
+        // (`store_block`), whose first float holds its fields' flags.
+        let present = unsafe { *pointer }.to_bits();
+        Some((pointer, block_len(present)))
     }
 
-    /// The per-vertex attributes, if any.
+    /// The attribute block, if any.
     #[inline]
-    pub fn attributes(&self) -> Option<&TriangleAttributes> {
-        // SAFETY: a nonzero tenth float holds the address of the box this triangle owns
-        // (`store_attributes`), alive until `Drop`; `&self` keeps it from being freed or
-        // mutated meanwhile.
-        self.attributes_pointer().map(|p| unsafe { &*p })
+    fn block(&self) -> Option<Block<'_>> {
+        // SAFETY: the block this triangle owns (`store_block`) is alive until `Drop`, its
+        // length is its flags' (`block_len`), and `&self` keeps it from being freed or mutated.
+        self.block_pointer()
+            .map(|(pointer, len)| Block(unsafe { std::slice::from_raw_parts(pointer, len) }))
     }
 
-    /// The attributes to add to, made empty if there are none yet.
-    fn attributes_mut(&mut self) -> &mut TriangleAttributes {
-        let pointer = match self.attributes_pointer() {
-            Some(pointer) => pointer,
-            None => self.store_attributes(Box::default()),
-        };
-        // SAFETY: as in `attributes`, with `&mut self` for exclusive access.
-        unsafe { &mut *pointer }
-    }
-
-    /// Takes the attributes out (the triangle keeps none).
-    fn take_attributes(&mut self) -> Option<Box<TriangleAttributes>> {
-        let pointer = self.attributes_pointer()?;
+    /// Takes the block out (the triangle keeps none).
+    fn take_block(&mut self) -> Option<Box<[f32]>> {
+        let (pointer, len) = self.block_pointer()?;
         self.columns[9] = 0.0;
         self.attributes_high = 0;
-        // SAFETY: the pointer came from `Box::into_raw` in `store_attributes` and is no longer
-        // stored, so the box has one owner again.
-        Some(unsafe { Box::from_raw(pointer) })
+        // SAFETY: the pointer and length are those of the `Box<[f32]>` given to `store_block`,
+        // no longer stored, so the box has one owner again.
+        Some(unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(pointer, len)) })
+    }
+
+    /// The per-vertex attributes, if any (a copy; the accessors read them in place).
+    pub fn attributes(&self) -> Option<TriangleAttributes> {
+        self.block().map(Block::unpack)
+    }
+
+    /// Replaces the attributes with `attributes` (none when it has no field).
+    fn set_attributes(&mut self, attributes: &TriangleAttributes) {
+        drop(self.take_block());
+        if let Some(block) = pack(attributes) {
+            self.store_block(block);
+        }
+    }
+
+    /// Changes the attributes with `change` (starting from none).
+    fn change_attributes(&mut self, change: impl FnOnce(&mut TriangleAttributes)) {
+        let mut attributes = self.attributes().unwrap_or_default();
+        change(&mut attributes);
+        self.set_attributes(&attributes);
+    }
+
+    /// The heap bytes of the attributes.
+    pub fn attribute_bytes(&self) -> usize {
+        self.block_pointer()
+            .map_or(0, |(_, len)| len * std::mem::size_of::<f32>())
     }
 }
 
 impl Drop for Triangle {
     fn drop(&mut self) {
-        drop(self.take_attributes());
+        drop(self.take_block());
     }
 }
 
@@ -136,8 +275,8 @@ impl Clone for Triangle {
             attributes_high: 0,
         };
         copy.columns[9] = 0.0;
-        if let Some(attributes) = self.attributes() {
-            copy.store_attributes(Box::new(attributes.clone()));
+        if let Some(block) = self.block() {
+            copy.store_block(block.0.into());
         }
         copy
     }
@@ -152,7 +291,8 @@ impl std::fmt::Debug for Triangle {
     }
 }
 
-/// Optional per-vertex data of a [`Triangle`], in vertex order.
+/// Optional per-vertex data of a [`Triangle`], in vertex order. A triangle keeps only the
+/// fields it has, packed in one block.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TriangleAttributes {
     /// Unit vertex normals for smooth shading.
@@ -164,8 +304,7 @@ pub struct TriangleAttributes {
     pub colors: Option<[Vec3; 3]>,
     /// Coverage (alpha) per vertex: glTF's COLOR_0 alpha, read by an alpha-coverage pattern.
     pub alphas: Option<[f32; 3]>,
-    /// Tangents for normal maps (glTF's TANGENT, or computed from the uvs); None keeps the
-    /// attributes as small as before (one pointer).
+    /// Tangents for normal maps (glTF's TANGENT, or computed from the uvs).
     pub tangents: Option<VertexTangents>,
 }
 
@@ -241,7 +380,7 @@ impl Triangle {
     pub fn with_normals(mut self, normals: [Vec3; 3]) -> Self {
         let face = self.face_normal();
         let fixed = normals.map(|n| n.try_normalize().unwrap_or(face));
-        self.attributes_mut().normals = Some(fixed);
+        self.change_attributes(|a| a.normals = Some(fixed));
         self
     }
 
@@ -249,27 +388,27 @@ impl Triangle {
     /// one is not finite.
     pub fn with_uvs(mut self, uvs: [Vec2; 3]) -> Self {
         if uvs.iter().all(|uv| uv.is_finite()) {
-            self.attributes_mut().uvs = Some(uvs);
+            self.change_attributes(|a| a.uvs = Some(uvs));
         }
         self
     }
 
     /// This triangle with per-vertex colours.
     pub fn with_colors(mut self, colors: [Vec3; 3]) -> Self {
-        self.attributes_mut().colors = Some(colors);
+        self.change_attributes(|a| a.colors = Some(colors));
         self
     }
 
     /// This triangle with per-vertex alphas.
     pub fn with_alphas(mut self, alphas: [f32; 3]) -> Self {
-        self.attributes_mut().alphas = Some(alphas);
+        self.change_attributes(|a| a.alphas = Some(alphas));
         self
     }
 
     /// The alpha interpolated at barycentrics (u, v); None without alphas.
     #[inline]
     pub fn alpha_at(&self, u: f32, v: f32) -> Option<f32> {
-        let a = self.attributes()?.alphas?;
+        let a = self.block()?.alphas()?;
         Some(a[0] * (1.0 - u - v) + a[1] * u + a[2] * v)
     }
 
@@ -277,7 +416,7 @@ impl Triangle {
     /// finite.
     pub fn with_tangents(mut self, tangents: [Vec4; 3]) -> Self {
         if tangents.iter().all(|t| t.is_finite()) {
-            self.attributes_mut().tangents = Some(Box::new(tangents));
+            self.change_attributes(|a| a.tangents = Some(tangents));
         }
         self
     }
@@ -286,7 +425,7 @@ impl Triangle {
     /// (±1, the sign of the interpolated w); None without tangents.
     #[inline]
     pub fn tangent_at(&self, u: f32, v: f32) -> Option<Vec4> {
-        let t = self.attributes()?.tangents.as_ref()?;
+        let t = self.block()?.tangents()?;
         let mixed = t[0] * (1.0 - u - v) + t[1] * u + t[2] * v;
         Some(
             mixed
@@ -296,7 +435,7 @@ impl Triangle {
     }
 
     pub fn colors(&self) -> Option<&[Vec3; 3]> {
-        self.attributes()?.colors.as_ref()
+        self.block()?.vec3s(COLORS)
     }
 
     /// The colour interpolated at barycentrics (u, v) of vertices 1 and 2; None without colours.
@@ -307,11 +446,11 @@ impl Triangle {
     }
 
     pub fn normals(&self) -> Option<&[Vec3; 3]> {
-        self.attributes()?.normals.as_ref()
+        self.block()?.vec3s(NORMALS)
     }
 
     pub fn uvs(&self) -> Option<&[Vec2; 3]> {
-        self.attributes()?.uvs.as_ref()
+        self.block()?.uvs()
     }
 
     pub fn vertices(&self) -> [Vec3; 3] {
@@ -415,8 +554,8 @@ impl Triangle {
         let geometric_normal = edge1.cross(edge2).normalize();
         let w = 1.0 - hit.u - hit.v;
         // The attributes' address is decoded once for both.
-        let attributes = self.attributes();
-        let shading_normal = match attributes.and_then(|a| a.normals.as_ref()) {
+        let block = self.block();
+        let shading_normal = match block.and_then(|b| b.vec3s(NORMALS)) {
             Some(n) => {
                 let interpolated =
                     (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
@@ -429,7 +568,7 @@ impl Triangle {
             }
             None => geometric_normal,
         };
-        let uv = match attributes.and_then(|a| a.uvs.as_ref()) {
+        let uv = match block.and_then(Block::uvs) {
             Some(uv) => uv[0] * w + uv[1] * hit.u + uv[2] * hit.v,
             None => Vec2::new(hit.u, hit.v),
         };
@@ -591,15 +730,79 @@ mod tests {
         // A clone owns a copy: the original's drop leaves it whole.
         let original = attributed(3.0);
         let copy = original.clone();
-        assert!(!std::ptr::eq(
-            original.attributes().unwrap(),
-            copy.attributes().unwrap()
-        ));
+        let address = |t: &Triangle| t.block_pointer().map(|(pointer, _)| pointer);
+        assert_ne!(address(&original), address(&copy));
         assert_eq!(original.attributes(), copy.attributes());
         drop(original);
         assert_eq!(copy.alpha_at(0.0, 0.0), Some(3.0));
         assert!(format!("{copy:?}").contains("alphas"));
         drop(many);
+    }
+
+    #[test]
+    fn each_set_of_attributes_is_packed_alone_and_read_back() {
+        let n = [Vec3::Z, Vec3::Y, Vec3::X];
+        let uvs = [Vec2::ZERO, Vec2::new(0.5, 1.0), Vec2::new(-1.0, 2.0)];
+        let colors = [Vec3::splat(0.25), Vec3::Y, Vec3::new(1.0, 2.0, 3.0)];
+        let alphas = [0.5, 0.25, 1.0];
+        let tangents = [
+            Vec4::new(1.0, 0.0, 0.0, -1.0),
+            Vec4::X,
+            Vec4::new(0.0, 1.0, 0.0, 1.0),
+        ];
+        for present in 0u32..32 {
+            let mut t = tri();
+            // Added in an order other than the block's, so each addition repacks.
+            if present & TANGENTS != 0 {
+                t = t.with_tangents(tangents);
+            }
+            if present & ALPHAS != 0 {
+                t = t.with_alphas(alphas);
+            }
+            if present & COLORS != 0 {
+                t = t.with_colors(colors);
+            }
+            if present & UVS != 0 {
+                t = t.with_uvs(uvs);
+            }
+            if present & NORMALS != 0 {
+                t = t.with_normals(n);
+            }
+            let want = TriangleAttributes {
+                normals: (present & NORMALS != 0).then_some(n),
+                uvs: (present & UVS != 0).then_some(uvs),
+                colors: (present & COLORS != 0).then_some(colors),
+                alphas: (present & ALPHAS != 0).then_some(alphas),
+                tangents: (present & TANGENTS != 0).then_some(tangents),
+            };
+            let t = t.clone();
+            assert_eq!(
+                t.attributes().unwrap_or_default(),
+                want,
+                "fields {present:05b}"
+            );
+            assert_eq!(t.normals().copied(), want.normals);
+            assert_eq!(t.uvs().copied(), want.uvs);
+            assert_eq!(t.colors().copied(), want.colors);
+            assert_eq!(t.alpha_at(0.0, 0.0), want.alphas.map(|a| a[0]));
+            assert_eq!(t.tangent_at(0.0, 0.0), want.tangents.map(|t| t[0]));
+            // The flags word and the fields present, nothing else.
+            let floats = [
+                (NORMALS, 9),
+                (UVS, 6),
+                (COLORS, 9),
+                (ALPHAS, 3),
+                (TANGENTS, 12),
+            ]
+            .iter()
+            .filter(|(f, _)| present & f != 0)
+            .map(|(_, len)| len)
+            .sum::<usize>();
+            let bytes = if present == 0 { 0 } else { 4 * (1 + floats) };
+            assert_eq!(t.attribute_bytes(), bytes, "fields {present:05b}");
+        }
+        // A smooth triangle's normals: 40 bytes.
+        assert_eq!(tri().with_normals(n).attribute_bytes(), 40);
     }
 
     #[test]
