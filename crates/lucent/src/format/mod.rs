@@ -154,12 +154,13 @@ pub fn read_file(path: &Path) -> Result<Vec<u8>, LoadError> {
     Ok(raw)
 }
 
-/// A plain (not gzipped) file of at most one stream chunk, read whole: streaming it would
-/// only add a reader thread (about 0.1 ms to start) and a copy, with no reading to overlap.
+/// A plain (not gzipped) file of at most [`nff::WHOLE_FILE_BYTES`], read whole: streaming it
+/// would only add a reader thread (about 0.1 ms to start) and a copy, with little reading to
+/// overlap.
 /// `None` for anything else, errors included (the stream reports them).
 fn read_small_plain(path: &Path) -> Option<Vec<u8>> {
     let meta = std::fs::metadata(path).ok()?;
-    if !meta.is_file() || meta.len() > nff::CHUNK_BYTES as u64 {
+    if !meta.is_file() || meta.len() > nff::WHOLE_FILE_BYTES as u64 {
         return None;
     }
     let data = std::fs::read(path).ok()?;

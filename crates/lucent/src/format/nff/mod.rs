@@ -85,8 +85,13 @@ fn parse_pieces(data: &[u8], path: &Path, pieces: usize) -> Result<Loaded, LoadE
 }
 
 /// Bytes read from the input at a time; each chunk is cut before the last entity line in it.
-/// A plain file of at most this size is read whole instead ([`parse_in_memory`]).
-pub const CHUNK_BYTES: usize = 4 << 20;
+/// Up to four chunks are held at once (one parsed, two queued, one being read), so the chunks
+/// are small: at 4 MiB they were 10 of teapot40's 27 MB at its peak (the parse's).
+pub const CHUNK_BYTES: usize = 1 << 20;
+
+/// A plain file of at most this size is read whole instead ([`parse_in_memory`]): streaming it
+/// would only add a reader thread and a copy.
+pub const WHOLE_FILE_BYTES: usize = 4 << 20;
 
 /// Parses NFF from a reader. A second thread reads (and decompresses) the input in chunks while
 /// this one parses them, so the whole text is never held in memory at once.
