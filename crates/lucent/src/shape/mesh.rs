@@ -27,7 +27,7 @@
 //! `smooth: true` interpolates the vertex normals (area-weighted averages of the face normals
 //! when the data has none); `smooth: false` shades every triangle flat.
 
-use super::Triangle;
+use super::{Triangle, TriangleAttributes};
 use crate::geometry::Aabb;
 use glam::{Affine3A, Mat3, Vec2, Vec3, Vec4};
 
@@ -301,34 +301,37 @@ impl TriangleMesh {
             ])
         };
         let [p0, p1, p2] = gather(positions)?;
-        let mut triangle = Triangle::new(p0, p1, p2)?;
-        if let Some(normals) = normals.and_then(gather) {
-            triangle = triangle.with_normals(normals);
-        }
-        if let Some(uvs) = uvs {
-            if let (Some(&a), Some(&b), Some(&c)) = (
-                uvs.get(corners[0]),
-                uvs.get(corners[1]),
-                uvs.get(corners[2]),
-            ) {
-                triangle = triangle.with_uvs([a, b, c]);
-            }
-        }
-        if self.colors.len() == positions.len() {
-            if let Some(colors) = gather(&self.colors) {
-                triangle = triangle.with_colors(colors);
-            }
-        }
-        if self.alphas.len() == positions.len() {
-            if let (Some(&a), Some(&b), Some(&c)) = (
-                self.alphas.get(corners[0]),
-                self.alphas.get(corners[1]),
-                self.alphas.get(corners[2]),
-            ) {
-                triangle = triangle.with_alphas([a, b, c]);
-            }
-        }
-        Some(triangle)
+        let triangle = Triangle::new(p0, p1, p2)?;
+        let three = |data: &[f32]| -> Option<[f32; 3]> {
+            Some([
+                *data.get(corners[0])?,
+                *data.get(corners[1])?,
+                *data.get(corners[2])?,
+            ])
+        };
+        // Every field at once: the triangle's block is packed once.
+        let attributes = TriangleAttributes {
+            normals: normals.and_then(gather),
+            uvs: uvs.and_then(|uvs| {
+                Some([
+                    *uvs.get(corners[0])?,
+                    *uvs.get(corners[1])?,
+                    *uvs.get(corners[2])?,
+                ])
+            }),
+            colors: (self.colors.len() == positions.len())
+                .then(|| gather(&self.colors))
+                .flatten(),
+            alphas: (self.alphas.len() == positions.len())
+                .then(|| three(&self.alphas))
+                .flatten(),
+            tangents: None,
+        };
+        Some(if attributes == TriangleAttributes::default() {
+            triangle
+        } else {
+            triangle.with_attributes(attributes)
+        })
     }
 }
 

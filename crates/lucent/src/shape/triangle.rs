@@ -248,13 +248,6 @@ impl Triangle {
         }
     }
 
-    /// Changes the attributes with `change` (starting from none).
-    fn change_attributes(&mut self, change: impl FnOnce(&mut TriangleAttributes)) {
-        let mut attributes = self.attributes().unwrap_or_default();
-        change(&mut attributes);
-        self.set_attributes(&attributes);
-    }
-
     /// The heap bytes of the attributes.
     pub fn attribute_bytes(&self) -> usize {
         self.block_pointer()
@@ -375,34 +368,65 @@ impl Triangle {
         })
     }
 
-    /// Adds vertex normals for smooth shading; a zero or non-finite one falls back to the face
-    /// normal.
-    pub fn with_normals(mut self, normals: [Vec3; 3]) -> Self {
+    /// Adds the fields `attributes` has (replacing those the triangle has), in one block:
+    /// vertex normals for smooth shading (a zero or non-finite one falls back to the face
+    /// normal), texture coordinates and tangents (each ignored when one is not finite), colours
+    /// and alphas. Giving every field at once packs the block once (a mesh's triangles).
+    pub fn with_attributes(mut self, attributes: TriangleAttributes) -> Self {
         let face = self.face_normal();
-        let fixed = normals.map(|n| n.try_normalize().unwrap_or(face));
-        self.change_attributes(|a| a.normals = Some(fixed));
+        let added = TriangleAttributes {
+            normals: attributes
+                .normals
+                .map(|normals| normals.map(|n| n.try_normalize().unwrap_or(face))),
+            uvs: attributes
+                .uvs
+                .filter(|uvs| uvs.iter().all(|uv| uv.is_finite())),
+            tangents: attributes
+                .tangents
+                .filter(|tangents| tangents.iter().all(|t| t.is_finite())),
+            ..attributes
+        };
+        let mut merged = self.attributes().unwrap_or_default();
+        merged.normals = added.normals.or(merged.normals);
+        merged.uvs = added.uvs.or(merged.uvs);
+        merged.colors = added.colors.or(merged.colors);
+        merged.alphas = added.alphas.or(merged.alphas);
+        merged.tangents = added.tangents.or(merged.tangents);
+        self.set_attributes(&merged);
         self
+    }
+
+    /// Adds vertex normals for smooth shading (see [`Triangle::with_attributes`]).
+    pub fn with_normals(self, normals: [Vec3; 3]) -> Self {
+        self.with_attributes(TriangleAttributes {
+            normals: Some(normals),
+            ..TriangleAttributes::default()
+        })
     }
 
     /// Adds per-vertex texture coordinates; ignored (the triangle keeps its barycentric uv) when
     /// one is not finite.
-    pub fn with_uvs(mut self, uvs: [Vec2; 3]) -> Self {
-        if uvs.iter().all(|uv| uv.is_finite()) {
-            self.change_attributes(|a| a.uvs = Some(uvs));
-        }
-        self
+    pub fn with_uvs(self, uvs: [Vec2; 3]) -> Self {
+        self.with_attributes(TriangleAttributes {
+            uvs: Some(uvs),
+            ..TriangleAttributes::default()
+        })
     }
 
     /// This triangle with per-vertex colours.
-    pub fn with_colors(mut self, colors: [Vec3; 3]) -> Self {
-        self.change_attributes(|a| a.colors = Some(colors));
-        self
+    pub fn with_colors(self, colors: [Vec3; 3]) -> Self {
+        self.with_attributes(TriangleAttributes {
+            colors: Some(colors),
+            ..TriangleAttributes::default()
+        })
     }
 
     /// This triangle with per-vertex alphas.
-    pub fn with_alphas(mut self, alphas: [f32; 3]) -> Self {
-        self.change_attributes(|a| a.alphas = Some(alphas));
-        self
+    pub fn with_alphas(self, alphas: [f32; 3]) -> Self {
+        self.with_attributes(TriangleAttributes {
+            alphas: Some(alphas),
+            ..TriangleAttributes::default()
+        })
     }
 
     /// The alpha interpolated at barycentrics (u, v); None without alphas.
@@ -414,11 +438,11 @@ impl Triangle {
 
     /// This triangle with per-vertex tangents (see [`VertexTangents`]); ignored when one is not
     /// finite.
-    pub fn with_tangents(mut self, tangents: [Vec4; 3]) -> Self {
-        if tangents.iter().all(|t| t.is_finite()) {
-            self.change_attributes(|a| a.tangents = Some(tangents));
-        }
-        self
+    pub fn with_tangents(self, tangents: [Vec4; 3]) -> Self {
+        self.with_attributes(TriangleAttributes {
+            tangents: Some(tangents),
+            ..TriangleAttributes::default()
+        })
     }
 
     /// The tangent interpolated at barycentrics (u, v) (not normalised) and its handedness
@@ -776,6 +800,9 @@ mod tests {
                 tangents: (present & TANGENTS != 0).then_some(tangents),
             };
             let t = t.clone();
+            // All at once (as a mesh's triangles are made): the same block.
+            let at_once = tri().with_attributes(want.clone());
+            assert_eq!(at_once.attributes(), t.attributes(), "fields {present:05b}");
             assert_eq!(
                 t.attributes().unwrap_or_default(),
                 want,

@@ -9,7 +9,9 @@ use super::LoadError;
 use crate::background::Backdrop;
 use crate::light::{Light, LightKind, Shadows};
 use crate::limits::MAX_PIXELS;
-use crate::shape::{Cone, Disc, InfiniteCylinder, Plane, Shape, Sphere, Triangle};
+use crate::shape::{
+    Cone, Disc, InfiniteCylinder, Plane, Shape, Sphere, Triangle, TriangleAttributes,
+};
 use glam::Vec3;
 use std::path::Path;
 
@@ -385,15 +387,18 @@ fn add_triangle(
 ) {
     match Triangle::new(v[0], v[1], v[2]) {
         Some(triangle) => {
-            let triangle = match normals {
-                Some(n) if n.iter().all(|n| n.length_squared() > 0.0) => {
-                    triangle.with_normals(n.map(|n| n.normalize()))
-                }
-                _ => triangle,
-            };
-            let triangle = match colors {
-                Some(c) => triangle.with_colors(c),
-                None => triangle,
+            let normals = normals
+                .filter(|n| n.iter().all(|n| n.length_squared() > 0.0))
+                .map(|n| n.map(|n| n.normalize()));
+            // Both at once: the triangle's attributes are packed once.
+            let triangle = if normals.is_some() || colors.is_some() {
+                triangle.with_attributes(TriangleAttributes {
+                    normals,
+                    colors,
+                    ..TriangleAttributes::default()
+                })
+            } else {
+                triangle
             };
             state.push(Shape::Triangle(triangle), material);
         }
