@@ -293,46 +293,34 @@ impl TriangleMesh {
         uvs: Option<&Vec<Vec2>>,
         corners: [usize; 3],
     ) -> Option<Triangle> {
-        let gather = |data: &[Vec3]| -> Option<[Vec3; 3]> {
-            Some([
-                *data.get(corners[0])?,
-                *data.get(corners[1])?,
-                *data.get(corners[2])?,
-            ])
-        };
+        let gather = |data: &[Vec3]| at_corners(data, corners);
         let [p0, p1, p2] = gather(positions)?;
         let triangle = Triangle::new(p0, p1, p2)?;
-        let three = |data: &[f32]| -> Option<[f32; 3]> {
-            Some([
-                *data.get(corners[0])?,
-                *data.get(corners[1])?,
-                *data.get(corners[2])?,
-            ])
-        };
         // Every field at once: the triangle's block is packed once.
-        let attributes = TriangleAttributes {
-            normals: normals.and_then(gather),
-            uvs: uvs.and_then(|uvs| {
-                Some([
-                    *uvs.get(corners[0])?,
-                    *uvs.get(corners[1])?,
-                    *uvs.get(corners[2])?,
-                ])
+        let per_vertex = |len: usize| len == positions.len();
+        Some(
+            triangle.with_attributes(TriangleAttributes {
+                normals: normals.and_then(gather),
+                uvs: uvs.and_then(|uvs| at_corners(uvs, corners)),
+                colors: per_vertex(self.colors.len())
+                    .then(|| gather(&self.colors))
+                    .flatten(),
+                alphas: per_vertex(self.alphas.len())
+                    .then(|| at_corners(&self.alphas, corners))
+                    .flatten(),
+                tangents: None,
             }),
-            colors: (self.colors.len() == positions.len())
-                .then(|| gather(&self.colors))
-                .flatten(),
-            alphas: (self.alphas.len() == positions.len())
-                .then(|| three(&self.alphas))
-                .flatten(),
-            tangents: None,
-        };
-        Some(if attributes == TriangleAttributes::default() {
-            triangle
-        } else {
-            triangle.with_attributes(attributes)
-        })
+        )
     }
+}
+
+/// The values of `data` at a triangle's three corners; None where one is missing.
+fn at_corners<T: Copy>(data: &[T], corners: [usize; 3]) -> Option<[T; 3]> {
+    Some([
+        *data.get(corners[0])?,
+        *data.get(corners[1])?,
+        *data.get(corners[2])?,
+    ])
 }
 
 /// `triangle` (made from `corners`, already reordered for a mirror) with its corners' tangents

@@ -49,7 +49,11 @@ const _: () = assert!(std::mem::size_of::<[Vec3; 3]>() == 36 && std::mem::align_
 const _: () = assert!(std::mem::size_of::<[Vec2; 3]>() == 24 && std::mem::align_of::<Vec2>() == 4);
 // SAFETY (for `Send` and `Sync`, which the plain-number fields give automatically): a triangle
 // owns its attribute block exactly as a `Box<[f32]>` field would (no sharing, freed by `Drop`,
-// deep-copied by `Clone`).
+// deep-copied by `Clone`), and a `Box<[f32]>` is `Send + Sync`.
+const _: fn() = || {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Box<[f32]>>();
+};
 
 /// The attributes a triangle's block holds: bit flags in its first float's bits, and each
 /// field's size in floats, in the block's order.
@@ -373,6 +377,9 @@ impl Triangle {
     /// normal), texture coordinates and tangents (each ignored when one is not finite), colours
     /// and alphas. Giving every field at once packs the block once (a mesh's triangles).
     pub fn with_attributes(mut self, attributes: TriangleAttributes) -> Self {
+        if attributes == TriangleAttributes::default() {
+            return self;
+        }
         let face = self.face_normal();
         let added = TriangleAttributes {
             normals: attributes

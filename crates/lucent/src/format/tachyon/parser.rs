@@ -391,15 +391,11 @@ fn add_triangle(
                 .filter(|n| n.iter().all(|n| n.length_squared() > 0.0))
                 .map(|n| n.map(|n| n.normalize()));
             // Both at once: the triangle's attributes are packed once.
-            let triangle = if normals.is_some() || colors.is_some() {
-                triangle.with_attributes(TriangleAttributes {
-                    normals,
-                    colors,
-                    ..TriangleAttributes::default()
-                })
-            } else {
-                triangle
-            };
+            let triangle = triangle.with_attributes(TriangleAttributes {
+                normals,
+                colors,
+                ..TriangleAttributes::default()
+            });
             state.push(Shape::Triangle(triangle), material);
         }
         None => state.warn(path, line, "degenerate triangle skipped".into()),
