@@ -29,8 +29,12 @@ const SMALL_TREE_COST_SCALE: f32 = 4.0;
 /// traversal stack of this size always has room).
 pub(super) const STACK: usize = 64;
 
-/// Subtrees with more items than this are built in parallel (rayon::join).
-pub(super) const PARALLEL_ITEMS: usize = 16 * 1024;
+/// Subtrees with more items than this are built in parallel (rayon::join). At 16 Ki the SPD's
+/// builds (4,096 to 9,264 shapes) ran on one thread; from 4 Ki their two halves go side by side
+/// (rings 8.8 -> 7.3 ms, teapot 4.6 -> 3.3 ms; the same trees, see docs/performance.md).
+pub(super) const PARALLEL_ITEMS: usize = 4 * 1024;
+/// Scenes with fewer shapes than this have a small build ([`super::Accel::is_small_build`]).
+pub(super) const SMALL_BUILD_ITEMS: usize = 16 * 1024;
 
 /// Bytes of one build reference (bounds, item index and cost class), for the memory estimate.
 pub(super) const BUILD_REFERENCE_BYTES: usize = std::mem::size_of::<Reference>();

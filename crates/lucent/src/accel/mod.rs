@@ -182,10 +182,10 @@ impl Accel {
         Accel::from_shapes(scene_shapes.to_vec())
     }
 
-    /// Whether [`Accel::from_shapes`] builds the tree of `shapes` shapes on one thread (smaller
-    /// subtrees are not worth a fork).
-    pub fn builds_on_one_thread(shapes: usize) -> bool {
-        shapes < build::PARALLEL_ITEMS
+    /// Whether the tree of `shapes` shapes is small to build: its memory is small beside the
+    /// film's, and its build takes a few milliseconds, forking only its top levels.
+    pub fn is_small_build(shapes: usize) -> bool {
+        shapes < build::SMALL_BUILD_ITEMS
     }
 
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).

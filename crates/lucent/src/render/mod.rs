@@ -123,10 +123,10 @@ pub fn render_scene(
         scene.compact_shape_materials();
         let mut columns = scene.shape_columns_mut();
         let follow = |source: &[u32]| follow_shapes(&mut columns, source);
-        // A small scene's build runs on one thread and holds little memory: the film is made
-        // beside it, so its page faults overlap the build. A large build takes every
-        // thread, and its peak memory would add the film's.
-        let (accel, film) = if Accel::builds_on_one_thread(shapes.len()) {
+        // A small scene's build is short and holds little memory: the film is made beside it,
+        // so its page faults overlap the build. A large build takes every thread, and its
+        // peak memory would add the film's.
+        let (accel, film) = if Accel::is_small_build(shapes.len()) {
             let (accel, film) = rayon::join(
                 || Accel::from_shapes_in_slot_order(shapes, follow),
                 || tiles::new_film(settings, part, job.without_coverage),
@@ -154,7 +154,7 @@ pub fn render_scene(
         // reuse its memory instead of raising the peak (1 MiB of balls5's 17). The rest is
         // left to the exit.
         Release::AtExit => {
-            if !Accel::builds_on_one_thread(accel.len()) {
+            if !Accel::is_small_build(accel.len()) {
                 drop(accel);
             } else {
                 std::mem::forget(accel);
