@@ -356,6 +356,7 @@ impl Bvh8 {
             let (mask, near) = hit8(node, &boxes, t_min, _mm256_set1_ps(ray.t_max));
             // Leaf children first, so the closest hit so far can cull the inner ones.
             let mut leaves = mask & node.leaves;
+            let tested_leaves = leaves != 0;
             while leaves != 0 {
                 let i = (leaves.trailing_zeros() & 7) as usize;
                 leaves &= leaves - 1;
@@ -367,9 +368,13 @@ impl Bvh8 {
                 }
             }
             // Inner children entered before the closest hit so far (the box test used the
-            // range this node was entered with), nearest first.
-            let reached = _mm256_cmp_ps::<_CMP_LE_OQ>(near, _mm256_set1_ps(ray.t_max));
-            let mut inner = mask & node.inner & _mm256_movemask_ps(reached) as u32;
+            // range this node was entered with), nearest first. Without a leaf tested here the
+            // range is the box test's, whose mask has near <= far <= t_max already.
+            let mut inner = mask & node.inner;
+            if tested_leaves {
+                let reached = _mm256_cmp_ps::<_CMP_LE_OQ>(near, _mm256_set1_ps(ray.t_max));
+                inner &= _mm256_movemask_ps(reached) as u32;
+            }
             if inner == 0 {
                 // Pop, skipping nodes the shrunken range no longer reaches.
                 loop {

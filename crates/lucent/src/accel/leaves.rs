@@ -48,7 +48,9 @@ impl Accel {
     /// lanes, when they are all of the leaf's `kind`; None otherwise.
     #[inline(always)]
     fn block(&self, kind: u32, slot: u32, n: u32, ray: &Ray, shear: &RayShear) -> Option<Block> {
-        let shape = |k: u32| self.shapes.get((slot + k.min(n - 1)) as usize);
+        // One bounds check for the block; k.min(n - 1) < n then needs none.
+        let block = self.shapes.get(slot as usize..(slot + n) as usize)?;
+        let shape = |k: u32| block.get(k.min(n - 1) as usize);
         if kind == TRIANGLES as u32 {
             let triangle = |k| match shape(k) {
                 Some(Shape::Triangle(t)) => Some(t),
