@@ -154,26 +154,31 @@ fn pack(attributes: &TriangleAttributes) -> Option<Box<[f32]>> {
     if present == 0 {
         return None;
     }
-    let mut block = Vec::with_capacity(block_len(present));
-    block.push(f32::from_bits(present));
-    let vec3s = |v: &[Vec3; 3]| v.iter().flat_map(|v| v.to_array()).collect::<Vec<f32>>();
+    // Laid out on the stack (the largest block is 40 floats), then one allocation of its size.
+    let mut block = [0.0f32; 40];
+    let mut len = 0;
+    let mut put = |floats: &[f32]| {
+        block[len..len + floats.len()].copy_from_slice(floats);
+        len += floats.len();
+    };
+    put(&[f32::from_bits(present)]);
     if let Some(n) = &a.normals {
-        block.extend(vec3s(n));
+        put(bytemuck::cast_slice(n));
     }
     if let Some(uvs) = &a.uvs {
-        block.extend(uvs.iter().flat_map(|uv| uv.to_array()));
+        put(bytemuck::cast_slice(uvs));
     }
     if let Some(c) = &a.colors {
-        block.extend(vec3s(c));
+        put(bytemuck::cast_slice(c));
     }
     if let Some(alphas) = &a.alphas {
-        block.extend(alphas);
+        put(alphas);
     }
     if let Some(t) = &a.tangents {
-        block.extend(t.iter().flat_map(|t| t.to_array()));
+        put(bytemuck::cast_slice(t));
     }
-    debug_assert_eq!(block.len(), block_len(present));
-    Some(block.into_boxed_slice())
+    debug_assert_eq!(len, block_len(present));
+    Some(block[..len].into())
 }
 
 impl Triangle {
@@ -380,11 +385,12 @@ impl Triangle {
         if attributes == TriangleAttributes::default() {
             return self;
         }
-        let face = self.face_normal();
+        // The face normal only where a vertex normal cannot be normalised (rarely).
+        let face = || self.face_normal();
         let added = TriangleAttributes {
             normals: attributes
                 .normals
-                .map(|normals| normals.map(|n| n.try_normalize().unwrap_or(face))),
+                .map(|normals| normals.map(|n| n.try_normalize().unwrap_or_else(face))),
             uvs: attributes
                 .uvs
                 .filter(|uvs| uvs.iter().all(|uv| uv.is_finite())),
@@ -393,12 +399,17 @@ impl Triangle {
                 .filter(|tangents| tangents.iter().all(|t| t.is_finite())),
             ..attributes
         };
-        let mut merged = self.attributes().unwrap_or_default();
-        merged.normals = added.normals.or(merged.normals);
-        merged.uvs = added.uvs.or(merged.uvs);
-        merged.colors = added.colors.or(merged.colors);
-        merged.alphas = added.alphas.or(merged.alphas);
-        merged.tangents = added.tangents.or(merged.tangents);
+        let merged = match self.attributes() {
+            // A new triangle (every mesh's): nothing to merge.
+            None => added,
+            Some(old) => TriangleAttributes {
+                normals: added.normals.or(old.normals),
+                uvs: added.uvs.or(old.uvs),
+                colors: added.colors.or(old.colors),
+                alphas: added.alphas.or(old.alphas),
+                tangents: added.tangents.or(old.tangents),
+            },
+        };
         self.set_attributes(&merged);
         self
     }
