@@ -133,15 +133,26 @@ impl SampleStream {
     /// The point of dimension pair `pair`, in [0, 1)².
     #[inline]
     pub fn pair_at(&self, pair: u32) -> Vec2 {
-        let seed = hash(self.key ^ hash(pair.wrapping_mul(0x9E37_79B9)));
-        // owen_scramble(index, seed), its input reversal done once per stream.
-        let shuffled = laine_karras(self.index_reversed, seed).reverse_bits();
-        // owen_scramble(shuffled.reverse_bits(), ..) without the two reversals that cancel.
-        let x = laine_karras(shuffled, hash(seed ^ 0x68bc_21eb)).reverse_bits();
+        let (seed, shuffled) = self.shuffled(pair);
         // owen_scramble(sobol_second(shuffled), ..) with the value looked up reversed.
         let y =
             laine_karras(sobol_second_reversed(shuffled), hash(seed ^ 0x02e5_be93)).reverse_bits();
-        Vec2::new(to_unit(x), to_unit(y))
+        Vec2::new(Self::first(seed, shuffled), to_unit(y))
+    }
+
+    /// The pair's hash seed and the sample index shuffled for it.
+    #[inline(always)]
+    fn shuffled(&self, pair: u32) -> (u32, u32) {
+        let seed = hash(self.key ^ hash(pair.wrapping_mul(0x9E37_79B9)));
+        // owen_scramble(index, seed), its input reversal done once per stream.
+        (seed, laine_karras(self.index_reversed, seed).reverse_bits())
+    }
+
+    /// The pair's first value: owen_scramble(shuffled.reverse_bits(), ..) without the two
+    /// reversals that cancel.
+    #[inline(always)]
+    fn first(seed: u32, shuffled: u32) -> f32 {
+        to_unit(laine_karras(shuffled, hash(seed ^ 0x68bc_21eb)).reverse_bits())
     }
 
     /// The next two dimensions.
@@ -152,10 +163,20 @@ impl SampleStream {
         value
     }
 
-    /// The next dimension (a pair's first; its second is not used).
+    /// The next dimension (a pair's first; its second is not used, so not computed).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        self.next_2d().x
+        let (seed, shuffled) = self.shuffled(self.pair);
+        self.pair += 1;
+        Self::first(seed, shuffled)
+    }
+
+    /// Passes over the next pair (a value [`SampleStream::next_1d`] or
+    /// [`SampleStream::next_2d`] would give that is not needed), without computing it: the
+    /// dimensions after it are the same as if it had been drawn.
+    #[inline]
+    pub fn skip_pair(&mut self) {
+        self.pair += 1;
     }
 }
 
@@ -188,6 +209,22 @@ mod tests {
 
     /// A (0, m, 2)-net: the first 2^m samples of any pixel and pair put exactly one point in
     /// every elementary interval of area 2^-m (here 256 samples, every split 2^a x 2^(8-a)).
+    #[test]
+    fn one_dimension_is_its_pairs_first_and_a_skipped_pair_keeps_the_rest() {
+        for (pixel, index, seed) in [(0u64, 0u32, 0u64), (7, 3, 1), (1 << 40, 1000, 99)] {
+            let mut paired = SampleStream::new(pixel, index, seed);
+            let mut single = paired;
+            let mut skipping = paired;
+            for _ in 0..8 {
+                assert_eq!(single.next_1d().to_bits(), paired.next_2d().x.to_bits());
+                skipping.skip_pair();
+                // After either, the next pair is the same.
+                let after = single.pair_at(single.pair);
+                assert_eq!(skipping.pair_at(skipping.pair), after);
+            }
+        }
+    }
+
     #[test]
     fn every_pair_is_a_zero_two_net() {
         for (pixel, pair) in [(0u64, 0u32), (12345, 3), (987_654_321, 17)] {

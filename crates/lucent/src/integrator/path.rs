@@ -28,7 +28,7 @@ use crate::light::Shadows;
 use crate::sequence::SampleStream;
 use crate::texture::TexturePoint;
 use crate::transport::PathOptions;
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// How the previous vertex chose the current ray: where it started and the BSDF density of its
 /// direction (None for the camera ray and delta lobes, whose emitters always count).
@@ -146,7 +146,7 @@ impl<'a, 'b> PathTracer<'a, 'b> {
                 }
                 beta /= survive;
             } else {
-                stream.next_1d();
+                stream.skip_pair();
             }
             depth += 1;
         }
@@ -222,10 +222,17 @@ impl<'a, 'b> PathTracer<'a, 'b> {
         let wo = frame.to_local(-ray.direction);
         let scale = offset_scale(point, ray, hit.t);
         let (u_pick, u_lobe) = stream.next_2d().into();
-        let u_light = stream.next_2d();
+        // A delta BSDF samples no light: its light pair is passed over, not computed.
+        let delta = bsdf.is_delta();
+        let u_light = if delta {
+            stream.skip_pair();
+            Vec2::ZERO
+        } else {
+            stream.next_2d()
+        };
         let u_bsdf = stream.next_2d();
 
-        if !bsdf.is_delta() {
+        if !delta {
             for i in 0..emitters.always_count() {
                 let Some(light) = emitters.sample_always(scene, point, i) else {
                     continue;

@@ -77,10 +77,10 @@ impl Tracer<'_, '_> {
         let pixel = y as u64 * settings.width as u64 + x as u64;
         let mut stream = SampleStream::new(pixel, index, settings.seed);
         let position = Vec2::new(x as f32, y as f32) + stream.next_2d();
-        let lens = stream.next_2d();
         let lens = if self.scene.camera.has_lens() {
-            lens
+            stream.next_2d()
         } else {
+            stream.skip_pair();
             Vec2::splat(0.5)
         };
         let ray = self.ray(position.x, position.y, lens);
