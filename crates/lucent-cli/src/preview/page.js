@@ -15,6 +15,16 @@ function post(path, body) {
   return fetch(path, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
 }
 
+// Camera requests go one after another, each once the last is answered: sent side by side, a
+// drag's last draft could reach the server after the refine that follows it, and the view was
+// then left at the draft's coarse image.
+let cameraQueue = Promise.resolve();
+function postCamera(body) {
+  const next = () => post("/camera", body);
+  cameraQueue = cameraQueue.then(next, next);
+  return cameraQueue;
+}
+
 function show(frame) {
   newest = frame.id;
   const image = new Image();
@@ -60,7 +70,7 @@ function controls() {
 }
 for (const id of controlIds) document.getElementById(id).addEventListener("change", () => post("/controls", controls()));
 
-document.getElementById("reset-camera").onclick = () => post("/camera", { op: "reset" });
+document.getElementById("reset-camera").onclick = () => postCamera({ op: "reset" });
 document.getElementById("copy-camera").onclick = async () => {
   cameraLine.select();
   try { await navigator.clipboard.writeText(cameraLine.value); statusText.textContent = "camera line copied"; }
@@ -79,7 +89,7 @@ function send(op) {
 }
 function flush() {
   clearTimeout(timer); timer = null;
-  if (pending) { post("/camera", { ...pending, draft: true }); pending = null; }
+  if (pending) { postCamera({ ...pending, draft: true }); pending = null; }
 }
 canvas.addEventListener("contextmenu", (e) => e.preventDefault());
 canvas.addEventListener("pointerdown", (e) => {
@@ -104,7 +114,7 @@ canvas.addEventListener("pointermove", (e) => {
 function release(e) {
   if (!pointers.delete(e.pointerId)) return;
   pinch = null;
-  if (pointers.size === 0) { flush(); post("/camera", { op: "refine" }); }
+  if (pointers.size === 0) { flush(); postCamera({ op: "refine" }); }
 }
 canvas.addEventListener("pointerup", release);
 canvas.addEventListener("pointercancel", release);
@@ -113,5 +123,5 @@ canvas.addEventListener("wheel", (e) => {
   e.preventDefault();
   send({ op: "zoom", factor: Math.exp(e.deltaY * 0.001) });
   clearTimeout(wheelTimer);
-  wheelTimer = setTimeout(() => { flush(); post("/camera", { op: "refine" }); }, 250);
+  wheelTimer = setTimeout(() => { flush(); postCamera({ op: "refine" }); }, 250);
 }, { passive: false });
