@@ -207,8 +207,8 @@ mod tests {
         }
     }
 
-    /// A (0, m, 2)-net: the first 2^m samples of any pixel and pair put exactly one point in
-    /// every elementary interval of area 2^-m (here 256 samples, every split 2^a x 2^(8-a)).
+    /// `next_1d` is its pair's first value, and after `skip_pair` the stream is where drawing
+    /// the pair leaves it.
     #[test]
     fn one_dimension_is_its_pairs_first_and_a_skipped_pair_keeps_the_rest() {
         for (pixel, index, seed) in [(0u64, 0u32, 0u64), (7, 3, 1), (1 << 40, 1000, 99)] {
@@ -225,6 +225,8 @@ mod tests {
         }
     }
 
+    /// A (0, m, 2)-net: the first 2^m samples of any pixel and pair put exactly one point in
+    /// every elementary interval of area 2^-m (here 256 samples, every split 2^a x 2^(8-a)).
     #[test]
     fn every_pair_is_a_zero_two_net() {
         for (pixel, pair) in [(0u64, 0u32), (12345, 3), (987_654_321, 17)] {

@@ -70,6 +70,16 @@ const FIELDS: [(u32, usize); 5] = [
     (TANGENTS, 12),
 ];
 
+/// Floats in the block of a triangle with every field.
+const LARGEST_BLOCK: usize = {
+    let (mut len, mut i) = (1, 0);
+    while i < FIELDS.len() {
+        len += FIELDS[i].1;
+        i += 1;
+    }
+    len
+};
+
 /// Floats in a block holding the fields of `present`: its flags, then those fields.
 fn block_len(present: u32) -> usize {
     1 + FIELDS
@@ -154,8 +164,8 @@ fn pack(attributes: &TriangleAttributes) -> Option<Box<[f32]>> {
     if present == 0 {
         return None;
     }
-    // Laid out on the stack (the largest block is 40 floats), then one allocation of its size.
-    let mut block = [0.0f32; 40];
+    // Laid out on the stack, then one allocation of its size.
+    let mut block = [0.0f32; LARGEST_BLOCK];
     let mut len = 0;
     let mut put = |floats: &[f32]| {
         block[len..len + floats.len()].copy_from_slice(floats);
