@@ -423,6 +423,15 @@ impl Accel {
         self.primitives
     }
 
+    /// Frees the trees and the array of shapes but not what each shape holds on the heap (a
+    /// smooth triangle's attribute block, a transform's box), for a process about to exit,
+    /// which returns those at once: freeing teapot40's 103,680 attribute blocks one by one
+    /// took 20 million instructions after its render.
+    pub fn free_leaving_shape_heaps(self) {
+        let Accel { shapes, .. } = self;
+        shapes.into_iter().for_each(std::mem::forget);
+    }
+
     /// The shapes by slot (a [`Hit`]'s `primitive`): bounded ones in BVH leaf order, then the
     /// unbounded; a shape split into several boxes has a slot for each.
     #[inline(always)]

@@ -151,11 +151,11 @@ pub fn render_scene(
             let _ = std::thread::Builder::new().spawn(move || drop((scene, accel)));
         }
         // A large BVH is freed (a few large blocks, returned at once): the image's buffers then
-        // reuse its memory instead of raising the peak (1 MiB of balls5's 17). The rest is
-        // left to the exit.
+        // reuse its memory instead of raising the peak (1 MiB of balls5's 17). The rest, the
+        // shapes' own heap blocks included, is left to the exit.
         Release::AtExit => {
             if !Accel::is_small_build(accel.len()) {
-                drop(accel);
+                accel.free_leaving_shape_heaps();
             } else {
                 std::mem::forget(accel);
             }
