@@ -427,7 +427,7 @@ impl Accel {
     /// smooth triangle's attribute block, a transform's box), for a process about to exit,
     /// which returns those at once: freeing teapot40's 103,680 attribute blocks one by one
     /// took 20 million instructions after its render.
-    pub fn free_leaving_shape_heaps(self) {
+    pub(crate) fn free_leaving_shape_heaps(self) {
         let Accel { shapes, .. } = self;
         shapes.into_iter().for_each(std::mem::forget);
     }
