@@ -251,7 +251,7 @@ impl Emitters {
                 Some(texture) => {
                     let whole = *whole_means[m].get_or_insert_with(|| mean_emission(texture));
                     match shape {
-                        Shape::Triangle(t) => t.uvs().map_or(whole, |&uvs| {
+                        Shape::Triangle(t) => t.uvs().map_or(whole, |uvs| {
                             shown_emission(t.vertices(), uvs, texture, whole)
                         }),
                         _ => whole,

@@ -40,5 +40,6 @@ pub mod suggest;
 pub mod texture;
 pub mod threads;
 pub mod transport;
+pub mod word_hash;
 
 pub use glam::Vec3;

@@ -408,13 +408,13 @@ mod tests {
         for t in &triangles {
             // The file's normal of each face is its outward face normal.
             for n in t.normals().unwrap() {
-                assert!((*n - t.face_normal()).length() < 1e-6, "{n}");
+                assert!((n - t.face_normal()).length() < 1e-6, "{n}");
             }
         }
         // The first quad 1 4 3 2 with uvs 1 2 3 4 is split into (1 4 3) and (1 3 2).
         assert_eq!(
             triangles[0].uvs(),
-            Some(&[
+            Some([
                 Vec2::new(0.0, 0.0),
                 Vec2::new(1.0, 0.0),
                 Vec2::new(1.0, 1.0)
@@ -422,7 +422,7 @@ mod tests {
         );
         assert_eq!(
             triangles[1].uvs(),
-            Some(&[
+            Some([
                 Vec2::new(0.0, 0.0),
                 Vec2::new(1.0, 1.0),
                 Vec2::new(0.0, 1.0)

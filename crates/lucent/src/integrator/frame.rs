@@ -75,7 +75,7 @@ impl Frame {
 pub(super) fn uv_tangent(shape: &Shape, part: u32, point: Vec3) -> Option<Vec3> {
     match shape {
         Shape::Triangle(triangle) => match triangle.uvs() {
-            Some(uvs) => uv_derivatives(triangle.vertices(), *uvs).map(|[dpdu, _]| dpdu),
+            Some(uvs) => uv_derivatives(triangle.vertices(), uvs).map(|[dpdu, _]| dpdu),
             None => Some(triangle.v1() - triangle.v0()),
         },
         Shape::Sphere(sphere) => {

@@ -760,9 +760,9 @@ fn highlight(kind: Highlight, to_light: Vec3, normal: Vec3, d: Vec3, shininess: 
 /// has texture coordinates.
 fn uv_frame(shape: &Shape, part: u32) -> Option<[Vec3; 2]> {
     match shape {
-        Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), *triangle.uvs()?),
+        Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), triangle.uvs()?),
         Shape::Group(group) => match group.accel.shapes().get(part as usize)? {
-            Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), *triangle.uvs()?),
+            Shape::Triangle(triangle) => uv_derivatives(triangle.vertices(), triangle.uvs()?),
             _ => None,
         },
         Shape::Transformed(placed) => uv_frame(&placed.shape, part).map(|frame| {

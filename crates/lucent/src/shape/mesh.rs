@@ -27,6 +27,7 @@
 //! `smooth: true` interpolates the vertex normals (area-weighted averages of the face normals
 //! when the data has none); `smooth: false` shades every triangle flat.
 
+use super::triangle::{shared_table, VertexFields};
 use super::{Triangle, TriangleAttributes};
 use crate::geometry::Aabb;
 use glam::{Affine3A, Mat3, Vec2, Vec3, Vec4};
@@ -201,17 +202,38 @@ impl TriangleMesh {
         } else {
             Some(self.area_weighted_normals(&positions, mirrored))
         };
+        // Swapping vertices 1 and 2 reverses the winding of mirrored triangles.
+        let wound = |[i0, i1, i2]: [u32; 3]| if mirrored { [i0, i2, i1] } else { [i0, i1, i2] };
+        let with_tangents = normals.is_some() && per_vertex(tangents.len());
+        // The attributes in one table the triangles share, unless tangents (which each triangle
+        // holds against its own front side) are given.
+        let table = if with_tangents {
+            None
+        } else {
+            let corners: Vec<[u32; 3]> = self.indices.iter().map(|&c| wound(c)).collect();
+            let fields = VertexFields {
+                normals: normals.as_deref(),
+                uvs: uvs.map(Vec::as_slice),
+                colors: per_vertex(self.colors.len()).then_some(&self.colors[..]),
+                alphas: per_vertex(self.alphas.len()).then_some(&self.alphas[..]),
+            };
+            shared_table(positions.len(), fields, &corners)
+        };
         let mut triangles = Vec::with_capacity(self.indices.len());
         let mut skipped = 0;
-        for &[i0, i1, i2] in &self.indices {
-            // Swapping vertices 1 and 2 reverses the winding of mirrored triangles.
-            let corners = if mirrored { [i0, i2, i1] } else { [i0, i1, i2] }.map(|i| i as usize);
-            let Some(mut triangle) = self.triangle(&positions, normals.as_deref(), uvs, corners)
-            else {
+        for (k, &indices) in self.indices.iter().enumerate() {
+            let corners = wound(indices).map(|i| i as usize);
+            let made = match &table {
+                Some(table) => at_corners(&positions, corners)
+                    .and_then(|[p0, p1, p2]| Triangle::new(p0, p1, p2))
+                    .map(|t| t.with_shared(table, k as u32)),
+                None => self.triangle(&positions, normals.as_deref(), uvs, corners),
+            };
+            let Some(mut triangle) = made else {
                 skipped += 1;
                 continue;
             };
-            if let (Some(normals), true) = (&normals, per_vertex(tangents.len())) {
+            if let (Some(normals), true) = (&normals, with_tangents) {
                 triangle =
                     with_front_tangents(triangle, world_from_object, normals, tangents, corners);
             }
@@ -519,7 +541,7 @@ mod tests {
             triangles.iter().all(|t| t.normals().is_none()),
             "smooth: false drops normals"
         );
-        assert_eq!(triangles[1].uvs(), Some(&[uvs[0], uvs[2], uvs[3]]));
+        assert_eq!(triangles[1].uvs(), Some([uvs[0], uvs[2], uvs[3]]));
     }
 
     #[test]
@@ -598,7 +620,7 @@ mod tests {
                     t.vertices(),
                     expected.map(|i| mirror.transform_point3(mesh.positions[i as usize]))
                 );
-                assert_eq!(t.uvs(), Some(&expected.map(|i| Vec2::new(i as f32, 0.0))));
+                assert_eq!(t.uvs(), Some(expected.map(|i| Vec2::new(i as f32, 0.0))));
                 if smooth {
                     // Computed normals point outward too: along the corner's direction.
                     for (n, v) in t.normals().unwrap().iter().zip(t.vertices()) {

@@ -25,6 +25,7 @@ mod torus;
 mod transformed;
 mod triangle;
 mod triangle_rays;
+mod vertex_table;
 
 pub use clipped::{ClipRegion, Clipped};
 pub use cone::{Cone, MAX_PIECES as MAX_CONE_PIECES};
@@ -37,7 +38,7 @@ pub use infinite::{InfiniteCone, InfiniteCylinder};
 pub use isosurface::{Container, Isosurface};
 pub use mesh::{MeshError, TriangleMesh};
 pub use plane::Plane;
-pub use polygon::{polygon_shapes, polygon_shapes_into, Polygon};
+pub use polygon::{polygon_parts_into, polygon_shapes, polygon_shapes_into, Polygon};
 pub use quadric::Quadric;
 pub use spans::{Boundary, Span, Spans, MAX_SPANS};
 pub use sphere::{Sphere, SphereHits4};
@@ -45,6 +46,7 @@ pub use torus::Torus;
 pub use transformed::Transformed;
 pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, TriangleHits, VertexTangents};
 pub use triangle_rays::{Hits8, ShearedRays8};
+pub use vertex_table::{SharedNormals, VertexTable};
 
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec4};
@@ -261,7 +263,7 @@ impl Shape {
 
     /// [`Self::surface`] for shading: `uv` says whether anything will read the uv (a texture);
     /// without it spheres and cones skip their trigonometry and leave uv zero.
-    #[inline]
+    #[inline(always)]
     pub fn surface_for_shading(&self, ray: &Ray, hit: &LocalHit, uv: bool) -> Surface {
         match self {
             Shape::Sphere(s) => s.surface_with(ray, hit, uv),

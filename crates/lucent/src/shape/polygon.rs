@@ -239,32 +239,45 @@ pub fn polygon_shapes_into(
     normals: &[Vec3],
     mut emit: impl FnMut(super::Shape),
 ) {
+    polygon_parts_into(vertices, normals, |shape, corner_normals| {
+        emit(match (shape, corner_normals) {
+            (super::Shape::Triangle(t), Some(n)) => super::Shape::Triangle(t.with_normals(n)),
+            (shape, _) => shape,
+        })
+    });
+}
+
+/// [`polygon_shapes_into`] with a smooth triangle's vertex normals handed over beside it, the
+/// triangle itself flat: a reader that makes many gives them to a [`super::SharedNormals`].
+#[inline]
+pub fn polygon_parts_into(
+    vertices: &[Vec3],
+    normals: &[Vec3],
+    mut emit: impl FnMut(super::Shape, Option<[Vec3; 3]>),
+) {
     use super::{Shape, Triangle};
     if vertices.len() == 3 {
         if let Some(t) = Triangle::new(vertices[0], vertices[1], vertices[2]) {
-            emit(Shape::Triangle(if normals.len() == 3 {
-                t.with_normals([normals[0], normals[1], normals[2]])
-            } else {
-                t
-            }));
+            let corner_normals = (normals.len() == 3).then(|| [normals[0], normals[1], normals[2]]);
+            emit(Shape::Triangle(t), corner_normals);
         }
         return;
     }
     if !normals.is_empty() {
         // A patch with more than three vertices: a fan of smooth triangles (the SPD has none).
         for i in 1..vertices.len().saturating_sub(1) {
-            if let Some(t) = Triangle::new(vertices[0], vertices[i], vertices[i + 1]) {
-                emit(Shape::Triangle(t.with_normals([
-                    normals[0],
-                    normals[i],
-                    normals[i + 1],
-                ])));
+            if let (Some(t), Some(&n), Some(&next)) = (
+                Triangle::new(vertices[0], vertices[i], vertices[i + 1]),
+                normals.get(i),
+                normals.get(i + 1),
+            ) {
+                emit(Shape::Triangle(t), Some([normals[0], n, next]));
             }
         }
         return;
     }
     if let Some(p) = Polygon::new(vertices.to_vec()) {
-        emit(Shape::Polygon(Box::new(p)));
+        emit(Shape::Polygon(Box::new(p)), None);
     }
 }
 

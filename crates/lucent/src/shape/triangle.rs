@@ -1,6 +1,8 @@
 //! Triangle with vertices p0, p1, p2: the points p0 + u (p1 - p0) + v (p2 - p0) with u, v >= 0 and
 //! u + v <= 1, where u and v are the barycentric weights of vertices 1 and 2. Optional per-vertex
-//! normals (interpolated for smooth shading) and texture coordinates.
+//! normals (interpolated for smooth shading), texture coordinates, colours, alphas and tangents,
+//! in a block of the triangle's own or, for a mesh's or a file's many smooth triangles, in a
+//! table of vertices they share ([`super::vertex_table`]).
 //!
 //! Scene syntax: NFF `p 3` (flat) and `pp 3` (with vertex normals); the triangles of a `mesh:`
 //! (see [`super::mesh`]).
@@ -16,9 +18,11 @@
 //! projected vertices, which neighbours share: of the triangles around an edge or a vertex that
 //! a ray passes through, at least one accepts it, and no ray slips through a closed mesh.
 
+use super::vertex_table::{self, Entry, SharedCorners, VertexTable};
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
+use std::ptr::NonNull;
 
 /// Per-vertex tangents of a normal-mapped triangle: xyz along increasing u, w = ±1 the
 /// handedness, taken against the triangle's front side (the bitangent is w · n × t with n the
@@ -33,8 +37,9 @@ pub struct Triangle {
     /// fourth lane, so the tenth float (0.0 without attributes) carries the low bits of the
     /// attributes' address ([`Triangle::ATTRIBUTE_LOW_BITS`]).
     pub(super) columns: [f32; 10],
-    /// The high bits of the attributes' address. The attributes are boxed (only the kept hit
-    /// reads them, so they stay out of the hot data), and their address is kept in two 4-byte
+    /// The high bits of the attributes' address. The attributes are on the heap, in a block of
+    /// the triangle's own or its entry of a shared table (only the kept hit reads them, so they
+    /// stay out of the hot data), and their address is kept in two 4-byte
     /// words instead of an 8-byte pointer: the triangle is then 44 bytes with 4-byte alignment,
     /// which makes [`super::Shape`] 48 bytes instead of 56 (8 bytes less per primitive of every
     /// kind: 16 MiB of mount10's peak).
@@ -48,16 +53,18 @@ const _: () = assert!(std::mem::align_of::<Triangle>() == 4);
 const _: () = assert!(std::mem::size_of::<[Vec3; 3]>() == 36 && std::mem::align_of::<Vec3>() == 4);
 const _: () = assert!(std::mem::size_of::<[Vec2; 3]>() == 24 && std::mem::align_of::<Vec2>() == 4);
 // SAFETY (for `Send` and `Sync`, which the plain-number fields give automatically): a triangle
-// owns its attribute block exactly as a `Box<[f32]>` field would (no sharing, freed by `Drop`,
-// deep-copied by `Clone`), and a `Box<[f32]>` is `Send + Sync`.
+// owns its own block exactly as a `Box<[f32]>` field would (no sharing, freed by `Drop`,
+// deep-copied by `Clone`), and holds a shared table's entry as an `Arc` would (an atomic count,
+// data never written after it is made: `VertexTable`); both are `Send + Sync`.
 const _: fn() = || {
     fn send_sync<T: Send + Sync>() {}
     send_sync::<Box<[f32]>>();
+    send_sync::<VertexTable>();
 };
 
 /// The attributes a triangle's block holds: bit flags in its first float's bits, and each
 /// field's size in floats, in the block's order.
-const NORMALS: u32 = 1;
+pub(super) const NORMALS: u32 = 1;
 const UVS: u32 = 2;
 const COLORS: u32 = 4;
 const ALPHAS: u32 = 8;
@@ -94,54 +101,116 @@ fn block_len(present: u32) -> usize {
 #[derive(Clone, Copy)]
 struct Block<'a>(&'a [f32]);
 
-impl<'a> Block<'a> {
-    /// The floats of `field`, if the block has it.
-    #[inline]
-    fn field(self, field: u32) -> Option<&'a [f32]> {
-        let present = self.0[0].to_bits();
+/// Where a triangle's attributes are read: a block of its own, or its entry in a table shared
+/// with other triangles ([`VertexTable`]), whose vertices hold each field's per-vertex part in
+/// the block's order (a normal, a uv, ...).
+#[derive(Clone, Copy)]
+enum View<'a> {
+    Own(Block<'a>),
+    Shared(SharedCorners<'a>),
+}
+
+/// For each set of fields (by their flags) and each field (by its flag's bit), where the
+/// field's per-vertex part starts among a vertex's floats: the fields before it that are
+/// present, a third of each one's length. A block holds the field's three corners from
+/// 1 + 3 x this.
+const VERTEX_OFFSETS: [[u8; 5]; 32] = {
+    let mut offsets = [[0u8; 5]; 32];
+    let mut present = 0;
+    while present < 32 {
+        let (mut start, mut i) = (0, 0);
+        while i < FIELDS.len() {
+            offsets[present][i] = start;
+            if present as u32 & FIELDS[i].0 != 0 {
+                start += (FIELDS[i].1 / 3) as u8;
+            }
+            i += 1;
+        }
+        present += 1;
+    }
+    offsets
+};
+
+impl<'a> View<'a> {
+    /// The flags of the fields present.
+    #[inline(always)]
+    fn present(self) -> u32 {
+        match self {
+            View::Own(block) => block.0.first().map_or(0, |flags| flags.to_bits()),
+            View::Shared(shared) => shared.present,
+        }
+    }
+
+    /// `field`'s values at the three corners, N floats each, if it is present.
+    #[inline(always)]
+    fn values<const N: usize>(self, field: u32) -> Option<[[f32; N]; 3]> {
+        let present = self.present();
         if present & field == 0 {
             return None;
         }
-        let mut start = 1;
-        for &(f, len) in &FIELDS {
-            if f == field {
-                return self.0.get(start..start + len);
+        let offset =
+            VERTEX_OFFSETS[(present & 31) as usize][(field.trailing_zeros() % 5) as usize] as usize;
+        let read = |floats: &[f32], start: usize| -> Option<[f32; N]> {
+            floats.get(start..start + N)?.try_into().ok()
+        };
+        match self {
+            View::Own(block) => {
+                let start = 1 + 3 * offset;
+                let floats = block.0.get(start..start + 3 * N)?;
+                Some([read(floats, 0)?, read(floats, N)?, read(floats, 2 * N)?])
             }
-            if present & f != 0 {
-                start += len;
+            View::Shared(shared) => {
+                let at =
+                    |corner: u32| read(shared.vertices, corner as usize * shared.stride + offset);
+                let [a, b, c] = shared.corners;
+                Some([at(a)?, at(b)?, at(c)?])
             }
         }
-        None
     }
 
-    #[inline]
-    fn vec3s(self, field: u32) -> Option<&'a [Vec3; 3]> {
-        let floats = self.field(field)?;
-        // SAFETY: nine consecutive f32 (`field` of NORMALS or COLORS) have the layout of three
-        // Vec3 (repr(C), three f32 each; size and alignment asserted above).
-        (floats.len() == 9).then(|| unsafe { &*(floats.as_ptr() as *const [Vec3; 3]) })
+    /// The vertex normals; a zero one (a table's mark for a normal that could not be
+    /// normalised) is the face normal, as [`Triangle::with_attributes`] makes it.
+    #[inline(always)]
+    fn normals(self, triangle: &Triangle) -> Option<[Vec3; 3]> {
+        let normals = self.values::<3>(NORMALS)?.map(Vec3::from_array);
+        // An own block holds the face normal itself, and so may a table.
+        let zeros = matches!(self, View::Shared(shared) if shared.zero_normals);
+        Some(if zeros && normals.contains(&Vec3::ZERO) {
+            let face = triangle.face_normal();
+            normals.map(|n| if n == Vec3::ZERO { face } else { n })
+        } else {
+            normals
+        })
     }
 
-    fn uvs(self) -> Option<&'a [Vec2; 3]> {
-        let floats = self.field(UVS)?;
-        // SAFETY: six consecutive f32 have the layout of three Vec2 (asserted above).
-        (floats.len() == 6).then(|| unsafe { &*(floats.as_ptr() as *const [Vec2; 3]) })
+    /// The uvs, when all three are finite (as [`Triangle::with_attributes`] keeps them).
+    #[inline(always)]
+    fn uvs(self) -> Option<[Vec2; 3]> {
+        let uvs = self.values::<2>(UVS)?.map(Vec2::from_array);
+        // An own block holds finite ones only.
+        let shared = matches!(self, View::Shared(_));
+        (!shared || uvs.iter().all(|uv| uv.is_finite())).then_some(uvs)
+    }
+
+    fn colors(self) -> Option<[Vec3; 3]> {
+        Some(self.values::<3>(COLORS)?.map(Vec3::from_array))
     }
 
     fn alphas(self) -> Option<[f32; 3]> {
-        self.field(ALPHAS)?.try_into().ok()
+        Some(self.values::<1>(ALPHAS)?.map(|[a]| a))
     }
 
+    /// The tangents, when all three are finite (as [`Triangle::with_attributes`] keeps them).
     fn tangents(self) -> Option<[Vec4; 3]> {
-        let t = self.field(TANGENTS)?;
-        (t.len() == 12).then(|| std::array::from_fn(|i| Vec4::from_slice(&t[4 * i..4 * i + 4])))
+        let tangents = self.values::<4>(TANGENTS)?.map(Vec4::from_array);
+        tangents.iter().all(|t| t.is_finite()).then_some(tangents)
     }
 
-    fn unpack(self) -> TriangleAttributes {
+    fn unpack(self, triangle: &Triangle) -> TriangleAttributes {
         TriangleAttributes {
-            normals: self.vec3s(NORMALS).copied(),
-            uvs: self.uvs().copied(),
-            colors: self.vec3s(COLORS).copied(),
+            normals: self.normals(triangle),
+            uvs: self.uvs(),
+            colors: self.colors(),
             alphas: self.alphas(),
             tangents: self.tangents(),
         }
@@ -191,92 +260,218 @@ fn pack(attributes: &TriangleAttributes) -> Option<Box<[f32]>> {
     Some(block[..len].into())
 }
 
+/// A mesh's per-vertex attributes, each field absent or one value per vertex, for a table its
+/// triangles share ([`shared_table`]).
+#[derive(Clone, Copy, Default)]
+pub(super) struct VertexFields<'a> {
+    pub(super) normals: Option<&'a [Vec3]>,
+    pub(super) uvs: Option<&'a [Vec2]>,
+    pub(super) colors: Option<&'a [Vec3]>,
+    pub(super) alphas: Option<&'a [f32]>,
+}
+
+/// A vertex normal as a table stores it: normalised as [`Triangle::with_attributes`] does, or
+/// zero (standing for the face normal) where it cannot be.
+pub(super) fn table_normal(n: Vec3) -> Vec3 {
+    n.try_normalize().unwrap_or(Vec3::ZERO)
+}
+
+/// The heap bytes of an allocation of `bytes` (glibc's: 8 bytes of size, 16-byte steps, 32 at
+/// least), to compare an own block with a share of a table.
+fn heap_chunk(bytes: usize) -> usize {
+    (bytes + 8).div_ceil(16).max(2) * 16
+}
+
+/// A table of `count` vertices' `fields` for triangles of `corners` (entry k for corner triple
+/// k), laid out as a [`View::Shared`] reads it and normalised as [`Triangle::with_attributes`]
+/// would (a normal that cannot be is stored as zero: the face normal). None when there is no
+/// field, a field's length is not `count`, a corner names no vertex, or own blocks would take
+/// less memory (every triangle with vertices of its own).
+pub(super) fn shared_table(
+    count: usize,
+    fields: VertexFields,
+    corners: &[[u32; 3]],
+) -> Option<VertexTable> {
+    let has = |len: Option<usize>| len.is_some_and(|len| len == count);
+    let present = [
+        (has(fields.normals.map(<[_]>::len)), NORMALS),
+        (has(fields.uvs.map(<[_]>::len)), UVS),
+        (has(fields.colors.map(<[_]>::len)), COLORS),
+        (has(fields.alphas.map(<[_]>::len)), ALPHAS),
+    ]
+    .iter()
+    .filter(|(has, _)| *has)
+    .fold(0, |bits, (_, field)| bits | field);
+    if present == 0 || corners.is_empty() {
+        return None;
+    }
+    let stride = (block_len(present) - 1) / 3;
+    let own = corners.len() * heap_chunk(4 * block_len(present));
+    let shared = corners.len() * 16 + count * stride * 4;
+    if shared >= own {
+        return None;
+    }
+    let mut floats = Vec::with_capacity(count * stride);
+    for i in 0..count {
+        if let (Some(normals), true) = (fields.normals, present & NORMALS != 0) {
+            floats.extend_from_slice(&table_normal(*normals.get(i)?).to_array());
+        }
+        if let (Some(uvs), true) = (fields.uvs, present & UVS != 0) {
+            floats.extend_from_slice(&uvs.get(i)?.to_array());
+        }
+        if let (Some(colors), true) = (fields.colors, present & COLORS != 0) {
+            floats.extend_from_slice(&colors.get(i)?.to_array());
+        }
+        if let (Some(alphas), true) = (fields.alphas, present & ALPHAS != 0) {
+            floats.push(*alphas.get(i)?);
+        }
+    }
+    VertexTable::new(present, stride, floats, corners)
+}
+
+/// What the tenth float and `attributes_high` hold the address of.
+#[derive(Clone, Copy)]
+enum Stored {
+    /// A block of the triangle's own: its address and length in floats.
+    Own(*mut f32, usize),
+    /// The triangle's entry in a shared table, one of whose references it holds.
+    Shared(NonNull<Entry>),
+}
+
 impl Triangle {
-    /// Address bits that the block's alignment makes zero (not stored): 2, for f32.
+    /// Address bits that the block's alignment makes zero (not stored): 2, for f32 (a table's
+    /// entries are aligned more).
     const ALIGN_BITS: u32 = std::mem::align_of::<f32>().trailing_zeros();
     /// Address bits (above [`Self::ALIGN_BITS`]) kept in the tenth float's mantissa, under the
-    /// exponent of 1.0: the float is then a normal number in [1, 2), never a NaN or subnormal,
-    /// so the ignored lane costs the tests nothing. The other 32 go to `attributes_high`:
-    /// 2 + 23 + 32 = 57 address bits, more than any 64-bit user address space (47 to 56).
+    /// exponent of 1.0: the float is then a normal number in [1, 2) or (-2, -1], never a NaN or
+    /// subnormal, so the ignored lane costs the tests nothing. The other 32 go to
+    /// `attributes_high`: 2 + 23 + 32 = 57 address bits, more than any 64-bit user address
+    /// space (47 to 56).
     const ATTRIBUTE_LOW_BITS: u32 = 23;
+    const LOW_MASK: u32 = (1 << Self::ATTRIBUTE_LOW_BITS) - 1;
     const ONE_BITS: u32 = 0x3F80_0000;
+    /// The tenth float's sign: set for an entry of a shared table, clear for an own block.
+    const SHARED_BIT: u32 = 0x8000_0000;
 
-    /// Stores `block` in the tenth float and `attributes_high`, which must hold none yet (the
-    /// block they held would leak).
-    fn store_block(&mut self, block: Box<[f32]>) {
-        debug_assert!(self.block_pointer().is_none());
-        let pointer = Box::into_raw(block) as *mut f32;
+    /// Stores `pointer` in the tenth float and `attributes_high`, which must hold none yet (what
+    /// they held would leak).
+    fn store_address(&mut self, pointer: *const u8, shared: bool) {
+        debug_assert!(self.stored().is_none());
         let address = pointer.expose_provenance() >> Self::ALIGN_BITS;
-        let low = (address & ((1 << Self::ATTRIBUTE_LOW_BITS) - 1)) as u32;
+        let low = (address & Self::LOW_MASK as usize) as u32;
         let high = (address as u64) >> Self::ATTRIBUTE_LOW_BITS;
         // Not derived from input: no 64-bit platform hands out user addresses of 57 bits.
         assert!(
             high <= u32::MAX as u64,
             "an address above 2^57 cannot be stored"
         );
-        self.columns[9] = f32::from_bits(Self::ONE_BITS | low);
+        let sign = if shared { Self::SHARED_BIT } else { 0 };
+        self.columns[9] = f32::from_bits(sign | Self::ONE_BITS | low);
         self.attributes_high = high as u32;
     }
 
-    /// The block's address and length in floats, or None.
+    fn store_block(&mut self, block: Box<[f32]>) {
+        self.store_address(Box::into_raw(block) as *const u8, false);
+    }
+
+    /// What the triangle's attributes are stored in, if anything.
     #[inline]
-    fn block_pointer(&self) -> Option<(*mut f32, usize)> {
+    fn stored(&self) -> Option<Stored> {
         let bits = self.columns[9].to_bits();
         if bits == 0 {
             return None;
         }
-        let low = (bits & !Self::ONE_BITS) as usize;
+        let low = (bits & Self::LOW_MASK) as usize;
         let address = (((self.attributes_high as usize) << Self::ATTRIBUTE_LOW_BITS) | low)
             << Self::ALIGN_BITS;
+        if bits & Self::SHARED_BIT != 0 {
+            return NonNull::new(std::ptr::with_exposed_provenance_mut(address))
+                .map(Stored::Shared);
+        }
         let pointer: *mut f32 = std::ptr::with_exposed_provenance_mut(address);
-        // SAFETY: a nonzero tenth float holds the address of the block this triangle owns
-        // (`store_block`), whose first float holds its fields' flags.
+        // SAFETY: an own block's address (`store_block`), whose first float holds its fields'
+        // flags.
         let present = unsafe { *pointer }.to_bits();
-        Some((pointer, block_len(present)))
+        Some(Stored::Own(pointer, block_len(present)))
     }
 
-    /// The attribute block, if any.
+    /// Where the attributes are read, if any.
     #[inline]
-    fn block(&self) -> Option<Block<'_>> {
-        // SAFETY: the block this triangle owns (`store_block`) is alive until `Drop`, its
-        // length is its flags' (`block_len`), and `&self` keeps it from being freed or mutated.
-        self.block_pointer()
-            .map(|(pointer, len)| Block(unsafe { std::slice::from_raw_parts(pointer, len) }))
+    fn view(&self) -> Option<View<'_>> {
+        Some(match self.stored()? {
+            // SAFETY: the block this triangle owns (`store_block`) is alive until `Drop`, its
+            // length is its flags' (`block_len`), and `&self` keeps it from being freed.
+            Stored::Own(pointer, len) => {
+                View::Own(Block(unsafe { std::slice::from_raw_parts(pointer, len) }))
+            }
+            // SAFETY: the entry's reference is this triangle's until `Drop`, which `&self`
+            // keeps from happening while the view is borrowed.
+            Stored::Shared(entry) => View::Shared(unsafe { vertex_table::corners(entry) }),
+        })
     }
 
-    /// Takes the block out (the triangle keeps none).
-    fn take_block(&mut self) -> Option<Box<[f32]>> {
-        let (pointer, len) = self.block_pointer()?;
+    /// Frees the own block or gives back the table's reference; the triangle keeps none.
+    fn clear(&mut self) {
+        let stored = self.stored();
         self.columns[9] = 0.0;
         self.attributes_high = 0;
-        // SAFETY: the pointer and length are those of the `Box<[f32]>` given to `store_block`,
-        // no longer stored, so the box has one owner again.
-        Some(unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(pointer, len)) })
+        match stored {
+            // SAFETY: the pointer and length are those of the `Box<[f32]>` given to
+            // `store_block`, no longer stored, so the box has one owner again.
+            Some(Stored::Own(pointer, len)) => {
+                drop(unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(pointer, len)) })
+            }
+            // SAFETY: the reference this triangle held, no longer stored.
+            Some(Stored::Shared(entry)) => unsafe { vertex_table::release(entry) },
+            None => {}
+        }
     }
 
-    /// The per-vertex attributes, if any (a copy; the accessors read them in place).
+    /// The per-vertex attributes, if any (a copy; the accessors read them in place). None
+    /// also where a shared table's fields read as none (non-finite uvs).
     pub fn attributes(&self) -> Option<TriangleAttributes> {
-        self.block().map(Block::unpack)
+        let attributes = self.view()?.unpack(self);
+        (attributes != TriangleAttributes::default()).then_some(attributes)
     }
 
     /// Replaces the attributes with `attributes` (none when it has no field).
     fn set_attributes(&mut self, attributes: &TriangleAttributes) {
-        drop(self.take_block());
+        self.clear();
         if let Some(block) = pack(attributes) {
             self.store_block(block);
         }
     }
 
-    /// The heap bytes of the attributes.
+    /// Entry `k` of `table` as this triangle's attributes, in place of any it had (none when
+    /// the table has no such entry).
+    pub(super) fn share(&mut self, table: &VertexTable, k: u32) {
+        self.clear();
+        if let Some(entry) = table.entry(k) {
+            self.store_address(entry.as_ptr() as *const u8, true);
+        }
+    }
+
+    /// [`Self::share`], by value.
+    pub(super) fn with_shared(mut self, table: &VertexTable, k: u32) -> Self {
+        self.share(table, k);
+        self
+    }
+
+    /// The heap bytes of the attributes: an own block's, or a shared entry and its share of
+    /// the table.
     pub fn attribute_bytes(&self) -> usize {
-        self.block_pointer()
-            .map_or(0, |(_, len)| len * std::mem::size_of::<f32>())
+        match (self.stored(), self.view()) {
+            // SAFETY: the entry's reference is this triangle's, held while `&self` is.
+            (Some(Stored::Shared(entry)), _) => unsafe { vertex_table::share_bytes(entry) },
+            (_, Some(View::Own(block))) => std::mem::size_of_val(block.0),
+            _ => 0,
+        }
     }
 }
 
 impl Drop for Triangle {
     fn drop(&mut self) {
-        drop(self.take_block());
+        self.clear();
     }
 }
 
@@ -287,8 +482,15 @@ impl Clone for Triangle {
             attributes_high: 0,
         };
         copy.columns[9] = 0.0;
-        if let Some(block) = self.block() {
-            copy.store_block(block.0.into());
+        match (self.stored(), self.view()) {
+            (Some(Stored::Shared(entry)), _) => {
+                // SAFETY: this triangle holds the entry's reference; the copy holds one more.
+                unsafe { vertex_table::retain(entry) };
+                copy.columns[9] = self.columns[9];
+                copy.attributes_high = self.attributes_high;
+            }
+            (_, Some(View::Own(block))) => copy.store_block(block.0.into()),
+            _ => {}
         }
         copy
     }
@@ -460,7 +662,7 @@ impl Triangle {
     /// The alpha interpolated at barycentrics (u, v); None without alphas.
     #[inline]
     pub fn alpha_at(&self, u: f32, v: f32) -> Option<f32> {
-        let a = self.block()?.alphas()?;
+        let a = self.view()?.alphas()?;
         Some(a[0] * (1.0 - u - v) + a[1] * u + a[2] * v)
     }
 
@@ -477,7 +679,7 @@ impl Triangle {
     /// (±1, the sign of the interpolated w); None without tangents.
     #[inline]
     pub fn tangent_at(&self, u: f32, v: f32) -> Option<Vec4> {
-        let t = self.block()?.tangents()?;
+        let t = self.view()?.tangents()?;
         let mixed = t[0] * (1.0 - u - v) + t[1] * u + t[2] * v;
         Some(
             mixed
@@ -486,8 +688,8 @@ impl Triangle {
         )
     }
 
-    pub fn colors(&self) -> Option<&[Vec3; 3]> {
-        self.block()?.vec3s(COLORS)
+    pub fn colors(&self) -> Option<[Vec3; 3]> {
+        self.view()?.colors()
     }
 
     /// The colour interpolated at barycentrics (u, v) of vertices 1 and 2; None without colours.
@@ -497,12 +699,12 @@ impl Triangle {
         Some(c[0] * (1.0 - u - v) + c[1] * u + c[2] * v)
     }
 
-    pub fn normals(&self) -> Option<&[Vec3; 3]> {
-        self.block()?.vec3s(NORMALS)
+    pub fn normals(&self) -> Option<[Vec3; 3]> {
+        self.view()?.normals(self)
     }
 
-    pub fn uvs(&self) -> Option<&[Vec2; 3]> {
-        self.block()?.uvs()
+    pub fn uvs(&self) -> Option<[Vec2; 3]> {
+        self.view()?.uvs()
     }
 
     pub fn vertices(&self) -> [Vec3; 3] {
@@ -606,8 +808,8 @@ impl Triangle {
         let geometric_normal = edge1.cross(edge2).normalize();
         let w = 1.0 - hit.u - hit.v;
         // The attributes' address is decoded once for both.
-        let block = self.block();
-        let shading_normal = match block.and_then(|b| b.vec3s(NORMALS)) {
+        let view = self.view();
+        let shading_normal = match view.and_then(|v| v.normals(self)) {
             Some(n) => {
                 let interpolated =
                     (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
@@ -620,7 +822,7 @@ impl Triangle {
             }
             None => geometric_normal,
         };
-        let uv = match block.and_then(Block::uvs) {
+        let uv = match view.and_then(View::uvs) {
             Some(uv) => uv[0] * w + uv[1] * hit.u + uv[2] * hit.v,
             None => Vec2::new(hit.u, hit.v),
         };
@@ -769,9 +971,9 @@ mod tests {
             assert!(spare.is_normal() && (1.0..2.0).contains(&spare), "{spare}");
             assert_eq!(
                 t.uvs(),
-                Some(&[Vec2::splat(k), Vec2::new(k, 1.0), Vec2::new(1.0, k)])
+                Some([Vec2::splat(k), Vec2::new(k, 1.0), Vec2::new(1.0, k)])
             );
-            assert_eq!(t.colors(), Some(&[Vec3::splat(k), Vec3::X, Vec3::Y]));
+            assert_eq!(t.colors(), Some([Vec3::splat(k), Vec3::X, Vec3::Y]));
             assert_eq!(t.alpha_at(0.0, 0.0), Some(k));
             assert_eq!(t.normals().map(|n| n[0]), Some(Vec3::Z));
             assert_eq!(
@@ -782,13 +984,190 @@ mod tests {
         // A clone owns a copy: the original's drop leaves it whole.
         let original = attributed(3.0);
         let copy = original.clone();
-        let address = |t: &Triangle| t.block_pointer().map(|(pointer, _)| pointer);
+        let address = |t: &Triangle| match t.stored() {
+            Some(Stored::Own(pointer, _)) => Some(pointer),
+            _ => None,
+        };
         assert_ne!(address(&original), address(&copy));
         assert_eq!(original.attributes(), copy.attributes());
         drop(original);
         assert_eq!(copy.alpha_at(0.0, 0.0), Some(3.0));
         assert!(format!("{copy:?}").contains("alphas"));
         drop(many);
+    }
+
+    /// A grid of `n` x `n` vertices in z = 0 (heights from `rng`), two triangles a cell.
+    fn grid(n: u32, rng: &mut Rng) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let positions = (0..n * n)
+            .map(|k| Vec3::new((k % n) as f32, (k / n) as f32, rng.next_f32() * 0.5))
+            .collect();
+        let mut corners = Vec::new();
+        for j in 0..n - 1 {
+            for i in 0..n - 1 {
+                let k = j * n + i;
+                corners.push([k, k + 1, k + n + 1]);
+                corners.push([k, k + n + 1, k + n]);
+            }
+        }
+        (positions, corners)
+    }
+
+    #[test]
+    fn a_shared_table_reads_as_blocks_of_their_own() {
+        // Every set of the shareable fields, with values a table must keep as the blocks do: a
+        // zero normal (the face normal instead), a long one (normalised), a non-finite uv (no
+        // uvs for the triangles using it), negative zeros.
+        let mut rng = Rng::new(27, 3);
+        let (positions, corners) = grid(9, &mut rng);
+        let count = positions.len();
+        let mut normals: Vec<Vec3> = (0..count)
+            .map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)) * 3.0)
+            .collect();
+        normals[4] = Vec3::ZERO;
+        normals[5] = Vec3::new(-0.0, 0.0, 2.0);
+        let mut uvs: Vec<Vec2> = (0..count)
+            .map(|_| Vec2::new(rng.next_f32(), rng.next_f32()))
+            .collect();
+        uvs[10] = Vec2::new(f32::INFINITY, 0.0);
+        let colors: Vec<Vec3> = (0..count)
+            .map(|_| rng.in_box(Vec3::ZERO, Vec3::ONE))
+            .collect();
+        let alphas: Vec<f32> = (0..count).map(|_| rng.next_f32()).collect();
+        for present in 1u32..16 {
+            let fields = VertexFields {
+                normals: (present & NORMALS != 0).then_some(&normals[..]),
+                uvs: (present & UVS != 0).then_some(&uvs[..]),
+                colors: (present & COLORS != 0).then_some(&colors[..]),
+                alphas: (present & ALPHAS != 0).then_some(&alphas[..]),
+            };
+            let table = shared_table(count, fields, &corners).expect("an indexed grid shares");
+            let mut shared = Vec::new();
+            for (k, c) in corners.iter().enumerate() {
+                let at = |data: &[Vec3]| c.map(|i| data[i as usize]);
+                let own = Triangle::new(
+                    positions[c[0] as usize],
+                    positions[c[1] as usize],
+                    positions[c[2] as usize],
+                )
+                .unwrap();
+                let from_table = own.clone().with_shared(&table, k as u32);
+                let own = own.with_attributes(TriangleAttributes {
+                    normals: fields.normals.map(at),
+                    uvs: fields.uvs.map(|uvs| c.map(|i| uvs[i as usize])),
+                    colors: fields.colors.map(at),
+                    alphas: fields.alphas.map(|a| c.map(|i| a[i as usize])),
+                    tangents: None,
+                });
+                assert_eq!(
+                    from_table.attributes(),
+                    own.attributes(),
+                    "fields {present:04b}, triangle {k}"
+                );
+                assert_eq!(from_table.normals(), own.normals());
+                assert_eq!(from_table.uvs(), own.uvs());
+                assert_eq!(from_table.colors(), own.colors());
+                let spare = from_table.columns[9];
+                assert!(
+                    spare.is_normal() && (-2.0..=-1.0).contains(&spare),
+                    "{spare}"
+                );
+                for _ in 0..4 {
+                    let (u, v) = (rng.next_f32() * 0.5, rng.next_f32() * 0.5);
+                    let hit = LocalHit::new(1.0, u, v);
+                    let ray = Ray::new(Vec3::Z, -Vec3::Z);
+                    assert_eq!(from_table.surface(&ray, &hit), own.surface(&ray, &hit));
+                    assert_eq!(from_table.color_at(u, v), own.color_at(u, v));
+                    assert_eq!(from_table.alpha_at(u, v), own.alpha_at(u, v));
+                }
+                // An entry and a share of the table: less than the block's heap chunk.
+                assert!(from_table.attribute_bytes() < heap_chunk(own.attribute_bytes()));
+                shared.push(from_table);
+            }
+            // The table outlives its handle while triangles hold entries; clones hold their own.
+            drop(table);
+            let clones: Vec<Triangle> = shared.iter().step_by(3).cloned().collect();
+            let expected: Vec<_> = clones.iter().map(Triangle::attributes).collect();
+            drop(shared);
+            assert_eq!(
+                clones.iter().map(Triangle::attributes).collect::<Vec<_>>(),
+                expected
+            );
+            // Replacing the attributes gives the entry back and packs a block of its own.
+            let mut replaced = clones[0]
+                .clone()
+                .with_tangents([Vec4::new(1.0, 0.0, 0.0, 1.0); 3]);
+            assert!(matches!(replaced.stored(), Some(Stored::Own(..))));
+            assert_eq!(replaced.normals(), clones[0].normals());
+            replaced.clear();
+            assert!(replaced.attributes().is_none());
+        }
+        // Nothing to share, or nothing gained: no table.
+        let no_fields = VertexFields::default();
+        assert!(shared_table(count, no_fields, &corners).is_none());
+        let soup: Vec<[u32; 3]> = (0..count as u32 / 3)
+            .map(|k| [3 * k, 3 * k + 1, 3 * k + 2])
+            .collect();
+        let only_normals = VertexFields {
+            normals: Some(&normals[..]),
+            ..VertexFields::default()
+        };
+        assert!(
+            shared_table(count, only_normals, &soup).is_none(),
+            "a soup's own blocks are smaller"
+        );
+        assert!(shared_table(count, only_normals, &[[0, 1, count as u32]]).is_none());
+    }
+
+    #[test]
+    fn shared_normals_are_stored_once_and_read_as_with_normals() {
+        // A file's smooth triangles, each given its normals on its own: the gathered table
+        // keeps each distinct normal once, and every triangle reads what `with_normals` gives.
+        let mut rng = Rng::new(5, 9);
+        let palette: Vec<Vec3> = (0..40)
+            .map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)))
+            .chain([Vec3::ZERO])
+            .collect();
+        use crate::shape::{Shape, SharedNormals, Sphere};
+        let mut shapes = Vec::new();
+        let mut sharing = SharedNormals::default();
+        // Each slot's triangle as `with_normals` makes it, or None for another shape.
+        let mut expected: Vec<Option<Triangle>> = Vec::new();
+        for k in 0..500 {
+            if k % 7 == 0 {
+                // Another shape between them keeps its place.
+                shapes.push(Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0)));
+                expected.push(None);
+            }
+            let v = [0, 1, 2].map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)));
+            let Some(t) = Triangle::new(v[0], v[1], v[2]) else {
+                continue;
+            };
+            let n = [0, 1, 2].map(|_| palette[(rng.next_u32() % palette.len() as u32) as usize]);
+            expected.push(Some(t.clone().with_normals(n)));
+            sharing.add(shapes.len(), n);
+            shapes.push(Shape::Triangle(t));
+        }
+        let distinct = sharing.distinct();
+        assert!(
+            distinct <= palette.len(),
+            "{distinct} distinct of {}",
+            palette.len()
+        );
+        sharing.share(&mut shapes);
+        assert_eq!(sharing.distinct(), 0, "started over");
+        let ray = Ray::new(Vec3::Z, -Vec3::Z);
+        for (shape, want) in shapes.iter().zip(&expected) {
+            match (shape, want) {
+                (Shape::Triangle(t), Some(want)) => {
+                    assert!(matches!(t.stored(), Some(Stored::Shared(_))));
+                    assert_eq!(t.normals(), want.normals());
+                    let hit = LocalHit::new(1.0, 0.25, 0.5);
+                    assert_eq!(t.surface(&ray, &hit), want.surface(&ray, &hit));
+                }
+                (Shape::Sphere(_), None) => {}
+                _ => panic!("a shape moved"),
+            }
+        }
     }
 
     #[test]
@@ -836,9 +1215,9 @@ mod tests {
                 want,
                 "fields {present:05b}"
             );
-            assert_eq!(t.normals().copied(), want.normals);
-            assert_eq!(t.uvs().copied(), want.uvs);
-            assert_eq!(t.colors().copied(), want.colors);
+            assert_eq!(t.normals(), want.normals);
+            assert_eq!(t.uvs(), want.uvs);
+            assert_eq!(t.colors(), want.colors);
             assert_eq!(t.alpha_at(0.0, 0.0), want.alphas.map(|a| a[0]));
             assert_eq!(t.tangent_at(0.0, 0.0), want.tangents.map(|t| t[0]));
             // The flags word and the fields present, nothing else.
@@ -1034,7 +1413,7 @@ mod tests {
         assert!((s.shading_normal - Vec3::Z).length() < 1e-5);
         // A zero normal falls back to the face normal.
         let t = tri().with_normals([Vec3::ZERO; 3]);
-        assert_eq!(t.normals(), Some(&[Vec3::Z; 3]));
+        assert_eq!(t.normals(), Some([Vec3::Z; 3]));
     }
 
     #[test]
@@ -1045,7 +1424,7 @@ mod tests {
             Vec2::new(0.5, 2.0),
         ];
         let t = tri().with_uvs(uvs).with_normals([Vec3::Z; 3]);
-        assert_eq!(t.uvs(), Some(&uvs));
+        assert_eq!(t.uvs(), Some(uvs));
         assert!(t.normals().is_some(), "with_normals keeps the uvs");
         // At (0.25, 0.5) the weights are 0.25, 0.25 (v1), 0.5 (v2): uv = 0.25 (0.5, 0.5)
         // + 0.25 (1, 0.5) + 0.5 (0.5, 2) = (0.625, 1.25).

@@ -13,7 +13,7 @@ use crate::light::{spd_intensity, Light};
 use crate::limits::MAX_PIXELS;
 use crate::material::Material;
 use crate::scene::Scene;
-use crate::shape::{polygon_shapes_into, Cone, Shape, Sphere};
+use crate::shape::{polygon_parts_into, Cone, Shape, SharedNormals, Sphere};
 use glam::Vec3;
 use std::path::Path;
 
@@ -29,6 +29,9 @@ pub(super) struct Shapes {
     pub(super) shapes: Vec<Shape>,
     pub(super) materials: Vec<u32>,
     pub(super) ids: Vec<u32>,
+    /// The vertex normals of the smooth (`pp`) triangles made since the chunk began, given to
+    /// them in one shared table when it ends ([`Shapes::share_normals`]).
+    normals: SharedNormals,
 }
 
 impl Shapes {
@@ -36,6 +39,11 @@ impl Shapes {
         self.shapes.push(shape);
         self.materials.push(material);
         self.ids.push(id);
+    }
+
+    /// Gives the smooth triangles made since the last call their vertex normals.
+    fn share_normals(&mut self) {
+        self.normals.share(&mut self.shapes);
     }
 }
 
@@ -130,6 +138,7 @@ pub(super) fn parse_chunk(
         warnings: Vec::new(),
     };
     let result = parse_entities(&mut p, state);
+    state.shapes.share_normals();
     state.warnings.append(&mut p.warnings);
     result
 }
@@ -453,7 +462,10 @@ fn add_polygon(
         _ => "degenerate polygon (no area) skipped",
     };
     let mut built = 0;
-    polygon_shapes_into(vertices, normals, |shape| {
+    polygon_parts_into(vertices, normals, |shape, corner_normals| {
+        if let Some(n) = corner_normals {
+            shapes.normals.add(shapes.shapes.len(), n);
+        }
         shapes.push(shape, material, id);
         built += 1;
     });

@@ -9,10 +9,10 @@ use crate::camera::{Camera, Projection};
 use crate::light::{Light, LightKind, Shadows, Spot};
 use crate::material::{Highlight, Material};
 use crate::scene::Scene;
-use crate::shape::Shape;
+use crate::shape::{Shape, SharedNormals, Triangle};
+use crate::word_hash::BuildWordHasher;
 use glam::Vec3;
 use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::path::Path;
 
 use crate::texture::{ColorSource, ColorTexture, MaterialTextures};
@@ -92,38 +92,6 @@ impl Texture {
     }
 }
 
-/// A multiply-rotate hash of 32-bit words (the texture cache's keys are ten of them): a tenth of
-/// the default hasher's cost, and the keys are the file's, not an attacker's worry.
-#[derive(Default)]
-pub(super) struct WordHasher(u64);
-
-impl Hasher for WordHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        // An array of words arrives as its bytes in one call.
-        let mut words = bytes.chunks_exact(4);
-        for word in &mut words {
-            self.write_u32(u32::from_le_bytes([word[0], word[1], word[2], word[3]]));
-        }
-        for &b in words.remainder() {
-            self.write_u32(b as u32);
-        }
-    }
-
-    #[inline]
-    fn write_u32(&mut self, word: u32) {
-        self.0 = (self.0.rotate_left(5) ^ word as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
-    }
-
-    #[inline]
-    fn write_usize(&mut self, word: usize) {
-        self.write_u32(word as u32);
-    }
-}
-
 /// The projection a `CAMERA` block names.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ProjectionKind {
@@ -166,13 +134,15 @@ pub(super) struct State {
     pub(super) materials: Vec<Material>,
     /// The key of each material's texture, in the order of `materials`.
     pub(super) keys: Vec<[u32; 11]>,
-    cache: HashMap<[u32; 11], u32, BuildHasherDefault<WordHasher>>,
+    cache: HashMap<[u32; 11], u32, BuildWordHasher>,
     /// The last texture's key and material: VMD writes runs of objects in one texture.
     last: Option<([u32; 11], u32)>,
     /// `TEXDEF` and `TEXALIAS` names.
     pub(super) named: Names,
     pub(super) shapes: Vec<Shape>,
     pub(super) shape_material: Vec<u32>,
+    /// The vertex normals of the smooth triangles pushed since the chunk began.
+    smooth: SharedNormals,
     pub(super) primitives: u32,
     pub(super) warnings: Vec<Warning>,
     /// Where `TRANS_VMD` or `TRANS_RASTER3D` and `FOG_VMD` were given (they matter only with
@@ -208,6 +178,7 @@ impl State {
             named: HashMap::new(),
             shapes: Vec::new(),
             shape_material: Vec::new(),
+            smooth: SharedNormals::default(),
             primitives: 0,
             warnings: Vec::new(),
             warned: Vec::new(),
@@ -250,6 +221,17 @@ impl State {
         self.shapes.push(shape);
         self.shape_material.push(material);
         self.primitives += 1;
+    }
+
+    /// Pushes a smooth triangle, flat until [`Self::share_normals`] gives it `normals`.
+    pub(super) fn add_smooth(&mut self, triangle: Triangle, normals: [Vec3; 3], material: u32) {
+        self.smooth.add(self.shapes.len(), normals);
+        self.push(Shape::Triangle(triangle), material);
+    }
+
+    /// Gives the smooth triangles pushed since the last call their normals.
+    pub(super) fn share_normals(&mut self) {
+        self.smooth.share(&mut self.shapes);
     }
 
     pub(super) fn warn(&mut self, path: &Path, line: usize, message: String) {

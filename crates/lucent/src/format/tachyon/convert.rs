@@ -182,9 +182,9 @@ pub(super) fn native(scene: &Scene, path: &Path) -> String {
             Shape::Triangle(t) if t.colors().is_some() => {
                 let [a, b, c] = t.vertices();
                 let normals = t.normals().map_or_else(String::new, |[na, nb, nc]| {
-                    format!(", normals: [{}, {}, {}]", m(*na), m(*nb), m(*nc))
+                    format!(", normals: [{}, {}, {}]", m(na), m(nb), m(nc))
                 });
-                let [ca, cb, cc] = t.colors().copied().unwrap_or([Vec3::ONE; 3]);
+                let [ca, cb, cc] = t.colors().unwrap_or([Vec3::ONE; 3]);
                 format!(
                     "mesh: {{ vertices: [{}, {}, {}], triangles: [[0, 1, 2]]{normals}, colors: [{}, {}, {}], smooth: {} }}",
                     m(a),
@@ -204,9 +204,9 @@ pub(super) fn native(scene: &Scene, path: &Path) -> String {
                         m(a),
                         m(b),
                         m(c),
-                        m(*na),
-                        m(*nb),
-                        m(*nc)
+                        m(na),
+                        m(nb),
+                        m(nc)
                     ),
                     None => format!("triangle: {{ vertices: [{}, {}, {}] }}", m(a), m(b), m(c)),
                 }

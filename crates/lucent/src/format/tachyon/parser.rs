@@ -73,12 +73,19 @@ pub(super) enum Flow {
     Stopped,
 }
 
-/// Parses one chunk into `state`: the header until BEGIN_SCENE, then objects until END_SCENE.
+/// Parses one chunk into `state`: the header until BEGIN_SCENE, then objects until END_SCENE;
+/// the smooth triangles it made get their normals, in one table they share.
 pub(super) fn parse_chunk(
     p: &mut Parser,
     state: &mut State,
     context: &Context,
 ) -> Result<Flow, LoadError> {
+    let flow = parse_items(p, state, context);
+    state.share_normals();
+    flow
+}
+
+fn parse_items(p: &mut Parser, state: &mut State, context: &Context) -> Result<Flow, LoadError> {
     while let Some(token) = p.lexer.next() {
         if state.ended {
             state.warn_once(p.path, token.line, "text after END_SCENE ignored");
@@ -390,6 +397,11 @@ fn add_triangle(
             let normals = normals
                 .filter(|n| n.iter().all(|n| n.length_squared() > 0.0))
                 .map(|n| n.map(|n| n.normalize()));
+            if let (Some(normals), None) = (normals, colors) {
+                // STRI: the normals go to a table the chunk's smooth triangles share.
+                state.add_smooth(triangle, normals, material);
+                return;
+            }
             // Both at once: the triangle's attributes are packed once.
             let triangle = triangle.with_attributes(TriangleAttributes {
                 normals,

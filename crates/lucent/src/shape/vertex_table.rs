@@ -1,0 +1,334 @@
+//! Per-vertex attributes shared by many triangles (a mesh's, or a file's smooth triangles): one
+//! heap allocation holding a header, an entry per triangle with its three corners' vertex
+//! numbers, and (boxed beside it) the vertices' floats. A triangle keeps its entry's address in
+//! its spare words, as it keeps that of a block of its own ([`super::triangle`]); an entry's
+//! fourth word is its own number, from which the header is found. A smooth triangle then costs
+//! its 16-byte entry and its share of the vertices (a vertex of a closed mesh is shared by about
+//! six triangles) instead of a 48-byte heap block of its own. The table counts its references,
+//! as an `Arc` does; [`SharedNormals`] gathers a reader's smooth triangles into one.
+
+use super::triangle::{table_normal, NORMALS};
+use super::Shape;
+use crate::word_hash::BuildWordHasher;
+use glam::Vec3;
+use std::alloc::{self, Layout};
+use std::collections::HashMap;
+use std::ptr::NonNull;
+use std::sync::atomic::{self, AtomicUsize, Ordering};
+
+/// A triangle's entry: its corners' vertex numbers, then the entry's own number.
+pub(super) type Entry = [u32; 4];
+
+#[repr(C, align(16))]
+struct Header {
+    /// Entries held by triangles, plus one for each [`VertexTable`] handle.
+    references: AtomicUsize,
+    /// The fields each vertex has (the triangle's field flags).
+    present: u32,
+    /// Floats per vertex.
+    stride: u32,
+    /// Entries after the header.
+    entries: u32,
+    /// Whether a vertex normal is zero (standing for the face normal): only then need a
+    /// triangle look for one.
+    zero_normals: bool,
+    vertices: Box<[f32]>,
+}
+
+const HEADER_BYTES: usize = std::mem::size_of::<Header>();
+// The entries follow the header, each aligned as it needs.
+const _: () = assert!(HEADER_BYTES.is_multiple_of(std::mem::align_of::<Entry>()));
+const ENTRY_BYTES: usize = std::mem::size_of::<Entry>();
+
+/// A handle on a table: one reference, given back when dropped.
+pub struct VertexTable {
+    header: NonNull<Header>,
+}
+
+// SAFETY: after `new` a table changes only its atomic count, and its vertices are a
+// `Box<[f32]>`, which is `Send + Sync`: as for an `Arc<[f32]>`.
+unsafe impl Send for VertexTable {}
+unsafe impl Sync for VertexTable {}
+
+impl VertexTable {
+    /// A table of `vertices` (`stride` floats each, the fields of `present`) and an entry for
+    /// each item of `corners`, in order; None when a corner names no vertex, or the sizes do
+    /// not fit.
+    pub(super) fn new(
+        present: u32,
+        stride: usize,
+        vertices: Vec<f32>,
+        corners: &[[u32; 3]],
+    ) -> Option<VertexTable> {
+        if stride == 0 || !vertices.len().is_multiple_of(stride) {
+            return None;
+        }
+        let count = vertices.len() / stride;
+        if corners.iter().flatten().any(|&c| c as usize >= count) {
+            return None;
+        }
+        let entries = u32::try_from(corners.len()).ok()?;
+        let zero_normals = present & NORMALS != 0
+            && vertices
+                .chunks_exact(stride)
+                .any(|v| v.get(..3) == Some(&[0.0; 3][..]));
+        let stride = u32::try_from(stride).ok()?;
+        let layout = layout(corners.len())?;
+        // SAFETY: the layout's size is at least the header's, never zero.
+        let base = unsafe { alloc::alloc(layout) };
+        let Some(base) = NonNull::new(base) else {
+            alloc::handle_alloc_error(layout)
+        };
+        let header = base.cast::<Header>();
+        // SAFETY: the allocation holds the header and `entries` entries after it, all aligned.
+        unsafe {
+            header.as_ptr().write(Header {
+                references: AtomicUsize::new(1),
+                present,
+                stride,
+                entries,
+                zero_normals,
+                vertices: vertices.into_boxed_slice(),
+            });
+            let first = base.as_ptr().add(HEADER_BYTES).cast::<Entry>();
+            for (k, c) in corners.iter().enumerate() {
+                first.add(k).write([c[0], c[1], c[2], k as u32]);
+            }
+        }
+        Some(VertexTable { header })
+    }
+
+    /// Entry `k`'s address with one reference more, for a triangle to hold and give back with
+    /// [`release`]; None past the last entry.
+    pub(super) fn entry(&self, k: u32) -> Option<NonNull<Entry>> {
+        // SAFETY: the handle holds a reference, so the header is alive.
+        let header = unsafe { self.header.as_ref() };
+        if k >= header.entries {
+            return None;
+        }
+        retain_header(header);
+        // SAFETY: entry k lies inside the allocation (k < entries).
+        Some(unsafe {
+            self.header
+                .cast::<u8>()
+                .add(HEADER_BYTES + k as usize * ENTRY_BYTES)
+                .cast::<Entry>()
+        })
+    }
+}
+
+impl Drop for VertexTable {
+    fn drop(&mut self) {
+        // SAFETY: the handle's own reference, given back once.
+        unsafe { release_header(self.header) }
+    }
+}
+
+/// The allocation of a table of `entries` entries.
+fn layout(entries: usize) -> Option<Layout> {
+    let bytes = entries
+        .checked_mul(ENTRY_BYTES)?
+        .checked_add(HEADER_BYTES)?;
+    Layout::from_size_align(bytes, std::mem::align_of::<Header>()).ok()
+}
+
+fn retain_header(header: &Header) {
+    // As `Arc::clone`: a new reference is made from a held one, so no ordering is needed; a
+    // count that would wrap aborts.
+    if header.references.fetch_add(1, Ordering::Relaxed) > isize::MAX as usize {
+        std::process::abort();
+    }
+}
+
+/// Gives back one reference to the table at `header`, freeing it with the last.
+///
+/// # Safety
+/// The caller holds that reference and does not use it again.
+unsafe fn release_header(header: NonNull<Header>) {
+    // SAFETY: the reference held keeps the header alive until here.
+    let entries = {
+        let h = unsafe { header.as_ref() };
+        // As `Arc`'s drop: Release here and Acquire before freeing order every use before.
+        if h.references.fetch_sub(1, Ordering::Release) != 1 {
+            return;
+        }
+        atomic::fence(Ordering::Acquire);
+        h.entries as usize
+    };
+    // SAFETY: the last reference: nothing else reads the table; it was allocated with this
+    // layout by `new`, whose `layout` call succeeded for the same count.
+    unsafe {
+        std::ptr::drop_in_place(header.as_ptr());
+        if let Some(layout) = layout(entries) {
+            alloc::dealloc(header.as_ptr().cast(), layout);
+        }
+    }
+}
+
+/// The header of the table holding `entry`.
+///
+/// # Safety
+/// `entry` came from [`VertexTable::entry`] and its reference is still held.
+unsafe fn header_of(entry: NonNull<Entry>) -> NonNull<Header> {
+    // SAFETY: the entry is alive, and its fourth word is its number in its table.
+    unsafe {
+        let k = entry.as_ref()[3] as usize;
+        entry
+            .cast::<u8>()
+            .sub(HEADER_BYTES + k * ENTRY_BYTES)
+            .cast()
+    }
+}
+
+/// One reference more for a copy of `entry`'s holder.
+///
+/// # Safety
+/// As [`header_of`].
+pub(super) unsafe fn retain(entry: NonNull<Entry>) {
+    // SAFETY: as the caller promises.
+    retain_header(unsafe { header_of(entry).as_ref() });
+}
+
+/// Gives back the reference that `entry`'s holder held.
+///
+/// # Safety
+/// As [`header_of`]; the holder does not use `entry` again.
+pub(super) unsafe fn release(entry: NonNull<Entry>) {
+    // SAFETY: as the caller promises.
+    unsafe { release_header(header_of(entry)) }
+}
+
+/// What a triangle reads through its entry: the fields its vertices have, the vertices
+/// (`stride` floats each), its corners' vertex numbers, and whether any vertex normal is zero.
+#[derive(Clone, Copy)]
+pub(super) struct SharedCorners<'a> {
+    pub(super) present: u32,
+    pub(super) stride: usize,
+    pub(super) vertices: &'a [f32],
+    pub(super) corners: [u32; 3],
+    pub(super) zero_normals: bool,
+}
+
+/// `entry`'s corners.
+///
+/// # Safety
+/// As [`header_of`], and the result does not outlive the reference (its holder's borrow).
+pub(super) unsafe fn corners<'a>(entry: NonNull<Entry>) -> SharedCorners<'a> {
+    // SAFETY: as the caller promises; the header and entries are not written after `new`.
+    let (header, e) = unsafe { (header_of(entry).as_ref(), entry.as_ref()) };
+    SharedCorners {
+        present: header.present,
+        stride: header.stride as usize,
+        vertices: &header.vertices,
+        corners: [e[0], e[1], e[2]],
+        zero_normals: header.zero_normals,
+    }
+}
+
+/// The heap bytes that are `entry`'s share: itself, and its part of the header and vertices.
+///
+/// # Safety
+/// As [`header_of`].
+pub(super) unsafe fn share_bytes(entry: NonNull<Entry>) -> usize {
+    // SAFETY: as the caller promises.
+    let header = unsafe { header_of(entry).as_ref() };
+    let table = HEADER_BYTES + std::mem::size_of_val(&*header.vertices);
+    ENTRY_BYTES + table / (header.entries as usize).max(1)
+}
+
+/// Smooth triangles' vertex normals, gathered as a reader makes the triangles (flat), equal
+/// normals stored once, and given to the triangles in one [`VertexTable`] by
+/// [`SharedNormals::share`] (a file's `pp` triangles: teapot40's 102,080 have 53,005 distinct
+/// vertex normals).
+#[derive(Default)]
+pub struct SharedNormals {
+    /// The distinct normals, three floats each.
+    floats: Vec<f32>,
+    /// Each distinct normal's number, by its bits.
+    numbers: HashMap<[u32; 3], u32, BuildWordHasher>,
+    /// The triangles waiting: their place among the reader's shapes, and their corners.
+    waiting: Vec<(usize, [u32; 3])>,
+}
+
+impl SharedNormals {
+    /// Notes that the triangle at `slot` of the shapes later given to [`Self::share`] has the
+    /// vertex normals `normals`, which are normalised here as [`super::Triangle::with_normals`]
+    /// does; one that cannot be is stored as zero, which stands for the face normal.
+    pub fn add(&mut self, slot: usize, normals: [Vec3; 3]) {
+        let corners = normals.map(|n| {
+            let n = table_normal(n);
+            let key = n.to_array().map(f32::to_bits);
+            let next = (self.floats.len() / 3) as u32;
+            *self.numbers.entry(key).or_insert_with(|| {
+                self.floats.extend_from_slice(&n.to_array());
+                next
+            })
+        });
+        self.waiting.push((slot, corners));
+    }
+
+    /// The distinct normals noted since the last [`Self::share`].
+    pub fn distinct(&self) -> usize {
+        self.floats.len() / 3
+    }
+
+    /// Gives the triangles noted since the last call their normals, in one table, and starts
+    /// over. `shapes` holds the slots noted; one that is not a triangle is left alone.
+    pub fn share(&mut self, shapes: &mut [Shape]) {
+        if self.waiting.is_empty() {
+            return;
+        }
+        let corners: Vec<[u32; 3]> = self.waiting.iter().map(|&(_, c)| c).collect();
+        let floats = std::mem::take(&mut self.floats);
+        self.numbers.clear();
+        let table = VertexTable::new(NORMALS, 3, floats, &corners);
+        for (k, (slot, _)) in self.waiting.drain(..).enumerate() {
+            if let (Some(table), Some(Shape::Triangle(t))) = (&table, shapes.get_mut(slot)) {
+                t.share(table, k as u32);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_table_is_freed_with_its_last_reference() {
+        let table = VertexTable::new(NORMALS, 3, vec![0.0, 0.0, 1.0, 0.0, 1.0, 0.0], &[[0, 1, 1]])
+            .expect("a valid table");
+        let header = table.header;
+        let count = || {
+            unsafe { header.as_ref() }
+                .references
+                .load(Ordering::Relaxed)
+        };
+        let entry = table.entry(0).expect("entry 0");
+        assert_eq!(count(), 2);
+        unsafe { retain(entry) };
+        assert_eq!(count(), 3);
+        let shared = unsafe { corners(entry) };
+        assert_eq!((shared.corners, shared.stride), ([0, 1, 1], 3));
+        assert_eq!(shared.vertices, &[0.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        assert!(!shared.zero_normals);
+        assert_eq!(
+            unsafe { share_bytes(entry) },
+            ENTRY_BYTES + HEADER_BYTES + 24
+        );
+        assert!(table.entry(1).is_none(), "one entry only");
+        unsafe { release(entry) };
+        drop(table);
+        assert_eq!(count(), 1, "the entry's last holder keeps it");
+        unsafe { release(entry) };
+    }
+
+    #[test]
+    fn a_corner_past_the_vertices_is_refused() {
+        assert!(VertexTable::new(NORMALS, 3, vec![0.0; 6], &[[0, 1, 2]]).is_none());
+        assert!(VertexTable::new(NORMALS, 3, vec![0.0; 7], &[[0, 1, 1]]).is_none());
+        assert!(VertexTable::new(NORMALS, 0, vec![], &[]).is_none());
+        // No entries at all is a valid (if useless) table.
+        assert!(VertexTable::new(NORMALS, 3, vec![0.0; 3], &[]).is_some());
+    }
+}
