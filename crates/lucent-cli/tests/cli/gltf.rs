@@ -5,17 +5,16 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use crate::temp_dir::TempDir;
+
 const LUCENT: &str = env!("CARGO_BIN_EXE_lucent");
 
 fn example() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-instancing.gltf")
 }
 
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lucent-cli-gltf-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn fresh_dir(name: &str) -> TempDir {
+    TempDir::new(&format!("gltf-{name}"))
 }
 
 /// PNG width and height from the IHDR chunk.

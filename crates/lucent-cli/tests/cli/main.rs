@@ -7,3 +7,4 @@ mod gltf;
 mod mitsuba;
 mod preview;
 mod tachyon;
+mod temp_dir;

@@ -5,9 +5,11 @@
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+use crate::temp_dir::TempDir;
 
 const LUCENT: &str = env!("CARGO_BIN_EXE_lucent");
 
@@ -23,12 +25,9 @@ fn scene(sphere_x: f32) -> String {
     )
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("lucent-cli-preview-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("scene.yaml"), scene(0.0)).unwrap();
+fn scratch(name: &str) -> TempDir {
+    let dir = TempDir::new(&format!("preview-{name}"));
+    dir.write("scene.yaml", scene(0.0));
     dir
 }
 

@@ -480,7 +480,8 @@ mod tests {
 
     #[test]
     fn missing_file_names_the_path() {
-        let path = folder("missing").join("nothing-here.obj");
+        let dir = folder("missing");
+        let path = dir.join("nothing-here.obj");
         let error = load_obj(&path).unwrap_err();
         assert_eq!(
             error,
@@ -493,6 +494,7 @@ mod tests {
             error.to_string(),
             format!("{}: no such file", path.display())
         );
+        std::fs::remove_dir_all(dir).ok();
     }
 
     #[test]

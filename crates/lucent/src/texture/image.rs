@@ -380,6 +380,7 @@ mod tests {
         std::fs::write(&bad_exr, b"not an exr").unwrap();
         let e = TextureImage::load(&bad_exr, Encoding::Linear).unwrap_err();
         assert!(e.to_string().contains("bad.exr"), "{e}");
+        std::fs::remove_dir_all(dir).ok();
     }
 
     #[test]
@@ -420,5 +421,6 @@ mod tests {
             Vec3::new(0.5, 2.0, 0.0),
             "EXR is linear: values above 1 survive"
         );
+        std::fs::remove_dir_all(dir).ok();
     }
 }
