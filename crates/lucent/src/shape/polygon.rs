@@ -248,7 +248,7 @@ pub fn polygon_shapes_into(
 }
 
 /// [`polygon_shapes_into`] with a smooth triangle's vertex normals handed over beside it, the
-/// triangle itself flat: a reader that makes many gives them to a [`super::SharedNormals`].
+/// triangle itself flat: a reader that makes many gives them to a [`super::SharedVertices`].
 #[inline]
 pub fn polygon_parts_into(
     vertices: &[Vec3],

@@ -66,7 +66,7 @@ const _: fn() = || {
 /// field's size in floats, in the block's order.
 pub(super) const NORMALS: u32 = 1;
 const UVS: u32 = 2;
-const COLORS: u32 = 4;
+pub(super) const COLORS: u32 = 4;
 const ALPHAS: u32 = 8;
 const TANGENTS: u32 = 16;
 const FIELDS: [(u32, usize); 5] = [
@@ -1127,11 +1127,12 @@ mod tests {
             .map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)))
             .chain([Vec3::ZERO])
             .collect();
-        use crate::shape::{Shape, SharedNormals, Sphere};
+        use crate::shape::{Shape, SharedVertices, Sphere};
         let mut shapes = Vec::new();
-        let mut sharing = SharedNormals::default();
+        let mut sharing = SharedVertices::default();
         // Each slot's triangle as `with_normals` makes it, or None for another shape.
         let mut expected: Vec<Option<Triangle>> = Vec::new();
+        let mut coloured_corners = 0;
         for k in 0..500 {
             if k % 7 == 0 {
                 // Another shape between them keeps its place.
@@ -1142,16 +1143,29 @@ mod tests {
             let Some(t) = Triangle::new(v[0], v[1], v[2]) else {
                 continue;
             };
-            let n = [0, 1, 2].map(|_| palette[(rng.next_u32() % palette.len() as u32) as usize]);
-            expected.push(Some(t.clone().with_normals(n)));
-            sharing.add(shapes.len(), n);
+            let mut pick = || palette[(rng.next_u32() % palette.len() as u32) as usize];
+            let n = [pick(), pick(), pick()];
+            if k % 3 == 0 {
+                // Coloured ones (Tachyon's VCSTRI) go to a table of their own.
+                let c = [pick(), pick(), pick()].map(Vec3::abs);
+                expected.push(Some(t.clone().with_attributes(TriangleAttributes {
+                    normals: Some(n),
+                    colors: Some(c),
+                    ..TriangleAttributes::default()
+                })));
+                sharing.add_coloured(shapes.len(), n, c);
+                coloured_corners += 3;
+            } else {
+                expected.push(Some(t.clone().with_normals(n)));
+                sharing.add(shapes.len(), n);
+            }
             shapes.push(Shape::Triangle(t));
         }
+        // Each palette normal once at most, and a coloured vertex per corner at most.
         let distinct = sharing.distinct();
         assert!(
-            distinct <= palette.len(),
-            "{distinct} distinct of {}",
-            palette.len()
+            distinct <= palette.len() + coloured_corners,
+            "{distinct} distinct"
         );
         sharing.share(&mut shapes);
         assert_eq!(sharing.distinct(), 0, "started over");
@@ -1160,7 +1174,8 @@ mod tests {
             match (shape, want) {
                 (Shape::Triangle(t), Some(want)) => {
                     assert!(matches!(t.stored(), Some(Stored::Shared(_))));
-                    assert_eq!(t.normals(), want.normals());
+                    assert_eq!(t.attributes(), want.attributes());
+                    assert_eq!(t.color_at(0.25, 0.5), want.color_at(0.25, 0.5));
                     let hit = LocalHit::new(1.0, 0.25, 0.5);
                     assert_eq!(t.surface(&ray, &hit), want.surface(&ray, &hit));
                 }

@@ -5,9 +5,9 @@
 //! fourth word is its own number, from which the header is found. A smooth triangle then costs
 //! its 16-byte entry and its share of the vertices (a vertex of a closed mesh is shared by about
 //! six triangles) instead of a 48-byte heap block of its own. The table counts its references,
-//! as an `Arc` does; [`SharedNormals`] gathers a reader's smooth triangles into one.
+//! as an `Arc` does; [`SharedVertices`] gathers a reader's smooth triangles into tables.
 
-use super::triangle::{table_normal, NORMALS};
+use super::triangle::{table_normal, COLORS, NORMALS};
 use super::Shape;
 use crate::word_hash::BuildWordHasher;
 use glam::Vec3;
@@ -236,52 +236,91 @@ pub(super) unsafe fn share_bytes(entry: NonNull<Entry>) -> usize {
     ENTRY_BYTES + table / (header.entries as usize).max(1)
 }
 
-/// Smooth triangles' vertex normals, gathered as a reader makes the triangles (flat), equal
-/// normals stored once, and given to the triangles in one [`VertexTable`] by
-/// [`SharedNormals::share`] (a file's `pp` triangles: teapot40's 102,080 have 53,005 distinct
-/// vertex normals).
+/// Smooth triangles' vertex normals (and colours), gathered as a reader makes the triangles
+/// (flat), equal vertices stored once, and given to the triangles in shared [`VertexTable`]s by
+/// [`SharedVertices::share`] (a file's `pp` triangles: teapot40's 102,080 have 53,005 distinct
+/// vertex normals). Triangles with colours and those without go to two tables.
 #[derive(Default)]
-pub struct SharedNormals {
-    /// The distinct normals, three floats each.
-    floats: Vec<f32>,
-    /// Each distinct normal's number, by its bits.
-    numbers: HashMap<[u32; 3], u32, BuildWordHasher>,
-    /// The triangles waiting: their place among the reader's shapes, and their corners.
-    waiting: Vec<(usize, [u32; 3])>,
+pub struct SharedVertices {
+    normals: Gathered<3>,
+    coloured: Gathered<6>,
 }
 
-impl SharedNormals {
+impl SharedVertices {
     /// Notes that the triangle at `slot` of the shapes later given to [`Self::share`] has the
     /// vertex normals `normals`, which are normalised here as [`super::Triangle::with_normals`]
     /// does; one that cannot be is stored as zero, which stands for the face normal.
     pub fn add(&mut self, slot: usize, normals: [Vec3; 3]) {
-        let corners = normals.map(|n| {
-            let n = table_normal(n);
-            let key = n.to_array().map(f32::to_bits);
-            let next = (self.floats.len() / 3) as u32;
-            *self.numbers.entry(key).or_insert_with(|| {
-                self.floats.extend_from_slice(&n.to_array());
+        self.normals
+            .add(slot, normals.map(|n| table_normal(n).to_array()));
+    }
+
+    /// [`Self::add`] for a triangle with vertex colours too.
+    pub fn add_coloured(&mut self, slot: usize, normals: [Vec3; 3], colors: [Vec3; 3]) {
+        let vertex = |k: usize| {
+            let (n, c) = (table_normal(normals[k]), colors[k]);
+            [n.x, n.y, n.z, c.x, c.y, c.z]
+        };
+        self.coloured.add(slot, [vertex(0), vertex(1), vertex(2)]);
+    }
+
+    /// The distinct vertices noted since the last [`Self::share`].
+    pub fn distinct(&self) -> usize {
+        self.normals.distinct() + self.coloured.distinct()
+    }
+
+    /// Gives the triangles noted since the last call their attributes, and starts over.
+    /// `shapes` holds the slots noted; one that is not a triangle is left alone.
+    pub fn share(&mut self, shapes: &mut [Shape]) {
+        self.normals.share(NORMALS, shapes);
+        self.coloured.share(NORMALS | COLORS, shapes);
+    }
+}
+
+/// Distinct vertices of W floats (the fields of one set, in a table's order) and the triangles
+/// waiting for them.
+struct Gathered<const W: usize> {
+    floats: Vec<f32>,
+    /// Each distinct vertex's number, by its bits.
+    numbers: HashMap<[u32; W], u32, BuildWordHasher>,
+    /// The triangles waiting: their place among the reader's shapes, and their corners.
+    waiting: Vec<(usize, [u32; 3])>,
+}
+
+impl<const W: usize> Default for Gathered<W> {
+    fn default() -> Self {
+        Gathered {
+            floats: Vec::new(),
+            numbers: HashMap::default(),
+            waiting: Vec::new(),
+        }
+    }
+}
+
+impl<const W: usize> Gathered<W> {
+    fn add(&mut self, slot: usize, vertices: [[f32; W]; 3]) {
+        let corners = vertices.map(|v| {
+            let next = (self.floats.len() / W) as u32;
+            *self.numbers.entry(v.map(f32::to_bits)).or_insert_with(|| {
+                self.floats.extend_from_slice(&v);
                 next
             })
         });
         self.waiting.push((slot, corners));
     }
 
-    /// The distinct normals noted since the last [`Self::share`].
-    pub fn distinct(&self) -> usize {
-        self.floats.len() / 3
+    fn distinct(&self) -> usize {
+        self.floats.len() / W
     }
 
-    /// Gives the triangles noted since the last call their normals, in one table, and starts
-    /// over. `shapes` holds the slots noted; one that is not a triangle is left alone.
-    pub fn share(&mut self, shapes: &mut [Shape]) {
+    fn share(&mut self, present: u32, shapes: &mut [Shape]) {
         if self.waiting.is_empty() {
             return;
         }
         let corners: Vec<[u32; 3]> = self.waiting.iter().map(|&(_, c)| c).collect();
         let floats = std::mem::take(&mut self.floats);
         self.numbers.clear();
-        let table = VertexTable::new(NORMALS, 3, floats, &corners);
+        let table = VertexTable::new(present, W, floats, &corners);
         for (k, (slot, _)) in self.waiting.drain(..).enumerate() {
             if let (Some(table), Some(Shape::Triangle(t))) = (&table, shapes.get_mut(slot)) {
                 t.share(table, k as u32);

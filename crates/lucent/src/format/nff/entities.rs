@@ -13,7 +13,7 @@ use crate::light::{spd_intensity, Light};
 use crate::limits::MAX_PIXELS;
 use crate::material::Material;
 use crate::scene::Scene;
-use crate::shape::{polygon_parts_into, Cone, Shape, SharedNormals, Sphere};
+use crate::shape::{polygon_parts_into, Cone, Shape, SharedVertices, Sphere};
 use glam::Vec3;
 use std::path::Path;
 
@@ -31,7 +31,7 @@ pub(super) struct Shapes {
     pub(super) ids: Vec<u32>,
     /// The vertex normals of the smooth (`pp`) triangles made since the chunk began, given to
     /// them in one shared table when it ends ([`Shapes::share_normals`]).
-    normals: SharedNormals,
+    normals: SharedVertices,
 }
 
 impl Shapes {

@@ -9,7 +9,7 @@ use crate::camera::{Camera, Projection};
 use crate::light::{Light, LightKind, Shadows, Spot};
 use crate::material::{Highlight, Material};
 use crate::scene::Scene;
-use crate::shape::{Shape, SharedNormals, Triangle};
+use crate::shape::{Shape, SharedVertices, Triangle};
 use crate::word_hash::BuildWordHasher;
 use glam::Vec3;
 use std::collections::HashMap;
@@ -142,7 +142,7 @@ pub(super) struct State {
     pub(super) shapes: Vec<Shape>,
     pub(super) shape_material: Vec<u32>,
     /// The vertex normals of the smooth triangles pushed since the chunk began.
-    smooth: SharedNormals,
+    smooth: SharedVertices,
     pub(super) primitives: u32,
     pub(super) warnings: Vec<Warning>,
     /// Where `TRANS_VMD` or `TRANS_RASTER3D` and `FOG_VMD` were given (they matter only with
@@ -178,7 +178,7 @@ impl State {
             named: HashMap::new(),
             shapes: Vec::new(),
             shape_material: Vec::new(),
-            smooth: SharedNormals::default(),
+            smooth: SharedVertices::default(),
             primitives: 0,
             warnings: Vec::new(),
             warned: Vec::new(),
@@ -223,9 +223,20 @@ impl State {
         self.primitives += 1;
     }
 
-    /// Pushes a smooth triangle, flat until [`Self::share_normals`] gives it `normals`.
-    pub(super) fn add_smooth(&mut self, triangle: Triangle, normals: [Vec3; 3], material: u32) {
-        self.smooth.add(self.shapes.len(), normals);
+    /// Pushes a smooth triangle, flat until [`Self::share_normals`] gives it `normals` (and
+    /// `colors`).
+    pub(super) fn add_smooth(
+        &mut self,
+        triangle: Triangle,
+        normals: [Vec3; 3],
+        colors: Option<[Vec3; 3]>,
+        material: u32,
+    ) {
+        let slot = self.shapes.len();
+        match colors {
+            Some(colors) => self.smooth.add_coloured(slot, normals, colors),
+            None => self.smooth.add(slot, normals),
+        }
         self.push(Shape::Triangle(triangle), material);
     }
 

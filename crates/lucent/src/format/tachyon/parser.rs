@@ -397,18 +397,19 @@ fn add_triangle(
             let normals = normals
                 .filter(|n| n.iter().all(|n| n.length_squared() > 0.0))
                 .map(|n| n.map(|n| n.normalize()));
-            if let (Some(normals), None) = (normals, colors) {
-                // STRI: the normals go to a table the chunk's smooth triangles share.
-                state.add_smooth(triangle, normals, material);
-                return;
+            match normals {
+                // STRI, VCSTRI and vertex arrays: the normals (and colours) go to a table the
+                // chunk's smooth triangles share.
+                Some(normals) => state.add_smooth(triangle, normals, colors, material),
+                // Both at once: the triangle's attributes are packed once.
+                None => {
+                    let triangle = triangle.with_attributes(TriangleAttributes {
+                        colors,
+                        ..TriangleAttributes::default()
+                    });
+                    state.push(Shape::Triangle(triangle), material);
+                }
             }
-            // Both at once: the triangle's attributes are packed once.
-            let triangle = triangle.with_attributes(TriangleAttributes {
-                normals,
-                colors,
-                ..TriangleAttributes::default()
-            });
-            state.push(Shape::Triangle(triangle), material);
         }
         None => state.warn(path, line, "degenerate triangle skipped".into()),
     }
