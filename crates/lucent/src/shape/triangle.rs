@@ -460,11 +460,11 @@ impl Triangle {
     /// The heap bytes of the attributes: an own block's, or a shared entry and its share of
     /// the table.
     pub fn attribute_bytes(&self) -> usize {
-        match (self.stored(), self.view()) {
+        match self.stored() {
             // SAFETY: the entry's reference is this triangle's, held while `&self` is.
-            (Some(Stored::Shared(entry)), _) => unsafe { vertex_table::share_bytes(entry) },
-            (_, Some(View::Own(block))) => std::mem::size_of_val(block.0),
-            _ => 0,
+            Some(Stored::Shared(entry)) => unsafe { vertex_table::share_bytes(entry) },
+            Some(Stored::Own(_, len)) => len * std::mem::size_of::<f32>(),
+            None => 0,
         }
     }
 }
@@ -482,15 +482,13 @@ impl Clone for Triangle {
             attributes_high: 0,
         };
         copy.columns[9] = 0.0;
-        match (self.stored(), self.view()) {
-            (Some(Stored::Shared(entry)), _) => {
-                // SAFETY: this triangle holds the entry's reference; the copy holds one more.
-                unsafe { vertex_table::retain(entry) };
-                copy.columns[9] = self.columns[9];
-                copy.attributes_high = self.attributes_high;
-            }
-            (_, Some(View::Own(block))) => copy.store_block(block.0.into()),
-            _ => {}
+        if let Some(Stored::Shared(entry)) = self.stored() {
+            // SAFETY: this triangle holds the entry's reference; the copy holds one more.
+            unsafe { vertex_table::retain(entry) };
+            copy.columns[9] = self.columns[9];
+            copy.attributes_high = self.attributes_high;
+        } else if let Some(View::Own(block)) = self.view() {
+            copy.store_block(block.0.into());
         }
         copy
     }
