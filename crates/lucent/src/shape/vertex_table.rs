@@ -9,10 +9,10 @@
 
 use super::triangle::{table_normal, COLORS, NORMALS};
 use super::Shape;
-use crate::word_hash::BuildWordHasher;
+use crate::word_hash::WordHasher;
 use glam::Vec3;
 use std::alloc::{self, Layout};
-use std::collections::HashMap;
+use std::hash::Hasher;
 use std::ptr::NonNull;
 use std::sync::atomic::{self, AtomicUsize, Ordering};
 
@@ -277,36 +277,57 @@ impl SharedVertices {
     }
 }
 
-/// Distinct vertices of W floats (the fields of one set, in a table's order) and the triangles
-/// waiting for them.
+/// Slots of [`Gathered::recent`]: 2^12.
+const RECENT_BITS: u32 = 12;
+
+/// Vertices of W floats (the fields of one set, in a table's order), repeats stored once, and
+/// the triangles waiting for them.
 struct Gathered<const W: usize> {
     floats: Vec<f32>,
-    /// Each distinct vertex's number, by its bits.
-    numbers: HashMap<[u32; W], u32, BuildWordHasher>,
-    /// The triangles waiting: their place among the reader's shapes, and their corners.
-    waiting: Vec<(usize, [u32; 3])>,
+    /// The vertices seen lately, by a hash of their bits, with their numbers (u32::MAX: none),
+    /// a newer one replacing an older one in its slot. A file's repeats of a vertex come close
+    /// together (the triangles around it), and a repeat missed is only stored twice.
+    recent: Vec<([u32; W], u32)>,
+    /// The triangles waiting: their places among the reader's shapes, and their corners.
+    slots: Vec<usize>,
+    corners: Vec<[u32; 3]>,
 }
 
 impl<const W: usize> Default for Gathered<W> {
     fn default() -> Self {
         Gathered {
             floats: Vec::new(),
-            numbers: HashMap::default(),
-            waiting: Vec::new(),
+            recent: Vec::new(),
+            slots: Vec::new(),
+            corners: Vec::new(),
         }
     }
 }
 
 impl<const W: usize> Gathered<W> {
     fn add(&mut self, slot: usize, vertices: [[f32; W]; 3]) {
+        if self.recent.is_empty() {
+            self.recent = vec![([0; W], u32::MAX); 1 << RECENT_BITS];
+        }
         let corners = vertices.map(|v| {
-            let next = (self.floats.len() / W) as u32;
-            *self.numbers.entry(v.map(f32::to_bits)).or_insert_with(|| {
-                self.floats.extend_from_slice(&v);
-                next
-            })
+            let key = v.map(f32::to_bits);
+            let mut hasher = WordHasher::default();
+            key.iter().for_each(|&word| hasher.write_u32(word));
+            let at = (hasher.finish() >> (64 - RECENT_BITS)) as usize;
+            match self.recent.get_mut(at) {
+                Some((seen, number)) if *seen == key && *number != u32::MAX => *number,
+                entry => {
+                    let number = (self.floats.len() / W) as u32;
+                    self.floats.extend_from_slice(&v);
+                    if let Some(entry) = entry {
+                        *entry = (key, number);
+                    }
+                    number
+                }
+            }
         });
-        self.waiting.push((slot, corners));
+        self.slots.push(slot);
+        self.corners.push(corners);
     }
 
     fn distinct(&self) -> usize {
@@ -314,14 +335,14 @@ impl<const W: usize> Gathered<W> {
     }
 
     fn share(&mut self, present: u32, shapes: &mut [Shape]) {
-        if self.waiting.is_empty() {
+        if self.slots.is_empty() {
             return;
         }
-        let corners: Vec<[u32; 3]> = self.waiting.iter().map(|&(_, c)| c).collect();
         let floats = std::mem::take(&mut self.floats);
-        self.numbers.clear();
-        let table = VertexTable::new(present, W, floats, &corners);
-        for (k, (slot, _)) in self.waiting.drain(..).enumerate() {
+        self.recent.fill(([0; W], u32::MAX));
+        let table = VertexTable::new(present, W, floats, &self.corners);
+        self.corners.clear();
+        for (k, slot) in self.slots.drain(..).enumerate() {
             if let (Some(table), Some(Shape::Triangle(t))) = (&table, shapes.get_mut(slot)) {
                 t.share(table, k as u32);
             }
