@@ -46,7 +46,7 @@ pub use torus::Torus;
 pub use transformed::Transformed;
 pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, TriangleHits, VertexTangents};
 pub use triangle_rays::{Hits8, ShearedRays8};
-pub use vertex_table::{SharedVertices, VertexTable};
+pub use vertex_table::SharedVertices;
 
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec4};
