@@ -3,6 +3,7 @@
 //! (baseline on x86_64; a scalar path elsewhere). Nodes are flat, 128 bytes (two cache lines),
 //! boxes stored axis by axis.
 
+use super::packet::{lane_by_lane, PacketHits, PacketNode};
 use crate::geometry::{Aabb, Ray};
 use crate::stats::RayStats;
 use glam::Vec3;
@@ -23,8 +24,6 @@ pub struct Node4 {
 
 pub const EMPTY: u32 = u32::MAX;
 
-/// A packet's closest hits so far, lane by lane: (slot, what the test kept).
-pub type PacketHits<T, const N: usize> = [Option<(u32, T)>; N];
 const STACK: usize = 96;
 
 impl Node4 {
@@ -63,6 +62,33 @@ impl Node4 {
     }
 }
 
+impl PacketNode<4> for Node4 {
+    #[inline(always)]
+    fn inner(&self) -> u32 {
+        self.inner
+    }
+    #[inline(always)]
+    fn leaves(&self) -> u32 {
+        self.leaves
+    }
+    #[inline(always)]
+    fn child(&self, c: usize) -> u32 {
+        self.child[c]
+    }
+    #[inline(always)]
+    fn count(&self, c: usize) -> u32 {
+        self.count[c] as u32
+    }
+    #[inline(always)]
+    fn min(&self, axis: usize, c: usize) -> f32 {
+        self.min[axis][c]
+    }
+    #[inline(always)]
+    fn max(&self, axis: usize, c: usize) -> f32 {
+        self.max[axis][c]
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Bvh4 {
     pub nodes: Vec<Node4>,
@@ -73,32 +99,8 @@ pub struct Bvh4 {
     pub(super) root_leaf: Option<(u32, u32)>,
 }
 
-/// A traversal stack left uninitialised (zeroing it cost a memset per ray); only slots below
-/// `top`, always written before they are read, are accessed.
-struct Stack<T: Copy> {
-    slots: [std::mem::MaybeUninit<T>; STACK],
-}
-
-impl<T: Copy> Stack<T> {
-    /// Nothing is written: the root is not pushed (traversal starts at it).
-    #[inline(always)]
-    fn new() -> Self {
-        Stack {
-            slots: [std::mem::MaybeUninit::uninit(); STACK],
-        }
-    }
-
-    #[inline(always)]
-    fn get(&self, i: usize) -> T {
-        // SAFETY: callers read only slots they wrote (i < top, every push writes its slot).
-        unsafe { self.slots[i].assume_init() }
-    }
-
-    #[inline(always)]
-    fn set(&mut self, i: usize, value: T) {
-        self.slots[i] = std::mem::MaybeUninit::new(value);
-    }
-}
+/// The four-wide walks' stack: three pushes a level.
+type Stack<T> = super::packet::Stack<T, STACK>;
 
 /// Per-ray constants of the slab test, broadcast for four boxes.
 struct RayBoxes {
@@ -478,142 +480,27 @@ impl Bvh4 {
     }
 
     /// The packet traversal of [`Bvh4::closest4`] and [`Bvh4::closest8`], over N lanes, a leaf
-    /// at a time: `leaf(first, count, lanes, rays, best, hits)` tests the leaf's items in
-    /// order for each lane of `lanes` (as a single ray tests them), shrinking a lane's `t_max`
-    /// to each nearer hit, which it puts in `best` and counts in `hits`; it says whether any
-    /// lane hit.
+    /// at a time ([`super::packet::closest_packet`]).
     #[inline(always)]
     fn closest_packet<L, const N: usize, T, F>(
         &self,
         rays: &mut [Ray; N],
         active: u32,
         stats: &mut RayStats,
-        mut leaf: F,
+        leaf: F,
     ) -> [Option<(u32, T)>; N]
     where
         L: super::lanes::Lanes<N>,
         T: Copy,
         F: FnMut(u32, u32, u32, &mut [Ray; N], &mut PacketHits<T, N>, &mut u64) -> bool,
     {
-        let mut best: [Option<(u32, T)>; N] = [None; N];
-        let active = active & ((1u32 << N) - 1);
-        if self.nodes.is_empty() || active == 0 {
-            return best;
-        }
-        let inverse: [Vec3; N] =
-            std::array::from_fn(|i| crate::geometry::safe_inverse(rays[i].direction));
-        let origin = [
-            L::from_fn(|i| rays[i].origin.x),
-            L::from_fn(|i| rays[i].origin.y),
-            L::from_fn(|i| rays[i].origin.z),
-        ];
-        let inverse = [
-            L::from_fn(|i| inverse[i].x),
-            L::from_fn(|i| inverse[i].y),
-            L::from_fn(|i| inverse[i].z),
-        ];
-        let t_min = L::from_fn(|i| rays[i].t_min);
-        let mut t_max = L::from_fn(|i| rays[i].t_max);
-        let first_lane = |mask: u32| (mask.trailing_zeros() as usize) & (N - 1);
-        // (node, lanes entering it, their entry distances)
-        let mut stack = Stack::<(u32, u32, L)>::new();
-        let mut top = 0usize;
-        let (mut index, mut mask) = (0u32, active);
-        let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
-        loop {
-            visited += lane_count(mask) as u64;
-            let node = &self.nodes[index as usize];
-            let present = node.inner | node.leaves;
-            let mut entered = [0u32; 4];
-            let mut near = [t_min; 4];
-            for c in 0..4 {
-                if present & (1 << c) == 0 {
-                    continue;
-                }
-                let mut lo = t_min;
-                let mut hi = t_max;
-                for axis in 0..3 {
-                    let t0 = L::splat(node.min[axis][c])
-                        .sub(origin[axis])
-                        .mul(inverse[axis]);
-                    let t1 = L::splat(node.max[axis][c])
-                        .sub(origin[axis])
-                        .mul(inverse[axis]);
-                    lo = lo.max(t0.min(t1));
-                    hi = hi.min(t0.max(t1));
-                }
-                entered[c] = lo.le_mask(hi) & mask;
-                near[c] = lo;
-            }
-            // Leaf children first, each lane's items in order (as a single ray tests them).
-            let mut hit_here = false;
-            let mut leaves = node.leaves;
-            while leaves != 0 {
-                let c = (leaves.trailing_zeros() & 3) as usize;
-                leaves &= leaves - 1;
-                let lanes_in = entered[c];
-                if lanes_in == 0 {
-                    continue;
-                }
-                let count = node.count[c] as u32;
-                tests += (count * lane_count(lanes_in)) as u64;
-                hit_here |= leaf(node.child[c], count, lanes_in, rays, &mut best, &mut hits);
-            }
-            if hit_here {
-                t_max = L::from_fn(|i| rays[i].t_max);
-            }
-            // Inner children some lane still reaches, nearest first (by the first lane's entry).
-            let mut order = [0usize; 4];
-            let mut n = 0;
-            let mut inner = node.inner;
-            while inner != 0 {
-                let c = (inner.trailing_zeros() & 3) as usize;
-                inner &= inner - 1;
-                if hit_here {
-                    entered[c] &= near[c].le_mask(t_max);
-                }
-                if entered[c] == 0 {
-                    continue;
-                }
-                let key = |c: usize| near[c].lane(first_lane(entered[c]));
-                let mut k = n;
-                while k > 0 && key(order[k - 1]) < key(c) {
-                    order[k] = order[k - 1];
-                    k -= 1;
-                }
-                order[k] = c;
-                n += 1;
-            }
-            if n > 0 {
-                for &c in &order[..n - 1] {
-                    if top < STACK {
-                        stack.set(top, (node.child[c], entered[c], near[c]));
-                        top += 1;
-                    }
-                }
-                let c = order[n - 1];
-                index = node.child[c];
-                mask = entered[c];
-                continue;
-            }
-            // Pop, dropping lanes whose closest hit is now nearer than the node's box.
-            loop {
-                if top == 0 {
-                    stats.bvh_nodes_visited += visited;
-                    stats.intersection_tests += tests;
-                    stats.intersection_hits += hits;
-                    return best;
-                }
-                top -= 1;
-                let (candidate, lanes_in, entry) = stack.get(top);
-                let still = lanes_in & entry.le_mask(t_max);
-                if still != 0 {
-                    index = candidate;
-                    mask = still;
-                    break;
-                }
-            }
-        }
+        super::packet::closest_packet::<Node4, 4, L, N, STACK, T, F>(
+            &self.nodes,
+            rays,
+            active,
+            stats,
+            leaf,
+        )
     }
 
     /// Any hit (shadow rays): stops at the first item `test` accepts.
@@ -693,43 +580,6 @@ impl Bvh4 {
                 }
             }
         }
-    }
-}
-
-/// Set bits of a four-bit lane mask (count_ones is a library call without POPCNT).
-const LANE_COUNT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
-
-/// Set bits of an eight-lane mask, by table.
-#[inline(always)]
-fn lane_count(mask: u32) -> u32 {
-    (LANE_COUNT[(mask & 15) as usize] + LANE_COUNT[(mask >> 4 & 15) as usize]) as u32
-}
-
-/// The packet walk's leaf test from a test of one item for one lane, `test(slot, lane, ray)`:
-/// lane by lane, each lane's items in order.
-#[inline(always)]
-fn lane_by_lane<const N: usize, T, F>(
-    mut test: F,
-) -> impl FnMut(u32, u32, u32, &mut [Ray; N], &mut PacketHits<T, N>, &mut u64) -> bool
-where
-    F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
-{
-    #[inline(always)]
-    move |first, count, mut lanes, rays, best, hits| {
-        let mut hit = false;
-        while lanes != 0 {
-            let lane = (lanes.trailing_zeros() as usize) & (N - 1);
-            lanes &= lanes - 1;
-            for slot in first..first + count {
-                if let Some((t, payload)) = test(slot, lane, &rays[lane]) {
-                    *hits += 1;
-                    rays[lane].t_max = t;
-                    best[lane] = Some((slot, payload));
-                    hit = true;
-                }
-            }
-        }
-        hit
     }
 }
 

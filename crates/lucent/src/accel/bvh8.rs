@@ -11,6 +11,7 @@
 //! ([`Bvh8::tag_leaves`]; the accel tests leaves of triangles or spheres four at a time).
 
 use super::bvh4::{Bvh4, EMPTY};
+use super::packet::{lane_by_lane, PacketBounds, PacketHits, PacketNode};
 use crate::geometry::Ray;
 use crate::stats::RayStats;
 
@@ -39,6 +40,66 @@ impl Node8 {
     };
 }
 
+impl PacketNode<8> for Node8 {
+    #[inline(always)]
+    fn inner(&self) -> u32 {
+        self.inner
+    }
+    #[inline(always)]
+    fn leaves(&self) -> u32 {
+        self.leaves
+    }
+    #[inline(always)]
+    fn child(&self, c: usize) -> u32 {
+        self.child[c]
+    }
+    #[inline(always)]
+    fn count(&self, c: usize) -> u32 {
+        count_and_tag(self.count[c]).0
+    }
+    #[inline(always)]
+    fn min(&self, axis: usize, c: usize) -> f32 {
+        self.min[axis][c]
+    }
+    #[inline(always)]
+    fn max(&self, axis: usize, c: usize) -> f32 {
+        self.max[axis][c]
+    }
+    /// The eight boxes against the packet's bounds at once, as a single ray's ([`hit8`]):
+    /// each slab distance is taken at the end of the lanes' inverses that makes it smallest
+    /// (entering) or largest (leaving).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn candidates(&self, bounds: &PacketBounds) -> u32 {
+        use std::arch::x86_64::*;
+        // SAFETY: the packet walks of a Bvh8 run only inside functions compiled for AVX,
+        // called where the CPU has it (a Bvh8 exists only there).
+        unsafe {
+            let zero = _mm256_setzero_ps();
+            let mut lo = _mm256_set1_ps(bounds.t_min);
+            let mut hi = _mm256_set1_ps(bounds.t_max);
+            for axis in 0..3 {
+                let origin = _mm256_set1_ps(bounds.origin[axis]);
+                let low = _mm256_set1_ps(bounds.inverse_min[axis]);
+                let high = _mm256_set1_ps(bounds.inverse_max[axis]);
+                // No closure: it would not inherit the caller's AVX.
+                let d0 = _mm256_sub_ps(_mm256_loadu_ps(self.min[axis].as_ptr()), origin);
+                let d1 = _mm256_sub_ps(_mm256_loadu_ps(self.max[axis].as_ptr()), origin);
+                let negative0 = _mm256_cmp_ps::<_CMP_LT_OQ>(d0, zero);
+                let negative1 = _mm256_cmp_ps::<_CMP_LT_OQ>(d1, zero);
+                let small0 = _mm256_mul_ps(d0, _mm256_blendv_ps(low, high, negative0));
+                let large0 = _mm256_mul_ps(d0, _mm256_blendv_ps(high, low, negative0));
+                let small1 = _mm256_mul_ps(d1, _mm256_blendv_ps(low, high, negative1));
+                let large1 = _mm256_mul_ps(d1, _mm256_blendv_ps(high, low, negative1));
+                lo = _mm256_max_ps(lo, _mm256_min_ps(small0, small1));
+                hi = _mm256_min_ps(hi, _mm256_max_ps(large0, large1));
+            }
+            let met = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(lo, hi)) as u32;
+            met & (self.inner | self.leaves)
+        }
+    }
+}
+
 /// The top two bits of a leaf's `count` hold the kind [`Bvh8::tag_leaves`] gives it (a leaf
 /// holds at most 16 items).
 const KIND_SHIFT: u16 = 14;
@@ -54,6 +115,10 @@ fn count_and_tag(count: u16) -> (u32, u32) {
 
 /// Deep enough for any tree: at most seven pushes a level, and a four-wide tree's depth.
 const STACK: usize = 512;
+
+/// The packet walk's stack: seven pushes a level of at most the four-wide tree's 32 levels
+/// (its own packet stack holds three a level), each push 40 to 64 bytes.
+const PACKET_STACK: usize = 7 * 32;
 
 #[derive(Clone, Debug, Default)]
 pub struct Bvh8 {
@@ -151,6 +216,83 @@ impl Bvh8 {
             nodes[at] = node;
         }
         Some(Bvh8 { nodes })
+    }
+
+    /// Closest hits of up to eight rays at once (the lanes of `active`), a leaf at a time,
+    /// as [`Bvh4::closest8_in_leaves`] on the four-wide tree: each node's eight child boxes
+    /// are tested against the eight lanes ([`super::packet::closest_packet`]), so a packet
+    /// visits about half as many nodes.
+    ///
+    /// # Safety
+    /// The CPU must have AVX (it has, where a Bvh8 exists).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    pub unsafe fn closest8_in_leaves<T, F>(
+        &self,
+        rays: &mut [Ray; 8],
+        active: u32,
+        stats: &mut RayStats,
+        leaf: F,
+    ) -> [Option<(u32, T)>; 8]
+    where
+        T: Copy,
+        F: FnMut(u32, u32, u32, &mut [Ray; 8], &mut PacketHits<T, 8>, &mut u64) -> bool,
+    {
+        super::packet::closest_packet::<Node8, 8, super::lanes::Lanes8, 8, PACKET_STACK, T, F>(
+            &self.nodes,
+            rays,
+            active,
+            stats,
+            leaf,
+        )
+    }
+
+    /// Closest hits of up to four rays at once, as [`Bvh4::closest4`] on the four-wide tree:
+    /// `test(slot, lane, ray)` is the test of one item for one lane.
+    #[inline]
+    pub fn closest4<T, F>(
+        &self,
+        rays: &mut [Ray; 4],
+        active: u32,
+        stats: &mut RayStats,
+        test: F,
+    ) -> [Option<(u32, T)>; 4]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
+            unsafe { self.closest4_avx(rays, active, stats, test) }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = (rays, active, stats, test);
+            unreachable!("a Bvh8 is built only with AVX")
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn closest4_avx<T, F>(
+        &self,
+        rays: &mut [Ray; 4],
+        active: u32,
+        stats: &mut RayStats,
+        test: F,
+    ) -> [Option<(u32, T)>; 4]
+    where
+        T: Copy,
+        F: FnMut(u32, usize, &Ray) -> Option<(f32, T)>,
+    {
+        super::packet::closest_packet::<Node8, 8, glam::Vec4, 4, PACKET_STACK, T, _>(
+            &self.nodes,
+            rays,
+            active,
+            stats,
+            lane_by_lane(test),
+        )
     }
 
     /// Gives each leaf (first item, count) the kind `kind` returns (0 to 3; 0 is none), which
@@ -637,6 +779,183 @@ mod tests {
                 stats.bvh_nodes_visited >= 3000,
                 "{n} items: every ray visits the root"
             );
+        }
+    }
+    /// Each lane's own slab test of child `c`, as the packet walk computes it.
+    fn lane_enters(node: &Node8, c: usize, ray: &Ray) -> bool {
+        let inverse = crate::geometry::safe_inverse(ray.direction).to_array();
+        let origin = ray.origin.to_array();
+        let (mut lo, mut hi) = (ray.t_min, ray.t_max);
+        for axis in 0..3 {
+            let t0 = (node.min[axis][c] - origin[axis]) * inverse[axis];
+            let t1 = (node.max[axis][c] - origin[axis]) * inverse[axis];
+            lo = lo.max(t0.min(t1));
+            hi = hi.min(t0.max(t1));
+        }
+        lo <= hi
+    }
+
+    #[test]
+    fn packet_bounds_keep_every_child_a_lane_enters_and_cull_most_others() {
+        if !has_avx() {
+            eprintln!("no AVX: no eight-wide tree, no packet bounds");
+            return;
+        }
+        let mut rng = Rng::new(31, 4);
+        // Boxes no lane enters, and how many of them were culled: all blocks, narrow ones.
+        let (mut missed, mut culled) = ([0usize; 2], [0usize; 2]);
+        for k in 0..20_000u32 {
+            // Boxes of every size near the packet, some flat, some slots unused.
+            let mut node = Node8::BLANK;
+            for c in 0..8 {
+                if k % 7 == 0 && c % 3 == 2 {
+                    continue;
+                }
+                let centre = rng.in_box(Vec3::splat(-6.0), Vec3::splat(6.0));
+                let mut half = rng.in_box(Vec3::ZERO, Vec3::splat([0.05, 1.0, 4.0][c % 3]));
+                if c == 5 {
+                    half.y = 0.0;
+                }
+                for axis in 0..3 {
+                    node.min[axis][c] = centre[axis] - half[axis];
+                    node.max[axis][c] = centre[axis] + half[axis];
+                }
+                node.child[c] = c as u32;
+                node.count[c] = 1;
+                node.leaves |= 1 << c;
+            }
+            // Eight rays from one origin: narrow and wide cones, some with a zero coordinate
+            // (a huge inverse of either sign), some lanes with a shorter range.
+            let origin = rng.in_box(Vec3::splat(-3.0), Vec3::splat(3.0));
+            let axis = rng.unit_vector();
+            let spread = [0.002, 0.05, 0.5, 2.0][k as usize % 4];
+            let rays: [Ray; 8] = std::array::from_fn(|lane| {
+                let mut d = axis + rng.unit_vector() * spread;
+                if k % 5 == 0 {
+                    d.x = if lane % 2 == 0 { 0.0 } else { -0.0 };
+                }
+                let d = d.try_normalize().unwrap_or(Vec3::Z);
+                let t_max = if lane % 3 == 0 { 3.0 } else { f32::INFINITY };
+                Ray::with_range(origin, d, 1e-3, t_max)
+            });
+            let inverse: [Vec3; 8] =
+                std::array::from_fn(|i| crate::geometry::safe_inverse(rays[i].direction));
+            let each = |f: &dyn Fn(usize) -> f32| -> [f32; 8] { std::array::from_fn(f) };
+            let lo_hi = |v: [f32; 8]| {
+                v.iter()
+                    .fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)))
+            };
+            let inverse_range = [0, 1, 2].map(|a| lo_hi(each(&|i| inverse[i][a])));
+            let bounds = PacketBounds {
+                origin: origin.to_array(),
+                inverse_min: inverse_range.map(|r| r.0),
+                inverse_max: inverse_range.map(|r| r.1),
+                t_min: lo_hi(each(&|i| rays[i].t_min)).0,
+                t_max: lo_hi(each(&|i| rays[i].t_max)).1,
+            };
+            let candidates = node.candidates(&bounds);
+            assert_eq!(candidates & !node.leaves, 0, "only used slots");
+            for c in 0..8 {
+                if node.leaves & (1 << c) == 0 {
+                    continue;
+                }
+                let entered = rays.iter().any(|ray| lane_enters(&node, c, ray));
+                if entered {
+                    assert!(candidates & (1 << c) != 0, "block {k}: child {c} culled");
+                } else {
+                    let narrow = k % 4 == 0;
+                    for (i, counted) in [true, narrow].into_iter().enumerate() {
+                        missed[i] += counted as usize;
+                        culled[i] += (counted && candidates & (1 << c) == 0) as usize;
+                    }
+                }
+            }
+        }
+        // The bounds are worth their cost: most boxes no lane enters are culled, and nearly
+        // all where the lanes are as close as a block of eye rays.
+        assert!(culled[0] * 2 > missed[0], "{culled:?} of {missed:?} culled");
+        assert!(
+            culled[1] * 10 > missed[1] * 9,
+            "{culled:?} of {missed:?} culled"
+        );
+    }
+
+    #[test]
+    fn packets_on_the_eight_wide_tree_find_what_each_ray_finds_alone() {
+        if !has_avx() {
+            eprintln!("no AVX: no eight-wide tree");
+            return;
+        }
+        for (n, seed) in [(40usize, 3u64), (3000, 5), (20_000, 6)] {
+            let shapes = shapes(n, seed);
+            let four = Bvh4::build_with(shapes.len(), |i| shapes[i].bounds());
+            let eight = Bvh8::from_bvh4(&four).expect("a tree of several leaves");
+            let test = |slot: u32, ray: &Ray| {
+                shapes[four.order[slot as usize] as usize]
+                    .intersect(ray)
+                    .map(|h| (h.t, ()))
+            };
+            let mut rng = Rng::new(9, seed);
+            let mut stats = RayStats::default();
+            let mut hits = 0;
+            for k in 0..1500u32 {
+                // One origin (the bounds cull), or eight (they do not); narrow and wide
+                // blocks; some with a zero coordinate; every subset of lanes.
+                let o = rng.in_box(Vec3::splat(-15.0), Vec3::splat(15.0));
+                let d = rng.unit_vector();
+                let spread = [0.005, 0.1, 2.0][k as usize % 3];
+                let rays: [Ray; 8] = std::array::from_fn(|lane| {
+                    let origin = if k % 4 == 3 { o + rng.unit_vector() } else { o };
+                    let mut direction = d + rng.unit_vector() * spread;
+                    if k % 7 == 0 {
+                        direction.y = 0.0;
+                    }
+                    let direction = direction.try_normalize().unwrap_or(Vec3::X);
+                    let range = if k % 5 == 0 && lane % 3 == 1 {
+                        4.0
+                    } else {
+                        f32::INFINITY
+                    };
+                    Ray::with_range(origin, direction, 0.0, range)
+                });
+                let active = (k * 37 % 255 + 1) & 0xff;
+                let mut together = rays;
+                // SAFETY: the CPU has AVX (checked above).
+                let got = unsafe {
+                    eight.closest8_in_leaves(
+                        &mut together,
+                        active,
+                        &mut stats,
+                        super::super::packet::lane_by_lane(|slot, _, ray: &Ray| test(slot, ray)),
+                    )
+                };
+                let mut quad: [Ray; 4] = std::array::from_fn(|lane| rays[lane]);
+                let four_lanes =
+                    eight.closest4(&mut quad, active & 15, &mut stats, |slot, _, ray| {
+                        test(slot, ray)
+                    });
+                for lane in 0..8 {
+                    if active & (1 << lane) == 0 {
+                        assert!(got[lane].is_none(), "block {k}: inactive lane {lane}");
+                        assert_eq!(together[lane].t_max, rays[lane].t_max);
+                        continue;
+                    }
+                    let mut alone = rays[lane];
+                    let expected = eight.closest(&mut alone, &mut stats, test);
+                    assert_eq!(got[lane].is_some(), expected.is_some(), "n {n} block {k}");
+                    assert_eq!(
+                        together[lane].t_max.to_bits(),
+                        alone.t_max.to_bits(),
+                        "n {n} block {k} lane {lane}"
+                    );
+                    if lane < 4 {
+                        assert_eq!(quad[lane].t_max.to_bits(), alone.t_max.to_bits());
+                        assert_eq!(four_lanes[lane].is_some(), expected.is_some());
+                    }
+                    hits += expected.is_some() as usize;
+                }
+            }
+            assert!(hits > n.min(1000), "{n} items: {hits} hits");
         }
     }
 }

@@ -16,6 +16,9 @@ pub(super) trait Lanes<const N: usize>: Copy {
     /// Bit i set where lane i of self <= lane i of other (false for NaN).
     fn le_mask(self, other: Self) -> u32;
     fn lane(self, i: usize) -> f32;
+    /// The least and the greatest lane (for lanes without NaN).
+    fn min_lane(self) -> f32;
+    fn max_lane(self) -> f32;
 }
 
 impl Lanes<4> for Vec4 {
@@ -50,6 +53,14 @@ impl Lanes<4> for Vec4 {
     #[inline(always)]
     fn lane(self, i: usize) -> f32 {
         self.to_array()[i & 3]
+    }
+    #[inline(always)]
+    fn min_lane(self) -> f32 {
+        self.min_element()
+    }
+    #[inline(always)]
+    fn max_lane(self) -> f32 {
+        self.max_element()
     }
 }
 
@@ -108,5 +119,29 @@ impl Lanes<8> for Lanes8 {
         let mut values = [0.0f32; 8];
         unsafe { std::arch::x86_64::_mm256_storeu_ps(values.as_mut_ptr(), self.0) };
         values[i & 7]
+    }
+    #[inline(always)]
+    fn min_lane(self) -> f32 {
+        use std::arch::x86_64::*;
+        unsafe {
+            let m = _mm_min_ps(
+                _mm256_castps256_ps128(self.0),
+                _mm256_extractf128_ps::<1>(self.0),
+            );
+            let m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+            _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps::<0b01>(m, m)))
+        }
+    }
+    #[inline(always)]
+    fn max_lane(self) -> f32 {
+        use std::arch::x86_64::*;
+        unsafe {
+            let m = _mm_max_ps(
+                _mm256_castps256_ps128(self.0),
+                _mm256_extractf128_ps::<1>(self.0),
+            );
+            let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+            _mm_cvtss_f32(_mm_max_ss(m, _mm_shuffle_ps::<0b01>(m, m)))
+        }
     }
 }

@@ -452,9 +452,16 @@ mod tests {
             let got = accel.intersect8(&rays, active, &mut a);
             // The lane-by-lane packet walk, each lane's shapes one at a time.
             let want = accel.intersect_packet(&rays, active, &mut b, |r, stats, shears| {
-                accel.bvh.closest8(r, active, stats, |slot, lane, ray| {
-                    accel.hit_sheared(slot, ray, shears.of(lane, ray))
-                })
+                let each =
+                    |slot, lane, ray: &Ray| accel.hit_sheared(slot, ray, shears.of(lane, ray));
+                match &accel.bvh8 {
+                    // SAFETY: a Bvh8 exists only where the CPU has AVX.
+                    Some(eight) => unsafe {
+                        let each = super::super::packet::lane_by_lane(each);
+                        eight.closest8_in_leaves(r, active, stats, each)
+                    },
+                    None => accel.bvh.closest8(r, active, stats, each),
+                }
             });
             let bits = |h: Option<Hit>| {
                 h.map(|h| (h.primitive, h.t.to_bits(), h.u.to_bits(), h.v.to_bits()))

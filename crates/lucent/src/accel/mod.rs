@@ -7,6 +7,7 @@ pub mod bvh8;
 mod items;
 mod lanes;
 mod leaves;
+mod packet;
 
 pub use bvh4::Bvh4;
 
@@ -81,10 +82,13 @@ pub struct Accel {
     /// per-shape arrays were put in slot order with the shapes
     /// ([`Accel::from_shapes_in_slot_order`]): slot k is then the scene's shape k.
     scene_index: Vec<u32>,
+    /// The tree as built; its nodes are dropped once the eight-wide copy exists.
     bvh: Bvh4,
-    /// The same leaves eight-wide, for single rays: shadow rays and closest hits (where the
-    /// CPU has AVX); packets of eye rays walk the four-wide tree.
+    /// The same leaves eight-wide, for every walk where the CPU has AVX (single rays and
+    /// packets); None without AVX and for a tree that is one leaf.
     bvh8: Option<bvh8::Bvh8>,
+    /// Nodes of the four-wide tree as built (the render statistics report it).
+    node_count: usize,
     bounded: usize,
     /// The scene's shapes, each counted once.
     primitives: usize,
@@ -308,9 +312,14 @@ impl Accel {
             (bvh, scene_index, shapes)
         };
         let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
+        let mut bvh = bvh;
         let mut bvh8 = bvh8::Bvh8::from_bvh4(&bvh);
+        let node_count = bvh.nodes.len();
         if let Some(eight) = &mut bvh8 {
             eight.tag_leaves(|first, count| Self::leaf_kind(&shapes, first, count));
+            // Every walk takes the eight-wide tree where there is one, so the four-wide tree's
+            // nodes go (about 12 bytes a primitive).
+            bvh.nodes = Vec::new();
         }
         Accel {
             bounded: shapes.len() - unbounded.len(),
@@ -319,6 +328,7 @@ impl Accel {
             scene_index,
             bvh,
             bvh8,
+            node_count,
             has_triangles,
         }
     }
@@ -459,7 +469,7 @@ impl Accel {
 
     /// Nodes of the four-wide tree (the size the render statistics report).
     pub fn node_count(&self) -> usize {
-        self.bvh.nodes.len()
+        self.node_count
     }
 
     /// Calls `visit(slot, shape)` for every bounded shape in a leaf whose box the ray's range
@@ -467,10 +477,15 @@ impl Accel {
     /// mesh's spans for CSG). Unbounded shapes are not visited.
     #[inline]
     pub fn visit_candidates(&self, ray: &Ray, mut visit: impl FnMut(u32, &Shape)) {
-        self.bvh.any(ray, &mut RayStats::default(), |slot, _| {
+        let mut each = |slot: u32, _: &Ray| {
             visit(slot, &self.shapes[slot as usize]);
             false
-        });
+        };
+        let stats = &mut RayStats::default();
+        match &self.bvh8 {
+            Some(eight) => eight.first_accepted(ray, stats, each),
+            None => self.bvh.first_accepted(ray, stats, &mut each),
+        };
     }
 
     pub fn is_empty(&self) -> bool {
@@ -538,14 +553,21 @@ impl Accel {
         active: u32,
         stats: &mut RayStats,
     ) -> [Option<Hit>; 4] {
-        self.intersect_packet(rays, active, stats, |r, stats, shears| {
-            self.bvh.closest4(
+        self.intersect_packet(rays, active, stats, |r, stats, shears| match &self.bvh8 {
+            Some(eight) => eight.closest4(
                 r,
                 active,
                 stats,
                 #[inline(always)]
                 |slot, lane, ray| self.hit_sheared(slot, ray, shears.of(lane, ray)),
-            )
+            ),
+            None => self.bvh.closest4(
+                r,
+                active,
+                stats,
+                #[inline(always)]
+                |slot, lane, ray| self.hit_sheared(slot, ray, shears.of(lane, ray)),
+            ),
         })
     }
 
@@ -556,13 +578,14 @@ impl Accel {
         active: u32,
         stats: &mut RayStats,
     ) -> [Option<Hit>; 8] {
+        // Where there is an eight-wide tree, it is the only one (the CPU has AVX).
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
+        if let Some(eight) = &self.bvh8 {
             return self.intersect_packet(rays, active, stats, |r, stats, shears| {
                 let mut wide = None;
-                // SAFETY (both): the CPU has AVX (checked just above).
+                // SAFETY (both): a Bvh8 exists only where the CPU has AVX.
                 unsafe {
-                    self.bvh.closest8_in_leaves(
+                    eight.closest8_in_leaves(
                         r,
                         active,
                         stats,
