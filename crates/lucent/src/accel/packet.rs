@@ -114,6 +114,10 @@ impl PacketBounds {
     }
 }
 
+/// A stack entry's lanes take its low bits; a leaf's item count (0 for an inner node) the
+/// others.
+const LANE_BITS: u32 = 8;
+
 const LANE_COUNT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
 
 /// Set bits of an eight-lane mask, by table (count_ones is a library call without POPCNT).
@@ -192,7 +196,7 @@ where
     let mut t_max = L::from_fn(|i| rays[i].t_max);
     let bounds = PacketBounds::of(&origin, &inverse, t_min, t_max);
     let first_lane = |mask: u32| (mask.trailing_zeros() as usize) & (N - 1);
-    // (node, lanes entering it, their entry distances)
+    // (child, lanes entering it with a leaf's item count above them, their entry distances)
     let mut stack = Stack::<(u32, u32, L), S>::new();
     let mut top = 0usize;
     let (mut index, mut mask) = (0u32, active);
@@ -228,63 +232,79 @@ where
         }
         // SAFETY (each read): `near[c]` was written where `entered[c]` is not 0, the only
         // reads. No closure: it would not inherit the caller's AVX.
-        // Leaf children first, each lane's items in order (as a single ray tests them).
-        let mut hit_here = false;
-        let mut leaves = node.leaves();
-        while leaves != 0 {
-            let c = (leaves.trailing_zeros() as usize) & (W - 1);
-            leaves &= leaves - 1;
-            let lanes_in = entered[c];
-            if lanes_in == 0 {
-                continue;
-            }
-            let count = node.count(c);
-            tests += (count * lane_count(lanes_in)) as u64;
-            hit_here |= leaf(node.child(c), count, lanes_in, rays, &mut best, &mut hits);
-        }
-        if hit_here {
-            t_max = L::from_fn(|i| rays[i].t_max);
-        }
-        // Inner children some lane still reaches, nearest first (by the first lane's entry).
+        // The children some lane enters, nearest first by the first lane's entry (leaves and
+        // inner ones alike: a wide node's leaves can be a four-wide node's grandchildren,
+        // beyond a nearer inner child).
         let mut order = [0usize; W];
         let mut keys = [0.0f32; W];
         let mut n = 0;
-        let mut inner = node.inner();
-        while inner != 0 {
-            let c = (inner.trailing_zeros() as usize) & (W - 1);
-            inner &= inner - 1;
-            if hit_here {
-                entered[c] &= unsafe { near[c].assume_init() }.le_mask(t_max);
-            }
+        let mut children = present;
+        while children != 0 {
+            let c = (children.trailing_zeros() as usize) & (W - 1);
+            children &= children - 1;
             if entered[c] == 0 {
                 continue;
             }
             let key = unsafe { near[c].assume_init() }.lane(first_lane(entered[c]));
-            keys[c] = key;
             let mut k = n;
-            while k > 0 && keys[order[k - 1]] < key {
+            while k > 0 && keys[k - 1] > key {
                 order[k] = order[k - 1];
+                keys[k] = keys[k - 1];
                 k -= 1;
             }
             order[k] = c;
+            keys[k] = key;
             n += 1;
         }
-        if n > 0 {
-            for &c in &order[..n - 1] {
+        // Leaves nearer than the nearest inner child are tested now, each lane's items in
+        // order (as a single ray tests them), a lane skipping a leaf that starts beyond its
+        // closest hit so far. From the nearest inner child on, the walk descends into it and
+        // pushes the rest, far to near, leaves marked by their item count.
+        let mut hit_here = false;
+        let mut descend = None;
+        for i in 0..n {
+            let c = order[i];
+            let mut lanes_in = entered[c];
+            if hit_here {
+                lanes_in &= unsafe { near[c].assume_init() }.le_mask(t_max);
+                if lanes_in == 0 {
+                    continue;
+                }
+            }
+            if node.leaves() & (1 << c) != 0 {
+                let count = node.count(c);
+                tests += (count * lane_count(lanes_in)) as u64;
+                if leaf(node.child(c), count, lanes_in, rays, &mut best, &mut hits) {
+                    hit_here = true;
+                    t_max = L::from_fn(|i| rays[i].t_max);
+                }
+                continue;
+            }
+            for &d in order[i + 1..n].iter().rev() {
                 if top < S {
+                    let count = if node.leaves() & (1 << d) != 0 {
+                        node.count(d)
+                    } else {
+                        0
+                    };
+                    let lanes = entered[d] | count << LANE_BITS;
                     stack.set(
                         top,
-                        (node.child(c), entered[c], unsafe { near[c].assume_init() }),
+                        (node.child(d), lanes, unsafe { near[d].assume_init() }),
                     );
                     top += 1;
                 }
             }
-            let c = order[n - 1];
-            index = node.child(c);
-            mask = entered[c];
+            descend = Some((node.child(c), lanes_in));
+            break;
+        }
+        if let Some((child, lanes)) = descend {
+            index = child;
+            mask = lanes;
             continue;
         }
-        // Pop, dropping lanes whose closest hit is now nearer than the node's box.
+        // Pop, dropping lanes whose closest hit is now nearer than the child's box; a leaf is
+        // tested at once.
         loop {
             if top == 0 {
                 stats.bvh_nodes_visited += visited;
@@ -293,12 +313,20 @@ where
                 return best;
             }
             top -= 1;
-            let (candidate, lanes_in, entry) = stack.get(top);
-            let still = lanes_in & entry.le_mask(t_max);
-            if still != 0 {
+            let (candidate, packed, entry) = stack.get(top);
+            let still = packed & ((1 << LANE_BITS) - 1) & entry.le_mask(t_max);
+            if still == 0 {
+                continue;
+            }
+            let count = packed >> LANE_BITS;
+            if count == 0 {
                 index = candidate;
                 mask = still;
                 break;
+            }
+            tests += (count * lane_count(still)) as u64;
+            if leaf(candidate, count, still, rays, &mut best, &mut hits) {
+                t_max = L::from_fn(|i| rays[i].t_max);
             }
         }
     }
