@@ -1,7 +1,8 @@
 //! Four-wide BVH and its traversals: a binned SAH tree whose nodes hold up to four children (built
 //! in `build.rs`, [`Bvh4::build_with`]), whose boxes are tested against a ray at once with SSE
 //! (baseline on x86_64; a scalar path elsewhere). Nodes are flat, 128 bytes (two cache lines),
-//! boxes stored axis by axis.
+//! boxes stored axis by axis. Where the CPU has AVX its eight-wide copy ([`super::bvh8`]) is
+//! what rays walk; this tree's own walks serve elsewhere.
 
 use super::packet::{lane_by_lane, PacketHits, PacketNode};
 use crate::geometry::{Aabb, Ray};

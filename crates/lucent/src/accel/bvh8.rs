@@ -1,9 +1,11 @@
-//! An eight-wide copy of a [`Bvh4`] for single rays (shadow rays' any hit, reflected and
-//! refracted rays' closest hit): each node holds up to eight children, gathered by opening the
-//! four-wide nodes' inner children (largest box first), and its eight boxes are tested against
-//! the ray in one AVX register. The leaves, and so the item order, are the four-wide tree's. A
-//! ray then visits about half as many nodes, at about the same cost per node; packets of eye
-//! rays keep the four-wide tree (their per-lane boxes are built on it).
+//! An eight-wide copy of a [`Bvh4`], the tree every walk takes where the CPU has AVX (the
+//! four-wide tree's nodes are then dropped): each node holds up to eight children, gathered by
+//! opening the four-wide nodes' inner children (largest box first). A single ray (shadow rays'
+//! any hit, reflected and refracted rays' closest hit) tests a node's eight boxes in one AVX
+//! register; a packet of eye rays ([`super::packet`]) tests them at once against the packet's
+//! bounds, then each box that survives against its lanes. The leaves, and so the item order,
+//! are the four-wide tree's. A ray then visits about half as many nodes, at about the same
+//! cost per node.
 //!
 //! Built only where the CPU has AVX ([`Bvh8::from_bvh4`] gives None elsewhere, and for a tree
 //! that is one leaf), so its traversal never runs without it. The walks hand each leaf the ray

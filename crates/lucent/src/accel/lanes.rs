@@ -1,5 +1,5 @@
 //! Lanes of a ray packet: one f32 per ray, for the slab tests of packet traversal
-//! ([`super::Bvh4::closest4`], [`super::Bvh4::closest8`]). Four lanes are glam's `Vec4` (SSE);
+//! ([`super::packet`]). Four lanes are glam's `Vec4` (SSE);
 //! eight are an AVX register, used only inside functions compiled for AVX. Both have the
 //! operations of the single-ray slab test with its operand order (`min` and `max` return their
 //! second operand when either is NaN), so each lane computes exactly what the single ray does.

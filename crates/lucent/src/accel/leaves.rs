@@ -1,11 +1,11 @@
-//! The leaf tests of single rays on the eight-wide tree, and of packets of eight eye rays on
-//! the four-wide one. For a single ray's closest hit a leaf of triangles only is tested four
-//! triangles at a time ([`Triangle::intersect4`], a triangle per SIMD lane), a leaf of spheres
-//! only four spheres at a time ([`Sphere::intersect4`]), any other leaf shape by shape; any-hit
-//! (shadow) rays test shape by shape. A packet's lanes test each triangle together
-//! ([`Triangle::intersect_rays8`], a ray per lane). Each gives what testing the leaf's slots one
-//! by one in order gives, ray by ray: the same nearest hit (of equal distances the first slot),
-//! the same first occluder, the same counts.
+//! The leaf tests of single rays and of packets of eight eye rays on the eight-wide tree. For
+//! a single ray's closest hit a leaf of triangles only is tested four triangles at a time
+//! ([`Triangle::intersect4`], a triangle per SIMD lane), a leaf of spheres only four spheres at
+//! a time ([`Sphere::intersect4`]), any other leaf shape by shape; any-hit (shadow) rays test
+//! shape by shape. A packet's lanes test each triangle together ([`Triangle::intersect_rays8`],
+//! a ray per lane). Each gives what testing the leaf's slots one by one in order gives, ray by
+//! ray: the same nearest hit (of equal distances the first slot), the same first occluder, the
+//! same counts.
 
 use super::{Accel, LaneShears};
 use crate::geometry::Ray;
@@ -143,7 +143,7 @@ impl Accel {
         best
     }
 
-    /// The packet walk's leaf test for eight rays (`Bvh4::closest8_in_leaves`): the lanes of
+    /// The packet walk's leaf test for eight rays (`Bvh8::closest8_in_leaves`): the lanes of
     /// `lanes` whose shear has the permutation of the lowest lane of `active` (`wide`, made
     /// when first needed) test each triangle of the leaf together, lane for lane the single
     /// test's operations; the other lanes, and every other shape, as a single ray does.

@@ -194,7 +194,7 @@ impl Accel {
 
     /// Builds over `scene_shapes`, reordering them in place (no copy of the geometry).
     pub fn from_shapes(scene_shapes: Vec<Shape>) -> Accel {
-        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, |_| false)
+        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, true, |_| false)
     }
 
     /// [`Accel::from_shapes`] for a caller that owns every per-shape array of its scene (the
@@ -209,15 +209,17 @@ impl Accel {
         scene_shapes: Vec<Shape>,
         follow: impl FnOnce(&[u32]) -> bool,
     ) -> Accel {
-        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, follow)
+        Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, true, follow)
     }
 
     /// [`Accel::from_shapes`], a large tree's triangles weighed at `block_cost` of a test
-    /// where their leaves will be tested four at a time; `follow` as in
+    /// where their leaves will be tested four at a time, with an eight-wide copy of the tree
+    /// where the CPU has AVX unless `eight_wide` is false (benchmarks); `follow` as in
     /// [`Accel::from_shapes_in_slot_order`].
     fn from_shapes_weighing(
         scene_shapes: Vec<Shape>,
         block_cost: f32,
+        eight_wide: bool,
         follow: impl FnOnce(&[u32]) -> bool,
     ) -> Accel {
         let in_tree = |s: &Shape| s.is_bounded() && s.bounds().is_finite();
@@ -313,7 +315,11 @@ impl Accel {
         };
         let has_triangles = shapes.iter().any(|s| matches!(s, Shape::Triangle(_)));
         let mut bvh = bvh;
-        let mut bvh8 = bvh8::Bvh8::from_bvh4(&bvh);
+        let mut bvh8 = if eight_wide {
+            bvh8::Bvh8::from_bvh4(&bvh)
+        } else {
+            None
+        };
         let node_count = bvh.nodes.len();
         if let Some(eight) = &mut bvh8 {
             eight.tag_leaves(|first, count| Self::leaf_kind(&shapes, first, count));
@@ -382,10 +388,8 @@ impl Accel {
         four_at_a_time: bool,
         triangle_cost: f32,
     ) -> Accel {
-        let mut accel = Accel::from_shapes_weighing(scene_shapes, triangle_cost, |_| false);
-        if !eight_wide {
-            accel.bvh8 = None;
-        }
+        let mut accel =
+            Accel::from_shapes_weighing(scene_shapes, triangle_cost, eight_wide, |_| false);
         if let Some(eight) = &mut accel.bvh8 {
             let shapes = &accel.shapes;
             eight.tag_leaves(|first, count| {

@@ -199,112 +199,97 @@ where
     // (child, lanes entering it with a leaf's item count above them, their entry distances)
     let mut stack = Stack::<(u32, u32, L), S>::new();
     let mut top = 0usize;
-    let (mut index, mut mask) = (0u32, active);
+    // What the walk takes next: a node (`count` 0) or a leaf's items, and the lanes taking it.
+    let (mut index, mut mask, mut count) = (0u32, active, 0u32);
     let (mut visited, mut tests, mut hits) = (0u64, 0u64, 0u64);
     loop {
-        visited += lane_count(mask) as u64;
-        let node = &nodes[index as usize];
-        let present = match &bounds {
-            Some(bounds) => node.candidates(bounds),
-            None => node.inner() | node.leaves(),
-        };
-        let mut entered = [0u32; W];
-        // Written for each candidate child, read only where `entered` is not 0.
-        let mut near = [std::mem::MaybeUninit::<L>::uninit(); W];
-        let mut candidates = present;
-        while candidates != 0 {
-            let c = (candidates.trailing_zeros() as usize) & (W - 1);
-            candidates &= candidates - 1;
-            let mut lo = t_min;
-            let mut hi = t_max;
-            for axis in 0..3 {
-                let t0 = L::splat(node.min(axis, c))
-                    .sub(origin[axis])
-                    .mul(inverse[axis]);
-                let t1 = L::splat(node.max(axis, c))
-                    .sub(origin[axis])
-                    .mul(inverse[axis]);
-                lo = lo.max(t0.min(t1));
-                hi = hi.min(t0.max(t1));
+        if count != 0 {
+            // A leaf: each lane's items in order (as a single ray tests them). The one call
+            // of `leaf`, so that it is inlined.
+            tests += (count * lane_count(mask)) as u64;
+            if leaf(index, count, mask, rays, &mut best, &mut hits) {
+                t_max = L::from_fn(|i| rays[i].t_max);
             }
-            entered[c] = lo.le_mask(hi) & mask;
-            near[c] = std::mem::MaybeUninit::new(lo);
-        }
-        // SAFETY (each read): `near[c]` was written where `entered[c]` is not 0, the only
-        // reads. No closure: it would not inherit the caller's AVX.
-        // The children some lane enters, nearest first by the first lane's entry (leaves and
-        // inner ones alike: a wide node's leaves can be a four-wide node's grandchildren,
-        // beyond a nearer inner child).
-        let mut order = [0usize; W];
-        let mut keys = [0.0f32; W];
-        let mut n = 0;
-        let mut children = present;
-        while children != 0 {
-            let c = (children.trailing_zeros() as usize) & (W - 1);
-            children &= children - 1;
-            if entered[c] == 0 {
-                continue;
+        } else {
+            visited += lane_count(mask) as u64;
+            let node = &nodes[index as usize];
+            let present = match &bounds {
+                Some(bounds) => node.candidates(bounds),
+                None => node.inner() | node.leaves(),
+            };
+            let mut entered = [0u32; W];
+            // Written for each candidate child, read only where `entered` is not 0.
+            let mut near = [std::mem::MaybeUninit::<L>::uninit(); W];
+            let mut candidates = present;
+            while candidates != 0 {
+                let c = (candidates.trailing_zeros() as usize) & (W - 1);
+                candidates &= candidates - 1;
+                let mut lo = t_min;
+                let mut hi = t_max;
+                for axis in 0..3 {
+                    let t0 = L::splat(node.min(axis, c))
+                        .sub(origin[axis])
+                        .mul(inverse[axis]);
+                    let t1 = L::splat(node.max(axis, c))
+                        .sub(origin[axis])
+                        .mul(inverse[axis]);
+                    lo = lo.max(t0.min(t1));
+                    hi = hi.min(t0.max(t1));
+                }
+                entered[c] = lo.le_mask(hi) & mask;
+                near[c] = std::mem::MaybeUninit::new(lo);
             }
-            let key = unsafe { near[c].assume_init() }.lane(first_lane(entered[c]));
-            let mut k = n;
-            while k > 0 && keys[k - 1] > key {
-                order[k] = order[k - 1];
-                keys[k] = keys[k - 1];
-                k -= 1;
-            }
-            order[k] = c;
-            keys[k] = key;
-            n += 1;
-        }
-        // Leaves nearer than the nearest inner child are tested now, each lane's items in
-        // order (as a single ray tests them), a lane skipping a leaf that starts beyond its
-        // closest hit so far. From the nearest inner child on, the walk descends into it and
-        // pushes the rest, far to near, leaves marked by their item count.
-        let mut hit_here = false;
-        let mut descend = None;
-        for i in 0..n {
-            let c = order[i];
-            let mut lanes_in = entered[c];
-            if hit_here {
-                lanes_in &= unsafe { near[c].assume_init() }.le_mask(t_max);
-                if lanes_in == 0 {
+            // SAFETY (each read): `near[c]` was written where `entered[c]` is not 0, the only
+            // reads. No closure: it would not inherit the caller's AVX.
+            // The children some lane enters, nearest first by the first lane's entry, leaves
+            // and inner nodes alike (a wide node's leaves can be a four-wide node's
+            // grandchildren, beyond a nearer inner child): the nearest is taken next, the
+            // others pushed far to near, a leaf with its item count.
+            let mut order = [0usize; W];
+            let mut keys = [0.0f32; W];
+            let mut n = 0;
+            let mut children = present;
+            while children != 0 {
+                let c = (children.trailing_zeros() as usize) & (W - 1);
+                children &= children - 1;
+                if entered[c] == 0 {
                     continue;
                 }
-            }
-            if node.leaves() & (1 << c) != 0 {
-                let count = node.count(c);
-                tests += (count * lane_count(lanes_in)) as u64;
-                if leaf(node.child(c), count, lanes_in, rays, &mut best, &mut hits) {
-                    hit_here = true;
-                    t_max = L::from_fn(|i| rays[i].t_max);
+                let key = unsafe { near[c].assume_init() }.lane(first_lane(entered[c]));
+                let mut k = n;
+                while k > 0 && keys[k - 1] > key {
+                    order[k] = order[k - 1];
+                    keys[k] = keys[k - 1];
+                    k -= 1;
                 }
+                order[k] = c;
+                keys[k] = key;
+                n += 1;
+            }
+            let count_of = |c: usize| {
+                if node.leaves() & (1 << c) != 0 {
+                    node.count(c)
+                } else {
+                    0
+                }
+            };
+            if n > 0 {
+                for &c in order[1..n].iter().rev() {
+                    if top < S {
+                        let lanes = entered[c] | count_of(c) << LANE_BITS;
+                        stack.set(
+                            top,
+                            (node.child(c), lanes, unsafe { near[c].assume_init() }),
+                        );
+                        top += 1;
+                    }
+                }
+                let c = order[0];
+                (index, mask, count) = (node.child(c), entered[c], count_of(c));
                 continue;
             }
-            for &d in order[i + 1..n].iter().rev() {
-                if top < S {
-                    let count = if node.leaves() & (1 << d) != 0 {
-                        node.count(d)
-                    } else {
-                        0
-                    };
-                    let lanes = entered[d] | count << LANE_BITS;
-                    stack.set(
-                        top,
-                        (node.child(d), lanes, unsafe { near[d].assume_init() }),
-                    );
-                    top += 1;
-                }
-            }
-            descend = Some((node.child(c), lanes_in));
-            break;
         }
-        if let Some((child, lanes)) = descend {
-            index = child;
-            mask = lanes;
-            continue;
-        }
-        // Pop, dropping lanes whose closest hit is now nearer than the child's box; a leaf is
-        // tested at once.
+        // Pop, dropping lanes whose closest hit is now nearer than the child's box.
         loop {
             if top == 0 {
                 stats.bvh_nodes_visited += visited;
@@ -315,18 +300,9 @@ where
             top -= 1;
             let (candidate, packed, entry) = stack.get(top);
             let still = packed & ((1 << LANE_BITS) - 1) & entry.le_mask(t_max);
-            if still == 0 {
-                continue;
-            }
-            let count = packed >> LANE_BITS;
-            if count == 0 {
-                index = candidate;
-                mask = still;
+            if still != 0 {
+                (index, mask, count) = (candidate, still, packed >> LANE_BITS);
                 break;
-            }
-            tests += (count * lane_count(still)) as u64;
-            if leaf(candidate, count, still, rays, &mut best, &mut hits) {
-                t_max = L::from_fn(|i| rays[i].t_max);
             }
         }
     }
