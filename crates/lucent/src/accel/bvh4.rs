@@ -442,29 +442,6 @@ impl Bvh4 {
         )
     }
 
-    /// [`Bvh4::closest8`] a leaf at a time, for a leaf test that takes the lanes together:
-    /// `leaf(first, count, lanes, rays, best, hits)` as in the packet walk's own (each lane of
-    /// `lanes` tests the items in order, its `t_max` shrinking to each nearer hit, which goes
-    /// into `best` and counts in `hits`; it says whether any lane hit).
-    ///
-    /// # Safety
-    /// The CPU must have AVX.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
-    pub unsafe fn closest8_in_leaves<T, F>(
-        &self,
-        rays: &mut [Ray; 8],
-        active: u32,
-        stats: &mut RayStats,
-        leaf: F,
-    ) -> [Option<(u32, T)>; 8]
-    where
-        T: Copy,
-        F: FnMut(u32, u32, u32, &mut [Ray; 8], &mut PacketHits<T, 8>, &mut u64) -> bool,
-    {
-        self.closest_packet::<super::lanes::Lanes8, 8, T, F>(rays, active, stats, leaf)
-    }
-
     #[inline(always)]
     fn closest4_in<T, F>(
         &self,

@@ -220,10 +220,11 @@ impl Bvh8 {
         Some(Bvh8 { nodes })
     }
 
-    /// Closest hits of up to eight rays at once (the lanes of `active`), a leaf at a time,
-    /// as [`Bvh4::closest8_in_leaves`] on the four-wide tree: each node's eight child boxes
-    /// are tested against the eight lanes ([`super::packet::closest_packet`]), so a packet
-    /// visits about half as many nodes.
+    /// Closest hits of up to eight rays at once (the lanes of `active`), a leaf at a time
+    /// ([`super::packet::closest_packet`]: `leaf(first, count, lanes, rays, best, hits)` tests
+    /// the leaf's items for the lanes of `lanes`): each node's eight child boxes are tested
+    /// against the packet's bounds, then against the eight lanes, so a packet visits about
+    /// half as many nodes as on [`Bvh4::closest8`]'s tree.
     ///
     /// # Safety
     /// The CPU must have AVX (it has, where a Bvh8 exists).
