@@ -53,7 +53,10 @@ impl Node4 {
     /// geometry touches (an edge shared by two floor tiles, seen along the axis) are then strictly
     /// inside the box instead of on its boundary, where the slab test is ambiguous.
     pub(super) fn set_box(&mut self, i: usize, b: Aabb) {
-        let pad = (b.max - b.min).max(Vec3::ZERO) * 1e-6
+        // By the box's largest extent on every axis: a flat box (a floor's triangles, at
+        // y = 0) is then thick enough for its shapes' own tests' hits, a few ulps off the
+        // slab distance.
+        let pad = Vec3::splat((b.max - b.min).max_element().max(0.0)) * 1e-6
             + b.min.abs().max(b.max.abs()) * 4.0 * f32::EPSILON
             + Vec3::splat(f32::MIN_POSITIVE);
         for axis in 0..3 {

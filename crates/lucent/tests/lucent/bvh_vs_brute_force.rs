@@ -650,3 +650,44 @@ fn thin_cone_far_away_is_hit_on_its_surface() {
         "of {hits} hits, {off_surface} are off the cone's surface (worst {worst:.2} base radii), {outside} outside its bounds; {missed_axis} of 2000 rays through the axis missed"
     );
 }
+
+/// Packets of eight rays from one point inside a scene of instanced glTF meshes on a flat floor
+/// at y = 0 find what brute force finds, lane by lane. A flat box once had no padding across
+/// its plane at coordinate 0, so a floor triangle's hit, a few ulps nearer than its box's slab
+/// entry, was culled once another hit had shortened the range (about 1 lane in 2,000 here).
+#[test]
+fn packets_over_instances_and_a_flat_floor() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/gltf-instancing.gltf");
+    let scene = lucent::format::load(&path)
+        .expect("the example scene loads")
+        .scene;
+    let accel = Accel::from_shapes(scene.shapes.clone());
+    let mut bounds = Aabb::EMPTY;
+    for shape in scene.shapes.iter().filter(|s| s.is_bounded()) {
+        bounds = bounds.union(shape.bounds());
+    }
+    let mut rng = Rng::new(5, 1);
+    let (mut lanes, mut hits) = (0, 0);
+    for k in 0..6000 {
+        let origin = random_in(&mut rng, bounds);
+        let aim = random_unit(&mut rng);
+        let spread = [0.01f32, 0.1, 0.5][k % 3];
+        let rays: [Ray; 8] = std::array::from_fn(|_| {
+            let direction = (aim + random_unit(&mut rng) * spread).normalize();
+            Ray::with_range(origin, direction, 1e-3, f32::INFINITY)
+        });
+        let found = accel.intersect8(&rays, 0xff, &mut RayStats::default());
+        for (lane, ray) in rays.iter().enumerate() {
+            let brute = accel.intersect_brute_force(ray).map(|h| h.t.to_bits());
+            assert_eq!(
+                found[lane].map(|h| h.t.to_bits()),
+                brute,
+                "packet {k}, lane {lane}"
+            );
+            lanes += 1;
+            hits += brute.is_some() as usize;
+        }
+    }
+    assert!(hits * 3 > lanes, "{hits} of {lanes} lanes hit");
+}
