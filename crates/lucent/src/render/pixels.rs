@@ -299,9 +299,13 @@ fn centre_pixels(tracer: &mut Tracer, tile: &Tile) -> (Vec<Vec3>, Vec<f32>) {
                 });
             // Lanes past the tile's edge hold rays too, but are not traced.
             let mut active = 0;
-            for lane in 0..8 {
-                if x + lane % 4 < tile.x1 && y + lane / 4 < tile.y1 {
-                    active |= 1 << lane;
+            if x + 4 <= tile.x1 && y + 2 <= tile.y1 {
+                active = 0xff;
+            } else {
+                for lane in 0..8 {
+                    if x + lane % 4 < tile.x1 && y + lane / 4 < tile.y1 {
+                        active |= 1 << lane;
+                    }
                 }
             }
             let hits = tracer

@@ -71,9 +71,18 @@ impl Scene {
         }
     }
 
-    /// Radiance of a ray leaving the scene in unit `direction`.
-    #[inline]
+    /// Radiance of a ray leaving the scene in unit `direction`. The uniform colour is inlined
+    /// at every miss; a sky's or a map's lookup is a call.
+    #[inline(always)]
     pub fn background_in(&self, direction: Vec3) -> Vec3 {
+        match &self.backdrop {
+            Backdrop::Uniform => self.background,
+            _ => self.backdrop_radiance(direction),
+        }
+    }
+
+    #[inline(never)]
+    fn backdrop_radiance(&self, direction: Vec3) -> Vec3 {
         match &self.backdrop {
             Backdrop::Uniform => self.background,
             Backdrop::Sky(sky) => sky.radiance(direction),
