@@ -546,9 +546,23 @@ impl<'a> Integrator<'a> {
     }
 
     /// The material's values at a hit, and the shading normal (bump mapped when the material says
-    /// so; on the shape's front side like the surface's).
-    #[inline]
+    /// so; on the shape's front side like the surface's). An untextured material's are inlined
+    /// at every hit; textures are a call.
+    #[inline(always)]
     pub(super) fn surface_values(
+        &self,
+        hit: &Hit,
+        surface: &Surface,
+        material: &Material,
+    ) -> (SurfaceValues, Vec3) {
+        if material.textures.is_none() {
+            return (material.constant_values(), surface.shading_normal);
+        }
+        self.textured_values(hit, surface, material)
+    }
+
+    #[inline(never)]
+    fn textured_values(
         &self,
         hit: &Hit,
         surface: &Surface,
