@@ -546,8 +546,8 @@ impl<'a> Integrator<'a> {
     }
 
     /// The material's values at a hit, and the shading normal (bump mapped when the material says
-    /// so; on the shape's front side like the surface's). An untextured material's are inlined
-    /// at every hit; textures are a call.
+    /// so; on the shape's front side like the surface's). An untextured material's constants are
+    /// inlined at every hit; textures are a call.
     #[inline(always)]
     pub(super) fn surface_values(
         &self,
@@ -561,6 +561,7 @@ impl<'a> Integrator<'a> {
         self.textured_values(hit, surface, material)
     }
 
+    /// [`Self::surface_values`] of a textured material, out of line.
     #[inline(never)]
     fn textured_values(
         &self,

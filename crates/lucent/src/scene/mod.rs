@@ -81,6 +81,7 @@ impl Scene {
         }
     }
 
+    /// [`Self::background_in`] of a sky or an environment map, out of line.
     #[inline(never)]
     fn backdrop_radiance(&self, direction: Vec3) -> Vec3 {
         match &self.backdrop {
