@@ -22,7 +22,6 @@ use super::vertex_table::{self, Entry, SharedCorners, VertexTable};
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
-use std::ptr::NonNull;
 
 /// Per-vertex tangents of a normal-mapped triangle: xyz along increasing u, w = ±1 the
 /// handedness, taken against the triangle's front side (the bitangent is w · n × t with n the
@@ -335,7 +334,7 @@ enum Stored {
     /// A block of the triangle's own: its address and length in floats.
     Own(*mut f32, usize),
     /// The triangle's entry in a shared table, one of whose references it holds.
-    Shared(NonNull<Entry>),
+    Shared(Entry),
 }
 
 impl Triangle {
@@ -385,7 +384,7 @@ impl Triangle {
         let address = (((self.attributes_high as usize) << Self::ATTRIBUTE_LOW_BITS) | low)
             << Self::ALIGN_BITS;
         if bits & Self::SHARED_BIT != 0 {
-            return NonNull::new(std::ptr::with_exposed_provenance_mut(address))
+            return Entry::from_address(std::ptr::with_exposed_provenance_mut(address))
                 .map(Stored::Shared);
         }
         let pointer: *mut f32 = std::ptr::with_exposed_provenance_mut(address);
@@ -447,7 +446,7 @@ impl Triangle {
     pub(super) fn share(&mut self, table: &VertexTable, k: u32) {
         self.clear();
         if let Some(entry) = table.entry(k) {
-            self.store_address(entry.as_ptr() as *const u8, true);
+            self.store_address(entry.address(), true);
         }
     }
 

@@ -2,10 +2,12 @@
 //! heap allocation holding a header, an entry per triangle with its three corners' vertex
 //! numbers, and (boxed beside it) the vertices' floats. A triangle keeps its entry's address in
 //! its spare words, as it keeps that of a block of its own ([`super::triangle`]); an entry's
-//! fourth word is its own number, from which the header is found. A smooth triangle then costs
-//! its 16-byte entry and its share of the vertices (a vertex of a closed mesh is shared by about
-//! six triangles) instead of a 48-byte heap block of its own. The table counts its references,
-//! as an `Arc` does; [`SharedVertices`] gathers a reader's smooth triangles into tables.
+//! fourth number is its own, from which the header is found. A table of at most 65,536 entries
+//! and vertices has narrow entries (four `u16`, 8 bytes), a larger one wide entries (four `u32`,
+//! 16 bytes). A smooth triangle then costs its entry and its share of the vertices (a vertex of
+//! a closed mesh is shared by about six triangles) instead of a 48-byte heap block of its own.
+//! The table counts its references, as an `Arc` does; [`SharedVertices`] gathers a reader's
+//! smooth triangles into tables.
 
 use super::triangle::{table_normal, COLORS, NORMALS};
 use super::Shape;
@@ -16,8 +18,76 @@ use std::hash::Hasher;
 use std::ptr::NonNull;
 use std::sync::atomic::{self, AtomicUsize, Ordering};
 
-/// A triangle's entry: its corners' vertex numbers, then the entry's own number.
-pub(super) type Entry = [u32; 4];
+/// A wide entry: a triangle's corners' vertex numbers, then the entry's own number.
+type WideEntry = [u32; 4];
+/// A narrow entry, the same numbers in 16 bits.
+type NarrowEntry = [u16; 4];
+
+/// The most entries, and the most vertices, of a table with narrow entries.
+const NARROW_LIMIT: usize = 1 << 16;
+
+/// A triangle's entry in a table: its address, with bit [`NARROW_BIT`] set for a narrow one.
+/// Every entry is at least 8-byte aligned, so the bit is free; a triangle stores the tagged
+/// address as it is, and the tag comes back with it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Entry(NonNull<u8>);
+
+const NARROW_BIT: usize = 4;
+const _: () = assert!(std::mem::align_of::<NarrowEntry>() <= 8 && NARROW_BIT < 8);
+
+impl Entry {
+    /// The tagged address, for a triangle to keep.
+    pub(super) fn address(self) -> *const u8 {
+        self.0.as_ptr()
+    }
+
+    /// The entry whose tagged address is `address` (as [`Entry::address`] gave it), if not null.
+    pub(super) fn from_address(address: *mut u8) -> Option<Entry> {
+        NonNull::new(address).map(Entry)
+    }
+
+    fn is_narrow(self) -> bool {
+        self.0.as_ptr().addr() & NARROW_BIT != 0
+    }
+
+    /// The entry's own address, without the tag.
+    fn untagged(self) -> NonNull<u8> {
+        // Clearing bit 2 of an address at least 8-byte aligned plus 4 stays inside the entry.
+        self.0
+            .map_addr(|a| std::num::NonZeroUsize::new(a.get() & !NARROW_BIT).unwrap_or(a))
+    }
+
+    /// The three corners and the entry's own number.
+    ///
+    /// # Safety
+    /// The entry is alive (its holder's reference is held).
+    unsafe fn numbers(self) -> ([u32; 3], usize) {
+        let at = self.untagged();
+        // SAFETY: as the caller promises; the tag says which kind of entry lies there.
+        unsafe {
+            if self.is_narrow() {
+                let e = at.cast::<NarrowEntry>().as_ref();
+                ([e[0] as u32, e[1] as u32, e[2] as u32], e[3] as usize)
+            } else {
+                let e = at.cast::<WideEntry>().as_ref();
+                ([e[0], e[1], e[2]], e[3] as usize)
+            }
+        }
+    }
+
+    /// The bytes of an entry of its kind.
+    fn bytes(self) -> usize {
+        entry_bytes(self.is_narrow())
+    }
+}
+
+fn entry_bytes(narrow: bool) -> usize {
+    if narrow {
+        std::mem::size_of::<NarrowEntry>()
+    } else {
+        std::mem::size_of::<WideEntry>()
+    }
+}
 
 #[repr(C, align(16))]
 struct Header {
@@ -29,6 +99,8 @@ struct Header {
     stride: u32,
     /// Entries after the header.
     entries: u32,
+    /// The entries are narrow ([`NarrowEntry`]), else wide.
+    narrow: bool,
     /// Whether a vertex normal is zero (standing for the face normal): only then need a
     /// triangle look for one.
     zero_normals: bool,
@@ -36,9 +108,10 @@ struct Header {
 }
 
 const HEADER_BYTES: usize = std::mem::size_of::<Header>();
-// The entries follow the header, each aligned as it needs.
-const _: () = assert!(HEADER_BYTES.is_multiple_of(std::mem::align_of::<Entry>()));
-const ENTRY_BYTES: usize = std::mem::size_of::<Entry>();
+// The entries follow the header, each aligned as it needs and at least to 8 bytes (the tag).
+const _: () = assert!(HEADER_BYTES.is_multiple_of(16));
+const _: () = assert!(std::mem::size_of::<NarrowEntry>() == 8);
+const _: () = assert!(std::mem::size_of::<WideEntry>() == 16);
 
 /// A handle on a table: one reference, given back when dropped.
 pub struct VertexTable {
@@ -68,12 +141,13 @@ impl VertexTable {
             return None;
         }
         let entries = u32::try_from(corners.len()).ok()?;
+        let narrow = corners.len() <= NARROW_LIMIT && count <= NARROW_LIMIT;
         let zero_normals = present & NORMALS != 0
             && vertices
                 .chunks_exact(stride)
                 .any(|v| v.get(..3) == Some(&[0.0; 3][..]));
         let stride = u32::try_from(stride).ok()?;
-        let layout = layout(corners.len())?;
+        let layout = layout(corners.len(), narrow)?;
         // SAFETY: the layout's size is at least the header's, never zero.
         let base = unsafe { alloc::alloc(layout) };
         let Some(base) = NonNull::new(base) else {
@@ -87,33 +161,47 @@ impl VertexTable {
                 present,
                 stride,
                 entries,
+                narrow,
                 zero_normals,
                 vertices: vertices.into_boxed_slice(),
             });
-            let first = base.as_ptr().add(HEADER_BYTES).cast::<Entry>();
-            for (k, c) in corners.iter().enumerate() {
-                first.add(k).write([c[0], c[1], c[2], k as u32]);
+            let first = base.as_ptr().add(HEADER_BYTES);
+            if narrow {
+                // Every number is below 2^16: the corners name vertices, k an entry.
+                let first = first.cast::<NarrowEntry>();
+                for (k, c) in corners.iter().enumerate() {
+                    first
+                        .add(k)
+                        .write([c[0] as u16, c[1] as u16, c[2] as u16, k as u16]);
+                }
+            } else {
+                let first = first.cast::<WideEntry>();
+                for (k, c) in corners.iter().enumerate() {
+                    first.add(k).write([c[0], c[1], c[2], k as u32]);
+                }
             }
         }
         Some(VertexTable { header })
     }
 
-    /// Entry `k`'s address with one reference more, for a triangle to hold and give back with
+    /// Entry `k` with one reference more, for a triangle to hold and give back with
     /// [`release`]; None past the last entry.
-    pub(super) fn entry(&self, k: u32) -> Option<NonNull<Entry>> {
+    pub(super) fn entry(&self, k: u32) -> Option<Entry> {
         // SAFETY: the handle holds a reference, so the header is alive.
         let header = unsafe { self.header.as_ref() };
         if k >= header.entries {
             return None;
         }
         retain_header(header);
-        // SAFETY: entry k lies inside the allocation (k < entries).
-        Some(unsafe {
-            self.header
-                .cast::<u8>()
-                .add(HEADER_BYTES + k as usize * ENTRY_BYTES)
-                .cast::<Entry>()
-        })
+        let offset = HEADER_BYTES + k as usize * entry_bytes(header.narrow);
+        // SAFETY: entry k lies inside the allocation (k < entries); the tag is bit 2 of an
+        // address that is a multiple of 8, so the tagged address is inside the entry too.
+        let at = unsafe { self.header.cast::<u8>().add(offset) };
+        Some(Entry(if header.narrow {
+            at.map_addr(|a| a | NARROW_BIT)
+        } else {
+            at
+        }))
     }
 }
 
@@ -124,10 +212,10 @@ impl Drop for VertexTable {
     }
 }
 
-/// The allocation of a table of `entries` entries.
-fn layout(entries: usize) -> Option<Layout> {
+/// The allocation of a table of `entries` entries, narrow or wide.
+fn layout(entries: usize, narrow: bool) -> Option<Layout> {
     let bytes = entries
-        .checked_mul(ENTRY_BYTES)?
+        .checked_mul(entry_bytes(narrow))?
         .checked_add(HEADER_BYTES)?;
     Layout::from_size_align(bytes, std::mem::align_of::<Header>()).ok()
 }
@@ -153,13 +241,13 @@ unsafe fn release_header(header: NonNull<Header>) {
             return;
         }
         atomic::fence(Ordering::Acquire);
-        h.entries as usize
+        (h.entries as usize, h.narrow)
     };
     // SAFETY: the last reference: nothing else reads the table; it was allocated with this
     // layout by `new`, whose `layout` call succeeded for the same count.
     unsafe {
         std::ptr::drop_in_place(header.as_ptr());
-        if let Some(layout) = layout(entries) {
+        if let Some(layout) = layout(entries.0, entries.1) {
             alloc::dealloc(header.as_ptr().cast(), layout);
         }
     }
@@ -169,13 +257,21 @@ unsafe fn release_header(header: NonNull<Header>) {
 ///
 /// # Safety
 /// `entry` came from [`VertexTable::entry`] and its reference is still held.
-unsafe fn header_of(entry: NonNull<Entry>) -> NonNull<Header> {
-    // SAFETY: the entry is alive, and its fourth word is its number in its table.
+unsafe fn header_of(entry: Entry) -> NonNull<Header> {
+    // SAFETY: as the caller promises.
+    unsafe { header_at(entry, entry.numbers().1) }
+}
+
+/// The header of the table holding `entry`, whose own number is `k`.
+///
+/// # Safety
+/// As [`header_of`], and `k` is the entry's fourth number.
+unsafe fn header_at(entry: Entry, k: usize) -> NonNull<Header> {
+    // SAFETY: entry k lies that far after its table's header.
     unsafe {
-        let k = entry.as_ref()[3] as usize;
         entry
-            .cast::<u8>()
-            .sub(HEADER_BYTES + k * ENTRY_BYTES)
+            .untagged()
+            .sub(HEADER_BYTES + k * entry.bytes())
             .cast()
     }
 }
@@ -184,7 +280,7 @@ unsafe fn header_of(entry: NonNull<Entry>) -> NonNull<Header> {
 ///
 /// # Safety
 /// As [`header_of`].
-pub(super) unsafe fn retain(entry: NonNull<Entry>) {
+pub(super) unsafe fn retain(entry: Entry) {
     // SAFETY: as the caller promises.
     retain_header(unsafe { header_of(entry).as_ref() });
 }
@@ -193,7 +289,7 @@ pub(super) unsafe fn retain(entry: NonNull<Entry>) {
 ///
 /// # Safety
 /// As [`header_of`]; the holder does not use `entry` again.
-pub(super) unsafe fn release(entry: NonNull<Entry>) {
+pub(super) unsafe fn release(entry: Entry) {
     // SAFETY: as the caller promises.
     unsafe { release_header(header_of(entry)) }
 }
@@ -213,14 +309,15 @@ pub(super) struct SharedCorners<'a> {
 ///
 /// # Safety
 /// As [`header_of`], and the result does not outlive the reference (its holder's borrow).
-pub(super) unsafe fn corners<'a>(entry: NonNull<Entry>) -> SharedCorners<'a> {
+pub(super) unsafe fn corners<'a>(entry: Entry) -> SharedCorners<'a> {
     // SAFETY: as the caller promises; the header and entries are not written after `new`.
-    let (header, e) = unsafe { (header_of(entry).as_ref(), entry.as_ref()) };
+    let (corners, k) = unsafe { entry.numbers() };
+    let header = unsafe { header_at(entry, k).as_ref() };
     SharedCorners {
         present: header.present,
         stride: header.stride as usize,
         vertices: &header.vertices,
-        corners: [e[0], e[1], e[2]],
+        corners,
         zero_normals: header.zero_normals,
     }
 }
@@ -229,11 +326,11 @@ pub(super) unsafe fn corners<'a>(entry: NonNull<Entry>) -> SharedCorners<'a> {
 ///
 /// # Safety
 /// As [`header_of`].
-pub(super) unsafe fn share_bytes(entry: NonNull<Entry>) -> usize {
+pub(super) unsafe fn share_bytes(entry: Entry) -> usize {
     // SAFETY: as the caller promises.
     let header = unsafe { header_of(entry).as_ref() };
     let table = HEADER_BYTES + std::mem::size_of_val(&*header.vertices);
-    ENTRY_BYTES + table / (header.entries as usize).max(1)
+    entry.bytes() + table / (header.entries as usize).max(1)
 }
 
 /// Smooth triangles' vertex normals (and colours), gathered as a reader makes the triangles
@@ -372,15 +469,53 @@ mod tests {
         assert_eq!((shared.corners, shared.stride), ([0, 1, 1], 3));
         assert_eq!(shared.vertices, &[0.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
         assert!(!shared.zero_normals);
-        assert_eq!(
-            unsafe { share_bytes(entry) },
-            ENTRY_BYTES + HEADER_BYTES + 24
-        );
+        assert_eq!(unsafe { share_bytes(entry) }, 8 + HEADER_BYTES + 24);
         assert!(table.entry(1).is_none(), "one entry only");
         unsafe { release(entry) };
         drop(table);
         assert_eq!(count(), 1, "the entry's last holder keeps it");
         unsafe { release(entry) };
+    }
+
+    /// Every entry of a table of `vertices` vertices (one float each: the vertex's number) and
+    /// `entries` entries (entry k's corners: k, k + 1 and the last vertex, wrapped) reads back
+    /// its corners and finds its table's vertices; gives whether the entries are narrow.
+    fn entries_read_back(vertices: usize, entries: usize) -> bool {
+        let floats: Vec<f32> = (0..vertices).map(|v| v as f32).collect();
+        let last = vertices as u32 - 1;
+        let corner = |k: usize| [(k % vertices) as u32, ((k + 1) % vertices) as u32, last];
+        let all: Vec<[u32; 3]> = (0..entries).map(corner).collect();
+        let table = VertexTable::new(COLORS, 1, floats, &all).expect("a valid table");
+        let narrow = unsafe { table.header.as_ref() }.narrow;
+        for k in (0..entries).step_by(entries / 61 + 1).chain([entries - 1]) {
+            let entry = table.entry(k as u32).expect("an entry");
+            let shared = unsafe { corners(entry) };
+            assert_eq!(shared.corners, corner(k), "entry {k} of {entries}");
+            assert_eq!(shared.vertices.len(), vertices);
+            assert_eq!(shared.vertices[last as usize], last as f32);
+            assert_eq!(unsafe { header_of(entry) }, table.header);
+            assert_eq!(entry.is_narrow(), narrow);
+            unsafe { release(entry) };
+        }
+        assert_eq!(
+            unsafe { table.header.as_ref() }
+                .references
+                .load(Ordering::Relaxed),
+            1,
+            "every entry's reference given back"
+        );
+        narrow
+    }
+
+    #[test]
+    fn entries_are_narrow_up_to_65536_entries_and_vertices() {
+        assert!(entries_read_back(3, 5));
+        // At the limits: corner 65,535 and entry 65,535 still fit in 16 bits.
+        assert!(entries_read_back(1 << 16, 1 << 16));
+        // One vertex or one entry more: wide, and the numbers above 2^16 read back.
+        assert!(!entries_read_back((1 << 16) + 1, 100));
+        assert!(!entries_read_back(7, (1 << 16) + 1));
+        assert!(!entries_read_back(200_000, 200_000));
     }
 
     #[test]
