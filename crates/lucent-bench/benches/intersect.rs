@@ -168,7 +168,7 @@ fn intersect(c: &mut Criterion) {
     let (a, bb) = orthonormal_basis(normal);
     let quad = Polygon::new(vec![-a - bb, a * 1.2 - bb, a + bb * 0.9, -a * 0.8 + bb]).unwrap();
     let gear_polygon = Polygon::new(gear(Vec3::new(0.1, 0.2, -0.3), normal, 36, 0.8, 1.0)).unwrap();
-    assert_eq!(gear_polygon.vertices.len(), 144);
+    assert_eq!(gear_polygon.vertices().len(), 144);
     for (name, polygon, seed) in [("4", &quad, 6), ("144_concave", &gear_polygon, 7)] {
         let rays = batch(seed, polygon.bounds(), |r| polygon.intersect(r).is_some());
         group.bench_with_input(BenchmarkId::new("polygon", name), &rays, |b, rays| {

@@ -680,8 +680,8 @@ fn shape_surface(shape: &Shape) -> Option<Surface> {
                 area: PI * d.radius * d.radius,
             })
         }
-        Shape::Polygon(p) if is_convex(&p.vertices, p.normal) => {
-            let v = &p.vertices;
+        Shape::Polygon(p) if is_convex(p.vertices(), p.normal) => {
+            let v = p.vertices();
             let fan: Vec<EmittingTriangle> = (1..v.len() - 1)
                 .map(|i| EmittingTriangle::new(v[0], v[i], v[i + 1]))
                 .collect();

@@ -158,9 +158,9 @@ fn geometry(shapes: &[Shape]) -> Geometry {
                 g.triangle_shape.push(index as u32);
             }
             Shape::Polygon(p) => {
-                for i in 1..p.vertices.len() - 1 {
-                    g.triangles
-                        .push([p.vertices[0], p.vertices[i], p.vertices[i + 1]]);
+                let v = p.vertices();
+                for i in 1..v.len() - 1 {
+                    g.triangles.push([v[0], v[i], v[i + 1]]);
                     g.triangle_shape.push(index as u32);
                 }
             }

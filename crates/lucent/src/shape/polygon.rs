@@ -6,18 +6,22 @@ use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3};
 
+/// Kept small, as the SPD's floors and gear teeth are thousands of quadrilaterals: 64 bytes
+/// beside the vertices and their projections (the box is found from the vertices when asked,
+/// which the tree's build does once; the bands are boxed, as few polygons have them).
 #[derive(Clone, Debug)]
 pub struct Polygon {
     pub normal: Vec3,
     pub distance: f32,
     /// The two coordinates kept for the 2-D inside test.
-    axes: (usize, usize),
-    points: Vec<Vec2>,
-    pub vertices: Vec<Vec3>,
-    bounds: Aabb,
+    axes: [u8; 2],
+    points: Box<[Vec2]>,
+    vertices: Box<[Vec3]>,
     /// For polygons with many vertices, the edges grouped by horizontal band.
-    bands: Option<Bands>,
+    bands: Option<Box<Bands>>,
 }
+
+const _: () = assert!(std::mem::size_of::<Polygon>() == 64);
 
 /// Polygons with more vertices than this get a band index for the inside test.
 const BANDED_VERTICES: usize = 12;
@@ -125,27 +129,31 @@ impl Polygon {
         let normal = newell.normalize();
         let centroid = vertices.iter().copied().sum::<Vec3>() / vertices.len() as f32;
         let a = normal.abs();
-        let axes = if a.x >= a.y && a.x >= a.z {
-            (1, 2)
+        let axes: [u8; 2] = if a.x >= a.y && a.x >= a.z {
+            [1, 2]
         } else if a.y >= a.z {
-            (2, 0)
+            [2, 0]
         } else {
-            (0, 1)
+            [0, 1]
         };
-        let points: Vec<Vec2> = vertices
+        let points: Box<[Vec2]> = vertices
             .iter()
-            .map(|v| Vec2::new(v[axes.0], v[axes.1]))
+            .map(|v| Vec2::new(v[axes[0] as usize], v[axes[1] as usize]))
             .collect();
-        let bands = (points.len() > BANDED_VERTICES).then(|| Bands::new(&points));
+        let bands = (points.len() > BANDED_VERTICES).then(|| Box::new(Bands::new(&points)));
         Some(Polygon {
             normal,
             distance: normal.dot(centroid),
             axes,
             points,
-            vertices,
-            bounds,
+            vertices: vertices.into_boxed_slice(),
             bands,
         })
+    }
+
+    /// The vertices, in order.
+    pub fn vertices(&self) -> &[Vec3] {
+        &self.vertices
     }
 
     /// Crossing-number test of the point (x, y) in the projected polygon.
@@ -200,7 +208,7 @@ impl Polygon {
             return None;
         }
         let p = ray.at(t);
-        self.contains(p[self.axes.0], p[self.axes.1])
+        self.contains(p[self.axes[0] as usize], p[self.axes[1] as usize])
             .then_some(LocalHit::at(t))
     }
 
@@ -208,7 +216,7 @@ impl Polygon {
         let point = ray.at(hit.t);
         // Remove the error along the normal so the point lies on the plane.
         let point = point - self.normal * (self.normal.dot(point) - self.distance);
-        let uv = Vec2::new(point[self.axes.0], point[self.axes.1]);
+        let uv = Vec2::new(point[self.axes[0] as usize], point[self.axes[1] as usize]);
         Surface {
             point,
             geometric_normal: self.normal,
@@ -218,7 +226,7 @@ impl Polygon {
     }
 
     pub fn bounds(&self) -> Aabb {
-        self.bounds
+        Aabb::from_points(self.vertices.iter().copied())
     }
 }
 
@@ -287,10 +295,12 @@ impl Polygon {
     pub(crate) fn heap_bytes(&self) -> usize {
         use std::mem::size_of_val;
         size_of_val(self)
-            + size_of_val(self.points.as_slice())
-            + size_of_val(self.vertices.as_slice())
+            + size_of_val(&*self.points)
+            + size_of_val(&*self.vertices)
             + self.bands.as_ref().map_or(0, |b| {
-                size_of_val(b.offsets.as_slice()) + size_of_val(b.edges.as_slice())
+                size_of_val(&**b)
+                    + size_of_val(b.offsets.as_slice())
+                    + size_of_val(b.edges.as_slice())
             })
     }
 }
@@ -362,7 +372,7 @@ mod tests {
         let mut inside = 0;
         for _ in 0..20000 {
             let q = random_in_box(&mut rng, Vec3::splat(-1.1), Vec3::splat(1.1));
-            let (x, y) = (q[p.axes.0], q[p.axes.1]);
+            let (x, y) = (q[p.axes[0] as usize], q[p.axes[1] as usize]);
             assert_eq!(p.contains(x, y), p.contains_all_edges(x, y), "at {x} {y}");
             inside += p.contains(x, y) as usize;
         }

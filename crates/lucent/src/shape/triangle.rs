@@ -306,6 +306,8 @@ pub(super) fn shared_table(
     }
     let stride = (block_len(present) - 1) / 3;
     let own = corners.len() * heap_chunk(4 * block_len(present));
+    // Counted at a wide entry's 16 bytes even where they would be narrow: a table must win
+    // by more than a narrow entry's saving, since a hit reads it through one more address.
     let shared = corners.len() * 16 + count * stride * 4;
     if shared >= own {
         return None;
