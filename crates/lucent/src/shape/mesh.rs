@@ -27,7 +27,7 @@
 //! `smooth: true` interpolates the vertex normals (area-weighted averages of the face normals
 //! when the data has none); `smooth: false` shades every triangle flat.
 
-use super::triangle::{shared_table, VertexFields};
+use super::triangle::{shared_tables, VertexFields};
 use super::{Triangle, TriangleAttributes};
 use crate::geometry::Aabb;
 use glam::{Affine3A, Mat3, Vec2, Vec3, Vec4};
@@ -205,7 +205,7 @@ impl TriangleMesh {
         // Swapping vertices 1 and 2 reverses the winding of mirrored triangles.
         let wound = |[i0, i1, i2]: [u32; 3]| if mirrored { [i0, i2, i1] } else { [i0, i1, i2] };
         let with_tangents = normals.is_some() && per_vertex(tangents.len());
-        // The attributes in one table the triangles share, unless tangents (which each triangle
+        // The attributes in tables the triangles share, unless tangents (which each triangle
         // holds against its own front side) are given.
         let table = if with_tangents {
             None
@@ -217,16 +217,16 @@ impl TriangleMesh {
                 colors: per_vertex(self.colors.len()).then_some(&self.colors[..]),
                 alphas: per_vertex(self.alphas.len()).then_some(&self.alphas[..]),
             };
-            shared_table(positions.len(), fields, &corners)
+            shared_tables(positions.len(), fields, &corners)
         };
         let mut triangles = Vec::with_capacity(self.indices.len());
         let mut skipped = 0;
         for (k, &indices) in self.indices.iter().enumerate() {
             let corners = wound(indices).map(|i| i as usize);
-            let made = match &table {
-                Some(table) => at_corners(&positions, corners)
+            let made = match table.as_ref().and_then(|tables| tables.entry_of(k)) {
+                Some((table, entry)) => at_corners(&positions, corners)
                     .and_then(|[p0, p1, p2]| Triangle::new(p0, p1, p2))
-                    .map(|t| t.with_shared(table, k as u32)),
+                    .map(|t| t.with_shared(table, entry)),
                 None => self.triangle(&positions, normals.as_deref(), uvs, corners),
             };
             let Some(mut triangle) = made else {

@@ -281,18 +281,36 @@ fn heap_chunk(bytes: usize) -> usize {
     (bytes + 8).div_ceil(16).max(2) * 16
 }
 
-/// A table of `count` vertices' `fields` for triangles of `corners` (entry k for corner triple
-/// k), laid out as a [`View::Shared`] reads it and normalised as [`Triangle::with_attributes`]
-/// would (a normal that cannot be is stored as zero: the face normal). None when there is no
-/// field, a field's length is not `count`, a corner names no vertex, or own blocks would take
-/// less memory (every triangle with vertices of its own).
-pub(super) fn shared_table(
-    count: usize,
-    fields: VertexFields,
-    corners: &[[u32; 3]],
-) -> Option<VertexTable> {
+/// A mesh's tables: its triangles in runs (in order), run r's in `tables[r]`, each table of at
+/// most 65,536 entries and vertices ([`vertex_table::for_each_run`]), so with 8-byte entries. A vertex
+/// that triangles of two runs share is stored in both.
+pub(super) struct SharedTables {
+    /// Each run's first triangle and its table.
+    tables: Vec<(usize, VertexTable)>,
+}
+
+impl SharedTables {
+    /// Triangle `k`'s table and its entry there.
+    pub(super) fn entry_of(&self, k: usize) -> Option<(&VertexTable, u32)> {
+        let run = self
+            .tables
+            .partition_point(|(first, _)| *first <= k)
+            .checked_sub(1)?;
+        let (first, table) = self.tables.get(run)?;
+        Some((table, (k - first) as u32))
+    }
+
+    /// How many tables there are.
+    #[cfg(test)]
+    pub(super) fn len(&self) -> usize {
+        self.tables.len()
+    }
+}
+
+/// The fields of `fields` that have `count` values.
+fn present_fields(count: usize, fields: VertexFields) -> u32 {
     let has = |len: Option<usize>| len.is_some_and(|len| len == count);
-    let present = [
+    [
         (has(fields.normals.map(<[_]>::len)), NORMALS),
         (has(fields.uvs.map(<[_]>::len)), UVS),
         (has(fields.colors.map(<[_]>::len)), COLORS),
@@ -300,20 +318,19 @@ pub(super) fn shared_table(
     ]
     .iter()
     .filter(|(has, _)| *has)
-    .fold(0, |bits, (_, field)| bits | field);
-    if present == 0 || corners.is_empty() {
-        return None;
-    }
+    .fold(0, |bits, (_, field)| bits | field)
+}
+
+/// The floats of `vertices`' fields of `present`, laid out as a table stores them (normals
+/// normalised as [`Triangle::with_attributes`] would, or zero where they cannot be).
+fn table_floats(
+    fields: VertexFields,
+    present: u32,
+    vertices: impl ExactSizeIterator<Item = usize>,
+) -> Option<Vec<f32>> {
     let stride = (block_len(present) - 1) / 3;
-    let own = corners.len() * heap_chunk(4 * block_len(present));
-    // Counted at a wide entry's 16 bytes even where they would be narrow: a table must win
-    // by more than a narrow entry's saving, since a hit reads it through one more address.
-    let shared = corners.len() * 16 + count * stride * 4;
-    if shared >= own {
-        return None;
-    }
-    let mut floats = Vec::with_capacity(count * stride);
-    for i in 0..count {
+    let mut floats = Vec::with_capacity(vertices.len() * stride);
+    for i in vertices {
         if let (Some(normals), true) = (fields.normals, present & NORMALS != 0) {
             floats.extend_from_slice(&table_normal(*normals.get(i)?).to_array());
         }
@@ -327,7 +344,54 @@ pub(super) fn shared_table(
             floats.push(*alphas.get(i)?);
         }
     }
-    VertexTable::new(present, stride, floats, corners)
+    Some(floats)
+}
+
+/// Tables of `count` vertices' `fields` for triangles of `corners` (triangle k's entry found by
+/// [`SharedTables::entry_of`]), laid out as a [`View::Shared`] reads them and normalised as
+/// [`Triangle::with_attributes`] would (a normal that cannot be is stored as zero: the face
+/// normal). None when there is no field, a field's length is not `count`, a corner names no
+/// vertex, or own blocks would take less memory (every triangle with vertices of its own).
+pub(super) fn shared_tables(
+    count: usize,
+    fields: VertexFields,
+    corners: &[[u32; 3]],
+) -> Option<SharedTables> {
+    let present = present_fields(count, fields);
+    if present == 0 || corners.is_empty() {
+        return None;
+    }
+    let stride = (block_len(present) - 1) / 3;
+    let own = corners.len() * heap_chunk(4 * block_len(present));
+    // Counted at a wide entry's 16 bytes though the entries are narrow: a table must win by
+    // more than a narrow entry's saving, since a hit reads it through one more address.
+    let mut shared = 0;
+    vertex_table::for_each_run(count, corners, |_, run, used| {
+        shared += run.len() * 16 + used.len() * stride * 4;
+        Some(())
+    })?;
+    if shared >= own {
+        return None;
+    }
+    let mut tables = Vec::new();
+    vertex_table::for_each_run(count, corners, |first, run, used| {
+        let floats = table_floats(fields, present, used.iter().map(|&v| v as usize))?;
+        tables.push((first, VertexTable::new(present, stride, floats, run)?));
+        Some(())
+    })?;
+    Some(SharedTables { tables })
+}
+
+/// [`shared_tables`] for a mesh small enough for one table (the tests' grids).
+#[cfg(test)]
+pub(super) fn shared_table(
+    count: usize,
+    fields: VertexFields,
+    corners: &[[u32; 3]],
+) -> Option<VertexTable> {
+    let mut tables = shared_tables(count, fields, corners)?.tables;
+    assert_eq!(tables.len(), 1, "one run");
+    tables.pop().map(|(_, table)| table)
 }
 
 /// What the tenth float and `attributes_high` hold the address of.
@@ -1118,9 +1182,88 @@ mod tests {
     }
 
     #[test]
+    fn a_large_mesh_shares_narrow_tables_in_runs() {
+        // 300 x 300 vertices, 178,802 triangles: more of both than one narrow table holds.
+        let mut rng = Rng::new(27, 5);
+        let (positions, mut corners) = grid(300, &mut rng);
+        // The last rows in a scattered order, so runs also meet vertices far apart.
+        let tail = corners.len() - 5_000;
+        rng_shuffle(&mut corners[tail..], &mut rng);
+        let count = positions.len();
+        let normals: Vec<Vec3> = (0..count)
+            .map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)))
+            .collect();
+        let uvs: Vec<Vec2> = (0..count)
+            .map(|_| Vec2::new(rng.next_f32(), rng.next_f32()))
+            .collect();
+        let fields = VertexFields {
+            normals: Some(&normals),
+            uvs: Some(&uvs),
+            ..VertexFields::default()
+        };
+        let tables = shared_tables(count, fields, &corners).expect("a grid shares");
+        assert!(tables.len() >= 3, "{} runs", tables.len());
+        let mut runs_seen = std::collections::BTreeSet::new();
+        for (k, c) in corners.iter().enumerate() {
+            let (table, entry) = tables.entry_of(k).expect("every triangle has an entry");
+            runs_seen.insert(table as *const VertexTable);
+            // Every triangle near a run's start or end, and a sample of the others.
+            let near_edge = entry < 2 || table.entry(entry + 2).is_none();
+            if !(near_edge || k % 97 == 0) {
+                continue;
+            }
+            let own = Triangle::new(
+                positions[c[0] as usize],
+                positions[c[1] as usize],
+                positions[c[2] as usize],
+            )
+            .unwrap();
+            let from_table = own.clone().with_shared(table, entry);
+            assert!(
+                matches!(from_table.stored(), Some(Stored::Shared(e)) if e.address().addr() & 4 != 0),
+                "triangle {k}: a narrow entry"
+            );
+            let own = own.with_attributes(TriangleAttributes {
+                normals: Some(c.map(|i| normals[i as usize])),
+                uvs: Some(c.map(|i| uvs[i as usize])),
+                ..TriangleAttributes::default()
+            });
+            assert_eq!(from_table.attributes(), own.attributes(), "triangle {k}");
+            let hit = LocalHit::new(1.0, 0.3, 0.2);
+            let ray = Ray::new(Vec3::Z, -Vec3::Z);
+            assert_eq!(from_table.surface(&ray, &hit), own.surface(&ray, &hit));
+        }
+        assert_eq!(runs_seen.len(), tables.len());
+        // A corner past the vertices: no tables at all.
+        let mut bad = corners.clone();
+        bad[100_000][1] = count as u32;
+        assert!(shared_tables(count, fields, &bad).is_none());
+    }
+
+    /// Fisher-Yates with the test's generator.
+    fn rng_shuffle<T>(items: &mut [T], rng: &mut Rng) {
+        for i in (1..items.len()).rev() {
+            let j = ((rng.next_f32() * (i + 1) as f32) as usize).min(i);
+            items.swap(i, j);
+        }
+    }
+
+    #[test]
     fn shared_normals_are_stored_once_and_read_as_with_normals() {
-        // A file's smooth triangles, each given its normals on its own: the gathered table
-        // keeps each distinct normal once, and every triangle reads what `with_normals` gives.
+        gathered_triangles_read_as_their_own(500);
+    }
+
+    #[test]
+    fn more_gathered_triangles_than_a_narrow_table_holds_share_narrow_runs() {
+        // About 93,000 with normals only and 47,000 coloured, whose 140,000 corners are distinct
+        // vertices: more triangles than a narrow table holds, and more vertices.
+        gathered_triangles_read_as_their_own(140_000);
+    }
+
+    /// A file's smooth triangles, each given its normals on its own: the gathered tables keep
+    /// each distinct normal once, and every triangle reads what `with_normals` gives, through a
+    /// narrow entry.
+    fn gathered_triangles_read_as_their_own(triangles: usize) {
         let mut rng = Rng::new(5, 9);
         let palette: Vec<Vec3> = (0..40)
             .map(|_| rng.in_box(Vec3::splat(-1.0), Vec3::splat(1.0)))
@@ -1132,7 +1275,7 @@ mod tests {
         // Each slot's triangle as `with_normals` makes it, or None for another shape.
         let mut expected: Vec<Option<Triangle>> = Vec::new();
         let mut coloured_corners = 0;
-        for k in 0..500 {
+        for k in 0..triangles {
             if k % 7 == 0 {
                 // Another shape between them keeps its place.
                 shapes.push(Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0)));
@@ -1172,7 +1315,10 @@ mod tests {
         for (shape, want) in shapes.iter().zip(&expected) {
             match (shape, want) {
                 (Shape::Triangle(t), Some(want)) => {
-                    assert!(matches!(t.stored(), Some(Stored::Shared(_))));
+                    assert!(matches!(
+                        t.stored(),
+                        Some(Stored::Shared(e)) if e.address().addr() & 4 != 0
+                    ));
                     assert_eq!(t.attributes(), want.attributes());
                     assert_eq!(t.color_at(0.25, 0.5), want.color_at(0.25, 0.5));
                     let hit = LocalHit::new(1.0, 0.25, 0.5);

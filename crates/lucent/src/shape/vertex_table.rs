@@ -81,6 +81,11 @@ impl Entry {
     }
 }
 
+/// Whether a table of `entries` entries and `vertices` vertices has narrow entries.
+fn is_narrow(entries: usize, vertices: usize) -> bool {
+    entries <= NARROW_LIMIT && vertices <= NARROW_LIMIT
+}
+
 fn entry_bytes(narrow: bool) -> usize {
     if narrow {
         std::mem::size_of::<NarrowEntry>()
@@ -141,7 +146,7 @@ impl VertexTable {
             return None;
         }
         let entries = u32::try_from(corners.len()).ok()?;
-        let narrow = corners.len() <= NARROW_LIMIT && count <= NARROW_LIMIT;
+        let narrow = is_narrow(corners.len(), count);
         let zero_normals = present & NORMALS != 0
             && vertices
                 .chunks_exact(stride)
@@ -274,6 +279,49 @@ unsafe fn header_at(entry: Entry, k: usize) -> NonNull<Header> {
             .sub(HEADER_BYTES + k * entry.bytes())
             .cast()
     }
+}
+
+/// Cuts `corners` (each naming one of `count` vertices) into runs of consecutive triangles of at
+/// most [`NARROW_LIMIT`] triangles and vertices, and hands each run to `each`: its
+/// first triangle, its corners numbered among its own vertices, and those vertices (their
+/// numbers among all). None when a corner names no vertex, or `each` says None.
+pub(super) fn for_each_run(
+    count: usize,
+    corners: &[[u32; 3]],
+    mut each: impl FnMut(usize, &[[u32; 3]], &[u32]) -> Option<()>,
+) -> Option<()> {
+    const LIMIT: usize = NARROW_LIMIT;
+    // The run's number of each vertex it has, u32::MAX for the others.
+    let mut local = vec![u32::MAX; count];
+    let (mut used, mut run) = (Vec::new(), Vec::new());
+    let mut first = 0;
+    for (k, c) in corners.iter().enumerate() {
+        let fresh = |v: u32| local.get(v as usize).map(|&l| l == u32::MAX);
+        let new = [c[0], c[1], c[2]]
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Some((fresh(v)? && !c[..i].contains(&v)) as usize))
+            .sum::<Option<usize>>()?;
+        if run.len() == LIMIT || used.len() + new > LIMIT {
+            each(first, &run, &used)?;
+            used.drain(..)
+                .for_each(|v: u32| local[v as usize] = u32::MAX);
+            run.clear();
+            first = k;
+        }
+        run.push(c.map(|v| {
+            let l = &mut local[v as usize];
+            if *l == u32::MAX {
+                *l = used.len() as u32;
+                used.push(v);
+            }
+            *l
+        }));
+    }
+    if !run.is_empty() {
+        each(first, &run, &used)?;
+    }
+    Some(())
 }
 
 /// One reference more for a copy of `entry`'s holder.
@@ -437,13 +485,41 @@ impl<const W: usize> Gathered<W> {
         }
         let floats = std::mem::take(&mut self.floats);
         self.recent.fill(([0; W], u32::MAX));
-        let table = VertexTable::new(present, W, floats, &self.corners);
-        self.corners.clear();
-        for (k, slot) in self.slots.drain(..).enumerate() {
-            if let (Some(table), Some(Shape::Triangle(t))) = (&table, shapes.get_mut(slot)) {
-                t.share(table, k as u32);
+        let give = |first: usize, table: Option<VertexTable>, shapes: &mut [Shape]| {
+            let run = self
+                .slots
+                .iter()
+                .skip(first)
+                .take(table.as_ref().map_or(0, |t| {
+                    // SAFETY: the handle holds a reference, so the header is alive.
+                    unsafe { t.header.as_ref() }.entries as usize
+                }));
+            for (k, &slot) in run.enumerate() {
+                if let (Some(table), Some(Shape::Triangle(t))) = (&table, shapes.get_mut(slot)) {
+                    t.share(table, k as u32);
+                }
             }
+        };
+        let count = floats.len() / W;
+        if is_narrow(self.corners.len(), count) {
+            give(
+                0,
+                VertexTable::new(present, W, floats, &self.corners),
+                shapes,
+            );
+        } else {
+            // Runs of narrow tables: more triangles or vertices than one holds.
+            let _ = for_each_run(count, &self.corners, |first, run, used| {
+                let mut own = Vec::with_capacity(used.len() * W);
+                for &v in used {
+                    own.extend_from_slice(floats.get(v as usize * W..(v as usize + 1) * W)?);
+                }
+                give(first, VertexTable::new(present, W, own, run), shapes);
+                Some(())
+            });
         }
+        self.corners.clear();
+        self.slots.clear();
     }
 }
 
