@@ -4,7 +4,7 @@
 
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 /// Kept small, as the SPD's floors and gear teeth are thousands of quadrilaterals: 64 bytes
 /// beside the vertices and their projections (the box is found from the vertices when asked,
@@ -160,6 +160,9 @@ impl Polygon {
     #[inline]
     fn contains(&self, x: f32, y: f32) -> bool {
         let Some(bands) = &self.bands else {
+            if let [a, b, c, d] = *self.points {
+                return contains_quadrilateral([a, b, c, d], x, y);
+            }
             return self.contains_all_edges(x, y);
         };
         let k = bands.band(y);
@@ -228,6 +231,23 @@ impl Polygon {
     pub fn bounds(&self) -> Aabb {
         Aabb::from_points(self.vertices.iter().copied())
     }
+}
+
+/// [`Polygon::contains_all_edges`] of a quadrilateral (the SPD's floors and gear teeth), its four
+/// edges in the four lanes at once: lane i is the edge from point i - 1 to point i, each lane
+/// doing the loop's operations in the loop's order, so the answer is the loop's, bit for bit (a
+/// lane whose edge does not straddle y may divide by zero; its answer is not counted).
+#[inline]
+fn contains_quadrilateral(points: [Vec2; 4], x: f32, y: f32) -> bool {
+    let [a, b, c, d] = points;
+    let (current_x, current_y) = (Vec4::new(a.x, b.x, c.x, d.x), Vec4::new(a.y, b.y, c.y, d.y));
+    let (previous_x, previous_y) = (Vec4::new(d.x, a.x, b.x, c.x), Vec4::new(d.y, a.y, b.y, c.y));
+    let y = Vec4::splat(y);
+    let straddles = current_y.cmpgt(y) ^ previous_y.cmpgt(y);
+    let crossing =
+        current_x + (y - current_y) * (previous_x - current_x) / (previous_y - current_y);
+    let left = Vec4::splat(x).cmplt(crossing);
+    (straddles & left).bitmask().count_ones() & 1 == 1
 }
 
 /// The shapes for a polygon as NFF and the native format both define it: three vertices make a
@@ -313,6 +333,44 @@ mod tests {
 
     fn down(x: f32, y: f32) -> Ray {
         Ray::new(Vec3::new(x, y, 1.0), -Vec3::Z)
+    }
+
+    #[test]
+    fn quadrilaterals_four_edges_at_once_are_the_loop_bit_for_bit() {
+        // Convex, concave and self-crossing quadrilaterals, some with equal coordinates, and
+        // points on their vertices' coordinates, between them, outside and not a number.
+        let mut rng = Rng::new(41, 7);
+        let grid = |rng: &mut Rng| (rng.next_u32() % 5) as f32 * 0.5;
+        for round in 0..20_000 {
+            let points: [Vec2; 4] = std::array::from_fn(|_| {
+                if round % 2 == 0 {
+                    Vec2::new(grid(&mut rng), grid(&mut rng))
+                } else {
+                    Vec2::new(rng.next_f32() * 4.0 - 2.0, rng.next_f32() * 4.0 - 2.0)
+                }
+            });
+            let polygon = Polygon {
+                normal: Vec3::Z,
+                distance: 0.0,
+                axes: [0, 1],
+                points: points.into(),
+                vertices: points.map(|p| p.extend(0.0)).into(),
+                bands: None,
+            };
+            for k in 0..12 {
+                let (x, y) = match k {
+                    0..=3 => (points[k].x, points[(k + 1) % 4].y),
+                    4 => (f32::NAN, 0.5),
+                    5 => (0.5, f32::NAN),
+                    _ => (grid(&mut rng) + 0.25 * (k % 2) as f32, grid(&mut rng)),
+                };
+                assert_eq!(
+                    contains_quadrilateral(points, x, y),
+                    polygon.contains_all_edges(x, y),
+                    "{points:?} at ({x}, {y})"
+                );
+            }
+        }
     }
 
     #[test]
