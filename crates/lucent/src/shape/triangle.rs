@@ -282,8 +282,8 @@ fn heap_chunk(bytes: usize) -> usize {
 }
 
 /// A mesh's tables: its triangles in runs (in order), run r's in `tables[r]`, each table of at
-/// most 65,536 entries and vertices ([`vertex_table::for_each_run`]), so with 8-byte entries. A vertex
-/// that triangles of two runs share is stored in both.
+/// most 65,536 entries and vertices ([`vertex_table::for_each_run`]), so with 8-byte entries.
+/// A vertex that triangles of two runs share is stored in both.
 pub(super) struct SharedTables {
     /// Each run's first triangle and its table.
     tables: Vec<(usize, VertexTable)>,
@@ -1220,7 +1220,7 @@ mod tests {
             .unwrap();
             let from_table = own.clone().with_shared(table, entry);
             assert!(
-                matches!(from_table.stored(), Some(Stored::Shared(e)) if e.address().addr() & 4 != 0),
+                has_narrow_entry(&from_table),
                 "triangle {k}: a narrow entry"
             );
             let own = own.with_attributes(TriangleAttributes {
@@ -1238,6 +1238,11 @@ mod tests {
         let mut bad = corners.clone();
         bad[100_000][1] = count as u32;
         assert!(shared_tables(count, fields, &bad).is_none());
+    }
+
+    /// The triangle reads its attributes through a narrow entry (its address's tag bit).
+    fn has_narrow_entry(t: &Triangle) -> bool {
+        matches!(t.stored(), Some(Stored::Shared(e)) if e.address().addr() & 4 != 0)
     }
 
     /// Fisher-Yates with the test's generator.
@@ -1315,10 +1320,7 @@ mod tests {
         for (shape, want) in shapes.iter().zip(&expected) {
             match (shape, want) {
                 (Shape::Triangle(t), Some(want)) => {
-                    assert!(matches!(
-                        t.stored(),
-                        Some(Stored::Shared(e)) if e.address().addr() & 4 != 0
-                    ));
+                    assert!(has_narrow_entry(t));
                     assert_eq!(t.attributes(), want.attributes());
                     assert_eq!(t.color_at(0.25, 0.5), want.color_at(0.25, 0.5));
                     let hit = LocalHit::new(1.0, 0.25, 0.5);

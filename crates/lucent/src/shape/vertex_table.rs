@@ -485,28 +485,19 @@ impl<const W: usize> Gathered<W> {
         }
         let floats = std::mem::take(&mut self.floats);
         self.recent.fill(([0; W], u32::MAX));
-        let give = |first: usize, table: Option<VertexTable>, shapes: &mut [Shape]| {
-            let run = self
-                .slots
-                .iter()
-                .skip(first)
-                .take(table.as_ref().map_or(0, |t| {
-                    // SAFETY: the handle holds a reference, so the header is alive.
-                    unsafe { t.header.as_ref() }.entries as usize
-                }));
-            for (k, &slot) in run.enumerate() {
-                if let (Some(table), Some(Shape::Triangle(t))) = (&table, shapes.get_mut(slot)) {
-                    t.share(table, k as u32);
+        // The triangles at `slots` get the table's entries in order.
+        let give = |slots: &[usize], table: Option<VertexTable>, shapes: &mut [Shape]| {
+            let Some(table) = table else { return };
+            for (k, &slot) in slots.iter().enumerate() {
+                if let Some(Shape::Triangle(t)) = shapes.get_mut(slot) {
+                    t.share(&table, k as u32);
                 }
             }
         };
         let count = floats.len() / W;
         if is_narrow(self.corners.len(), count) {
-            give(
-                0,
-                VertexTable::new(present, W, floats, &self.corners),
-                shapes,
-            );
+            let table = VertexTable::new(present, W, floats, &self.corners);
+            give(&self.slots, table, shapes);
         } else {
             // Runs of narrow tables: more triangles or vertices than one holds.
             let _ = for_each_run(count, &self.corners, |first, run, used| {
@@ -514,7 +505,8 @@ impl<const W: usize> Gathered<W> {
                 for &v in used {
                     own.extend_from_slice(floats.get(v as usize * W..(v as usize + 1) * W)?);
                 }
-                give(first, VertexTable::new(present, W, own, run), shapes);
+                let table = VertexTable::new(present, W, own, run);
+                give(self.slots.get(first..first + run.len())?, table, shapes);
                 Some(())
             });
         }
