@@ -1240,9 +1240,9 @@ mod tests {
         assert!(shared_tables(count, fields, &bad).is_none());
     }
 
-    /// The triangle reads its attributes through a narrow entry (its address's tag bit).
+    /// The triangle reads its attributes through a narrow entry.
     fn has_narrow_entry(t: &Triangle) -> bool {
-        matches!(t.stored(), Some(Stored::Shared(e)) if e.address().addr() & 4 != 0)
+        matches!(t.stored(), Some(Stored::Shared(e)) if e.is_narrow())
     }
 
     /// Fisher-Yates with the test's generator.

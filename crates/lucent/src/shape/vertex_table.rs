@@ -46,7 +46,7 @@ impl Entry {
         NonNull::new(address).map(Entry)
     }
 
-    fn is_narrow(self) -> bool {
+    pub(super) fn is_narrow(self) -> bool {
         self.0.as_ptr().addr() & NARROW_BIT != 0
     }
 
@@ -239,7 +239,7 @@ fn retain_header(header: &Header) {
 /// The caller holds that reference and does not use it again.
 unsafe fn release_header(header: NonNull<Header>) {
     // SAFETY: the reference held keeps the header alive until here.
-    let entries = {
+    let (entries, narrow) = {
         let h = unsafe { header.as_ref() };
         // As `Arc`'s drop: Release here and Acquire before freeing order every use before.
         if h.references.fetch_sub(1, Ordering::Release) != 1 {
@@ -252,7 +252,7 @@ unsafe fn release_header(header: NonNull<Header>) {
     // layout by `new`, whose `layout` call succeeded for the same count.
     unsafe {
         std::ptr::drop_in_place(header.as_ptr());
-        if let Some(layout) = layout(entries.0, entries.1) {
+        if let Some(layout) = layout(entries, narrow) {
             alloc::dealloc(header.as_ptr().cast(), layout);
         }
     }
@@ -290,7 +290,6 @@ pub(super) fn for_each_run(
     corners: &[[u32; 3]],
     mut each: impl FnMut(usize, &[[u32; 3]], &[u32]) -> Option<()>,
 ) -> Option<()> {
-    const LIMIT: usize = NARROW_LIMIT;
     // The run's number of each vertex it has, u32::MAX for the others.
     let mut local = vec![u32::MAX; count];
     let (mut used, mut run) = (Vec::new(), Vec::new());
@@ -302,7 +301,7 @@ pub(super) fn for_each_run(
             .enumerate()
             .map(|(i, &v)| Some((fresh(v)? && !c[..i].contains(&v)) as usize))
             .sum::<Option<usize>>()?;
-        if run.len() == LIMIT || used.len() + new > LIMIT {
+        if run.len() == NARROW_LIMIT || used.len() + new > NARROW_LIMIT {
             each(first, &run, &used)?;
             used.drain(..)
                 .for_each(|v: u32| local[v as usize] = u32::MAX);
