@@ -18,7 +18,7 @@
 //! projected vertices, which neighbours share: of the triangles around an edge or a vertex that
 //! a ray passes through, at least one accepts it, and no ray slips through a closed mesh.
 
-use super::vertex_table::{self, Entry, SharedCorners, VertexTable};
+use super::vertex_table::{self, Entry, Named, Reference, SharedCorners, VertexTable};
 use super::{LocalHit, Surface};
 use crate::geometry::{Aabb, Ray};
 use glam::{Vec2, Vec3, Vec3A, Vec4, Vec4Swizzles};
@@ -37,11 +37,12 @@ pub struct Triangle {
     /// attributes' address ([`Triangle::ATTRIBUTE_LOW_BITS`]).
     pub(super) columns: [f32; 10],
     /// The high bits of the attributes' address. The attributes are on the heap, in a block of
-    /// the triangle's own or its entry of a shared table (only the kept hit reads them, so they
-    /// stay out of the hot data), and their address is kept in two 4-byte
-    /// words instead of an 8-byte pointer: the triangle is then 44 bytes with 4-byte alignment,
-    /// which makes [`super::Shape`] 48 bytes instead of 56 (8 bytes less per primitive of every
-    /// kind: 16 MiB of mount10's peak).
+    /// the triangle's own or a shared table (only the kept hit reads them, so they stay out of
+    /// the hot data), and the address of the block or of the triangle's entry in the table is
+    /// kept in two 4-byte words instead of an 8-byte pointer: the triangle is then 44 bytes
+    /// with 4-byte alignment, which makes [`super::Shape`] 48 bytes instead of 56 (8 bytes less
+    /// per primitive of every kind: 16 MiB of mount10's peak). For a named table the two words
+    /// hold the table's number and the corners instead ([`Triangle::NAMED_EXPONENT`]).
     attributes_high: u32,
 }
 
@@ -53,7 +54,7 @@ const _: () = assert!(std::mem::size_of::<[Vec3; 3]>() == 36 && std::mem::align_
 const _: () = assert!(std::mem::size_of::<[Vec2; 3]>() == 24 && std::mem::align_of::<Vec2>() == 4);
 // SAFETY (for `Send` and `Sync`, which the plain-number fields give automatically): a triangle
 // owns its own block exactly as a `Box<[f32]>` field would (no sharing, freed by `Drop`,
-// deep-copied by `Clone`), and holds a shared table's entry as an `Arc` would (an atomic count,
+// deep-copied by `Clone`), and holds a shared table's reference as an `Arc` would (an atomic count,
 // data never written after it is made: `VertexTable`); both are `Send + Sync`.
 const _: fn() = || {
     fn send_sync<T: Send + Sync>() {}
@@ -282,7 +283,8 @@ fn heap_chunk(bytes: usize) -> usize {
 }
 
 /// A mesh's tables: its triangles in runs (in order), run r's in `tables[r]`, each table of at
-/// most 65,536 entries and vertices ([`vertex_table::for_each_run`]), so with 8-byte entries.
+/// most 65,536 entries and vertices ([`vertex_table::for_each_run`]), so named (no entries) or,
+/// without a free number, with 8-byte entries.
 /// A vertex that triangles of two runs share is stored in both.
 pub(super) struct SharedTables {
     /// Each run's first triangle and its table.
@@ -363,8 +365,9 @@ pub(super) fn shared_tables(
     }
     let stride = (block_len(present) - 1) / 3;
     let own = corners.len() * heap_chunk(4 * block_len(present));
-    // Counted at a wide entry's 16 bytes though the entries are narrow: a table must win by
-    // more than a narrow entry's saving, since a hit reads it through one more address.
+    // Counted at a wide entry's 16 bytes though a named table's triangles keep no entry (and
+    // another's are narrow): a table must win by more than that, since a hit reads it through
+    // one more address, and it must still win when no number is free.
     let mut shared = 0;
     vertex_table::for_each_run(count, corners, |_, run, used| {
         shared += run.len() * 16 + used.len() * stride * 4;
@@ -394,13 +397,14 @@ pub(super) fn shared_table(
     tables.pop().map(|(_, table)| table)
 }
 
-/// What the tenth float and `attributes_high` hold the address of.
+/// What the tenth float and `attributes_high` hold: the address of the triangle's own block or
+/// of its entry in a table, or a named table's number and the triangle's corners.
 #[derive(Clone, Copy)]
 enum Stored {
     /// A block of the triangle's own: its address and length in floats.
     Own(*mut f32, usize),
-    /// The triangle's entry in a shared table, one of whose references it holds.
-    Shared(Entry),
+    /// The triangle's hold on a shared table, one of whose references it holds.
+    Shared(Reference),
 }
 
 impl Triangle {
@@ -417,6 +421,13 @@ impl Triangle {
     const ONE_BITS: u32 = 0x3F80_0000;
     /// The tenth float's sign: set for an entry of a shared table, clear for an own block.
     const SHARED_BIT: u32 = 0x8000_0000;
+    /// The exponent of 1.0, which marks an address.
+    const ADDRESS_EXPONENT: u32 = Self::ONE_BITS >> 23;
+    /// The lowest of the eight exponents below it, which mark a named table's hold: the float
+    /// is then a normal number of magnitude in [2^-8, 1), and its sign, three exponent bits
+    /// and mantissa hold 27 bits: the third corner and the table's number. `attributes_high`
+    /// holds the first two corners.
+    const NAMED_EXPONENT: u32 = Self::ADDRESS_EXPONENT - 8;
 
     /// Stores `pointer` in the tenth float and `attributes_high`, which must hold none yet (what
     /// they held would leak).
@@ -435,15 +446,45 @@ impl Triangle {
         self.attributes_high = high as u32;
     }
 
+    /// Stores a hold on a table in the tenth float and `attributes_high`, which must hold none
+    /// yet.
+    fn store_reference(&mut self, reference: Reference) {
+        match reference {
+            Reference::Entry(entry) => self.store_address(entry.address(), true),
+            Reference::Named(Named { slot, corners }) => {
+                debug_assert!(self.stored().is_none());
+                let [c0, c1, c2] = corners.map(u32::from);
+                let payload = c2 | u32::from(slot) << 16;
+                debug_assert!(payload >> 27 == 0);
+                let exponent = Self::NAMED_EXPONENT + (payload >> 23 & 7);
+                let sign = (payload >> 26 & 1) << 31;
+                self.columns[9] = f32::from_bits(sign | exponent << 23 | payload & Self::LOW_MASK);
+                self.attributes_high = c0 | c1 << 16;
+            }
+        }
+    }
+
     fn store_block(&mut self, block: Box<[f32]>) {
         self.store_address(Box::into_raw(block) as *const u8, false);
     }
 
     /// What the triangle's attributes are stored in, if anything.
-    #[inline]
+    #[inline(always)]
     fn stored(&self) -> Option<Stored> {
         let bits = self.columns[9].to_bits();
-        if bits == 0 {
+        let exponent = bits >> 23 & 0xFF;
+        if (Self::NAMED_EXPONENT..Self::ADDRESS_EXPONENT).contains(&exponent) {
+            let payload = (bits >> 31) << 26
+                | (exponent - Self::NAMED_EXPONENT) << 23
+                | bits & Self::LOW_MASK;
+            let high = self.attributes_high;
+            return Some(Stored::Shared(Reference::Named(Named {
+                slot: (payload >> 16) as u16,
+                corners: [high as u16, (high >> 16) as u16, payload as u16],
+            })));
+        }
+        if exponent != Self::ADDRESS_EXPONENT {
+            // Zero: no attributes.
             return None;
         }
         let low = (bits & Self::LOW_MASK) as usize;
@@ -451,7 +492,7 @@ impl Triangle {
             << Self::ALIGN_BITS;
         if bits & Self::SHARED_BIT != 0 {
             return Entry::from_address(std::ptr::with_exposed_provenance_mut(address))
-                .map(Stored::Shared);
+                .map(|entry| Stored::Shared(Reference::Entry(entry)));
         }
         let pointer: *mut f32 = std::ptr::with_exposed_provenance_mut(address);
         // SAFETY: an own block's address (`store_block`), whose first float holds its fields'
@@ -461,7 +502,7 @@ impl Triangle {
     }
 
     /// Where the attributes are read, if any.
-    #[inline]
+    #[inline(always)]
     fn view(&self) -> Option<View<'_>> {
         Some(match self.stored()? {
             // SAFETY: the block this triangle owns (`store_block`) is alive until `Drop`, its
@@ -471,7 +512,7 @@ impl Triangle {
             }
             // SAFETY: the entry's reference is this triangle's until `Drop`, which `&self`
             // keeps from happening while the view is borrowed.
-            Stored::Shared(entry) => View::Shared(unsafe { vertex_table::corners(entry) }),
+            Stored::Shared(reference) => View::Shared(unsafe { vertex_table::corners(reference)? }),
         })
     }
 
@@ -487,7 +528,7 @@ impl Triangle {
                 drop(unsafe { Box::from_raw(std::ptr::slice_from_raw_parts_mut(pointer, len)) })
             }
             // SAFETY: the reference this triangle held, no longer stored.
-            Some(Stored::Shared(entry)) => unsafe { vertex_table::release(entry) },
+            Some(Stored::Shared(reference)) => unsafe { vertex_table::release(reference) },
             None => {}
         }
     }
@@ -511,8 +552,8 @@ impl Triangle {
     /// the table has no such entry).
     pub(super) fn share(&mut self, table: &VertexTable, k: u32) {
         self.clear();
-        if let Some(entry) = table.entry(k) {
-            self.store_address(entry.address(), true);
+        if let Some(reference) = table.entry(k) {
+            self.store_reference(reference);
         }
     }
 
@@ -527,7 +568,7 @@ impl Triangle {
     pub fn attribute_bytes(&self) -> usize {
         match self.stored() {
             // SAFETY: the entry's reference is this triangle's, held while `&self` is.
-            Some(Stored::Shared(entry)) => unsafe { vertex_table::share_bytes(entry) },
+            Some(Stored::Shared(reference)) => unsafe { vertex_table::share_bytes(reference) },
             Some(Stored::Own(_, len)) => len * std::mem::size_of::<f32>(),
             None => 0,
         }
@@ -547,9 +588,9 @@ impl Clone for Triangle {
             attributes_high: 0,
         };
         copy.columns[9] = 0.0;
-        if let Some(Stored::Shared(entry)) = self.stored() {
-            // SAFETY: this triangle holds the entry's reference; the copy holds one more.
-            unsafe { vertex_table::retain(entry) };
+        if let Some(Stored::Shared(reference)) = self.stored() {
+            // SAFETY: this triangle holds the table's reference; the copy holds one more.
+            unsafe { vertex_table::retain(reference) };
             copy.columns[9] = self.columns[9];
             copy.attributes_high = self.attributes_high;
         } else if let Some(View::Own(block)) = self.view() {
@@ -1129,9 +1170,10 @@ mod tests {
                 assert_eq!(from_table.normals(), own.normals());
                 assert_eq!(from_table.uvs(), own.uvs());
                 assert_eq!(from_table.colors(), own.colors());
+                assert!(reads_a_named_table(&from_table), "triangle {k}");
                 let spare = from_table.columns[9];
                 assert!(
-                    spare.is_normal() && (-2.0..=-1.0).contains(&spare),
+                    spare.is_normal() && (2f32.powi(-8)..1.0).contains(&spare.abs()),
                     "{spare}"
                 );
                 for _ in 0..4 {
@@ -1142,7 +1184,7 @@ mod tests {
                     assert_eq!(from_table.color_at(u, v), own.color_at(u, v));
                     assert_eq!(from_table.alpha_at(u, v), own.alpha_at(u, v));
                 }
-                // An entry and a share of the table: less than the block's heap chunk.
+                // A share of the table: less than the block's heap chunk.
                 assert!(from_table.attribute_bytes() < heap_chunk(own.attribute_bytes()));
                 shared.push(from_table);
             }
@@ -1208,7 +1250,10 @@ mod tests {
             let (table, entry) = tables.entry_of(k).expect("every triangle has an entry");
             runs_seen.insert(table as *const VertexTable);
             // Every triangle near a run's start or end, and a sample of the others.
-            let near_edge = entry < 2 || table.entry(entry + 2).is_none();
+            let near_edge = entry < 2
+                || !tables
+                    .entry_of(k + 2)
+                    .is_some_and(|(t, _)| std::ptr::eq(t, table));
             if !(near_edge || k % 97 == 0) {
                 continue;
             }
@@ -1219,10 +1264,7 @@ mod tests {
             )
             .unwrap();
             let from_table = own.clone().with_shared(table, entry);
-            assert!(
-                has_narrow_entry(&from_table),
-                "triangle {k}: a narrow entry"
-            );
+            assert!(reads_a_named_table(&from_table), "triangle {k}");
             let own = own.with_attributes(TriangleAttributes {
                 normals: Some(c.map(|i| normals[i as usize])),
                 uvs: Some(c.map(|i| uvs[i as usize])),
@@ -1240,9 +1282,47 @@ mod tests {
         assert!(shared_tables(count, fields, &bad).is_none());
     }
 
-    /// The triangle reads its attributes through a narrow entry.
-    fn has_narrow_entry(t: &Triangle) -> bool {
-        matches!(t.stored(), Some(Stored::Shared(e)) if e.is_narrow())
+    /// The triangle reads its attributes from a named table (it keeps no entry).
+    fn reads_a_named_table(t: &Triangle) -> bool {
+        matches!(t.stored(), Some(Stored::Shared(Reference::Named(_))))
+    }
+
+    #[test]
+    fn a_named_tables_number_and_corners_fit_the_spare_words() {
+        let mut rng = Rng::new(8, 41);
+        let slots = [0, 1, 255, 1023, 1024, 2047];
+        let ends = [0, 1, 0x7FFF, 0x8000, 0xFFFF];
+        for k in 0..400 {
+            let slot = slots[k % slots.len()];
+            let mut corner = |i: usize| match (k / slots.len() + i) % 3 {
+                0 => ends[(k + i) % ends.len()],
+                _ => (rng.next_u32() >> 16) as u16,
+            };
+            let named = Named {
+                slot,
+                corners: [corner(0), corner(1), corner(2)],
+            };
+            let mut t = tri();
+            t.store_reference(Reference::Named(named));
+            let read = t.stored();
+            let spare = t.columns[9];
+            // Not dropped with a number that may be another test's table.
+            t.columns[9] = 0.0;
+            assert!(
+                matches!(read, Some(Stored::Shared(Reference::Named(n))) if n == named),
+                "{named:?}"
+            );
+            // A normal number, never NaN or subnormal, in the ignored lane.
+            assert!(
+                spare.is_normal() && (2f32.powi(-8)..1.0).contains(&spare.abs()),
+                "{spare}"
+            );
+        }
+        assert_eq!(
+            1 << (16 + vertex_table::NAMED_SLOT_BITS),
+            1 << 27,
+            "27 bits"
+        );
     }
 
     /// Fisher-Yates with the test's generator.
@@ -1320,7 +1400,7 @@ mod tests {
         for (shape, want) in shapes.iter().zip(&expected) {
             match (shape, want) {
                 (Shape::Triangle(t), Some(want)) => {
-                    assert!(has_narrow_entry(t));
+                    assert!(reads_a_named_table(t));
                     assert_eq!(t.attributes(), want.attributes());
                     assert_eq!(t.color_at(0.25, 0.5), want.color_at(0.25, 0.5));
                     let hit = LocalHit::new(1.0, 0.25, 0.5);

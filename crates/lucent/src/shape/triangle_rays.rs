@@ -38,7 +38,7 @@ impl ShearedRays8 {
             kx: lead.kx,
             ky: lead.ky,
             kz: lead.kz,
-            origin: [0, 1, 2].map(|axis| std::array::from_fn(|i| rays[i].origin[axis])),
+            origin: std::array::from_fn(|axis| std::array::from_fn(|i| rays[i].origin[axis])),
             shear_x: std::array::from_fn(|i| shears[i].shear_x),
             shear_y: std::array::from_fn(|i| shears[i].shear_y),
             scale_z: std::array::from_fn(|i| shears[i].scale_z),

@@ -1,13 +1,15 @@
 //! Per-vertex attributes shared by many triangles (a mesh's, or a file's smooth triangles): one
-//! heap allocation holding a header, an entry per triangle with its three corners' vertex
-//! numbers, and (boxed beside it) the vertices' floats. A triangle keeps its entry's address in
-//! its spare words, as it keeps that of a block of its own ([`super::triangle`]); an entry's
-//! fourth number is its own, from which the header is found. A table of at most 65,536 entries
-//! and vertices has narrow entries (four `u16`, 8 bytes), a larger one wide entries (four `u32`,
-//! 16 bytes). A smooth triangle then costs its entry and its share of the vertices (a vertex of
-//! a closed mesh is shared by about six triangles) instead of a 48-byte heap block of its own.
-//! The table counts its references, as an `Arc` does; [`SharedVertices`] gathers a reader's
-//! smooth triangles into tables.
+//! heap allocation holding a header and (boxed beside it) the vertices' floats. A table of at
+//! most 65,536 entries and vertices is *named*: it takes one of [`NAMED_SLOTS`] numbers in a
+//! process-wide register, and each triangle keeps that number and its three corners' vertex
+//! numbers in its spare words ([`super::triangle`]), so the table holds nothing per triangle.
+//! Without a free number, or for a larger table, the allocation also holds an entry per
+//! triangle with its corners and its own number (from which the header is found), narrow
+//! (four `u16`, 8 bytes) or wide (four `u32`, 16 bytes), and a triangle keeps its entry's
+//! address. A smooth triangle then costs its share of the vertices (a vertex of a closed mesh
+//! is shared by about six triangles), and an entry only without a number, instead of a 48-byte
+//! heap block of its own. The table counts its references, as an `Arc` does;
+//! [`SharedVertices`] gathers a reader's smooth triangles into tables.
 
 use super::triangle::{table_normal, COLORS, NORMALS};
 use super::Shape;
@@ -16,7 +18,7 @@ use glam::Vec3;
 use std::alloc::{self, Layout};
 use std::hash::Hasher;
 use std::ptr::NonNull;
-use std::sync::atomic::{self, AtomicUsize, Ordering};
+use std::sync::atomic::{self, AtomicPtr, AtomicUsize, Ordering};
 
 /// A wide entry: a triangle's corners' vertex numbers, then the entry's own number.
 type WideEntry = [u32; 4];
@@ -102,13 +104,15 @@ struct Header {
     present: u32,
     /// Floats per vertex.
     stride: u32,
-    /// Entries after the header.
+    /// The triangles the table was made for (entries after the header unless it is named).
     entries: u32,
     /// The entries are narrow ([`NarrowEntry`]), else wide.
     narrow: bool,
     /// Whether a vertex normal is zero (standing for the face normal): only then need a
     /// triangle look for one.
     zero_normals: bool,
+    /// The table's number in the register, or [`NO_SLOT`]: then it has entries.
+    slot: u16,
     vertices: Box<[f32]>,
 }
 
@@ -118,9 +122,99 @@ const _: () = assert!(HEADER_BYTES.is_multiple_of(16));
 const _: () = assert!(std::mem::size_of::<NarrowEntry>() == 8);
 const _: () = assert!(std::mem::size_of::<WideEntry>() == 16);
 
+/// The bits of a named table's number: what a triangle's spare words hold beside three 16-bit
+/// corners.
+pub(super) const NAMED_SLOT_BITS: u32 = 11;
+/// How many tables can be named at once; one made while every number is taken has entries.
+pub(super) const NAMED_SLOTS: usize = 1 << NAMED_SLOT_BITS;
+/// A header's slot field when the table has no number.
+const NO_SLOT: u16 = u16::MAX;
+const _: () = assert!(NAMED_SLOTS <= NO_SLOT as usize);
+
+/// A triangle's hold on a named table: the table's number and the triangle's corners' vertex
+/// numbers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Named {
+    pub(super) slot: u16,
+    pub(super) corners: [u16; 3],
+}
+
+/// What a triangle holds of a table, with one of its references.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Reference {
+    Named(Named),
+    Entry(Entry),
+}
+
+/// Stands in a taken number's place until its header is written (it holds its own number).
+const PLACEHOLDER: *mut Header = NonNull::<Header>::dangling().as_ptr();
+
+/// The named tables' headers by number; null for a free number.
+struct Register {
+    headers: [AtomicPtr<Header>; NAMED_SLOTS],
+    /// Where the next search for a free number starts.
+    next: AtomicUsize,
+}
+
+static REGISTER: Register = Register::new();
+
+impl Register {
+    const fn new() -> Register {
+        Register {
+            headers: [const { AtomicPtr::new(std::ptr::null_mut()) }; NAMED_SLOTS],
+            next: AtomicUsize::new(0),
+        }
+    }
+
+    /// A free number, held by the placeholder until [`Register::publish`]; None when every
+    /// number is taken.
+    fn take(&self) -> Option<u16> {
+        let start = self.next.load(Ordering::Relaxed);
+        let slot = (0..NAMED_SLOTS)
+            .map(|i| (start + i) % NAMED_SLOTS)
+            .find(|&slot| {
+                self.headers[slot]
+                    .compare_exchange(
+                        std::ptr::null_mut(),
+                        PLACEHOLDER,
+                        Ordering::Relaxed,
+                        Ordering::Relaxed,
+                    )
+                    .is_ok()
+            })?;
+        self.next.store((slot + 1) % NAMED_SLOTS, Ordering::Relaxed);
+        Some(slot as u16)
+    }
+
+    /// Gives the taken number `slot` to `header`, which is fully written.
+    fn publish(&self, slot: u16, header: NonNull<Header>) {
+        if let Some(at) = self.headers.get(slot as usize) {
+            // Release: whoever reads the number from a triangle sees the header written.
+            at.store(header.as_ptr(), Ordering::Release);
+        }
+    }
+
+    /// The header named `slot`, if any (the placeholder for a number taken but not yet
+    /// published, which no triangle holds).
+    #[inline]
+    fn header(&self, slot: u16) -> Option<NonNull<Header>> {
+        NonNull::new(self.headers.get(slot as usize)?.load(Ordering::Acquire))
+    }
+
+    /// Frees the number `slot`.
+    fn free(&self, slot: u16) {
+        if let Some(at) = self.headers.get(slot as usize) {
+            at.store(std::ptr::null_mut(), Ordering::Release);
+        }
+    }
+}
+
 /// A handle on a table: one reference, given back when dropped.
 pub struct VertexTable {
     header: NonNull<Header>,
+    /// A named table's corners, by triangle, for [`VertexTable::entry`] to hand out (the
+    /// table keeps none); empty for a table with entries.
+    corners: Box<[[u16; 3]]>,
 }
 
 // SAFETY: after `new` a table changes only its atomic count, and its vertices are a
@@ -129,14 +223,35 @@ unsafe impl Send for VertexTable {}
 unsafe impl Sync for VertexTable {}
 
 impl VertexTable {
-    /// A table of `vertices` (`stride` floats each, the fields of `present`) and an entry for
-    /// each item of `corners`, in order; None when a corner names no vertex, or the sizes do
-    /// not fit.
+    /// A table of `vertices` (`stride` floats each, the fields of `present`) for triangles
+    /// with the corners of `corners`, in order, named when it can be; None when a corner names
+    /// no vertex, or the sizes do not fit.
     pub(super) fn new(
         present: u32,
         stride: usize,
         vertices: Vec<f32>,
         corners: &[[u32; 3]],
+    ) -> Option<VertexTable> {
+        Self::make(present, stride, vertices, corners, true)
+    }
+
+    /// [`VertexTable::new`] with entries, never named.
+    #[cfg(test)]
+    fn with_entries(
+        present: u32,
+        stride: usize,
+        vertices: Vec<f32>,
+        corners: &[[u32; 3]],
+    ) -> Option<VertexTable> {
+        Self::make(present, stride, vertices, corners, false)
+    }
+
+    fn make(
+        present: u32,
+        stride: usize,
+        vertices: Vec<f32>,
+        corners: &[[u32; 3]],
+        may_name: bool,
     ) -> Option<VertexTable> {
         if stride == 0 || !vertices.len().is_multiple_of(stride) {
             return None;
@@ -152,14 +267,22 @@ impl VertexTable {
                 .chunks_exact(stride)
                 .any(|v| v.get(..3) == Some(&[0.0; 3][..]));
         let stride = u32::try_from(stride).ok()?;
-        let layout = layout(corners.len(), narrow)?;
+        let slot = (may_name && narrow)
+            .then(|| REGISTER.take())
+            .flatten()
+            .unwrap_or(NO_SLOT);
+        let Some(layout) = layout(corners.len(), narrow, slot) else {
+            REGISTER.free(slot);
+            return None;
+        };
         // SAFETY: the layout's size is at least the header's, never zero.
         let base = unsafe { alloc::alloc(layout) };
         let Some(base) = NonNull::new(base) else {
             alloc::handle_alloc_error(layout)
         };
         let header = base.cast::<Header>();
-        // SAFETY: the allocation holds the header and `entries` entries after it, all aligned.
+        // SAFETY: the allocation holds the header and, unless named, `entries` entries after
+        // it, all aligned.
         unsafe {
             header.as_ptr().write(Header {
                 references: AtomicUsize::new(1),
@@ -168,10 +291,12 @@ impl VertexTable {
                 entries,
                 narrow,
                 zero_normals,
+                slot,
                 vertices: vertices.into_boxed_slice(),
             });
             let first = base.as_ptr().add(HEADER_BYTES);
-            if narrow {
+            // A named table's triangles keep their corners; the others' entries hold them.
+            if slot == NO_SLOT && narrow {
                 // Every number is below 2^16: the corners name vertices, k an entry.
                 let first = first.cast::<NarrowEntry>();
                 for (k, c) in corners.iter().enumerate() {
@@ -179,34 +304,56 @@ impl VertexTable {
                         .add(k)
                         .write([c[0] as u16, c[1] as u16, c[2] as u16, k as u16]);
                 }
-            } else {
+            } else if slot == NO_SLOT {
                 let first = first.cast::<WideEntry>();
                 for (k, c) in corners.iter().enumerate() {
                     first.add(k).write([c[0], c[1], c[2], k as u32]);
                 }
             }
         }
-        Some(VertexTable { header })
+        let corners = if slot == NO_SLOT {
+            Box::default()
+        } else {
+            REGISTER.publish(slot, header);
+            // Narrow: every corner is below 2^16.
+            corners.iter().map(|c| c.map(|v| v as u16)).collect()
+        };
+        Some(VertexTable { header, corners })
     }
 
-    /// Entry `k` with one reference more, for a triangle to hold and give back with
-    /// [`release`]; None past the last entry.
-    pub(super) fn entry(&self, k: u32) -> Option<Entry> {
+    /// Triangle `k`'s hold on the table, with one reference more, for the triangle to give
+    /// back with [`release`]; None past the last triangle.
+    pub(super) fn entry(&self, k: u32) -> Option<Reference> {
         // SAFETY: the handle holds a reference, so the header is alive.
         let header = unsafe { self.header.as_ref() };
         if k >= header.entries {
             return None;
+        }
+        if header.slot != NO_SLOT {
+            let corners = *self.corners.get(k as usize)?;
+            retain_header(header);
+            return Some(Reference::Named(Named {
+                slot: header.slot,
+                corners,
+            }));
         }
         retain_header(header);
         let offset = HEADER_BYTES + k as usize * entry_bytes(header.narrow);
         // SAFETY: entry k lies inside the allocation (k < entries); the tag is bit 2 of an
         // address that is a multiple of 8, so the tagged address is inside the entry too.
         let at = unsafe { self.header.cast::<u8>().add(offset) };
-        Some(Entry(if header.narrow {
+        Some(Reference::Entry(Entry(if header.narrow {
             at.map_addr(|a| a | NARROW_BIT)
         } else {
             at
-        }))
+        })))
+    }
+
+    /// Whether the table is named (its triangles keep no entry).
+    #[cfg(test)]
+    pub(super) fn is_named(&self) -> bool {
+        // SAFETY: the handle holds a reference.
+        unsafe { self.header.as_ref() }.slot != NO_SLOT
     }
 }
 
@@ -217,9 +364,11 @@ impl Drop for VertexTable {
     }
 }
 
-/// The allocation of a table of `entries` entries, narrow or wide.
-fn layout(entries: usize, narrow: bool) -> Option<Layout> {
-    let bytes = entries
+/// The allocation of a table of `entries` triangles, narrow or wide, named `slot` (then
+/// without entries) or not.
+fn layout(entries: usize, narrow: bool, slot: u16) -> Option<Layout> {
+    let held = if slot == NO_SLOT { entries } else { 0 };
+    let bytes = held
         .checked_mul(entry_bytes(narrow))?
         .checked_add(HEADER_BYTES)?;
     Layout::from_size_align(bytes, std::mem::align_of::<Header>()).ok()
@@ -233,38 +382,44 @@ fn retain_header(header: &Header) {
     }
 }
 
-/// Gives back one reference to the table at `header`, freeing it with the last.
+/// Gives back one reference to the table at `header`, freeing it (and its number) with the
+/// last.
 ///
 /// # Safety
 /// The caller holds that reference and does not use it again.
 unsafe fn release_header(header: NonNull<Header>) {
     // SAFETY: the reference held keeps the header alive until here.
-    let (entries, narrow) = {
+    let (entries, narrow, slot) = {
         let h = unsafe { header.as_ref() };
         // As `Arc`'s drop: Release here and Acquire before freeing order every use before.
         if h.references.fetch_sub(1, Ordering::Release) != 1 {
             return;
         }
         atomic::fence(Ordering::Acquire);
-        (h.entries as usize, h.narrow)
+        (h.entries as usize, h.narrow, h.slot)
     };
+    // No triangle names the table any more; the number goes before the memory.
+    REGISTER.free(slot);
     // SAFETY: the last reference: nothing else reads the table; it was allocated with this
-    // layout by `new`, whose `layout` call succeeded for the same count.
+    // layout by `make`, whose `layout` call succeeded for the same count.
     unsafe {
         std::ptr::drop_in_place(header.as_ptr());
-        if let Some(layout) = layout(entries, narrow) {
+        if let Some(layout) = layout(entries, narrow, slot) {
             alloc::dealloc(header.as_ptr().cast(), layout);
         }
     }
 }
 
-/// The header of the table holding `entry`.
+/// The header of the table that `reference` holds.
 ///
 /// # Safety
-/// `entry` came from [`VertexTable::entry`] and its reference is still held.
-unsafe fn header_of(entry: Entry) -> NonNull<Header> {
-    // SAFETY: as the caller promises.
-    unsafe { header_at(entry, entry.numbers().1) }
+/// `reference` came from [`VertexTable::entry`] and is still held.
+unsafe fn header_of(reference: Reference) -> Option<NonNull<Header>> {
+    match reference {
+        Reference::Named(named) => REGISTER.header(named.slot),
+        // SAFETY: as the caller promises.
+        Reference::Entry(entry) => Some(unsafe { header_at(entry, entry.numbers().1) }),
+    }
 }
 
 /// The header of the table holding `entry`, whose own number is `k`.
@@ -323,26 +478,33 @@ pub(super) fn for_each_run(
     Some(())
 }
 
-/// One reference more for a copy of `entry`'s holder.
+/// One reference more for a copy of `reference`'s holder.
 ///
 /// # Safety
 /// As [`header_of`].
-pub(super) unsafe fn retain(entry: Entry) {
+pub(super) unsafe fn retain(reference: Reference) {
     // SAFETY: as the caller promises.
-    retain_header(unsafe { header_of(entry).as_ref() });
+    if let Some(header) = unsafe { header_of(reference) } {
+        // SAFETY: the reference held keeps the header alive.
+        retain_header(unsafe { header.as_ref() });
+    }
 }
 
-/// Gives back the reference that `entry`'s holder held.
+/// Gives back the reference that `reference`'s holder held.
 ///
 /// # Safety
-/// As [`header_of`]; the holder does not use `entry` again.
-pub(super) unsafe fn release(entry: Entry) {
+/// As [`header_of`]; the holder does not use `reference` again.
+pub(super) unsafe fn release(reference: Reference) {
     // SAFETY: as the caller promises.
-    unsafe { release_header(header_of(entry)) }
+    if let Some(header) = unsafe { header_of(reference) } {
+        // SAFETY: the holder's reference, given back once.
+        unsafe { release_header(header) }
+    }
 }
 
-/// What a triangle reads through its entry: the fields its vertices have, the vertices
-/// (`stride` floats each), its corners' vertex numbers, and whether any vertex normal is zero.
+/// What a triangle reads through its hold on a table: the fields its vertices have, the
+/// vertices (`stride` floats each), its corners' vertex numbers, and whether any vertex normal
+/// is zero.
 #[derive(Clone, Copy)]
 pub(super) struct SharedCorners<'a> {
     pub(super) present: u32,
@@ -352,32 +514,53 @@ pub(super) struct SharedCorners<'a> {
     pub(super) zero_normals: bool,
 }
 
-/// `entry`'s corners.
+/// `reference`'s corners (None only for a number that names no table, which a held reference
+/// never is).
 ///
 /// # Safety
 /// As [`header_of`], and the result does not outlive the reference (its holder's borrow).
-pub(super) unsafe fn corners<'a>(entry: Entry) -> SharedCorners<'a> {
+#[inline]
+pub(super) unsafe fn corners<'a>(reference: Reference) -> Option<SharedCorners<'a>> {
     // SAFETY: as the caller promises; the header and entries are not written after `new`.
-    let (corners, k) = unsafe { entry.numbers() };
-    let header = unsafe { header_at(entry, k).as_ref() };
-    SharedCorners {
+    let (corners, header) = unsafe {
+        match reference {
+            Reference::Named(named) => (
+                named.corners.map(u32::from),
+                REGISTER.header(named.slot)?.as_ref(),
+            ),
+            Reference::Entry(entry) => {
+                let (corners, k) = entry.numbers();
+                (corners, header_at(entry, k).as_ref())
+            }
+        }
+    };
+    Some(SharedCorners {
         present: header.present,
         stride: header.stride as usize,
         vertices: &header.vertices,
         corners,
         zero_normals: header.zero_normals,
-    }
+    })
 }
 
-/// The heap bytes that are `entry`'s share: itself, and its part of the header and vertices.
+/// The heap bytes that are `reference`'s share: its entry, if it has one, and its part of the
+/// header and vertices.
 ///
 /// # Safety
 /// As [`header_of`].
-pub(super) unsafe fn share_bytes(entry: Entry) -> usize {
+pub(super) unsafe fn share_bytes(reference: Reference) -> usize {
     // SAFETY: as the caller promises.
-    let header = unsafe { header_of(entry).as_ref() };
+    let Some(header) = (unsafe { header_of(reference) }) else {
+        return 0;
+    };
+    // SAFETY: the reference held keeps the header alive.
+    let header = unsafe { header.as_ref() };
     let table = HEADER_BYTES + std::mem::size_of_val(&*header.vertices);
-    entry.bytes() + table / (header.entries as usize).max(1)
+    let entry = match reference {
+        Reference::Named(_) => 0,
+        Reference::Entry(entry) => entry.bytes(),
+    };
+    entry + table / (header.entries as usize).max(1)
 }
 
 /// Smooth triangles' vertex normals (and colours), gathered as a reader makes the triangles
@@ -518,71 +701,128 @@ impl<const W: usize> Gathered<W> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_table_is_freed_with_its_last_reference() {
-        let table = VertexTable::new(NORMALS, 3, vec![0.0, 0.0, 1.0, 0.0, 1.0, 0.0], &[[0, 1, 1]])
-            .expect("a valid table");
-        let header = table.header;
-        let count = || {
-            unsafe { header.as_ref() }
-                .references
-                .load(Ordering::Relaxed)
-        };
-        let entry = table.entry(0).expect("entry 0");
-        assert_eq!(count(), 2);
-        unsafe { retain(entry) };
-        assert_eq!(count(), 3);
-        let shared = unsafe { corners(entry) };
-        assert_eq!((shared.corners, shared.stride), ([0, 1, 1], 3));
-        assert_eq!(shared.vertices, &[0.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
-        assert!(!shared.zero_normals);
-        assert_eq!(unsafe { share_bytes(entry) }, 8 + HEADER_BYTES + 24);
-        assert!(table.entry(1).is_none(), "one entry only");
-        unsafe { release(entry) };
-        drop(table);
-        assert_eq!(count(), 1, "the entry's last holder keeps it");
-        unsafe { release(entry) };
+    /// The references held on `table`: its count.
+    fn references(table: &VertexTable) -> usize {
+        unsafe { table.header.as_ref() }
+            .references
+            .load(Ordering::Relaxed)
     }
 
-    /// Every entry of a table of `vertices` vertices (one float each: the vertex's number) and
-    /// `entries` entries (entry k's corners: k, k + 1 and the last vertex, wrapped) reads back
-    /// its corners and finds its table's vertices; gives whether the entries are narrow.
-    fn entries_read_back(vertices: usize, entries: usize) -> bool {
+    #[test]
+    fn a_table_is_freed_with_its_last_reference() {
+        let floats = || vec![0.0, 0.0, 1.0, 0.0, 1.0, 0.0];
+        for named in [true, false] {
+            let table = if named {
+                VertexTable::new(NORMALS, 3, floats(), &[[0, 1, 1]])
+            } else {
+                VertexTable::with_entries(NORMALS, 3, floats(), &[[0, 1, 1]])
+            }
+            .expect("a valid table");
+            assert_eq!(table.is_named(), named);
+            let header = table.header;
+            let count = || {
+                unsafe { header.as_ref() }
+                    .references
+                    .load(Ordering::Relaxed)
+            };
+            let reference = table.entry(0).expect("entry 0");
+            assert_eq!(matches!(reference, Reference::Named(_)), named);
+            assert_eq!(count(), 2);
+            unsafe { retain(reference) };
+            assert_eq!(count(), 3);
+            let shared = unsafe { corners(reference) }.expect("a held table");
+            assert_eq!((shared.corners, shared.stride), ([0, 1, 1], 3));
+            assert_eq!(shared.vertices, &floats()[..]);
+            assert!(!shared.zero_normals);
+            // A named table's triangles keep no entry of 8 bytes.
+            let entry = if named { 0 } else { 8 };
+            assert_eq!(unsafe { share_bytes(reference) }, entry + HEADER_BYTES + 24);
+            assert!(table.entry(1).is_none(), "one entry only");
+            unsafe { release(reference) };
+            drop(table);
+            assert_eq!(count(), 1, "the entry's last holder keeps it");
+            if let Reference::Named(n) = reference {
+                assert_eq!(REGISTER.header(n.slot), Some(header), "still named");
+            }
+            unsafe { release(reference) };
+            if let Reference::Named(n) = reference {
+                // The number is free again (unless another test took it since).
+                assert_ne!(REGISTER.header(n.slot), Some(header), "number freed");
+            }
+        }
+    }
+
+    #[test]
+    fn a_register_hands_out_each_number_once_and_takes_back_freed_ones() {
+        let register = Register::new();
+        let mut taken: Vec<u16> = (0..NAMED_SLOTS)
+            .map(|_| register.take().expect("a free number"))
+            .collect();
+        assert_eq!(register.take(), None, "every number taken");
+        taken.sort_unstable();
+        assert!(taken.iter().enumerate().all(|(k, &s)| s as usize == k));
+        // A taken number names the placeholder until published, then its header.
+        let header = NonNull::<Header>::dangling().map_addr(|a| a.saturating_add(16));
+        assert_eq!(register.header(700), NonNull::new(PLACEHOLDER));
+        register.publish(700, header);
+        assert_eq!(register.header(700), Some(header));
+        register.free(700);
+        register.free(9);
+        assert_eq!(register.header(700), None);
+        let again = [register.take(), register.take()];
+        assert!(again == [Some(700), Some(9)] || again == [Some(9), Some(700)]);
+        assert_eq!(register.take(), None);
+    }
+
+    /// Every triangle of a table of `vertices` vertices (one float each: the vertex's number)
+    /// and `entries` triangles (triangle k's corners: k, k + 1 and the last vertex, wrapped),
+    /// named or with entries, reads back its corners and finds its table's vertices; gives
+    /// whether the entries are narrow (a named table's are).
+    fn entries_read_back(vertices: usize, entries: usize, named: bool) -> bool {
         let floats: Vec<f32> = (0..vertices).map(|v| v as f32).collect();
         let last = vertices as u32 - 1;
         let corner = |k: usize| [(k % vertices) as u32, ((k + 1) % vertices) as u32, last];
         let all: Vec<[u32; 3]> = (0..entries).map(corner).collect();
-        let table = VertexTable::new(COLORS, 1, floats, &all).expect("a valid table");
+        let table = if named {
+            VertexTable::new(COLORS, 1, floats, &all)
+        } else {
+            VertexTable::with_entries(COLORS, 1, floats, &all)
+        }
+        .expect("a valid table");
         let narrow = unsafe { table.header.as_ref() }.narrow;
+        assert_eq!(
+            table.is_named(),
+            named && narrow,
+            "only a narrow table is named"
+        );
         for k in (0..entries).step_by(entries / 61 + 1).chain([entries - 1]) {
-            let entry = table.entry(k as u32).expect("an entry");
-            let shared = unsafe { corners(entry) };
+            let reference = table.entry(k as u32).expect("an entry");
+            let shared = unsafe { corners(reference) }.expect("a held table");
             assert_eq!(shared.corners, corner(k), "entry {k} of {entries}");
             assert_eq!(shared.vertices.len(), vertices);
             assert_eq!(shared.vertices[last as usize], last as f32);
-            assert_eq!(unsafe { header_of(entry) }, table.header);
-            assert_eq!(entry.is_narrow(), narrow);
-            unsafe { release(entry) };
+            assert_eq!(unsafe { header_of(reference) }, Some(table.header));
+            match reference {
+                Reference::Entry(entry) => assert_eq!(entry.is_narrow(), narrow),
+                Reference::Named(n) => assert_eq!(n.slot, unsafe { table.header.as_ref() }.slot),
+            }
+            unsafe { release(reference) };
         }
-        assert_eq!(
-            unsafe { table.header.as_ref() }
-                .references
-                .load(Ordering::Relaxed),
-            1,
-            "every entry's reference given back"
-        );
+        assert_eq!(references(&table), 1, "every entry's reference given back");
         narrow
     }
 
     #[test]
     fn entries_are_narrow_up_to_65536_entries_and_vertices() {
-        assert!(entries_read_back(3, 5));
-        // At the limits: corner 65,535 and entry 65,535 still fit in 16 bits.
-        assert!(entries_read_back(1 << 16, 1 << 16));
-        // One vertex or one entry more: wide, and the numbers above 2^16 read back.
-        assert!(!entries_read_back((1 << 16) + 1, 100));
-        assert!(!entries_read_back(7, (1 << 16) + 1));
-        assert!(!entries_read_back(200_000, 200_000));
+        for named in [false, true] {
+            assert!(entries_read_back(3, 5, named));
+            // At the limits: corner 65,535 and entry 65,535 still fit in 16 bits.
+            assert!(entries_read_back(1 << 16, 1 << 16, named));
+            // One vertex or one entry more: wide, and the numbers above 2^16 read back.
+            assert!(!entries_read_back((1 << 16) + 1, 100, named));
+            assert!(!entries_read_back(7, (1 << 16) + 1, named));
+            assert!(!entries_read_back(200_000, 200_000, named));
+        }
     }
 
     #[test]
