@@ -1570,3 +1570,24 @@ fn work_over_max_memory_is_refused_before_rendering() {
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("K, M, G or T"), "{}", stderr(&out));
 }
+
+/// On Linux with glibc the binary is linked at a fixed address (`build.rs`: the loader then has
+/// no relocations to apply at each start) unless `LUCENT_PIE=1` asked for the platform's
+/// default: its ELF header says EXEC (2), not DYN (3, position independent).
+#[test]
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn the_binary_is_linked_at_a_fixed_address() {
+    use std::io::Read;
+    let mut header = [0u8; 18];
+    std::fs::File::open(LUCENT)
+        .and_then(|mut f| f.read_exact(&mut header))
+        .expect("the binary's ELF header");
+    assert_eq!(&header[..4], b"\x7fELF");
+    let kind = u16::from_le_bytes([header[16], header[17]]);
+    let expected = if option_env!("LUCENT_PIE") == Some("1") {
+        3
+    } else {
+        2
+    };
+    assert_eq!(kind, expected, "ELF type");
+}
