@@ -154,6 +154,9 @@ struct Register {
     headers: [AtomicPtr<Header>; NAMED_SLOTS],
     /// Where the next search for a free number starts.
     next: AtomicUsize,
+    /// How many numbers are taken: a full register answers at once, so that a scene of many
+    /// more tables than numbers does not search it for each.
+    taken: AtomicUsize,
 }
 
 static REGISTER: Register = Register::new();
@@ -163,25 +166,33 @@ impl Register {
         Register {
             headers: [const { AtomicPtr::new(std::ptr::null_mut()) }; NAMED_SLOTS],
             next: AtomicUsize::new(0),
+            taken: AtomicUsize::new(0),
         }
     }
 
     /// A free number, held by the placeholder until [`Register::publish`]; None when every
-    /// number is taken.
+    /// number is taken (or was a moment ago: that table keeps entries).
     fn take(&self) -> Option<u16> {
+        if self.taken.load(Ordering::Relaxed) >= NAMED_SLOTS {
+            return None;
+        }
         let start = self.next.load(Ordering::Relaxed);
         let slot = (0..NAMED_SLOTS)
             .map(|i| (start + i) % NAMED_SLOTS)
             .find(|&slot| {
-                self.headers[slot]
-                    .compare_exchange(
-                        std::ptr::null_mut(),
-                        PLACEHOLDER,
-                        Ordering::Relaxed,
-                        Ordering::Relaxed,
-                    )
-                    .is_ok()
+                let at = &self.headers[slot];
+                // A plain load first: the atomic exchange only where the number looks free.
+                at.load(Ordering::Relaxed).is_null()
+                    && at
+                        .compare_exchange(
+                            std::ptr::null_mut(),
+                            PLACEHOLDER,
+                            Ordering::Relaxed,
+                            Ordering::Relaxed,
+                        )
+                        .is_ok()
             })?;
+        self.taken.fetch_add(1, Ordering::Relaxed);
         self.next.store((slot + 1) % NAMED_SLOTS, Ordering::Relaxed);
         Some(slot as u16)
     }
@@ -201,10 +212,12 @@ impl Register {
         NonNull::new(self.headers.get(slot as usize)?.load(Ordering::Acquire))
     }
 
-    /// Frees the number `slot`.
+    /// Frees the number `slot` (nothing for a number not taken, or [`NO_SLOT`]).
     fn free(&self, slot: u16) {
         if let Some(at) = self.headers.get(slot as usize) {
-            at.store(std::ptr::null_mut(), Ordering::Release);
+            if !at.swap(std::ptr::null_mut(), Ordering::Release).is_null() {
+                self.taken.fetch_sub(1, Ordering::Relaxed);
+            }
         }
     }
 }
@@ -768,10 +781,15 @@ mod tests {
         assert_eq!(register.header(700), Some(header));
         register.free(700);
         register.free(9);
+        // A number freed twice, or one past the register, is freed once: two free, not three.
+        register.free(9);
+        register.free(NO_SLOT);
+        assert_eq!(register.taken.load(Ordering::Relaxed), NAMED_SLOTS - 2);
         assert_eq!(register.header(700), None);
         let again = [register.take(), register.take()];
         assert!(again == [Some(700), Some(9)] || again == [Some(9), Some(700)]);
         assert_eq!(register.take(), None);
+        assert_eq!(register.taken.load(Ordering::Relaxed), NAMED_SLOTS);
     }
 
     /// Every triangle of a table of `vertices` vertices (one float each: the vertex's number)

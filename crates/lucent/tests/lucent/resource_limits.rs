@@ -1,5 +1,6 @@
 //! Resource limits: input that nests or multiplies without bound is refused with a message naming
-//! the limit, and renders too large for memory are refused before their buffers are allocated.
+//! the limit, renders too large for memory are refused before their buffers are allocated, and
+//! more shared vertex tables than the process can name still read right.
 
 use crate::common::build_and_render;
 use lucent::format::native::load_text;
@@ -237,4 +238,53 @@ fn the_memory_estimate_counts_every_image_a_material_reads_once() {
         (qw * qh + tw * th) * texel,
         "{estimate:?}"
     );
+}
+
+/// More smooth triangles' tables alive at once than the process-wide register of named tables
+/// holds (2,048): the tables past it keep entries, and every triangle still reads its own
+/// normals, as the same triangle with normals of its own does.
+#[test]
+fn more_vertex_tables_than_numbers_still_read_their_normals() {
+    use glam::Vec3;
+    use lucent::shape::{Shape, SharedVertices, Triangle};
+    let triangle = || Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y).expect("a triangle");
+    let kept: Vec<(Vec<Shape>, Triangle)> = (0..2_300)
+        .map(|k| {
+            let a = k as f32;
+            let normals = [
+                Vec3::new(a, 1.0, 0.5),
+                Vec3::new(0.5, a, 1.0),
+                Vec3::new(1.0, 0.5, a + 1.0),
+            ];
+            // One table a call of `share`, held by its one triangle.
+            let mut shapes = vec![Shape::Triangle(triangle())];
+            let mut sharing = SharedVertices::default();
+            sharing.add(0, normals);
+            sharing.share(&mut shapes);
+            (shapes, triangle().with_normals(normals))
+        })
+        .collect();
+    for (k, (shapes, expected)) in kept.iter().enumerate() {
+        let Some(Shape::Triangle(t)) = shapes.first() else {
+            panic!("triangle {k} is not a triangle");
+        };
+        assert!(t.normals().is_some(), "triangle {k} has normals");
+        assert_eq!(t.normals(), expected.normals(), "triangle {k}");
+    }
+    // A named table's triangle holds no entry; one past the register holds an 8-byte entry.
+    let bytes: Vec<usize> = kept
+        .iter()
+        .filter_map(|(shapes, _)| match shapes.first() {
+            Some(Shape::Triangle(t)) => Some(t.attribute_bytes()),
+            _ => None,
+        })
+        .collect();
+    let least = bytes.iter().copied().min().unwrap_or(0);
+    let with_entries = bytes.iter().filter(|&&b| b == least + 8).count();
+    assert_eq!(
+        bytes.iter().filter(|&&b| b == least).count() + with_entries,
+        kept.len()
+    );
+    assert!(with_entries >= 2_300 - 2_048, "{with_entries} with entries");
+    assert!(with_entries < kept.len(), "some tables named");
 }
