@@ -1,21 +1,30 @@
-//! Wavefront OBJ meshes (geometry only), read with the `tobj` crate into one [`TriangleMesh`].
+//! Wavefront OBJ meshes (geometry only), read line by line into one [`TriangleMesh`].
 //!
-//! Read: `v x y z [w]` positions, `vn` normals, `vt u v` texture coordinates and `f` faces, whose
-//! vertex references `p`, `p/t`, `p//n` or `p/t/n` count from 1 (negative: back from the latest
-//! vertex). Polygons with more than three vertices are split into triangle fans. Every object and
-//! group of the file goes into the one mesh; materials (`mtllib`, `usemtl`), points (`p`) and
-//! polylines (`l`) are ignored. A vertex is a distinct (position, uv, normal) triple, so positions
-//! are repeated where faces give them different normals or uvs (bitwise equal, which keeps the
-//! mesh watertight). Normals (uvs) are kept only when every face vertex has one; otherwise the
-//! mesh has none and smooth shading computes them. Gzip-compressed files are read transparently.
+//! Read: `v x y z [w]` positions (divided by w; `v x y z r g b` colours are accepted and
+//! ignored), `vn` normals, `vt u v` texture coordinates and `f` faces, whose vertex references
+//! `p`, `p/t`, `p//n` or `p/t/n` count from 1 (negative: back from the latest vertex).
+//! Polygons with more than three vertices are split into triangle fans. Every object and group
+//! of the file goes into the one mesh; materials (`mtllib`, `usemtl`), points (`p`) and
+//! polylines (`l`) are ignored. Within an object (from one `o` or `g` line with faces before
+//! it to the next) a vertex is a distinct (position, uv, normal) reference triple, numbered in
+//! the order the faces first name it, so positions are repeated where faces give them
+//! different normals or uvs (bitwise equal, which keeps the mesh watertight); a face may name
+//! a vertex defined later in its object. Normals (uvs) are kept only when every face vertex
+//! has one; otherwise the mesh has none and smooth shading computes them. These are the
+//! readings of the `tobj` crate, which lucent used before.
+//!
+//! The file is streamed (gzip-compressed ones decompressed on the fly): what is held is the
+//! file's vertex data, the current object's triangles (36 bytes each) and the mesh being built,
+//! never the text, nor a structure per face.
 //!
 //! Scene syntax: `mesh: { file: "teapot.obj", smooth: true }` (see [`crate::shape::TriangleMesh`]).
 
-use crate::format::LoadError;
+use crate::format::number::parse_f32;
 use crate::shape::{MeshError, TriangleMesh};
+use crate::word_hash::BuildWordHasher;
 use glam::{Vec2, Vec3};
-use std::borrow::Cow;
-use std::io::{BufRead, Read};
+use std::collections::hash_map::{Entry, HashMap};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 /// Why an OBJ file could not be loaded. Lines count from 1.
@@ -50,279 +59,417 @@ pub enum ObjError {
 
 /// Loads an OBJ file (optionally gzip-compressed) as one mesh.
 pub fn load_obj(path: &Path) -> Result<TriangleMesh, ObjError> {
-    let bytes = crate::format::read_file(path).map_err(|e| ObjError::Read {
+    let file = crate::format::open(path).map_err(|e| ObjError::Read {
         path: path.to_path_buf(),
         message: match e {
-            LoadError::File { message, .. } => message,
+            crate::format::LoadError::File { message, .. } => message,
             other => other.to_string(),
         },
     })?;
-    parse_obj(&bytes, path)
+    read_obj(BufReader::with_capacity(1 << 16, file), path)
 }
 
 /// Parses OBJ text; `path` only names the source in errors.
 pub fn parse_obj(bytes: &[u8], path: &Path) -> Result<TriangleMesh, ObjError> {
-    let text = without_polylines(bytes);
-    let options = tobj::LoadOptions {
-        single_index: true,
-        triangulate: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let mut reader = LineCounter {
-        inner: &text[..],
-        newlines: 0,
-        mid_line: false,
-    };
-    // Materials are not used: the loader never opens the `mtllib` files.
-    let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
-    let (models, _) = tobj::load_obj_buf(&mut reader, &options, no_materials)
-        .map_err(|e| tobj_error(e, path, &text, reader.line()))?;
-    let mesh = merge(&models).ok_or_else(|| ObjError::Read {
-        path: path.to_path_buf(),
-        message: "more than 2^32 vertices: too many for 32-bit indices".into(),
-    })?;
-    if mesh.indices.is_empty() {
-        return Err(ObjError::NoFaces {
-            path: path.to_path_buf(),
-        });
-    }
-    TriangleMesh::new(mesh.positions, mesh.normals, mesh.uvs, mesh.indices).map_err(|error| {
-        ObjError::Mesh {
-            path: path.to_path_buf(),
-            line: first_non_finite_line(&text),
-            error,
-        }
-    })
+    read_obj(bytes, path)
 }
 
-/// All models in one mesh; normals (uvs) only when every model has one per vertex. None when the
-/// vertices do not fit 32-bit indices.
-fn merge(models: &[tobj::Model]) -> Option<TriangleMesh> {
-    let with_normals = models
-        .iter()
-        .all(|m| m.mesh.normals.len() == m.mesh.positions.len());
-    let with_uvs = models
-        .iter()
-        .all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
-    let mut mesh = TriangleMesh::default();
-    for model in models {
-        let m = &model.mesh;
-        let offset = u32::try_from(mesh.positions.len()).ok()?;
-        let vec3 = |c: &[f32]| Vec3::new(c[0], c[1], c[2]);
-        mesh.positions.extend(m.positions.chunks_exact(3).map(vec3));
-        if with_normals {
-            mesh.normals.extend(m.normals.chunks_exact(3).map(vec3));
+/// The line-by-line reading of [`load_obj`] and [`parse_obj`].
+fn read_obj(mut reader: impl BufRead, path: &Path) -> Result<TriangleMesh, ObjError> {
+    let mut obj = Reader::new(path);
+    let mut buffer = Vec::new();
+    loop {
+        buffer.clear();
+        let read = reader
+            .read_until(b'\n', &mut buffer)
+            .map_err(|e| ObjError::Read {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        if read == 0 {
+            break;
         }
-        if with_uvs {
-            mesh.uvs
-                .extend(m.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])));
+        obj.line += 1;
+        let mut text = &buffer[..];
+        if let Some(rest) = text.strip_suffix(b"\n") {
+            text = rest.strip_suffix(b"\r").unwrap_or(rest);
         }
-        for c in m.indices.chunks_exact(3) {
-            let shift = |i: u32| i.checked_add(offset);
-            mesh.indices
-                .push([shift(c[0])?, shift(c[1])?, shift(c[2])?]);
-        }
+        let text = std::str::from_utf8(text)
+            .map_err(|_| obj.parse_error("cannot read the line: not UTF-8 text"))?;
+        obj.read_line(text)?;
     }
-    Some(mesh)
+    obj.end_object()?;
+    obj.finish()
 }
 
-fn tobj_error(error: tobj::LoadError, path: &Path, text: &[u8], line: usize) -> ObjError {
-    use tobj::LoadError as E;
-    let path = path.to_path_buf();
-    let parse = |message: &str| ObjError::Parse {
-        path: path.clone(),
-        line,
-        message: message.to_string(),
-    };
-    match error {
-        E::PositionParseError => parse("bad vertex: expected `v x y z` with numbers"),
-        E::ScalingByZeroError => parse("vertex with weight w = 0"),
-        E::ColorParseError => {
-            parse("bad vertex: expected `v x y z`, `v x y z w` or `v x y z r g b`")
-        }
-        E::NormalParseError => parse("bad normal: expected `vn x y z` with numbers"),
-        E::TexcoordParseError => parse("bad texture coordinate: expected `vt u v` with numbers"),
-        E::FaceParseError => parse(
-            "bad face: expected `f` and vertex references such as `1`, `1/2`, `1//3` or `1/2/3`",
-        ),
-        E::MaterialParseError => parse("`usemtl` without a material name"),
-        E::ReadError => parse("cannot read the line: not UTF-8 text"),
-        E::FaceVertexOutOfBounds | E::FaceTexCoordOutOfBounds | E::FaceNormalOutOfBounds => {
-            let (line, message) = match find_bad_reference(text) {
-                Some((line, message)) => (Some(line), message),
-                None => (None, error.to_string()),
-            };
-            ObjError::IndexOutOfRange {
-                path,
-                line,
-                message,
-            }
-        }
-        other => parse(&other.to_string()),
-    }
+/// What a face corner names: its position, uv and normal, counted from 0 ([`NONE`]: none given).
+type Corner = [u32; 3];
+const NONE: u32 = u32::MAX;
+const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+
+const BAD_VERTEX: &str = "bad vertex: expected `v x y z` with numbers";
+const BAD_COLOUR: &str = "bad vertex: expected `v x y z`, `v x y z w` or `v x y z r g b`";
+const BAD_NORMAL: &str = "bad normal: expected `vn x y z` with numbers";
+const BAD_UV: &str = "bad texture coordinate: expected `vt u v` with numbers";
+const BAD_FACE: &str =
+    "bad face: expected `f` and vertex references such as `1`, `1/2`, `1//3` or `1/2/3`";
+
+/// The state of one reading.
+struct Reader<'a> {
+    path: &'a Path,
+    /// The line being read, from 1.
+    line: usize,
+    /// The file's `v`, `vt` and `vn` values so far.
+    positions: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    normals: Vec<Vec3>,
+    /// The current object's triangles (fans of its faces) and each one's line.
+    triangles: Vec<[Corner; 3]>,
+    triangle_lines: Vec<u32>,
+    /// A face's corners, kept to reuse the allocation.
+    face: Vec<Corner>,
+    /// The current object's vertices by what their corners name, and their numbers.
+    numbers: HashMap<Corner, u32, BuildWordHasher>,
+    mesh: TriangleMesh,
+    /// Every vertex so far has a normal (a uv); once one has not, none are kept.
+    every_normal: bool,
+    every_uv: bool,
+    /// The first `v`, `vn` or `vt` line with a value that is not finite, to name in the mesh's
+    /// error.
+    first_non_finite: Option<usize>,
 }
 
-/// tobj reads `l` (polyline) records as faces: blank them, keeping the line numbers.
-fn without_polylines(bytes: &[u8]) -> Cow<'_, [u8]> {
-    let is_polyline = |line: &[u8]| keyword(line) == b"l";
-    if !bytes.split(|&b| b == b'\n').any(is_polyline) {
-        return Cow::Borrowed(bytes);
-    }
-    let mut out = Vec::with_capacity(bytes.len());
-    for (i, line) in bytes.split(|&b| b == b'\n').enumerate() {
-        if i > 0 {
-            out.push(b'\n');
-        }
-        if !is_polyline(line) {
-            out.extend_from_slice(line);
+impl<'a> Reader<'a> {
+    fn new(path: &'a Path) -> Reader<'a> {
+        Reader {
+            path,
+            line: 0,
+            positions: Vec::new(),
+            uvs: Vec::new(),
+            normals: Vec::new(),
+            triangles: Vec::new(),
+            triangle_lines: Vec::new(),
+            face: Vec::new(),
+            numbers: HashMap::default(),
+            mesh: TriangleMesh::default(),
+            every_normal: true,
+            every_uv: true,
+            first_non_finite: None,
         }
     }
-    Cow::Owned(out)
-}
 
-/// The first whitespace-separated word of a line.
-fn keyword(line: &[u8]) -> &[u8] {
-    line.split(|b| b.is_ascii_whitespace())
-        .find(|w| !w.is_empty())
-        .unwrap_or_default()
-}
-
-/// Counts the lines tobj has consumed, to say where an error is.
-struct LineCounter<R> {
-    inner: R,
-    newlines: usize,
-    mid_line: bool,
-}
-
-impl<R> LineCounter<R> {
-    /// The line being read (the last one consumed, or the one in progress).
-    fn line(&self) -> usize {
-        self.newlines + usize::from(self.mid_line)
-    }
-}
-
-/// Adds the bytes tobj consumed to the line count.
-fn count_lines(newlines: &mut usize, mid_line: &mut bool, consumed: &[u8]) {
-    if let Some(&last) = consumed.last() {
-        *newlines += consumed.iter().filter(|&&b| b == b'\n').count();
-        *mid_line = last != b'\n';
-    }
-}
-
-impl<R: BufRead> Read for LineCounter<R> {
-    fn read(&mut self, buffer: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.inner.read(buffer)?;
-        count_lines(&mut self.newlines, &mut self.mid_line, &buffer[..n]);
-        Ok(n)
-    }
-}
-
-impl<R: BufRead> BufRead for LineCounter<R> {
-    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
-        self.inner.fill_buf()
-    }
-
-    fn consume(&mut self, amount: usize) {
-        // The buffer is already filled, so this only looks at it.
-        if let Ok(buffer) = self.inner.fill_buf() {
-            let consumed = &buffer[..amount.min(buffer.len())];
-            count_lines(&mut self.newlines, &mut self.mid_line, consumed);
+    fn parse_error(&self, message: &str) -> ObjError {
+        ObjError::Parse {
+            path: self.path.to_path_buf(),
+            line: self.line,
+            message: message.to_string(),
         }
-        self.inner.consume(amount);
     }
-}
 
-/// The first face reference that does not exist, found the way tobj checks: a negative reference
-/// against the count before it, a positive one against the count when its object or group ends
-/// (at the next `o` or `g` line or the end of the file), uv and normal references only when the
-/// file has uvs or normals by then.
-fn find_bad_reference(text: &[u8]) -> Option<(usize, String)> {
-    const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
-    // Defined so far: positions, uvs, normals.
-    let mut counts = [0usize; 3];
-    // Positive references of the current object: (line, kind, 1-based index).
-    let mut pending: Vec<(usize, usize, usize)> = Vec::new();
-    let check = |pending: &[(usize, usize, usize)], counts: &[usize; 3]| {
-        pending
-            .iter()
-            .find(|&&(_, kind, index)| (kind == 0 || counts[kind] > 0) && index > counts[kind])
-            .map(|&(line, kind, index)| {
-                let what = KINDS[kind];
-                let count = counts[kind];
-                (
-                    line,
-                    format!("face refers to {what} {index}, but only {count} are defined"),
-                )
-            })
-    };
-    for (number, line) in text.split(|&b| b == b'\n').enumerate() {
-        let line_number = number + 1;
-        let mut words = line
-            .split(|b| b.is_ascii_whitespace())
-            .filter(|w| !w.is_empty());
-        match words.next().unwrap_or_default() {
-            b"v" => counts[0] += 1,
-            b"vt" => counts[1] += 1,
-            b"vn" => counts[2] += 1,
-            b"o" | b"g" if !pending.is_empty() => {
-                if let Some(found) = check(&pending, &counts) {
-                    return Some(found);
+    fn reference_error(&self, line: usize, message: String) -> ObjError {
+        ObjError::IndexOutOfRange {
+            path: self.path.to_path_buf(),
+            line: Some(line),
+            message,
+        }
+    }
+
+    fn read_line(&mut self, text: &str) -> Result<(), ObjError> {
+        // Words split at Unicode whitespace (as tobj split them), by bytes on ASCII lines.
+        if text.is_ascii() {
+            self.read_words(text, AsciiWords { text, at: 0 })
+        } else {
+            self.read_words(text, text.split_whitespace())
+        }
+    }
+
+    fn read_words<'w>(
+        &mut self,
+        text: &str,
+        mut words: impl Iterator<Item = &'w str>,
+    ) -> Result<(), ObjError> {
+        match words.next() {
+            Some("v") => {
+                let xyz = self.floats::<3>(&mut words, BAD_VERTEX)?;
+                let mut position = Vec3::from_array(xyz);
+                let extra = [words.next(), words.next(), words.next(), words.next()];
+                match extra {
+                    [None, ..] => {}
+                    [Some(w), None, ..] => {
+                        let w = parse_f32(w).ok_or_else(|| self.parse_error(BAD_VERTEX))?;
+                        if w == 0.0 {
+                            return Err(self.parse_error("vertex with weight w = 0"));
+                        }
+                        position = Vec3::new(position.x / w, position.y / w, position.z / w);
+                    }
+                    // Three colour components, no more.
+                    [Some(_), Some(_), Some(_), None] => {}
+                    _ => return Err(self.parse_error(BAD_COLOUR)),
                 }
-                pending.clear();
+                self.note_non_finite(&xyz, extra.into_iter().flatten());
+                self.positions.push(position);
             }
-            b"f" => {
-                for reference in words {
-                    for (kind, part) in reference.split(|&b| b == b'/').enumerate().take(3) {
-                        let Some(index) = std::str::from_utf8(part)
-                            .ok()
-                            .and_then(|s| s.parse::<i64>().ok())
-                        else {
-                            continue;
-                        };
-                        let count = counts[kind];
-                        if index == 0 {
-                            let what = KINDS[kind];
-                            let message = format!("face refers to {what} 0, but OBJ counts from 1");
-                            return Some((line_number, message));
-                        }
-                        if index < 0 {
-                            if index.unsigned_abs() as usize > count && (kind == 0 || count > 0) {
-                                let what = KINDS[kind];
-                                let message = format!(
-                                    "face refers to {what} {index}, \
-                                     but only {count} are defined before it"
-                                );
-                                return Some((line_number, message));
-                            }
-                        } else {
-                            pending.push((line_number, kind, index as usize));
-                        }
+            Some("vt") => {
+                let uv = self.floats::<2>(&mut words, BAD_UV)?;
+                self.note_non_finite(&uv, words);
+                self.uvs.push(Vec2::from_array(uv));
+            }
+            Some("vn") => {
+                let n = self.floats::<3>(&mut words, BAD_NORMAL)?;
+                self.note_non_finite(&n, words);
+                self.normals.push(Vec3::from_array(n));
+            }
+            Some("f") => self.read_face(words)?,
+            Some("o" | "g") => self.end_object()?,
+            Some("usemtl") => {
+                // The name is what follows the first space (as tobj reads it).
+                let name = text.split_once(' ').map_or("", |(_, rest)| rest.trim());
+                if name.is_empty() {
+                    return Err(self.parse_error("`usemtl` without a material name"));
+                }
+            }
+            // Comments, materials, points, polylines, smoothing groups and the rest.
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The next N words as numbers, else the error `message`.
+    fn floats<'w, const N: usize>(
+        &self,
+        words: &mut impl Iterator<Item = &'w str>,
+        message: &str,
+    ) -> Result<[f32; N], ObjError> {
+        let mut values = [0.0; N];
+        for value in &mut values {
+            *value = words
+                .next()
+                .and_then(parse_f32)
+                .ok_or_else(|| self.parse_error(message))?;
+        }
+        Ok(values)
+    }
+
+    /// Remembers this line if one of `values`, or a number among the other words, is not
+    /// finite (the first such line only).
+    fn note_non_finite<'w>(&mut self, values: &[f32], rest: impl Iterator<Item = &'w str>) {
+        if self.first_non_finite.is_some() {
+            return;
+        }
+        let mut rest = rest;
+        if values.iter().any(|v| !v.is_finite())
+            || rest.any(|w| parse_f32(w).is_some_and(|v| !v.is_finite()))
+        {
+            self.first_non_finite = Some(self.line);
+        }
+    }
+
+    /// A face's corners, its triangles added to the object's as a fan from its first corner;
+    /// a face of one or two corners is a point or a line, ignored.
+    fn read_face<'w>(&mut self, words: impl Iterator<Item = &'w str>) -> Result<(), ObjError> {
+        let mut face = std::mem::take(&mut self.face);
+        face.clear();
+        for word in words {
+            face.push(self.corner(word)?);
+        }
+        if face.is_empty() {
+            return Err(self.parse_error(BAD_FACE));
+        }
+        let line = u32::try_from(self.line).unwrap_or(u32::MAX);
+        for pair in face.windows(2).skip(1) {
+            self.triangles.push([face[0], pair[0], pair[1]]);
+            self.triangle_lines.push(line);
+        }
+        self.face = face;
+        Ok(())
+    }
+
+    /// One vertex reference (`p`, `p/t`, `p//n`, `p/t/n`). A negative number counts back from
+    /// the values defined so far; a positive one is checked when its object ends, against the
+    /// values defined by then. A uv or normal reference 0, or a negative one while the file
+    /// has no uvs (normals), names none.
+    fn corner(&self, word: &str) -> Result<Corner, ObjError> {
+        let mut corner = [NONE; 3];
+        let mut parts = word.as_bytes();
+        for (kind, slot) in corner.iter_mut().enumerate() {
+            // The part up to the next '/', or the rest of the word.
+            let end = parts.iter().position(|&b| b == b'/').unwrap_or(parts.len());
+            let (part, rest) = parts.split_at(end);
+            if !part.is_empty() {
+                let index = parse_integer(part).ok_or_else(|| self.parse_error(BAD_FACE))?;
+                *slot = self.resolve(kind, index)?;
+            }
+            match rest.split_first() {
+                None => return Ok(corner),
+                Some((_, after)) => parts = after,
+            }
+        }
+        // A fourth part.
+        Err(self.parse_error(BAD_FACE))
+    }
+
+    /// Reference `index` to a value of `kind` (position, uv, normal) as a number from 0.
+    #[inline]
+    fn resolve(&self, kind: usize, index: i64) -> Result<u32, ObjError> {
+        let count = [self.positions.len(), self.uvs.len(), self.normals.len()][kind];
+        match index {
+            // Beyond any count: no file holds 2^32 values.
+            1..0xFFFF_FFFF => Ok((index - 1) as u32),
+            0 if kind != 0 => Ok(NONE),
+            i if i < 0 => match count.checked_sub(i.unsigned_abs() as usize) {
+                Some(k) => Ok(k as u32),
+                None if kind != 0 && count == 0 => Ok(NONE),
+                None => Err(self.bad_reference(kind, index, " before it")),
+            },
+            _ => Err(self.bad_reference(kind, index, "")),
+        }
+    }
+
+    #[cold]
+    fn bad_reference(&self, kind: usize, index: i64, before: &str) -> ObjError {
+        let what = KINDS[kind];
+        let message = if index == 0 {
+            format!("face refers to {what} 0, but OBJ counts from 1")
+        } else {
+            let count = [self.positions.len(), self.uvs.len(), self.normals.len()][kind];
+            format!("face refers to {what} {index}, but only {count} are defined{before}")
+        };
+        self.reference_error(self.line, message)
+    }
+
+    /// The object's triangles into the mesh: their references checked against the values
+    /// defined by now, each distinct corner a vertex.
+    fn end_object(&mut self) -> Result<(), ObjError> {
+        if self.triangles.is_empty() {
+            return Ok(());
+        }
+        let counts = [self.positions.len(), self.uvs.len(), self.normals.len()];
+        for (triangle, &line) in self.triangles.iter().zip(&self.triangle_lines) {
+            for corner in triangle {
+                for (kind, &index) in corner.iter().enumerate() {
+                    let count = counts[kind];
+                    if index != NONE && (kind == 0 || count > 0) && index as usize >= count {
+                        let (what, index) = (KINDS[kind], u64::from(index) + 1);
+                        let message =
+                            format!("face refers to {what} {index}, but only {count} are defined");
+                        return Err(self.reference_error(line as usize, message));
                     }
                 }
             }
-            _ => {}
         }
+        let too_many = || ObjError::Read {
+            path: self.path.to_path_buf(),
+            message: "more than 2^32 vertices: too many for 32-bit indices".into(),
+        };
+        self.numbers.clear();
+        for triangle in &self.triangles {
+            let mut numbers = [0u32; 3];
+            for (number, corner) in numbers.iter_mut().zip(triangle) {
+                *number = match self.numbers.entry(*corner) {
+                    Entry::Occupied(seen) => *seen.get(),
+                    Entry::Vacant(new) => {
+                        let next = u32::try_from(self.mesh.positions.len())
+                            .ok()
+                            .filter(|&n| n != NONE)
+                            .ok_or_else(too_many)?;
+                        let [p, t, n] = corner.map(|i| i as usize);
+                        // Checked above: every position reference is in range.
+                        self.mesh
+                            .positions
+                            .push(self.positions.get(p).copied().unwrap_or_default());
+                        match self.uvs.get(t) {
+                            Some(&uv) if self.every_uv => self.mesh.uvs.push(uv),
+                            _ => self.every_uv = false,
+                        }
+                        match self.normals.get(n) {
+                            Some(&normal) if self.every_normal => self.mesh.normals.push(normal),
+                            _ => self.every_normal = false,
+                        }
+                        *new.insert(next)
+                    }
+                };
+            }
+            self.mesh.indices.push(numbers);
+        }
+        if !self.every_uv {
+            self.mesh.uvs = Vec::new();
+        }
+        if !self.every_normal {
+            self.mesh.normals = Vec::new();
+        }
+        self.triangles.clear();
+        self.triangle_lines.clear();
+        Ok(())
     }
-    check(&pending, &counts)
+
+    fn finish(self) -> Result<TriangleMesh, ObjError> {
+        let mesh = self.mesh;
+        if mesh.indices.is_empty() {
+            return Err(ObjError::NoFaces {
+                path: self.path.to_path_buf(),
+            });
+        }
+        TriangleMesh::new(mesh.positions, mesh.normals, mesh.uvs, mesh.indices).map_err(|error| {
+            ObjError::Mesh {
+                path: self.path.to_path_buf(),
+                line: self.first_non_finite,
+                error,
+            }
+        })
+    }
 }
 
-/// The first `v`, `vn` or `vt` line with a value that is not finite (`nan`, `inf`).
-fn first_non_finite_line(text: &[u8]) -> Option<usize> {
-    text.split(|&b| b == b'\n')
-        .position(|line| {
-            let mut words = line
-                .split(|b| b.is_ascii_whitespace())
-                .filter(|w| !w.is_empty());
-            matches!(words.next(), Some(b"v" | b"vn" | b"vt"))
-                && words.any(|w| {
-                    std::str::from_utf8(w)
-                        .ok()
-                        .and_then(|s| s.parse::<f32>().ok())
-                        .is_some_and(|x| !x.is_finite())
-                })
-        })
-        .map(|i| i + 1)
+/// The words of an ASCII line between ASCII whitespace, as `split_ascii_whitespace` gives
+/// them, in one pass over the bytes.
+struct AsciiWords<'a> {
+    text: &'a str,
+    at: usize,
+}
+
+impl<'a> Iterator for AsciiWords<'a> {
+    type Item = &'a str;
+
+    #[inline]
+    fn next(&mut self) -> Option<&'a str> {
+        let bytes = self.text.as_bytes();
+        let mut i = self.at;
+        while bytes.get(i).is_some_and(u8::is_ascii_whitespace) {
+            i += 1;
+        }
+        let start = i;
+        while bytes.get(i).is_some_and(|b| !b.is_ascii_whitespace()) {
+            i += 1;
+        }
+        self.at = i;
+        // Cut at ASCII bytes, so at character boundaries.
+        (i > start).then(|| self.text.get(start..i)).flatten()
+    }
+}
+
+/// A decimal integer with an optional sign, as `i64::from_str` reads it; None where that fails.
+fn parse_integer(bytes: &[u8]) -> Option<i64> {
+    let (negative, digits) = match bytes.split_first()? {
+        (b'-', rest) => (true, rest),
+        (b'+', rest) => (false, rest),
+        _ => (false, bytes),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    let mut value: i64 = 0;
+    for &b in digits {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        // Accumulated negatively, so that i64::MIN is read too.
+        value = value.checked_mul(10)?.checked_sub(i64::from(d))?;
+    }
+    if negative {
+        Some(value)
+    } else {
+        value.checked_neg()
+    }
 }
 
 #[cfg(test)]
@@ -617,6 +764,212 @@ mod tests {
                 Err(ObjError::NoFaces {
                     path: "test.obj".into()
                 })
+            );
+        }
+    }
+
+    /// The mesh tobj (the reader lucent used before its own) makes of `text`, merged as
+    /// lucent merged it then; None where tobj gives an error.
+    fn tobj_mesh(text: &str) -> Option<TriangleMesh> {
+        let options = tobj::LoadOptions {
+            single_index: true,
+            triangulate: true,
+            ignore_points: true,
+            ignore_lines: true,
+        };
+        let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
+        let (models, _) = tobj::load_obj_buf(&mut text.as_bytes(), &options, no_materials).ok()?;
+        let with_normals = models
+            .iter()
+            .all(|m| m.mesh.normals.len() == m.mesh.positions.len());
+        let with_uvs = models
+            .iter()
+            .all(|m| m.mesh.texcoords.len() / 2 == m.mesh.positions.len() / 3);
+        let mut mesh = TriangleMesh::default();
+        for m in models.iter().map(|m| &m.mesh) {
+            let offset = mesh.positions.len() as u32;
+            let vec3 = |c: &[f32]| Vec3::new(c[0], c[1], c[2]);
+            mesh.positions.extend(m.positions.chunks_exact(3).map(vec3));
+            if with_normals {
+                mesh.normals.extend(m.normals.chunks_exact(3).map(vec3));
+            }
+            if with_uvs {
+                mesh.uvs
+                    .extend(m.texcoords.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])));
+            }
+            for c in m.indices.chunks_exact(3) {
+                mesh.indices
+                    .push([c[0] + offset, c[1] + offset, c[2] + offset]);
+            }
+        }
+        (!mesh.indices.is_empty()).then_some(mesh)
+    }
+
+    /// A random OBJ file of one to three objects: positions (some with a weight, or all with
+    /// colours), uvs and normals between faces of three to five corners, every reference form,
+    /// negative references, uv and normal references where there are none, references past
+    /// the end (some to values defined later in the object), faces without normals among
+    /// faces with them.
+    fn random_obj(rng: &mut crate::rng::Rng) -> String {
+        let mut pick = |n: u32| rng.next_u32() % n;
+        let coloured = pick(4) == 0;
+        let mut text = String::new();
+        let (mut v, mut vt, mut vn) = (0i64, 0i64, 0i64);
+        for object in 0..1 + pick(3) {
+            if object > 0 || pick(2) == 0 {
+                text.push_str(if pick(2) == 0 {
+                    "o part\n"
+                } else {
+                    "g group\n"
+                });
+            }
+            for _ in 0..3 + pick(12) {
+                match pick(10) {
+                    0..=3 => {
+                        let c = [pick(7), pick(7), pick(7)].map(|k| k as f32 * 0.5 - 1.5);
+                        text.push_str(&format!("v {} {} {}", c[0], c[1], c[2]));
+                        if coloured {
+                            text.push_str(" 0.5 0.25 1");
+                        } else if pick(8) == 0 {
+                            text.push_str(" 2");
+                        }
+                        text.push('\n');
+                        v += 1;
+                    }
+                    4 => {
+                        text.push_str(&format!("vt {} {}\n", pick(4), pick(4)));
+                        vt += 1;
+                    }
+                    5 => {
+                        text.push_str(&format!("vn 0 {} 1\n", pick(3)));
+                        vn += 1;
+                    }
+                    _ => {
+                        let form = pick(4);
+                        let reference = |count: i64, pick: &mut dyn FnMut(u32) -> u32| {
+                            // Now and then one past the values so far: defined later in
+                            // the object, or never.
+                            let k = if count > 0 && pick(30) != 0 {
+                                pick(count as u32) as i64
+                            } else {
+                                count + pick(2) as i64
+                            };
+                            if count > 0 && pick(3) == 0 {
+                                (-(k.min(count - 1) + 1)).to_string()
+                            } else {
+                                (k + 1).to_string()
+                            }
+                        };
+                        text.push('f');
+                        for _ in 0..3 + pick(3) {
+                            let p = reference(v, &mut pick);
+                            let corner = match form {
+                                0 => p,
+                                1 => format!("{p}/{}", reference(vt, &mut pick)),
+                                2 => format!("{p}//{}", reference(vn, &mut pick)),
+                                _ => format!(
+                                    "{p}/{}/{}",
+                                    reference(vt, &mut pick),
+                                    reference(vn, &mut pick)
+                                ),
+                            };
+                            text.push(' ');
+                            text.push_str(&corner);
+                        }
+                        text.push('\n');
+                    }
+                }
+            }
+        }
+        text
+    }
+
+    #[test]
+    fn the_reader_reads_what_tobj_read() {
+        let mut rng = crate::rng::Rng::new(31, 7);
+        let (mut meshes, mut errors) = (0, 0);
+        for case in 0..3000 {
+            let text = random_obj(&mut rng);
+            let ours = parse(&text).ok();
+            let theirs = tobj_mesh(&text);
+            match (&ours, &theirs) {
+                (Some(a), Some(b)) => {
+                    assert_eq!(
+                        (&a.positions, &a.normals, &a.uvs, &a.indices),
+                        (&b.positions, &b.normals, &b.uvs, &b.indices),
+                        "case {case}:\n{text}"
+                    );
+                    meshes += 1;
+                }
+                (None, None) => errors += 1,
+                _ => panic!(
+                    "case {case}: ours {:?}, tobj's {:?}\n{text}",
+                    ours.is_some(),
+                    theirs.is_some()
+                ),
+            }
+        }
+        // Both kinds of outcome are exercised.
+        assert!(
+            meshes > 500 && errors > 300,
+            "{meshes} meshes, {errors} errors"
+        );
+    }
+
+    #[test]
+    fn integers_read_as_the_standard_library_reads_them() {
+        let cases = [
+            "0",
+            "7",
+            "-3",
+            "+12",
+            "-0",
+            "",
+            "-",
+            "+",
+            "1a",
+            " 1",
+            "1 ",
+            "--1",
+            "9223372036854775807",
+            "9223372036854775808",
+            "-9223372036854775808",
+            "-9223372036854775809",
+            "00012",
+        ];
+        for case in cases {
+            assert_eq!(
+                parse_integer(case.as_bytes()),
+                case.parse::<i64>().ok(),
+                "{case:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn unicode_whitespace_separates_words_as_ascii_does() {
+        // An ideographic space and a no-break space, as tobj's split read them.
+        let text = "v 0\u{3000}0 0\nv 1 0\u{a0}0\nv 0 1 0\nf 1 2 3\n";
+        let mesh = parse(text).expect("a mesh");
+        assert_eq!(mesh.positions, [Vec3::ZERO, Vec3::X, Vec3::Y]);
+        assert_eq!(Some(mesh), tobj_mesh(text));
+    }
+
+    #[test]
+    fn ascii_words_are_those_of_split_ascii_whitespace() {
+        for text in [
+            "",
+            "  ",
+            "v",
+            " v  1\t2\r",
+            "f 1/2/3 4//5\x0c 6 ",
+            "\t\ta b  c",
+        ] {
+            let ours: Vec<&str> = AsciiWords { text, at: 0 }.collect();
+            assert_eq!(
+                ours,
+                text.split_ascii_whitespace().collect::<Vec<_>>(),
+                "{text:?}"
             );
         }
     }
