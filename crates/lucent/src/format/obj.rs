@@ -166,14 +166,6 @@ impl<'a> Reader<'a> {
         }
     }
 
-    fn reference_error(&self, line: usize, message: String) -> ObjError {
-        ObjError::IndexOutOfRange {
-            path: self.path.to_path_buf(),
-            line: Some(line),
-            message,
-        }
-    }
-
     fn read_line(&mut self, text: &str) -> Result<(), ObjError> {
         // Words split at Unicode whitespace (as tobj split them), by bytes on ASCII lines.
         if text.is_ascii() {
@@ -319,14 +311,15 @@ impl<'a> Reader<'a> {
             i if i < 0 => match count.checked_sub(i.unsigned_abs() as usize) {
                 Some(k) => Ok(k as u32),
                 None if kind != 0 && count == 0 => Ok(NONE),
-                None => Err(self.bad_reference(kind, index, " before it")),
+                None => Err(self.bad_reference(self.line, kind, index, " before it")),
             },
-            _ => Err(self.bad_reference(kind, index, "")),
+            _ => Err(self.bad_reference(self.line, kind, index, "")),
         }
     }
 
     #[cold]
-    fn bad_reference(&self, kind: usize, index: i64, before: &str) -> ObjError {
+    /// The error of reference `index` to a value of `kind` on line `line`.
+    fn bad_reference(&self, line: usize, kind: usize, index: i64, before: &str) -> ObjError {
         let what = KINDS[kind];
         let message = if index == 0 {
             format!("face refers to {what} 0, but OBJ counts from 1")
@@ -334,7 +327,11 @@ impl<'a> Reader<'a> {
             let count = [self.positions.len(), self.uvs.len(), self.normals.len()][kind];
             format!("face refers to {what} {index}, but only {count} are defined{before}")
         };
-        self.reference_error(self.line, message)
+        ObjError::IndexOutOfRange {
+            path: self.path.to_path_buf(),
+            line: Some(line),
+            message,
+        }
     }
 
     /// The object's triangles into the mesh: their references checked against the values
@@ -349,10 +346,8 @@ impl<'a> Reader<'a> {
                 for (kind, &index) in corner.iter().enumerate() {
                     let count = counts[kind];
                     if index != NONE && (kind == 0 || count > 0) && index as usize >= count {
-                        let (what, index) = (KINDS[kind], u64::from(index) + 1);
-                        let message =
-                            format!("face refers to {what} {index}, but only {count} are defined");
-                        return Err(self.reference_error(line as usize, message));
+                        let index = i64::from(index) + 1;
+                        return Err(self.bad_reference(line as usize, kind, index, ""));
                     }
                 }
             }
