@@ -1,7 +1,8 @@
 //! The leaf tests of single rays and of packets of eight eye rays on the eight-wide tree. For
 //! a single ray's closest hit a leaf of triangles only is tested four triangles at a time
 //! ([`Triangle::intersect4`], a triangle per SIMD lane), a leaf of spheres only four spheres at
-//! a time ([`Sphere::intersect4`]), any other leaf shape by shape; any-hit (shadow) rays test
+//! a time ([`Sphere::intersect4`]), any other leaf shape by shape; an any-hit (shadow) ray tests
+//! a leaf of four or more triangles four at a time ([`Triangle::occluded4`]) and any other leaf
 //! shape by shape. A packet's lanes test each triangle together ([`Triangle::intersect_rays8`],
 //! a ray per lane). Each gives what testing the leaf's slots one by one in order gives, ray by
 //! ray: the same nearest hit (of equal distances the first slot), the same first occluder, the
@@ -48,22 +49,8 @@ impl Accel {
     /// lanes, when they are all of the leaf's `kind`; None otherwise.
     #[inline(always)]
     fn block(&self, kind: u32, slot: u32, n: u32, ray: &Ray, shear: &RayShear) -> Option<Block> {
-        // The four lanes' shapes by the block's length, the last repeated: one bounds check and
-        // one branch on the length, no index arithmetic per lane.
-        let lanes: [&Shape; 4] = match self.shapes.get(slot as usize..(slot + n) as usize)? {
-            [a, b, c, d] => [a, b, c, d],
-            [a, b, c] => [a, b, c, c],
-            [a, b] => [a, b, b, b],
-            [a] => [a, a, a, a],
-            _ => return None,
-        };
         if kind == TRIANGLES as u32 {
-            let triangle = |k: usize| match lanes[k] {
-                Shape::Triangle(t) => Some(t),
-                _ => None,
-            };
-            let four = [triangle(0)?, triangle(1)?, triangle(2)?, triangle(3)?];
-            let b = Triangle::intersect4(four, ray, shear);
+            let b = Triangle::intersect4(self.four_triangles(slot, n)?, ray, shear);
             Some(Block {
                 t: b.t,
                 u: b.u,
@@ -72,6 +59,7 @@ impl Accel {
                 undecided: b.undecided,
             })
         } else {
+            let lanes = self.four_lanes(slot, n)?;
             let sphere = |k: usize| match lanes[k] {
                 Shape::Sphere(s) => Some(s),
                 _ => None,
@@ -233,18 +221,101 @@ impl Accel {
     }
 
     /// The first of slots `first..first + count` (in slot order) that the ray hits within its
-    /// range, as the single-ray any-hit walk's leaf test: shape by shape, since a shadow ray
-    /// stops at its first hit and a miss leaves the single triangle test early, before its
-    /// division (four at a time, mount10's shadow rays were 18% slower).
+    /// range, as the single-ray any-hit walk's leaf test: a leaf of four or more triangles four
+    /// at a time ([`Accel::occluder_in_triangles`]), any other leaf shape by shape.
     #[inline(always)]
     pub(super) fn occluder_in_leaf(
+        &self,
+        first: u32,
+        count: u32,
+        kind: u32,
+        ray: &Ray,
+        shear: &RayShear,
+    ) -> Option<u32> {
+        if kind == TRIANGLES as u32 && count >= 4 {
+            return self.occluder_in_triangles(first, count, ray, shear);
+        }
+        self.occluder_one_by_one(first, count, ray, shear)
+    }
+
+    /// [`Accel::occluder_in_leaf`] shape by shape: the walk of a tree without a leaf of four
+    /// triangles, which then tests no leaf's kind.
+    #[inline(always)]
+    pub(super) fn occluder_one_by_one(
         &self,
         first: u32,
         count: u32,
         ray: &Ray,
         shear: &RayShear,
     ) -> Option<u32> {
-        (first..first + count).find(|&slot| self.shapes[slot as usize].occluded_sheared(ray, shear))
+        // A loop, not `find`: two walks instantiate this, and `find`'s fold then stayed out of line.
+        #[allow(clippy::manual_find)]
+        for slot in first..first + count {
+            if self.shapes[slot as usize].occluded_sheared(ray, shear) {
+                return Some(slot);
+            }
+        }
+        None
+    }
+
+    /// [`Accel::occluder_in_leaf`] for a leaf of four or more triangles: whole blocks of four
+    /// at once ([`Triangle::occluded4`], which leaves out the division where no lane is
+    /// inside), the rest one by one (a miss leaves the single test before its division).
+    #[inline(always)]
+    fn occluder_in_triangles(
+        &self,
+        first: u32,
+        count: u32,
+        ray: &Ray,
+        shear: &RayShear,
+    ) -> Option<u32> {
+        let end = first + count;
+        let mut slot = first;
+        while end - slot >= 4 {
+            let Some(four) = self.four_triangles(slot, 4) else {
+                break;
+            };
+            let (hits, undecided) = Triangle::occluded4(four, ray, shear);
+            // The first lane in slot order that the single test accepts: a decided hit, or an
+            // undecided lane its own test accepts.
+            let mut lanes = hits | undecided;
+            while lanes != 0 {
+                let k = lanes.trailing_zeros() & 3;
+                lanes &= lanes - 1;
+                if hits & (1 << k) != 0
+                    || self.shapes[(slot + k) as usize].occluded_sheared(ray, shear)
+                {
+                    return Some(slot + k);
+                }
+            }
+            slot += 4;
+        }
+        self.occluder_one_by_one(slot, end - slot, ray, shear)
+    }
+
+    /// Slots `slot..slot + n` (n from 1 to 4), the last repeated to fill four lanes.
+    #[inline(always)]
+    fn four_lanes(&self, slot: u32, n: u32) -> Option<[&Shape; 4]> {
+        // By the block's length: one bounds check and one branch on the length, no index
+        // arithmetic per lane.
+        Some(match self.shapes.get(slot as usize..(slot + n) as usize)? {
+            [a, b, c, d] => [a, b, c, d],
+            [a, b, c] => [a, b, c, c],
+            [a, b] => [a, b, b, b],
+            [a] => [a, a, a, a],
+            _ => return None,
+        })
+    }
+
+    /// [`Accel::four_lanes`] when they are all triangles.
+    #[inline(always)]
+    fn four_triangles(&self, slot: u32, n: u32) -> Option<[&Triangle; 4]> {
+        let lanes = self.four_lanes(slot, n)?;
+        let triangle = |k: usize| match lanes[k] {
+            Shape::Triangle(t) => Some(t),
+            _ => None,
+        };
+        Some([triangle(0)?, triangle(1)?, triangle(2)?, triangle(3)?])
     }
 }
 
@@ -410,6 +481,32 @@ mod tests {
                 target + Vec3::Z * 2.0
             } else {
                 rng.in_box(Vec3::new(-2.0, -2.0, -1.0), Vec3::new(8.0, 8.0, 3.0))
+            };
+            (origin, target)
+        });
+        assert!(hits > 2000 && blocked > 2000, "{hits} {blocked}");
+    }
+
+    #[test]
+    fn shadow_rays_test_leaves_of_four_triangles_as_slot_by_slot() {
+        // A tree over SMALL_TREE_ITEMS weighs a triangle at a quarter of a test: leaves of
+        // four and more triangles, which shadow rays test four at a time.
+        let shapes = mesh_and_spheres(92, 8);
+        assert!(shapes.len() > crate::accel::build::SMALL_TREE_ITEMS);
+        let accel = Accel::from_shapes(shapes);
+        if accel.bvh8.is_none() {
+            eprintln!("no AVX: no eight-wide tree, no leaf tests four at a time");
+            return;
+        }
+        assert!(accel.triangle_blocks, "leaves of four triangles");
+        let mut rng = Rng::new(12, 4);
+        // Shadow rays from above and from the side, toward the mesh and past it.
+        let (hits, blocked) = agree_with_the_slot_by_slot_walk(&accel, |k| {
+            let target = rng.in_box(Vec3::new(-0.5, -0.5, 0.0), Vec3::new(9.7, 9.7, 0.3));
+            let origin = if k % 3 == 0 {
+                target + Vec3::new(0.3, -0.2, 2.0)
+            } else {
+                rng.in_box(Vec3::new(-2.0, -2.0, -1.0), Vec3::new(11.0, 11.0, 3.0))
             };
             (origin, target)
         });

@@ -94,6 +94,9 @@ pub struct Accel {
     primitives: usize,
     /// Some shape is a triangle, so rays need their shear.
     has_triangles: bool,
+    /// Some leaf of the eight-wide tree holds four or more triangles only, which shadow rays
+    /// test four at a time; without one their walk has no test of the leaf's kind.
+    triangle_blocks: bool,
 }
 
 /// Reorders `items` so that `items[k]` becomes the old `items[source[k]]`, in place (no second
@@ -321,8 +324,13 @@ impl Accel {
             None
         };
         let node_count = bvh.nodes.len();
+        let mut triangle_blocks = false;
         if let Some(eight) = &mut bvh8 {
-            eight.tag_leaves(|first, count| Self::leaf_kind(&shapes, first, count));
+            eight.tag_leaves(|first, count| {
+                let kind = Self::leaf_kind(&shapes, first, count);
+                triangle_blocks |= kind == leaves::TRIANGLES && count >= 4;
+                kind
+            });
             // Every walk takes the eight-wide tree where there is one, so the four-wide tree's
             // nodes go (about 12 bytes a primitive).
             bvh.nodes = Vec::new();
@@ -336,6 +344,7 @@ impl Accel {
             bvh8,
             node_count,
             has_triangles,
+            triangle_blocks,
         }
     }
 
@@ -392,13 +401,17 @@ impl Accel {
             Accel::from_shapes_weighing(scene_shapes, triangle_cost, eight_wide, |_| false);
         if let Some(eight) = &mut accel.bvh8 {
             let shapes = &accel.shapes;
+            let mut triangle_blocks = false;
             eight.tag_leaves(|first, count| {
-                if four_at_a_time {
+                let kind = if four_at_a_time {
                     Self::leaf_kind(shapes, first, count)
                 } else {
                     leaves::MIXED
-                }
+                };
+                triangle_blocks |= kind == leaves::TRIANGLES && count >= 4;
+                kind
             });
+            accel.triangle_blocks = triangle_blocks;
         }
         accel
     }
@@ -671,11 +684,17 @@ impl Accel {
         let shear = self.shear(ray);
         // Inlined by force in each walk, as in `intersect`.
         match &self.bvh8 {
+            Some(eight) if self.triangle_blocks => eight.first_accepted_in_leaves(
+                ray,
+                stats,
+                #[inline(always)]
+                |first, count, kind, ray| self.occluder_in_leaf(first, count, kind, ray, &shear),
+            ),
             Some(eight) => eight.first_accepted_in_leaves(
                 ray,
                 stats,
                 #[inline(always)]
-                |first, count, _, ray| self.occluder_in_leaf(first, count, ray, &shear),
+                |first, count, _, ray| self.occluder_one_by_one(first, count, ray, &shear),
             ),
             None => self.bvh.first_accepted(
                 ray,

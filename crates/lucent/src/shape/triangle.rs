@@ -969,6 +969,48 @@ impl Triangle {
     /// need the exact f64 signs are left `undecided`.
     #[inline(always)]
     pub fn intersect4(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> Hits4 {
+        let edges = Edges4::new(triangles, ray, shear);
+        let (t, inverse) = edges.distances(shear);
+        Hits4 {
+            t: t.to_array(),
+            u: (edges.e[1] * inverse).to_array(),
+            v: (edges.e[2] * inverse).to_array(),
+            hits: edges.inside & edges.in_range(t, ray),
+            undecided: edges.undecided,
+        }
+    }
+
+    /// [`Triangle::intersect_sheared`]`.is_some()` for four triangles at once, as
+    /// [`Triangle::intersect4`] decides it (the lanes it hits, the lanes it leaves undecided),
+    /// without the division where no lane's edge functions put the ray inside: a shadow ray
+    /// misses most of the triangles it meets in a leaf.
+    #[inline(always)]
+    pub fn occluded4(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> (u32, u32) {
+        let edges = Edges4::new(triangles, ray, shear);
+        if edges.inside == 0 {
+            return (0, edges.undecided);
+        }
+        let (t, _) = edges.distances(shear);
+        (edges.inside & edges.in_range(t, ray), edges.undecided)
+    }
+}
+
+/// Four triangles' edge functions against one ray ([`Triangle::intersect4`]): lane k for
+/// triangle k, the single test's operations in its order.
+struct Edges4 {
+    /// The edge functions, vector i opposite vertex i.
+    e: [Vec4; 3],
+    /// The vertices' depths along the sheared ray.
+    z: [Vec4; 3],
+    /// Lanes whose three edge functions share a nonzero sign.
+    inside: u32,
+    /// Lanes neither inside nor sure misses (an edge function rounded to 0 or NaN).
+    undecided: u32,
+}
+
+impl Edges4 {
+    #[inline(always)]
+    fn new(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> Edges4 {
         let o = ray.origin.to_array();
         // Coordinate `axis` of vertex j of the four triangles, relative to the origin.
         let along = |axis: usize| {
@@ -999,20 +1041,34 @@ impl Triangle {
         let some_negative = e0.cmplt(zero) | e1.cmplt(zero) | e2.cmplt(zero);
         let inside = (positive | negative).bitmask();
         let sure_miss = (some_positive & some_negative).bitmask();
-        let determinant = e0 + e1 + e2;
-        let inverse = Vec4::ONE / determinant;
-        let t = Vec4::splat(shear.scale_z) * (e0 * z[0] + e1 * z[1] + e2 * z[2]) * inverse;
-        let in_range = (determinant.cmpne(zero)
-            & t.cmpgt(Vec4::splat(ray.t_min))
-            & t.cmplt(Vec4::splat(ray.t_max)))
-        .bitmask();
-        Hits4 {
-            t: t.to_array(),
-            u: (e1 * inverse).to_array(),
-            v: (e2 * inverse).to_array(),
-            hits: inside & in_range,
+        Edges4 {
+            e: [e0, e1, e2],
+            z,
+            inside,
             undecided: !(inside | sure_miss) & 0b1111,
         }
+    }
+
+    /// Each lane's hit distance and the inverse of its determinant.
+    #[inline(always)]
+    fn distances(&self, shear: &RayShear) -> (Vec4, Vec4) {
+        let [e0, e1, e2] = self.e;
+        let determinant = e0 + e1 + e2;
+        let inverse = Vec4::ONE / determinant;
+        let depth = e0 * self.z[0] + e1 * self.z[1] + e2 * self.z[2];
+        let t = Vec4::splat(shear.scale_z) * depth * inverse;
+        (t, inverse)
+    }
+
+    /// Lanes with a nonzero determinant and the distance inside the ray's open range.
+    #[inline(always)]
+    fn in_range(&self, t: Vec4, ray: &Ray) -> u32 {
+        let [e0, e1, e2] = self.e;
+        let determinant = e0 + e1 + e2;
+        (determinant.cmpne(Vec4::ZERO)
+            & t.cmpgt(Vec4::splat(ray.t_min))
+            & t.cmplt(Vec4::splat(ray.t_max)))
+        .bitmask()
     }
 }
 
@@ -1996,6 +2052,13 @@ mod tests {
             let start = (k * 7) % (triangles.len() - 3);
             let four = [0, 1, 2, 3].map(|i| &triangles[start + i]);
             let block = Triangle::intersect4(four, &ray, &shear);
+            // The shadow rays' test decides as the closest hit's, lane for lane.
+            let (occluded, occluded_undecided) = Triangle::occluded4(four, &ray, &shear);
+            assert_eq!(
+                (occluded, occluded_undecided),
+                (block.hits, block.undecided),
+                "ray {k}"
+            );
             for (lane, triangle) in four.iter().enumerate() {
                 let single = triangle.intersect_sheared(&ray, &shear);
                 if block.undecided & (1 << lane) != 0 {
