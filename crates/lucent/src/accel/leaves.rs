@@ -489,8 +489,8 @@ mod tests {
 
     #[test]
     fn shadow_rays_test_leaves_of_four_triangles_as_slot_by_slot() {
-        // A tree over SMALL_TREE_ITEMS weighs a triangle at a quarter of a test: leaves of
-        // four and more triangles, which shadow rays test four at a time.
+        // A tree over SMALL_TREE_ITEMS weighs a triangle at a quarter of a test (a smaller
+        // one at a whole test): leaves of four and more, which shadow rays test four at a time.
         let shapes = mesh_and_spheres(92, 8);
         assert!(shapes.len() > crate::accel::build::SMALL_TREE_ITEMS);
         let accel = Accel::from_shapes(shapes);

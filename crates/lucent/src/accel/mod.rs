@@ -174,9 +174,10 @@ pub const BUILD_BYTES_PER_PRIMITIVE: usize = build::BUILD_REFERENCE_BYTES
     + std::mem::size_of::<bvh4::Node4>() * 3 / 4
     + 6 * std::mem::size_of::<u32>();
 
-/// The weight of a triangle's test, relative to a node visit, in the SAH of a large tree
-/// (over [`build::SMALL_TREE_ITEMS`] items) whose single rays test leaves of triangles four at
-/// a time (`leaves.rs`): larger leaves, fewer nodes (docs/performance.md).
+/// The weight of a triangle's test, relative to a node visit, in the SAH of a tree whose single
+/// rays test leaves of triangles four at a time (`leaves.rs`): larger leaves, fewer nodes. A
+/// small tree's costs count four times over as well ([`build::SMALL_TREE_ITEMS`]), so there a
+/// triangle weighs one visit (docs/performance.md).
 pub const TRIANGLE_BLOCK_COST: f32 = 0.25;
 
 /// The least share of the items' total box area (half) that splitting cones must save
@@ -246,12 +247,8 @@ impl Accel {
         };
         let pieces = Self::pieces(&scene_shapes, in_bvh, item);
         // Where single rays test a leaf's triangles four at a time (an eight-wide tree, built
-        // with AVX, over a large tree's plain SAH weights), a triangle costs less than a test.
-        let triangle_cost = if bvh8::has_avx() && in_bvh > build::SMALL_TREE_ITEMS {
-            block_cost
-        } else {
-            1.0
-        };
+        // with AVX), a triangle costs less than a test.
+        let triangle_cost = if bvh8::has_avx() { block_cost } else { 1.0 };
         let test_cost = |shape: &Shape| match shape {
             Shape::Triangle(_) => shape.test_cost() * triangle_cost,
             _ => shape.test_cost(),
