@@ -17,6 +17,10 @@ pub(super) const MIXED: u16 = 0;
 pub(super) const TRIANGLES: u16 = 1;
 pub(super) const SPHERES: u16 = 2;
 
+/// The fewest triangles of a leaf of [`TRIANGLES`] that a shadow ray tests four at a time
+/// ([`Accel::occluder_in_leaf`]; fewer cost more than each alone).
+pub(super) const SHADOW_BLOCK: u32 = 4;
+
 /// Four lanes' answers: each lane's hit distance (and barycentrics) where `hits` has its bit,
 /// and the lanes whose answer is the shape's own single test's.
 struct Block {
@@ -232,7 +236,7 @@ impl Accel {
         ray: &Ray,
         shear: &RayShear,
     ) -> Option<u32> {
-        if kind == TRIANGLES as u32 && count >= 4 {
+        if kind == TRIANGLES as u32 && count >= SHADOW_BLOCK {
             return self.occluder_in_triangles(first, count, ray, shear);
         }
         self.occluder_one_by_one(first, count, ray, shear)
@@ -271,7 +275,7 @@ impl Accel {
     ) -> Option<u32> {
         let end = first + count;
         let mut slot = first;
-        while end - slot >= 4 {
+        while end - slot >= SHADOW_BLOCK {
             let Some(four) = self.four_triangles(slot, 4) else {
                 break;
             };

@@ -325,7 +325,7 @@ impl Accel {
         if let Some(eight) = &mut bvh8 {
             eight.tag_leaves(|first, count| {
                 let kind = Self::leaf_kind(&shapes, first, count);
-                triangle_blocks |= kind == leaves::TRIANGLES && count >= 4;
+                triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
                 kind
             });
             // Every walk takes the eight-wide tree where there is one, so the four-wide tree's
@@ -405,7 +405,7 @@ impl Accel {
                 } else {
                     leaves::MIXED
                 };
-                triangle_blocks |= kind == leaves::TRIANGLES && count >= 4;
+                triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
                 kind
             });
             accel.triangle_blocks = triangle_blocks;
