@@ -24,6 +24,7 @@ mod sphere;
 mod torus;
 mod transformed;
 mod triangle;
+mod triangle_block;
 mod triangle_rays;
 mod vertex_table;
 
@@ -44,7 +45,8 @@ pub use spans::{Boundary, Span, Spans, MAX_SPANS};
 pub use sphere::{Sphere, SphereHits4};
 pub use torus::Torus;
 pub use transformed::Transformed;
-pub use triangle::{Hits4, RayShear, Triangle, TriangleAttributes, TriangleHits, VertexTangents};
+pub use triangle::{RayShear, Triangle, TriangleAttributes, VertexTangents};
+pub use triangle_block::{Hits4, TriangleHits};
 pub use triangle_rays::{Hits8, ShearedRays8};
 pub use vertex_table::SharedVertices;
 

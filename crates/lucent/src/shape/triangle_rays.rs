@@ -5,7 +5,8 @@
 //! shear (nearly always all of a block: the permutation changes only where the direction's
 //! largest component does) are tested together.
 
-use super::triangle::{RayShear, Triangle, TriangleHits};
+use super::triangle::{RayShear, Triangle};
+use super::triangle_block::TriangleHits;
 use crate::geometry::Ray;
 
 /// Eight rays' parts of the test, lane by lane: origin, shear and range start, for rays whose
