@@ -216,7 +216,7 @@ impl Accel {
         Accel::from_shapes_weighing(scene_shapes, TRIANGLE_BLOCK_COST, true, follow)
     }
 
-    /// [`Accel::from_shapes`], a large tree's triangles weighed at `block_cost` of a test
+    /// [`Accel::from_shapes`], the triangles weighed at `block_cost` of a test
     /// where their leaves will be tested four at a time, with an eight-wide copy of the tree
     /// where the CPU has AVX unless `eight_wide` is false (benchmarks); `follow` as in
     /// [`Accel::from_shapes_in_slot_order`].
