@@ -323,11 +323,7 @@ impl Accel {
         let node_count = bvh.nodes.len();
         let mut triangle_blocks = false;
         if let Some(eight) = &mut bvh8 {
-            eight.tag_leaves(|first, count| {
-                let kind = Self::leaf_kind(&shapes, first, count);
-                triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
-                kind
-            });
+            triangle_blocks = Self::tag_leaf_kinds(eight, &shapes, true);
             // Every walk takes the eight-wide tree where there is one, so the four-wide tree's
             // nodes go (about 12 bytes a primitive).
             bvh.nodes = Vec::new();
@@ -397,20 +393,26 @@ impl Accel {
         let mut accel =
             Accel::from_shapes_weighing(scene_shapes, triangle_cost, eight_wide, |_| false);
         if let Some(eight) = &mut accel.bvh8 {
-            let shapes = &accel.shapes;
-            let mut triangle_blocks = false;
-            eight.tag_leaves(|first, count| {
-                let kind = if four_at_a_time {
-                    Self::leaf_kind(shapes, first, count)
-                } else {
-                    leaves::MIXED
-                };
-                triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
-                kind
-            });
-            accel.triangle_blocks = triangle_blocks;
+            accel.triangle_blocks = Self::tag_leaf_kinds(eight, &accel.shapes, four_at_a_time);
         }
         accel
+    }
+
+    /// Tags the eight-wide tree's leaves with their kinds ([`Accel::leaf_kind`]; all mixed
+    /// unless `four_at_a_time`), and says whether a leaf is one that shadow rays test in blocks
+    /// of four triangles.
+    fn tag_leaf_kinds(eight: &mut bvh8::Bvh8, shapes: &[Shape], four_at_a_time: bool) -> bool {
+        let mut triangle_blocks = false;
+        eight.tag_leaves(|first, count| {
+            let kind = if four_at_a_time {
+                Self::leaf_kind(shapes, first, count)
+            } else {
+                leaves::MIXED
+            };
+            triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
+            kind
+        });
+        triangle_blocks
     }
 
     /// The scene's shapes back in scene order, each once (a split shape has several slots).
