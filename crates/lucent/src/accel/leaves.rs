@@ -3,19 +3,23 @@
 //! ([`Triangle::intersect4`], a triangle per SIMD lane), a leaf of spheres only four spheres at
 //! a time ([`Sphere::intersect4`]), any other leaf shape by shape; an any-hit (shadow) ray tests
 //! a leaf of four or more triangles four at a time ([`Triangle::occluded4`]) and any other leaf
-//! shape by shape. A packet's lanes test each triangle together ([`Triangle::intersect_rays8`],
-//! a ray per lane). Each gives what testing the leaf's slots one by one in order gives, ray by
+//! shape by shape. A small tree keeps its leaves of triangles by coordinate
+//! ([`TRIANGLE_ROWS`]), so their blocks are not gathered from the shapes for each test. A
+//! packet's lanes test each triangle together ([`Triangle::intersect_rays8`], a ray per lane). Each gives what testing the leaf's slots one by one in order gives, ray by
 //! ray: the same nearest hit (of equal distances the first slot), the same first occluder, the
 //! same counts.
 
 use super::{Accel, LaneShears};
 use crate::geometry::Ray;
-use crate::shape::{LocalHit, RayShear, Shape, ShearedRays8, Sphere, Triangle};
+use crate::shape::{LocalHit, RayShear, Shape, ShearedRays8, Sphere, Triangle, TriangleRows};
 
 /// Leaf kinds in the eight-wide tree (`Bvh8::tag_leaves`).
 pub(super) const MIXED: u16 = 0;
 pub(super) const TRIANGLES: u16 = 1;
 pub(super) const SPHERES: u16 = 2;
+/// A leaf of triangles only whose blocks of four are kept by coordinate
+/// ([`Accel::triangle_rows`]): a small tree's.
+pub(super) const TRIANGLE_ROWS: u16 = 3;
 
 /// The fewest triangles of a leaf of [`TRIANGLES`] that a shadow ray tests four at a time
 /// ([`Accel::occluder_in_leaf`]; fewer cost more than each alone).
@@ -53,8 +57,11 @@ impl Accel {
     /// lanes, when they are all of the leaf's `kind`; None otherwise.
     #[inline(always)]
     fn block(&self, kind: u32, slot: u32, n: u32, ray: &Ray, shear: &RayShear) -> Option<Block> {
-        if kind == TRIANGLES as u32 {
-            let b = Triangle::intersect4(self.four_triangles(slot, n)?, ray, shear);
+        if kind != SPHERES as u32 {
+            let b = match self.rows_at(kind, slot) {
+                Some(rows) => Triangle::intersect4_rows(rows, ray, shear),
+                None => Triangle::intersect4(self.four_triangles(slot, n)?, ray, shear),
+            };
             Some(Block {
                 t: b.t,
                 u: b.u,
@@ -236,8 +243,8 @@ impl Accel {
         ray: &Ray,
         shear: &RayShear,
     ) -> Option<u32> {
-        if kind == TRIANGLES as u32 && count >= SHADOW_BLOCK {
-            return self.occluder_in_triangles(first, count, ray, shear);
+        if (kind == TRIANGLES as u32 || kind == TRIANGLE_ROWS as u32) && count >= SHADOW_BLOCK {
+            return self.occluder_in_triangles((first, count, kind), ray, shear);
         }
         self.occluder_one_by_one(first, count, ray, shear)
     }
@@ -268,18 +275,22 @@ impl Accel {
     #[inline(always)]
     fn occluder_in_triangles(
         &self,
-        first: u32,
-        count: u32,
+        (first, count, kind): (u32, u32, u32),
         ray: &Ray,
         shear: &RayShear,
     ) -> Option<u32> {
         let end = first + count;
         let mut slot = first;
         while end - slot >= SHADOW_BLOCK {
-            let Some(four) = self.four_triangles(slot, 4) else {
-                break;
+            let (hits, undecided) = match self.rows_at(kind, slot) {
+                Some(rows) => Triangle::occluded4_rows(rows, ray, shear),
+                None => {
+                    let Some(four) = self.four_triangles(slot, 4) else {
+                        break;
+                    };
+                    Triangle::occluded4(four, ray, shear)
+                }
             };
-            let (hits, undecided) = Triangle::occluded4(four, ray, shear);
             // The first lane in slot order that the single test accepts: a decided hit, or an
             // undecided lane its own test accepts.
             let mut lanes = hits | undecided;
@@ -295,6 +306,17 @@ impl Accel {
             slot += 4;
         }
         self.occluder_one_by_one(slot, end - slot, ray, shear)
+    }
+
+    /// The rows of the block of four triangles that starts at `slot` in a leaf of `kind`
+    /// [`TRIANGLE_ROWS`] (None for any other kind).
+    #[inline(always)]
+    fn rows_at(&self, kind: u32, slot: u32) -> Option<&TriangleRows> {
+        if kind != TRIANGLE_ROWS as u32 {
+            return None;
+        }
+        let index = *self.row_blocks.get(slot as usize)?;
+        self.triangle_rows.get(index as usize)
     }
 
     /// Slots `slot..slot + n` (n from 1 to 4), the last repeated to fill four lanes.
@@ -455,6 +477,8 @@ mod tests {
         (hits, blocked)
     }
 
+    /// A small tree keeps its leaves of triangles by coordinate ([`TRIANGLE_ROWS`]); its walks
+    /// test them from the kept rows.
     #[test]
     fn triangle_leaves_four_at_a_time_are_the_slot_by_slot_walk() {
         let accel = Accel::from_shapes(mesh_and_spheres(60, 5));
@@ -462,8 +486,18 @@ mod tests {
             eprintln!("no AVX: no eight-wide tree, no leaf tests four at a time");
             return;
         }
-        let tagged = leaves_of_kind(&accel, TRIANGLES);
-        assert!(tagged > 100, "{tagged} leaves of triangles");
+        assert!(accel.shapes.len() <= crate::accel::build::SMALL_TREE_ITEMS);
+        let tagged = leaves_of_kind(&accel, TRIANGLE_ROWS);
+        assert!(tagged > 100, "{tagged} leaves of triangles kept by rows");
+        assert_eq!(leaves_of_kind(&accel, TRIANGLES), 0);
+        // A block for every four slots of each such leaf, each slot's block its own.
+        assert!(
+            accel.triangle_rows.len() >= tagged,
+            "{}",
+            accel.triangle_rows.len()
+        );
+        let starts = accel.row_blocks.iter().filter(|&&b| b != u32::MAX).count();
+        assert_eq!(starts, accel.triangle_rows.len());
         let vertices: Vec<Vec3> = accel
             .shapes
             .iter()
@@ -503,6 +537,9 @@ mod tests {
             return;
         }
         assert!(accel.triangle_blocks, "leaves of four triangles");
+        // A large tree's leaves are gathered from the shapes: no rows kept.
+        assert!(leaves_of_kind(&accel, TRIANGLES) > 100);
+        assert!(accel.triangle_rows.is_empty() && accel.row_blocks.is_empty());
         let mut rng = Rng::new(12, 4);
         // Shadow rays from above and from the side, toward the mesh and past it.
         let (hits, blocked) = agree_with_the_slot_by_slot_walk(&accel, |k| {

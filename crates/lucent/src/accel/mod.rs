@@ -12,7 +12,7 @@ mod packet;
 pub use bvh4::Bvh4;
 
 use crate::geometry::Ray;
-use crate::shape::{LocalHit, RayShear, Shape};
+use crate::shape::{LocalHit, RayShear, Shape, TriangleRows};
 use crate::stats::RayStats;
 
 /// The closest hit: a small `Copy` record (distance, primitive, local coordinates).
@@ -97,6 +97,51 @@ pub struct Accel {
     /// Some leaf of the eight-wide tree holds four or more triangles only, which shadow rays
     /// test four at a time; without one their walk has no test of the leaf's kind.
     triangle_blocks: bool,
+    /// A small tree's leaves of triangles ([`leaves::TRIANGLE_ROWS`]) by blocks of four, their
+    /// vertices by coordinate, as the four-at-a-time tests take them: 144 bytes a block saves
+    /// each test the gather from four shapes. Large trees keep none (their memory counts).
+    triangle_rows: Vec<TriangleRows>,
+    /// For each slot that starts such a block, its index in `triangle_rows` (else unused).
+    row_blocks: Vec<u32>,
+}
+
+/// What tagging the eight-wide tree's leaves gives ([`Accel::tag_leaf_kinds`]).
+struct LeafTags {
+    triangle_blocks: bool,
+    triangle_rows: Vec<TriangleRows>,
+    row_blocks: Vec<u32>,
+}
+
+impl LeafTags {
+    const NONE: LeafTags = LeafTags {
+        triangle_blocks: false,
+        triangle_rows: Vec::new(),
+        row_blocks: Vec::new(),
+    };
+
+    /// The rows of the leaf of triangles `first..first + count` by blocks of four from its
+    /// first slot, a last short block's last triangle repeated as the tests' lanes are.
+    fn keep_rows(&mut self, shapes: &[Shape], first: u32, count: u32) {
+        if self.row_blocks.is_empty() {
+            self.row_blocks = vec![u32::MAX; shapes.len()];
+        }
+        let triangle = |slot: u32| match shapes.get(slot as usize) {
+            Some(Shape::Triangle(t)) => Some(t),
+            _ => None,
+        };
+        let end = first + count;
+        for start in (first..end).step_by(4) {
+            let last = (start + 3).min(end - 1);
+            let lane = |k: u32| triangle((start + k).min(last));
+            let (Some(a), Some(b), Some(c), Some(d)) = (lane(0), lane(1), lane(2), lane(3)) else {
+                continue;
+            };
+            if let Some(entry) = self.row_blocks.get_mut(start as usize) {
+                *entry = self.triangle_rows.len() as u32;
+                self.triangle_rows.push(TriangleRows::of([a, b, c, d]));
+            }
+        }
+    }
 }
 
 /// Reorders `items` so that `items[k]` becomes the old `items[source[k]]`, in place (no second
@@ -321,9 +366,9 @@ impl Accel {
             None
         };
         let node_count = bvh.nodes.len();
-        let mut triangle_blocks = false;
+        let mut tags = LeafTags::NONE;
         if let Some(eight) = &mut bvh8 {
-            triangle_blocks = Self::tag_leaf_kinds(eight, &shapes, true);
+            tags = Self::tag_leaf_kinds(eight, &shapes, true);
             // Every walk takes the eight-wide tree where there is one, so the four-wide tree's
             // nodes go (about 12 bytes a primitive).
             bvh.nodes = Vec::new();
@@ -337,7 +382,9 @@ impl Accel {
             bvh8,
             node_count,
             has_triangles,
-            triangle_blocks,
+            triangle_blocks: tags.triangle_blocks,
+            triangle_rows: tags.triangle_rows,
+            row_blocks: tags.row_blocks,
         }
     }
 
@@ -393,26 +440,35 @@ impl Accel {
         let mut accel =
             Accel::from_shapes_weighing(scene_shapes, triangle_cost, eight_wide, |_| false);
         if let Some(eight) = &mut accel.bvh8 {
-            accel.triangle_blocks = Self::tag_leaf_kinds(eight, &accel.shapes, four_at_a_time);
+            let tags = Self::tag_leaf_kinds(eight, &accel.shapes, four_at_a_time);
+            accel.triangle_blocks = tags.triangle_blocks;
+            accel.triangle_rows = tags.triangle_rows;
+            accel.row_blocks = tags.row_blocks;
         }
         accel
     }
 
     /// Tags the eight-wide tree's leaves with their kinds ([`Accel::leaf_kind`]; all mixed
-    /// unless `four_at_a_time`), and says whether a leaf is one that shadow rays test in blocks
-    /// of four triangles.
-    fn tag_leaf_kinds(eight: &mut bvh8::Bvh8, shapes: &[Shape], four_at_a_time: bool) -> bool {
-        let mut triangle_blocks = false;
+    /// unless `four_at_a_time`), says whether a leaf is one that shadow rays test in blocks of
+    /// four triangles, and in a small tree keeps its leaves of triangles by coordinate
+    /// ([`leaves::TRIANGLE_ROWS`]).
+    fn tag_leaf_kinds(eight: &mut bvh8::Bvh8, shapes: &[Shape], four_at_a_time: bool) -> LeafTags {
+        let keep_rows = shapes.len() <= build::SMALL_TREE_ITEMS;
+        let mut tags = LeafTags::NONE;
         eight.tag_leaves(|first, count| {
-            let kind = if four_at_a_time {
+            let mut kind = if four_at_a_time {
                 Self::leaf_kind(shapes, first, count)
             } else {
                 leaves::MIXED
             };
-            triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
+            tags.triangle_blocks |= kind == leaves::TRIANGLES && count >= leaves::SHADOW_BLOCK;
+            if kind == leaves::TRIANGLES && keep_rows {
+                kind = leaves::TRIANGLE_ROWS;
+                tags.keep_rows(shapes, first, count);
+            }
             kind
         });
-        triangle_blocks
+        tags
     }
 
     /// The scene's shapes back in scene order, each once (a split shape has several slots).
@@ -438,6 +494,8 @@ impl Accel {
                 .bvh8
                 .as_ref()
                 .map_or(0, |b| size_of_val(b.nodes.as_slice()))
+            + size_of_val(self.triangle_rows.as_slice())
+            + size_of_val(self.row_blocks.as_slice())
             + self
                 .shapes
                 .iter()

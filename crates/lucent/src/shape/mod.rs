@@ -46,7 +46,7 @@ pub use sphere::{Sphere, SphereHits4};
 pub use torus::Torus;
 pub use transformed::Transformed;
 pub use triangle::{RayShear, Triangle, TriangleAttributes, VertexTangents};
-pub use triangle_block::{Hits4, TriangleHits};
+pub use triangle_block::{Hits4, TriangleHits, TriangleRows};
 pub use triangle_rays::{Hits8, ShearedRays8};
 pub use vertex_table::SharedVertices;
 

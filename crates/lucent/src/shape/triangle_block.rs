@@ -1,9 +1,10 @@
 //! Four triangles against one ray at once, a triangle per SSE lane: the closest hit's test
 //! ([`Triangle::intersect4`]) and the shadow rays' ([`Triangle::occluded4`]) of the leaves of
-//! triangles only (`accel/leaves.rs`). Each lane does the single watertight test's operations
-//! in its order (no fused multiply-add), so a lane it decides has exactly the single test's
-//! answer, bit for bit; a lane whose f32 edge functions cannot decide is left to the single
-//! test and its exact fallback.
+//! triangles only (`accel/leaves.rs`), from the four shapes or from their vertices kept by
+//! coordinate ([`TriangleRows`], a small tree's; `_rows`). Each lane does the single
+//! watertight test's operations in its order (no fused multiply-add), so a lane it decides has
+//! exactly the single test's answer, bit for bit; a lane whose f32 edge functions cannot decide
+//! is left to the single test and its exact fallback.
 
 use super::triangle::{RayShear, Triangle};
 use crate::geometry::Ray;
@@ -28,6 +29,37 @@ pub struct TriangleHits<const N: usize> {
 /// Four triangles' tests against one ray, lane k for triangle k ([`Triangle::intersect4`]).
 pub type Hits4 = TriangleHits<4>;
 
+/// Four triangles' vertices by coordinate, `rows[axis][j]` holding coordinate `axis` of
+/// vertex j of triangles 0 to 3 in its lanes: the form the four-at-a-time tests work in, kept
+/// by a small tree's leaves so that a test need not gather it from the four shapes
+/// ([`TriangleRows::of`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleRows {
+    rows: [[Vec4; 3]; 3],
+}
+
+impl TriangleRows {
+    /// The rows of four triangles (the same one may fill several lanes).
+    pub fn of(triangles: [&Triangle; 4]) -> TriangleRows {
+        TriangleRows {
+            rows: [0, 1, 2].map(|axis| gathered(triangles, axis)),
+        }
+    }
+}
+
+/// Coordinate `axis` of vertex j of the four triangles, in the lanes of vector j.
+#[inline(always)]
+fn gathered(triangles: [&Triangle; 4], axis: usize) -> [Vec4; 3] {
+    let m = glam::Mat4::from_cols(
+        triangles[0].column(axis),
+        triangles[1].column(axis),
+        triangles[2].column(axis),
+        triangles[3].column(axis),
+    )
+    .transpose();
+    [m.x_axis, m.y_axis, m.z_axis]
+}
+
 impl Triangle {
     /// [`Triangle::intersect_sheared`] for four triangles at once, a triangle per SIMD lane:
     /// each lane does the single test's operations in its order (no fused multiply-add), so a
@@ -35,7 +67,17 @@ impl Triangle {
     /// need the exact f64 signs are left `undecided`.
     #[inline(always)]
     pub fn intersect4(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> Hits4 {
-        let edges = Edges4::new(triangles, ray, shear);
+        Self::intersect4_edges(Edges4::new(triangles, ray, shear), ray, shear)
+    }
+
+    /// [`Triangle::intersect4`] of the four triangles whose rows these are.
+    #[inline(always)]
+    pub fn intersect4_rows(rows: &TriangleRows, ray: &Ray, shear: &RayShear) -> Hits4 {
+        Self::intersect4_edges(Edges4::from_rows(rows, ray, shear), ray, shear)
+    }
+
+    #[inline(always)]
+    fn intersect4_edges(edges: Edges4, ray: &Ray, shear: &RayShear) -> Hits4 {
         let (t, inverse) = edges.distances(shear);
         Hits4 {
             t: t.to_array(),
@@ -52,7 +94,17 @@ impl Triangle {
     /// misses most of the triangles it meets in a leaf.
     #[inline(always)]
     pub fn occluded4(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> (u32, u32) {
-        let edges = Edges4::new(triangles, ray, shear);
+        Self::occluded4_edges(Edges4::new(triangles, ray, shear), ray, shear)
+    }
+
+    /// [`Triangle::occluded4`] of the four triangles whose rows these are.
+    #[inline(always)]
+    pub fn occluded4_rows(rows: &TriangleRows, ray: &Ray, shear: &RayShear) -> (u32, u32) {
+        Self::occluded4_edges(Edges4::from_rows(rows, ray, shear), ray, shear)
+    }
+
+    #[inline(always)]
+    fn occluded4_edges(edges: Edges4, ray: &Ray, shear: &RayShear) -> (u32, u32) {
         if edges.inside == 0 {
             return (0, edges.undecided);
         }
@@ -77,18 +129,24 @@ struct Edges4 {
 impl Edges4 {
     #[inline(always)]
     fn new(triangles: [&Triangle; 4], ray: &Ray, shear: &RayShear) -> Edges4 {
+        Self::from_axes(ray, shear, |axis| gathered(triangles, axis))
+    }
+
+    #[inline(always)]
+    fn from_rows(rows: &TriangleRows, ray: &Ray, shear: &RayShear) -> Edges4 {
+        Self::from_axes(ray, shear, |axis| rows.rows[axis.min(2)])
+    }
+
+    /// The edge functions from `rows(axis)`, coordinate `axis` of the three vertices of the
+    /// four triangles.
+    #[inline(always)]
+    fn from_axes(ray: &Ray, shear: &RayShear, rows: impl Fn(usize) -> [Vec4; 3]) -> Edges4 {
         let o = ray.origin.to_array();
         // Coordinate `axis` of vertex j of the four triangles, relative to the origin.
         let along = |axis: usize| {
-            let m = glam::Mat4::from_cols(
-                triangles[0].column(axis),
-                triangles[1].column(axis),
-                triangles[2].column(axis),
-                triangles[3].column(axis),
-            )
-            .transpose();
+            let [v0, v1, v2] = rows(axis);
             let origin = Vec4::splat(o[axis.min(2)]);
-            [m.x_axis - origin, m.y_axis - origin, m.z_axis - origin]
+            [v0 - origin, v1 - origin, v2 - origin]
         };
         let z = along(shear.kz);
         let (sx, sy) = (Vec4::splat(shear.shear_x), Vec4::splat(shear.shear_y));
@@ -205,6 +263,24 @@ mod tests {
             assert_eq!(
                 (occluded, occluded_undecided),
                 (block.hits, block.undecided),
+                "ray {k}"
+            );
+            // The rows a small tree keeps give the gathered block's answers, bit for bit.
+            let rows = TriangleRows::of(four);
+            let from_rows = Triangle::intersect4_rows(&rows, &ray, &shear);
+            let lanes_bits = |h: &Hits4| {
+                (
+                    h.t.map(f32::to_bits),
+                    h.u.map(f32::to_bits),
+                    h.v.map(f32::to_bits),
+                    h.hits,
+                    h.undecided,
+                )
+            };
+            assert_eq!(lanes_bits(&from_rows), lanes_bits(&block), "ray {k}");
+            assert_eq!(
+                Triangle::occluded4_rows(&rows, &ray, &shear),
+                (occluded, occluded_undecided),
                 "ray {k}"
             );
             for (lane, triangle) in four.iter().enumerate() {
