@@ -221,9 +221,15 @@ pub const BUILD_BYTES_PER_PRIMITIVE: usize = build::BUILD_REFERENCE_BYTES
 
 /// The weight of a triangle's test, relative to a node visit, in the SAH of a tree whose single
 /// rays test leaves of triangles four at a time (`leaves.rs`): larger leaves, fewer nodes. A
-/// small tree's costs count four times over as well ([`build::SMALL_TREE_ITEMS`]), so there a
-/// triangle weighs one visit (docs/performance.md).
+/// small tree's costs count four times over as well ([`build::SMALL_TREE_ITEMS`]), and its
+/// triangles weigh [`SMALL_TREE_BLOCK_SCALE`] of this, so there a triangle weighs half a
+/// visit (docs/performance.md).
 pub const TRIANGLE_BLOCK_COST: f32 = 0.25;
+
+/// In a small tree, whose leaves of triangles keep their rows ([`leaves::TRIANGLE_ROWS`]), a
+/// block's test costs less again: its triangles weigh half of [`TRIANGLE_BLOCK_COST`] (a
+/// quarter cost teapot 5% more instructions; docs/performance.md).
+const SMALL_TREE_BLOCK_SCALE: f32 = 0.5;
 
 /// The least share of the items' total box area (half) that splitting cones must save
 /// ([`Accel::from_shapes`]); less is not worth the build time of the extra references.
@@ -293,7 +299,13 @@ impl Accel {
         let pieces = Self::pieces(&scene_shapes, in_bvh, item);
         // Where single rays test a leaf's triangles four at a time (an eight-wide tree, built
         // with AVX), a triangle costs less than a test.
-        let triangle_cost = if bvh8::has_avx() { block_cost } else { 1.0 };
+        let triangle_cost = if !bvh8::has_avx() {
+            1.0
+        } else if in_bvh <= build::SMALL_TREE_ITEMS {
+            block_cost * SMALL_TREE_BLOCK_SCALE
+        } else {
+            block_cost
+        };
         let test_cost = |shape: &Shape| match shape {
             Shape::Triangle(_) => shape.test_cost() * triangle_cost,
             _ => shape.test_cost(),
