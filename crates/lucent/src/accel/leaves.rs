@@ -5,9 +5,9 @@
 //! a leaf of four or more triangles four at a time ([`Triangle::occluded4`]) and any other leaf
 //! shape by shape. A small tree keeps its leaves of triangles by coordinate
 //! ([`TRIANGLE_ROWS`]), so their blocks are not gathered from the shapes for each test. A
-//! packet's lanes test each triangle together ([`Triangle::intersect_rays8`], a ray per lane). Each gives what testing the leaf's slots one by one in order gives, ray by
-//! ray: the same nearest hit (of equal distances the first slot), the same first occluder, the
-//! same counts.
+//! packet's lanes test each triangle together ([`Triangle::intersect_rays8`], a ray per lane).
+//! Each gives what testing the leaf's slots one by one in order gives, ray by ray: the same
+//! nearest hit (of equal distances the first slot), the same first occluder, the same counts.
 
 use super::{Accel, LaneShears};
 use crate::geometry::Ray;
