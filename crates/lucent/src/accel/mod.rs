@@ -301,7 +301,7 @@ impl Accel {
         // with AVX), a triangle costs less than a test.
         let triangle_cost = if !bvh8::has_avx() {
             1.0
-        } else if in_bvh <= build::SMALL_TREE_ITEMS {
+        } else if Self::is_small_tree(in_bvh) {
             block_cost * SMALL_TREE_BLOCK_SCALE
         } else {
             block_cost
@@ -380,7 +380,7 @@ impl Accel {
         let node_count = bvh.nodes.len();
         let mut tags = LeafTags::NONE;
         if let Some(eight) = &mut bvh8 {
-            tags = Self::tag_leaf_kinds(eight, &shapes, true);
+            tags = Self::tag_leaf_kinds(eight, &shapes, (true, Self::is_small_tree(in_bvh)));
             // Every walk takes the eight-wide tree where there is one, so the four-wide tree's
             // nodes go (about 12 bytes a primitive).
             bvh.nodes = Vec::new();
@@ -452,7 +452,9 @@ impl Accel {
         let mut accel =
             Accel::from_shapes_weighing(scene_shapes, triangle_cost, eight_wide, |_| false);
         if let Some(eight) = &mut accel.bvh8 {
-            let tags = Self::tag_leaf_kinds(eight, &accel.shapes, four_at_a_time);
+            let small =
+                Self::is_small_tree(accel.primitives - (accel.shapes.len() - accel.bounded));
+            let tags = Self::tag_leaf_kinds(eight, &accel.shapes, (four_at_a_time, small));
             accel.triangle_blocks = tags.triangle_blocks;
             accel.triangle_rows = tags.triangle_rows;
             accel.row_blocks = tags.row_blocks;
@@ -460,12 +462,21 @@ impl Accel {
         accel
     }
 
+    /// A tree of `items` bounded items is small: its triangles weigh less in the build
+    /// ([`SMALL_TREE_BLOCK_SCALE`]) and its leaves of triangles keep their rows.
+    fn is_small_tree(items: usize) -> bool {
+        items <= build::SMALL_TREE_ITEMS
+    }
+
     /// Tags the eight-wide tree's leaves with their kinds ([`Accel::leaf_kind`]; all mixed
     /// unless `four_at_a_time`), says whether a leaf is one that shadow rays test in blocks of
-    /// four triangles, and in a small tree keeps its leaves of triangles by coordinate
-    /// ([`leaves::TRIANGLE_ROWS`]).
-    fn tag_leaf_kinds(eight: &mut bvh8::Bvh8, shapes: &[Shape], four_at_a_time: bool) -> LeafTags {
-        let keep_rows = shapes.len() <= build::SMALL_TREE_ITEMS;
+    /// four triangles, and where `keep_rows` (a small tree) keeps its leaves of triangles by
+    /// coordinate ([`leaves::TRIANGLE_ROWS`]).
+    fn tag_leaf_kinds(
+        eight: &mut bvh8::Bvh8,
+        shapes: &[Shape],
+        (four_at_a_time, keep_rows): (bool, bool),
+    ) -> LeafTags {
         let mut tags = LeafTags::NONE;
         eight.tag_leaves(|first, count| {
             let mut kind = if four_at_a_time {
