@@ -162,12 +162,12 @@ fn entries_of(bvh4: &Bvh4, index: u32) -> impl Iterator<Item = Entry> + '_ {
 }
 
 impl Bvh8 {
-    /// The eight-wide tree over `bvh4`'s leaves; None without AVX, for an empty tree and one
+    /// The eight-wide tree over `bvh4`'s leaves; None without AVX and FMA, for an empty tree and one
     /// that is a single leaf. It takes about as much memory as the four-wide tree (for large
     /// trees of triangles, smaller since their leaves are weighed for tests four at a time:
     /// docs/performance.md).
     pub fn from_bvh4(bvh4: &Bvh4) -> Option<Bvh8> {
-        if !has_avx() || bvh4.nodes.is_empty() || bvh4.root_leaf().is_some() {
+        if !has_avx_fma() || bvh4.nodes.is_empty() || bvh4.root_leaf().is_some() {
             return None;
         }
         // About one eight-wide node per two four-wide ones.
@@ -266,13 +266,13 @@ impl Bvh8 {
     {
         #[cfg(target_arch = "x86_64")]
         {
-            // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
+            // SAFETY: a Bvh8 exists only where the CPU has AVX and FMA (from_bvh4).
             unsafe { self.closest4_avx(rays, active, stats, test) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = (rays, active, stats, test);
-            unreachable!("a Bvh8 is built only with AVX")
+            unreachable!("a Bvh8 is built only with AVX and FMA")
         }
     }
 
@@ -343,18 +343,18 @@ impl Bvh8 {
     {
         #[cfg(target_arch = "x86_64")]
         {
-            // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
+            // SAFETY: a Bvh8 exists only where the CPU has AVX and FMA (from_bvh4).
             unsafe { self.first_accepted_avx(ray, stats, leaf) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = (ray, stats, leaf);
-            unreachable!("a Bvh8 is built only with AVX")
+            unreachable!("a Bvh8 is built only with AVX and FMA")
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     unsafe fn first_accepted_avx<F>(
         &self,
         ray: &Ray,
@@ -465,18 +465,18 @@ impl Bvh8 {
     {
         #[cfg(target_arch = "x86_64")]
         {
-            // SAFETY: a Bvh8 exists only where the CPU has AVX (from_bvh4).
+            // SAFETY: a Bvh8 exists only where the CPU has AVX and FMA (from_bvh4).
             unsafe { self.closest_avx(ray, stats, leaf) }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
             let _ = (ray, stats, leaf);
-            unreachable!("a Bvh8 is built only with AVX")
+            unreachable!("a Bvh8 is built only with AVX and FMA")
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx,fma")]
     unsafe fn closest_avx<T, F>(
         &self,
         ray: &mut Ray,
@@ -592,10 +592,16 @@ impl Bvh8 {
     }
 }
 
-/// A ray's origin and inverse direction, each coordinate in all eight lanes.
+/// Largest inverse direction coordinate the single-ray box test uses: `origin * inverse` then
+/// stays finite for coordinates below 3e18, and a slab an axis-parallel ray cannot leave still
+/// lies 1e20 times its distance from the origin away (beyond any scene's reach in f32).
+const MAX_INVERSE: f32 = 1e20;
+
+/// A ray's inverse direction and its origin times that, each coordinate in all eight lanes: a
+/// box plane's slab distance is then one fused multiply-subtract, `plane * inverse - scaled`.
 #[cfg(target_arch = "x86_64")]
 struct RayBoxes8 {
-    origin: [std::arch::x86_64::__m256; 3],
+    scaled_origin: [std::arch::x86_64::__m256; 3],
     inverse: [std::arch::x86_64::__m256; 3],
 }
 
@@ -604,20 +610,24 @@ impl RayBoxes8 {
     #[inline]
     #[target_feature(enable = "avx")]
     fn new(ray: &Ray) -> RayBoxes8 {
+        use glam::Vec3A;
         use std::arch::x86_64::_mm256_set1_ps;
-        let inverse = crate::geometry::safe_inverse(ray.direction);
+        // A zero coordinate's infinite inverse clamps to the signed MAX_INVERSE.
+        let inverse = (Vec3A::ONE / Vec3A::from(ray.direction))
+            .clamp(Vec3A::splat(-MAX_INVERSE), Vec3A::splat(MAX_INVERSE));
+        let scaled = Vec3A::from(ray.origin) * inverse;
         RayBoxes8 {
-            origin: [ray.origin.x, ray.origin.y, ray.origin.z].map(|v| _mm256_set1_ps(v)),
+            scaled_origin: [scaled.x, scaled.y, scaled.z].map(|v| _mm256_set1_ps(v)),
             inverse: [inverse.x, inverse.y, inverse.z].map(|v| _mm256_set1_ps(v)),
         }
     }
 }
 
-/// The four-wide test's operations (see `Bvh4::hit4`), eight boxes at a time: the mask of
-/// children whose box meets the range [t_min, t_max], and the distances at which it enters them.
+/// The slab test of eight boxes at a time: the mask of children whose box meets the range
+/// [t_min, t_max], and the distances at which it enters them.
 #[cfg(target_arch = "x86_64")]
 #[inline]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx,fma")]
 fn hit8(
     node: &Node8,
     ray: &RayBoxes8,
@@ -635,8 +645,12 @@ fn hit8(
                 _mm256_load_ps(node.max[axis].as_ptr()),
             )
         };
-        let t0 = _mm256_mul_ps(_mm256_sub_ps(low, ray.origin[axis]), ray.inverse[axis]);
-        let t1 = _mm256_mul_ps(_mm256_sub_ps(high, ray.origin[axis]), ray.inverse[axis]);
+        // One rounding of origin * inverse more than (plane - origin) * inverse has: at most
+        // half an ulp of the origin's coordinate along the axis, which the padding of a box
+        // (four ulps of its own coordinates: Node4::set_box) covers near the box, and which is
+        // the subtraction's own error far from it.
+        let t0 = _mm256_fmsub_ps(low, ray.inverse[axis], ray.scaled_origin[axis]);
+        let t1 = _mm256_fmsub_ps(high, ray.inverse[axis], ray.scaled_origin[axis]);
         // The NaN of an empty slot is the second operand, so it reaches the compare.
         near = _mm256_max_ps(near, _mm256_min_ps(t0, t1));
         far = _mm256_min_ps(far, _mm256_max_ps(t0, t1));
@@ -645,10 +659,12 @@ fn hit8(
     (mask, near)
 }
 
-pub(super) fn has_avx() -> bool {
+/// Whether the CPU has what the eight-wide tree's walks are compiled for: AVX, and FMA for the
+/// single rays' box test ([`hit8`]).
+pub(super) fn has_avx_fma() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx")
+        std::arch::is_x86_feature_detected!("avx") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -660,6 +676,7 @@ pub(super) fn has_avx() -> bool {
 mod tests {
     use super::*;
     use crate::rng::Rng;
+    use crate::shape::Shape;
     use glam::Vec3;
 
     use crate::shape::testing::spheres_and_flat_triangles as shapes;
@@ -678,9 +695,61 @@ mod tests {
         ranges
     }
 
+    /// Rays along an axis (two direction coordinates exactly zero) from ten million units out:
+    /// the box test's origin times inverse would overflow f32 there with an unclamped inverse
+    /// (1e32 for a zero coordinate), and every box would be missed.
+    #[test]
+    fn axis_parallel_rays_far_from_the_origin_find_what_brute_force_finds() {
+        if !has_avx_fma() {
+            return;
+        }
+        let offset = Vec3::new(1.0e7, -3.0e7, 2.0e7);
+        let mut rng = Rng::new(91, 0);
+        let mut point =
+            || offset + Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 1.0e5 - 5.0e4;
+        let shapes: Vec<Shape> = (0..2000)
+            .map(|_| Shape::Sphere(crate::shape::Sphere::new(point(), 300.0)))
+            .collect();
+        let four = Bvh4::build_with(shapes.len(), |i| shapes[i].bounds());
+        let eight = Bvh8::from_bvh4(&four).expect("a tree of many leaves");
+        let mut stats = RayStats::default();
+        let (mut hits, mut rays) = (0, 0);
+        for (k, shape) in shapes.iter().enumerate().step_by(7) {
+            let Shape::Sphere(sphere) = shape else {
+                unreachable!()
+            };
+            let axis = k % 3;
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            let d = Vec3::AXES[axis] * sign;
+            // Through the sphere's centre or beside it, from beyond the cloud.
+            let beside = Vec3::AXES[(axis + 1) % 3] * (if k % 4 == 0 { 500.0 } else { 100.0 });
+            let o = sphere.center + beside - d * 2.0e5;
+            let ray = Ray::with_range(o, d, 0.0, f32::INFINITY);
+            let distance = |slot: u32, ray: &Ray| {
+                shapes[four.order[slot as usize] as usize]
+                    .intersect(ray)
+                    .map(|h| (h.t, h.t))
+            };
+            let brute = (0..shapes.len() as u32)
+                .filter_map(|slot| distance(slot, &ray))
+                .map(|(t, _)| t)
+                .reduce(f32::min);
+            let mut shrinking = ray;
+            let found = eight.closest(&mut shrinking, &mut stats, distance);
+            assert_eq!(found.map(|(_, t)| t), brute, "ray {k}: closest");
+            let occludes =
+                |slot: u32, ray: &Ray| shapes[four.order[slot as usize] as usize].occluded(ray);
+            let any = eight.first_accepted(&ray, &mut stats, occludes);
+            assert_eq!(any.is_some(), brute.is_some(), "ray {k}: any hit");
+            rays += 1;
+            hits += brute.is_some() as u32;
+        }
+        assert!(hits * 2 > rays, "{hits} of {rays} rays hit");
+    }
+
     #[test]
     fn eight_wide_rays_agree_with_brute_force_and_keep_every_leaf() {
-        if !has_avx() {
+        if !has_avx_fma() {
             let shapes = shapes(3000, 1);
             let four = Bvh4::build_with(shapes.len(), |i| shapes[i].bounds());
             assert!(Bvh8::from_bvh4(&four).is_none());
@@ -800,7 +869,7 @@ mod tests {
 
     #[test]
     fn packet_bounds_keep_every_child_a_lane_enters_and_cull_most_others() {
-        if !has_avx() {
+        if !has_avx_fma() {
             eprintln!("no AVX: no eight-wide tree, no packet bounds");
             return;
         }
@@ -885,7 +954,7 @@ mod tests {
 
     #[test]
     fn packets_on_the_eight_wide_tree_find_what_each_ray_finds_alone() {
-        if !has_avx() {
+        if !has_avx_fma() {
             eprintln!("no AVX: no eight-wide tree");
             return;
         }

@@ -593,7 +593,7 @@ mod tests {
                 let each =
                     |slot, lane, ray: &Ray| accel.hit_sheared(slot, ray, shears.of(lane, ray));
                 match &accel.bvh8 {
-                    // SAFETY: a Bvh8 exists only where the CPU has AVX.
+                    // SAFETY: a Bvh8 exists only where the CPU has AVX and FMA.
                     Some(eight) => unsafe {
                         let each = super::super::packet::lane_by_lane(each);
                         eight.closest8_in_leaves(r, active, stats, each)

@@ -85,7 +85,7 @@ pub struct Accel {
     /// The tree as built; its nodes are dropped once the eight-wide copy exists.
     bvh: Bvh4,
     /// The same leaves eight-wide, for every walk where the CPU has AVX (single rays and
-    /// packets); None without AVX and for a tree that is one leaf.
+    /// packets); None without AVX and FMA and for a tree that is one leaf.
     bvh8: Option<bvh8::Bvh8>,
     /// Nodes of the four-wide tree as built (the render statistics report it).
     node_count: usize,
@@ -299,7 +299,7 @@ impl Accel {
         let pieces = Self::pieces(&scene_shapes, in_bvh, item);
         // Where single rays test a leaf's triangles four at a time (an eight-wide tree, built
         // with AVX), a triangle costs less than a test.
-        let triangle_cost = if !bvh8::has_avx() {
+        let triangle_cost = if !bvh8::has_avx_fma() {
             1.0
         } else if Self::is_small_tree(in_bvh) {
             block_cost * SMALL_TREE_BLOCK_SCALE
