@@ -14,7 +14,7 @@
 
 use super::{solve_quadratic, Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{orthonormal_basis, Aabb, Ray};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
 use std::f32::consts::PI;
 
 #[derive(Clone, Debug)]
@@ -38,6 +38,23 @@ struct ClosedInterval {
     oz: f32,
     dz: f32,
     ends: [(f32, f32); 2],
+}
+
+/// A ray's line in a cone's frame, from the ray point `shift` along it nearest the cone's middle:
+/// there the point is `oz` above the base and `ox` off the axis, and per unit of distance it
+/// climbs `dz` and moves `dx` across; the radius there is `r0`, growing `r1` per unit. The
+/// distance from the axis minus the radius, squared, is `a t^2 + b t + c` at `t` from that point.
+struct LineInCone {
+    shift: f32,
+    oz: f32,
+    dz: f32,
+    ox: Vec3A,
+    dx: Vec3A,
+    r0: f32,
+    r1: f32,
+    a: f32,
+    b: f32,
+    c: f32,
 }
 
 /// The most pieces [`Cone::bvh_pieces`] splits a cone's BVH box into.
@@ -113,24 +130,53 @@ impl Cone {
         self.intersect(ray).is_some()
     }
 
+    /// The ray's line in the cone's frame (see [`LineInCone`]). Three-vectors in SIMD lanes:
+    /// each lane does the scalar form's operations in its order, dot products included
+    /// ((x + y) + z), so the values are those of `Vec3` arithmetic in fewer instructions.
+    #[inline(always)]
+    fn line(&self, ray: &Ray) -> LineInCone {
+        let (w, base) = (Vec3A::from(self.axis), Vec3A::from(self.base));
+        let (origin, direction) = (Vec3A::from(ray.origin), Vec3A::from(ray.direction));
+        // Solve from the point of the ray nearest the cone's middle, not from the ray's origin:
+        // for a thin cone seen from afar the quadratic's terms would otherwise cancel in f32.
+        let middle = base + w * (0.5 * self.height);
+        let shift = (middle - origin).dot(direction);
+        let oc = origin + direction * shift - base;
+        let oz = oc.dot(w);
+        let dz = direction.dot(w);
+        let ox = oc - w * oz;
+        let dx = direction - w * dz;
+        let r0 = self.base_radius + self.slope * oz;
+        let r1 = self.slope * dz;
+        LineInCone {
+            shift,
+            oz,
+            dz,
+            ox,
+            dx,
+            r0,
+            r1,
+            a: dx.dot(dx) - r1 * r1,
+            b: 2.0 * (ox.dot(dx) - r0 * r1),
+            c: ox.dot(ox) - r0 * r0,
+        }
+    }
+
     /// The NFF cone: side only.
     #[inline(always)]
     fn intersect_open(&self, ray: &Ray) -> Option<LocalHit> {
-        let w = self.axis;
-        // Solve from the point of the ray nearest the cone's middle, not from the ray's origin:
-        // for a thin cone seen from afar the quadratic's terms would otherwise cancel in f32.
-        let middle = self.base + w * (0.5 * self.height);
-        let shift = (middle - ray.origin).dot(ray.direction);
-        let oc = ray.origin + ray.direction * shift - self.base;
-        let oz = oc.dot(w);
-        let dz = ray.direction.dot(w);
-        let ox = oc - w * oz;
-        let dx = ray.direction - w * dz;
-        let r0 = self.base_radius + self.slope * oz;
-        let r1 = self.slope * dz;
-        let a = dx.dot(dx) - r1 * r1;
-        let b = 2.0 * (ox.dot(dx) - r0 * r1);
-        let c = ox.dot(ox) - r0 * r0;
+        let LineInCone {
+            shift,
+            oz,
+            dz,
+            ox,
+            dx,
+            r0,
+            r1,
+            a,
+            b,
+            c,
+        } = self.line(ray);
         let (t0, t1) = solve_quadratic(a, b, c)?;
         for local in [t0, t1] {
             let t = local + shift;
@@ -145,7 +191,7 @@ impl Cone {
             if self.inside_only {
                 // Seen from inside when the direction leaves along the outward normal.
                 let radial = ox + dx * local;
-                if ray.direction.dot(radial) - self.slope * dz * radius <= 0.0 {
+                if Vec3A::from(ray.direction).dot(radial) - self.slope * dz * radius <= 0.0 {
                     continue;
                 }
             }
@@ -160,13 +206,16 @@ impl Cone {
     /// rim between them cannot fall between two separate tests.
     #[inline(always)]
     fn closed_interval(&self, ray: &Ray) -> Option<ClosedInterval> {
-        let w = self.axis;
         // Solved from the point of the ray nearest the middle, as in the open case.
-        let middle = self.base + w * (0.5 * self.height);
-        let shift = (middle - ray.origin).dot(ray.direction);
-        let oc = ray.origin + ray.direction * shift - self.base;
-        let oz = oc.dot(w);
-        let dz = ray.direction.dot(w);
+        let LineInCone {
+            shift,
+            oz,
+            dz,
+            a,
+            b,
+            c,
+            ..
+        } = self.line(ray);
         let (mut enter, mut enter_part, mut exit, mut exit_part);
         if dz == 0.0 {
             // Parallel to the caps: inside the slab everywhere or nowhere.
@@ -184,13 +233,6 @@ impl Cone {
             };
         }
         // Inside the (double) cone where Q(t) = |radial|^2 - r(z)^2 = a t^2 + b t + c <= 0.
-        let ox = oc - w * oz;
-        let dx = ray.direction - w * dz;
-        let r0 = self.base_radius + self.slope * oz;
-        let r1 = self.slope * dz;
-        let a = dx.dot(dx) - r1 * r1;
-        let b = 2.0 * (ox.dot(dx) - r0 * r1);
-        let c = ox.dot(ox) - r0 * r0;
         // Same threshold as solve_quadratic: below it the far root lies far outside the slab.
         let linear = a == 0.0 || a.abs() < 1e-12 * (b.abs() + c.abs()).max(f32::MIN_POSITIVE);
         if linear {
@@ -547,6 +589,49 @@ mod tests {
                 c.intersect(&Ray::new(eye, (target - eye).normalize()))
                     .is_some(),
                 "{i}"
+            );
+        }
+    }
+
+    /// The line's frame in SIMD lanes gives the values of the same arithmetic in `Vec3`, bit for
+    /// bit (the images depend on it).
+    #[test]
+    fn line_in_lanes_is_the_scalar_arithmetic_bit_for_bit() {
+        let mut rng = Rng::new(47, 0);
+        for i in 0..5000 {
+            let base = random_in_box(&mut rng, Vec3::splat(-5.0), Vec3::splat(5.0));
+            let apex = base + random_unit(&mut rng) * (0.01 + 4.0 * rng.next_f32());
+            let radii = (0.01 + rng.next_f32(), rng.next_f32());
+            let c = Cone::new(base, radii.0, apex, radii.1).unwrap();
+            let origin = random_in_box(&mut rng, Vec3::splat(-50.0), Vec3::splat(50.0));
+            let ray = Ray::new(origin, random_unit(&mut rng));
+            let w = c.axis;
+            let middle = c.base + w * (0.5 * c.height);
+            let shift = (middle - ray.origin).dot(ray.direction);
+            let oc = ray.origin + ray.direction * shift - c.base;
+            let (oz, dz) = (oc.dot(w), ray.direction.dot(w));
+            let (ox, dx) = (oc - w * oz, ray.direction - w * dz);
+            let (r0, r1) = (c.base_radius + c.slope * oz, c.slope * dz);
+            let scalar = [
+                shift,
+                oz,
+                dz,
+                r0,
+                r1,
+                dx.dot(dx) - r1 * r1,
+                2.0 * (ox.dot(dx) - r0 * r1),
+                ox.dot(ox) - r0 * r0,
+            ];
+            let l = c.line(&ray);
+            let lanes = [l.shift, l.oz, l.dz, l.r0, l.r1, l.a, l.b, l.c];
+            assert_eq!(scalar.map(f32::to_bits), lanes.map(f32::to_bits), "ray {i}");
+            assert_eq!(
+                ox.to_array().map(f32::to_bits),
+                Vec3::from(l.ox).to_array().map(f32::to_bits)
+            );
+            assert_eq!(
+                dx.to_array().map(f32::to_bits),
+                Vec3::from(l.dx).to_array().map(f32::to_bits)
             );
         }
     }
