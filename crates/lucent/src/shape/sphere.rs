@@ -3,7 +3,7 @@
 
 use super::{Boundary, LocalHit, Spans, Surface};
 use crate::geometry::{max_abs, Aabb, Ray};
-use glam::{Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec3A, Vec4};
 
 /// The square roots of four lanes, each correctly rounded (as `f32::sqrt`).
 #[inline(always)]
@@ -58,9 +58,12 @@ impl Sphere {
     /// small spheres far away.
     #[inline(always)]
     fn chord(&self, ray: &Ray) -> Option<(f32, f32)> {
-        let to_center = self.center - ray.origin;
-        let along = to_center.dot(ray.direction);
-        let perpendicular = to_center - ray.direction * along;
+        // In SIMD lanes, each with the scalar operations in their order (dot products as
+        // (x + y) + z): the same values in fewer instructions.
+        let direction = Vec3A::from(ray.direction);
+        let to_center = Vec3A::from(self.center) - Vec3A::from(ray.origin);
+        let along = to_center.dot(direction);
+        let perpendicular = to_center - direction * along;
         let r2 = self.radius * self.radius;
         let h2 = r2 - perpendicular.length_squared();
         if h2 < 0.0 {
@@ -94,7 +97,10 @@ impl Sphere {
     /// start inside it (acne). Rare, so the f32 path above stays the fast one.
     #[inline(always)]
     fn is_huge_for(&self, origin: Vec3, t: f32) -> bool {
-        max_abs(self.center - origin) + self.radius > 4.0 * (max_abs(origin) + t.abs())
+        // Finite coordinates: the lanes' maximum is max_abs's.
+        let (center, origin) = (Vec3A::from(self.center), Vec3A::from(origin));
+        (center - origin).abs().max_element() + self.radius
+            > 4.0 * (origin.abs().max_element() + t.abs())
     }
 
     /// [`Sphere::intersect`] in f64: the centre-to-origin vector and the roots exact enough for a
@@ -257,6 +263,34 @@ mod tests {
 
     fn unit() -> Sphere {
         Sphere::new(Vec3::ZERO, 1.0)
+    }
+
+    /// The chord and the size check in SIMD lanes give the values of the same arithmetic in
+    /// `Vec3`, bit for bit (the images depend on it).
+    #[test]
+    fn lanes_are_the_scalar_arithmetic_bit_for_bit() {
+        let mut rng = Rng::new(53, 0);
+        for i in 0..5000 {
+            let center = random_in_box(&mut rng, Vec3::splat(-20.0), Vec3::splat(20.0));
+            let radius = if i % 7 == 0 {
+                1e5
+            } else {
+                0.01 + 3.0 * rng.next_f32()
+            };
+            let s = Sphere::new(center, radius);
+            let origin = random_in_box(&mut rng, Vec3::splat(-50.0), Vec3::splat(50.0));
+            let ray = Ray::new(origin, random_unit(&mut rng));
+            let to_center = s.center - ray.origin;
+            let along = to_center.dot(ray.direction);
+            let perpendicular = to_center - ray.direction * along;
+            let h2 = s.radius * s.radius - perpendicular.length_squared();
+            let scalar = (h2 >= 0.0).then(|| (along.to_bits(), h2.sqrt().to_bits()));
+            let lanes = s.chord(&ray).map(|(a, h)| (a.to_bits(), h.to_bits()));
+            assert_eq!(scalar, lanes, "ray {i}");
+            let t = 100.0 * rng.next_f32();
+            let huge = max_abs(s.center - origin) + s.radius > 4.0 * (max_abs(origin) + t.abs());
+            assert_eq!(s.is_huge_for(origin, t), huge, "ray {i}");
+        }
     }
 
     /// Regression (stress suite, tiny_and_huge.yaml): a ground sphere of radius 1e5 seen from a
