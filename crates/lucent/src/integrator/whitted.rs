@@ -23,7 +23,7 @@ use crate::scene::Scene;
 use crate::shape::{Shape, Surface};
 use crate::stats::RayStats;
 use crate::texture::{uv_derivatives, TexturePoint};
-use glam::{Mat3A, Vec3};
+use glam::{Mat3A, Vec3, Vec3A};
 
 /// Per-tile tracing state: the statistics, the shadow cache and the current sample's random
 /// stream. The cache holds, for each light and for eye-ray hits versus deeper hits, the (opaque)
@@ -87,7 +87,7 @@ pub struct Integrator<'a> {
 struct PointLight {
     /// Its index in `scene.lights` (for the shadow cache).
     index: usize,
-    position: Vec3,
+    position: Vec3A,
     color: Vec3,
 }
 
@@ -144,7 +144,7 @@ impl<'a> Integrator<'a> {
                     inverse_square: false,
                 } if any_hit => point_lights.push(PointLight {
                     index,
-                    position,
+                    position: position.into(),
                     color: light.color,
                 }),
                 _ => other_lights.push(index),
@@ -661,17 +661,20 @@ impl<'a> Integrator<'a> {
             contribution
         };
         // The classic point lights (the SPD's), the hot path: one any-hit shadow ray each.
+        // In SIMD lanes, each with the scalar operations in their order: the same values.
+        let (point_lanes, shading_lanes) = (Vec3A::from(point), Vec3A::from(shading));
         for light in &self.point_lights {
-            let to = light.position - point;
+            let to = light.position - point_lanes;
             let distance = to.length();
             if !(distance > 0.0) {
                 continue;
             }
             let to_light = to / distance;
-            let cosine = shading.dot(to_light);
+            let cosine = shading_lanes.dot(to_light);
             if cosine <= 0.0 {
                 continue; // the normal faces away: no shadow ray (protocol rule 10)
             }
+            let to_light = Vec3::from(to_light);
             context.stats.shadow_rays += 1;
             let origin = offset_origin(point, geometric, to_light, scale);
             let shadow = Ray::with_range(origin, to_light, 0.0, distance * (1.0 - 1e-5));
