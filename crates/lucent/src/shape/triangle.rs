@@ -905,18 +905,23 @@ impl Triangle {
     }
 
     pub fn surface(&self, _ray: &Ray, hit: &LocalHit) -> Surface {
-        let [v0, v1, v2] = self.vertices();
+        // In SIMD lanes, each with the scalar operations in their order (the cross product's
+        // products and differences, a normal times the reciprocal of its length): the values of
+        // `Vec3` arithmetic in fewer instructions.
+        let [v0, v1, v2] = self.vertices().map(Vec3A::from);
         let (edge1, edge2) = (v1 - v0, v2 - v0);
         // Interpolating the vertices keeps the point's error relative to the triangle.
         let point = v0 + edge1 * hit.u + edge2 * hit.v;
-        let geometric_normal = edge1.cross(edge2).normalize();
+        let cross = edge1.cross(edge2);
+        let geometric_normal = cross * cross.length_recip();
         let w = 1.0 - hit.u - hit.v;
         // The attributes' address is decoded once for both.
         let view = self.view();
         let shading_normal = match view.and_then(|v| v.normals(self)) {
             Some(n) => {
+                let [n0, n1, n2] = n.map(Vec3A::from);
                 let interpolated =
-                    (n[0] * w + n[1] * hit.u + n[2] * hit.v).normalize_or(geometric_normal);
+                    (n0 * w + n1 * hit.u + n2 * hit.v).normalize_or(geometric_normal);
                 // Keep the shading normal on the geometric side so shading and offsets agree.
                 if interpolated.dot(geometric_normal) < 0.0 {
                     -interpolated
@@ -926,6 +931,8 @@ impl Triangle {
             }
             None => geometric_normal,
         };
+        let (point, geometric_normal, shading_normal) =
+            (point.into(), geometric_normal.into(), shading_normal.into());
         let uv = match view.and_then(View::uvs) {
             Some(uv) => uv[0] * w + uv[1] * hit.u + uv[2] * hit.v,
             None => Vec2::new(hit.u, hit.v),
@@ -979,6 +986,48 @@ mod tests {
             .with_colors([Vec3::splat(k), Vec3::X, Vec3::Y])
             .with_alphas([k, 0.5, 1.0])
             .with_tangents([Vec4::new(1.0, 0.0, 0.0, -1.0); 3])
+    }
+
+    /// The surface in SIMD lanes gives the values of the same arithmetic in `Vec3`, bit for bit
+    /// (the images depend on it), for flat and smooth triangles.
+    #[test]
+    fn surface_in_lanes_is_the_scalar_arithmetic_bit_for_bit() {
+        let mut rng = Rng::new(61, 0);
+        let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+        for i in 0..4000 {
+            let mut corner = || random_in_box(&mut rng, Vec3::splat(-30.0), Vec3::splat(30.0));
+            let [v0, v1, v2] = [corner(), corner(), corner()];
+            let Some(flat) = Triangle::new(v0, v1, v2) else {
+                continue;
+            };
+            let normals = [
+                random_unit(&mut rng),
+                random_unit(&mut rng),
+                random_unit(&mut rng),
+            ];
+            let smooth = flat.clone().with_normals(normals);
+            let (u, v) = (rng.next_f32() * 0.5, rng.next_f32() * 0.5);
+            let hit = LocalHit::new(1.0, u, v);
+            let ray = Ray::new(Vec3::ZERO, Vec3::Z);
+            let [v0, v1, v2] = flat.vertices();
+            let (edge1, edge2) = (v1 - v0, v2 - v0);
+            let point = v0 + edge1 * u + edge2 * v;
+            let geometric = edge1.cross(edge2).normalize();
+            let w = 1.0 - u - v;
+            let n = smooth.normals().unwrap();
+            let interpolated = (n[0] * w + n[1] * u + n[2] * v).normalize_or(geometric);
+            let shading = if interpolated.dot(geometric) < 0.0 {
+                -interpolated
+            } else {
+                interpolated
+            };
+            for (triangle, expected) in [(&flat, geometric), (&smooth, shading)] {
+                let s = triangle.surface(&ray, &hit);
+                assert_eq!(bits(s.point), bits(point), "{i}");
+                assert_eq!(bits(s.geometric_normal), bits(geometric), "{i}");
+                assert_eq!(bits(s.shading_normal), bits(expected), "{i}");
+            }
+        }
     }
 
     #[test]
