@@ -196,10 +196,13 @@ impl Sphere {
                 normal.as_vec3(),
             )
         } else {
-            let normal = (ray.at(hit.t) - self.center).normalize_or(Vec3::Z);
+            // In SIMD lanes, the scalar operations in their order: the same values.
+            let at = Vec3A::from(ray.origin) + Vec3A::from(ray.direction) * hit.t;
+            let center = Vec3A::from(self.center);
+            let normal = (at - center).normalize_or(Vec3A::Z);
             // Project onto the sphere: the error is then relative to the sphere, not to the ray
             // origin.
-            (self.center + normal * self.radius, normal)
+            ((center + normal * self.radius).into(), normal.into())
         };
         let outward = normal;
         if self.inside_only {
@@ -265,8 +268,8 @@ mod tests {
         Sphere::new(Vec3::ZERO, 1.0)
     }
 
-    /// The chord and the size check in SIMD lanes give the values of the same arithmetic in
-    /// `Vec3`, bit for bit (the images depend on it).
+    /// The chord, the size check and the surface in SIMD lanes give the values of the same
+    /// arithmetic in `Vec3`, bit for bit (the images depend on it).
     #[test]
     fn lanes_are_the_scalar_arithmetic_bit_for_bit() {
         let mut rng = Rng::new(53, 0);
@@ -290,6 +293,14 @@ mod tests {
             let t = 100.0 * rng.next_f32();
             let huge = max_abs(s.center - origin) + s.radius > 4.0 * (max_abs(origin) + t.abs());
             assert_eq!(s.is_huge_for(origin, t), huge, "ray {i}");
+            if !huge {
+                let normal = (ray.at(t) - s.center).normalize_or(Vec3::Z);
+                let point = s.center + normal * s.radius;
+                let surface = s.surface_with(&ray, &LocalHit::at(t), false);
+                let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                assert_eq!(bits(surface.point), bits(point), "ray {i}");
+                assert_eq!(bits(surface.geometric_normal), bits(normal), "ray {i}");
+            }
         }
     }
 
