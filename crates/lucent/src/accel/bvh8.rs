@@ -1,14 +1,14 @@
-//! An eight-wide copy of a [`Bvh4`], the tree every walk takes where the CPU has AVX (the
-//! four-wide tree's nodes are then dropped): each node holds up to eight children, gathered by
-//! opening the four-wide nodes' inner children (largest box first). A single ray (shadow rays'
-//! any hit, reflected and refracted rays' closest hit) tests a node's eight boxes in one AVX
-//! register; a packet of eye rays ([`super::packet`]) tests them at once against the packet's
+//! An eight-wide copy of a [`Bvh4`], the tree every walk takes where the CPU has AVX and FMA
+//! (the four-wide tree's nodes are then dropped): each node holds up to eight children, gathered
+//! by opening the four-wide nodes' inner children (largest box first). A single ray (shadow
+//! rays' any hit, reflected and refracted rays' closest hit) tests a node's eight boxes in one
+//! AVX register, a fused multiply-subtract a plane; a packet of eye rays ([`super::packet`]) tests them at once against the packet's
 //! bounds, then each box that survives against its lanes. The leaves, and so the item order,
 //! are the four-wide tree's. A ray then visits about half as many nodes, at about the same
 //! cost per node.
 //!
-//! Built only where the CPU has AVX ([`Bvh8::from_bvh4`] gives None elsewhere, and for a tree
-//! that is one leaf), so its traversal never runs without it. The walks hand each leaf the ray
+//! Built only where the CPU has AVX and FMA ([`Bvh8::from_bvh4`] gives None elsewhere, and for
+//! a tree that is one leaf), so its traversal never runs without them. The walks hand each leaf the ray
 //! meets to a leaf test of the caller's, with the kind the caller tagged it with
 //! ([`Bvh8::tag_leaves`]; the accel tests leaves of triangles or spheres four at a time).
 
