@@ -695,6 +695,30 @@ mod tests {
         ranges
     }
 
+    /// The closest-hit test of slot `slot` of `four`'s order among `shapes`: (distance, distance).
+    fn distance_in<'a>(
+        shapes: &'a [Shape],
+        four: &'a Bvh4,
+    ) -> impl Fn(u32, &Ray) -> Option<(f32, f32)> + 'a {
+        move |slot, ray| {
+            shapes[four.order[slot as usize] as usize]
+                .intersect(ray)
+                .map(|h| (h.t, h.t))
+        }
+    }
+
+    /// The nearest distance `distance` gives over all `count` slots: brute force.
+    fn brute_closest(
+        distance: &impl Fn(u32, &Ray) -> Option<(f32, f32)>,
+        count: usize,
+        ray: &Ray,
+    ) -> Option<f32> {
+        (0..count as u32)
+            .filter_map(|slot| distance(slot, ray))
+            .map(|(t, _)| t)
+            .reduce(f32::min)
+    }
+
     /// Rays along an axis (two direction coordinates exactly zero) from ten million units out:
     /// the box test's origin times inverse would overflow f32 there with an unclamped inverse
     /// (1e32 for a zero coordinate), and every box would be missed.
@@ -725,17 +749,10 @@ mod tests {
             let beside = Vec3::AXES[(axis + 1) % 3] * (if k % 4 == 0 { 500.0 } else { 100.0 });
             let o = sphere.center + beside - d * 2.0e5;
             let ray = Ray::with_range(o, d, 0.0, f32::INFINITY);
-            let distance = |slot: u32, ray: &Ray| {
-                shapes[four.order[slot as usize] as usize]
-                    .intersect(ray)
-                    .map(|h| (h.t, h.t))
-            };
-            let brute = (0..shapes.len() as u32)
-                .filter_map(|slot| distance(slot, &ray))
-                .map(|(t, _)| t)
-                .reduce(f32::min);
+            let distance = distance_in(&shapes, &four);
+            let brute = brute_closest(&distance, shapes.len(), &ray);
             let mut shrinking = ray;
-            let found = eight.closest(&mut shrinking, &mut stats, distance);
+            let found = eight.closest(&mut shrinking, &mut stats, &distance);
             assert_eq!(found.map(|(_, t)| t), brute, "ray {k}: closest");
             let occludes =
                 |slot: u32, ray: &Ray| shapes[four.order[slot as usize] as usize].occluded(ray);
@@ -827,17 +844,10 @@ mod tests {
                     assert_eq!(four_found.is_some(), brute, "{n} items, ray {k}");
                 }
                 // Closest hit: the distance brute force finds, on an item hit there.
-                let distance = |slot: u32, ray: &Ray| {
-                    shapes[four.order[slot as usize] as usize]
-                        .intersect(ray)
-                        .map(|h| (h.t, h.t))
-                };
-                let brute = (0..shapes.len() as u32)
-                    .filter_map(|slot| distance(slot, &ray))
-                    .map(|(t, _)| t)
-                    .reduce(f32::min);
+                let distance = distance_in(&shapes, &four);
+                let brute = brute_closest(&distance, shapes.len(), &ray);
                 let mut shrinking = ray;
-                let found = eight.closest(&mut shrinking, &mut stats, distance);
+                let found = eight.closest(&mut shrinking, &mut stats, &distance);
                 assert_eq!(found.map(|(_, t)| t), brute, "{n} items, ray {k}: closest");
                 if let Some((slot, t)) = found {
                     assert_eq!(distance(slot, &ray).map(|(t, _)| t), Some(t));
