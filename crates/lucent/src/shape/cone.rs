@@ -165,33 +165,22 @@ impl Cone {
     /// The NFF cone: side only.
     #[inline(always)]
     fn intersect_open(&self, ray: &Ray) -> Option<LocalHit> {
-        let LineInCone {
-            shift,
-            oz,
-            dz,
-            ox,
-            dx,
-            r0,
-            r1,
-            a,
-            b,
-            c,
-        } = self.line(ray);
-        let (t0, t1) = solve_quadratic(a, b, c)?;
+        let line = self.line(ray);
+        let (t0, t1) = solve_quadratic(line.a, line.b, line.c)?;
         for local in [t0, t1] {
-            let t = local + shift;
+            let t = local + line.shift;
             if !(t > ray.t_min && t < ray.t_max) {
                 continue;
             }
-            let z = oz + local * dz;
-            let radius = r0 + r1 * local;
+            let z = line.oz + local * line.dz;
+            let radius = line.r0 + line.r1 * local;
             if !(0.0..=self.height).contains(&z) || radius < 0.0 {
                 continue;
             }
             if self.inside_only {
                 // Seen from inside when the direction leaves along the outward normal.
-                let radial = ox + dx * local;
-                if Vec3A::from(ray.direction).dot(radial) - self.slope * dz * radius <= 0.0 {
+                let radial = line.ox + line.dx * local;
+                if Vec3A::from(ray.direction).dot(radial) - self.slope * line.dz * radius <= 0.0 {
                     continue;
                 }
             }
